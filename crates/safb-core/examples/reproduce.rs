@@ -1,0 +1,75 @@
+//! Reproduces the paper's figures 2–10: runs the nine scenarios, prints the
+//! residual table and writes `OUTDIR/figNN.csv`.
+//!
+//! ```text
+//! cargo run --release --example reproduce -- OUTDIR
+//! ```
+//!
+//! CSV: a header `t,x1,…,x12,U1,…,U4,phi1,…,phi10`, then one row per tick
+//! k = 0…N: t_k, the plant state x_k, the inputs Ū_k applied over the next
+//! interval (after clipping) and the estimates φ̂_k that U_k was computed
+//! with. The last row (k = N) holds the final state and what the law
+//! computes from it (not applied).
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
+
+use safb_core::{PaperFigure, Tick};
+
+fn header() -> String {
+    let mut h = String::from("t");
+    (1..=12).for_each(|i| write!(h, ",x{i}").unwrap_or(()));
+    (1..=4).for_each(|i| write!(h, ",U{i}").unwrap_or(()));
+    (1..=10).for_each(|i| write!(h, ",phi{i}").unwrap_or(()));
+    h
+}
+
+fn row(tick: &Tick<f64>, line: &mut String) {
+    line.clear();
+    let _ = write!(line, "{:?}", tick.time);
+    let values = tick.state.to_paper_array().into_iter().chain(tick.input.to_array()).chain(tick.estimates.phi);
+    for v in values {
+        let _ = write!(line, ",{v:?}");
+    }
+    line.push('\n');
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "figures".into()));
+    std::fs::create_dir_all(&out)?;
+    println!("| figure | initial condition | residual at 10 s [% of initial] | paper's claim [%] |");
+    println!("|---|---|---|---|");
+    for fig in PaperFigure::ALL {
+        let scenario = fig.scenario::<f64>();
+        let steps = scenario.steps()?;
+        let mut sim = scenario.closed_loop()?;
+        let path = out.join(format!("fig{:02}.csv", fig.figure));
+        let mut file = std::io::BufWriter::new(std::fs::File::create(&path)?);
+        writeln!(file, "{}", header())?;
+        let (mut line, mut io_result, mut last) = (String::new(), Ok(()), *sim.state());
+        sim.run(steps, |tick| {
+            row(tick, &mut line);
+            if io_result.is_ok() {
+                io_result = file.write_all(line.as_bytes());
+            }
+            last = tick.state;
+        })?;
+        io_result?;
+        file.flush()?;
+        let symbol = match fig.channel {
+            safb_core::Channel::Roll => "φ",
+            safb_core::Channel::Pitch => "θ",
+            _ => "ψ",
+        };
+        println!(
+            "| {} | {symbol}(0) = {} rad | {:.4} | {} |",
+            fig.figure,
+            fig.initial_angle,
+            fig.residual_percent(&last),
+            fig.claimed_residual_percent
+        );
+    }
+    println!("\nwrote {}/fig02.csv … fig10.csv", out.display());
+    Ok(())
+}

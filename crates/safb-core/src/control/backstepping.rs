@@ -1,0 +1,261 @@
+//! The four-channel adaptive backstepping controller.
+
+use nalgebra::{Vector1, Vector2};
+
+use super::channel::{ChannelCommand, ChannelLaw, Reference};
+use super::gains::{Estimates, Gains, Setpoint};
+use crate::error::{positive, Channel, Error};
+use crate::real::to_f64;
+use crate::state::{Input, State};
+use crate::Real;
+
+/// The adaptive backstepping attitude-and-altitude controller.
+///
+/// [`AdaptiveBackstepping::paper`] builds the paper's law, sign-corrected
+/// (MODEL.md §4, paper eqs. 9–10, 17–18, 25–26, 33–34):
+///
+/// ```text
+/// U1 = ( φ̂9 − (z − z_d) − c8 ż ) / ( φ̂10 cφ cθ )
+/// U2 = ( φ̂2 θ̇ Ωr − φ̂3 θ̇ ψ̇ − (φ − φ_d) − c2 φ̇ ) / φ̂1
+/// U3 = ( φ̂5 φ̇ Ωr − φ̂6 φ̇ ψ̇ − (θ − θ_d) − c4 θ̇ ) / φ̂4
+/// U4 = ( −φ̂8 φ̇ θ̇ − (ψ − ψ_d) − c6 ψ̇ ) / φ̂7
+///
+/// φ̂1' =  γ1 φ̇ U2     φ̂2' = −γ2 φ̇ θ̇ Ωr    φ̂3' = γ3 φ̇ θ̇ ψ̇
+/// φ̂4' =  γ4 θ̇ U3     φ̂5' = −γ5 φ̇ θ̇ Ωr    φ̂6' = γ6 φ̇ θ̇ ψ̇
+/// φ̂7' =  γ7 ψ̇ U4     φ̂8' =  γ8 φ̇ θ̇ ψ̇
+/// φ̂9' = −γ9 ż        φ̂10' = γ10 ż cφ cθ U1
+/// ```
+///
+/// i.e. a PD with unit position gain plus adaptive cancellation of the
+/// coupling terms. Internally each channel is the general law of MODEL.md
+/// §6.1 with c1 = kI = ks = 0.
+///
+/// # Degenerate input
+/// [`command`](Self::command) returns an [`Error`] (and computes nothing)
+/// when the state or Ωr is not finite, when an effectiveness estimate
+/// φ̂1, φ̂4, φ̂7, φ̂10 is not finite and > 0, when cos φ cos θ ≤ 0, or when a
+/// command overflows. It never returns NaN or Inf.
+///
+/// # Example: the controller in a loop, a mixer in between
+/// ```
+/// use safb_core::{AdaptiveBackstepping, Estimates, Gains, Quadrotor, Setpoint, State};
+/// let quad = Quadrotor::<f64>::paper();
+/// let dt = 1e-3;
+/// let mut ctrl = AdaptiveBackstepping::paper(
+///     Estimates::true_values(&quad), &Gains::paper_roll(), Setpoint::default(), dt)?;
+/// let mut x = State::zeros();
+/// x.attitude.x = 0.1; // φ(0) = 0.1 rad
+/// let mut omega_r = 0.0;
+/// for _ in 0..5000 {
+///     let cmd = ctrl.command(&x, omega_r)?;        // U_k
+///     let applied = quad.actuate(&cmd.input);       // clip at the rotors
+///     ctrl.adapt(&cmd, &applied.input)?;            // φ̂_{k+1}
+///     x = quad.step(&x, &applied.input, applied.omega_r, dt);
+///     omega_r = applied.omega_r;
+/// }
+/// assert!(x.attitude.x.abs() < 0.01);
+/// # Ok::<(), safb_core::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveBackstepping<T: Real> {
+    roll: ChannelLaw<T, 2>,
+    pitch: ChannelLaw<T, 2>,
+    yaw: ChannelLaw<T, 1>,
+    altitude: ChannelLaw<T, 1>,
+    gains: Gains<T>,
+    dt: T,
+}
+
+/// One tick's command, with what the adaptation needs to follow it.
+///
+/// Produced by [`AdaptiveBackstepping::command`], consumed by
+/// [`AdaptiveBackstepping::adapt`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command<T: Real> {
+    /// U_k, the commanded inputs.
+    pub input: Input<T>,
+    cos_phi_cos_theta: T,
+    roll: ChannelCommand<T, 2>,
+    pitch: ChannelCommand<T, 2>,
+    yaw: ChannelCommand<T, 1>,
+    altitude: ChannelCommand<T, 1>,
+}
+
+impl<T: Real> AdaptiveBackstepping<T> {
+    /// The paper's law with initial estimates, gains, constant set-points
+    /// and the control period `dt` [s] (> 0). Validates everything once.
+    pub fn paper(estimates: Estimates<T>, gains: &Gains<T>, setpoint: Setpoint<T>, dt: T) -> Result<Self, Error> {
+        gains.validate()?;
+        setpoint.validate()?;
+        estimates.validate()?;
+        positive("dt", dt)?;
+        let [_, c2, _, c4, _, c6, _, c8] = gains.c;
+        let [g1, g2, g3, g4, g5, g6, g7, g8, g9, g10] = gains.gamma;
+        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = estimates.phi;
+        Ok(Self {
+            roll: ChannelLaw::paper(
+                Channel::Roll,
+                c2,
+                g1,
+                Vector2::new(g2, g3),
+                p1,
+                Vector2::new(p2, p3),
+                setpoint.roll,
+            ),
+            pitch: ChannelLaw::paper(
+                Channel::Pitch,
+                c4,
+                g4,
+                Vector2::new(g5, g6),
+                p4,
+                Vector2::new(p5, p6),
+                setpoint.pitch,
+            ),
+            yaw: ChannelLaw::paper(Channel::Yaw, c6, g7, Vector1::new(g8), p7, Vector1::new(p8), setpoint.yaw),
+            altitude: ChannelLaw::paper(
+                Channel::Altitude,
+                c8,
+                g10,
+                Vector1::new(g9),
+                p10,
+                Vector1::new(p9),
+                setpoint.altitude,
+            ),
+            gains: *gains,
+            dt,
+        })
+    }
+
+    /// The control period dt [s].
+    pub fn dt(&self) -> T {
+        self.dt
+    }
+
+    /// The gains the controller was built with.
+    pub fn gains(&self) -> &Gains<T> {
+        &self.gains
+    }
+
+    /// The current estimates φ̂1…φ̂10.
+    pub fn estimates(&self) -> Estimates<T> {
+        let (r, p, y, a) = (&self.roll, &self.pitch, &self.yaw, &self.altitude);
+        Estimates {
+            phi: [
+                r.b_hat,
+                r.theta_hat.x,
+                r.theta_hat.y,
+                p.b_hat,
+                p.theta_hat.x,
+                p.theta_hat.y,
+                y.b_hat,
+                y.theta_hat.x,
+                a.theta_hat.x,
+                a.b_hat,
+            ],
+        }
+    }
+
+    /// Replaces the estimates (validated as in [`Estimates::validate`]).
+    pub fn set_estimates(&mut self, estimates: Estimates<T>) -> Result<(), Error> {
+        estimates.validate()?;
+        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = estimates.phi;
+        (self.roll.b_hat, self.roll.theta_hat) = (p1, Vector2::new(p2, p3));
+        (self.pitch.b_hat, self.pitch.theta_hat) = (p4, Vector2::new(p5, p6));
+        (self.yaw.b_hat, self.yaw.theta_hat) = (p7, Vector1::new(p8));
+        (self.altitude.b_hat, self.altitude.theta_hat) = (p10, Vector1::new(p9));
+        Ok(())
+    }
+
+    /// The constant set-points.
+    pub fn setpoint(&self) -> Setpoint<T> {
+        Setpoint {
+            roll: self.roll.reference.value,
+            pitch: self.pitch.reference.value,
+            yaw: self.yaw.reference.value,
+            altitude: self.altitude.reference.value,
+        }
+    }
+
+    /// Replaces the set-points (each finite).
+    pub fn set_setpoint(&mut self, setpoint: Setpoint<T>) -> Result<(), Error> {
+        setpoint.validate()?;
+        self.roll.reference = Reference::constant(setpoint.roll);
+        self.pitch.reference = Reference::constant(setpoint.pitch);
+        self.yaw.reference = Reference::constant(setpoint.yaw);
+        self.altitude.reference = Reference::constant(setpoint.altitude);
+        Ok(())
+    }
+
+    /// Step (2) of the tick (MODEL.md §4.1): U_k from the measured state
+    /// x_k, the current estimates and the residual rotor speed Ωr_k [rad/s].
+    /// Changes nothing; see [`adapt`](Self::adapt).
+    #[inline]
+    pub fn command(&self, x: &State<T>, omega_r: T) -> Result<Command<T>, Error> {
+        x.check_finite()?;
+        if !omega_r.is_finite() {
+            return Err(Error::NonFiniteMeasurement { name: "omega_r" });
+        }
+        let (phi, theta, psi) = (x.attitude.x, x.attitude.y, x.attitude.z);
+        let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
+        let cos_phi_cos_theta = phi.cos() * theta.cos();
+        if cos_phi_cos_theta <= T::zero() {
+            return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: to_f64(cos_phi_cos_theta) });
+        }
+        let roll = self.roll.command(phi, phi_dot, Vector2::new(-theta_dot * omega_r, theta_dot * psi_dot))?;
+        let pitch = self.pitch.command(theta, theta_dot, Vector2::new(-phi_dot * omega_r, phi_dot * psi_dot))?;
+        let yaw = self.yaw.command(psi, psi_dot, Vector1::new(phi_dot * theta_dot))?;
+        let altitude = self.altitude.command(x.position.z, x.velocity.z, Vector1::new(-T::one()))?;
+        let thrust = altitude.u / cos_phi_cos_theta;
+        if !thrust.is_finite() {
+            return Err(Error::NonFiniteCommand { channel: Channel::Altitude });
+        }
+        Ok(Command {
+            input: Input { thrust, roll_force: roll.u, pitch_force: pitch.u, yaw_moment: yaw.u },
+            cos_phi_cos_theta,
+            roll,
+            pitch,
+            yaw,
+            altitude,
+        })
+    }
+
+    /// Step (4) of the tick: advances φ̂ (and the integral states) by forward
+    /// Euler over dt, with the errors and regressors of `cmd` and the inputs
+    /// `applied` that the plant really gets (Ū_k; pass `cmd.input` when
+    /// nothing clips). Refuses a non-finite `applied`, changing nothing.
+    #[inline]
+    pub fn adapt(&mut self, cmd: &Command<T>, applied: &Input<T>) -> Result<(), Error> {
+        if !applied.is_finite() {
+            return Err(Error::NonFiniteMeasurement { name: "applied input" });
+        }
+        let dt = self.dt;
+        self.roll.adapt(&cmd.roll, applied.roll_force, dt);
+        self.pitch.adapt(&cmd.pitch, applied.pitch_force, dt);
+        self.yaw.adapt(&cmd.yaw, applied.yaw_moment, dt);
+        self.altitude.adapt(&cmd.altitude, cmd.cos_phi_cos_theta * applied.thrust, dt);
+        Ok(())
+    }
+
+    /// [`command`](Self::command) then [`adapt`](Self::adapt) on the
+    /// commanded U (no mixer in between). Returns U_k.
+    #[inline]
+    pub fn update(&mut self, x: &State<T>, omega_r: T) -> Result<Input<T>, Error> {
+        let cmd = self.command(x, omega_r)?;
+        self.adapt(&cmd, &cmd.input)?;
+        Ok(cmd.input)
+    }
+
+    /// Each channel's Lyapunov value (roll, pitch, yaw, altitude), MODEL.md §4:
+    /// `V = ½e² + ½q̇² + Σ φ̃k²/(2γk)` with φ̃ = φ − φ̂ against the `truth`
+    /// (a term with γk = 0 is constant and left out). Along the closed loop
+    /// with constant set-points, V̇ = −c q̇² ≤ 0.
+    pub fn lyapunov(&self, x: &State<T>, truth: &Estimates<T>) -> [T; 4] {
+        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = truth.phi;
+        [
+            self.roll.lyapunov(x.attitude.x, x.rates.x, p1, &Vector2::new(p2, p3)),
+            self.pitch.lyapunov(x.attitude.y, x.rates.y, p4, &Vector2::new(p5, p6)),
+            self.yaw.lyapunov(x.attitude.z, x.rates.z, p7, &Vector1::new(p8)),
+            self.altitude.lyapunov(x.position.z, x.velocity.z, p10, &Vector1::new(p9)),
+        ]
+    }
+}

@@ -1,0 +1,177 @@
+//! One channel of the adaptive backstepping law (MODEL.md §6.1), of which
+//! the paper's law (§4) is the special case c1 = kI = ks = 0.
+
+use nalgebra::SVector;
+
+use crate::error::{Channel, Error};
+use crate::real::{lit, to_f64};
+use crate::Real;
+
+/// A reference for one channel: q_d and its first two derivatives.
+/// The paper's law regulates to a constant set-point (derivatives zero).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned"))]
+pub struct Reference<T> {
+    /// q_d, the desired value [rad or m].
+    pub value: T,
+    /// q̇_d [rad/s or m/s].
+    pub rate: T,
+    /// q̈_d [rad/s² or m/s²].
+    pub accel: T,
+}
+
+impl<T: Real> Reference<T> {
+    /// A constant set-point (q̇_d = q̈_d = 0).
+    pub fn constant(value: T) -> Self {
+        Self { value, rate: T::zero(), accel: T::zero() }
+    }
+}
+
+/// The gains of one channel's law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ChannelGains<T> {
+    /// c1: the first backstepping step, α = −c1 e1 (0 in the paper's law).
+    pub position: T,
+    /// c2: the rate (sliding-surface) gain.
+    pub rate: T,
+    /// kI: integral gain (0 in the paper's law).
+    pub integral: T,
+    /// ks: boundary-layer sliding gain (0 in the paper's law).
+    pub sliding: T,
+    /// ε: boundary-layer width (> 0).
+    pub boundary_layer: T,
+}
+
+/// The part of a channel's computation that its adaptation reuses: the
+/// errors and the regressor at the tick, so the update is driven by exactly
+/// what the command was computed from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ChannelCommand<T: Real, const N: usize> {
+    /// u, the channel's command (U2, U3, U4, or cφcθ·U1 for altitude).
+    pub u: T,
+    /// e1 = q − q_d.
+    pub e1: T,
+    /// e2 = q̇ − α, the sliding surface (q̇ in the paper's law).
+    pub e2: T,
+    /// Y, the regressor.
+    pub regressor: SVector<T, N>,
+}
+
+/// One channel `q̈ = b·u + θᵀY` with estimates b̂, θ̂ and integral state ξ:
+///
+/// ```text
+/// e1 = q − q_d            α  = q̇_d − c1 e1 − kI ξ        e2 = q̇ − α
+/// α' = q̈_d − c1 (q̇ − q̇_d) − kI e1
+/// v  = α' − e1 − c2 e2 − ks sat(e2/ε)
+/// u  = (v − θ̂ᵀY) / b̂
+/// θ̂' = Γ Y e2    b̂' = γb u e2    ξ' = e1
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ChannelLaw<T: Real, const N: usize> {
+    pub channel: Channel,
+    pub gains: ChannelGains<T>,
+    /// γb, the adaptation gain of b̂.
+    pub gamma_b: T,
+    /// Γ (diagonal), the adaptation gains of θ̂.
+    pub gamma: SVector<T, N>,
+    /// b̂, the control-effectiveness estimate.
+    pub b_hat: T,
+    /// θ̂, the estimates of the regressor's parameters.
+    pub theta_hat: SVector<T, N>,
+    /// ξ, the integral of e1.
+    pub xi: T,
+    pub reference: Reference<T>,
+}
+
+impl<T: Real, const N: usize> ChannelLaw<T, N> {
+    /// The paper's law on one channel: rate gain c, no position step, no
+    /// integral, no sliding term, a constant set-point.
+    pub fn paper(
+        channel: Channel,
+        rate: T,
+        gamma_b: T,
+        gamma: SVector<T, N>,
+        b_hat: T,
+        theta_hat: SVector<T, N>,
+        setpoint: T,
+    ) -> Self {
+        let zero = T::zero();
+        Self {
+            channel,
+            gains: ChannelGains { position: zero, rate, integral: zero, sliding: zero, boundary_layer: T::one() },
+            gamma_b,
+            gamma,
+            b_hat,
+            theta_hat,
+            xi: zero,
+            reference: Reference::constant(setpoint),
+        }
+    }
+
+    /// e1 and e2 at (q, q̇).
+    #[inline]
+    fn errors(&self, q: T, q_dot: T) -> (T, T) {
+        let g = &self.gains;
+        let e1 = q - self.reference.value;
+        let alpha = self.reference.rate - g.position * e1 - g.integral * self.xi;
+        (e1, q_dot - alpha)
+    }
+
+    /// The command u from (q, q̇) and the regressor Y.
+    #[inline]
+    pub fn command(&self, q: T, q_dot: T, regressor: SVector<T, N>) -> Result<ChannelCommand<T, N>, Error> {
+        if !(self.b_hat.is_finite() && self.b_hat > T::zero()) {
+            return Err(Error::InvalidEffectiveness { channel: self.channel, value: to_f64(self.b_hat) });
+        }
+        let g = &self.gains;
+        let (e1, e2) = self.errors(q, q_dot);
+        let alpha_dot = self.reference.accel - g.position * (q_dot - self.reference.rate) - g.integral * e1;
+        let mut v = alpha_dot - e1 - g.rate * e2;
+        if g.sliding > T::zero() {
+            v -= g.sliding * saturate(e2 / g.boundary_layer);
+        }
+        let u = (v - self.theta_hat.dot(&regressor)) / self.b_hat;
+        if !u.is_finite() {
+            return Err(Error::NonFiniteCommand { channel: self.channel });
+        }
+        Ok(ChannelCommand { u, e1, e2, regressor })
+    }
+
+    /// Forward-Euler step of the estimates and ξ over `dt`, driven by the
+    /// command's errors and regressor and by the u the plant really got.
+    #[inline]
+    pub fn adapt(&mut self, cmd: &ChannelCommand<T, N>, u_applied: T, dt: T) {
+        let step = dt * cmd.e2;
+        self.b_hat += self.gamma_b * u_applied * step;
+        self.theta_hat += self.gamma.component_mul(&cmd.regressor) * step;
+        self.xi += dt * cmd.e1;
+    }
+
+    /// V = ½e1² + ½kI ξ² + ½e2² + Σ θ̃²/(2γ) + b̃²/(2γb), with θ̃ = θ − θ̂
+    /// against the true `b`, `theta`. A parameter whose gain is 0 is never
+    /// adapted, so its (constant) term is left out.
+    pub fn lyapunov(&self, q: T, q_dot: T, b: T, theta: &SVector<T, N>) -> T {
+        let half = lit::<T>(0.5);
+        let (e1, e2) = self.errors(q, q_dot);
+        let weighted = |err: T, gamma: T| {
+            if gamma > T::zero() {
+                err * err / gamma
+            } else {
+                T::zero()
+            }
+        };
+        let mut v = e1 * e1 + self.gains.integral * self.xi * self.xi + e2 * e2;
+        v += weighted(b - self.b_hat, self.gamma_b);
+        for ((&th, &th_hat), &gamma) in theta.iter().zip(self.theta_hat.iter()).zip(self.gamma.iter()) {
+            v += weighted(th - th_hat, gamma);
+        }
+        v * half
+    }
+}
+
+/// sat(s) = s clamped to [−1, 1].
+#[inline]
+fn saturate<T: Real>(s: T) -> T {
+    s.clamp(-T::one(), T::one())
+}

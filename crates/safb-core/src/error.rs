@@ -1,0 +1,132 @@
+//! The one error type of the crate.
+
+use core::fmt;
+
+/// One of the four decoupled control channels of the paper (§4 of MODEL.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum Channel {
+    /// Roll φ, actuated by U2.
+    Roll,
+    /// Pitch θ, actuated by U3.
+    Pitch,
+    /// Yaw ψ, actuated by U4.
+    Yaw,
+    /// Altitude z, actuated by U1.
+    Altitude,
+}
+
+impl Channel {
+    /// The four channels in the order roll, pitch, yaw, altitude.
+    pub const ALL: [Channel; 4] = [Channel::Roll, Channel::Pitch, Channel::Yaw, Channel::Altitude];
+
+    /// The channel's lowercase name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Channel::Roll => "roll",
+            Channel::Pitch => "pitch",
+            Channel::Yaw => "yaw",
+            Channel::Altitude => "altitude",
+        }
+    }
+}
+
+impl fmt::Display for Channel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Everything that can go wrong in safb. Values are reported as `f64`
+/// whatever the scalar type, so the error is `Copy` and not generic.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter, gain or setting is outside its domain.
+    InvalidParameter {
+        /// The parameter's name, as spelled in the API (e.g. `"mass"`, `"gamma[3]"`).
+        name: &'static str,
+        /// The value that was refused.
+        value: f64,
+        /// What the value must be (e.g. `"finite and > 0"`).
+        requirement: &'static str,
+    },
+    /// A measured quantity (a state component or Ωr) is NaN or infinite.
+    NonFiniteMeasurement {
+        /// The quantity, in the paper's notation (e.g. `"x4"`, `"omega_r"`).
+        name: &'static str,
+    },
+    /// A control-effectiveness estimate (φ̂1, φ̂4, φ̂7 or φ̂10) is zero,
+    /// non-finite or negative: dividing by it would give Inf, NaN or a
+    /// command of the wrong sign.
+    InvalidEffectiveness {
+        /// The channel whose estimate is unusable.
+        channel: Channel,
+        /// The estimate.
+        value: f64,
+    },
+    /// The thrust axis is horizontal or points down (cos φ · cos θ ≤ 0), so
+    /// no thrust can act on the altitude (the altitude law divides by it).
+    ThrustAxisDegenerate {
+        /// The value of cos φ · cos θ.
+        cos_phi_cos_theta: f64,
+    },
+    /// The law produced a non-finite command (overflow) on a channel.
+    NonFiniteCommand {
+        /// The channel whose command overflowed.
+        channel: Channel,
+    },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Error::InvalidParameter { name, value, requirement } => {
+                write!(f, "invalid {name} = {value}: must be {requirement}")
+            }
+            Error::NonFiniteMeasurement { name } => {
+                write!(f, "measured {name} is not finite (NaN or infinite)")
+            }
+            Error::InvalidEffectiveness { channel, value } => {
+                write!(f, "the {channel} control-effectiveness estimate is {value}: it must be finite and > 0")
+            }
+            Error::ThrustAxisDegenerate { cos_phi_cos_theta } => write!(
+                f,
+                "thrust axis degenerate: cos(phi)*cos(theta) = {cos_phi_cos_theta} <= 0, thrust cannot act on altitude"
+            ),
+            Error::NonFiniteCommand { channel } => {
+                write!(f, "the {channel} law produced a non-finite command")
+            }
+        }
+    }
+}
+
+impl core::error::Error for Error {}
+
+/// `Ok(x)` when `x` is finite and > 0, else the named error.
+pub(crate) fn positive<T: crate::Real>(name: &'static str, x: T) -> Result<T, Error> {
+    if x.is_finite() && x > T::zero() {
+        Ok(x)
+    } else {
+        Err(Error::InvalidParameter { name, value: crate::real::to_f64(x), requirement: "finite and > 0" })
+    }
+}
+
+/// `Ok(x)` when `x` is finite and ≥ 0, else the named error.
+pub(crate) fn non_negative<T: crate::Real>(name: &'static str, x: T) -> Result<T, Error> {
+    if x.is_finite() && x >= T::zero() {
+        Ok(x)
+    } else {
+        Err(Error::InvalidParameter { name, value: crate::real::to_f64(x), requirement: "finite and >= 0" })
+    }
+}
+
+/// `Ok(x)` when `x` is finite, else the named error.
+pub(crate) fn finite<T: crate::Real>(name: &'static str, x: T) -> Result<T, Error> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::InvalidParameter { name, value: crate::real::to_f64(x), requirement: "finite" })
+    }
+}

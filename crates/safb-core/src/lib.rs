@@ -1,0 +1,70 @@
+//! # safb-core
+//!
+//! Sliding-surface adaptive backstepping control of quadrotor UAVs: the
+//! plant model, the paper's adaptive controller, a classical RK4 stepper and
+//! the discrete closed loop. `no_std`, no heap, generic over `f32` and `f64`.
+//!
+//! The one reading of the equations is the project's `MODEL.md`; the
+//! paper's symbols appear in the doc comments, words in the identifiers.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`Params`], [`Coefficients`] | physical parameters (paper Table 1) and a1…a5, b1…b3 |
+//! | [`State`], [`Input`] | the 12-state (paper order x1…x12 on request) and U1…U4 |
+//! | [`Quadrotor`] | the validated model: ẋ = f(x, U, Ωr), RK4 step, rotor map |
+//! | [`rk4_step`] | the stepper |
+//! | [`AdaptiveBackstepping`] | the controller; [`AdaptiveBackstepping::paper`] is the paper's law |
+//! | [`ClosedLoop`] | the tick of MODEL.md §4.1 and a no-allocation run driver |
+//! | [`Scenario`], [`PaperFigure`] | a run described; the paper's figures 2–10 |
+//!
+//! # Conventions
+//! Inertial frame z up, gravity along −z; Euler angles Z-Y-X (ψ, θ, φ);
+//! body rates taken equal to Euler-angle rates; SI units throughout.
+//!
+//! # Features
+//! - `std` (default): the platform's float math and [`ClosedLoop::simulate`].
+//! - `libm`: pure-Rust float math, for targets without `std`.
+//! - `serde`: `Serialize`/`Deserialize` on every configuration and state type.
+//!
+//! One of `std` or `libm` must be enabled.
+//!
+//! # Example
+//! ```
+//! use safb_core::{PaperFigure, Scenario};
+//! let fig2 = PaperFigure::get(2).unwrap();            // φ(0) = 0.1 rad
+//! let mut sim = fig2.scenario::<f64>().closed_loop()?;
+//! let mut final_state = *sim.state();
+//! sim.run(10_000, |tick| final_state = tick.state)?;  // 10 s at 1 kHz
+//! assert!(fig2.residual_percent(&final_state) < 1.0); // the paper's claim
+//! # Ok::<(), safb_core::Error>(())
+//! ```
+#![no_std]
+#![deny(missing_docs)]
+
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!("safb-core needs one of the features `std` or `libm` for its float math");
+
+#[cfg(feature = "std")]
+extern crate std;
+
+mod control;
+mod error;
+mod model;
+mod params;
+mod real;
+mod rk4;
+mod rotor;
+mod scenarios;
+mod sim;
+mod state;
+
+pub use control::{AdaptiveBackstepping, Command, Estimates, Gains, Setpoint};
+pub use error::{Channel, Error};
+pub use model::Quadrotor;
+pub use params::{Coefficients, Params};
+pub use real::Real;
+pub use rk4::rk4_step;
+pub use rotor::Actuation;
+pub use scenarios::{PaperFigure, Scenario};
+pub use sim::{ClosedLoop, Tick};
+pub use state::{Input, State};

@@ -1,0 +1,105 @@
+//! The quadrotor's rigid-body dynamics ẋ = f(x, U, Ωr) (MODEL.md §2).
+
+use nalgebra::Vector3;
+
+use crate::error::Error;
+use crate::params::{Coefficients, Params};
+use crate::rk4::rk4_step;
+use crate::state::{Input, State};
+use crate::Real;
+
+/// A validated quadrotor: its [`Params`] and the derived [`Coefficients`].
+///
+/// The only way to build one is [`Quadrotor::new`] (or the presets), so
+/// every method below works on checked values and cannot fail.
+///
+/// # Example
+/// ```
+/// use safb_core::{Input, Quadrotor, State};
+/// let quad = Quadrotor::<f64>::paper();
+/// let p = quad.params();
+/// let hover = Input { thrust: p.mass * p.gravity, ..Input::default() };
+/// let next = quad.step(&State::zeros(), &hover, 0.0, 1e-3);
+/// assert!(next.position.z.abs() < 1e-12); // thrust balances weight
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quadrotor<T: Real> {
+    params: Params<T>,
+    coeffs: Coefficients<T>,
+}
+
+impl<T: Real> Quadrotor<T> {
+    /// Validates the parameters (see [`Params::validate`]) and derives the
+    /// model constants.
+    ///
+    /// ```
+    /// use safb_core::{Error, Params, Quadrotor};
+    /// let bad = Params::<f64> { mass: -1.0, ..Params::paper() };
+    /// assert!(matches!(Quadrotor::new(bad), Err(Error::InvalidParameter { name: "mass", .. })));
+    /// ```
+    pub fn new(params: Params<T>) -> Result<Self, Error> {
+        params.validate()?;
+        Ok(Self { params, coeffs: Coefficients::from_params(&params) })
+    }
+
+    /// The paper's Table 1 ([`Params::paper`]).
+    pub fn paper() -> Self {
+        let params = Params::paper();
+        Self { params, coeffs: Coefficients::from_params(&params) }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Params<T> {
+        &self.params
+    }
+
+    /// The derived constants a1…a5, b1…b3.
+    pub fn coefficients(&self) -> &Coefficients<T> {
+        &self.coeffs
+    }
+
+    /// The time derivative of the state (in the [`State`] layout: the
+    /// `attitude` slot holds the angle rates, `rates` the angular
+    /// accelerations, and so on), MODEL.md §2:
+    ///
+    /// ```text
+    /// ẍ = (cφ sθ cψ + sφ sψ) U1/m      φ̈ = a1 θ̇ ψ̇ − a2 θ̇ Ωr + b1 U2
+    /// ÿ = (cφ sθ sψ − sφ cψ) U1/m      θ̈ = a3 φ̇ ψ̇ + a4 φ̇ Ωr + b2 U3
+    /// z̈ = −g + cφ cθ U1/m              ψ̈ = a5 φ̇ θ̇ + b3 U4
+    /// ```
+    #[inline]
+    pub fn derivative(&self, x: &State<T>, u: &Input<T>, omega_r: T) -> State<T> {
+        let Coefficients { a1, a2, a3, a4, a5, b1, b2, b3 } = self.coeffs;
+        let (s_phi, c_phi) = x.attitude.x.sin_cos();
+        let (s_theta, c_theta) = x.attitude.y.sin_cos();
+        let (s_psi, c_psi) = x.attitude.z.sin_cos();
+        let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
+        let thrust_accel = u.thrust / self.params.mass;
+        State {
+            attitude: x.rates,
+            rates: Vector3::new(
+                a1 * theta_dot * psi_dot - a2 * theta_dot * omega_r + b1 * u.roll_force,
+                a3 * phi_dot * psi_dot + a4 * phi_dot * omega_r + b2 * u.pitch_force,
+                a5 * phi_dot * theta_dot + b3 * u.yaw_moment,
+            ),
+            position: x.velocity,
+            velocity: Vector3::new(
+                (c_phi * s_theta * c_psi + s_phi * s_psi) * thrust_accel,
+                (c_phi * s_theta * s_psi - s_phi * c_psi) * thrust_accel,
+                c_phi * c_theta * thrust_accel - self.params.gravity,
+            ),
+        }
+    }
+
+    /// One classical RK4 step over `dt` [s] with U and Ωr held (zero-order hold).
+    #[inline]
+    pub fn step(&self, x: &State<T>, u: &Input<T>, omega_r: T, dt: T) -> State<T> {
+        rk4_step(|s| self.derivative(&s, u, omega_r), *x, dt)
+    }
+}
+
+impl<T: Real> Default for Quadrotor<T> {
+    fn default() -> Self {
+        Self::paper()
+    }
+}

@@ -1,0 +1,161 @@
+//! Physical parameters of the quadrotor (MODEL.md §3, the paper's Table 1).
+
+use crate::error::{positive, Error};
+use crate::real::lit;
+use crate::Real;
+
+/// The physical parameters of a plus-configuration quadrotor, as data.
+///
+/// This is the description; [`Quadrotor::new`](crate::Quadrotor::new)
+/// validates it once and derives the model constants. With the `serde`
+/// feature, missing fields take the paper's values ([`Params::paper`]).
+///
+/// # Example
+/// ```
+/// use safb_core::{Params, Quadrotor};
+/// let heavier = Params::<f64> { mass: 0.8, ..Params::paper() };
+/// let quad = Quadrotor::new(heavier)?;
+/// assert_eq!(quad.params().mass, 0.8);
+/// # Ok::<(), safb_core::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(default, deny_unknown_fields, bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned")
+)]
+pub struct Params<T> {
+    /// g, gravitational acceleration [m/s²].
+    pub gravity: T,
+    /// m, mass [kg].
+    pub mass: T,
+    /// L, distance from a rotor to the centre of mass [m].
+    pub arm_length: T,
+    /// Ix, roll moment of inertia [kg·m²].
+    pub inertia_x: T,
+    /// Iy, pitch moment of inertia [kg·m²].
+    pub inertia_y: T,
+    /// Iz, yaw moment of inertia [kg·m²].
+    pub inertia_z: T,
+    /// Jr, rotor moment of inertia [kg·m²].
+    pub rotor_inertia: T,
+    /// b, thrust factor [N·s²]: a rotor at speed Ω gives thrust b·Ω².
+    pub thrust_factor: T,
+    /// d, drag factor [N·m·s²]: a rotor at speed Ω gives drag moment d·Ω².
+    pub drag_factor: T,
+    /// Ωmax, the largest rotor speed [rad/s]; `None` for no upper limit
+    /// (the paper gives none). Squared speeds are clipped to [0, Ωmax²].
+    pub max_rotor_speed: Option<T>,
+}
+
+impl<T: Real> Params<T> {
+    /// The paper's Table 1 as printed (Iz = 1.3e-3 kg·m²), no rotor limit.
+    pub fn paper() -> Self {
+        Self {
+            gravity: lit(9.81),
+            mass: lit(0.65),
+            arm_length: lit(0.23),
+            inertia_x: lit(7.5e-3),
+            inertia_y: lit(7.5e-3),
+            inertia_z: lit(1.3e-3),
+            rotor_inertia: lit(6.5e-5),
+            thrust_factor: lit(3.13e-5),
+            drag_factor: lit(7.5e-7),
+            max_rotor_speed: None,
+        }
+    }
+
+    /// The OS4 values of the paper's ref. [13] (Bouabdallah & Siegwart),
+    /// where Iz = 1.3e-2 kg·m²; otherwise as [`Params::paper`].
+    pub fn os4() -> Self {
+        Self { inertia_z: lit(1.3e-2), ..Self::paper() }
+    }
+
+    /// The rotor speed at hover, √(m g / 4b) [rad/s] (≈ 225.7 for the paper's values).
+    pub fn hover_rotor_speed(&self) -> T {
+        (self.mass * self.gravity / (lit::<T>(4.0) * self.thrust_factor)).sqrt()
+    }
+
+    /// The same parameters with Ωmax set for a thrust-to-weight ratio:
+    /// 4 b Ωmax² = ratio · m g. MODEL.md's documented default where a limit
+    /// is needed is a ratio of 2 (Ωmax ≈ 319 rad/s).
+    ///
+    /// ```
+    /// let p = safb_core::Params::<f64>::paper().with_thrust_to_weight(2.0);
+    /// assert!((p.max_rotor_speed.unwrap() - 319.2).abs() < 0.1);
+    /// ```
+    pub fn with_thrust_to_weight(self, ratio: T) -> Self {
+        Self { max_rotor_speed: Some(self.hover_rotor_speed() * ratio.sqrt()), ..self }
+    }
+
+    /// Checks every field: each physical quantity finite and > 0, and Ωmax,
+    /// where given, finite and > 0. The error names the first bad field.
+    pub fn validate(&self) -> Result<(), Error> {
+        positive("gravity", self.gravity)?;
+        positive("mass", self.mass)?;
+        positive("arm_length", self.arm_length)?;
+        positive("inertia_x", self.inertia_x)?;
+        positive("inertia_y", self.inertia_y)?;
+        positive("inertia_z", self.inertia_z)?;
+        positive("rotor_inertia", self.rotor_inertia)?;
+        positive("thrust_factor", self.thrust_factor)?;
+        positive("drag_factor", self.drag_factor)?;
+        if let Some(w) = self.max_rotor_speed {
+            positive("max_rotor_speed", w)?;
+        }
+        Ok(())
+    }
+}
+
+impl<T: Real> Default for Params<T> {
+    /// [`Params::paper`].
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+/// The constants of the simplified dynamics (MODEL.md §2), derived from
+/// [`Params`] once.
+///
+/// ```text
+/// a1 = (Iy − Iz)/Ix   a2 = Jr/Ix   a3 = (Iz − Ix)/Iy   a4 = Jr/Iy
+/// a5 = (Ix − Iy)/Iz   b1 = L/Ix    b2 = L/Iy          b3 = 1/Iz
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned"))]
+pub struct Coefficients<T> {
+    /// a1 = (Iy − Iz)/Ix.
+    pub a1: T,
+    /// a2 = Jr/Ix.
+    pub a2: T,
+    /// a3 = (Iz − Ix)/Iy.
+    pub a3: T,
+    /// a4 = Jr/Iy.
+    pub a4: T,
+    /// a5 = (Ix − Iy)/Iz.
+    pub a5: T,
+    /// b1 = L/Ix [1/(kg·m)].
+    pub b1: T,
+    /// b2 = L/Iy [1/(kg·m)].
+    pub b2: T,
+    /// b3 = 1/Iz [1/(kg·m²)].
+    pub b3: T,
+}
+
+impl<T: Real> Coefficients<T> {
+    /// Derives a1…a5, b1…b3 from the parameters (no validation: see
+    /// [`Params::validate`]).
+    pub fn from_params(p: &Params<T>) -> Self {
+        Self {
+            a1: (p.inertia_y - p.inertia_z) / p.inertia_x,
+            a2: p.rotor_inertia / p.inertia_x,
+            a3: (p.inertia_z - p.inertia_x) / p.inertia_y,
+            a4: p.rotor_inertia / p.inertia_y,
+            a5: (p.inertia_x - p.inertia_y) / p.inertia_z,
+            b1: p.arm_length / p.inertia_x,
+            b2: p.arm_length / p.inertia_y,
+            b3: T::one() / p.inertia_z,
+        }
+    }
+}

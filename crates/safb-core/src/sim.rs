@@ -1,0 +1,155 @@
+//! The discrete closed loop of MODEL.md §4.1 and its run driver.
+
+use crate::control::AdaptiveBackstepping;
+use crate::error::Error;
+use crate::model::Quadrotor;
+use crate::real::lit;
+use crate::state::{Input, State};
+use crate::{Estimates, Real};
+
+/// What one tick k saw and did: the row of a recorded run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned"))]
+pub struct Tick<T: Real> {
+    /// k, the tick index.
+    pub k: usize,
+    /// t_k = k·dt [s].
+    pub time: T,
+    /// x_k, the plant state at the tick.
+    pub state: State<T>,
+    /// Ωr_k, the residual rotor speed applied over the previous interval [rad/s].
+    pub omega_r: T,
+    /// Ū_k, the inputs the plant really gets over [t_k, t_k + dt) (after
+    /// clipping). On the row of [`ClosedLoop::peek`], what would be applied.
+    pub input: Input<T>,
+    /// φ̂_k, the estimates U_k was computed with (before this tick's adaptation).
+    pub estimates: Estimates<T>,
+    /// `true` when the rotors clipped the command.
+    pub saturated: bool,
+}
+
+/// A quadrotor, its controller and the plant state, stepped tick by tick
+/// in the order of MODEL.md §4.1.
+///
+/// # Example
+/// ```
+/// use safb_core::Scenario;
+/// let mut sim = Scenario::<f64>::paper(2).unwrap().closed_loop()?; // φ(0) = 0.1 rad
+/// let mut last = 0.0;
+/// sim.run(10_000, |tick| last = tick.state.attitude.x)?;           // 10 s at 1 kHz
+/// assert!(last.abs() < 1e-3 * 0.1);
+/// # Ok::<(), safb_core::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClosedLoop<T: Real> {
+    plant: Quadrotor<T>,
+    controller: AdaptiveBackstepping<T>,
+    state: State<T>,
+    omega_r: T,
+    k: usize,
+}
+
+impl<T: Real> ClosedLoop<T> {
+    /// A closed loop from the initial state x_0 (finite), with Ωr = 0
+    /// before the first tick. The plant is stepped at the controller's dt.
+    pub fn new(plant: Quadrotor<T>, controller: AdaptiveBackstepping<T>, initial: State<T>) -> Result<Self, Error> {
+        initial.check_finite()?;
+        Ok(Self { plant, controller, state: initial, omega_r: T::zero(), k: 0 })
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Quadrotor<T> {
+        &self.plant
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &AdaptiveBackstepping<T> {
+        &self.controller
+    }
+
+    /// The controller, mutable (to change set-points between ticks).
+    pub fn controller_mut(&mut self) -> &mut AdaptiveBackstepping<T> {
+        &mut self.controller
+    }
+
+    /// The current plant state x_k.
+    pub fn state(&self) -> &State<T> {
+        &self.state
+    }
+
+    /// Ωr applied over the last interval [rad/s].
+    pub fn omega_r(&self) -> T {
+        self.omega_r
+    }
+
+    /// The index k of the next tick.
+    pub fn tick_index(&self) -> usize {
+        self.k
+    }
+
+    /// t_k = k·dt [s].
+    pub fn time(&self) -> T {
+        lit::<T>(self.k as f64) * self.controller.dt()
+    }
+
+    /// One tick: (1) read x_k, Ωr_k; (2) U_k from the current estimates;
+    /// (3) rotor map, clip, Ū_k and the new Ωr; (4) φ̂_{k+1} from Ū_k;
+    /// (5) RK4 over dt with Ū_k and the new Ωr held. Returns the tick's row.
+    /// On error nothing has changed.
+    #[inline]
+    pub fn tick(&mut self) -> Result<Tick<T>, Error> {
+        let estimates = self.controller.estimates();
+        let cmd = self.controller.command(&self.state, self.omega_r)?;
+        let applied = self.plant.actuate(&cmd.input);
+        self.controller.adapt(&cmd, &applied.input)?;
+        let row = Tick {
+            k: self.k,
+            time: self.time(),
+            state: self.state,
+            omega_r: self.omega_r,
+            input: applied.input,
+            estimates,
+            saturated: applied.saturated,
+        };
+        self.state = self.plant.step(&self.state, &applied.input, applied.omega_r, self.controller.dt());
+        self.omega_r = applied.omega_r;
+        self.k += 1;
+        Ok(row)
+    }
+
+    /// The row the next tick would record, without applying anything:
+    /// x_k, φ̂_k and the (clipped) inputs the law computes from them.
+    pub fn peek(&self) -> Result<Tick<T>, Error> {
+        let cmd = self.controller.command(&self.state, self.omega_r)?;
+        let applied = self.plant.actuate(&cmd.input);
+        Ok(Tick {
+            k: self.k,
+            time: self.time(),
+            state: self.state,
+            omega_r: self.omega_r,
+            input: applied.input,
+            estimates: self.controller.estimates(),
+            saturated: applied.saturated,
+        })
+    }
+
+    /// Runs `steps` ticks and hands each row to `record`, then the final
+    /// row ([`peek`](Self::peek) at x_N): `steps + 1` rows in all, no
+    /// allocation. Stops at the first error.
+    pub fn run(&mut self, steps: usize, mut record: impl FnMut(&Tick<T>)) -> Result<(), Error> {
+        for _ in 0..steps {
+            record(&self.tick()?);
+        }
+        record(&self.peek()?);
+        Ok(())
+    }
+
+    /// [`run`](Self::run), collected: `steps + 1` rows.
+    #[cfg(feature = "std")]
+    pub fn simulate(&mut self, steps: usize) -> Result<std::vec::Vec<Tick<T>>, Error> {
+        let mut rows = std::vec::Vec::with_capacity(steps.saturating_add(1));
+        self.run(steps, |row| rows.push(*row))?;
+        Ok(rows)
+    }
+}
