@@ -137,7 +137,7 @@ impl<T: Real> Scenario<T> {
     pub fn steps(&self) -> Result<usize, Error> {
         let duration = positive("duration", self.duration)?;
         let dt = positive("dt", self.dt)?;
-        let n = to_f64(duration / dt).round();
+        let n = to_f64((duration / dt).round());
         if !(1.0..=4_294_967_296.0).contains(&n) {
             return Err(Error::InvalidParameter {
                 name: "duration",
