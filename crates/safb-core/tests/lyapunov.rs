@@ -24,7 +24,9 @@
 //! max|q̇| ≤ |q̇_k| + (|a| + d)·dt over the tick.
 //! The forward-Euler adaptation moves φ̂j by dt·γj·q̇_k·Yj,k where the plant
 //! integrates q̇(t)·Yj(t): the mismatch lifts V by ≤ |φ̃j|·dt·|Δ(q̇ Yj)|, and
-//! the step itself adds (Δφ̂j)²/(2γj). We allow
+//! the step itself adds (Δφ̂j)²/(2γj); and an estimate moves by whole ulps
+//! (its compensated sum rounds into it), which moves φ̃j²/(2γj) by up to
+//! (|φ̃j| + ulp)·ulp/γj. We allow
 //! ΔV_k ≤ 2 (A_k + dt·max|q̇|·d_k + adaptation terms) (the factor covers
 //! higher orders), plus 8 ε V_k and (ε q0)² for the rounding of V itself. Over the run the excited channel's V must fall by
 //! three orders of magnitude.
@@ -117,8 +119,15 @@ fn adaptation<T: Float>(k: &Tick<T>, n: &Tick<T>, truth: &Estimates<T>, s: &Scen
         let tilde = (truth.phi[j] - k.estimates.phi[j]).to();
         let step = (n.estimates.phi[j] - k.estimates.phi[j]).to();
         let gamma = s.gains.gamma[j].to();
-        let euler = if gamma > 0.0 { step * step / (2.0 * gamma) } else { 0.0 };
-        tilde.abs() * dt * (d1[j] - d0[j]).abs() + euler
+        if gamma == 0.0 {
+            return 0.0;
+        }
+        let euler = step * step / (2.0 * gamma);
+        // An estimate is resolved to an ulp (its compensated sum rounds into
+        // it a whole ulp at a time): V's term φ̃²/(2γ) moves by up to
+        // (|φ̃| + ulp)·ulp/γ when it does.
+        let ulp = 2.0 * T::EPS * k.estimates.phi[j].to().abs();
+        tilde.abs() * dt * (d1[j] - d0[j]).abs() + euler + (tilde.abs() + ulp) * ulp / gamma
     };
     [term(0) + term(1) + term(2), term(3) + term(4) + term(5), term(6) + term(7), term(8) + term(9)]
 }

@@ -159,10 +159,10 @@ impl<T: Real> AdaptiveBackstepping<T> {
     pub fn set_estimates(&mut self, estimates: Estimates<T>) -> Result<(), Error> {
         estimates.validate()?;
         let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = estimates.phi;
-        (self.roll.b_hat, self.roll.theta_hat) = (p1, Vector2::new(p2, p3));
-        (self.pitch.b_hat, self.pitch.theta_hat) = (p4, Vector2::new(p5, p6));
-        (self.yaw.b_hat, self.yaw.theta_hat) = (p7, Vector1::new(p8));
-        (self.altitude.b_hat, self.altitude.theta_hat) = (p10, Vector1::new(p9));
+        self.roll.set_estimates(p1, Vector2::new(p2, p3));
+        self.pitch.set_estimates(p4, Vector2::new(p5, p6));
+        self.yaw.set_estimates(p7, Vector1::new(p8));
+        self.altitude.set_estimates(p10, Vector1::new(p9));
         Ok(())
     }
 
@@ -220,7 +220,8 @@ impl<T: Real> AdaptiveBackstepping<T> {
     }
 
     /// Step (4) of the tick: advances φ̂ (and the integral states) by forward
-    /// Euler over dt, with the errors and regressors of `cmd` and the inputs
+    /// Euler over dt (compensated sums, so that steps below an ulp of the
+    /// estimate still count in f32), with the errors and regressors of `cmd` and the inputs
     /// `applied` that the plant really gets (Ū_k; pass `cmd.input` when
     /// nothing clips). Refuses a non-finite `applied`, changing nothing.
     #[inline]

@@ -81,10 +81,48 @@ pub(crate) struct ChannelLaw<T: Real, const N: usize> {
     pub theta_hat: SVector<T, N>,
     /// ξ, the integral of e1.
     pub xi: T,
+    /// The low-order parts of b̂, θ̂, ξ lost to rounding (compensated sums).
+    pub carry: Carry<T, N>,
     pub reference: Reference<T>,
 }
 
+/// The rounding carried by the compensated (Kahan) sums of the estimates.
+///
+/// With the paper's γ = 0.01 at dt = 1 ms an adaptation step is
+/// γ·dt·(driver) ~ 1e-8, below half an f32 ulp of φ̂9 = 9.81 (4.8e-7): a
+/// plain `+=` would drop every step and freeze the f32 estimates. The
+/// carry keeps what rounding removed and feeds it back on the next step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Carry<T: Real, const N: usize> {
+    pub b_hat: T,
+    pub theta_hat: SVector<T, N>,
+    pub xi: T,
+}
+
+impl<T: Real, const N: usize> Carry<T, N> {
+    pub fn zero() -> Self {
+        Self { b_hat: T::zero(), theta_hat: SVector::zeros(), xi: T::zero() }
+    }
+}
+
+/// `sum += inc`, compensated: `carry` holds the rounding error of the sum.
+#[inline(always)]
+fn accumulate<T: Real>(sum: &mut T, carry: &mut T, inc: T) {
+    let y = inc - *carry;
+    let t = *sum + y;
+    *carry = (t - *sum) - y;
+    *sum = t;
+}
+
 impl<T: Real, const N: usize> ChannelLaw<T, N> {
+    /// Replaces the estimates, dropping the rounding carried for the old ones.
+    pub fn set_estimates(&mut self, b_hat: T, theta_hat: SVector<T, N>) {
+        self.b_hat = b_hat;
+        self.theta_hat = theta_hat;
+        self.carry.b_hat = T::zero();
+        self.carry.theta_hat = SVector::zeros();
+    }
+
     /// The paper's law on one channel: rate gain c, no position step, no
     /// integral, no sliding term, a constant set-point.
     pub fn paper(
@@ -105,6 +143,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             b_hat,
             theta_hat,
             xi: zero,
+            carry: Carry::zero(),
             reference: Reference::constant(setpoint),
         }
     }
@@ -139,13 +178,21 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     }
 
     /// Forward-Euler step of the estimates and ξ over `dt`, driven by the
-    /// command's errors and regressor and by the u the plant really got.
+    /// command's errors and regressor and by the u the plant really got
+    /// (compensated sums, see [`Carry`]).
     #[inline]
     pub fn adapt(&mut self, cmd: &ChannelCommand<T, N>, u_applied: T, dt: T) {
         let step = dt * cmd.e2;
-        self.b_hat += self.gamma_b * u_applied * step;
-        self.theta_hat += self.gamma.component_mul(&cmd.regressor) * step;
-        self.xi += dt * cmd.e1;
+        accumulate(&mut self.b_hat, &mut self.carry.b_hat, self.gamma_b * u_applied * step);
+        for ((theta, carry), (&gamma, &y)) in self
+            .theta_hat
+            .iter_mut()
+            .zip(self.carry.theta_hat.iter_mut())
+            .zip(self.gamma.iter().zip(cmd.regressor.iter()))
+        {
+            accumulate(theta, carry, gamma * y * step);
+        }
+        accumulate(&mut self.xi, &mut self.carry.xi, dt * cmd.e1);
     }
 
     /// V = ½e1² + ½kI ξ² + ½e2² + Σ θ̃²/(2γ) + b̃²/(2γb), with θ̃ = θ − θ̂
