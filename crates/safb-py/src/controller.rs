@@ -1,0 +1,194 @@
+//! The paper's controller: `AdaptiveBackstepping` and its `Command`.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use safb_core::{AdaptiveBackstepping, Command, Estimates, Quadrotor};
+
+use crate::convert::{array1, finite_vector, input, state, vector};
+use crate::errors::{type_error, CoreResultExt};
+use crate::plant::PyQuadrotor;
+use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint};
+
+/// The paper's adaptive backstepping law (MODEL.md §4, sign-corrected): a
+/// PD with unit position gain plus adaptive cancellation of the couplings,
+/// four decoupled channels, ten estimates φ̂1…φ̂10 adapted by forward Euler
+/// at the control period `dt`.
+///
+/// `estimates` default to the true values of `params` (default: the paper's
+/// Table 1); `gains` default to `Gains()`.
+#[pyclass(name = "AdaptiveBackstepping", module = "safb")]
+pub struct PyAdaptiveBackstepping {
+    inner: AdaptiveBackstepping<f64>,
+}
+
+/// The ten estimates from a `Params`/`Quadrotor` (their true values) or a 10-vector.
+fn estimates_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Estimates<f64>> {
+    if let Ok(p) = obj.cast::<PyParams>() {
+        let quad = Quadrotor::new(p.get().inner).py()?;
+        return Ok(Estimates::true_values(&quad));
+    }
+    if let Ok(q) = obj.cast::<PyQuadrotor>() {
+        return Ok(Estimates::true_values(&q.get().inner));
+    }
+    Ok(Estimates { phi: vector::<10>(obj, what)? })
+}
+
+#[pymethods]
+impl PyAdaptiveBackstepping {
+    #[new]
+    #[pyo3(signature = (*, gains = None, params = None, estimates = None, setpoint = None, dt = 1e-3))]
+    fn new(
+        gains: Option<PyGains>,
+        params: Option<PyParams>,
+        estimates: Option<&Bound<'_, PyAny>>,
+        setpoint: Option<PySetpoint>,
+        dt: f64,
+    ) -> PyResult<Self> {
+        let estimates = match (estimates, params) {
+            (Some(_), Some(_)) => {
+                return Err(type_error(
+                    "give either estimates or params (whose true values are the estimates), not both",
+                ))
+            }
+            (Some(e), None) => estimates_arg(e, "estimates")?,
+            (None, p) => {
+                Estimates::true_values(&Quadrotor::new(p.map_or_else(safb_core::Params::paper, |p| p.inner)).py()?)
+            }
+        };
+        let gains = gains.map_or_else(safb_core::Gains::default, |g| g.inner);
+        let setpoint = setpoint.map_or_else(safb_core::Setpoint::default, |s| s.inner);
+        Ok(Self { inner: AdaptiveBackstepping::paper(estimates, &gains, setpoint, dt).py()? })
+    }
+
+    /// One tick without a mixer: U_k from the state `x` (paper order or a
+    /// `safb.State`) and the residual rotor speed `omega_r` [rad/s], then
+    /// the estimates advanced with U_k. Returns U1…U4.
+    #[pyo3(signature = (x, omega_r = 0.0))]
+    fn update<'py>(
+        &mut self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        omega_r: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = state(x, "x")?;
+        let u = self.inner.update(&x, omega_r).py()?;
+        Ok(array1(py, &u.to_array()))
+    }
+
+    /// U_k from the state and Ωr, changing nothing; pass the result (and
+    /// what the rotors really gave) to `adapt`.
+    #[pyo3(signature = (x, omega_r = 0.0))]
+    fn command(&self, x: &Bound<'_, PyAny>, omega_r: f64) -> PyResult<PyCommand> {
+        let x = state(x, "x")?;
+        Ok(PyCommand { inner: self.inner.command(&x, omega_r).py()? })
+    }
+
+    /// Advances the estimates by one period with the errors of `command` and
+    /// the inputs `applied` that the plant really got (default: the command's).
+    #[pyo3(signature = (command, applied = None))]
+    fn adapt(&mut self, command: &PyCommand, applied: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let applied = match applied {
+            Some(a) => input(a, "applied")?,
+            None => command.inner.input,
+        };
+        self.inner.adapt(&command.inner, &applied).py()
+    }
+
+    /// φ̂1…φ̂10, a new float64 array; assign a 10-vector to replace them.
+    #[getter]
+    fn get_estimates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.estimates().phi)
+    }
+
+    #[setter]
+    fn set_estimates(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let phi = finite_vector::<10>(value, "estimates")?;
+        self.inner.set_estimates(Estimates { phi }).py()
+    }
+
+    /// The constant set-points; assign a `Setpoint` to change them.
+    #[getter]
+    fn get_setpoint(&self) -> PySetpoint {
+        PySetpoint { inner: self.inner.setpoint() }
+    }
+
+    #[setter]
+    fn set_setpoint(&mut self, value: PySetpoint) -> PyResult<()> {
+        self.inner.set_setpoint(value.inner).py()
+    }
+
+    /// The gains.
+    #[getter]
+    fn gains(&self) -> PyGains {
+        PyGains { inner: *self.inner.gains() }
+    }
+
+    /// The control period dt [s].
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.dt()
+    }
+
+    /// Each channel's Lyapunov value V (roll, pitch, yaw, altitude) at the
+    /// state `x`, against the true estimates `truth` (a `Params`, a
+    /// `Quadrotor` or a 10-vector φ1…φ10).
+    #[pyo3(signature = (x, *, truth))]
+    fn lyapunov<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        truth: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = crate::convert::finite_state(x, "x")?;
+        let truth = estimates_arg(truth, "truth")?;
+        crate::convert::check_finite(&truth.phi, "truth")?;
+        Ok(array1(py, &self.inner.lyapunov(&x, &truth)))
+    }
+
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        let d = PyDict::new(py);
+        d.set_item("gains", self.gains())?;
+        d.set_item("estimates", self.inner.estimates().phi.to_vec())?;
+        d.set_item("setpoint", self.get_setpoint())?;
+        d.set_item("dt", self.inner.dt())?;
+        Ok((PyTuple::empty(py), d))
+    }
+
+    fn __copy__(&self) -> Self {
+        Self { inner: self.inner }
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        Self { inner: self.inner }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "AdaptiveBackstepping(gains={}, estimates={}, setpoint={}, dt={})",
+            self.gains().__repr__(),
+            py_list(&self.inner.estimates().phi),
+            self.get_setpoint().__repr__(),
+            py_float(self.inner.dt())
+        )
+    }
+}
+
+/// One tick's command U_k, with what `AdaptiveBackstepping.adapt` needs.
+#[pyclass(name = "Command", module = "safb", frozen)]
+pub struct PyCommand {
+    inner: Command<f64>,
+}
+
+#[pymethods]
+impl PyCommand {
+    /// U1…U4, the commanded inputs.
+    #[getter]
+    fn input<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.input.to_array())
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Command(input={})", py_list(&self.inner.input.to_array()))
+    }
+}

@@ -1,0 +1,47 @@
+//! # safb-py
+//!
+//! The Python face of `safb-core`: argument conversion, one error mapping,
+//! and thin wrappers named like the Python classes. No numerics of its own —
+//! every model evaluation, control law and integration step is the core's.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`errors`] | `safb.SafbError` and the one conversion from `safb_core::Error` |
+//! | [`convert`] | float64 vectors, matrices, states and inputs from Python |
+//! | [`types`] | `Params`, `Gains`, `Setpoint`, `State` |
+//! | [`plant`] | `Quadrotor`, `Actuation` |
+//! | [`controller`] | `AdaptiveBackstepping`, `Command` |
+//! | [`scenario`] | `Scenario` (TOML/JSON files), `PaperFigure`, `paper_figures` |
+//! | [`sim`] | `simulate`, `simulate_batch`, `SimulationResult`, `BatchResult` |
+
+pub mod controller;
+pub mod convert;
+pub mod errors;
+pub mod plant;
+pub mod scenario;
+pub mod sim;
+pub mod types;
+
+/// Adaptive backstepping control of quadrotor UAVs (the Rust core, `safb._safb`).
+#[pyo3::pymodule]
+mod _safb {
+    use pyo3::prelude::*;
+
+    #[pymodule_export]
+    use crate::controller::{PyAdaptiveBackstepping, PyCommand};
+    #[pymodule_export]
+    use crate::plant::{PyActuation, PyQuadrotor};
+    #[pymodule_export]
+    use crate::scenario::{paper_figures, PyPaperFigure, PyScenario};
+    #[pymodule_export]
+    use crate::sim::{simulate, simulate_batch, PyBatchResult, PySimulationResult};
+    #[pymodule_export]
+    use crate::types::{PyGains, PyParams, PySetpoint, PyState};
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("SafbError", m.py().get_type::<crate::errors::SafbError>())?;
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        Ok(())
+    }
+}

@@ -1,0 +1,188 @@
+//! The plant: `Quadrotor` (ẋ = f(x, U, Ωr), RK4 step, rotor map) and `Actuation`.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use safb_core::{Estimates, Quadrotor};
+
+use crate::convert::{array1, finite_scalar, finite_state, finite_vector, input};
+use crate::errors::{value_error, CoreResultExt};
+use crate::types::{py_float, py_list, PyParams};
+
+/// The validated quadrotor model (MODEL.md §2). All arrays float64; states
+/// in the paper's order x1…x12 (a `safb.State` is accepted too), inputs
+/// U1…U4. Non-finite arguments are refused with `ValueError`.
+#[pyclass(name = "Quadrotor", module = "safb", frozen, from_py_object)]
+#[derive(Clone)]
+pub struct PyQuadrotor {
+    /// The core model.
+    pub inner: Quadrotor<f64>,
+}
+
+#[pymethods]
+impl PyQuadrotor {
+    #[new]
+    #[pyo3(signature = (params = None))]
+    fn new(params: Option<PyParams>) -> PyResult<Self> {
+        let params = params.map_or_else(safb_core::Params::paper, |p| p.inner);
+        Ok(Self { inner: Quadrotor::new(params).py()? })
+    }
+
+    /// The parameters.
+    #[getter]
+    fn params(&self) -> PyParams {
+        PyParams { inner: *self.inner.params() }
+    }
+
+    /// The derived constants a1…a5, b1…b3 (MODEL.md §2), as a dict.
+    #[getter]
+    fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let k = self.inner.coefficients();
+        let d = PyDict::new(py);
+        for (name, v) in [
+            ("a1", k.a1),
+            ("a2", k.a2),
+            ("a3", k.a3),
+            ("a4", k.a4),
+            ("a5", k.a5),
+            ("b1", k.b1),
+            ("b2", k.b2),
+            ("b3", k.b3),
+        ] {
+            d.set_item(name, v)?;
+        }
+        Ok(d)
+    }
+
+    /// The true values of the ten estimates φ1…φ10 for this plant (MODEL.md §4).
+    fn true_estimates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &Estimates::true_values(&self.inner).phi)
+    }
+
+    /// dx/dt in the paper's order, for state `x`, inputs `u` = U1…U4 and the
+    /// residual rotor speed `omega_r` [rad/s].
+    #[pyo3(signature = (x, u, *, omega_r = 0.0))]
+    fn derivative<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        omega_r: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = finite_state(x, "x")?;
+        let u = input(u, "u")?;
+        let omega_r = finite_scalar(omega_r, "omega_r")?;
+        Ok(array1(py, &self.inner.derivative(&x, &u, omega_r).to_paper_array()))
+    }
+
+    /// One classical RK4 step over `dt` [s] with `u` and `omega_r` held;
+    /// returns the next state in the paper's order.
+    #[pyo3(signature = (x, u, *, omega_r = 0.0, dt = 1e-3))]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        omega_r: f64,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = finite_state(x, "x")?;
+        let u = input(u, "u")?;
+        let omega_r = finite_scalar(omega_r, "omega_r")?;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(value_error(format!("dt is {dt}: it must be finite and > 0")));
+        }
+        Ok(array1(py, &self.inner.step(&x, &u, omega_r, dt).to_paper_array()))
+    }
+
+    /// The squared rotor speeds Ω1²…Ω4² that give `u` exactly (unclipped).
+    fn rotor_speeds_squared<'py>(&self, py: Python<'py>, u: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let u = input(u, "u")?;
+        Ok(array1(py, self.inner.rotor_speeds_squared(&u).as_slice()))
+    }
+
+    /// Squared speeds clipped to [0, Ωmax²]: `(clipped, saturated)`.
+    fn clip_speeds_squared<'py>(
+        &self,
+        py: Python<'py>,
+        speeds_squared: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, bool)> {
+        let w = finite_vector::<4>(speeds_squared, "speeds_squared")?;
+        let (clipped, saturated) = self.inner.clip_speeds_squared(&w.into());
+        Ok((array1(py, clipped.as_slice()), saturated))
+    }
+
+    /// The inputs U1…U4 and Ωr produced by non-negative squared speeds:
+    /// `(u, omega_r)`.
+    fn rotor_output<'py>(
+        &self,
+        py: Python<'py>,
+        speeds_squared: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+        let w = finite_vector::<4>(speeds_squared, "speeds_squared")?;
+        if let Some(i) = w.iter().position(|&v| v < 0.0) {
+            return Err(value_error(format!("speeds_squared[{i}] is negative: squared speeds must be >= 0")));
+        }
+        let (u, omega_r) = self.inner.rotor_output(&w.into());
+        Ok((array1(py, &u.to_array()), omega_r))
+    }
+
+    /// Command → squared speeds → clip → what the plant really gets.
+    fn actuate(&self, u: &Bound<'_, PyAny>) -> PyResult<PyActuation> {
+        let u = input(u, "u")?;
+        Ok(PyActuation { inner: self.inner.actuate(&u) })
+    }
+
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        let d = PyDict::new(py);
+        d.set_item("params", self.params())?;
+        Ok((PyTuple::empty(py), d))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Quadrotor(params={})", self.params().__repr__())
+    }
+}
+
+/// What the rotors really deliver for a command: the clipped squared
+/// speeds, the inputs they give, their Ωr and whether anything clipped.
+#[pyclass(name = "Actuation", module = "safb", frozen)]
+pub struct PyActuation {
+    /// The core value.
+    pub inner: safb_core::Actuation<f64>,
+}
+
+#[pymethods]
+impl PyActuation {
+    /// Ω1²…Ω4² after clipping [rad²/s²].
+    #[getter]
+    fn speeds_squared<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.speeds_squared.as_slice())
+    }
+    /// Ū = U1…U4 that the clipped speeds give.
+    #[getter]
+    fn input<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.input.to_array())
+    }
+    /// Ωr of the clipped speeds [rad/s].
+    #[getter]
+    fn omega_r(&self) -> f64 {
+        self.inner.omega_r
+    }
+    /// True when any squared speed was clipped.
+    #[getter]
+    fn saturated(&self) -> bool {
+        self.inner.saturated
+    }
+
+    fn __repr__(&self) -> String {
+        let a = &self.inner;
+        format!(
+            "Actuation(speeds_squared={}, input={}, omega_r={}, saturated={})",
+            py_list(a.speeds_squared.as_slice()),
+            py_list(&a.input.to_array()),
+            py_float(a.omega_r),
+            if a.saturated { "True" } else { "False" }
+        )
+    }
+}

@@ -1,0 +1,603 @@
+//! Closed-loop runs: `simulate`, `simulate_batch` and their result objects.
+//!
+//! A run of N ticks records rows k = 0, every, 2·every, … and always the
+//! final row k = N, each row as in the core's `ClosedLoop::run` (and the
+//! reproduction CSV): t_k, x_k, the applied inputs Ū_k, Ωr_k, φ̂_k and
+//! whether the rotors clipped. Rows are written straight into
+//! preallocated buffers with the GIL released; the batch runs on rayon.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
+
+use numpy::ndarray::{Array2, Array3, ArrayView1, ArrayView2, Axis};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use rayon::prelude::*;
+use safb_core::{Error, Scenario, State};
+
+use crate::convert::matrix;
+use crate::errors::{config_error, core_error, type_error, value_error};
+use crate::scenario::PyScenario;
+use crate::types::{py_float, py_list, PyParams, PyState};
+
+/// Widths of a row's blocks.
+const NX: usize = 12;
+const NU: usize = 4;
+const NE: usize = 10;
+
+/// Which ticks a run records.
+#[derive(Clone, Copy)]
+struct Layout {
+    steps: usize,
+    every: usize,
+    rows: usize,
+}
+
+impl Layout {
+    fn new(steps: usize, every: i64) -> PyResult<Self> {
+        let every = usize::try_from(every)
+            .ok()
+            .filter(|&e| e >= 1)
+            .ok_or_else(|| value_error(format!("every is {every}: it must be an integer >= 1")))?;
+        let rows = steps / every + 1 + usize::from(steps % every != 0);
+        Ok(Self { steps, every, rows })
+    }
+
+    fn records(&self, k: usize) -> bool {
+        k % self.every == 0 || k == self.steps
+    }
+
+    /// The recorded tick indices.
+    fn ticks(&self) -> Vec<i64> {
+        let mut k: Vec<i64> = (0..=self.steps).step_by(self.every).map(|k| k as i64).collect();
+        if self.steps % self.every != 0 {
+            k.push(self.steps as i64);
+        }
+        k
+    }
+}
+
+/// A zeroed buffer of `len` values, or `MemoryError` (never an abort).
+fn zeros<T: Clone + Default>(len: Option<usize>) -> PyResult<Vec<T>> {
+    let too_big = || {
+        pyo3::exceptions::PyMemoryError::new_err(
+            "the recording does not fit in memory: record fewer ticks (every=...) or fewer runs",
+        )
+    };
+    let len = len.ok_or_else(too_big)?;
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| too_big())?;
+    v.resize(len, T::default());
+    Ok(v)
+}
+
+/// One run's slices of the output buffers.
+struct RunOut<'a> {
+    t: &'a mut [f64],
+    x: &'a mut [f64],
+    u: &'a mut [f64],
+    estimates: &'a mut [f64],
+    omega_r: &'a mut [f64],
+    saturated: &'a mut [bool],
+}
+
+/// Where a run stopped, for the error message.
+struct RunError {
+    error: Error,
+    tick: usize,
+    dt: f64,
+}
+
+impl RunError {
+    fn message(&self) -> String {
+        format!(
+            "the run stopped at tick {} (t = {} s): {}",
+            self.tick,
+            py_float(self.tick as f64 * self.dt),
+            self.error
+        )
+    }
+}
+
+/// Runs one scenario, writing the recorded rows into `out`.
+fn record_run(scenario: &Scenario<f64>, layout: Layout, out: RunOut<'_>) -> Result<(), RunError> {
+    let dt = scenario.dt;
+    let mut sim = scenario.closed_loop().map_err(|error| RunError { error, tick: 0, dt })?;
+    let mut t = out.t.iter_mut();
+    let mut x = out.x.chunks_exact_mut(NX);
+    let mut u = out.u.chunks_exact_mut(NU);
+    let mut e = out.estimates.chunks_exact_mut(NE);
+    let mut w = out.omega_r.iter_mut();
+    let mut s = out.saturated.iter_mut();
+    let mut next_tick = 0usize;
+    sim.run(layout.steps, |tick| {
+        next_tick = tick.k + 1;
+        if layout.records(tick.k) {
+            if let (Some(t), Some(x), Some(u), Some(e), Some(w), Some(s)) =
+                (t.next(), x.next(), u.next(), e.next(), w.next(), s.next())
+            {
+                *t = tick.time;
+                x.copy_from_slice(&tick.state.to_paper_array());
+                u.copy_from_slice(&tick.input.to_array());
+                e.copy_from_slice(&tick.estimates.phi);
+                *w = tick.omega_r;
+                *s = tick.saturated;
+            }
+        }
+    })
+    .map_err(|error| RunError { error, tick: next_tick, dt })
+}
+
+/// The recorded blocks of M runs, flat.
+struct Buffers {
+    t: Vec<f64>,
+    x: Vec<f64>,
+    u: Vec<f64>,
+    estimates: Vec<f64>,
+    omega_r: Vec<f64>,
+    saturated: Vec<bool>,
+}
+
+impl Buffers {
+    fn new(runs: usize, rows: usize) -> PyResult<Self> {
+        let n = runs.checked_mul(rows);
+        let times = |w: usize| n.and_then(|n| n.checked_mul(w));
+        Ok(Self {
+            t: zeros(n)?,
+            x: zeros(times(NX))?,
+            u: zeros(times(NU))?,
+            estimates: zeros(times(NE))?,
+            omega_r: zeros(n)?,
+            saturated: zeros(n)?,
+        })
+    }
+}
+
+fn shape_error(e: numpy::ndarray::ShapeError) -> PyErr {
+    value_error(e.to_string())
+}
+
+// --------------------------------------------------------------------------------------------
+// simulate
+
+/// Runs a scenario in Rust (GIL released) and returns its recorded rows.
+#[pyfunction]
+#[pyo3(signature = (scenario, *, every = 1))]
+pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: i64) -> PyResult<PySimulationResult> {
+    let scenario = scenario.inner;
+    let layout = Layout::new(scenario.steps().map_err(core_error)?, every)?;
+    let mut b = Buffers::new(1, layout.rows)?;
+    let outcome = py.detach(|| {
+        let out = RunOut {
+            t: &mut b.t,
+            x: &mut b.x,
+            u: &mut b.u,
+            estimates: &mut b.estimates,
+            omega_r: &mut b.omega_r,
+            saturated: &mut b.saturated,
+        };
+        record_run(&scenario, layout, out)
+    });
+    outcome.map_err(|e| core_error_message(&e))?;
+    let r = layout.rows;
+    Ok(PySimulationResult {
+        t: b.t.into_pyarray(py).unbind(),
+        k: layout.ticks().into_pyarray(py).unbind(),
+        x: Array2::from_shape_vec((r, NX), b.x).map_err(shape_error)?.into_pyarray(py).unbind(),
+        u: Array2::from_shape_vec((r, NU), b.u).map_err(shape_error)?.into_pyarray(py).unbind(),
+        estimates: Array2::from_shape_vec((r, NE), b.estimates).map_err(shape_error)?.into_pyarray(py).unbind(),
+        omega_r: b.omega_r.into_pyarray(py).unbind(),
+        saturated: b.saturated.into_pyarray(py).unbind(),
+    })
+}
+
+fn core_error_message(e: &RunError) -> PyErr {
+    crate::errors::SafbError::new_err(e.message())
+}
+
+// --------------------------------------------------------------------------------------------
+// simulate_batch
+
+/// Runs M scenarios in parallel in Rust (GIL released) and stacks them.
+#[pyfunction]
+#[pyo3(signature = (scenarios, *, initial_states = None, params = None, every = 1, threads = None))]
+pub fn simulate_batch(
+    py: Python<'_>,
+    scenarios: &Bound<'_, PyAny>,
+    initial_states: Option<&Bound<'_, PyAny>>,
+    params: Option<&Bound<'_, PyAny>>,
+    every: i64,
+    threads: Option<i64>,
+) -> PyResult<PyBatchResult> {
+    let runs = batch_scenarios(scenarios, initial_states, params)?;
+    let first = runs.first().ok_or_else(|| value_error("simulate_batch needs at least one run"))?;
+    let steps = first.steps().map_err(core_error)?;
+    let dt = first.dt;
+    for (i, s) in runs.iter().enumerate() {
+        s.closed_loop().map_err(|e| config_error(format!("run {i}: {e}")))?;
+        if s.steps().map_err(core_error)? != steps || s.dt != dt {
+            return Err(value_error(format!(
+                "run {i} has dt = {} and {} ticks, run 0 has dt = {} and {steps}: runs must share dt and duration to stack",
+                py_float(s.dt),
+                s.steps().unwrap_or(0),
+                py_float(dt)
+            )));
+        }
+    }
+    let pool = match threads {
+        None => None,
+        Some(n) => {
+            let n = usize::try_from(n).ok().filter(|&n| n >= 1).ok_or_else(|| {
+                value_error(format!("threads is {n}: it must be an integer >= 1 (or None for all cores)"))
+            })?;
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?,
+            )
+        }
+    };
+    let layout = Layout::new(steps, every)?;
+    let (m, r) = (runs.len(), layout.rows);
+    let mut b = Buffers::new(m, r)?;
+    let outcome = py.detach(|| {
+        let Buffers { t, x, u, estimates, omega_r, saturated } = &mut b;
+        let runs = &runs;
+        let mut work = move || {
+            let chunks = (
+                t.par_chunks_mut(r),
+                x.par_chunks_mut(r * NX),
+                u.par_chunks_mut(r * NU),
+                estimates.par_chunks_mut(r * NE),
+                omega_r.par_chunks_mut(r),
+                saturated.par_chunks_mut(r),
+            );
+            let results: Vec<Result<(), RunError>> = (runs.par_iter(), chunks.into_par_iter())
+                .into_par_iter()
+                .map(|(s, (t, x, u, estimates, omega_r, saturated))| {
+                    record_run(s, layout, RunOut { t, x, u, estimates, omega_r, saturated })
+                })
+                .collect();
+            results.into_iter().enumerate().find_map(|(i, res)| res.err().map(|e| (i, e)))
+        };
+        match &pool {
+            Some(pool) => pool.install(work),
+            None => work(),
+        }
+    });
+    if let Some((i, e)) = outcome {
+        return Err(crate::errors::SafbError::new_err(format!("run {i}: {}", e.message())));
+    }
+    let t: Vec<f64> = b.t.get(..r).map(<[f64]>::to_vec).unwrap_or_default();
+    Ok(PyBatchResult {
+        t: t.into_pyarray(py).unbind(),
+        k: layout.ticks().into_pyarray(py).unbind(),
+        x: Array3::from_shape_vec((m, r, NX), b.x).map_err(shape_error)?.into_pyarray(py).unbind(),
+        u: Array3::from_shape_vec((m, r, NU), b.u).map_err(shape_error)?.into_pyarray(py).unbind(),
+        estimates: Array3::from_shape_vec((m, r, NE), b.estimates).map_err(shape_error)?.into_pyarray(py).unbind(),
+        omega_r: Array2::from_shape_vec((m, r), b.omega_r).map_err(shape_error)?.into_pyarray(py).unbind(),
+        saturated: Array2::from_shape_vec((m, r), b.saturated).map_err(shape_error)?.into_pyarray(py).unbind(),
+    })
+}
+
+/// The M scenarios of a batch: `scenarios` (one, broadcast, or a sequence)
+/// with per-run `initial_states` (M, 12) and/or `params` (M Params) laid over.
+fn batch_scenarios(
+    scenarios: &Bound<'_, PyAny>,
+    initial_states: Option<&Bound<'_, PyAny>>,
+    params: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<Scenario<f64>>> {
+    let base: Vec<Scenario<f64>> = if let Ok(s) = scenarios.cast::<PyScenario>() {
+        vec![s.get().inner]
+    } else {
+        let list: Vec<PyScenario> = scenarios
+            .extract()
+            .map_err(|_| type_error("scenarios must be a Scenario or a sequence of Scenario objects".to_string()))?;
+        list.into_iter().map(|s| s.inner).collect()
+    };
+    let states: Option<Vec<[f64; 12]>> = initial_states.map(|x| matrix::<12>(x, "initial_states")).transpose()?;
+    let params: Option<Vec<PyParams>> = params
+        .map(|p| p.extract().map_err(|_| type_error("params must be a sequence of Params objects")))
+        .transpose()?;
+    let mut lengths = vec![("scenarios", base.len())];
+    if let Some(s) = &states {
+        lengths.push(("initial_states", s.len()));
+    }
+    if let Some(p) = &params {
+        lengths.push(("params", p.len()));
+    }
+    let m = lengths.iter().map(|&(_, n)| n).max().unwrap_or(0);
+    for &(name, n) in &lengths {
+        if n != m && !(name == "scenarios" && n == 1) {
+            let all: Vec<String> = lengths.iter().map(|(k, n)| format!("{k}: {n}")).collect();
+            return Err(value_error(format!(
+                "batch lengths disagree ({}): give M of each, or one scenario",
+                all.join(", ")
+            )));
+        }
+    }
+    (0..m)
+        .map(|i| {
+            let mut s = base.get(i).or(base.first()).copied().ok_or_else(|| value_error("no scenario"))?;
+            if let Some(x) = states.as_ref().and_then(|v| v.get(i)) {
+                s.initial_state = State::from_paper_array(*x);
+            }
+            if let Some(p) = params.as_ref().and_then(|v| v.get(i)) {
+                s.params = p.inner;
+            }
+            Ok(s)
+        })
+        .collect()
+}
+
+// --------------------------------------------------------------------------------------------
+// Results
+
+/// One run's recorded rows as float64 arrays: `t` (R,), `k` (R,) tick
+/// indices, `x` (R, 12) in the paper's order, `u` (R, 4) the applied inputs,
+/// `estimates` (R, 10), `omega_r` (R,) and `saturated` (R,). With every
+/// tick recorded, R = N + 1 and row k is the reproduction CSV's row k.
+#[pyclass(name = "SimulationResult", module = "safb", frozen)]
+pub struct PySimulationResult {
+    /// t_k [s].
+    #[pyo3(get)]
+    t: Py<PyArray1<f64>>,
+    /// k, the tick index of each row.
+    #[pyo3(get)]
+    k: Py<PyArray1<i64>>,
+    /// x_k in the paper's order x1…x12.
+    #[pyo3(get)]
+    x: Py<PyArray2<f64>>,
+    /// Ū_k = U1…U4 applied over [t_k, t_k + dt) (on the last row: what the law computes).
+    #[pyo3(get)]
+    u: Py<PyArray2<f64>>,
+    /// φ̂_k, the estimates U_k was computed with.
+    #[pyo3(get)]
+    estimates: Py<PyArray2<f64>>,
+    /// Ωr_k, applied over the previous interval [rad/s].
+    #[pyo3(get)]
+    omega_r: Py<PyArray1<f64>>,
+    /// Whether the rotors clipped U_k.
+    #[pyo3(get)]
+    saturated: Py<PyArray1<bool>>,
+}
+
+fn expect_shape(name: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
+    if got == want {
+        Ok(())
+    } else {
+        Err(value_error(format!("{name} must have shape {want:?}, got {got:?}")))
+    }
+}
+
+#[pymethods]
+impl PySimulationResult {
+    #[new]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated))]
+    fn new(
+        t: Bound<'_, PyArray1<f64>>,
+        k: Bound<'_, PyArray1<i64>>,
+        x: Bound<'_, PyArray2<f64>>,
+        u: Bound<'_, PyArray2<f64>>,
+        estimates: Bound<'_, PyArray2<f64>>,
+        omega_r: Bound<'_, PyArray1<f64>>,
+        saturated: Bound<'_, PyArray1<bool>>,
+    ) -> PyResult<Self> {
+        let r = t.len();
+        expect_shape("k", k.shape(), &[r])?;
+        expect_shape("x", x.shape(), &[r, NX])?;
+        expect_shape("u", u.shape(), &[r, NU])?;
+        expect_shape("estimates", estimates.shape(), &[r, NE])?;
+        expect_shape("omega_r", omega_r.shape(), &[r])?;
+        expect_shape("saturated", saturated.shape(), &[r])?;
+        Ok(Self {
+            t: t.unbind(),
+            k: k.unbind(),
+            x: x.unbind(),
+            u: u.unbind(),
+            estimates: estimates.unbind(),
+            omega_r: omega_r.unbind(),
+            saturated: saturated.unbind(),
+        })
+    }
+
+    /// The number of recorded rows.
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.t.bind(py).len()
+    }
+
+    /// The state of the last recorded row (the final state x_N).
+    #[getter]
+    fn final_state(&self, py: Python<'_>) -> PyResult<PyState> {
+        let x = self.x.bind(py).try_readonly().map_err(|e| value_error(e.to_string()))?;
+        let view = x.as_array();
+        let last = view.rows().into_iter().last().ok_or_else(|| value_error("the result has no rows"))?;
+        let mut a = [0.0; 12];
+        a.iter_mut().zip(last.iter()).for_each(|(d, s)| *d = *s);
+        Ok(PyState { inner: State::from_paper_array(a) })
+    }
+
+    /// The rows in the reproduction CSV format (header
+    /// `t,x1,…,x12,U1,…,U4,phi1,…,phi10`, Rust `{:?}` floats): written to
+    /// `path`, or returned as a string when `path` is None.
+    #[pyo3(signature = (path = None))]
+    fn to_csv(&self, py: Python<'_>, path: Option<PathBuf>) -> PyResult<Option<String>> {
+        let t = self.t.bind(py).try_readonly().map_err(|e| value_error(e.to_string()))?;
+        let x = self.x.bind(py).try_readonly().map_err(|e| value_error(e.to_string()))?;
+        let u = self.u.bind(py).try_readonly().map_err(|e| value_error(e.to_string()))?;
+        let e = self.estimates.bind(py).try_readonly().map_err(|e| value_error(e.to_string()))?;
+        let text = csv(t.as_array(), x.as_array(), u.as_array(), e.as_array());
+        match path {
+            None => Ok(Some(text)),
+            Some(p) => {
+                let io = |err: std::io::Error| pyo3::exceptions::PyOSError::new_err(format!("{}: {err}", p.display()));
+                let mut f = std::io::BufWriter::new(std::fs::File::create(&p).map_err(io)?);
+                f.write_all(text.as_bytes()).map_err(io)?;
+                f.flush().map_err(io)?;
+                Ok(None)
+            }
+        }
+    }
+
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        let d = PyDict::new(py);
+        d.set_item("t", &self.t)?;
+        d.set_item("k", &self.k)?;
+        d.set_item("x", &self.x)?;
+        d.set_item("u", &self.u)?;
+        d.set_item("estimates", &self.estimates)?;
+        d.set_item("omega_r", &self.omega_r)?;
+        d.set_item("saturated", &self.saturated)?;
+        Ok((PyTuple::empty(py), d))
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let t = self.t.bind(py);
+        let r = t.len();
+        let span = match (t.get_owned(0), r.checked_sub(1).and_then(|i| t.get_owned(i))) {
+            (Some(a), Some(b)) => format!("{}..{} s", py_float(a), py_float(b)),
+            _ => "empty".into(),
+        };
+        let final_attitude = self.final_state(py).map(|s| py_list(s.inner.attitude.as_slice())).unwrap_or_default();
+        let clipped =
+            self.saturated.bind(py).try_readonly().map(|s| s.as_array().iter().filter(|&&v| v).count()).unwrap_or(0);
+        format!(
+            "SimulationResult(rows={r}, t={span}, x: ({r}, 12), u: ({r}, 4), estimates: ({r}, 10), \
+             final attitude={final_attitude}, saturated rows={clipped})"
+        )
+    }
+}
+
+/// The CSV text of a run's rows.
+fn csv(t: ArrayView1<'_, f64>, x: ArrayView2<'_, f64>, u: ArrayView2<'_, f64>, e: ArrayView2<'_, f64>) -> String {
+    let mut s = String::from("t");
+    (1..=NX).for_each(|i| write!(s, ",x{i}").unwrap_or(()));
+    (1..=NU).for_each(|i| write!(s, ",U{i}").unwrap_or(()));
+    (1..=NE).for_each(|i| write!(s, ",phi{i}").unwrap_or(()));
+    s.push('\n');
+    s.reserve(t.len() * 27 * 22);
+    for (((t, x), u), e) in t.iter().zip(x.rows()).zip(u.rows()).zip(e.rows()) {
+        let _ = write!(s, "{t:?}");
+        for v in x.iter().chain(u.iter()).chain(e.iter()) {
+            let _ = write!(s, ",{v:?}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// M runs stacked: `t` (R,) and `k` (R,) shared, `x` (M, R, 12), `u` (M, R, 4),
+/// `estimates` (M, R, 10), `omega_r` (M, R), `saturated` (M, R).
+/// `batch[i]` is run i as a `SimulationResult`.
+#[pyclass(name = "BatchResult", module = "safb", frozen)]
+pub struct PyBatchResult {
+    /// t_k [s], shared by every run.
+    #[pyo3(get)]
+    t: Py<PyArray1<f64>>,
+    /// The recorded tick indices.
+    #[pyo3(get)]
+    k: Py<PyArray1<i64>>,
+    /// x, (M, R, 12).
+    #[pyo3(get)]
+    x: Py<PyArray3<f64>>,
+    /// Ū, (M, R, 4).
+    #[pyo3(get)]
+    u: Py<PyArray3<f64>>,
+    /// φ̂, (M, R, 10).
+    #[pyo3(get)]
+    estimates: Py<PyArray3<f64>>,
+    /// Ωr, (M, R).
+    #[pyo3(get)]
+    omega_r: Py<PyArray2<f64>>,
+    /// Clipped, (M, R).
+    #[pyo3(get)]
+    saturated: Py<PyArray2<bool>>,
+}
+
+#[pymethods]
+impl PyBatchResult {
+    #[new]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated))]
+    fn new(
+        t: Bound<'_, PyArray1<f64>>,
+        k: Bound<'_, PyArray1<i64>>,
+        x: Bound<'_, PyArray3<f64>>,
+        u: Bound<'_, PyArray3<f64>>,
+        estimates: Bound<'_, PyArray3<f64>>,
+        omega_r: Bound<'_, PyArray2<f64>>,
+        saturated: Bound<'_, PyArray2<bool>>,
+    ) -> PyResult<Self> {
+        let r = t.len();
+        let m = x.shape().first().copied().unwrap_or(0);
+        expect_shape("k", k.shape(), &[r])?;
+        expect_shape("x", x.shape(), &[m, r, NX])?;
+        expect_shape("u", u.shape(), &[m, r, NU])?;
+        expect_shape("estimates", estimates.shape(), &[m, r, NE])?;
+        expect_shape("omega_r", omega_r.shape(), &[m, r])?;
+        expect_shape("saturated", saturated.shape(), &[m, r])?;
+        Ok(Self {
+            t: t.unbind(),
+            k: k.unbind(),
+            x: x.unbind(),
+            u: u.unbind(),
+            estimates: estimates.unbind(),
+            omega_r: omega_r.unbind(),
+            saturated: saturated.unbind(),
+        })
+    }
+
+    /// M, the number of runs.
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.x.bind(py).shape().first().copied().unwrap_or(0)
+    }
+
+    /// Run `i` (negative counts from the end) as a `SimulationResult` (copies).
+    fn __getitem__(&self, py: Python<'_>, i: isize) -> PyResult<PySimulationResult> {
+        let m = self.__len__(py);
+        let idx = if i < 0 { i.checked_add_unsigned(m) } else { Some(i) };
+        let idx = idx
+            .and_then(|i| usize::try_from(i).ok())
+            .filter(|&i| i < m)
+            .ok_or_else(|| pyo3::exceptions::PyIndexError::new_err(format!("run {i} out of range for {m} runs")))?;
+        let ro = |e: numpy::BorrowError| value_error(e.to_string());
+        let x = self.x.bind(py).try_readonly().map_err(ro)?;
+        let u = self.u.bind(py).try_readonly().map_err(ro)?;
+        let e = self.estimates.bind(py).try_readonly().map_err(ro)?;
+        let w = self.omega_r.bind(py).try_readonly().map_err(ro)?;
+        let s = self.saturated.bind(py).try_readonly().map_err(ro)?;
+        let t = self.t.bind(py).try_readonly().map_err(ro)?;
+        let k = self.k.bind(py).try_readonly().map_err(ro)?;
+        Ok(PySimulationResult {
+            t: t.as_array().to_owned().into_pyarray(py).unbind(),
+            k: k.as_array().to_owned().into_pyarray(py).unbind(),
+            x: x.as_array().index_axis(Axis(0), idx).to_owned().into_pyarray(py).unbind(),
+            u: u.as_array().index_axis(Axis(0), idx).to_owned().into_pyarray(py).unbind(),
+            estimates: e.as_array().index_axis(Axis(0), idx).to_owned().into_pyarray(py).unbind(),
+            omega_r: w.as_array().index_axis(Axis(0), idx).to_owned().into_pyarray(py).unbind(),
+            saturated: s.as_array().index_axis(Axis(0), idx).to_owned().into_pyarray(py).unbind(),
+        })
+    }
+
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        let d = PyDict::new(py);
+        d.set_item("t", &self.t)?;
+        d.set_item("k", &self.k)?;
+        d.set_item("x", &self.x)?;
+        d.set_item("u", &self.u)?;
+        d.set_item("estimates", &self.estimates)?;
+        d.set_item("omega_r", &self.omega_r)?;
+        d.set_item("saturated", &self.saturated)?;
+        Ok((PyTuple::empty(py), d))
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let m = self.__len__(py);
+        let t = self.t.bind(py);
+        let r = t.len();
+        let end = r.checked_sub(1).and_then(|i| t.get_owned(i)).map_or("?".into(), py_float);
+        format!("BatchResult(runs={m}, rows={r}, t=0.0..{end} s, x: ({m}, {r}, 12), u: ({m}, {r}, 4), estimates: ({m}, {r}, 10))")
+    }
+}

@@ -1,0 +1,61 @@
+"""safb: adaptive backstepping control of quadrotor UAVs.
+
+A thin Python face over the Rust core (``safb-core``): every model
+evaluation, control law and integration step runs in Rust. Arrays are
+float64; states are in the paper's order x1…x12 =
+(φ, φ̇, θ, θ̇, ψ, ψ̇, z, ż, x, ẋ, y, ẏ), inputs U1…U4, estimates φ̂1…φ̂10.
+Inertial frame z up, Euler angles Z-Y-X, SI units.
+
+Quick start::
+
+    import safb
+    result = safb.simulate(safb.Scenario.paper(2))   # φ(0) = 0.1 rad, 10 s at 1 kHz
+    result.t.shape, result.x.shape                   # (10001,), (10001, 12)
+"""
+
+from safb._safb import (
+    Actuation,
+    AdaptiveBackstepping,
+    BatchResult,
+    Command,
+    Gains,
+    PaperFigure,
+    Params,
+    Quadrotor,
+    SafbError,
+    Scenario,
+    Setpoint,
+    SimulationResult,
+    State,
+    __version__,
+    paper_figures,
+    simulate,
+    simulate_batch,
+)
+
+#: The paper's state order, x1…x12, as names.
+STATE_NAMES = ("phi", "phi_dot", "theta", "theta_dot", "psi", "psi_dot", "z", "z_dot", "x", "x_dot", "y", "y_dot")
+#: The inputs U1…U4, as names.
+INPUT_NAMES = ("thrust", "roll_force", "pitch_force", "yaw_moment")
+
+__all__ = [
+    "Actuation",
+    "AdaptiveBackstepping",
+    "BatchResult",
+    "Command",
+    "Gains",
+    "INPUT_NAMES",
+    "PaperFigure",
+    "Params",
+    "Quadrotor",
+    "STATE_NAMES",
+    "SafbError",
+    "Scenario",
+    "Setpoint",
+    "SimulationResult",
+    "State",
+    "__version__",
+    "paper_figures",
+    "simulate",
+    "simulate_batch",
+]

@@ -1,0 +1,206 @@
+"""The ``safb`` command line.
+
+``safb reproduce [--out DIR]``
+    Runs the paper's nine scenarios (figures 2–10) and writes, per figure,
+    ``figNN.csv`` (the format of the Rust ``reproduce`` example) and
+    ``figNN.png`` (with matplotlib, ``pip install safb[plot]``), then
+    ``summary.md``, the table of residuals beside the paper's claims, which
+    it also prints.
+
+``safb simulate CONFIG [--csv FILE] [--plot FILE] [--every K]``
+    Runs a scenario file (TOML or JSON; see ``safb.Scenario.load``).
+
+Everything numeric runs in the Rust core; this module only arranges files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+import numpy as np
+
+import safb
+
+_SYMBOL = {"phi": "φ", "theta": "θ", "psi": "ψ"}
+_PLOT_HINT = "matplotlib is not installed: install it with `pip install 'safb[plot]'` (from a clone: `pip install '.[plot]'`)"
+
+
+def _pyplot() -> Optional[Any]:
+    """matplotlib.pyplot on the Agg backend, or None when matplotlib is missing."""
+    try:
+        import matplotlib
+    except ImportError:
+        return None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _num(v: float) -> str:
+    return f"{v:g}"
+
+
+def gains_label(gains: safb.Gains) -> str:
+    """The gains the paper's law uses (c2, c4, c6, c8 and γ1…γ10), as text."""
+    c = gains.c
+    rate = ", ".join(f"c{i} = {_num(c[i - 1])}" for i in (2, 4, 6, 8))
+    gamma = gains.gamma
+    if np.all(gamma == gamma[0]):
+        adapt = f"γ1…γ10 = {_num(gamma[0])}"
+    else:
+        adapt = "γ = [" + ", ".join(_num(g) for g in gamma) + "]"
+    return f"{rate}; {adapt}"
+
+
+def plot_figure(plt: Any, fig: safb.PaperFigure, result: safb.SimulationResult, path: Path) -> None:
+    """The excited angle against time, like the paper's figure."""
+    symbol = _SYMBOL[fig.angle_name]
+    scenario = fig.scenario()
+    f, ax = plt.subplots(figsize=(7.0, 4.2), dpi=110)
+    ax.plot(result.t, result.x[:, fig.state_index], color="C0", lw=1.8, label=f"{symbol}(t)")
+    ax.axhline(0.0, color="0.5", lw=0.8, ls="--", label="set-point")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel(f"{fig.channel} angle {symbol} [rad]")
+    ax.set_xlim(result.t[0], result.t[-1])
+    ax.set_title(f"Figure {fig.figure}: {fig.channel} regulation from {symbol}(0) = {_num(fig.initial_angle)} rad")
+    residual = fig.residual_percent(result.final_state)
+    ax.text(
+        0.98,
+        0.95,
+        f"{gains_label(scenario.gains)}\ndt = {_num(scenario.dt * 1e3)} ms, residual at "
+        f"{_num(result.t[-1])} s: {residual:.3f} % (paper: {_num(fig.claimed_residual_percent)} %)",
+        transform=ax.transAxes,
+        ha="right",
+        va="top",
+        fontsize=8,
+        bbox={"boxstyle": "round", "fc": "white", "ec": "0.8"},
+    )
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="center right", fontsize=8)
+    f.tight_layout()
+    f.savefig(path)
+    plt.close(f)
+
+
+def summary_table(rows: Sequence[tuple]) -> str:
+    """The residual table, in the Rust ``reproduce`` example's layout."""
+    lines = [
+        "| figure | initial condition | residual at 10 s [% of initial] | paper's claim [%] |",
+        "|---|---|---|---|",
+    ]
+    for fig, residual in rows:
+        symbol = _SYMBOL[fig.angle_name]
+        lines.append(
+            f"| {fig.figure} | {symbol}(0) = {fig.initial_angle!r} rad | {residual:.4f} | "
+            f"{_num(fig.claimed_residual_percent)} |"
+        )
+    return "\n".join(lines)
+
+
+def reproduce(out: Path) -> int:
+    out.mkdir(parents=True, exist_ok=True)
+    plt = _pyplot()
+    rows = []
+    for fig in safb.paper_figures():
+        result = safb.simulate(fig.scenario())
+        result.to_csv(out / f"fig{fig.figure:02d}.csv")
+        if plt is not None:
+            plot_figure(plt, fig, result, out / f"fig{fig.figure:02d}.png")
+        rows.append((fig, fig.residual_percent(result.final_state)))
+    table = summary_table(rows)
+    summary = (
+        "# safb: the paper's figures 2–10, reproduced\n\n"
+        "Each run: the paper's Table 1, all estimates starting at their true values, "
+        "γ1…γ10 = 0.01, set-points zero, 10 s at dt = 1 ms (MODEL.md §5). The residual is "
+        "|angle(10 s)| as a percentage of the initial angle.\n\n"
+        f"{table}\n\n"
+        "Every excited channel has c = 2 with unit position gain, so the law as printed gives the "
+        "same residual for all nine figures; the paper's 0.4 % / 0.1 % split does not follow "
+        "from its own law (MODEL.md §5). The numbers are what the law gives, not tuned to the paper's.\n"
+    )
+    (out / "summary.md").write_text(summary, encoding="utf-8")
+    print(table)
+    what = "fig02.csv … fig10.csv" + (", fig02.png … fig10.png" if plt is not None else "")
+    print(f"\nwrote {out}/{{{what}}} and {out}/summary.md")
+    if plt is None:
+        print(f"PNG figures skipped: {_PLOT_HINT}", file=sys.stderr)
+    return 0
+
+
+def plot_run(plt: Any, result: safb.SimulationResult, title: str, path: Path) -> None:
+    """Attitude and position against time."""
+    f, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.0, 6.0), dpi=110, sharex=True)
+    for i, name in ((0, "φ roll"), (2, "θ pitch"), (4, "ψ yaw")):
+        ax1.plot(result.t, result.x[:, i], lw=1.4, label=name)
+    ax1.set_ylabel("angle [rad]")
+    ax1.set_title(title)
+    ax1.grid(True, alpha=0.3)
+    ax1.legend(fontsize=8)
+    for i, name in ((8, "x"), (10, "y"), (6, "z")):
+        ax2.plot(result.t, result.x[:, i], lw=1.4, label=name)
+    ax2.set_xlabel("time t [s]")
+    ax2.set_ylabel("position [m]")
+    ax2.grid(True, alpha=0.3)
+    ax2.legend(fontsize=8)
+    f.tight_layout()
+    f.savefig(path)
+    plt.close(f)
+
+
+def simulate_file(config: Path, csv: Optional[Path], plot: Optional[Path], every: int) -> int:
+    plt = None
+    if plot is not None:
+        plt = _pyplot()
+        if plt is None:
+            print(f"safb: error: --plot needs matplotlib; {_PLOT_HINT}", file=sys.stderr)
+            return 1
+    scenario = safb.Scenario.load(config)
+    result = safb.simulate(scenario, every=every)
+    final = result.final_state
+    print(f"{config}: {scenario.steps} ticks of {_num(scenario.dt)} s ({_num(scenario.duration)} s), {len(result)} rows")
+    print(f"gains: {gains_label(scenario.gains)}")
+    print(f"final attitude (φ, θ, ψ) [rad]: {np.array2string(final.attitude, precision=6)}")
+    print(f"final position (x, y, z) [m]:   {np.array2string(final.position, precision=6)}")
+    print(f"rows with clipped rotors: {int(result.saturated.sum())}")
+    if csv is not None:
+        result.to_csv(csv)
+        print(f"wrote {csv}")
+    if plot is not None and plt is not None:
+        plot_run(plt, result, f"{config.name}: {gains_label(scenario.gains)}", plot)
+        print(f"wrote {plot}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="safb", description="Adaptive backstepping control of quadrotor UAVs (Rust core, Python face)."
+    )
+    parser.add_argument("--version", action="version", version=f"safb {safb.__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    rep = sub.add_parser("reproduce", help="run the paper's figures 2-10 and write CSVs, PNGs and summary.md")
+    rep.add_argument("--out", type=Path, default=Path("figures"), metavar="DIR", help="output directory (default: figures)")
+    sim = sub.add_parser("simulate", help="run a scenario file (TOML or JSON)")
+    sim.add_argument("config", type=Path, metavar="CONFIG", help="scenario file, .toml or .json")
+    sim.add_argument("--csv", type=Path, metavar="FILE", help="write the rows in the reproduction CSV format")
+    sim.add_argument("--plot", type=Path, metavar="FILE", help="write a PNG of attitude and position (needs matplotlib)")
+    sim.add_argument("--every", type=int, default=1, metavar="K", help="record every K-th tick (default 1)")
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "reproduce":
+            return reproduce(args.out)
+        return simulate_file(args.config, args.csv, args.plot, args.every)
+    except (ValueError, TypeError, OSError) as e:
+        print(f"safb: error: {e}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
