@@ -1,0 +1,101 @@
+//! A tick allocates nothing: a counting global allocator around the
+//! system one, and zero allocations, reallocations and deallocations over
+//! many closed-loop ticks (and a whole `run`), for f32 and f64.
+//!
+//! The counters are process-wide, so this binary holds a single test: no
+//! other test thread can allocate inside the measured region. The test
+//! first checks that the counter sees a deliberate allocation, so the zero
+//! cannot pass vacuously.
+
+#![allow(clippy::expect_used)]
+
+use std::alloc::System;
+use std::hint::black_box;
+
+use safb_core::{AdaptiveBackstepping, Estimates, Gains, Params, Quadrotor, Real, Scenario, Setpoint, State};
+use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
+
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+/// Ticks per measured stretch: 10 s at 1 kHz.
+const TICKS: usize = 10_000;
+
+/// A moving closed loop (all three angles and the altitude off their
+/// set-points, rotors limited so the clip path runs) and figure 2.
+fn scenarios<T: Real>() -> [Scenario<T>; 2] {
+    let lit = |x: f64| -> T { nalgebra::convert(x) };
+    let mut moving = Scenario::<T> {
+        params: Params::paper().with_thrust_to_weight(lit(2.0)),
+        gains: Gains::paper_pitch_yaw(),
+        ..Scenario::default()
+    };
+    moving.initial_state.attitude = nalgebra::Vector3::new(lit(0.3), lit(-0.2), lit(0.25));
+    moving.initial_state.position.z = lit(-0.5);
+    [moving, Scenario::paper(2).unwrap_or_default()]
+}
+
+/// Allocations, reallocations and deallocations while `f` runs.
+fn heap_ops<R>(f: impl FnOnce() -> R) -> (usize, R) {
+    let region = Region::new(GLOBAL);
+    let out = f();
+    let s = region.change();
+    (s.allocations + s.reallocations + s.deallocations, out)
+}
+
+fn ticks_allocate_nothing<T: Real>(name: &str) {
+    for scenario in scenarios::<T>() {
+        let mut sim = scenario.closed_loop().expect("scenario builds");
+        let (ops, ran) = heap_ops(|| {
+            (0..TICKS).try_for_each(|_| {
+                sim.tick().map(|t| {
+                    black_box(t);
+                })
+            })
+        });
+        ran.expect("the ticks run");
+        assert_eq!(ops, 0, "{name}: {TICKS} ticks of ClosedLoop::tick touched the heap");
+
+        let mut sim = scenario.closed_loop().expect("scenario builds");
+        let (ops, ran) = heap_ops(|| {
+            sim.run(TICKS, |t| {
+                black_box(t);
+            })
+        });
+        ran.expect("the run runs");
+        assert_eq!(ops, 0, "{name}: ClosedLoop::run over {TICKS} ticks touched the heap");
+    }
+
+    // The pieces a firmware loop calls by hand, with a mixer in between.
+    let quad = Quadrotor::<T>::new(Params::paper().with_thrust_to_weight(nalgebra::convert(2.0))).expect("params");
+    let dt: T = nalgebra::convert(1e-3);
+    let mut ctrl =
+        AdaptiveBackstepping::paper(Estimates::true_values(&quad), &Gains::paper_pitch_yaw(), Setpoint::default(), dt)
+            .expect("controller");
+    let mut x = State::<T>::zeros();
+    x.attitude.x = nalgebra::convert(0.2);
+    let mut omega_r = T::zero();
+    let (ops, ran) = heap_ops(|| {
+        (0..TICKS).try_for_each(|_| {
+            let cmd = ctrl.command(&x, omega_r)?;
+            let applied = quad.actuate(&cmd.input);
+            ctrl.adapt(&cmd, &applied.input)?;
+            x = quad.step(&x, &applied.input, applied.omega_r, dt);
+            omega_r = applied.omega_r;
+            ctrl.update(black_box(&x), omega_r).map(drop)
+        })
+    });
+    ran.expect("the hand-written loop runs");
+    assert_eq!(ops, 0, "{name}: command/actuate/adapt/step/update touched the heap");
+}
+
+#[test]
+fn closed_loop_ticks_allocate_nothing() {
+    // The counter is live: a deliberate allocation is seen.
+    let (ops, boxed) = heap_ops(|| black_box(Box::new(1_u64)));
+    drop(boxed);
+    assert!(ops >= 1, "the counting allocator is not installed");
+
+    ticks_allocate_nothing::<f32>("f32");
+    ticks_allocate_nothing::<f64>("f64");
+}
