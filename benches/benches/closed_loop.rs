@@ -1,0 +1,51 @@
+//! `closed_loop/tick/{f32,f64}`: one whole tick of MODEL.md §4.1 (command,
+//! rotor map with clipping, adaptation, RK4), replaying the first second of
+//! a moving closed loop; and `closed_loop/sim_10s/{f32,f64}`: the paper's
+//! figure 2, 10 s at 1 kHz, nothing recorded.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use safb_benches::{moving_closed_loop, time_cycling, TRAJECTORY_TICKS};
+use safb_core::{Real, Scenario};
+
+mod common;
+
+fn closed_loop<T: Real>(c: &mut Criterion, name: &str) {
+    let (Ok(fresh), Some(fig2)) = (moving_closed_loop::<T>(), Scenario::<T>::paper(2)) else {
+        eprintln!("closed_loop/*/{name}: the bench scenario failed to build");
+        return;
+    };
+    // One pass of the replay must run clean, or the bench would time errors.
+    let mut check = fresh;
+    if (0..TRAJECTORY_TICKS).any(|_| check.tick().is_err()) {
+        eprintln!("closed_loop/tick/{name}: the bench trajectory fails");
+        return;
+    }
+    let passes = [(); TRAJECTORY_TICKS];
+    let mut group = c.benchmark_group("closed_loop");
+    group.bench_function(BenchmarkId::new("tick", name), |b| {
+        b.iter_custom(|iters| {
+            time_cycling(iters, &passes, &fresh, |sim, _| {
+                let _ = black_box(sim.tick());
+            })
+        })
+    });
+    let Ok(steps) = fig2.steps() else { return };
+    group.bench_function(BenchmarkId::new("sim_10s", name), |b| {
+        b.iter(|| {
+            let Ok(mut sim) = black_box(&fig2).closed_loop() else { return None };
+            let ran = sim.run(steps, |_| ());
+            Some((ran, *sim.state()))
+        })
+    });
+    group.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    closed_loop::<f32>(c, "f32");
+    closed_loop::<f64>(c, "f64");
+}
+
+criterion_group! { name = group; config = common::config(); targets = benches }
+criterion_main!(group);
