@@ -58,6 +58,11 @@ mod scenarios;
 mod sim;
 mod state;
 
+/// The README's Rust examples, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
+
 pub use control::{AdaptiveBackstepping, Command, Estimates, Gains, Setpoint};
 pub use error::{Channel, Error};
 pub use model::Quadrotor;
