@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh clone: installs what the tests need,
 # then runs the Rust tests (unit, integration, doc tests), the no_std link
-# check, and pytest against the installed Python package.
+# check, the no-panic link check, and pytest against the installed Python
+# package.
 #
 #   bash scripts/test.sh
 set -euo pipefail
@@ -24,6 +25,9 @@ if rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf; 
 else
     echo "thumbv7em-none-eabihf not installed (rustup target add thumbv7em-none-eabihf): host check only"
 fi
+
+echo "== no panic: #[no_panic] on the f32/f64 control path (tick, command, adapt, step, actuate), release build"
+cargo run --quiet --release --manifest-path crates/safb-nopanic-check/Cargo.toml
 
 echo "== pytest (against the installed package, from outside the source tree)"
 cd "$(mktemp -d)"

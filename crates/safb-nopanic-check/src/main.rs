@@ -1,0 +1,68 @@
+//! Each function below is one step of the control path for a concrete
+//! scalar; `#[no_panic]` fails the link if the optimised code can panic.
+
+use no_panic::no_panic;
+use safb_core::{AdaptiveBackstepping, ClosedLoop, Command, Error, Input, Quadrotor, Scenario, State, Tick};
+
+macro_rules! checked {
+    ($t:ty, $tick:ident, $command:ident, $adapt:ident, $step:ident, $actuate:ident) => {
+        #[no_panic]
+        #[inline(never)]
+        fn $tick(sim: &mut ClosedLoop<$t>) -> Result<Tick<$t>, Error> {
+            sim.tick()
+        }
+        #[no_panic]
+        #[inline(never)]
+        fn $command(ctrl: &AdaptiveBackstepping<$t>, x: &State<$t>, omega_r: $t) -> Result<Command<$t>, Error> {
+            ctrl.command(x, omega_r)
+        }
+        #[no_panic]
+        #[inline(never)]
+        fn $adapt(ctrl: &mut AdaptiveBackstepping<$t>, cmd: &Command<$t>, applied: &Input<$t>) -> Result<(), Error> {
+            ctrl.adapt(cmd, applied)
+        }
+        #[no_panic]
+        #[inline(never)]
+        fn $step(quad: &Quadrotor<$t>, x: &State<$t>, u: &Input<$t>, omega_r: $t, dt: $t) -> State<$t> {
+            quad.step(x, u, omega_r, dt)
+        }
+        #[no_panic]
+        #[inline(never)]
+        fn $actuate(quad: &Quadrotor<$t>, u: &Input<$t>) -> safb_core::Actuation<$t> {
+            quad.actuate(u)
+        }
+    };
+}
+
+checked!(f32, tick_f32, command_f32, adapt_f32, step_f32, actuate_f32);
+checked!(f64, tick_f64, command_f64, adapt_f64, step_f64, actuate_f64);
+
+fn main() -> Result<(), Error> {
+    macro_rules! exercise {
+        ($t:ty, $tick:ident, $command:ident, $adapt:ident, $step:ident, $actuate:ident) => {{
+            let scenario = Scenario::<$t>::paper(std::hint::black_box(2))
+                .ok_or(Error::NonFiniteCommand { channel: safb_core::Channel::Roll })?;
+            let mut sim = scenario.closed_loop()?;
+            let mut ctrl = *sim.controller();
+            let quad = *sim.plant();
+            let x = *sim.state();
+            let cmd = $command(&ctrl, &x, 0.0)?;
+            let applied = $actuate(&quad, &cmd.input);
+            $adapt(&mut ctrl, &cmd, &applied.input)?;
+            let next = $step(&quad, &x, &applied.input, applied.omega_r, scenario.dt);
+            for _ in 0..1000 {
+                $tick(&mut sim)?;
+            }
+            println!(
+                "{}: after 1 s φ = {:.6} rad (one manual step: {:.6})",
+                stringify!($t),
+                sim.state().attitude.x,
+                next.attitude.x
+            );
+        }};
+    }
+    exercise!(f32, tick_f32, command_f32, adapt_f32, step_f32, actuate_f32);
+    exercise!(f64, tick_f64, command_f64, adapt_f64, step_f64, actuate_f64);
+    println!("no panic path in the control path (tick, command, adapt, step, actuate) for f32 and f64");
+    Ok(())
+}
