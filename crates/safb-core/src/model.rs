@@ -91,7 +91,7 @@ impl<T: Real> Quadrotor<T> {
         }
     }
 
-    /// One classical RK4 step over `dt` [s] with U and Ωr held (zero-order hold).
+    /// One classical RK4 step over `dt` \[s\] with U and Ωr held (zero-order hold).
     #[inline]
     pub fn step(&self, x: &State<T>, u: &Input<T>, omega_r: T, dt: T) -> State<T> {
         rk4_step(|s| self.derivative(&s, u, omega_r), *x, dt)

@@ -27,9 +27,9 @@ use crate::Real;
 pub struct Params<T> {
     /// g, gravitational acceleration [m/s²].
     pub gravity: T,
-    /// m, mass [kg].
+    /// m, mass \[kg\].
     pub mass: T,
-    /// L, distance from a rotor to the centre of mass [m].
+    /// L, distance from a rotor to the centre of mass \[m\].
     pub arm_length: T,
     /// Ix, roll moment of inertia [kg·m²].
     pub inertia_x: T,
@@ -65,7 +65,7 @@ impl<T: Real> Params<T> {
         }
     }
 
-    /// The OS4 values of the paper's ref. [13] (Bouabdallah & Siegwart),
+    /// The OS4 values of the paper's ref. \[13\] (Bouabdallah & Siegwart),
     /// where Iz = 1.3e-2 kg·m²; otherwise as [`Params::paper`].
     pub fn os4() -> Self {
         Self { inertia_z: lit(1.3e-2), ..Self::paper() }

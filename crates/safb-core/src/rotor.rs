@@ -1,4 +1,4 @@
-//! The rotor map of the plus configuration (MODEL.md §2, ref. [13]) and clipping.
+//! The rotor map of the plus configuration (MODEL.md §2, ref. \[13\]) and clipping.
 
 use nalgebra::Vector4;
 

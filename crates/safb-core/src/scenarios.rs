@@ -30,9 +30,9 @@ pub struct Scenario<T: Real> {
     pub setpoint: Setpoint<T>,
     /// φ̂_0; `None` (the default) for the true values of `params`.
     pub initial_estimates: Option<Estimates<T>>,
-    /// T, the run's duration [s] (default 10).
+    /// T, the run's duration \[s\] (default 10).
     pub duration: T,
-    /// dt, the control and integration period [s] (default 1e-3).
+    /// dt, the control and integration period \[s\] (default 1e-3).
     pub dt: T,
 }
 
@@ -58,7 +58,7 @@ pub struct PaperFigure {
     pub figure: u8,
     /// The excited channel (roll, pitch or yaw).
     pub channel: Channel,
-    /// The initial angle [rad].
+    /// The initial angle \[rad\].
     pub initial_angle: f64,
     /// The paper's claimed residual error [% of the initial angle].
     pub claimed_residual_percent: f64,

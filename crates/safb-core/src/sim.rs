@@ -14,7 +14,7 @@ use crate::{Estimates, Real};
 pub struct Tick<T: Real> {
     /// k, the tick index.
     pub k: usize,
-    /// t_k = k·dt [s].
+    /// t_k = k·dt \[s\].
     pub time: T,
     /// x_k, the plant state at the tick.
     pub state: State<T>,
@@ -88,7 +88,7 @@ impl<T: Real> ClosedLoop<T> {
         self.k
     }
 
-    /// t_k = k·dt [s].
+    /// t_k = k·dt \[s\].
     pub fn time(&self) -> T {
         lit::<T>(self.k as f64) * self.controller.dt()
     }

@@ -30,11 +30,11 @@ use crate::Real;
     serde(default, deny_unknown_fields, bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned")
 )]
 pub struct State<T: Real> {
-    /// Euler angles (φ, θ, ψ): roll, pitch, yaw [rad], Z-Y-X convention.
+    /// Euler angles (φ, θ, ψ): roll, pitch, yaw \[rad\], Z-Y-X convention.
     pub attitude: Vector3<T>,
     /// Euler-angle rates (φ̇, θ̇, ψ̇) [rad/s], taken equal to the body rates.
     pub rates: Vector3<T>,
-    /// Position (x, y, z) of the centre of mass [m], z up.
+    /// Position (x, y, z) of the centre of mass \[m\], z up.
     pub position: Vector3<T>,
     /// Velocity (ẋ, ẏ, ż) [m/s].
     pub velocity: Vector3<T>,
@@ -143,11 +143,11 @@ impl<T: Real> Mul<T> for State<T> {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned"))]
 pub struct Input<T> {
-    /// U1, total thrust [N].
+    /// U1, total thrust \[N\].
     pub thrust: T,
-    /// U2, roll force [N]; the roll moment is L·U2.
+    /// U2, roll force \[N\]; the roll moment is L·U2.
     pub roll_force: T,
-    /// U3, pitch force [N]; the pitch moment is L·U3.
+    /// U3, pitch force \[N\]; the pitch moment is L·U3.
     pub pitch_force: T,
     /// U4, yaw moment [N·m].
     pub yaw_moment: T,

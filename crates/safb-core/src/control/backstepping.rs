@@ -83,7 +83,7 @@ pub struct Command<T: Real> {
 
 impl<T: Real> AdaptiveBackstepping<T> {
     /// The paper's law with initial estimates, gains, constant set-points
-    /// and the control period `dt` [s] (> 0). Validates everything once.
+    /// and the control period `dt` \[s\] (> 0). Validates everything once.
     pub fn paper(estimates: Estimates<T>, gains: &Gains<T>, setpoint: Setpoint<T>, dt: T) -> Result<Self, Error> {
         gains.validate()?;
         setpoint.validate()?;
@@ -126,7 +126,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
         })
     }
 
-    /// The control period dt [s].
+    /// The control period dt \[s\].
     pub fn dt(&self) -> T {
         self.dt
     }

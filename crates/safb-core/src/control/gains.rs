@@ -69,19 +69,19 @@ impl<T: Real> Default for Gains<T> {
     }
 }
 
-/// Constant set-points φ_d, θ_d, ψ_d [rad], z_d [m] (default: all zero).
+/// Constant set-points φ_d, θ_d, ψ_d \[rad\], z_d \[m\] (default: all zero).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned"))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct Setpoint<T> {
-    /// φ_d [rad].
+    /// φ_d \[rad\].
     pub roll: T,
-    /// θ_d [rad].
+    /// θ_d \[rad\].
     pub pitch: T,
-    /// ψ_d [rad].
+    /// ψ_d \[rad\].
     pub yaw: T,
-    /// z_d [m].
+    /// z_d \[m\].
     pub altitude: T,
 }
 
