@@ -125,7 +125,7 @@ def reproduce(out: Path) -> int:
     (out / "summary.md").write_text(summary, encoding="utf-8")
     print(table)
     what = "fig02.csv … fig10.csv" + (", fig02.png … fig10.png" if plt is not None else "")
-    print(f"\nwrote {out}/{{{what}}} and {out}/summary.md")
+    print(f"\nwrote {what} and summary.md to {out}")
     if plt is None:
         print(f"PNG figures skipped: {_PLOT_HINT}", file=sys.stderr)
     return 0

@@ -233,8 +233,24 @@ impl PyScenario {
 /// Parses TOML into a scenario.
 pub fn from_toml(text: &str) -> Result<Scenario<f64>, String> {
     let table: toml::Table = toml::from_str(text).map_err(|e| format!("invalid TOML: {e}"))?;
+    for (key, value) in &table {
+        non_finite_float(value, key)?;
+    }
     let value = serde_json::to_value(&table).map_err(|e| format!("invalid TOML: {e}"))?;
     from_value(value)
+}
+
+/// TOML can spell `nan` and `inf`, JSON (the intermediate form) cannot:
+/// refuse them here, by path.
+fn non_finite_float(value: &toml::Value, path: &str) -> Result<(), String> {
+    match value {
+        toml::Value::Float(f) if !f.is_finite() => Err(format!("`{path}` is {f}: every value must be finite")),
+        toml::Value::Array(items) => {
+            items.iter().enumerate().try_for_each(|(i, v)| non_finite_float(v, &format!("{path}[{i}]")))
+        }
+        toml::Value::Table(t) => t.iter().try_for_each(|(k, v)| non_finite_float(v, &format!("{path}.{k}"))),
+        _ => Ok(()),
+    }
 }
 
 /// Parses JSON into a scenario.
