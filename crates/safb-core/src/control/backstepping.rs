@@ -1,6 +1,6 @@
 //! The four-channel adaptive backstepping controller.
 
-use nalgebra::{Vector1, Vector2};
+use nalgebra::{Vector1, Vector2, Vector3};
 
 use super::channel::{ChannelCommand, ChannelLaw, Reference};
 use super::gains::{Estimates, Gains, Setpoint};
@@ -191,6 +191,46 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// Changes nothing; see [`adapt`](Self::adapt).
     #[inline]
     pub fn command(&self, x: &State<T>, omega_r: T) -> Result<Command<T>, Error> {
+        // Every check of the checked sequence below, folded into one flag over
+        // the same arithmetic: one branch on the hot path. Only when it fails
+        // does the checked sequence run, to return its (first) error.
+        let (cmd, ok) = self.command_flagged(x, omega_r);
+        if ok {
+            Ok(cmd)
+        } else {
+            self.command_checked(x, omega_r)
+        }
+    }
+
+    /// [`command`](Self::command)'s arithmetic, branch-free, and `true` when
+    /// [`command_checked`](Self::command_checked) would return exactly it.
+    #[inline(always)]
+    fn command_flagged(&self, x: &State<T>, omega_r: T) -> (Command<T>, bool) {
+        let finite = |v: &Vector3<T>| v.x.is_finite() & v.y.is_finite() & v.z.is_finite();
+        let measured =
+            finite(&x.attitude) & finite(&x.rates) & finite(&x.position) & finite(&x.velocity) & omega_r.is_finite();
+        let (phi, theta, psi) = (x.attitude.x, x.attitude.y, x.attitude.z);
+        let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
+        let cos_phi_cos_theta = phi.cos() * theta.cos();
+        let (roll, ok_roll) =
+            self.roll.command_flagged(phi, phi_dot, Vector2::new(-theta_dot * omega_r, theta_dot * psi_dot));
+        let (pitch, ok_pitch) =
+            self.pitch.command_flagged(theta, theta_dot, Vector2::new(-phi_dot * omega_r, phi_dot * psi_dot));
+        let (yaw, ok_yaw) = self.yaw.command_flagged(psi, psi_dot, Vector1::new(phi_dot * theta_dot));
+        let (altitude, ok_altitude) =
+            self.altitude.command_flagged(x.position.z, x.velocity.z, Vector1::new(-T::one()));
+        let thrust = altitude.u / cos_phi_cos_theta;
+        let ok =
+            measured & (cos_phi_cos_theta > T::zero()) & ok_roll & ok_pitch & ok_yaw & ok_altitude & thrust.is_finite();
+        let input = Input { thrust, roll_force: roll.u, pitch_force: pitch.u, yaw_moment: yaw.u };
+        (Command { input, cos_phi_cos_theta, roll, pitch, yaw, altitude }, ok)
+    }
+
+    /// The reference sequence of checks, each before the arithmetic it guards;
+    /// the first failure is the error.
+    #[cold]
+    #[inline(never)]
+    fn command_checked(&self, x: &State<T>, omega_r: T) -> Result<Command<T>, Error> {
         x.check_finite()?;
         if !omega_r.is_finite() {
             return Err(Error::NonFiniteMeasurement { name: "omega_r" });

@@ -160,9 +160,36 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// The command u from (q, q̇) and the regressor Y.
     #[inline]
     pub fn command(&self, q: T, q_dot: T, regressor: SVector<T, N>) -> Result<ChannelCommand<T, N>, Error> {
-        if !(self.b_hat.is_finite() && self.b_hat > T::zero()) {
+        if !self.effectiveness_usable() {
             return Err(Error::InvalidEffectiveness { channel: self.channel, value: to_f64(self.b_hat) });
         }
+        let cmd = self.law(q, q_dot, regressor);
+        if !cmd.u.is_finite() {
+            return Err(Error::NonFiniteCommand { channel: self.channel });
+        }
+        Ok(cmd)
+    }
+
+    /// [`command`](Self::command) without branching on its checks: the same
+    /// arithmetic, and `true` when `command` would have returned it (b̂ finite
+    /// and > 0, u finite). For a caller that folds every check of a tick into
+    /// one test and re-runs the checked path only when it fails.
+    #[inline(always)]
+    pub fn command_flagged(&self, q: T, q_dot: T, regressor: SVector<T, N>) -> (ChannelCommand<T, N>, bool) {
+        let cmd = self.law(q, q_dot, regressor);
+        let ok = self.effectiveness_usable() & cmd.u.is_finite();
+        (cmd, ok)
+    }
+
+    /// b̂ finite and > 0: u can be divided out.
+    #[inline(always)]
+    fn effectiveness_usable(&self) -> bool {
+        self.b_hat.is_finite() & (self.b_hat > T::zero())
+    }
+
+    /// The law's arithmetic, unchecked.
+    #[inline(always)]
+    fn law(&self, q: T, q_dot: T, regressor: SVector<T, N>) -> ChannelCommand<T, N> {
         let g = &self.gains;
         let (e1, e2) = self.errors(q, q_dot);
         let alpha_dot = self.reference.accel - g.position * (q_dot - self.reference.rate) - g.integral * e1;
@@ -171,10 +198,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             v -= g.sliding * saturate(e2 / g.boundary_layer);
         }
         let u = (v - self.theta_hat.dot(&regressor)) / self.b_hat;
-        if !u.is_finite() {
-            return Err(Error::NonFiniteCommand { channel: self.channel });
-        }
-        Ok(ChannelCommand { u, e1, e2, regressor })
+        ChannelCommand { u, e1, e2, regressor }
     }
 
     /// Forward-Euler step of the estimates and ξ over `dt`, driven by the
