@@ -414,7 +414,7 @@ impl PySimulationResult {
     fn final_state(&self, py: Python<'_>) -> PyResult<PyState> {
         let x = self.x.bind(py).try_readonly().map_err(|e| value_error(e.to_string()))?;
         let view = x.as_array();
-        let last = view.rows().into_iter().last().ok_or_else(|| value_error("the result has no rows"))?;
+        let last = view.rows().into_iter().next_back().ok_or_else(|| value_error("the result has no rows"))?;
         let mut a = [0.0; 12];
         a.iter_mut().zip(last.iter()).for_each(|(d, s)| *d = *s);
         Ok(PyState { inner: State::from_paper_array(a) })
