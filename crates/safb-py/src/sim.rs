@@ -15,7 +15,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntyped
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
-use safb_core::{Error, Scenario, State};
+use safb_core::{Error, Scenario, State, Tick};
 
 use crate::convert::matrix;
 use crate::errors::{config_error, core_error, type_error, value_error};
@@ -59,8 +59,8 @@ impl Layout {
     }
 }
 
-/// A zeroed buffer of `len` values, or `MemoryError` (never an abort).
-fn zeros<T: Clone + Default>(len: Option<usize>) -> PyResult<Vec<T>> {
+/// An empty buffer with room for `len` values, or `MemoryError` (never an abort).
+fn reserve<T>(len: Option<usize>) -> PyResult<Vec<T>> {
     let too_big = || {
         pyo3::exceptions::PyMemoryError::new_err(
             "the recording does not fit in memory: record fewer ticks (every=...) or fewer runs",
@@ -69,18 +69,85 @@ fn zeros<T: Clone + Default>(len: Option<usize>) -> PyResult<Vec<T>> {
     let len = len.ok_or_else(too_big)?;
     let mut v = Vec::new();
     v.try_reserve_exact(len).map_err(|_| too_big())?;
-    v.resize(len, T::default());
     Ok(v)
 }
 
-/// One run's slices of the output buffers.
-struct RunOut<'a> {
-    t: &'a mut [f64],
-    x: &'a mut [f64],
-    u: &'a mut [f64],
-    estimates: &'a mut [f64],
-    omega_r: &'a mut [f64],
-    saturated: &'a mut [bool],
+/// A zeroed buffer of `len` values, or `MemoryError`.
+fn zeros<T: Clone + Default>(len: Option<usize>) -> PyResult<Vec<T>> {
+    let mut v = reserve(len)?;
+    v.resize(len.unwrap_or(0), T::default());
+    Ok(v)
+}
+
+/// Where a run's recorded rows go.
+trait RowSink {
+    /// Records one row.
+    fn push(&mut self, tick: &Tick<f64>);
+}
+
+/// One run's slices of preallocated (batch) buffers.
+struct SliceSink<'a> {
+    t: std::slice::IterMut<'a, f64>,
+    x: std::slice::ChunksExactMut<'a, f64>,
+    u: std::slice::ChunksExactMut<'a, f64>,
+    estimates: std::slice::ChunksExactMut<'a, f64>,
+    omega_r: std::slice::IterMut<'a, f64>,
+    saturated: std::slice::IterMut<'a, bool>,
+}
+
+impl<'a> SliceSink<'a> {
+    fn new(
+        t: &'a mut [f64],
+        x: &'a mut [f64],
+        u: &'a mut [f64],
+        estimates: &'a mut [f64],
+        omega_r: &'a mut [f64],
+        saturated: &'a mut [bool],
+    ) -> Self {
+        Self {
+            t: t.iter_mut(),
+            x: x.chunks_exact_mut(NX),
+            u: u.chunks_exact_mut(NU),
+            estimates: estimates.chunks_exact_mut(NE),
+            omega_r: omega_r.iter_mut(),
+            saturated: saturated.iter_mut(),
+        }
+    }
+}
+
+impl RowSink for SliceSink<'_> {
+    #[inline]
+    fn push(&mut self, tick: &Tick<f64>) {
+        if let (Some(t), Some(x), Some(u), Some(e), Some(w), Some(s)) = (
+            self.t.next(),
+            self.x.next(),
+            self.u.next(),
+            self.estimates.next(),
+            self.omega_r.next(),
+            self.saturated.next(),
+        ) {
+            *t = tick.time;
+            x.copy_from_slice(&tick.state.to_paper_array());
+            u.copy_from_slice(&tick.input.to_array());
+            e.copy_from_slice(&tick.estimates.phi);
+            *w = tick.omega_r;
+            *s = tick.saturated;
+        }
+    }
+}
+
+/// Buffers reserved to their final size and filled by appending (no
+/// zeroing pass: each byte is written once).
+impl RowSink for Buffers {
+    #[inline]
+    fn push(&mut self, tick: &Tick<f64>) {
+        self.t.push(tick.time);
+        self.x.extend_from_slice(&tick.state.to_paper_array());
+        self.u.extend_from_slice(&tick.input.to_array());
+        self.estimates.extend_from_slice(&tick.estimates.phi);
+        self.omega_r.push(tick.omega_r);
+        self.saturated.push(tick.saturated);
+    }
 }
 
 /// Where a run stopped, for the error message.
@@ -101,30 +168,15 @@ impl RunError {
     }
 }
 
-/// Runs one scenario, writing the recorded rows into `out`.
-fn record_run(scenario: &Scenario<f64>, layout: Layout, out: RunOut<'_>) -> Result<(), RunError> {
+/// Runs one scenario, handing the recorded rows to `sink`.
+fn record_run(scenario: &Scenario<f64>, layout: Layout, sink: &mut impl RowSink) -> Result<(), RunError> {
     let dt = scenario.dt;
     let mut sim = scenario.closed_loop().map_err(|error| RunError { error, tick: 0, dt })?;
-    let mut t = out.t.iter_mut();
-    let mut x = out.x.chunks_exact_mut(NX);
-    let mut u = out.u.chunks_exact_mut(NU);
-    let mut e = out.estimates.chunks_exact_mut(NE);
-    let mut w = out.omega_r.iter_mut();
-    let mut s = out.saturated.iter_mut();
     let mut next_tick = 0usize;
     sim.run(layout.steps, |tick| {
         next_tick = tick.k + 1;
         if layout.records(tick.k) {
-            if let (Some(t), Some(x), Some(u), Some(e), Some(w), Some(s)) =
-                (t.next(), x.next(), u.next(), e.next(), w.next(), s.next())
-            {
-                *t = tick.time;
-                x.copy_from_slice(&tick.state.to_paper_array());
-                u.copy_from_slice(&tick.input.to_array());
-                e.copy_from_slice(&tick.estimates.phi);
-                *w = tick.omega_r;
-                *s = tick.saturated;
-            }
+            sink.push(tick);
         }
     })
     .map_err(|error| RunError { error, tick: next_tick, dt })
@@ -141,7 +193,21 @@ struct Buffers {
 }
 
 impl Buffers {
-    fn new(runs: usize, rows: usize) -> PyResult<Self> {
+    /// Empty, with room for `rows` rows (filled through [`RowSink`]).
+    fn reserved(rows: usize) -> PyResult<Self> {
+        let times = |w: usize| rows.checked_mul(w);
+        Ok(Self {
+            t: reserve(Some(rows))?,
+            x: reserve(times(NX))?,
+            u: reserve(times(NU))?,
+            estimates: reserve(times(NE))?,
+            omega_r: reserve(Some(rows))?,
+            saturated: reserve(Some(rows))?,
+        })
+    }
+
+    /// Zeroed, `runs × rows` rows (split into per-run [`SliceSink`]s).
+    fn zeroed(runs: usize, rows: usize) -> PyResult<Self> {
         let n = runs.checked_mul(rows);
         let times = |w: usize| n.and_then(|n| n.checked_mul(w));
         Ok(Self {
@@ -168,18 +234,8 @@ fn shape_error(e: numpy::ndarray::ShapeError) -> PyErr {
 pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: i64) -> PyResult<PySimulationResult> {
     let scenario = scenario.inner;
     let layout = Layout::new(scenario.steps().map_err(core_error)?, every)?;
-    let mut b = Buffers::new(1, layout.rows)?;
-    let outcome = py.detach(|| {
-        let out = RunOut {
-            t: &mut b.t,
-            x: &mut b.x,
-            u: &mut b.u,
-            estimates: &mut b.estimates,
-            omega_r: &mut b.omega_r,
-            saturated: &mut b.saturated,
-        };
-        record_run(&scenario, layout, out)
-    });
+    let mut b = Buffers::reserved(layout.rows)?;
+    let outcome = py.detach(|| record_run(&scenario, layout, &mut b));
     outcome.map_err(|e| core_error_message(&e))?;
     let r = layout.rows;
     Ok(PySimulationResult {
@@ -242,7 +298,7 @@ pub fn simulate_batch(
     };
     let layout = Layout::new(steps, every)?;
     let (m, r) = (runs.len(), layout.rows);
-    let mut b = Buffers::new(m, r)?;
+    let mut b = Buffers::zeroed(m, r)?;
     let outcome = py.detach(|| {
         let Buffers { t, x, u, estimates, omega_r, saturated } = &mut b;
         let runs = &runs;
@@ -258,7 +314,7 @@ pub fn simulate_batch(
             let results: Vec<Result<(), RunError>> = (runs.par_iter(), chunks.into_par_iter())
                 .into_par_iter()
                 .map(|(s, (t, x, u, estimates, omega_r, saturated))| {
-                    record_run(s, layout, RunOut { t, x, u, estimates, omega_r, saturated })
+                    record_run(s, layout, &mut SliceSink::new(t, x, u, estimates, omega_r, saturated))
                 })
                 .collect();
             results.into_iter().enumerate().find_map(|(i, res)| res.err().map(|e| (i, e)))
