@@ -476,7 +476,11 @@ impl PyState {
         dtype: Option<&Bound<'py, PyAny>>,
         copy: Option<bool>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let _ = copy; // always a new array
+        if copy == Some(false) {
+            return Err(crate::errors::value_error(
+                "a State is not an array: numpy.asarray(state) always makes a copy (copy=False is impossible)",
+            ));
+        }
         let arr = self.to_paper(py).into_any();
         match dtype {
             None => Ok(arr),
