@@ -68,7 +68,7 @@ pub use error::{Channel, Error};
 pub use model::Quadrotor;
 pub use params::{Coefficients, Params};
 pub use real::Real;
-pub use rk4::rk4_step;
+pub use rk4::{rk4_step, rk4_step_from};
 pub use rotor::Actuation;
 pub use scenarios::{PaperFigure, Scenario};
 pub use sim::{ClosedLoop, Tick};

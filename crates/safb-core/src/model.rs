@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 
 use crate::error::Error;
 use crate::params::{Coefficients, Params};
-use crate::rk4::rk4_step;
+use crate::rk4::rk4_step_from;
 use crate::state::{Input, State};
 use crate::Real;
 
@@ -69,10 +69,21 @@ impl<T: Real> Quadrotor<T> {
     /// ```
     #[inline]
     pub fn derivative(&self, x: &State<T>, u: &Input<T>, omega_r: T) -> State<T> {
+        self.derivative_with(x, &Trig::of(&x.attitude), u, omega_r)
+    }
+
+    /// [`derivative`](Self::derivative) with the attitude's sines and cosines given.
+    #[inline(always)]
+    fn derivative_with(&self, x: &State<T>, trig: &Trig<T>, u: &Input<T>, omega_r: T) -> State<T> {
         let Coefficients { a1, a2, a3, a4, a5, b1, b2, b3 } = self.coeffs;
-        let (s_phi, c_phi) = x.attitude.x.sin_cos();
-        let (s_theta, c_theta) = x.attitude.y.sin_cos();
-        let (s_psi, c_psi) = x.attitude.z.sin_cos();
+        let Trig {
+            sin_phi: s_phi,
+            cos_phi: c_phi,
+            sin_theta: s_theta,
+            cos_theta: c_theta,
+            sin_psi: s_psi,
+            cos_psi: c_psi,
+        } = *trig;
         let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
         let thrust_accel = u.thrust / self.params.mass;
         State {
@@ -94,7 +105,37 @@ impl<T: Real> Quadrotor<T> {
     /// One classical RK4 step over `dt` \[s\] with U and Ωr held (zero-order hold).
     #[inline]
     pub fn step(&self, x: &State<T>, u: &Input<T>, omega_r: T, dt: T) -> State<T> {
-        rk4_step(|s| self.derivative(&s, u, omega_r), *x, dt)
+        self.step_with(x, &Trig::of(&x.attitude), u, omega_r, dt)
+    }
+
+    /// [`step`](Self::step) with the sines and cosines of x already computed
+    /// (the closed loop shares them with the controller).
+    #[inline]
+    pub(crate) fn step_with(&self, x: &State<T>, trig: &Trig<T>, u: &Input<T>, omega_r: T, dt: T) -> State<T> {
+        let k1 = self.derivative_with(x, trig, u, omega_r);
+        rk4_step_from(|s| self.derivative(&s, u, omega_r), *x, k1, dt)
+    }
+}
+
+/// The sines and cosines of the attitude (φ, θ, ψ), computed once per state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Trig<T> {
+    pub sin_phi: T,
+    pub cos_phi: T,
+    pub sin_theta: T,
+    pub cos_theta: T,
+    pub sin_psi: T,
+    pub cos_psi: T,
+}
+
+impl<T: Real> Trig<T> {
+    /// Of the Euler angles (φ, θ, ψ).
+    #[inline(always)]
+    pub fn of(attitude: &Vector3<T>) -> Self {
+        let (sin_phi, cos_phi) = attitude.x.sin_cos();
+        let (sin_theta, cos_theta) = attitude.y.sin_cos();
+        let (sin_psi, cos_psi) = attitude.z.sin_cos();
+        Self { sin_phi, cos_phi, sin_theta, cos_theta, sin_psi, cos_psi }
     }
 }
 

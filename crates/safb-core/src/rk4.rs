@@ -29,8 +29,20 @@ where
     V: Copy + Add<Output = V> + Mul<T, Output = V>,
     F: FnMut(V) -> V,
 {
-    let half = h * lit::<T>(0.5);
     let k1 = f(x);
+    rk4_step_from(f, x, k1, h)
+}
+
+/// [`rk4_step`] with its first stage k1 = f(x) already evaluated (a caller
+/// that has f's work at x at hand, e.g. shared with a controller).
+#[inline]
+pub fn rk4_step_from<T, V, F>(mut f: F, x: V, k1: V, h: T) -> V
+where
+    T: Real,
+    V: Copy + Add<Output = V> + Mul<T, Output = V>,
+    F: FnMut(V) -> V,
+{
+    let half = h * lit::<T>(0.5);
     let k2 = f(x + k1 * half);
     let k3 = f(x + k2 * half);
     let k4 = f(x + k3 * h);

@@ -2,7 +2,7 @@
 
 use crate::control::AdaptiveBackstepping;
 use crate::error::Error;
-use crate::model::Quadrotor;
+use crate::model::{Quadrotor, Trig};
 use crate::real::lit;
 use crate::state::{Input, State};
 use crate::{Estimates, Real};
@@ -100,7 +100,9 @@ impl<T: Real> ClosedLoop<T> {
     #[inline]
     pub fn tick(&mut self) -> Result<Tick<T>, Error> {
         let estimates = self.controller.estimates();
-        let cmd = self.controller.command(&self.state, self.omega_r)?;
+        // sin/cos of x_k serve both the law and the first RK4 stage.
+        let trig = Trig::of(&self.state.attitude);
+        let cmd = self.controller.command_with(&self.state, self.omega_r, trig.cos_phi * trig.cos_theta)?;
         let applied = self.plant.actuate(&cmd.input);
         self.controller.adapt(&cmd, &applied.input)?;
         let row = Tick {
@@ -112,7 +114,7 @@ impl<T: Real> ClosedLoop<T> {
             estimates,
             saturated: applied.saturated,
         };
-        self.state = self.plant.step(&self.state, &applied.input, applied.omega_r, self.controller.dt());
+        self.state = self.plant.step_with(&self.state, &trig, &applied.input, applied.omega_r, self.controller.dt());
         self.omega_r = applied.omega_r;
         self.k += 1;
         Ok(row)

@@ -187,67 +187,43 @@ impl<T: Real> AdaptiveBackstepping<T> {
     }
 
     /// Step (2) of the tick (MODEL.md §4.1): U_k from the measured state
-    /// x_k, the current estimates and the residual rotor speed Ωr_k [rad/s].
+    /// x_k, the current estimates and the residual rotor speed Ωr_k \[rad/s\].
     /// Changes nothing; see [`adapt`](Self::adapt).
     #[inline]
     pub fn command(&self, x: &State<T>, omega_r: T) -> Result<Command<T>, Error> {
-        // Every check of the checked sequence below, folded into one flag over
-        // the same arithmetic: one branch on the hot path. Only when it fails
-        // does the checked sequence run, to return its (first) error.
-        let (cmd, ok) = self.command_flagged(x, omega_r);
-        if ok {
-            Ok(cmd)
-        } else {
-            self.command_checked(x, omega_r)
-        }
+        self.command_with(x, omega_r, x.attitude.x.cos() * x.attitude.y.cos())
     }
 
-    /// [`command`](Self::command)'s arithmetic, branch-free, and `true` when
-    /// [`command_checked`](Self::command_checked) would return exactly it.
+    /// [`command`](Self::command) with cos φ · cos θ of x_k already computed
+    /// (the closed loop shares the trigonometry with the first RK4 stage).
+    ///
+    /// The arithmetic runs unchecked and every guard is folded into one flag
+    /// (one branch on the hot path); only when it fails does
+    /// [`diagnose`](Self::diagnose) name the first guard that failed.
     #[inline(always)]
-    fn command_flagged(&self, x: &State<T>, omega_r: T) -> (Command<T>, bool) {
+    pub(crate) fn command_with(&self, x: &State<T>, omega_r: T, cos_phi_cos_theta: T) -> Result<Command<T>, Error> {
+        let (phi, theta, psi) = (x.attitude.x, x.attitude.y, x.attitude.z);
+        let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
+        let roll = self.roll.law(phi, phi_dot, Vector2::new(-theta_dot * omega_r, theta_dot * psi_dot));
+        let pitch = self.pitch.law(theta, theta_dot, Vector2::new(-phi_dot * omega_r, phi_dot * psi_dot));
+        let yaw = self.yaw.law(psi, psi_dot, Vector1::new(phi_dot * theta_dot));
+        let altitude = self.altitude.law(x.position.z, x.velocity.z, Vector1::new(-T::one()));
+        let thrust = altitude.u / cos_phi_cos_theta;
+        let u = [roll.u, pitch.u, yaw.u, altitude.u];
         let finite = |v: &Vector3<T>| v.x.is_finite() & v.y.is_finite() & v.z.is_finite();
-        let measured =
-            finite(&x.attitude) & finite(&x.rates) & finite(&x.position) & finite(&x.velocity) & omega_r.is_finite();
-        let (phi, theta, psi) = (x.attitude.x, x.attitude.y, x.attitude.z);
-        let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
-        let cos_phi_cos_theta = phi.cos() * theta.cos();
-        let (roll, ok_roll) =
-            self.roll.command_flagged(phi, phi_dot, Vector2::new(-theta_dot * omega_r, theta_dot * psi_dot));
-        let (pitch, ok_pitch) =
-            self.pitch.command_flagged(theta, theta_dot, Vector2::new(-phi_dot * omega_r, phi_dot * psi_dot));
-        let (yaw, ok_yaw) = self.yaw.command_flagged(psi, psi_dot, Vector1::new(phi_dot * theta_dot));
-        let (altitude, ok_altitude) =
-            self.altitude.command_flagged(x.position.z, x.velocity.z, Vector1::new(-T::one()));
-        let thrust = altitude.u / cos_phi_cos_theta;
-        let ok =
-            measured & (cos_phi_cos_theta > T::zero()) & ok_roll & ok_pitch & ok_yaw & ok_altitude & thrust.is_finite();
-        let input = Input { thrust, roll_force: roll.u, pitch_force: pitch.u, yaw_moment: yaw.u };
-        (Command { input, cos_phi_cos_theta, roll, pitch, yaw, altitude }, ok)
-    }
-
-    /// The reference sequence of checks, each before the arithmetic it guards;
-    /// the first failure is the error.
-    #[cold]
-    #[inline(never)]
-    fn command_checked(&self, x: &State<T>, omega_r: T) -> Result<Command<T>, Error> {
-        x.check_finite()?;
-        if !omega_r.is_finite() {
-            return Err(Error::NonFiniteMeasurement { name: "omega_r" });
-        }
-        let (phi, theta, psi) = (x.attitude.x, x.attitude.y, x.attitude.z);
-        let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
-        let cos_phi_cos_theta = phi.cos() * theta.cos();
-        if cos_phi_cos_theta <= T::zero() {
-            return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: to_f64(cos_phi_cos_theta) });
-        }
-        let roll = self.roll.command(phi, phi_dot, Vector2::new(-theta_dot * omega_r, theta_dot * psi_dot))?;
-        let pitch = self.pitch.command(theta, theta_dot, Vector2::new(-phi_dot * omega_r, phi_dot * psi_dot))?;
-        let yaw = self.yaw.command(psi, psi_dot, Vector1::new(phi_dot * theta_dot))?;
-        let altitude = self.altitude.command(x.position.z, x.velocity.z, Vector1::new(-T::one()))?;
-        let thrust = altitude.u / cos_phi_cos_theta;
-        if !thrust.is_finite() {
-            return Err(Error::NonFiniteCommand { channel: Channel::Altitude });
+        let ok = finite(&x.attitude)
+            & finite(&x.rates)
+            & finite(&x.position)
+            & finite(&x.velocity)
+            & omega_r.is_finite()
+            & (cos_phi_cos_theta > T::zero())
+            & self.roll.usable(roll.u)
+            & self.pitch.usable(pitch.u)
+            & self.yaw.usable(yaw.u)
+            & self.altitude.usable(altitude.u)
+            & thrust.is_finite();
+        if !ok {
+            return Err(self.diagnose(x, omega_r, cos_phi_cos_theta, u));
         }
         Ok(Command {
             input: Input { thrust, roll_force: roll.u, pitch_force: pitch.u, yaw_moment: yaw.u },
@@ -257,6 +233,32 @@ impl<T: Real> AdaptiveBackstepping<T> {
             yaw,
             altitude,
         })
+    }
+
+    /// The first failed guard of a command, in the order the law meets them:
+    /// the measurement, Ωr, the thrust axis, then each channel's
+    /// effectiveness estimate and command `u` (roll, pitch, yaw, altitude),
+    /// then the thrust.
+    #[cold]
+    #[inline(never)]
+    fn diagnose(&self, x: &State<T>, omega_r: T, cos_phi_cos_theta: T, u: [T; 4]) -> Error {
+        let first_failure = || -> Result<(), Error> {
+            x.check_finite()?;
+            if !omega_r.is_finite() {
+                return Err(Error::NonFiniteMeasurement { name: "omega_r" });
+            }
+            if cos_phi_cos_theta <= T::zero() {
+                return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: to_f64(cos_phi_cos_theta) });
+            }
+            let [roll, pitch, yaw, altitude] = u;
+            self.roll.check(roll)?;
+            self.pitch.check(pitch)?;
+            self.yaw.check(yaw)?;
+            self.altitude.check(altitude)?;
+            Ok(())
+        };
+        // What remains when every earlier guard holds is the thrust itself.
+        first_failure().err().unwrap_or(Error::NonFiniteCommand { channel: Channel::Altitude })
     }
 
     /// Step (4) of the tick: advances φ̂ (and the integral states) by forward
@@ -269,12 +271,18 @@ impl<T: Real> AdaptiveBackstepping<T> {
         if !applied.is_finite() {
             return Err(Error::NonFiniteMeasurement { name: "applied input" });
         }
+        self.adapt_finite(cmd, applied);
+        Ok(())
+    }
+
+    /// [`adapt`](Self::adapt) for inputs known to be finite.
+    #[inline(always)]
+    fn adapt_finite(&mut self, cmd: &Command<T>, applied: &Input<T>) {
         let dt = self.dt;
         self.roll.adapt(&cmd.roll, applied.roll_force, dt);
         self.pitch.adapt(&cmd.pitch, applied.pitch_force, dt);
         self.yaw.adapt(&cmd.yaw, applied.yaw_moment, dt);
         self.altitude.adapt(&cmd.altitude, cmd.cos_phi_cos_theta * applied.thrust, dt);
-        Ok(())
     }
 
     /// [`command`](Self::command) then [`adapt`](Self::adapt) on the
@@ -282,7 +290,8 @@ impl<T: Real> AdaptiveBackstepping<T> {
     #[inline]
     pub fn update(&mut self, x: &State<T>, omega_r: T) -> Result<Input<T>, Error> {
         let cmd = self.command(x, omega_r)?;
-        self.adapt(&cmd, &cmd.input)?;
+        // A command is finite by construction: no second check.
+        self.adapt_finite(&cmd, &cmd.input);
         Ok(cmd.input)
     }
 

@@ -92,6 +92,7 @@ pub(crate) struct ChannelLaw<T: Real, const N: usize> {
 /// γ·dt·(driver) ~ 1e-8, below half an f32 ulp of φ̂9 = 9.81 (4.8e-7): a
 /// plain `+=` would drop every step and freeze the f32 estimates. The
 /// carry keeps what rounding removed and feeds it back on the next step.
+/// Used for f32-like precision only (see `compensated`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Carry<T: Real, const N: usize> {
     pub b_hat: T,
@@ -105,9 +106,24 @@ impl<T: Real, const N: usize> Carry<T, N> {
     }
 }
 
-/// `sum += inc`, compensated: `carry` holds the rounding error of the sum.
+/// Whether the estimates need compensated sums: for a float of f32's
+/// precision (ε ≈ 1.2e-7), where an adaptation step can fall below half an
+/// ulp of the estimate. In f64 (ε ≈ 2.2e-16) the same step is ~1e7 ulps and
+/// plain addition loses at most 1e-12 over 10⁴ steps; the check folds to a
+/// constant.
+#[inline(always)]
+fn compensated<T: Real>() -> bool {
+    T::default_epsilon() > crate::real::lit(1e-10)
+}
+
+/// `sum += inc`; compensated where [`compensated`] says so, with `carry`
+/// holding the rounding error of the sum (it stays zero otherwise).
 #[inline(always)]
 fn accumulate<T: Real>(sum: &mut T, carry: &mut T, inc: T) {
+    if !compensated::<T>() {
+        *sum += inc;
+        return;
+    }
     let y = inc - *carry;
     let t = *sum + y;
     *carry = (t - *sum) - y;
@@ -157,39 +173,30 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         (e1, q_dot - alpha)
     }
 
-    /// The command u from (q, q̇) and the regressor Y.
-    #[inline]
-    pub fn command(&self, q: T, q_dot: T, regressor: SVector<T, N>) -> Result<ChannelCommand<T, N>, Error> {
-        if !self.effectiveness_usable() {
+    /// `true` when the command u (from [`law`](Self::law)) is usable: b̂
+    /// finite and positive, u finite. Branch-free, so a caller can fold every
+    /// channel's check into one test.
+    #[inline(always)]
+    pub fn usable(&self, u: T) -> bool {
+        self.b_hat.is_finite() & (self.b_hat > T::zero()) & u.is_finite()
+    }
+
+    /// Why u is not [`usable`](Self::usable), in the order of the law's
+    /// guards: the effectiveness estimate first, then the command.
+    pub fn check(&self, u: T) -> Result<(), Error> {
+        if !(self.b_hat.is_finite() && self.b_hat > T::zero()) {
             return Err(Error::InvalidEffectiveness { channel: self.channel, value: to_f64(self.b_hat) });
         }
-        let cmd = self.law(q, q_dot, regressor);
-        if !cmd.u.is_finite() {
+        if !u.is_finite() {
             return Err(Error::NonFiniteCommand { channel: self.channel });
         }
-        Ok(cmd)
+        Ok(())
     }
 
-    /// [`command`](Self::command) without branching on its checks: the same
-    /// arithmetic, and `true` when `command` would have returned it (b̂ finite
-    /// and > 0, u finite). For a caller that folds every check of a tick into
-    /// one test and re-runs the checked path only when it fails.
+    /// The command u from (q, q̇) and the regressor Y, unchecked: see
+    /// [`usable`](Self::usable) and [`check`](Self::check).
     #[inline(always)]
-    pub fn command_flagged(&self, q: T, q_dot: T, regressor: SVector<T, N>) -> (ChannelCommand<T, N>, bool) {
-        let cmd = self.law(q, q_dot, regressor);
-        let ok = self.effectiveness_usable() & cmd.u.is_finite();
-        (cmd, ok)
-    }
-
-    /// b̂ finite and > 0: u can be divided out.
-    #[inline(always)]
-    fn effectiveness_usable(&self) -> bool {
-        self.b_hat.is_finite() & (self.b_hat > T::zero())
-    }
-
-    /// The law's arithmetic, unchecked.
-    #[inline(always)]
-    fn law(&self, q: T, q_dot: T, regressor: SVector<T, N>) -> ChannelCommand<T, N> {
+    pub fn law(&self, q: T, q_dot: T, regressor: SVector<T, N>) -> ChannelCommand<T, N> {
         let g = &self.gains;
         let (e1, e2) = self.errors(q, q_dot);
         let alpha_dot = self.reference.accel - g.position * (q_dot - self.reference.rate) - g.integral * e1;
@@ -203,7 +210,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
 
     /// Forward-Euler step of the estimates and ξ over `dt`, driven by the
     /// command's errors and regressor and by the u the plant really got
-    /// (compensated sums, see [`Carry`]).
+    /// (compensated sums in f32, see [`Carry`]); ξ only with integral action.
     #[inline]
     pub fn adapt(&mut self, cmd: &ChannelCommand<T, N>, u_applied: T, dt: T) {
         let step = dt * cmd.e2;
@@ -216,7 +223,9 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         {
             accumulate(theta, carry, gamma * y * step);
         }
-        accumulate(&mut self.xi, &mut self.carry.xi, dt * cmd.e1);
+        if self.gains.integral > T::zero() {
+            accumulate(&mut self.xi, &mut self.carry.xi, dt * cmd.e1);
+        }
     }
 
     /// V = ½e1² + ½kI ξ² + ½e2² + Σ θ̃²/(2γ) + b̃²/(2γb), with θ̃ = θ − θ̂
