@@ -10,8 +10,12 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 
-use numpy::ndarray::{Array2, Array3, ArrayView1, ArrayView2, Axis};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::ndarray::{ArrayView1, ArrayView2, Axis, Dimension, Ix1, Ix2, Ix3};
+use numpy::{
+    Element, IntoPyArray, PyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadwriteArray,
+    PyUntypedArrayMethods,
+};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
@@ -59,33 +63,23 @@ impl Layout {
     }
 }
 
-/// An empty buffer with room for `len` values, or `MemoryError` (never an abort).
-fn reserve<T>(len: Option<usize>) -> PyResult<Vec<T>> {
-    let too_big = || {
-        pyo3::exceptions::PyMemoryError::new_err(
-            "the recording does not fit in memory: record fewer ticks (every=...) or fewer runs",
-        )
-    };
-    let len = len.ok_or_else(too_big)?;
-    let mut v = Vec::new();
-    v.try_reserve_exact(len).map_err(|_| too_big())?;
-    Ok(v)
+/// A float64/bool/int64 numpy array of `shape`, zeroed, made by `numpy.zeros`
+/// (so a recording too big for memory is numpy's `MemoryError`, never an
+/// abort or a panic). Large arrays come zeroed from the allocator
+/// (`calloc`): no zeroing pass, the pages are first touched by the run.
+fn zeros<'py, T: Element, D: Dimension>(py: Python<'py>, shape: &[usize]) -> PyResult<Bound<'py, PyArray<T, D>>> {
+    let shape = PyTuple::new(py, shape)?;
+    let zeros = py.import(intern!(py, "numpy"))?.getattr(intern!(py, "zeros"))?;
+    Ok(zeros.call1((shape, numpy::dtype::<T>(py)))?.cast_into::<PyArray<T, D>>()?)
 }
 
-/// A zeroed buffer of `len` values, or `MemoryError`.
-fn zeros<T: Clone + Default>(len: Option<usize>) -> PyResult<Vec<T>> {
-    let mut v = reserve(len)?;
-    v.resize(len.unwrap_or(0), T::default());
-    Ok(v)
+/// A mutable borrow of a fresh array, as a flat slice.
+fn slice_mut<'a, T: Element, D: Dimension>(a: &'a mut PyReadwriteArray<'_, T, D>) -> PyResult<&'a mut [T]> {
+    a.as_slice_mut().map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
 }
 
-/// Where a run's recorded rows go.
-trait RowSink {
-    /// Records one row.
-    fn push(&mut self, tick: &Tick<f64>);
-}
-
-/// One run's slices of preallocated (batch) buffers.
+/// One run's slices of the output arrays: each recorded row is written
+/// straight into them. `t` may be empty (a batch keeps run 0's only).
 struct SliceSink<'a> {
     t: std::slice::IterMut<'a, f64>,
     x: std::slice::ChunksExactMut<'a, f64>,
@@ -113,40 +107,28 @@ impl<'a> SliceSink<'a> {
             saturated: saturated.iter_mut(),
         }
     }
-}
 
-impl RowSink for SliceSink<'_> {
+    /// Records one row (the slices have exactly one row per recorded tick).
     #[inline]
     fn push(&mut self, tick: &Tick<f64>) {
-        if let (Some(t), Some(x), Some(u), Some(e), Some(w), Some(s)) = (
-            self.t.next(),
-            self.x.next(),
-            self.u.next(),
-            self.estimates.next(),
-            self.omega_r.next(),
-            self.saturated.next(),
-        ) {
+        if let Some(t) = self.t.next() {
             *t = tick.time;
+        }
+        if let Some(x) = self.x.next() {
             x.copy_from_slice(&tick.state.to_paper_array());
+        }
+        if let Some(u) = self.u.next() {
             u.copy_from_slice(&tick.input.to_array());
+        }
+        if let Some(e) = self.estimates.next() {
             e.copy_from_slice(&tick.estimates.phi);
+        }
+        if let Some(w) = self.omega_r.next() {
             *w = tick.omega_r;
+        }
+        if let Some(s) = self.saturated.next() {
             *s = tick.saturated;
         }
-    }
-}
-
-/// Buffers reserved to their final size and filled by appending (no
-/// zeroing pass: each byte is written once).
-impl RowSink for Buffers {
-    #[inline]
-    fn push(&mut self, tick: &Tick<f64>) {
-        self.t.push(tick.time);
-        self.x.extend_from_slice(&tick.state.to_paper_array());
-        self.u.extend_from_slice(&tick.input.to_array());
-        self.estimates.extend_from_slice(&tick.estimates.phi);
-        self.omega_r.push(tick.omega_r);
-        self.saturated.push(tick.saturated);
     }
 }
 
@@ -168,8 +150,11 @@ impl RunError {
     }
 }
 
-/// Runs one scenario, handing the recorded rows to `sink`.
-fn record_run(scenario: &Scenario<f64>, layout: Layout, sink: &mut impl RowSink) -> Result<(), RunError> {
+/// Runs one scenario, writing the recorded rows into `sink`. `simulate` and
+/// `simulate_batch` share this one (non-generic) function, so the core's
+/// `ClosedLoop::run` and `tick` are instantiated once in the extension and
+/// LLVM inlines the whole tick into this loop, as in the core's benches.
+fn record_run(scenario: &Scenario<f64>, layout: Layout, sink: &mut SliceSink<'_>) -> Result<(), RunError> {
     let dt = scenario.dt;
     let mut sim = scenario.closed_loop().map_err(|error| RunError { error, tick: 0, dt })?;
     let mut next_tick = 0usize;
@@ -182,49 +167,6 @@ fn record_run(scenario: &Scenario<f64>, layout: Layout, sink: &mut impl RowSink)
     .map_err(|error| RunError { error, tick: next_tick, dt })
 }
 
-/// The recorded blocks of M runs, flat.
-struct Buffers {
-    t: Vec<f64>,
-    x: Vec<f64>,
-    u: Vec<f64>,
-    estimates: Vec<f64>,
-    omega_r: Vec<f64>,
-    saturated: Vec<bool>,
-}
-
-impl Buffers {
-    /// Empty, with room for `rows` rows (filled through [`RowSink`]).
-    fn reserved(rows: usize) -> PyResult<Self> {
-        let times = |w: usize| rows.checked_mul(w);
-        Ok(Self {
-            t: reserve(Some(rows))?,
-            x: reserve(times(NX))?,
-            u: reserve(times(NU))?,
-            estimates: reserve(times(NE))?,
-            omega_r: reserve(Some(rows))?,
-            saturated: reserve(Some(rows))?,
-        })
-    }
-
-    /// Zeroed, `runs × rows` rows (split into per-run [`SliceSink`]s).
-    fn zeroed(runs: usize, rows: usize) -> PyResult<Self> {
-        let n = runs.checked_mul(rows);
-        let times = |w: usize| n.and_then(|n| n.checked_mul(w));
-        Ok(Self {
-            t: zeros(n)?,
-            x: zeros(times(NX))?,
-            u: zeros(times(NU))?,
-            estimates: zeros(times(NE))?,
-            omega_r: zeros(n)?,
-            saturated: zeros(n)?,
-        })
-    }
-}
-
-fn shape_error(e: numpy::ndarray::ShapeError) -> PyErr {
-    value_error(e.to_string())
-}
-
 // --------------------------------------------------------------------------------------------
 // simulate
 
@@ -234,18 +176,35 @@ fn shape_error(e: numpy::ndarray::ShapeError) -> PyErr {
 pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: i64) -> PyResult<PySimulationResult> {
     let scenario = scenario.inner;
     let layout = Layout::new(scenario.steps().map_err(core_error)?, every)?;
-    let mut b = Buffers::reserved(layout.rows)?;
-    let outcome = py.detach(|| record_run(&scenario, layout, &mut b));
-    outcome.map_err(|e| core_error_message(&e))?;
     let r = layout.rows;
+    let t = zeros::<f64, Ix1>(py, &[r])?;
+    let x = zeros::<f64, Ix2>(py, &[r, NX])?;
+    let u = zeros::<f64, Ix2>(py, &[r, NU])?;
+    let estimates = zeros::<f64, Ix2>(py, &[r, NE])?;
+    let omega_r = zeros::<f64, Ix1>(py, &[r])?;
+    let saturated = zeros::<bool, Ix1>(py, &[r])?;
+    {
+        let (mut tw, mut xw, mut uw) = (t.try_readwrite()?, x.try_readwrite()?, u.try_readwrite()?);
+        let (mut ew, mut ww, mut sw) =
+            (estimates.try_readwrite()?, omega_r.try_readwrite()?, saturated.try_readwrite()?);
+        let mut sink = SliceSink::new(
+            slice_mut(&mut tw)?,
+            slice_mut(&mut xw)?,
+            slice_mut(&mut uw)?,
+            slice_mut(&mut ew)?,
+            slice_mut(&mut ww)?,
+            slice_mut(&mut sw)?,
+        );
+        py.detach(|| record_run(&scenario, layout, &mut sink)).map_err(|e| core_error_message(&e))?;
+    }
     Ok(PySimulationResult {
-        t: b.t.into_pyarray(py).unbind(),
+        t: t.unbind(),
         k: layout.ticks().into_pyarray(py).unbind(),
-        x: Array2::from_shape_vec((r, NX), b.x).map_err(shape_error)?.into_pyarray(py).unbind(),
-        u: Array2::from_shape_vec((r, NU), b.u).map_err(shape_error)?.into_pyarray(py).unbind(),
-        estimates: Array2::from_shape_vec((r, NE), b.estimates).map_err(shape_error)?.into_pyarray(py).unbind(),
-        omega_r: b.omega_r.into_pyarray(py).unbind(),
-        saturated: b.saturated.into_pyarray(py).unbind(),
+        x: x.unbind(),
+        u: u.unbind(),
+        estimates: estimates.unbind(),
+        omega_r: omega_r.unbind(),
+        saturated: saturated.unbind(),
     })
 }
 
@@ -298,44 +257,49 @@ pub fn simulate_batch(
     };
     let layout = Layout::new(steps, every)?;
     let (m, r) = (runs.len(), layout.rows);
-    let mut b = Buffers::zeroed(m, r)?;
-    let outcome = py.detach(|| {
-        let Buffers { t, x, u, estimates, omega_r, saturated } = &mut b;
-        let runs = &runs;
-        let mut work = move || {
-            let chunks = (
-                t.par_chunks_mut(r),
-                x.par_chunks_mut(r * NX),
-                u.par_chunks_mut(r * NU),
-                estimates.par_chunks_mut(r * NE),
-                omega_r.par_chunks_mut(r),
-                saturated.par_chunks_mut(r),
-            );
-            let results: Vec<Result<(), RunError>> = (runs.par_iter(), chunks.into_par_iter())
-                .into_par_iter()
-                .map(|(s, (t, x, u, estimates, omega_r, saturated))| {
-                    record_run(s, layout, &mut SliceSink::new(t, x, u, estimates, omega_r, saturated))
-                })
-                .collect();
+    let t = zeros::<f64, Ix1>(py, &[r])?;
+    let x = zeros::<f64, Ix3>(py, &[m, r, NX])?;
+    let u = zeros::<f64, Ix3>(py, &[m, r, NU])?;
+    let estimates = zeros::<f64, Ix3>(py, &[m, r, NE])?;
+    let omega_r = zeros::<f64, Ix2>(py, &[m, r])?;
+    let saturated = zeros::<bool, Ix2>(py, &[m, r])?;
+    let outcome = {
+        let (mut tw, mut xw, mut uw) = (t.try_readwrite()?, x.try_readwrite()?, u.try_readwrite()?);
+        let (mut ew, mut ww, mut sw) =
+            (estimates.try_readwrite()?, omega_r.try_readwrite()?, saturated.try_readwrite()?);
+        // One sink per run over its rows of the (M, R, ·) arrays; `t` is
+        // shared, so only run 0 writes it.
+        let mut t0 = Some(slice_mut(&mut tw)?);
+        let sinks: Vec<(&Scenario<f64>, SliceSink<'_>)> = runs
+            .iter()
+            .zip(slice_mut(&mut xw)?.chunks_exact_mut(r * NX))
+            .zip(slice_mut(&mut uw)?.chunks_exact_mut(r * NU))
+            .zip(slice_mut(&mut ew)?.chunks_exact_mut(r * NE))
+            .zip(slice_mut(&mut ww)?.chunks_exact_mut(r))
+            .zip(slice_mut(&mut sw)?.chunks_exact_mut(r))
+            .map(|(((((s, x), u), e), w), sat)| (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, w, sat)))
+            .collect();
+        let work = move || {
+            let results: Vec<Result<(), RunError>> =
+                sinks.into_par_iter().map(|(s, mut sink)| record_run(s, layout, &mut sink)).collect();
             results.into_iter().enumerate().find_map(|(i, res)| res.err().map(|e| (i, e)))
         };
-        match &pool {
+        py.detach(|| match &pool {
             Some(pool) => pool.install(work),
             None => work(),
-        }
-    });
+        })
+    };
     if let Some((i, e)) = outcome {
         return Err(crate::errors::SafbError::new_err(format!("run {i}: {}", e.message())));
     }
-    let t: Vec<f64> = b.t.get(..r).map(<[f64]>::to_vec).unwrap_or_default();
     Ok(PyBatchResult {
-        t: t.into_pyarray(py).unbind(),
+        t: t.unbind(),
         k: layout.ticks().into_pyarray(py).unbind(),
-        x: Array3::from_shape_vec((m, r, NX), b.x).map_err(shape_error)?.into_pyarray(py).unbind(),
-        u: Array3::from_shape_vec((m, r, NU), b.u).map_err(shape_error)?.into_pyarray(py).unbind(),
-        estimates: Array3::from_shape_vec((m, r, NE), b.estimates).map_err(shape_error)?.into_pyarray(py).unbind(),
-        omega_r: Array2::from_shape_vec((m, r), b.omega_r).map_err(shape_error)?.into_pyarray(py).unbind(),
-        saturated: Array2::from_shape_vec((m, r), b.saturated).map_err(shape_error)?.into_pyarray(py).unbind(),
+        x: x.unbind(),
+        u: u.unbind(),
+        estimates: estimates.unbind(),
+        omega_r: omega_r.unbind(),
+        saturated: saturated.unbind(),
     })
 }
 
