@@ -5,14 +5,23 @@
 
 use core::panic::PanicInfo;
 
-use safb_core::{Channel, PaperFigure};
+use safb_core::{AdaptiveBackstepping, ClosedLoop, Estimates, Gains, Quadrotor, Setpoint, State};
 
 /// Runs figure 2 (φ(0) = 0.1 rad) for `steps` ticks at 1 kHz in `f32` and
 /// returns the final roll angle [rad], or NaN if the run stops on an error.
+/// Built from the parts an autopilot would hold (model, controller, closed
+/// loop), so its code is the control path and its set-up.
 #[no_mangle]
 pub extern "C" fn safb_fig2_final_roll_f32(steps: u32) -> f32 {
-    let figure = PaperFigure { figure: 2, channel: Channel::Roll, initial_angle: 0.1, claimed_residual_percent: 0.4 };
-    let Ok(mut sim) = figure.scenario::<f32>().closed_loop() else {
+    let quad = Quadrotor::<f32>::paper();
+    let Ok(ctrl) =
+        AdaptiveBackstepping::paper(Estimates::true_values(&quad), &Gains::paper_roll(), Setpoint::default(), 1e-3)
+    else {
+        return f32::NAN;
+    };
+    let mut x0 = State::zeros();
+    x0.attitude.x = 0.1;
+    let Ok(mut sim) = ClosedLoop::new(quad, ctrl, x0) else {
         return f32::NAN;
     };
     for _ in 0..steps {
