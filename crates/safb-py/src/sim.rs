@@ -10,12 +10,8 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 
-use numpy::ndarray::{ArrayView1, ArrayView2, Axis, Dimension, Ix1, Ix2, Ix3};
-use numpy::{
-    Element, IntoPyArray, PyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadwriteArray,
-    PyUntypedArrayMethods,
-};
-use pyo3::intern;
+use numpy::ndarray::{Array2, Array3, ArrayView1, ArrayView2, Axis};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
@@ -63,19 +59,58 @@ impl Layout {
     }
 }
 
-/// A float64/bool/int64 numpy array of `shape`, zeroed, made by `numpy.zeros`
-/// (so a recording too big for memory is numpy's `MemoryError`, never an
-/// abort or a panic). Large arrays come zeroed from the allocator
-/// (`calloc`): no zeroing pass, the pages are first touched by the run.
-fn zeros<'py, T: Element, D: Dimension>(py: Python<'py>, shape: &[usize]) -> PyResult<Bound<'py, PyArray<T, D>>> {
-    let shape = PyTuple::new(py, shape)?;
-    let zeros = py.import(intern!(py, "numpy"))?.getattr(intern!(py, "zeros"))?;
-    Ok(zeros.call1((shape, numpy::dtype::<T>(py)))?.cast_into::<PyArray<T, D>>()?)
+/// The recorded blocks of one run or of M runs, flat, zeroed.
+///
+/// Zeroed by the allocator (`calloc`, through `vec!`): a large buffer is fresh
+/// pages that the kernel zeroes on first touch — by the worker writing its
+/// rows, in parallel, not in a pass here. Rust-owned rather than
+/// `numpy.zeros`: numpy asks for transparent huge pages above 4 MiB, and on
+/// the development KVM guest faulting those in cost ~0.5 s of kernel time per
+/// 217 MB batch, against ~0.1 s for 4 KiB pages.
+struct Buffers {
+    t: Vec<f64>,
+    x: Vec<f64>,
+    u: Vec<f64>,
+    estimates: Vec<f64>,
+    omega_r: Vec<f64>,
+    saturated: Vec<bool>,
 }
 
-/// A mutable borrow of a fresh array, as a flat slice.
-fn slice_mut<'a, T: Element, D: Dimension>(a: &'a mut PyReadwriteArray<'_, T, D>) -> PyResult<&'a mut [T]> {
-    a.as_slice_mut().map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
+impl Buffers {
+    /// `t` of `rows` rows (shared by a batch) and the rest of `runs × rows`,
+    /// or `MemoryError` (never an abort).
+    fn zeroed(runs: usize, rows: usize) -> PyResult<Self> {
+        let too_big = || {
+            pyo3::exceptions::PyMemoryError::new_err(
+                "the recording does not fit in memory: record fewer ticks (every=...) or fewer runs",
+            )
+        };
+        let n = runs.checked_mul(rows).ok_or_else(too_big)?;
+        let f64s = n.checked_mul(NX + NU + NE + 1).and_then(|v| v.checked_add(rows)).ok_or_else(too_big)?;
+        let bytes = f64s.checked_mul(size_of::<f64>()).and_then(|b| b.checked_add(n)).ok_or_else(too_big)?;
+        // `vec!` aborts when an allocation fails, so first ask fallibly for the
+        // whole recording at once (not touched, given back at once). Under
+        // glibc, freeing that mmap'd block also raises its dynamic mmap/trim
+        // thresholds to the recording's size (up to 32 MiB), so the heap keeps
+        // a freed recording for the next call instead of trimming it and
+        // faulting it in again: ~530 page faults, ~0.4 ms, per figure-2
+        // `simulate`. Allocator behaviour, not a guarantee.
+        let mut probe = Vec::<u8>::new();
+        probe.try_reserve_exact(bytes).map_err(|_| too_big())?;
+        drop(std::hint::black_box(probe)); // not optimised away
+        Ok(Self {
+            t: vec![0.0; rows],
+            x: vec![0.0; n * NX],
+            u: vec![0.0; n * NU],
+            estimates: vec![0.0; n * NE],
+            omega_r: vec![0.0; n],
+            saturated: vec![false; n],
+        })
+    }
+}
+
+fn shape_error(e: numpy::ndarray::ShapeError) -> PyErr {
+    value_error(e.to_string())
 }
 
 /// One run's slices of the output arrays: each recorded row is written
@@ -177,34 +212,20 @@ pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: i64) -> PyResult<P
     let scenario = scenario.inner;
     let layout = Layout::new(scenario.steps().map_err(core_error)?, every)?;
     let r = layout.rows;
-    let t = zeros::<f64, Ix1>(py, &[r])?;
-    let x = zeros::<f64, Ix2>(py, &[r, NX])?;
-    let u = zeros::<f64, Ix2>(py, &[r, NU])?;
-    let estimates = zeros::<f64, Ix2>(py, &[r, NE])?;
-    let omega_r = zeros::<f64, Ix1>(py, &[r])?;
-    let saturated = zeros::<bool, Ix1>(py, &[r])?;
+    let mut b = Buffers::zeroed(1, r)?;
     {
-        let (mut tw, mut xw, mut uw) = (t.try_readwrite()?, x.try_readwrite()?, u.try_readwrite()?);
-        let (mut ew, mut ww, mut sw) =
-            (estimates.try_readwrite()?, omega_r.try_readwrite()?, saturated.try_readwrite()?);
-        let mut sink = SliceSink::new(
-            slice_mut(&mut tw)?,
-            slice_mut(&mut xw)?,
-            slice_mut(&mut uw)?,
-            slice_mut(&mut ew)?,
-            slice_mut(&mut ww)?,
-            slice_mut(&mut sw)?,
-        );
+        let Buffers { t, x, u, estimates, omega_r, saturated } = &mut b;
+        let mut sink = SliceSink::new(t, x, u, estimates, omega_r, saturated);
         py.detach(|| record_run(&scenario, layout, &mut sink)).map_err(|e| core_error_message(&e))?;
     }
     Ok(PySimulationResult {
-        t: t.unbind(),
+        t: b.t.into_pyarray(py).unbind(),
         k: layout.ticks().into_pyarray(py).unbind(),
-        x: x.unbind(),
-        u: u.unbind(),
-        estimates: estimates.unbind(),
-        omega_r: omega_r.unbind(),
-        saturated: saturated.unbind(),
+        x: Array2::from_shape_vec((r, NX), b.x).map_err(shape_error)?.into_pyarray(py).unbind(),
+        u: Array2::from_shape_vec((r, NU), b.u).map_err(shape_error)?.into_pyarray(py).unbind(),
+        estimates: Array2::from_shape_vec((r, NE), b.estimates).map_err(shape_error)?.into_pyarray(py).unbind(),
+        omega_r: b.omega_r.into_pyarray(py).unbind(),
+        saturated: b.saturated.into_pyarray(py).unbind(),
     })
 }
 
@@ -257,26 +278,19 @@ pub fn simulate_batch(
     };
     let layout = Layout::new(steps, every)?;
     let (m, r) = (runs.len(), layout.rows);
-    let t = zeros::<f64, Ix1>(py, &[r])?;
-    let x = zeros::<f64, Ix3>(py, &[m, r, NX])?;
-    let u = zeros::<f64, Ix3>(py, &[m, r, NU])?;
-    let estimates = zeros::<f64, Ix3>(py, &[m, r, NE])?;
-    let omega_r = zeros::<f64, Ix2>(py, &[m, r])?;
-    let saturated = zeros::<bool, Ix2>(py, &[m, r])?;
+    let mut b = Buffers::zeroed(m, r)?;
     let outcome = {
-        let (mut tw, mut xw, mut uw) = (t.try_readwrite()?, x.try_readwrite()?, u.try_readwrite()?);
-        let (mut ew, mut ww, mut sw) =
-            (estimates.try_readwrite()?, omega_r.try_readwrite()?, saturated.try_readwrite()?);
-        // One sink per run over its rows of the (M, R, ·) arrays; `t` is
+        let Buffers { t, x, u, estimates, omega_r, saturated } = &mut b;
+        // One sink per run over its rows of the (M, R, ·) blocks; `t` is
         // shared, so only run 0 writes it.
-        let mut t0 = Some(slice_mut(&mut tw)?);
+        let mut t0 = Some(t.as_mut_slice());
         let sinks: Vec<(&Scenario<f64>, SliceSink<'_>)> = runs
             .iter()
-            .zip(slice_mut(&mut xw)?.chunks_exact_mut(r * NX))
-            .zip(slice_mut(&mut uw)?.chunks_exact_mut(r * NU))
-            .zip(slice_mut(&mut ew)?.chunks_exact_mut(r * NE))
-            .zip(slice_mut(&mut ww)?.chunks_exact_mut(r))
-            .zip(slice_mut(&mut sw)?.chunks_exact_mut(r))
+            .zip(x.chunks_exact_mut(r * NX))
+            .zip(u.chunks_exact_mut(r * NU))
+            .zip(estimates.chunks_exact_mut(r * NE))
+            .zip(omega_r.chunks_exact_mut(r))
+            .zip(saturated.chunks_exact_mut(r))
             .map(|(((((s, x), u), e), w), sat)| (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, w, sat)))
             .collect();
         let work = move || {
@@ -293,13 +307,13 @@ pub fn simulate_batch(
         return Err(crate::errors::SafbError::new_err(format!("run {i}: {}", e.message())));
     }
     Ok(PyBatchResult {
-        t: t.unbind(),
+        t: b.t.into_pyarray(py).unbind(),
         k: layout.ticks().into_pyarray(py).unbind(),
-        x: x.unbind(),
-        u: u.unbind(),
-        estimates: estimates.unbind(),
-        omega_r: omega_r.unbind(),
-        saturated: saturated.unbind(),
+        x: Array3::from_shape_vec((m, r, NX), b.x).map_err(shape_error)?.into_pyarray(py).unbind(),
+        u: Array3::from_shape_vec((m, r, NU), b.u).map_err(shape_error)?.into_pyarray(py).unbind(),
+        estimates: Array3::from_shape_vec((m, r, NE), b.estimates).map_err(shape_error)?.into_pyarray(py).unbind(),
+        omega_r: Array2::from_shape_vec((m, r), b.omega_r).map_err(shape_error)?.into_pyarray(py).unbind(),
+        saturated: Array2::from_shape_vec((m, r), b.saturated).map_err(shape_error)?.into_pyarray(py).unbind(),
     })
 }
 
