@@ -234,11 +234,10 @@ def test_pickle_round_trips(protocol, fig2, x_roll):
     c2 = pickle.loads(pickle.dumps(ctrl, protocol=protocol))
     np.testing.assert_array_equal(c2.estimates, ctrl.estimates)
     assert (c2.gains, c2.setpoint, c2.dt) == (ctrl.gains, ctrl.setpoint, ctrl.dt)
-    # U depends on the estimates only: bit for bit. The adaptation's rounding
-    # carry (the core's compensated sums) is not public, so it is not pickled:
-    # afterwards the estimates agree to an ulp, not bit for bit.
+    # An unpickled controller is the same controller: U and the adapted
+    # estimates agree bit for bit (f64 adapts with plain sums: no hidden carry).
     np.testing.assert_array_equal(c2.update(x_roll, 1.0), ctrl.update(x_roll, 1.0))
-    np.testing.assert_allclose(c2.estimates, ctrl.estimates, rtol=1e-15, atol=0)
+    np.testing.assert_array_equal(c2.estimates, ctrl.estimates)
     c3 = copy.deepcopy(ctrl)  # a copy keeps everything
     np.testing.assert_array_equal(c3.update(x_roll, 1.0), ctrl.update(x_roll, 1.0))
     np.testing.assert_array_equal(c3.estimates, ctrl.estimates)

@@ -18,10 +18,9 @@ use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint};
 /// `estimates` default to the true values of `params` (default: the paper's
 /// Table 1); `gains` default to `Gains()`.
 ///
-/// `copy.copy`/`copy.deepcopy` keep everything; a pickle keeps gains,
-/// estimates, set-points and dt, but not the rounding carried by the core's
-/// compensated adaptation sums (not public), so an unpickled controller
-/// agrees with the original to an ulp of the estimates, not bit for bit.
+/// Copies and pickles keep everything: gains, estimates, set-points and dt
+/// (in f64 the core adapts with plain sums, so there is no hidden rounding
+/// carry to lose).
 #[pyclass(name = "AdaptiveBackstepping", module = "safb")]
 pub struct PyAdaptiveBackstepping {
     inner: AdaptiveBackstepping<f64>,

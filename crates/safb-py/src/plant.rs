@@ -92,12 +92,7 @@ impl PyQuadrotor {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(value_error(format!("dt is {dt}: it must be finite and > 0")));
         }
-        // `Quadrotor::step` is this RK4 over `derivative`, bit for bit (the core's
-        // tests/rk4_convergence.rs asserts it; test_api's users-own-loop test checks
-        // this method against simulate's rows). Spelled out, it is an instance of its
-        // own, so the core's RK4 keeps a single caller in the extension, the tick,
-        // which LLVM then inlines whole (~0.05 ms of simulate's 10 s run).
-        let next = safb_core::rk4_step(|s| self.inner.derivative(&s, &u, omega_r), x, dt);
+        let next = self.inner.step(&x, &u, omega_r, dt);
         Ok(array1(py, &next.to_paper_array()))
     }
 
