@@ -11,29 +11,10 @@
 //! with. The last row (k = N) holds the final state and what the law
 //! computes from it (not applied).
 
-use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 
-use safb_core::{PaperFigure, Tick};
-
-fn header() -> String {
-    let mut h = String::from("t");
-    (1..=12).for_each(|i| write!(h, ",x{i}").unwrap_or(()));
-    (1..=4).for_each(|i| write!(h, ",U{i}").unwrap_or(()));
-    (1..=10).for_each(|i| write!(h, ",phi{i}").unwrap_or(()));
-    h
-}
-
-fn row(tick: &Tick<f64>, line: &mut String) {
-    line.clear();
-    let _ = write!(line, "{:?}", tick.time);
-    let values = tick.state.to_paper_array().into_iter().chain(tick.input.to_array()).chain(tick.estimates.phi);
-    for v in values {
-        let _ = write!(line, ",{v:?}");
-    }
-    line.push('\n');
-}
+use safb_core::{PaperFigure, CSV_HEADER};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "figures".into()));
@@ -46,10 +27,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut sim = scenario.closed_loop()?;
         let path = out.join(format!("fig{:02}.csv", fig.figure));
         let mut file = std::io::BufWriter::new(std::fs::File::create(&path)?);
-        writeln!(file, "{}", header())?;
+        writeln!(file, "{CSV_HEADER}")?;
         let (mut line, mut io_result, mut last) = (String::new(), Ok(()), *sim.state());
         sim.run(steps, |tick| {
-            row(tick, &mut line);
+            line.clear();
+            let _ = tick.write_csv_row(&mut line);
             if io_result.is_ok() {
                 io_result = file.write_all(line.as_bytes());
             }

@@ -16,6 +16,7 @@
 //! | [`AdaptiveBackstepping`] | the controller; [`AdaptiveBackstepping::paper`] is the paper's law |
 //! | [`ClosedLoop`] | the tick of MODEL.md §4.1 and a no-allocation run driver |
 //! | [`Scenario`], [`PaperFigure`] | a run described; the paper's figures 2–10 |
+//! | [`CSV_HEADER`], [`write_csv_row`] | the recorded-run CSV format |
 //!
 //! # Conventions
 //! Inertial frame z up, gravity along −z; Euler angles Z-Y-X (ψ, θ, φ);
@@ -48,6 +49,7 @@ compile_error!("safb-core needs one of the features `std` or `libm` for its floa
 extern crate std;
 
 mod control;
+mod csv;
 mod error;
 mod model;
 mod params;
@@ -64,6 +66,7 @@ mod state;
 pub struct ReadmeDoctests;
 
 pub use control::{AdaptiveBackstepping, Command, Estimates, Gains, Setpoint};
+pub use csv::{write_csv_row, CSV_HEADER};
 pub use error::{Channel, Error};
 pub use model::Quadrotor;
 pub use params::{Coefficients, Params};

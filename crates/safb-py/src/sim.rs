@@ -6,7 +6,6 @@
 //! whether the rotors clipped. Rows are written straight into
 //! preallocated buffers with the GIL released; the batch runs on rayon.
 
-use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 
@@ -505,20 +504,13 @@ impl PySimulationResult {
     }
 }
 
-/// The CSV text of a run's rows.
+/// The CSV text of a run's rows, in the core's format ([`safb_core::CSV_HEADER`]).
 fn csv(t: ArrayView1<'_, f64>, x: ArrayView2<'_, f64>, u: ArrayView2<'_, f64>, e: ArrayView2<'_, f64>) -> String {
-    let mut s = String::from("t");
-    (1..=NX).for_each(|i| write!(s, ",x{i}").unwrap_or(()));
-    (1..=NU).for_each(|i| write!(s, ",U{i}").unwrap_or(()));
-    (1..=NE).for_each(|i| write!(s, ",phi{i}").unwrap_or(()));
+    let mut s = String::with_capacity((t.len() + 1) * 27 * 22);
+    s.push_str(safb_core::CSV_HEADER);
     s.push('\n');
-    s.reserve(t.len() * 27 * 22);
     for (((t, x), u), e) in t.iter().zip(x.rows()).zip(u.rows()).zip(e.rows()) {
-        let _ = write!(s, "{t:?}");
-        for v in x.iter().chain(u.iter()).chain(e.iter()) {
-            let _ = write!(s, ",{v:?}");
-        }
-        s.push('\n');
+        let _ = safb_core::write_csv_row(&mut s, *t, x.iter().chain(u.iter()).chain(e.iter()).copied());
     }
     s
 }
