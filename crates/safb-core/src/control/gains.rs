@@ -22,7 +22,7 @@ use crate::Real;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",
-    serde(deny_unknown_fields, bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned")
+    serde(default, deny_unknown_fields, bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned")
 )]
 pub struct Gains<T> {
     /// c1…c8. Roll (c1, c2), pitch (c3, c4), yaw (c5, c6), altitude (c7, c8).
