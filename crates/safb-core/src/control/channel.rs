@@ -108,9 +108,9 @@ impl<T: Real, const N: usize> Carry<T, N> {
 
 /// Whether the estimates need compensated sums: for a float of f32's
 /// precision (ε ≈ 1.2e-7), where an adaptation step can fall below half an
-/// ulp of the estimate. In f64 (ε ≈ 2.2e-16) the same step is ~1e7 ulps and
-/// plain addition loses at most 1e-12 over 10⁴ steps; the check folds to a
-/// constant.
+/// ulp of the estimate. In f64 (ε ≈ 2.2e-16) the same step is ~10⁷ ulps and
+/// plain addition loses at most half an ulp a step (≈ 1e-11 on φ̂9 over 10⁴
+/// steps); the check folds to a constant.
 #[inline(always)]
 fn compensated<T: Real>() -> bool {
     T::default_epsilon() > crate::real::lit(1e-10)
