@@ -26,7 +26,7 @@ else
     echo "thumbv7em-none-eabihf not installed (rustup target add thumbv7em-none-eabihf): host check only"
 fi
 
-echo "== no panic: #[no_panic] on the f32/f64 control path (tick, command, adapt, step, actuate), release build"
+echo "== no panic: #[no_panic] on the f32/f64 control path (tick, command, adapt, step, actuate, sin_cos_f32), release build"
 cargo run --quiet --release --manifest-path crates/safb-nopanic-check/Cargo.toml
 
 echo "== pytest (against the installed package, from outside the source tree)"

@@ -59,6 +59,7 @@ mod rotor;
 mod scenarios;
 mod sim;
 mod state;
+mod trig;
 
 /// The README's Rust examples, compiled and run as doc tests.
 #[cfg(doctest)]
@@ -76,3 +77,4 @@ pub use rotor::Actuation;
 pub use scenarios::{PaperFigure, Scenario};
 pub use sim::{ClosedLoop, Tick};
 pub use state::{Input, State};
+pub use trig::sin_cos_f32;

@@ -132,9 +132,9 @@ impl<T: Real> Trig<T> {
     /// Of the Euler angles (φ, θ, ψ).
     #[inline(always)]
     pub fn of(attitude: &Vector3<T>) -> Self {
-        let (sin_phi, cos_phi) = attitude.x.sin_cos();
-        let (sin_theta, cos_theta) = attitude.y.sin_cos();
-        let (sin_psi, cos_psi) = attitude.z.sin_cos();
+        let (sin_phi, cos_phi) = attitude.x.sin_and_cos();
+        let (sin_theta, cos_theta) = attitude.y.sin_and_cos();
+        let (sin_psi, cos_psi) = attitude.z.sin_and_cos();
         Self { sin_phi, cos_phi, sin_theta, cos_theta, sin_psi, cos_psi }
     }
 }

@@ -35,6 +35,13 @@ macro_rules! checked {
 }
 
 checked!(f32, tick_f32, command_f32, adapt_f32, step_f32, actuate_f32);
+
+/// The single-precision trigonometry of `no_std` f32 builds.
+#[no_panic]
+#[inline(never)]
+fn sin_cos_f32(x: f32) -> (f32, f32) {
+    safb_core::sin_cos_f32(x)
+}
 checked!(f64, tick_f64, command_f64, adapt_f64, step_f64, actuate_f64);
 
 fn main() -> Result<(), Error> {
@@ -63,6 +70,8 @@ fn main() -> Result<(), Error> {
     }
     exercise!(f32, tick_f32, command_f32, adapt_f32, step_f32, actuate_f32);
     exercise!(f64, tick_f64, command_f64, adapt_f64, step_f64, actuate_f64);
-    println!("no panic path in the control path (tick, command, adapt, step, actuate) for f32 and f64");
+    let (s, c) = sin_cos_f32(std::hint::black_box(1e6));
+    println!("sin_cos_f32(1e6) = ({s:.6}, {c:.6})");
+    println!("no panic path in the control path (tick, command, adapt, step, actuate, sin_cos_f32) for f32 and f64");
     Ok(())
 }

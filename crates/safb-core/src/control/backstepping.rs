@@ -191,7 +191,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// Changes nothing; see [`adapt`](Self::adapt).
     #[inline]
     pub fn command(&self, x: &State<T>, omega_r: T) -> Result<Command<T>, Error> {
-        self.command_with(x, omega_r, x.attitude.x.cos() * x.attitude.y.cos())
+        self.command_with(x, omega_r, x.attitude.x.sin_and_cos().1 * x.attitude.y.sin_and_cos().1)
     }
 
     /// [`command`](Self::command) with cos φ · cos θ of x_k already computed
