@@ -4,6 +4,7 @@ use crate::control::AdaptiveBackstepping;
 use crate::error::Error;
 use crate::model::{Quadrotor, Trig};
 use crate::real::lit;
+use crate::rotor::Actuation;
 use crate::state::{Input, State};
 use crate::{Estimates, Real};
 
@@ -99,21 +100,12 @@ impl<T: Real> ClosedLoop<T> {
     /// On error nothing has changed.
     #[inline]
     pub fn tick(&mut self) -> Result<Tick<T>, Error> {
-        let estimates = self.controller.estimates();
         // sin/cos of x_k serve both the law and the first RK4 stage.
         let trig = Trig::of(&self.state.attitude);
         let cmd = self.controller.command_with(&self.state, self.omega_r, trig.cos_phi * trig.cos_theta)?;
         let applied = self.plant.actuate(&cmd.input);
+        let row = self.row(&applied); // before the adaptation: φ̂_k
         self.controller.adapt(&cmd, &applied.input)?;
-        let row = Tick {
-            k: self.k,
-            time: self.time(),
-            state: self.state,
-            omega_r: self.omega_r,
-            input: applied.input,
-            estimates,
-            saturated: applied.saturated,
-        };
         self.state = self.plant.step_with(&self.state, &trig, &applied.input, applied.omega_r, self.controller.dt());
         self.omega_r = applied.omega_r;
         self.k += 1;
@@ -124,8 +116,13 @@ impl<T: Real> ClosedLoop<T> {
     /// x_k, φ̂_k and the (clipped) inputs the law computes from them.
     pub fn peek(&self) -> Result<Tick<T>, Error> {
         let cmd = self.controller.command(&self.state, self.omega_r)?;
-        let applied = self.plant.actuate(&cmd.input);
-        Ok(Tick {
+        Ok(self.row(&self.plant.actuate(&cmd.input)))
+    }
+
+    /// The row of tick k: x_k, Ωr_k, the current estimates and what the rotors deliver.
+    #[inline(always)]
+    fn row(&self, applied: &Actuation<T>) -> Tick<T> {
+        Tick {
             k: self.k,
             time: self.time(),
             state: self.state,
@@ -133,7 +130,7 @@ impl<T: Real> ClosedLoop<T> {
             input: applied.input,
             estimates: self.controller.estimates(),
             saturated: applied.saturated,
-        })
+        }
     }
 
     /// Runs `steps` ticks and hands each row to `record`, then the final

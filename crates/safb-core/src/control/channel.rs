@@ -178,13 +178,19 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// channel's check into one test.
     #[inline(always)]
     pub fn usable(&self, u: T) -> bool {
-        self.b_hat.is_finite() & (self.b_hat > T::zero()) & u.is_finite()
+        self.effective() & u.is_finite()
+    }
+
+    /// b̂ finite and positive: u can be divided out of b̂·u.
+    #[inline(always)]
+    fn effective(&self) -> bool {
+        self.b_hat.is_finite() & (self.b_hat > T::zero())
     }
 
     /// Why u is not [`usable`](Self::usable), in the order of the law's
     /// guards: the effectiveness estimate first, then the command.
     pub fn check(&self, u: T) -> Result<(), Error> {
-        if !(self.b_hat.is_finite() && self.b_hat > T::zero()) {
+        if !self.effective() {
             return Err(Error::InvalidEffectiveness { channel: self.channel, value: to_f64(self.b_hat) });
         }
         if !u.is_finite() {
