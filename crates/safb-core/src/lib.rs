@@ -77,4 +77,4 @@ pub use rotor::Actuation;
 pub use scenarios::{PaperFigure, Scenario};
 pub use sim::{ClosedLoop, Tick};
 pub use state::{Input, State};
-pub use trig::sin_cos_f32;
+pub use trig::{sin_cos_f32, sin_cos_f64};

@@ -113,7 +113,7 @@ impl<T: Real> Quadrotor<T> {
     #[inline]
     pub(crate) fn step_with(&self, x: &State<T>, trig: &Trig<T>, u: &Input<T>, omega_r: T, dt: T) -> State<T> {
         let k1 = self.derivative_with(x, trig, u, omega_r);
-        rk4_step_from(|s| self.derivative(&s, u, omega_r), *x, k1, dt)
+        rk4_step_from(|s| self.derivative_with(&s, &Trig::of(&s.attitude), u, omega_r), *x, k1, dt)
     }
 }
 
@@ -132,9 +132,8 @@ impl<T: Real> Trig<T> {
     /// Of the Euler angles (φ, θ, ψ).
     #[inline(always)]
     pub fn of(attitude: &Vector3<T>) -> Self {
-        let (sin_phi, cos_phi) = attitude.x.sin_and_cos();
-        let (sin_theta, cos_theta) = attitude.y.sin_and_cos();
-        let (sin_psi, cos_psi) = attitude.z.sin_and_cos();
+        let ([sin_phi, sin_theta, sin_psi], [cos_phi, cos_theta, cos_psi]) =
+            T::sin_and_cos_lanes([attitude.x, attitude.y, attitude.z]);
         Self { sin_phi, cos_phi, sin_theta, cos_theta, sin_psi, cos_psi }
     }
 }

@@ -9,28 +9,40 @@ use nalgebra::RealField;
 /// for `f32` and `f64` only, each with the trigonometry it computes in.
 pub trait Real: RealField + Copy + sealed::Sealed {
     /// (sin x, cos x), the one trigonometry of the model and the
-    /// controllers. With `std`, the platform's `sin_cos` for both floats.
-    /// Without `std`, `f64` takes `libm`'s, and `f32` the single-precision
-    /// kernel [`sin_cos_f32`](crate::sin_cos_f32): `libm`'s `sinf`/`cosf`
-    /// compute in `f64`, which a single-precision FPU such as the
-    /// Cortex-M4F does in software (slow, and ~5 KiB of code).
-    fn sin_and_cos(self) -> (Self, Self);
+    /// controllers: safb's own kernel ([`sin_cos_f64`](crate::sin_cos_f64),
+    /// [`sin_cos_f32`](crate::sin_cos_f32)), the same bits on every platform.
+    #[inline(always)]
+    fn sin_and_cos(self) -> (Self, Self) {
+        let ([s], [c]) = Self::sin_and_cos_lanes([self]);
+        (s, c)
+    }
+
+    /// [`sin_and_cos`](Self::sin_and_cos) of each of N angles, lane by lane
+    /// (branch-free, for SIMD): the sines, then the cosines.
+    fn sin_and_cos_lanes<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
 }
 
 impl Real for f64 {
     #[inline(always)]
-    fn sin_and_cos(self) -> (f64, f64) {
-        <f64 as nalgebra::ComplexField>::sin_cos(self)
+    fn sin_and_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        crate::trig::sin_cos_lanes_f64(x)
     }
 }
 
 impl Real for f32 {
     #[inline(always)]
-    fn sin_and_cos(self) -> (f32, f32) {
+    fn sin_and_cos_lanes<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
         #[cfg(feature = "std")]
-        return <f32 as nalgebra::ComplexField>::sin_cos(self);
+        {
+            let mut sin = [0.0; N];
+            let mut cos = [0.0; N];
+            for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
+                (*s, *c) = v.sin_cos();
+            }
+            (sin, cos)
+        }
         #[cfg(not(feature = "std"))]
-        return crate::trig::sin_cos_f32(self);
+        crate::trig::sin_cos_lanes_f32(x)
     }
 }
 
@@ -44,6 +56,15 @@ mod sealed {
 #[inline(always)]
 pub(crate) fn lit<T: Real>(x: f64) -> T {
     nalgebra::convert(x)
+}
+
+/// Whether every value is finite, branch-free and in float arithmetic:
+/// v·0 is ±0 for a finite v and NaN for ±∞ or NaN, and one NaN makes the
+/// sum NaN. The same answer as `is_finite` on each, in a few SIMD
+/// instructions instead of integer tests value by value.
+#[inline(always)]
+pub(crate) fn all_finite<T: Real, const N: usize>(values: [T; N]) -> bool {
+    values.iter().fold(T::zero(), |sum, &v| sum + v * T::zero()) == T::zero()
 }
 
 /// A value as `f64`, for error reports (`NaN` if it has no `f64` image).

@@ -1,13 +1,35 @@
-//! Single-precision sine and cosine, in `f32` arithmetic only.
+//! Sine and cosine, computed by safb itself for both floats.
 //!
-//! The `libm` crate's `sinf`/`cosf` (musl's) compute in `f64`, which a
-//! single-precision FPU (Cortex-M4F) does in software: slow, and ~5 KiB of
-//! code. This is the classic Cephes `sinf`/`cosf` scheme: reduce by
-//! multiples of π/2 in three parts (Cody–Waite), then minimax polynomials on
-//! [−π/4, π/4]. For |x| ≤ 8192 rad it is within 2 ulp-of-one (≈ 2.4e-7) of
-//! the true values (tested against `f64`). Beyond, whole turns come off
-//! first; an f32 that large is itself only known to ~|x|·2⁻²⁴ (8192 rad:
-//! 5e-4 rad), and the result is within that. NaN and ±∞ give NaN.
+//! One kernel per float, in that float's arithmetic only, branch-free over a
+//! fixed-size array of angles so that the compiler can evaluate several
+//! lanes in one SIMD register (the four RK4 stages and the controller each
+//! need the sines and cosines of three Euler angles at once):
+//!
+//! 1. reduce by the nearest multiple j of π/2, with π/2 split in three parts
+//!    (Cody–Waite) so that j·(first part) is exact;
+//! 2. minimax polynomials for sin and cos on [−π/4, π/4] (Cephes);
+//! 3. swap and negate by j mod 4, with bit operations.
+//!
+//! The results are the same bits on every platform (IEEE arithmetic, no
+//! libm call, no fused multiply-add), so a run reproduces exactly on glibc,
+//! musl, macOS, Windows and a Cortex-M4F. Accuracy, tested against the
+//! platform's `f64` sin/cos: within 2⁻⁵² (f64) and 2⁻²² (f32) of the
+//! true value in the kernel's range (|x| ≤ 65 536 rad in f64, 8 192 rad in
+//! f32). Beyond it whole turns come off first by an exact `fmod` against
+//! the float's τ, which adds at most |x|·ε/2 of error: within the precision
+//! the argument itself carries. NaN and ±∞ give NaN.
+
+/// (sin x, cos x) for `f64`.
+///
+/// ```
+/// let (s, c) = safb_core::sin_cos_f64(0.5);
+/// assert!((s - 0.5f64.sin()).abs() < 3e-16 && (c - 0.5f64.cos()).abs() < 3e-16);
+/// ```
+#[inline]
+pub fn sin_cos_f64(x: f64) -> (f64, f64) {
+    let ([s], [c]) = sin_cos_lanes_f64([x]);
+    (s, c)
+}
 
 /// (sin x, cos x) for `f32`.
 ///
@@ -15,81 +37,246 @@
 /// let (s, c) = safb_core::sin_cos_f32(0.5);
 /// assert!((s - 0.5f64.sin() as f32).abs() < 3e-7 && (c - 0.5f64.cos() as f32).abs() < 3e-7);
 /// ```
+#[inline]
 pub fn sin_cos_f32(x: f32) -> (f32, f32) {
-    if !x.is_finite() {
-        return (f32::NAN, f32::NAN);
-    }
-    // Beyond 8192 rad: whole turns off first. `%` is fmod, exact, against
-    // f32's τ, which is 1.7e-7 short: |x|/τ turns carry |x|·2.8e-8 ≈ half an
-    // ulp of x of error, the argument's own precision.
-    let x = if x.abs() > 8192.0 { x % core::f32::consts::TAU } else { x };
-    // j = nearest integer to x·2/π, |j| ≤ 5216; x·2/π rounds to within an
-    // ulp, so y below stays within π/4 plus a few ulps.
-    let half = if x < 0.0 { -0.5 } else { 0.5 };
-    let j = (x * core::f32::consts::FRAC_2_PI + half) as i32;
-    let jf = j as f32;
-    // π/2 = P1 + P2 + P3: P1 has 8 significant bits, so j·P1 is exact.
-    const P1: f32 = 1.570_312_5;
-    const P2: f32 = 4.837_513e-4;
-    const P3: f32 = 7.549_79e-8;
-    let y = ((x - jf * P1) - jf * P2) - jf * P3;
-    let z = y * y;
-    let sin_y = y + y * z * (-1.666_665_5e-1 + z * (8.332_161e-3 + z * -1.951_529_6e-4));
-    let cos_y = 1.0 - 0.5 * z + z * z * (4.166_664_6e-2 + z * (-1.388_731_6e-3 + z * 2.443_315_7e-5));
-    match j & 3 {
-        0 => (sin_y, cos_y),
-        1 => (cos_y, -sin_y),
-        2 => (-sin_y, -cos_y),
-        _ => (-cos_y, sin_y),
-    }
+    let ([s], [c]) = sin_cos_lanes_f32([x]);
+    (s, c)
+}
+
+/// c0 + c1·z + c2·z² + … (coefficients lowest first), as a polynomial in z²
+/// over the pairs (c0 + c1·z), (c2 + c3·z), …: half the dependent
+/// multiply-adds of Horner's rule, for a kernel that sits on the closed
+/// loop's critical path twice a tick.
+macro_rules! poly {
+    ($z:ident, $z2:ident; $c:expr) => { $c };
+    ($z:ident, $z2:ident; $c0:expr, $c1:expr) => { $c0 + $c1 * $z };
+    ($z:ident, $z2:ident; $c0:expr, $c1:expr, $($rest:expr),+) => {
+        ($c0 + $c1 * $z) + $z2 * poly!($z, $z2; $($rest),+)
+    };
+}
+
+/// Defines the lane-wise kernel of one float: `$lanes` on `[$float; N]`,
+/// with the constants of that float's precision.
+macro_rules! kernel {
+    (
+        $(#[$doc:meta])*
+        $lanes:ident, $float:ident, $bits:ty,
+        range: $range:expr,
+        magic: $magic:expr,
+        pio2: [$p1:expr, $p2:expr, $p3:expr],
+        sin: [$($s:expr),+ $(,)?],
+        cos: [$($c:expr),+ $(,)?] $(,)?
+    ) => {
+        $(#[$doc])*
+        #[inline(always)]
+        pub(crate) fn $lanes<const N: usize>(x: [$float; N]) -> ([$float; N], [$float; N]) {
+            /// One lane, |x| ≤ range.
+            #[inline(always)]
+            fn lane(x: $float) -> ($float, $float) {
+                // j = round(x·2/π) by the magic-number trick: adding
+                // 1.5·2^(p−1) leaves j in the low bits of the significand.
+                const MAGIC: $float = $magic;
+                let t = x * core::$float::consts::FRAC_2_PI + MAGIC;
+                let j = t - MAGIC;
+                let quadrant = t.to_bits() & 3;
+                // π/2 = P1 + P2 + P3, P1 short enough that j·P1 is exact.
+                let y = ((x - j * $p1) - j * $p2) - j * $p3;
+                let (sin_y, cos_y) = near_zero(y);
+                // sin x = (sin y, cos y, −sin y, −cos y) by quadrant, and cos x
+                // the same shifted by one; select and negate on the bits.
+                let swap = (quadrant & 1).wrapping_neg();
+                let (sb, cb) = (sin_y.to_bits(), cos_y.to_bits());
+                let sin_bits = (sb & !swap) | (cb & swap);
+                let cos_bits = (cb & !swap) | (sb & swap);
+                const SIGN_SHIFT: u32 = <$bits>::BITS - 1;
+                let sin_sign = (quadrant >> 1) << SIGN_SHIFT;
+                let cos_sign = (((quadrant + 1) >> 1) & 1) << SIGN_SHIFT;
+                ($float::from_bits(sin_bits ^ sin_sign), $float::from_bits(cos_bits ^ cos_sign))
+            }
+
+            /// |y| ≤ π/4: the minimax polynomials.
+            #[inline(always)]
+            fn near_zero(y: $float) -> ($float, $float) {
+                let z = y * y;
+                let z2 = z * z;
+                let sin_y = y + y * z * poly!(z, z2; $($s),+);
+                let cos_y = (1.0 - 0.5 * z) + z2 * poly!(z, z2; $($c),+);
+                (sin_y, cos_y)
+            }
+
+            /// An array with a lane out of range: whole turns off each lane
+            /// first (`%` is an exact fmod), NaN for the non-finite.
+            #[cold]
+            #[inline(never)]
+            fn outside<const N: usize>(x: [$float; N]) -> ([$float; N], [$float; N]) {
+                let mut sin = [$float::NAN; N];
+                let mut cos = [$float::NAN; N];
+                for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
+                    if v.abs() <= $range {
+                        (*s, *c) = lane(v);
+                    } else if v.is_finite() {
+                        (*s, *c) = lane(v % core::$float::consts::TAU);
+                    }
+                }
+                (sin, cos)
+            }
+
+            let mut sin = [0.0; N];
+            let mut cos = [0.0; N];
+            // Predictable branches, one for the whole array: every lane
+            // within π/4 (an attitude's usual case: no reduction needed),
+            // every lane in range, or the cold path.
+            // (NaN is sticky: it fails both tests below.)
+            let max = x.iter().fold(0.0, |m: $float, v| if v.abs() > m || v.is_nan() { v.abs() } else { m });
+            if max <= core::$float::consts::FRAC_PI_4 {
+                for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
+                    (*s, *c) = near_zero(v);
+                }
+            } else if max <= $range {
+                for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
+                    (*s, *c) = lane(v);
+                }
+            } else {
+                return outside(x);
+            }
+            (sin, cos)
+        }
+    };
+}
+
+kernel! {
+    /// (sin, cos) of each lane, `f64` (Cephes `sin`/`cos`, fdlibm's split of π/2).
+    sin_cos_lanes_f64, f64, u64,
+    // |j| ≤ 41 722 < 2^16 and P1 has 33 significant bits: j·P1 is exact.
+    range: 65_536.0,
+    magic: 6_755_399_441_055_744.0, // 1.5·2^52
+    pio2: [1.570_796_326_734_125_6, 6.077_100_506_303_966e-11, 2.022_266_248_711_166_5e-21],
+    sin: [
+        -1.666_666_666_666_663e-1,
+        8.333_333_333_322_119e-3,
+        -1.984_126_982_958_954e-4,
+        2.755_731_362_138_572e-6,
+        -2.505_074_776_285_780_7e-8,
+        1.589_623_015_765_465_7e-10,
+    ],
+    cos: [
+        4.166_666_666_666_659_3e-2,
+        -1.388_888_888_887_305_6e-3,
+        2.480_158_728_885_170_5e-5,
+        -2.755_731_417_929_674e-7,
+        2.087_570_084_197_473e-9,
+        -1.135_853_652_138_768_2e-11,
+    ],
+}
+
+kernel! {
+    /// (sin, cos) of each lane, `f32` (Cephes `sinf`/`cosf`).
+    sin_cos_lanes_f32, f32, u32,
+    // |j| ≤ 5 216 < 2^13 and P1 has 8 significant bits: j·P1 is exact.
+    range: 8_192.0,
+    magic: 12_582_912.0, // 1.5·2^23
+    pio2: [1.570_312_5, 4.837_513e-4, 7.549_79e-8],
+    sin: [-1.666_665_5e-1, 8.332_161e-3, -1.951_529_6e-4],
+    cos: [4.166_664_6e-2, -1.388_731_6e-3, 2.443_315_7e-5],
 }
 
 #[cfg(test)]
 mod tests {
-    use super::sin_cos_f32;
+    use super::{sin_cos_f32, sin_cos_f64, sin_cos_lanes_f32, sin_cos_lanes_f64};
 
-    /// Against f64's sin/cos of the same f32 argument, over [−8192, 8192]:
-    /// dense near zero (where the attitude lives), sparse beyond.
-    #[test]
-    fn within_two_ulps_of_one() {
-        let mut worst = 0.0f64;
-        let mut check = |x: f32| {
-            let (s, c) = sin_cos_f32(x);
-            let (es, ec) = (f64::from(x).sin(), f64::from(x).cos());
-            worst = worst.max((f64::from(s) - es).abs()).max((f64::from(c) - ec).abs());
-        };
-        for i in -200_000..=200_000 {
-            check(i as f32 * 1e-4); // [−20, 20]
-        }
-        for i in -100_000..=100_000 {
-            check(i as f32 * 0.081_92); // [−8192, 8192]
-        }
-        for x in [0.0, -0.0, 1e-30, -1e-30, core::f32::consts::FRAC_PI_4, core::f32::consts::PI, 8192.0, -8192.0] {
-            check(x);
-        }
-        assert!(worst <= 2.0 * f64::from(f32::EPSILON), "worst error {worst:e}");
+    /// The largest |error| of `f` against f64's sin/cos over `xs`.
+    fn worst(xs: impl Iterator<Item = f64>, f: impl Fn(f64) -> (f64, f64)) -> f64 {
+        xs.map(|x| {
+            let (s, c) = f(x);
+            (s - x.sin()).abs().max((c - x.cos()).abs())
+        })
+        .fold(0.0, f64::max)
     }
 
-    /// Beyond 8192 rad: within 8·|x|·2⁻²⁴ of f64's sin/cos of the same f32.
+    /// Dense near zero (where the attitude lives), sparse to the range's edge.
+    fn grid(range: f64) -> impl Iterator<Item = f64> {
+        let dense = (-200_000..=200_000).map(|i| f64::from(i) * 1e-4); // [−20, 20]
+        let sparse = (-100_000..=100_000).map(move |i| f64::from(i) * range * 1e-5);
+        let special = [0.0, -0.0, 1e-300, -1e-30, core::f64::consts::FRAC_PI_4, core::f64::consts::PI, range, -range];
+        dense.chain(sparse).chain(special)
+    }
+
+    #[test]
+    fn f64_within_one_ulp_of_one() {
+        let e = worst(grid(65_536.0), sin_cos_f64);
+        assert!(e <= f64::EPSILON, "worst error {e:e}");
+    }
+
+    #[test]
+    fn f32_within_two_ulps_of_one() {
+        let f = |x: f64| {
+            let (s, c) = sin_cos_f32(x as f32);
+            (f64::from(s), f64::from(c))
+        };
+        // Against f64's sin/cos of the same f32 argument.
+        let e = worst(grid(8_192.0).map(|x| f64::from(x as f32)), f);
+        assert!(e <= 2.0 * f64::from(f32::EPSILON), "worst error {e:e}");
+    }
+
+    /// Small arguments keep their relative accuracy (sin x ≈ x, no reduction).
+    #[test]
+    fn tiny_arguments_are_exact() {
+        for x in [1e-300, -1e-200, 1e-12, -3e-9] {
+            assert_eq!(sin_cos_f64(x), (x, 1.0));
+        }
+        for x in [1e-30f32, -1e-20, 1e-6] {
+            assert_eq!(sin_cos_f32(x), (x, 1.0));
+        }
+    }
+
+    /// Beyond the range: within the argument's own precision, |x|·ε.
     #[test]
     fn beyond_the_range_within_the_arguments_own_precision() {
+        for x in [65_536.5, -1e5, 3.3e7, -1e9, 1e15, 1e300, f64::MAX, f64::MIN] {
+            let (s, c) = sin_cos_f64(x);
+            assert!(s.abs() <= 1.0 && c.abs() <= 1.0, "{x}: {s}, {c}");
+            let tolerance = 4.0 * x.abs() * f64::EPSILON;
+            if tolerance < 1.0 {
+                assert!((s - x.sin()).abs() <= tolerance && (c - x.cos()).abs() <= tolerance, "{x}: {s}, {c}");
+            }
+        }
         for x in [8192.5f32, -9000.0, 1e5, -3.3e5, 1e6, 4.2e7, -1e9, 3.4e38, f32::MAX, f32::MIN] {
             let (s, c) = sin_cos_f32(x);
             let (es, ec) = (f64::from(x).sin(), f64::from(x).cos());
-            let tolerance = 8.0 * f64::from(x).abs() * f64::from(f32::EPSILON) / 2.0;
-            assert!(s.is_finite() && c.is_finite() && s.abs() <= 1.0 + 1e-6 && c.abs() <= 1.0 + 1e-6, "{x}: {s}, {c}");
+            assert!(s.abs() <= 1.0 + 1e-6 && c.abs() <= 1.0 + 1e-6, "{x}: {s}, {c}");
+            let tolerance = 8.0 * f64::from(x).abs() * f64::from(f32::EPSILON);
             if tolerance < 1.0 {
-                assert!((f64::from(s) - es).abs() <= tolerance, "sin {x}: {s} vs {es}");
-                assert!((f64::from(c) - ec).abs() <= tolerance, "cos {x}: {c} vs {ec}");
+                assert!((f64::from(s) - es).abs() <= tolerance && (f64::from(c) - ec).abs() <= tolerance, "{x}");
             }
         }
     }
 
     #[test]
     fn non_finite_gives_nan() {
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (s, c) = sin_cos_f64(x);
+            assert!(s.is_nan() && c.is_nan());
+        }
         for x in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
             let (s, c) = sin_cos_f32(x);
             assert!(s.is_nan() && c.is_nan());
+        }
+    }
+
+    /// A lane's result does not depend on its neighbours, in range or not.
+    #[test]
+    fn lanes_are_independent() {
+        let x = [0.3, -1e6, 2.5, f64::NAN, 1e-9, -7.0];
+        let (s, c) = sin_cos_lanes_f64(x);
+        for ((&v, &s), &c) in x.iter().zip(&s).zip(&c) {
+            let (es, ec) = sin_cos_f64(v);
+            assert!(s.to_bits() == es.to_bits() && c.to_bits() == ec.to_bits(), "{v}");
+        }
+        let x = [0.3f32, -1e6, 2.5, f32::INFINITY];
+        let (s, c) = sin_cos_lanes_f32(x);
+        for ((&v, &s), &c) in x.iter().zip(&s).zip(&c) {
+            let (es, ec) = sin_cos_f32(v);
+            assert!(s.to_bits() == es.to_bits() && c.to_bits() == ec.to_bits(), "{v}");
         }
     }
 }

@@ -36,11 +36,17 @@ macro_rules! checked {
 
 checked!(f32, tick_f32, command_f32, adapt_f32, step_f32, actuate_f32);
 
-/// The single-precision trigonometry of `no_std` f32 builds.
+/// safb's own trigonometry: f64 everywhere, f32 in `no_std` builds.
 #[no_panic]
 #[inline(never)]
 fn sin_cos_f32(x: f32) -> (f32, f32) {
     safb_core::sin_cos_f32(x)
+}
+
+#[no_panic]
+#[inline(never)]
+fn sin_cos_f64(x: f64) -> (f64, f64) {
+    safb_core::sin_cos_f64(x)
 }
 checked!(f64, tick_f64, command_f64, adapt_f64, step_f64, actuate_f64);
 
@@ -72,6 +78,8 @@ fn main() -> Result<(), Error> {
     exercise!(f64, tick_f64, command_f64, adapt_f64, step_f64, actuate_f64);
     let (s, c) = sin_cos_f32(std::hint::black_box(1e6));
     println!("sin_cos_f32(1e6) = ({s:.6}, {c:.6})");
-    println!("no panic path in the control path (tick, command, adapt, step, actuate, sin_cos_f32) for f32 and f64");
+    let (s, c) = sin_cos_f64(std::hint::black_box(1e9));
+    println!("sin_cos_f64(1e9) = ({s:.12}, {c:.12})");
+    println!("no panic path in the control path (tick, command, adapt, step, actuate, sin_cos_f32/f64) for f32 and f64");
     Ok(())
 }

@@ -1,11 +1,11 @@
 //! The four-channel adaptive backstepping controller.
 
-use nalgebra::{Vector1, Vector2, Vector3};
+use nalgebra::{Vector1, Vector2};
 
 use super::channel::{ChannelCommand, ChannelLaw, Reference};
 use super::gains::{Estimates, Gains, Setpoint};
 use crate::error::{positive, Channel, Error};
-use crate::real::to_f64;
+use crate::real::{all_finite, to_f64};
 use crate::state::{Input, State};
 use crate::Real;
 
@@ -191,7 +191,8 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// Changes nothing; see [`adapt`](Self::adapt).
     #[inline]
     pub fn command(&self, x: &State<T>, omega_r: T) -> Result<Command<T>, Error> {
-        self.command_with(x, omega_r, x.attitude.x.sin_and_cos().1 * x.attitude.y.sin_and_cos().1)
+        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([x.attitude.x, x.attitude.y]);
+        self.command_with(x, omega_r, cos_phi * cos_theta)
     }
 
     /// [`command`](Self::command) with cos φ · cos θ of x_k already computed
@@ -204,29 +205,24 @@ impl<T: Real> AdaptiveBackstepping<T> {
     pub(crate) fn command_with(&self, x: &State<T>, omega_r: T, cos_phi_cos_theta: T) -> Result<Command<T>, Error> {
         let (phi, theta, psi) = (x.attitude.x, x.attitude.y, x.attitude.z);
         let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
-        let roll = self.roll.law(phi, phi_dot, Vector2::new(-theta_dot * omega_r, theta_dot * psi_dot));
-        let pitch = self.pitch.law(theta, theta_dot, Vector2::new(-phi_dot * omega_r, phi_dot * psi_dot));
-        let yaw = self.yaw.law(psi, psi_dot, Vector1::new(phi_dot * theta_dot));
-        let altitude = self.altitude.law(x.position.z, x.velocity.z, Vector1::new(-T::one()));
-        let thrust = altitude.u / cos_phi_cos_theta;
+        let one = T::one();
+        let roll = self.roll.law(phi, phi_dot, Vector2::new(-theta_dot * omega_r, theta_dot * psi_dot), one);
+        let pitch = self.pitch.law(theta, theta_dot, Vector2::new(-phi_dot * omega_r, phi_dot * psi_dot), one);
+        let yaw = self.yaw.law(psi, psi_dot, Vector1::new(phi_dot * theta_dot), one);
+        let altitude = self.altitude.law(x.position.z, x.velocity.z, Vector1::new(-one), cos_phi_cos_theta);
         let u = [roll.u, pitch.u, yaw.u, altitude.u];
-        let finite = |v: &Vector3<T>| v.x.is_finite() & v.y.is_finite() & v.z.is_finite();
-        let ok = finite(&x.attitude)
-            & finite(&x.rates)
-            & finite(&x.position)
-            & finite(&x.velocity)
-            & omega_r.is_finite()
+        let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
+        let ok = all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r])
             & (cos_phi_cos_theta > T::zero())
             & self.roll.usable(roll.u)
             & self.pitch.usable(pitch.u)
             & self.yaw.usable(yaw.u)
-            & self.altitude.usable(altitude.u)
-            & thrust.is_finite();
+            & self.altitude.usable(altitude.u);
         if !ok {
             return Err(self.diagnose(x, omega_r, cos_phi_cos_theta, u));
         }
         Ok(Command {
-            input: Input { thrust, roll_force: roll.u, pitch_force: pitch.u, yaw_moment: yaw.u },
+            input: Input { thrust: altitude.u, roll_force: roll.u, pitch_force: pitch.u, yaw_moment: yaw.u },
             cos_phi_cos_theta,
             roll,
             pitch,
@@ -237,8 +233,8 @@ impl<T: Real> AdaptiveBackstepping<T> {
 
     /// The first failed guard of a command, in the order the law meets them:
     /// the measurement, Ωr, the thrust axis, then each channel's
-    /// effectiveness estimate and command `u` (roll, pitch, yaw, altitude),
-    /// then the thrust.
+    /// effectiveness estimate and command `u` (roll, pitch, yaw, altitude:
+    /// the thrust).
     #[cold]
     #[inline(never)]
     fn diagnose(&self, x: &State<T>, omega_r: T, cos_phi_cos_theta: T, u: [T; 4]) -> Error {
@@ -254,10 +250,9 @@ impl<T: Real> AdaptiveBackstepping<T> {
             self.roll.check(roll)?;
             self.pitch.check(pitch)?;
             self.yaw.check(yaw)?;
-            self.altitude.check(altitude)?;
-            Ok(())
+            self.altitude.check(altitude)
         };
-        // What remains when every earlier guard holds is the thrust itself.
+        // Called only when a guard failed; the fallback is never reached.
         first_failure().err().unwrap_or(Error::NonFiniteCommand { channel: Channel::Altitude })
     }
 

@@ -4,7 +4,7 @@
 use nalgebra::SVector;
 
 use crate::error::{Channel, Error};
-use crate::real::{lit, to_f64};
+use crate::real::{all_finite, lit, to_f64};
 use crate::Real;
 
 /// A reference for one channel: q_d and its first two derivatives.
@@ -48,7 +48,7 @@ pub(crate) struct ChannelGains<T> {
 /// what the command was computed from.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ChannelCommand<T: Real, const N: usize> {
-    /// u, the channel's command (U2, U3, U4, or cφcθ·U1 for altitude).
+    /// u, the channel's command (U1, U2, U3 or U4).
     pub u: T,
     /// e1 = q − q_d.
     pub e1: T,
@@ -58,14 +58,15 @@ pub(crate) struct ChannelCommand<T: Real, const N: usize> {
     pub regressor: SVector<T, N>,
 }
 
-/// One channel `q̈ = b·u + θᵀY` with estimates b̂, θ̂ and integral state ξ:
+/// One channel `q̈ = b·g·u + θᵀY` with estimates b̂, θ̂ and integral state ξ,
+/// where g is a known input gain (cos φ cos θ for altitude, 1 otherwise):
 ///
 /// ```text
 /// e1 = q − q_d            α  = q̇_d − c1 e1 − kI ξ        e2 = q̇ − α
 /// α' = q̈_d − c1 (q̇ − q̇_d) − kI e1
 /// v  = α' − e1 − c2 e2 − ks sat(e2/ε)
-/// u  = (v − θ̂ᵀY) / b̂
-/// θ̂' = Γ Y e2    b̂' = γb u e2    ξ' = e1
+/// u  = (v − θ̂ᵀY) / (b̂ g)
+/// θ̂' = Γ Y e2    b̂' = γb g u e2    ξ' = e1
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ChannelLaw<T: Real, const N: usize> {
@@ -178,7 +179,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// channel's check into one test.
     #[inline(always)]
     pub fn usable(&self, u: T) -> bool {
-        self.effective() & u.is_finite()
+        (self.b_hat > T::zero()) & all_finite([self.b_hat, u])
     }
 
     /// b̂ finite and positive: u can be divided out of b̂·u.
@@ -199,10 +200,12 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         Ok(())
     }
 
-    /// The command u from (q, q̇) and the regressor Y, unchecked: see
-    /// [`usable`](Self::usable) and [`check`](Self::check).
+    /// The command u from (q, q̇), the regressor Y and the input gain g,
+    /// unchecked: see [`usable`](Self::usable) and [`check`](Self::check).
+    /// One division, by b̂·g (the altitude channel's sits on the closed
+    /// loop's critical path).
     #[inline(always)]
-    pub fn law(&self, q: T, q_dot: T, regressor: SVector<T, N>) -> ChannelCommand<T, N> {
+    pub fn law(&self, q: T, q_dot: T, regressor: SVector<T, N>, input_gain: T) -> ChannelCommand<T, N> {
         let g = &self.gains;
         let (e1, e2) = self.errors(q, q_dot);
         let alpha_dot = self.reference.accel - g.position * (q_dot - self.reference.rate) - g.integral * e1;
@@ -210,12 +213,12 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         if g.sliding > T::zero() {
             v -= g.sliding * saturate(e2 / g.boundary_layer);
         }
-        let u = (v - self.theta_hat.dot(&regressor)) / self.b_hat;
+        let u = (v - self.theta_hat.dot(&regressor)) / (self.b_hat * input_gain);
         ChannelCommand { u, e1, e2, regressor }
     }
 
     /// Forward-Euler step of the estimates and ξ over `dt`, driven by the
-    /// command's errors and regressor and by the u the plant really got
+    /// command's errors and regressor and by the g·u the plant really got
     /// (compensated sums in f32, see [`Carry`]); ξ only with integral action.
     #[inline]
     pub fn adapt(&mut self, cmd: &ChannelCommand<T, N>, u_applied: T, dt: T) {
