@@ -4,6 +4,7 @@ use nalgebra::Vector3;
 
 use crate::error::Error;
 use crate::params::{Coefficients, Params};
+use crate::real::lit;
 use crate::rk4::rk4_step_from;
 use crate::state::{Input, State};
 use crate::Real;
@@ -26,6 +27,32 @@ use crate::Real;
 pub struct Quadrotor<T: Real> {
     params: Params<T>,
     coeffs: Coefficients<T>,
+    reciprocals: Reciprocals<T>,
+}
+
+/// Reciprocals of the parameters the tick divides by, so that its critical
+/// path multiplies instead (a division is 3–4 times a multiplication's latency).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Reciprocals<T> {
+    /// 1/m.
+    pub mass: T,
+    /// 1/(4b), 1/(2b), 1/(4d): the rotor map's scalings.
+    pub quarter_thrust_factor: T,
+    pub half_thrust_factor: T,
+    pub quarter_drag_factor: T,
+}
+
+impl<T: Real> Reciprocals<T> {
+    fn of(p: &Params<T>) -> Self {
+        let one = T::one();
+        let (two, four) = (one + one, lit::<T>(4.0));
+        Self {
+            mass: one / p.mass,
+            quarter_thrust_factor: one / (four * p.thrust_factor),
+            half_thrust_factor: one / (two * p.thrust_factor),
+            quarter_drag_factor: one / (four * p.drag_factor),
+        }
+    }
 }
 
 impl<T: Real> Quadrotor<T> {
@@ -39,13 +66,23 @@ impl<T: Real> Quadrotor<T> {
     /// ```
     pub fn new(params: Params<T>) -> Result<Self, Error> {
         params.validate()?;
-        Ok(Self { params, coeffs: Coefficients::from_params(&params) })
+        Ok(Self::derived(params))
     }
 
     /// The paper's Table 1 ([`Params::paper`]).
     pub fn paper() -> Self {
-        let params = Params::paper();
-        Self { params, coeffs: Coefficients::from_params(&params) }
+        Self::derived(Params::paper())
+    }
+
+    /// The model of validated parameters.
+    fn derived(params: Params<T>) -> Self {
+        Self { params, coeffs: Coefficients::from_params(&params), reciprocals: Reciprocals::of(&params) }
+    }
+
+    /// The reciprocals the tick multiplies by.
+    #[inline(always)]
+    pub(crate) fn reciprocals(&self) -> &Reciprocals<T> {
+        &self.reciprocals
     }
 
     /// The parameters.
@@ -85,7 +122,7 @@ impl<T: Real> Quadrotor<T> {
             cos_psi: c_psi,
         } = *trig;
         let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
-        let thrust_accel = u.thrust / self.params.mass;
+        let thrust_accel = u.thrust * self.reciprocals.mass;
         State {
             attitude: x.rates,
             rates: Vector3::new(

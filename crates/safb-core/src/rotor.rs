@@ -3,7 +3,6 @@
 use nalgebra::Vector4;
 
 use crate::model::Quadrotor;
-use crate::real::lit;
 use crate::state::Input;
 use crate::Real;
 
@@ -33,13 +32,11 @@ impl<T: Real> Quadrotor<T> {
     /// ```
     #[inline]
     pub fn rotor_speeds_squared(&self, u: &Input<T>) -> Vector4<T> {
-        let p = self.params();
-        let quarter = lit::<T>(0.25);
-        let half = lit::<T>(0.5);
-        let collective = u.thrust / p.thrust_factor * quarter;
-        let yaw = u.yaw_moment / p.drag_factor * quarter;
-        let roll = u.roll_force / p.thrust_factor * half;
-        let pitch = u.pitch_force / p.thrust_factor * half;
+        let r = self.reciprocals();
+        let collective = u.thrust * r.quarter_thrust_factor;
+        let yaw = u.yaw_moment * r.quarter_drag_factor;
+        let roll = u.roll_force * r.half_thrust_factor;
+        let pitch = u.pitch_force * r.half_thrust_factor;
         Vector4::new(
             collective - yaw - pitch,
             collective + yaw - roll,

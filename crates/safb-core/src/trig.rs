@@ -62,6 +62,8 @@ macro_rules! kernel {
         $(#[$doc:meta])*
         $lanes:ident, $float:ident, $bits:ty,
         range: $range:expr,
+        tiny: $tiny:expr,
+        floor: $floor:expr,
         magic: $magic:expr,
         pio2: [$p1:expr, $p2:expr, $p3:expr],
         sin: [$($s:expr),+ $(,)?],
@@ -94,14 +96,26 @@ macro_rules! kernel {
                 ($float::from_bits(sin_bits ^ sin_sign), $float::from_bits(cos_bits ^ cos_sign))
             }
 
-            /// |y| ≤ π/4: the minimax polynomials.
+            /// |y| ≤ π/4 and y = 0 or |y| ≥ `$floor`: the minimax
+            /// polynomials, with no product subnormal.
             #[inline(always)]
-            fn near_zero(y: $float) -> ($float, $float) {
+            fn polynomials(y: $float) -> ($float, $float) {
                 let z = y * y;
                 let z2 = z * z;
                 let sin_y = y + y * z * poly!(z, z2; $($s),+);
                 let cos_y = (1.0 - 0.5 * z) + z2 * poly!(z, z2; $($c),+);
                 (sin_y, cos_y)
+            }
+
+            /// |y| ≤ π/4. Below `$tiny`, sin y = y and cos y = 1 correctly
+            /// rounded (y²/6 and y²/2 are under half an ulp): there the
+            /// polynomials run on 0 instead, so that y⁴ never goes
+            /// subnormal (a microcode assist of a hundred cycles on x86).
+            #[inline(always)]
+            fn near_zero(y: $float) -> ($float, $float) {
+                let tiny = y.abs() < $tiny;
+                let (sin_y, cos_y) = polynomials(if tiny { 0.0 } else { y });
+                (if tiny { y } else { sin_y }, cos_y)
             }
 
             /// An array with a lane out of range: whole turns off each lane
@@ -123,16 +137,16 @@ macro_rules! kernel {
 
             let mut sin = [0.0; N];
             let mut cos = [0.0; N];
-            // Predictable branches, one for the whole array: every lane
-            // within π/4 (an attitude's usual case: no reduction needed),
-            // every lane in range, or the cold path.
-            // (NaN is sticky: it fails both tests below.)
-            let max = x.iter().fold(0.0, |m: $float, v| if v.abs() > m || v.is_nan() { v.abs() } else { m });
-            if max <= core::$float::consts::FRAC_PI_4 {
+            // Predictable branches, one for the whole array: every lane 0 or
+            // within [floor, π/4] (an attitude's usual case: no reduction, no
+            // subnormal), every lane in range, or the cold path. NaN fails
+            // every test.
+            let direct = |a: $float| (a <= core::$float::consts::FRAC_PI_4) & ((a >= $floor) | (a == 0.0));
+            if x.iter().fold(true, |ok, v| ok & direct(v.abs())) {
                 for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
-                    (*s, *c) = near_zero(v);
+                    (*s, *c) = polynomials(v);
                 }
-            } else if max <= $range {
+            } else if x.iter().fold(true, |ok, v| ok & (v.abs() <= $range)) {
                 for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
                     (*s, *c) = lane(v);
                 }
@@ -149,6 +163,9 @@ kernel! {
     sin_cos_lanes_f64, f64, u64,
     // |j| ≤ 41 722 < 2^16 and P1 has 33 significant bits: j·P1 is exact.
     range: 65_536.0,
+    tiny: 7.450_580_596_923_828e-9, // 2^-27
+    // y ≥ 2^-250: y⁴ ≥ 2^-1000, normal.
+    floor: 5.527_147_875_260_445e-76,
     magic: 6_755_399_441_055_744.0, // 1.5·2^52
     pio2: [1.570_796_326_734_125_6, 6.077_100_506_303_966e-11, 2.022_266_248_711_166_5e-21],
     sin: [
@@ -174,6 +191,9 @@ kernel! {
     sin_cos_lanes_f32, f32, u32,
     // |j| ≤ 5 216 < 2^13 and P1 has 8 significant bits: j·P1 is exact.
     range: 8_192.0,
+    tiny: 1.220_703_1e-4, // 2^-13
+    // y ≥ 2^-30: y⁴ ≥ 2^-120, normal.
+    floor: 9.313_226e-10,
     magic: 12_582_912.0, // 1.5·2^23
     pio2: [1.570_312_5, 4.837_513e-4, 7.549_79e-8],
     sin: [-1.666_665_5e-1, 8.332_161e-3, -1.951_529_6e-4],
