@@ -2,10 +2,11 @@
 //! system one, and zero allocations, reallocations and deallocations over
 //! many closed-loop ticks (and a whole `run`), for f32 and f64.
 //!
-//! The counters are process-wide, so this binary holds a single test: no
-//! other test thread can allocate inside the measured region. The test
-//! first checks that the counter sees a deliberate allocation, so the zero
-//! cannot pass vacuously.
+//! The counters are process-wide, so this binary runs without libtest's
+//! harness (`harness = false`): one thread, its own, and no harness thread
+//! to allocate inside the measured region (with the harness, one sometimes
+//! did). It first checks that the counter sees a deliberate allocation, so
+//! the zero cannot pass vacuously.
 
 #![allow(clippy::expect_used)]
 
@@ -89,8 +90,7 @@ fn ticks_allocate_nothing<T: Real>(name: &str) {
     assert_eq!(ops, 0, "{name}: command/actuate/adapt/step/update touched the heap");
 }
 
-#[test]
-fn closed_loop_ticks_allocate_nothing() {
+fn main() {
     // The counter is live: a deliberate allocation is seen.
     let (ops, boxed) = heap_ops(|| black_box(Box::new(1_u64)));
     drop(boxed);
@@ -98,4 +98,5 @@ fn closed_loop_ticks_allocate_nothing() {
 
     ticks_allocate_nothing::<f32>("f32");
     ticks_allocate_nothing::<f64>("f64");
+    println!("no_alloc: ticks, runs and the hand-written loop allocate nothing (f32, f64)");
 }

@@ -169,20 +169,20 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// The constant set-points.
     pub fn setpoint(&self) -> Setpoint<T> {
         Setpoint {
-            roll: self.roll.reference.value,
-            pitch: self.pitch.reference.value,
-            yaw: self.yaw.reference.value,
-            altitude: self.altitude.reference.value,
+            roll: self.roll.reference().value,
+            pitch: self.pitch.reference().value,
+            yaw: self.yaw.reference().value,
+            altitude: self.altitude.reference().value,
         }
     }
 
     /// Replaces the set-points (each finite).
     pub fn set_setpoint(&mut self, setpoint: Setpoint<T>) -> Result<(), Error> {
         setpoint.validate()?;
-        self.roll.reference = Reference::constant(setpoint.roll);
-        self.pitch.reference = Reference::constant(setpoint.pitch);
-        self.yaw.reference = Reference::constant(setpoint.yaw);
-        self.altitude.reference = Reference::constant(setpoint.altitude);
+        self.roll.set_reference(Reference::constant(setpoint.roll));
+        self.pitch.set_reference(Reference::constant(setpoint.pitch));
+        self.yaw.set_reference(Reference::constant(setpoint.yaw));
+        self.altitude.set_reference(Reference::constant(setpoint.altitude));
         Ok(())
     }
 

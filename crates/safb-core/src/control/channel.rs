@@ -84,7 +84,11 @@ pub(crate) struct ChannelLaw<T: Real, const N: usize> {
     pub xi: T,
     /// The low-order parts of b̂, θ̂, ξ lost to rounding (compensated sums).
     pub carry: Carry<T, N>,
-    pub reference: Reference<T>,
+    reference: Reference<T>,
+    /// The paper's regulator: c1 = kI = ks = 0 and q̇_d = q̈_d = 0. Then
+    /// α = α' = +0, e2 = q̇ and v = (0 − e1) − c2 q̇: the general law's bits
+    /// in fewer operations (kept in step by `set_reference`).
+    regulator: bool,
 }
 
 /// The rounding carried by the compensated (Kahan) sums of the estimates.
@@ -162,7 +166,25 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             xi: zero,
             carry: Carry::zero(),
             reference: Reference::constant(setpoint),
+            regulator: true,
         }
+    }
+
+    /// The reference q_d, q̇_d, q̈_d.
+    pub fn reference(&self) -> &Reference<T> {
+        &self.reference
+    }
+
+    /// Replaces the reference.
+    pub fn set_reference(&mut self, reference: Reference<T>) {
+        let g = &self.gains;
+        let zero = T::zero();
+        self.regulator = g.position == zero
+            && g.integral == zero
+            && g.sliding == zero
+            && reference.rate == zero
+            && reference.accel == zero;
+        self.reference = reference;
     }
 
     /// e1 and e2 at (q, q̇).
@@ -207,12 +229,18 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     #[inline(always)]
     pub fn law(&self, q: T, q_dot: T, regressor: SVector<T, N>, input_gain: T) -> ChannelCommand<T, N> {
         let g = &self.gains;
-        let (e1, e2) = self.errors(q, q_dot);
-        let alpha_dot = self.reference.accel - g.position * (q_dot - self.reference.rate) - g.integral * e1;
-        let mut v = alpha_dot - e1 - g.rate * e2;
-        if g.sliding > T::zero() {
-            v -= g.sliding * saturate(e2 / g.boundary_layer);
-        }
+        let (e1, e2, v) = if self.regulator {
+            let e1 = q - self.reference.value;
+            (e1, q_dot, (T::zero() - e1) - g.rate * q_dot)
+        } else {
+            let (e1, e2) = self.errors(q, q_dot);
+            let alpha_dot = self.reference.accel - g.position * (q_dot - self.reference.rate) - g.integral * e1;
+            let mut v = alpha_dot - e1 - g.rate * e2;
+            if g.sliding > T::zero() {
+                v -= g.sliding * saturate(e2 / g.boundary_layer);
+            }
+            (e1, e2, v)
+        };
         let u = (v - self.theta_hat.dot(&regressor)) / (self.b_hat * input_gain);
         ChannelCommand { u, e1, e2, regressor }
     }
@@ -263,4 +291,42 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
 #[inline]
 fn saturate<T: Real>(s: T) -> T {
     s.clamp(-T::one(), T::one())
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector2;
+
+    use super::ChannelLaw;
+    use crate::error::Channel;
+
+    /// The regulator's shortcut gives the general law's bits, signed zeros
+    /// included, over a grid of (q, q̇) and set-points through zero.
+    #[test]
+    fn regulator_shortcut_is_the_general_law_bit_for_bit() {
+        let values: [f64; 8] = [0.0, -0.0, 1e-300, -3.5e-8, 0.1, -0.7, 2.5, -40.0];
+        for setpoint in [0.0f64, -0.0, 0.3, -1.0] {
+            let mut law = ChannelLaw::paper(
+                Channel::Roll,
+                1.7,
+                0.01,
+                Vector2::new(0.01, 0.02),
+                31.0,
+                Vector2::new(0.002, -0.5),
+                setpoint,
+            );
+            for &q in &values {
+                for &q_dot in &values {
+                    let y = Vector2::new(q_dot * 0.3, -q);
+                    law.regulator = true;
+                    let fast = law.law(q, q_dot, y, 1.0);
+                    law.regulator = false;
+                    let general = law.law(q, q_dot, y, 1.0);
+                    for (a, b) in [(fast.u, general.u), (fast.e1, general.e1), (fast.e2, general.e2)] {
+                        assert_eq!(a.to_bits(), b.to_bits(), "q = {q}, q̇ = {q_dot}, q_d = {setpoint}: {a} vs {b}");
+                    }
+                }
+            }
+        }
+    }
 }
