@@ -1,23 +1,34 @@
-//! Sine and cosine, computed by safb itself for both floats.
+//! Sine and cosine, computed by safb itself: the `f64` kernel is the
+//! model's and the controllers' trigonometry on every platform; the `f32`
+//! kernel is theirs without `std` (with it, see [`Real`](crate::Real)).
 //!
-//! One kernel per float, in that float's arithmetic only, branch-free over a
-//! fixed-size array of angles so that the compiler can evaluate several
-//! lanes in one SIMD register (the four RK4 stages and the controller each
-//! need the sines and cosines of three Euler angles at once):
+//! One kernel per float, in that float's arithmetic only, over a fixed-size
+//! array of angles so that the compiler can keep several lanes in one SIMD
+//! register (the RK4 stages and the controller need the sines and cosines
+//! of three Euler angles at once):
 //!
-//! 1. reduce by the nearest multiple j of π/2, with π/2 split in three parts
-//!    (Cody–Waite) so that j·(first part) is exact;
-//! 2. minimax polynomials for sin and cos on [−π/4, π/4] (Cephes);
-//! 3. swap and negate by j mod 4, with bit operations.
+//! 1. fast path, one predictable branch for the whole array: every lane 0
+//!    or within [floor, π/4] (an attitude's usual case) goes straight to
+//!    the polynomials, with no reduction and no per-lane select;
+//! 2. otherwise reduce by the nearest multiple j of π/2, with π/2 split in
+//!    three parts (Cody–Waite) so that j·(first part) is exact, and swap and
+//!    negate by j mod 4 with bit operations;
+//! 3. Cephes' minimax polynomials on [−π/4, π/4], evaluated in z² over
+//!    pairs of coefficients: half the dependent multiply-adds of Horner's
+//!    rule, for a closed loop whose tick is latency-bound.
+//!
+//! Below the floor (2⁻²⁵⁰ in f64, 2⁻³⁰ in f32) y⁴ would be subnormal, which
+//! costs a microcode assist of ~100 cycles on x86: such lanes take the
+//! general path, where sin y = y and cos y = 1 below a "tiny" bound.
 //!
 //! The results are the same bits on every platform (IEEE arithmetic, no
 //! libm call, no fused multiply-add), so a run reproduces exactly on glibc,
 //! musl, macOS, Windows and a Cortex-M4F. Accuracy, tested against the
-//! platform's `f64` sin/cos: within 2⁻⁵² (f64) and 2⁻²² (f32) of the
-//! true value in the kernel's range (|x| ≤ 65 536 rad in f64, 8 192 rad in
-//! f32). Beyond it whole turns come off first by an exact `fmod` against
-//! the float's τ, which adds at most |x|·ε/2 of error: within the precision
-//! the argument itself carries. NaN and ±∞ give NaN.
+//! platform's `f64` sin/cos: within 2⁻⁵² (f64) and 2⁻²² (f32) in the
+//! kernel's range (|x| ≤ 65 536 rad in f64, 8 192 rad in f32). Beyond it
+//! whole turns come off first by an exact `fmod` against the float's τ,
+//! which adds at most |x|·ε/2 of error: within the precision the argument
+//! itself carries. NaN and ±∞ give NaN.
 
 /// (sin x, cos x) for `f64`.
 ///
@@ -241,10 +252,10 @@ mod tests {
     /// Small arguments keep their relative accuracy (sin x ≈ x, no reduction).
     #[test]
     fn tiny_arguments_are_exact() {
-        for x in [1e-300, -1e-200, 1e-12, -3e-9] {
+        for x in [1e-300, -1e-200, 1e-12, -3e-9, 5e-324] {
             assert_eq!(sin_cos_f64(x), (x, 1.0));
         }
-        for x in [1e-30f32, -1e-20, 1e-6] {
+        for x in [1e-30f32, -1e-20, 1e-6, 1e-45] {
             assert_eq!(sin_cos_f32(x), (x, 1.0));
         }
     }
@@ -286,17 +297,23 @@ mod tests {
     /// A lane's result does not depend on its neighbours, in range or not.
     #[test]
     fn lanes_are_independent() {
-        let x = [0.3, -1e6, 2.5, f64::NAN, 1e-9, -7.0];
-        let (s, c) = sin_cos_lanes_f64(x);
-        for ((&v, &s), &c) in x.iter().zip(&s).zip(&c) {
-            let (es, ec) = sin_cos_f64(v);
-            assert!(s.to_bits() == es.to_bits() && c.to_bits() == ec.to_bits(), "{v}");
+        // Each array takes a different path: fast; general (a lane beyond
+        // π/4, or below the floor); out of range.
+        for x in [[0.3, -0.2, 0.0], [0.3, 2.5, -0.7], [0.3, 1e-300, -0.2], [0.3, -1e6, 1e-9], [f64::NAN, 0.1, -7.0]] {
+            let (s, c) = sin_cos_lanes_f64(x);
+            for ((&v, &s), &c) in x.iter().zip(&s).zip(&c) {
+                let (es, ec) = sin_cos_f64(v);
+                assert!(s.to_bits() == es.to_bits() && c.to_bits() == ec.to_bits(), "{v} in {x:?}");
+            }
         }
-        let x = [0.3f32, -1e6, 2.5, f32::INFINITY];
-        let (s, c) = sin_cos_lanes_f32(x);
-        for ((&v, &s), &c) in x.iter().zip(&s).zip(&c) {
-            let (es, ec) = sin_cos_f32(v);
-            assert!(s.to_bits() == es.to_bits() && c.to_bits() == ec.to_bits(), "{v}");
+        for x in
+            [[0.3f32, -0.2, 0.0], [0.3, 2.5, -0.7], [0.3, 1e-12, -0.2], [0.3, -1e6, 1e-9], [f32::INFINITY, 0.1, -7.0]]
+        {
+            let (s, c) = sin_cos_lanes_f32(x);
+            for ((&v, &s), &c) in x.iter().zip(&s).zip(&c) {
+                let (es, ec) = sin_cos_f32(v);
+                assert!(s.to_bits() == es.to_bits() && c.to_bits() == ec.to_bits(), "{v} in {x:?}");
+            }
         }
     }
 }
