@@ -80,6 +80,6 @@ fn main() -> Result<(), Error> {
     println!("sin_cos_f32(1e6) = ({s:.6}, {c:.6})");
     let (s, c) = sin_cos_f64(std::hint::black_box(1e9));
     println!("sin_cos_f64(1e9) = ({s:.12}, {c:.12})");
-    println!("no panic path in the control path (tick, command, adapt, step, actuate, sin_cos_f32/f64) for f32 and f64");
+    println!("no panic path in tick, command, adapt, step, actuate, sin_cos_f32 and sin_cos_f64, for f32 and f64");
     Ok(())
 }
