@@ -83,17 +83,19 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             Error::InvalidParameter { name, value, requirement } => {
-                write!(f, "invalid {name} = {value}: must be {requirement}")
+                write!(f, "invalid {name} = {}: must be {requirement}", Number(value))
             }
             Error::NonFiniteMeasurement { name } => {
                 write!(f, "measured {name} is not finite (NaN or infinite)")
             }
             Error::InvalidEffectiveness { channel, value } => {
+                let value = Number(value);
                 write!(f, "the {channel} control-effectiveness estimate is {value}: it must be finite and > 0")
             }
             Error::ThrustAxisDegenerate { cos_phi_cos_theta } => write!(
                 f,
-                "thrust axis degenerate: cos(phi)*cos(theta) = {cos_phi_cos_theta} <= 0, thrust cannot act on altitude"
+                "thrust axis degenerate: cos(phi)*cos(theta) = {} <= 0, thrust cannot act on altitude",
+                Number(cos_phi_cos_theta)
             ),
             Error::NonFiniteCommand { channel } => {
                 write!(f, "the {channel} law produced a non-finite command")
@@ -104,12 +106,41 @@ impl fmt::Display for Error {
 
 impl core::error::Error for Error {}
 
+/// A reported value: plain decimals (`-1`, `0.65`), scientific notation
+/// where those would be long (`5e-324`, `1e300`).
+struct Number(f64);
+
+impl fmt::Display for Number {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a != 0.0 && a.is_finite() && !(1e-4..1e16).contains(&a) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
 /// `Ok(x)` when `x` is finite and > 0, else the named error.
 pub(crate) fn positive<T: crate::Real>(name: &'static str, x: T) -> Result<T, Error> {
     if x.is_finite() && x > T::zero() {
         Ok(x)
     } else {
         Err(Error::InvalidParameter { name, value: crate::real::to_f64(x), requirement: "finite and > 0" })
+    }
+}
+
+/// `Ok(x)` when `x` is finite and > 0 with a finite reciprocal (the model
+/// divides by it once, at construction), else the named error.
+pub(crate) fn invertible<T: crate::Real>(name: &'static str, x: T) -> Result<T, Error> {
+    if x.is_finite() && x > T::zero() && (T::one() / x).is_finite() {
+        Ok(x)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value: crate::real::to_f64(x),
+            requirement: "finite and > 0, with a finite reciprocal",
+        })
     }
 }
 

@@ -44,6 +44,19 @@ fn every_invalid_parameter_is_named<T: Float>() {
             assert!(msg.contains(field) && msg.contains("> 0"), "{msg}");
         }
     }
+    // The divisors must also have a finite reciprocal: the smallest
+    // subnormal of either float is > 0 but 1/x overflows.
+    let tiny = if core::mem::size_of::<T>() == 4 { T::f(1e-45) } else { T::f(5e-324) };
+    assert!(tiny > T::zero() && !(T::one() / tiny).is_finite());
+    for (field, set) in fields
+        .into_iter()
+        .filter(|(f, _)| ["mass", "inertia_x", "inertia_y", "inertia_z", "thrust_factor", "drag_factor"].contains(f))
+    {
+        let mut p = Params::paper();
+        set(&mut p, tiny);
+        assert_eq!(invalid_name(Quadrotor::new(p)), field, "{field} = {tiny}");
+        assert!(Quadrotor::new(p).unwrap_err().to_string().contains("finite reciprocal"));
+    }
     assert!(Quadrotor::new(Params::<T>::paper()).is_ok());
     assert!(Quadrotor::new(Params::<T>::os4()).is_ok());
     assert!(Quadrotor::new(Params::<T> { max_rotor_speed: None, ..Params::paper() }).is_ok());
@@ -199,6 +212,13 @@ fn an_overflowing_command_is_refused() {
 fn errors_display_what_is_wrong() {
     let e = Error::InvalidParameter { name: "mass", value: -1.0, requirement: "finite and > 0" };
     assert_eq!(e.to_string(), "invalid mass = -1: must be finite and > 0");
+    // Values far from 1 in scientific notation, not hundreds of digits.
+    let e = Error::InvalidParameter { name: "mass", value: 5e-324, requirement: "finite and > 0" };
+    assert_eq!(e.to_string(), "invalid mass = 5e-324: must be finite and > 0");
+    let e = Error::ThrustAxisDegenerate { cos_phi_cos_theta: -1e300 };
+    assert!(e.to_string().contains("= -1e300 <= 0"), "{e}");
+    let e = Error::InvalidEffectiveness { channel: Channel::Roll, value: f64::NAN };
+    assert!(e.to_string().contains("estimate is NaN"), "{e}");
     let e = Error::InvalidEffectiveness { channel: Channel::Pitch, value: 0.0 };
     assert!(e.to_string().contains("pitch"));
     let _: &dyn core::error::Error = &e;
