@@ -144,6 +144,27 @@ def test_bad_simulate_arguments(fig2):
         safb.PaperFigure(1)
 
 
+def test_integers_beyond_64_bits_are_value_errors(fig2):
+    # pyo3's own int conversion would raise OverflowError.
+    huge = 2**64
+    with pytest.raises(ValueError, match=r"every is 18446744073709551616 \(beyond 64 bits\)"):
+        safb.simulate(fig2, every=huge)
+    with pytest.raises(ValueError, match="every is -18446744073709551616"):
+        safb.simulate_batch(fig2, every=-huge)
+    with pytest.raises(ValueError, match="threads is 18446744073709551616"):
+        safb.simulate_batch(fig2, threads=huge)
+    with pytest.raises(ValueError, match="figures 2 to 10, not 18446744073709551616"):
+        safb.Scenario.paper(huge)
+    with pytest.raises(ValueError, match="figures 2 to 10"):
+        safb.PaperFigure(-huge)
+    with pytest.raises(TypeError):
+        safb.simulate(fig2, every=2.0)
+    with pytest.raises(TypeError):
+        safb.Scenario.paper("2")
+    # In range, the same as before.
+    assert safb.simulate(fig2, every=2**62).t.shape == (2,)
+
+
 def test_a_run_that_fails_midway_says_where():
     flipped = safb.Scenario(initial_state=safb.State(attitude=[3.0, 0, 0]))
     with pytest.raises(safb.SafbError, match=r"tick 0 .*thrust axis degenerate"):

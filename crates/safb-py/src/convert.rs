@@ -13,6 +13,60 @@ use safb_core::{Input, State};
 use crate::errors::{type_error, value_error, CoreResultExt};
 use crate::types::PyState;
 
+/// A Python `int` argument: its value when it fits in 64 bits, else its
+/// decimal text. The caller's range check then raises `ValueError` with the
+/// value, where pyo3's own `i64` conversion raises `OverflowError`. A
+/// non-integer is a `TypeError`, as with `i64`.
+#[derive(Clone, Debug)]
+pub enum Int {
+    /// An int of 64 bits.
+    Fits(i64),
+    /// A larger int, as its decimal text.
+    Huge(String),
+}
+
+impl Int {
+    /// The value, when it fits in 64 bits.
+    pub fn value(&self) -> Option<i64> {
+        match self {
+            Int::Fits(v) => Some(*v),
+            Int::Huge(_) => None,
+        }
+    }
+
+    /// The value as a count ≥ 1, or `ValueError` "{name} is {self}: it
+    /// must be an integer >= 1{hint}".
+    pub fn count(&self, name: &str, hint: &str) -> PyResult<usize> {
+        self.value()
+            .and_then(|v| usize::try_from(v).ok())
+            .filter(|&v| v >= 1)
+            .ok_or_else(|| value_error(format!("{name} is {self}: it must be an integer >= 1{hint}")))
+    }
+}
+
+impl std::fmt::Display for Int {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Int::Fits(v) => write!(f, "{v}"),
+            Int::Huge(text) => write!(f, "{text} (beyond 64 bits)"),
+        }
+    }
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Int {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        match obj.extract::<i64>() {
+            Ok(v) => Ok(Int::Fits(v)),
+            Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => {
+                Ok(Int::Huge(obj.str()?.to_string()))
+            }
+            Err(e) => Err(e),
+        }
+    }
+}
+
 /// The type of `obj`, for messages.
 fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into())

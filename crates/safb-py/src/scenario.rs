@@ -9,7 +9,7 @@ use pyo3::types::{PyDict, PyTuple};
 use safb_core::{Estimates, PaperFigure, Params, Scenario};
 use serde_json::{Map, Value};
 
-use crate::convert::{array1, state, vector};
+use crate::convert::{array1, state, vector, Int};
 use crate::errors::{config_error, type_error, value_error, CoreResultExt};
 use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint, PyState};
 
@@ -79,9 +79,10 @@ impl PyScenario {
 
     /// The scenario of the paper's figure 2…10 (MODEL.md §5).
     #[staticmethod]
-    fn paper(figure: i64) -> PyResult<Self> {
-        u8::try_from(figure)
-            .ok()
+    fn paper(figure: Int) -> PyResult<Self> {
+        figure
+            .value()
+            .and_then(|f| u8::try_from(f).ok())
             .and_then(Scenario::paper)
             .map(|inner| Self { inner })
             .ok_or_else(|| value_error(format!("the paper has figures 2 to 10, not {figure}")))
@@ -361,9 +362,10 @@ pub struct PyPaperFigure {
 #[pymethods]
 impl PyPaperFigure {
     #[new]
-    fn new(figure: i64) -> PyResult<Self> {
-        u8::try_from(figure)
-            .ok()
+    fn new(figure: Int) -> PyResult<Self> {
+        figure
+            .value()
+            .and_then(|f| u8::try_from(f).ok())
             .and_then(PaperFigure::get)
             .map(|inner| Self { inner })
             .ok_or_else(|| value_error(format!("the paper has figures 2 to 10, not {figure}")))

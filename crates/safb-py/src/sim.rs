@@ -16,7 +16,7 @@ use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
 use safb_core::{Error, Scenario, State, Tick};
 
-use crate::convert::matrix;
+use crate::convert::{matrix, Int};
 use crate::errors::{config_error, core_error, type_error, value_error};
 use crate::scenario::PyScenario;
 use crate::types::{py_float, py_list, PyParams, PyState};
@@ -35,11 +35,8 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(steps: usize, every: i64) -> PyResult<Self> {
-        let every = usize::try_from(every)
-            .ok()
-            .filter(|&e| e >= 1)
-            .ok_or_else(|| value_error(format!("every is {every}: it must be an integer >= 1")))?;
+    fn new(steps: usize, every: &Int) -> PyResult<Self> {
+        let every = every.count("every", "")?;
         let rows = steps / every + 1 + usize::from(steps % every != 0);
         Ok(Self { steps, every, rows })
     }
@@ -206,10 +203,10 @@ fn record_run(scenario: &Scenario<f64>, layout: Layout, sink: &mut SliceSink<'_>
 
 /// Runs a scenario in Rust (GIL released) and returns its recorded rows.
 #[pyfunction]
-#[pyo3(signature = (scenario, *, every = 1))]
-pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: i64) -> PyResult<PySimulationResult> {
+#[pyo3(signature = (scenario, *, every = Int::Fits(1)), text_signature = "(scenario, *, every=1)")]
+pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: Int) -> PyResult<PySimulationResult> {
     let scenario = scenario.inner;
-    let layout = Layout::new(scenario.steps().map_err(core_error)?, every)?;
+    let layout = Layout::new(scenario.steps().map_err(core_error)?, &every)?;
     let r = layout.rows;
     let mut b = Buffers::zeroed(1, r)?;
     {
@@ -237,14 +234,17 @@ fn core_error_message(e: &RunError) -> PyErr {
 
 /// Runs M scenarios in parallel in Rust (GIL released) and stacks them.
 #[pyfunction]
-#[pyo3(signature = (scenarios, *, initial_states = None, params = None, every = 1, threads = None))]
+#[pyo3(
+    signature = (scenarios, *, initial_states = None, params = None, every = Int::Fits(1), threads = None),
+    text_signature = "(scenarios, *, initial_states=None, params=None, every=1, threads=None)"
+)]
 pub fn simulate_batch(
     py: Python<'_>,
     scenarios: &Bound<'_, PyAny>,
     initial_states: Option<&Bound<'_, PyAny>>,
     params: Option<&Bound<'_, PyAny>>,
-    every: i64,
-    threads: Option<i64>,
+    every: Int,
+    threads: Option<Int>,
 ) -> PyResult<PyBatchResult> {
     let runs = batch_scenarios(scenarios, initial_states, params)?;
     let first = runs.first().ok_or_else(|| value_error("simulate_batch needs at least one run"))?;
@@ -264,9 +264,7 @@ pub fn simulate_batch(
     let pool = match threads {
         None => None,
         Some(n) => {
-            let n = usize::try_from(n).ok().filter(|&n| n >= 1).ok_or_else(|| {
-                value_error(format!("threads is {n}: it must be an integer >= 1 (or None for all cores)"))
-            })?;
+            let n = n.count("threads", " (or None for all cores)")?;
             Some(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(n)
@@ -275,7 +273,7 @@ pub fn simulate_batch(
             )
         }
     };
-    let layout = Layout::new(steps, every)?;
+    let layout = Layout::new(steps, &every)?;
     let (m, r) = (runs.len(), layout.rows);
     let mut b = Buffers::zeroed(m, r)?;
     let outcome = {
