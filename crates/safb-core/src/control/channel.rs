@@ -204,19 +204,14 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         (self.b_hat > T::zero()) & all_finite([self.b_hat, u])
     }
 
-    /// b̂ finite and positive: u can be divided out of b̂·u.
-    #[inline(always)]
-    fn effective(&self) -> bool {
-        self.b_hat.is_finite() & (self.b_hat > T::zero())
-    }
-
     /// Why u is not [`usable`](Self::usable), in the order of the law's
-    /// guards: the effectiveness estimate first, then the command.
+    /// guards: the effectiveness estimate first (a finite command, 0, is
+    /// still unusable), then the command.
     pub fn check(&self, u: T) -> Result<(), Error> {
-        if !self.effective() {
+        if !self.usable(T::zero()) {
             return Err(Error::InvalidEffectiveness { channel: self.channel, value: to_f64(self.b_hat) });
         }
-        if !u.is_finite() {
+        if !self.usable(u) {
             return Err(Error::NonFiniteCommand { channel: self.channel });
         }
         Ok(())
