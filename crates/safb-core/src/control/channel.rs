@@ -71,7 +71,8 @@ pub(crate) struct ChannelCommand<T: Real, const N: usize> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ChannelLaw<T: Real, const N: usize> {
     pub channel: Channel,
-    pub gains: ChannelGains<T>,
+    /// Fixed at construction (the `regulator` flag is derived from them).
+    gains: ChannelGains<T>,
     /// γb, the adaptation gain of b̂.
     pub gamma_b: T,
     /// Γ (diagonal), the adaptation gains of θ̂.
@@ -87,7 +88,7 @@ pub(crate) struct ChannelLaw<T: Real, const N: usize> {
     reference: Reference<T>,
     /// The paper's regulator: c1 = kI = ks = 0 and q̇_d = q̈_d = 0. Then
     /// α = α' = +0, e2 = q̇ and v = (0 − e1) − c2 q̇: the general law's bits
-    /// in fewer operations (kept in step by `set_reference`).
+    /// in fewer operations (derived by `set_reference`, its one writer outside tests).
     regulator: bool,
 }
 
@@ -156,7 +157,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         setpoint: T,
     ) -> Self {
         let zero = T::zero();
-        Self {
+        let mut law = Self {
             channel,
             gains: ChannelGains { position: zero, rate, integral: zero, sliding: zero, boundary_layer: T::one() },
             gamma_b,
@@ -166,8 +167,10 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             xi: zero,
             carry: Carry::zero(),
             reference: Reference::constant(setpoint),
-            regulator: true,
-        }
+            regulator: false,
+        };
+        law.set_reference(Reference::constant(setpoint));
+        law
     }
 
     /// The reference q_d, q̇_d, q̈_d.
