@@ -37,10 +37,10 @@ where
     out.write_char('\n')
 }
 
-impl<T: Real> Tick<T> {
+impl<T: Real, E: AsRef<[T]>> Tick<T, E> {
     /// Writes the tick as a CSV row (see [`CSV_HEADER`]).
     pub fn write_csv_row<W: Write>(&self, out: &mut W) -> fmt::Result {
-        let values = self.state.to_paper_array().into_iter().chain(self.input.to_array()).chain(self.estimates.phi);
+        let values = self.state.to_paper_array().into_iter().chain(self.input.to_array()).chain(self.estimates.as_ref().iter().copied());
         write_csv_row(out, self.time, values)
     }
 }

@@ -54,6 +54,7 @@ mod error;
 mod model;
 mod params;
 mod real;
+mod reference;
 mod rk4;
 mod rotor;
 mod scenarios;
@@ -66,12 +67,16 @@ mod trig;
 #[doc = include_str!("../../../README.md")]
 pub struct ReadmeDoctests;
 
-pub use control::{AdaptiveBackstepping, Command, Estimates, Gains, Setpoint};
+pub use control::{
+    AdaptiveBackstepping, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains, Saturation,
+    Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
+};
 pub use csv::{write_csv_row, CSV_HEADER};
 pub use error::{Channel, Error};
 pub use model::Quadrotor;
 pub use params::{Coefficients, Params};
 pub use real::Real;
+pub use reference::*;
 pub use rk4::{rk4_step, rk4_step_from};
 pub use rotor::Actuation;
 pub use scenarios::{PaperFigure, Scenario};

@@ -155,6 +155,52 @@ impl<T: Real> Quadrotor<T> {
 }
 
 /// The sines and cosines of the attitude (φ, θ, ψ), computed once per state.
+impl<T: Real> Quadrotor<T> {
+    /// [`step`](Self::step) with an external force `force` \[N, inertial
+    /// frame\] and torque `torque` \[N·m, body frame\] held over the step:
+    ///
+    /// ```text
+    /// ẍ += Fx/m   ÿ += Fy/m   z̈ += Fz/m   φ̈ += τx/Ix   θ̈ += τy/Iy   ψ̈ += τz/Iz
+    /// ```
+    ///
+    /// (body rates taken equal to Euler-angle rates, as in the model).
+    #[inline]
+    pub fn step_with_wrench(
+        &self,
+        x: &State<T>,
+        u: &Input<T>,
+        omega_r: T,
+        force: &Vector3<T>,
+        torque: &Vector3<T>,
+        dt: T,
+    ) -> State<T> {
+        self.step_wrench_with(x, &Trig::of(&x.attitude), u, omega_r, force, torque, dt)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(crate) fn step_wrench_with(
+        &self,
+        x: &State<T>,
+        trig: &Trig<T>,
+        u: &Input<T>,
+        omega_r: T,
+        force: &Vector3<T>,
+        torque: &Vector3<T>,
+        dt: T,
+    ) -> State<T> {
+        let p = &self.params;
+        let offset = State {
+            attitude: Vector3::zeros(),
+            rates: Vector3::new(torque.x / p.inertia_x, torque.y / p.inertia_y, torque.z / p.inertia_z),
+            position: Vector3::zeros(),
+            velocity: force * self.reciprocals.mass,
+        };
+        let k1 = self.derivative_with(x, trig, u, omega_r) + offset;
+        rk4_step_from(|s| self.derivative_with(&s, &Trig::of(&s.attitude), u, omega_r) + offset, *x, k1, dt)
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Trig<T> {
     pub sin_phi: T,

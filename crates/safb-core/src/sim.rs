@@ -1,18 +1,22 @@
 //! The discrete closed loop of MODEL.md §4.1 and its run driver.
 
-use crate::control::AdaptiveBackstepping;
+use nalgebra::Vector3;
+
+use crate::control::{AdaptiveBackstepping, Controller, Saturation};
 use crate::error::Error;
 use crate::model::{Quadrotor, Trig};
 use crate::real::lit;
-use crate::rotor::Actuation;
 use crate::state::{Input, State};
 use crate::{Estimates, Real};
 
 /// What one tick k saw and did: the row of a recorded run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned"))]
-pub struct Tick<T: Real> {
+#[cfg_attr(
+    feature = "serde",
+    serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned, E: serde::Serialize + serde::de::DeserializeOwned")
+)]
+pub struct Tick<T: Real, E = Estimates<T>> {
     /// k, the tick index.
     pub k: usize,
     /// t_k = k·dt \[s\].
@@ -24,10 +28,15 @@ pub struct Tick<T: Real> {
     /// Ū_k, the inputs the plant really gets over [t_k, t_k + dt) (after
     /// clipping). On the row of [`ClosedLoop::peek`], what would be applied.
     pub input: Input<T>,
-    /// φ̂_k, the estimates U_k was computed with (before this tick's adaptation).
-    pub estimates: Estimates<T>,
+    /// φ̂_k, the estimates U_k was computed with (before this tick's
+    /// adaptation), in the order of the controller's
+    /// [`ESTIMATE_NAMES`](Controller::ESTIMATE_NAMES).
+    pub estimates: E,
     /// `true` when the rotors clipped the command.
     pub saturated: bool,
+    /// The unshaped reference position at t_k \[m\], for a controller that
+    /// tracks one ([`Controller::reference_position`]).
+    pub reference: Option<Vector3<T>>,
 }
 
 /// A quadrotor, its controller and the plant state, stepped tick by tick
@@ -43,18 +52,18 @@ pub struct Tick<T: Real> {
 /// # Ok::<(), safb_core::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ClosedLoop<T: Real> {
+pub struct ClosedLoop<T: Real, C = AdaptiveBackstepping<T>> {
     plant: Quadrotor<T>,
-    controller: AdaptiveBackstepping<T>,
+    controller: C,
     state: State<T>,
     omega_r: T,
     k: usize,
 }
 
-impl<T: Real> ClosedLoop<T> {
+impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     /// A closed loop from the initial state x_0 (finite), with Ωr = 0
     /// before the first tick. The plant is stepped at the controller's dt.
-    pub fn new(plant: Quadrotor<T>, controller: AdaptiveBackstepping<T>, initial: State<T>) -> Result<Self, Error> {
+    pub fn new(plant: Quadrotor<T>, controller: C, initial: State<T>) -> Result<Self, Error> {
         initial.check_finite()?;
         Ok(Self { plant, controller, state: initial, omega_r: T::zero(), k: 0 })
     }
@@ -65,12 +74,12 @@ impl<T: Real> ClosedLoop<T> {
     }
 
     /// The controller.
-    pub fn controller(&self) -> &AdaptiveBackstepping<T> {
+    pub fn controller(&self) -> &C {
         &self.controller
     }
 
     /// The controller, mutable (to change set-points between ticks).
-    pub fn controller_mut(&mut self) -> &mut AdaptiveBackstepping<T> {
+    pub fn controller_mut(&mut self) -> &mut C {
         &mut self.controller
     }
 
@@ -97,46 +106,47 @@ impl<T: Real> ClosedLoop<T> {
     /// One tick: (1) read x_k, Ωr_k; (2) U_k from the current estimates;
     /// (3) rotor map, clip, Ū_k and the new Ωr; (4) φ̂_{k+1} from Ū_k;
     /// (5) RK4 over dt with Ū_k and the new Ωr held. Returns the tick's row.
-    /// On error nothing has changed.
+    /// On error the plant has not moved.
     #[inline]
-    pub fn tick(&mut self) -> Result<Tick<T>, Error> {
-        // sin/cos of x_k serve both the law and the first RK4 stage.
+    pub fn tick(&mut self) -> Result<Tick<T, C::Estimates>, Error> {
+        let t = self.time();
+        // sin/cos of x_k serve the first RK4 stage.
         let trig = Trig::of(&self.state.attitude);
-        let cmd = self.controller.command_with(&self.state, self.omega_r, trig.cos_phi * trig.cos_theta)?;
-        let applied = self.plant.actuate(&cmd.input);
-        let row = self.row(&applied); // before the adaptation: φ̂_k
-        self.controller.adapt(&cmd, &applied.input)?;
-        self.state = self.plant.step_with(&self.state, &trig, &applied.input, applied.omega_r, self.controller.dt());
-        self.omega_r = applied.omega_r;
+        let cmd = self.controller.command(t, &self.state, self.omega_r)?;
+        let commanded = self.plant.rotor_speeds_squared(&C::input(&cmd));
+        let (delivered, saturated) = self.plant.clip_speeds_squared(&commanded);
+        let saturation = if saturated { Saturation::of_rotors(&commanded, &delivered) } else { Saturation::NONE };
+        let (input, omega_r) = self.plant.rotor_output(&delivered);
+        let row = self.row(t, input, saturated); // before the adaptation: φ̂_k
+        self.controller.adapt(&cmd, &input, &saturation)?;
+        self.state = self.plant.step_with(&self.state, &trig, &input, omega_r, self.controller.dt());
+        self.omega_r = omega_r;
         self.k += 1;
         Ok(row)
     }
 
-    /// The row the next tick would record, without applying anything:
-    /// x_k, φ̂_k and the (clipped) inputs the law computes from them.
-    pub fn peek(&self) -> Result<Tick<T>, Error> {
-        let cmd = self.controller.command(&self.state, self.omega_r)?;
-        Ok(self.row(&self.plant.actuate(&cmd.input)))
-    }
-
     /// The row of tick k: x_k, Ωr_k, the current estimates and what the rotors deliver.
     #[inline(always)]
-    fn row(&self, applied: &Actuation<T>) -> Tick<T> {
+    fn row(&self, time: T, input: Input<T>, saturated: bool) -> Tick<T, C::Estimates> {
         Tick {
             k: self.k,
-            time: self.time(),
+            time,
             state: self.state,
             omega_r: self.omega_r,
-            input: applied.input,
+            input,
             estimates: self.controller.estimates(),
-            saturated: applied.saturated,
+            saturated,
+            reference: self.controller.reference_position(time),
         }
     }
 
     /// Runs `steps` ticks and hands each row to `record`, then the final
     /// row ([`peek`](Self::peek) at x_N): `steps + 1` rows in all, no
     /// allocation. Stops at the first error.
-    pub fn run(&mut self, steps: usize, mut record: impl FnMut(&Tick<T>)) -> Result<(), Error> {
+    pub fn run(&mut self, steps: usize, mut record: impl FnMut(&Tick<T, C::Estimates>)) -> Result<(), Error>
+    where
+        C: Clone,
+    {
         for _ in 0..steps {
             record(&self.tick()?);
         }
@@ -144,9 +154,26 @@ impl<T: Real> ClosedLoop<T> {
         Ok(())
     }
 
+    /// The row the next tick would record, without applying anything:
+    /// x_k, the estimates and the (clipped) inputs the law computes from
+    /// them (on a copy of the controller, whose filters a command advances).
+    pub fn peek(&self) -> Result<Tick<T, C::Estimates>, Error>
+    where
+        C: Clone,
+    {
+        let t = self.time();
+        let mut controller = self.controller.clone();
+        let cmd = controller.command(t, &self.state, self.omega_r)?;
+        let actuation = self.plant.actuate(&C::input(&cmd));
+        Ok(self.row(t, actuation.input, actuation.saturated))
+    }
+
     /// [`run`](Self::run), collected: `steps + 1` rows.
     #[cfg(feature = "std")]
-    pub fn simulate(&mut self, steps: usize) -> Result<std::vec::Vec<Tick<T>>, Error> {
+    pub fn simulate(&mut self, steps: usize) -> Result<std::vec::Vec<Tick<T, C::Estimates>>, Error>
+    where
+        C: Clone,
+    {
         let mut rows = std::vec::Vec::with_capacity(steps.saturating_add(1));
         self.run(steps, |row| rows.push(*row))?;
         Ok(rows)

@@ -2,7 +2,7 @@
 
 use nalgebra::{Vector1, Vector2};
 
-use super::channel::{ChannelCommand, ChannelLaw, Reference};
+use super::channel::{ChannelCommand, ChannelLaw, Desired};
 use super::gains::{Estimates, Gains, Setpoint};
 use crate::error::{positive, Channel, Error};
 use crate::real::{all_finite, to_f64};
@@ -179,10 +179,10 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// Replaces the set-points (each finite).
     pub fn set_setpoint(&mut self, setpoint: Setpoint<T>) -> Result<(), Error> {
         setpoint.validate()?;
-        self.roll.set_reference(Reference::constant(setpoint.roll));
-        self.pitch.set_reference(Reference::constant(setpoint.pitch));
-        self.yaw.set_reference(Reference::constant(setpoint.yaw));
-        self.altitude.set_reference(Reference::constant(setpoint.altitude));
+        self.roll.set_reference(Desired::constant(setpoint.roll));
+        self.pitch.set_reference(Desired::constant(setpoint.pitch));
+        self.yaw.set_reference(Desired::constant(setpoint.yaw));
+        self.altitude.set_reference(Desired::constant(setpoint.altitude));
         Ok(())
     }
 
@@ -274,10 +274,10 @@ impl<T: Real> AdaptiveBackstepping<T> {
     #[inline(always)]
     fn adapt_finite(&mut self, cmd: &Command<T>, applied: &Input<T>) {
         let dt = self.dt;
-        self.roll.adapt(&cmd.roll, applied.roll_force, dt);
-        self.pitch.adapt(&cmd.pitch, applied.pitch_force, dt);
-        self.yaw.adapt(&cmd.yaw, applied.yaw_moment, dt);
-        self.altitude.adapt(&cmd.altitude, cmd.cos_phi_cos_theta * applied.thrust, dt);
+        self.roll.adapt(&cmd.roll, applied.roll_force, dt, false);
+        self.pitch.adapt(&cmd.pitch, applied.pitch_force, dt, false);
+        self.yaw.adapt(&cmd.yaw, applied.yaw_moment, dt, false);
+        self.altitude.adapt(&cmd.altitude, cmd.cos_phi_cos_theta * applied.thrust, dt, false);
     }
 
     /// [`command`](Self::command) then [`adapt`](Self::adapt) on the
@@ -302,5 +302,42 @@ impl<T: Real> AdaptiveBackstepping<T> {
             self.yaw.lyapunov(x.attitude.z, x.rates.z, p7, &Vector1::new(p8)),
             self.altitude.lyapunov(x.position.z, x.velocity.z, p10, &Vector1::new(p9)),
         ]
+    }
+}
+
+impl<T: Real> super::Controller<T> for AdaptiveBackstepping<T> {
+    type Command = Command<T>;
+    type Estimates = Estimates<T>;
+    const ESTIMATE_NAMES: &'static [&'static str] = &Estimates::<T>::NAMES;
+
+    fn dt(&self) -> T {
+        self.dt
+    }
+
+    /// The paper's law has no time-varying part: t is not used.
+    #[inline(always)]
+    fn command(&mut self, _t: T, x: &State<T>, omega_r: T) -> Result<Command<T>, Error> {
+        AdaptiveBackstepping::command(self, x, omega_r)
+    }
+
+    fn input(cmd: &Command<T>) -> Input<T> {
+        cmd.input
+    }
+
+    /// The paper's law adapts through saturation (on the applied input):
+    /// `saturation` is not used.
+    #[inline(always)]
+    fn adapt(&mut self, cmd: &Command<T>, applied: &Input<T>, _saturation: &super::Saturation) -> Result<(), Error> {
+        AdaptiveBackstepping::adapt(self, cmd, applied)
+    }
+
+    fn estimates(&self) -> Estimates<T> {
+        AdaptiveBackstepping::estimates(self)
+    }
+
+    fn diagnostics(&self) -> super::Diagnostics<T> {
+        let chans = [&self.roll.status, &self.pitch.status, &self.yaw.status, &self.altitude.status];
+        let xi = [self.roll.xi, self.pitch.xi, self.yaw.xi, self.altitude.xi, T::zero(), T::zero()];
+        super::Diagnostics { integral: xi, channels: chans.map(|c| *c), ..Default::default() }
     }
 }

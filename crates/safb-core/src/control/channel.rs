@@ -7,12 +7,10 @@ use crate::error::{Channel, Error};
 use crate::real::{all_finite, lit, to_f64};
 use crate::Real;
 
-/// A reference for one channel: q_d and its first two derivatives.
+/// What one channel is asked to follow: q_d and its first two derivatives.
 /// The paper's law regulates to a constant set-point (derivatives zero).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned"))]
-pub struct Reference<T> {
+pub(crate) struct Desired<T> {
     /// q_d, the desired value [rad or m].
     pub value: T,
     /// q̇_d [rad/s or m/s].
@@ -21,7 +19,7 @@ pub struct Reference<T> {
     pub accel: T,
 }
 
-impl<T: Real> Reference<T> {
+impl<T: Real> Desired<T> {
     /// A constant set-point (q̇_d = q̈_d = 0).
     pub fn constant(value: T) -> Self {
         Self { value, rate: T::zero(), accel: T::zero() }
@@ -85,11 +83,95 @@ pub(crate) struct ChannelLaw<T: Real, const N: usize> {
     pub xi: T,
     /// The low-order parts of b̂, θ̂, ξ lost to rounding (compensated sums).
     pub carry: Carry<T, N>,
-    reference: Reference<T>,
+    /// The safeguards of MODEL.md §6.2 (all off in the paper's law).
+    pub robust: Robust<T, N>,
+    /// What the last adaptation step did.
+    pub status: ChannelStatus,
+    reference: Desired<T>,
     /// The paper's regulator: c1 = kI = ks = 0 and q̇_d = q̈_d = 0. Then
     /// α = α' = +0, e2 = q̇ and v = (0 − e1) − c2 q̇: the general law's bits
     /// in fewer operations (derived by `set_reference`, its one writer outside tests).
     regulator: bool,
+}
+
+/// The safeguards of MODEL.md §6.2 on one channel's adaptation:
+///
+/// ```text
+/// θ̂' = Proj( Γ Y e2 · [|e2| ≥ e2₀] − σ (θ̂ − θ̂₀) )      b̂' likewise
+/// ```
+///
+/// with Proj zeroing a component's rate when its estimate sits on a bound
+/// and would leave it, and the estimate clamped into its bounds after each
+/// step. [`Robust::off`] is the paper's law: no dead zone, no leakage,
+/// unbounded estimates (the same bits as the plain gradient law).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Robust<T: Real, const N: usize> {
+    /// e2₀: no gradient update while |e2| < e2₀ (0: none).
+    pub dead_zone: T,
+    /// σ \[1/s\]: leakage toward the nominal values, inside the zone too (0: none).
+    pub sigma: T,
+    /// b̂₀, the nominal value b̂ leaks toward.
+    pub b_nominal: T,
+    /// θ̂₀, the nominal values θ̂ leaks toward.
+    pub theta_nominal: SVector<T, N>,
+    /// The bounds of b̂ (both > 0 where the law divides by b̂).
+    pub b_bounds: (T, T),
+    /// The lower bounds of θ̂.
+    pub theta_lower: SVector<T, N>,
+    /// The upper bounds of θ̂.
+    pub theta_upper: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> Robust<T, N> {
+    /// No safeguard: the paper's gradient law.
+    pub fn off() -> Self {
+        let inf = T::max_value().unwrap_or_else(T::one) * lit(2.0);
+        Self {
+            dead_zone: T::zero(),
+            sigma: T::zero(),
+            b_nominal: T::zero(),
+            theta_nominal: SVector::zeros(),
+            b_bounds: (-inf, inf),
+            theta_lower: SVector::repeat(-inf),
+            theta_upper: SVector::repeat(inf),
+        }
+    }
+}
+
+/// What a channel's last adaptation step did (for diagnostics).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ChannelStatus {
+    /// The channel saturated: estimates and integral state were frozen.
+    pub frozen: bool,
+    /// An estimate sits on one of its projection bounds.
+    pub on_bound: bool,
+    /// |e2| < e2₀: inside the dead zone (no gradient update, leakage only).
+    pub in_dead_zone: bool,
+}
+
+/// `inc`, zeroed when `value` sits on a bound and `inc` would take it out.
+#[inline(always)]
+fn project<T: Real>(value: T, inc: T, (lower, upper): (T, T)) -> T {
+    if (value >= upper && inc > T::zero()) || (value <= lower && inc < T::zero()) {
+        T::zero()
+    } else {
+        inc
+    }
+}
+
+/// `value` clamped into its bounds (the carry dropped when it moved);
+/// whether it sits on one.
+#[inline(always)]
+fn clamp_into<T: Real>(value: &mut T, carry: &mut T, (lower, upper): (T, T)) -> bool {
+    if *value > upper {
+        *value = upper;
+        *carry = T::zero();
+    } else if *value < lower {
+        *value = lower;
+        *carry = T::zero();
+    }
+    *value >= upper || *value <= lower
 }
 
 /// The rounding carried by the compensated (Kahan) sums of the estimates.
@@ -166,20 +248,48 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             theta_hat,
             xi: zero,
             carry: Carry::zero(),
-            reference: Reference::constant(setpoint),
+            robust: Robust::off(),
+            status: ChannelStatus::default(),
+            reference: Desired::constant(setpoint),
             regulator: false,
         };
-        law.set_reference(Reference::constant(setpoint));
+        law.set_reference(Desired::constant(setpoint));
+        law
+    }
+
+    /// The general law of MODEL.md §6.1 with the safeguards of §6.2.
+    pub fn new(
+        channel: Channel,
+        gains: ChannelGains<T>,
+        gamma_b: T,
+        gamma: SVector<T, N>,
+        robust: Robust<T, N>,
+    ) -> Self {
+        let mut law = Self {
+            channel,
+            gains,
+            gamma_b,
+            gamma,
+            b_hat: robust.b_nominal,
+            theta_hat: robust.theta_nominal,
+            xi: T::zero(),
+            carry: Carry::zero(),
+            robust,
+            status: ChannelStatus::default(),
+            reference: Desired::constant(T::zero()),
+            regulator: false,
+        };
+        law.set_reference(Desired::constant(T::zero()));
         law
     }
 
     /// The reference q_d, q̇_d, q̈_d.
-    pub fn reference(&self) -> &Reference<T> {
+    pub fn reference(&self) -> &Desired<T> {
         &self.reference
     }
 
     /// Replaces the reference.
-    pub fn set_reference(&mut self, reference: Reference<T>) {
+    pub fn set_reference(&mut self, reference: Desired<T>) {
         let g = &self.gains;
         let zero = T::zero();
         self.regulator = g.position == zero
@@ -190,12 +300,12 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         self.reference = reference;
     }
 
-    /// e1 and e2 at (q, q̇).
+    /// e1 and e2 at (q, q̇) against the reference `r`.
     #[inline]
-    fn errors(&self, q: T, q_dot: T) -> (T, T) {
+    pub fn errors_to(&self, r: &Desired<T>, q: T, q_dot: T) -> (T, T) {
         let g = &self.gains;
-        let e1 = q - self.reference.value;
-        let alpha = self.reference.rate - g.position * e1 - g.integral * self.xi;
+        let e1 = q - r.value;
+        let alpha = r.rate - g.position * e1 - g.integral * self.xi;
         (e1, q_dot - alpha)
     }
 
@@ -226,19 +336,26 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// loop's critical path).
     #[inline(always)]
     pub fn law(&self, q: T, q_dot: T, regressor: SVector<T, N>, input_gain: T) -> ChannelCommand<T, N> {
-        let g = &self.gains;
-        let (e1, e2, v) = if self.regulator {
+        if self.regulator {
             let e1 = q - self.reference.value;
-            (e1, q_dot, (T::zero() - e1) - g.rate * q_dot)
-        } else {
-            let (e1, e2) = self.errors(q, q_dot);
-            let alpha_dot = self.reference.accel - g.position * (q_dot - self.reference.rate) - g.integral * e1;
-            let mut v = alpha_dot - e1 - g.rate * e2;
-            if g.sliding > T::zero() {
-                v -= g.sliding * saturate(e2 / g.boundary_layer);
-            }
-            (e1, e2, v)
-        };
+            let v = (T::zero() - e1) - self.gains.rate * q_dot;
+            let u = (v - self.theta_hat.dot(&regressor)) / (self.b_hat * input_gain);
+            return ChannelCommand { u, e1, e2: q_dot, regressor };
+        }
+        self.law_to(&self.reference, q, q_dot, regressor, input_gain)
+    }
+
+    /// [`law`](Self::law) against a reference `r` given at the tick (the
+    /// tracking law's references move every tick), always the general path.
+    #[inline(always)]
+    pub fn law_to(&self, r: &Desired<T>, q: T, q_dot: T, regressor: SVector<T, N>, input_gain: T) -> ChannelCommand<T, N> {
+        let g = &self.gains;
+        let (e1, e2) = self.errors_to(r, q, q_dot);
+        let alpha_dot = r.accel - g.position * (q_dot - r.rate) - g.integral * e1;
+        let mut v = alpha_dot - e1 - g.rate * e2;
+        if g.sliding > T::zero() {
+            v -= g.sliding * saturate(e2 / g.boundary_layer);
+        }
         let u = (v - self.theta_hat.dot(&regressor)) / (self.b_hat * input_gain);
         ChannelCommand { u, e1, e2, regressor }
     }
@@ -246,29 +363,58 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// Forward-Euler step of the estimates and ξ over `dt`, driven by the
     /// command's errors and regressor and by the g·u the plant really got
     /// (compensated sums in f32, see [`Carry`]); ξ only with integral action.
+    ///
+    /// With the safeguards of [`Robust`]: no gradient inside the dead zone,
+    /// leakage σ toward the nominal values, projection onto the bounds; and
+    /// nothing at all (estimates and ξ frozen) while `frozen`, i.e. while
+    /// the channel's actuators saturate.
     #[inline]
-    pub fn adapt(&mut self, cmd: &ChannelCommand<T, N>, u_applied: T, dt: T) {
-        let step = dt * cmd.e2;
-        accumulate(&mut self.b_hat, &mut self.carry.b_hat, self.gamma_b * u_applied * step);
-        for ((theta, carry), (&gamma, &y)) in self
-            .theta_hat
-            .iter_mut()
-            .zip(self.carry.theta_hat.iter_mut())
-            .zip(self.gamma.iter().zip(cmd.regressor.iter()))
-        {
-            accumulate(theta, carry, gamma * y * step);
+    pub fn adapt(&mut self, cmd: &ChannelCommand<T, N>, u_applied: T, dt: T, frozen: bool) {
+        if frozen {
+            self.status = ChannelStatus { frozen: true, on_bound: self.status.on_bound, in_dead_zone: false };
+            return;
+        }
+        let r = self.robust;
+        let in_dead_zone = cmd.e2.abs() < r.dead_zone;
+        let step = if in_dead_zone { T::zero() } else { dt * cmd.e2 };
+        let leak = dt * r.sigma;
+        let mut inc = self.gamma_b * u_applied * step;
+        if r.sigma > T::zero() {
+            inc -= leak * (self.b_hat - r.b_nominal);
+        }
+        let inc = project(self.b_hat, inc, r.b_bounds);
+        accumulate(&mut self.b_hat, &mut self.carry.b_hat, inc);
+        let mut on_bound = clamp_into(&mut self.b_hat, &mut self.carry.b_hat, r.b_bounds);
+        for ((theta, carry), (&gamma, &y), (&nominal, (&lower, &upper))) in itertools3(
+            self.theta_hat.iter_mut().zip(self.carry.theta_hat.iter_mut()),
+            self.gamma.iter().zip(cmd.regressor.iter()),
+            r.theta_nominal.iter().zip(r.theta_lower.iter().zip(r.theta_upper.iter())),
+        ) {
+            let mut inc = gamma * y * step;
+            if r.sigma > T::zero() {
+                inc -= leak * (*theta - nominal);
+            }
+            let inc = project(*theta, inc, (lower, upper));
+            accumulate(theta, carry, inc);
+            on_bound |= clamp_into(theta, carry, (lower, upper));
         }
         if self.gains.integral > T::zero() {
             accumulate(&mut self.xi, &mut self.carry.xi, dt * cmd.e1);
         }
+        self.status = ChannelStatus { frozen: false, on_bound, in_dead_zone };
     }
 
     /// V = ½e1² + ½kI ξ² + ½e2² + Σ θ̃²/(2γ) + b̃²/(2γb), with θ̃ = θ − θ̂
     /// against the true `b`, `theta`. A parameter whose gain is 0 is never
     /// adapted, so its (constant) term is left out.
     pub fn lyapunov(&self, q: T, q_dot: T, b: T, theta: &SVector<T, N>) -> T {
+        self.lyapunov_to(&self.reference, q, q_dot, b, theta)
+    }
+
+    /// [`lyapunov`](Self::lyapunov) against the reference `r`.
+    pub fn lyapunov_to(&self, r: &Desired<T>, q: T, q_dot: T, b: T, theta: &SVector<T, N>) -> T {
         let half = lit::<T>(0.5);
-        let (e1, e2) = self.errors(q, q_dot);
+        let (e1, e2) = self.errors_to(r, q, q_dot);
         let weighted = |err: T, gamma: T| {
             if gamma > T::zero() {
                 err * err / gamma
@@ -283,6 +429,12 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         }
         v * half
     }
+}
+
+/// Three zipped iterators as one of triples.
+#[inline(always)]
+fn itertools3<A: Iterator, B: Iterator, C: Iterator>(a: A, b: B, c: C) -> impl Iterator<Item = (A::Item, B::Item, C::Item)> {
+    a.zip(b).zip(c).map(|((a, b), c)| (a, b, c))
 }
 
 /// sat(s) = s clamped to [−1, 1].

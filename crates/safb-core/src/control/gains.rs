@@ -126,7 +126,17 @@ pub struct Estimates<T> {
     pub phi: [T; 10],
 }
 
+impl<T> AsRef<[T]> for Estimates<T> {
+    fn as_ref(&self) -> &[T] {
+        &self.phi
+    }
+}
+
 impl<T: Real> Estimates<T> {
+    /// The names φ̂1…φ̂10 go by in CSV headers and Python: `phi1`…`phi10`.
+    pub const NAMES: [&'static str; 10] =
+        ["phi1", "phi2", "phi3", "phi4", "phi5", "phi6", "phi7", "phi8", "phi9", "phi10"];
+
     /// The true values for a plant.
     pub fn true_values(quad: &Quadrotor<T>) -> Self {
         let k = quad.coefficients();
@@ -138,9 +148,8 @@ impl<T: Real> Estimates<T> {
     /// (φ̂1, φ̂4, φ̂7, φ̂10) > 0. The error names the estimate (`"phi4"`).
     pub fn validate(&self) -> Result<(), Error> {
         use crate::error::positive;
-        const NAMES: [&str; 10] = ["phi1", "phi2", "phi3", "phi4", "phi5", "phi6", "phi7", "phi8", "phi9", "phi10"];
         const EFFECTIVENESS: [bool; 10] = [true, false, false, true, false, false, true, false, false, true];
-        for ((&phi, name), eff) in self.phi.iter().zip(NAMES).zip(EFFECTIVENESS) {
+        for ((&phi, name), eff) in self.phi.iter().zip(Self::NAMES).zip(EFFECTIVENESS) {
             if eff {
                 positive(name, phi)?;
             } else {

@@ -1,14 +1,164 @@
-//! The controllers: the per-channel adaptive backstepping law and the
-//! paper's law as its preset.
+//! The controllers and the seam they share.
 //!
-//! [`AdaptiveBackstepping`] splits each tick in two so a mixer can sit
-//! between them (MODEL.md §4.1): [`command`](AdaptiveBackstepping::command)
-//! computes U from the measured state and [`adapt`](AdaptiveBackstepping::adapt)
-//! advances the estimates with the U the plant really got.
+//! Every controller implements [`Controller`]: a tick's command from
+//! (t, the measured state, Ωr), then an adaptation step with what the plant
+//! really got. [`ClosedLoop`](crate::ClosedLoop) is generic over it (static
+//! dispatch, no heap). The implementations:
+//!
+//! | controller | what |
+//! |---|---|
+//! | [`AdaptiveBackstepping`] | the paper's law (MODEL.md §4): attitude and altitude to constant set-points |
+//! | [`Tracking`] | the tracking law (MODEL.md §6): position and trajectory tracking |
+//!
+//! Each splits a tick in two so a mixer can sit between them (MODEL.md §4.1):
+//! `command` computes U from the measured state, `adapt` advances the
+//! estimates with the U the plant really got.
 
 mod backstepping;
 mod channel;
+mod filters;
 mod gains;
+mod tracking;
+
+use nalgebra::{Vector3, Vector4};
+
+use crate::error::Error;
+use crate::state::{Input, State};
+use crate::Real;
 
 pub use backstepping::{AdaptiveBackstepping, Command};
+pub use channel::ChannelStatus;
 pub use gains::{Estimates, Gains, Setpoint};
+pub use tracking::{ChannelTuning, Tracking, TrackingCommand, TrackingEstimates, TrackingGains};
+
+/// A controller the closed loop can run: the seam between the laws and the
+/// simulation (and an autopilot's main loop).
+///
+/// One tick is [`command`](Self::command), the mixer and rotor clip outside,
+/// then [`adapt`](Self::adapt) with the inputs the plant really got.
+pub trait Controller<T: Real> {
+    /// One tick's command, carrying what [`adapt`](Self::adapt) needs.
+    type Command: Copy;
+    /// The controller's estimates, in the order of [`ESTIMATE_NAMES`](Self::ESTIMATE_NAMES).
+    type Estimates: Copy + AsRef<[T]>;
+    /// The estimates' names (CSV columns, Python fields): `phi1`…
+    const ESTIMATE_NAMES: &'static [&'static str];
+
+    /// The control period dt \[s\].
+    fn dt(&self) -> T;
+
+    /// U_k at time t \[s\] from the measured state x_k and the residual rotor
+    /// speed Ωr_k \[rad/s\]. Advances the controller's own filters and
+    /// reference by one tick (not its estimates). On error the estimates
+    /// are unchanged.
+    fn command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<Self::Command, Error>;
+
+    /// The inputs U1…U4 a command asks for.
+    fn input(cmd: &Self::Command) -> Input<T>;
+
+    /// Advances the estimates (and integral states) with the inputs the
+    /// plant really got, Ū_k, and which channels' actuators saturated.
+    /// Refuses a non-finite `applied`, changing nothing.
+    fn adapt(&mut self, cmd: &Self::Command, applied: &Input<T>, saturation: &Saturation) -> Result<(), Error>;
+
+    /// The current estimates.
+    fn estimates(&self) -> Self::Estimates;
+
+    /// The flags and internal states after the last tick.
+    fn diagnostics(&self) -> Diagnostics<T>;
+
+    /// The unshaped reference position at t \[m\], for a controller that
+    /// tracks one (`None` for attitude-only laws).
+    fn reference_position(&self, t: T) -> Option<Vector3<T>> {
+        let _ = t;
+        None
+    }
+}
+
+/// Which channels' actuators saturated over a tick (MODEL.md §6.2), from
+/// which rotors the clip touched: rotors 2 and 4 make the roll force,
+/// 1 and 3 the pitch force, every rotor the thrust and the yaw moment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Saturation {
+    /// U1 (a rotor clipped).
+    pub thrust: bool,
+    /// U2 (rotor 2 or 4 clipped).
+    pub roll: bool,
+    /// U3 (rotor 1 or 3 clipped).
+    pub pitch: bool,
+    /// U4 (a rotor clipped).
+    pub yaw: bool,
+}
+
+impl Saturation {
+    /// None saturated.
+    pub const NONE: Saturation = Saturation { thrust: false, roll: false, pitch: false, yaw: false };
+
+    /// From the squared speeds commanded and those the rotors delivered.
+    pub fn of_rotors<T: Real>(commanded: &Vector4<T>, delivered: &Vector4<T>) -> Self {
+        let [c1, c2, c3, c4] = [commanded.x != delivered.x, commanded.y != delivered.y, commanded.z != delivered.z, {
+            commanded.w != delivered.w
+        }];
+        let any = c1 | c2 | c3 | c4;
+        Self { thrust: any, roll: c2 | c4, pitch: c1 | c3, yaw: any }
+    }
+
+    /// Whether any channel saturated.
+    pub fn any(&self) -> bool {
+        self.thrust | self.roll | self.pitch | self.yaw
+    }
+}
+
+/// A controller's view of itself after a tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned"))]
+pub struct Diagnostics<T> {
+    /// e1 = q − q_d per channel: roll, pitch, yaw \[rad\], altitude, x, y \[m\].
+    pub tracking_error: [T; 6],
+    /// e2, the sliding surface per channel (same order) \[rad/s or m/s\].
+    pub sliding_surface: [T; 6],
+    /// ξ, the integral states (same order) \[rad·s or m·s\].
+    pub integral: [T; 6],
+    /// The tracking part of V (MODEL.md §6.1) summed over the attitude and
+    /// altitude channels: Σ ½e1² + ½kI ξ² + ½e2² (the estimate terms need
+    /// the truth; see the controller's `lyapunov`).
+    pub lyapunov_tracking: T,
+    /// What each of roll, pitch, yaw, altitude's last adaptation step did.
+    pub channels: [ChannelStatus; 4],
+    /// The thrust vector was cut to the tilt cone.
+    pub tilt_limited: bool,
+    /// U1 was cut to its cap (counts as altitude saturation).
+    pub thrust_capped: bool,
+}
+
+impl<T: Real> Default for Diagnostics<T> {
+    fn default() -> Self {
+        let zero = [T::zero(); 6];
+        Self {
+            tracking_error: zero,
+            sliding_surface: zero,
+            integral: zero,
+            lyapunov_tracking: T::zero(),
+            channels: [ChannelStatus::default(); 4],
+            tilt_limited: false,
+            thrust_capped: false,
+        }
+    }
+}
+
+impl<T: Real> Diagnostics<T> {
+    /// Any channel's estimates and integral states frozen by saturation.
+    pub fn frozen(&self) -> bool {
+        self.channels.iter().any(|c| c.frozen)
+    }
+    /// Any estimate on a projection bound.
+    pub fn on_bound(&self) -> bool {
+        self.channels.iter().any(|c| c.on_bound)
+    }
+    /// Any channel inside its dead zone.
+    pub fn in_dead_zone(&self) -> bool {
+        self.channels.iter().any(|c| c.in_dead_zone)
+    }
+}

@@ -1,0 +1,926 @@
+//! The tracking law of MODEL.md §6: position and trajectory tracking with
+//! integral action, a boundary-layer sliding term and robust, projected
+//! adaptation.
+
+use nalgebra::{SVector, Vector1, Vector2, Vector3};
+
+use super::channel::{ChannelCommand, ChannelGains, ChannelLaw, Desired, Robust};
+use super::filters::{CommandFilter, LowPass};
+use super::gains::{Estimates, Gains, Setpoint};
+use super::{Controller, Diagnostics, Saturation};
+use crate::error::{non_negative, positive, Channel, Error};
+use crate::model::Quadrotor;
+use crate::params::Params;
+use crate::real::{all_finite, lit, to_f64};
+use crate::reference::{Reference, ReferencePoint};
+use crate::state::{Input, State};
+use crate::Real;
+
+/// The gains of one channel (MODEL.md §6.1): c1, c2, kI, ks and ε.
+///
+/// The channel's linear closed loop with exact estimates is
+/// `s³ + (c1 + c2)s² + (1 + c1c2 + kI)s + c2·kI`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(deny_unknown_fields, bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned")
+)]
+pub struct ChannelTuning<T> {
+    /// c1, the first backstepping step α = q̇_d − c1 e1 − kI ξ \[1/s\].
+    pub c1: T,
+    /// c2, the sliding-surface gain \[1/s\].
+    pub c2: T,
+    /// kI, the integral gain \[1/s²\].
+    pub k_i: T,
+    /// ks, the boundary-layer sliding gain \[units of q̈\].
+    pub k_s: T,
+    /// ε, the boundary layer's width on e2 (> 0).
+    pub epsilon: T,
+}
+
+impl<T: Real> ChannelTuning<T> {
+    /// (c1, c2, kI, ks, ε).
+    pub fn new(c1: f64, c2: f64, k_i: f64, k_s: f64, epsilon: f64) -> Self {
+        Self { c1: lit(c1), c2: lit(c2), k_i: lit(k_i), k_s: lit(k_s), epsilon: lit(epsilon) }
+    }
+
+    fn validate(&self, names: [&'static str; 5]) -> Result<(), Error> {
+        let [c1, c2, k_i, k_s, epsilon] = names;
+        non_negative(c1, self.c1)?;
+        non_negative(c2, self.c2)?;
+        non_negative(k_i, self.k_i)?;
+        non_negative(k_s, self.k_s)?;
+        positive(epsilon, self.epsilon)?;
+        Ok(())
+    }
+
+    fn channel_gains(&self) -> ChannelGains<T> {
+        ChannelGains {
+            position: self.c1,
+            rate: self.c2,
+            integral: self.k_i,
+            sliding: self.k_s,
+            boundary_layer: self.epsilon,
+        }
+    }
+}
+
+/// Everything the tracking law is tuned by; [`Default`] is MODEL.md §6.4,
+/// the values flown in simulation.
+///
+/// ```
+/// let g = safb_core::TrackingGains::<f64>::default();
+/// assert_eq!(g.roll.c1, 10.0);
+/// assert!((g.tilt_max.to_degrees() - 35.0).abs() < 1e-12);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(default, deny_unknown_fields, bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned")
+)]
+pub struct TrackingGains<T> {
+    /// Roll: c1 10, c2 12, kI 20, ks 1, ε 0.2.
+    pub roll: ChannelTuning<T>,
+    /// Pitch: as roll.
+    pub pitch: ChannelTuning<T>,
+    /// Yaw: c1 4, c2 5, kI 4, ks 0.5, ε 0.2.
+    pub yaw: ChannelTuning<T>,
+    /// Altitude: c1 2, c2 2, kI 1, ks 0.2, ε 0.1.
+    pub altitude: ChannelTuning<T>,
+    /// x and y, the outer loop (no adaptation, ks unused): c1 1.5, c2 1, kI 0.8.
+    pub horizontal: ChannelTuning<T>,
+    /// r in γk = r·nk² for φ̂1…φ̂10, nk the nominal |φk| (1 where it is 0):
+    /// 0.05 for φ1…φ8, 0.01 for φ9, 0.02 for φ10.
+    pub adaptation_rate: [T; 10],
+    /// γ of d̂φ, d̂θ, d̂ψ: 20, 20, 5.
+    pub disturbance_gamma: [T; 3],
+    /// σ \[1/s\], the leakage toward the nominal values: 0.5.
+    pub leakage: T,
+    /// The design noise the dead zones are sized for, standard deviations:
+    /// angle \[rad\], rate \[rad/s\], position \[m\], velocity \[m/s\]
+    /// (0.5°, 0.05, 0.01, 0.05: MODEL.md §8 S5).
+    pub design_noise: [T; 4],
+    /// e2₀ = factor·√(σ_q̇² + (c1 σ_q)²): 4.
+    pub dead_zone_factor: T,
+    /// The relative uncertainty of m, Ix, Iy, Iz, Jr the bounds are built from: 0.5.
+    pub parameter_uncertainty: T,
+    /// The relative uncertainty of g (bounds of φ̂9): 0.5.
+    pub gravity_uncertainty: T,
+    /// |d̂| ≤ this × the channel's angular-acceleration authority at hover: 0.25.
+    pub disturbance_fraction: T,
+    /// The tilt cone's half-angle \[rad\]: 35°.
+    pub tilt_max: T,
+    /// The rotors' thrust-to-weight ratio the law designs for (> 1): 2.
+    pub thrust_to_weight: T,
+    /// U1 ≤ this × the maximum thrust: 0.8.
+    pub thrust_cap: T,
+    /// F_z ≥ this × m g: 0.1.
+    pub thrust_floor: T,
+    /// The outer loop's feedback low-pass cut-off \[Hz\] (0: none): 5.
+    pub feedback_cutoff: T,
+    /// The command filters' natural frequency ωn \[rad/s\]: 25.
+    pub command_filter_omega: T,
+    /// The command filters' damping ζ: 1.
+    pub command_filter_zeta: T,
+}
+
+impl<T: Real> Default for TrackingGains<T> {
+    fn default() -> Self {
+        let attitude = ChannelTuning::new(10.0, 12.0, 20.0, 1.0, 0.2);
+        let r = [0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.01, 0.02];
+        Self {
+            roll: attitude,
+            pitch: attitude,
+            yaw: ChannelTuning::new(4.0, 5.0, 4.0, 0.5, 0.2),
+            altitude: ChannelTuning::new(2.0, 2.0, 1.0, 0.2, 0.1),
+            horizontal: ChannelTuning::new(1.5, 1.0, 0.8, 0.0, 1.0),
+            adaptation_rate: r.map(lit),
+            disturbance_gamma: [lit(20.0), lit(20.0), lit(5.0)],
+            leakage: lit(0.5),
+            design_noise: [lit(0.5f64.to_radians()), lit(0.05), lit(0.01), lit(0.05)],
+            dead_zone_factor: lit(4.0),
+            parameter_uncertainty: lit(0.5),
+            gravity_uncertainty: lit(0.5),
+            disturbance_fraction: lit(0.25),
+            tilt_max: lit(35f64.to_radians()),
+            thrust_to_weight: lit(2.0),
+            thrust_cap: lit(0.8),
+            thrust_floor: lit(0.1),
+            feedback_cutoff: lit(5.0),
+            command_filter_omega: lit(25.0),
+            command_filter_zeta: lit(1.0),
+        }
+    }
+}
+
+impl<T: Real> TrackingGains<T> {
+    /// Every value finite and in its range; the error names it
+    /// (`"roll.c1"`, `"tilt_max"`).
+    pub fn validate(&self) -> Result<(), Error> {
+        self.roll.validate(["roll.c1", "roll.c2", "roll.k_i", "roll.k_s", "roll.epsilon"])?;
+        self.pitch.validate(["pitch.c1", "pitch.c2", "pitch.k_i", "pitch.k_s", "pitch.epsilon"])?;
+        self.yaw.validate(["yaw.c1", "yaw.c2", "yaw.k_i", "yaw.k_s", "yaw.epsilon"])?;
+        self.altitude.validate(["altitude.c1", "altitude.c2", "altitude.k_i", "altitude.k_s", "altitude.epsilon"])?;
+        self.horizontal.validate([
+            "horizontal.c1",
+            "horizontal.c2",
+            "horizontal.k_i",
+            "horizontal.k_s",
+            "horizontal.epsilon",
+        ])?;
+        for &r in &self.adaptation_rate {
+            non_negative("adaptation_rate", r)?;
+        }
+        for &g in &self.disturbance_gamma {
+            non_negative("disturbance_gamma", g)?;
+        }
+        non_negative("leakage", self.leakage)?;
+        for &s in &self.design_noise {
+            non_negative("design_noise", s)?;
+        }
+        non_negative("dead_zone_factor", self.dead_zone_factor)?;
+        let fraction = |name: &'static str, x: T, requirement: &'static str, ok: bool| {
+            if x.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(Error::InvalidParameter { name, value: to_f64(x), requirement })
+            }
+        };
+        let (zero, one) = (T::zero(), T::one());
+        let u = self.parameter_uncertainty;
+        fraction("parameter_uncertainty", u, "in [0, 1)", u >= zero && u < one)?;
+        let ug = self.gravity_uncertainty;
+        fraction("gravity_uncertainty", ug, "in [0, 1)", ug >= zero && ug < one)?;
+        non_negative("disturbance_fraction", self.disturbance_fraction)?;
+        let tilt = self.tilt_max;
+        fraction("tilt_max", tilt, "in (0, pi/2) rad", tilt > zero && tilt < T::frac_pi_2())?;
+        let tw = self.thrust_to_weight;
+        fraction("thrust_to_weight", tw, "> 1 (at or below 1 the vehicle cannot hover)", tw > one)?;
+        let cap = self.thrust_cap;
+        fraction("thrust_cap", cap, "in (0, 1]", cap > zero && cap <= one)?;
+        let floor = self.thrust_floor;
+        fraction("thrust_floor", floor, "in [0, 1)", floor >= zero && floor < one)?;
+        non_negative("feedback_cutoff", self.feedback_cutoff)?;
+        positive("command_filter_omega", self.command_filter_omega)?;
+        positive("command_filter_zeta", self.command_filter_zeta)?;
+        Ok(())
+    }
+}
+
+/// The tracking law's 13 estimates: φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ.
+pub type TrackingEstimates<T> = [T; 13];
+
+const ESTIMATE_NAMES: [&str; 13] = [
+    "phi1", "phi2", "phi3", "phi4", "phi5", "phi6", "phi7", "phi8", "phi9", "phi10", "d_phi", "d_theta", "d_psi",
+];
+
+/// Limits derived once from the gains and the nominal parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Limits<T> {
+    /// tan(tilt_max).
+    tan_tilt: T,
+    /// cos(tilt_max), the floor of cos φ cos θ in the altitude law.
+    cos_tilt: T,
+    /// The cap of U1 \[N\].
+    thrust_cap: T,
+    /// The floor of F_z \[N\].
+    thrust_floor: T,
+}
+
+/// One tick's command of the tracking law, with what its adaptation needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackingCommand<T: Real> {
+    /// U_k, the commanded inputs.
+    pub input: Input<T>,
+    /// The thrust vector was cut to the tilt cone.
+    pub tilt_limited: bool,
+    /// U1 was cut to its cap.
+    pub thrust_capped: bool,
+    cos_phi_cos_theta: T,
+    horizontal_error: [T; 2],
+    roll: ChannelCommand<T, 3>,
+    pitch: ChannelCommand<T, 3>,
+    yaw: ChannelCommand<T, 2>,
+    altitude: ChannelCommand<T, 1>,
+}
+
+/// The tracking law of MODEL.md §6 on a reference `R`.
+///
+/// Per channel (roll, pitch, yaw, altitude), `q̈ = b·u + θᵀY`:
+///
+/// ```text
+/// e1 = q − q_d      ξ' = e1      α = q̇_d − c1 e1 − kI ξ      e2 = q̇ − α
+/// α' = q̈_d − c1 (q̇ − q̇_d) − kI e1
+/// v  = α' − e1 − c2 e2 − ks sat(e2/ε)          u = (v − θ̂ᵀY) / b̂
+/// θ̂' = Proj(Γ Y e2 [|e2| ≥ e2₀] − σ(θ̂ − θ̂₀))    b̂' = Proj(γb u e2 [|e2| ≥ e2₀] − σ(b̂ − b̂₀))
+/// ```
+///
+/// roll: u = U2, b = φ1, Y = [−θ̇Ωr, θ̇ψ̇, 1], θ = [φ2, φ3, dφ]; pitch: u = U3,
+/// b = φ4, Y = [−φ̇Ωr, φ̇ψ̇, 1], θ = [φ5, φ6, dθ]; yaw: u = U4, b = φ7,
+/// Y = [φ̇θ̇, 1], θ = [φ8, dψ]; altitude: u = cφcθ U1, b = φ10, Y = [−1], θ = [φ9].
+///
+/// The outer loop (MODEL.md §6.3) runs the same backstepping step without
+/// adaptation on x and y (fed back through a first-order low-pass) for the
+/// desired accelerations a_x, a_y; with F = m̂ (a_x, a_y) and F_z the
+/// altitude channel's u (floored), the horizontal force is cut to the tilt
+/// cone |F_h| ≤ F_z tan(tilt_max), and
+///
+/// ```text
+/// θ_d = atan2(Fx cψd + Fy sψd, Fz)      φ_d = asin((Fx sψd − Fy cψd) / |F|)
+/// U1  = Fz / max(cφ cθ, cos tilt_max),  capped at thrust_cap × the maximum thrust
+/// ```
+///
+/// φ_d, θ_d pass through second-order command filters that give the
+/// attitude channels their q_d, q̇_d, q̈_d. While a channel saturates (a
+/// rotor clipped, or U1 capped for altitude) its estimates and integral
+/// state are frozen; the x, y integrals freeze while the tilt is limited or
+/// roll or pitch saturates.
+///
+/// # Example: hover at 1 m, the plant 30 % heavier than the controller believes
+/// ```
+/// use safb_core::{ClosedLoop, Params, Quadrotor, ShapedSetpoint, State, Tracking, TrackingGains};
+/// use nalgebra::Vector3;
+/// let nominal = Params::<f64>::paper();
+/// let plant = Quadrotor::new(Params { mass: 1.3 * nominal.mass, ..nominal }.with_thrust_to_weight(2.0))?;
+/// let target = ShapedSetpoint::new(Vector3::new(0.0, 0.0, 1.0), 0.0, Default::default())?;
+/// let ctrl = Tracking::new(nominal, TrackingGains::default(), target, 1e-3)?;
+/// let mut x0 = State::zeros();
+/// x0.position.z = 1.0;
+/// let mut sim = ClosedLoop::new(plant, ctrl, x0)?;
+/// for _ in 0..20_000 {
+///     sim.tick()?;
+/// }
+/// assert!((sim.state().position.z - 1.0).abs() < 1e-3);
+/// # Ok::<(), safb_core::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tracking<T: Real, R> {
+    roll: ChannelLaw<T, 3>,
+    pitch: ChannelLaw<T, 3>,
+    yaw: ChannelLaw<T, 2>,
+    altitude: ChannelLaw<T, 1>,
+    /// ξx, ξy, the outer loop's integral states \[m·s\].
+    horizontal_integral: [T; 2],
+    gains: TrackingGains<T>,
+    nominal: Params<T>,
+    reference: R,
+    dt: T,
+    lowpass: LowPass<T>,
+    /// x, y, ẋ, ẏ through the low-pass.
+    feedback: [T; 4],
+    roll_filter: CommandFilter<T>,
+    pitch_filter: CommandFilter<T>,
+    limits: Limits<T>,
+    /// The references the channels followed at the last command.
+    desired: [Desired<T>; 4],
+    /// `false`: the paper's special case (attitude set-points, no outer loop, no filters).
+    position_loop: bool,
+    attitude_setpoint: [T; 2],
+    started: bool,
+    diagnostics: Diagnostics<T>,
+}
+
+/// min and max of each lumped parameter over the corners of the box
+/// m, Ix, Iy, Iz, Jr ∈ nominal·[1 − u, 1 + u] (each φk is monotone in each
+/// physical parameter, so the corners bound it), φ9 = g·[1 − ug, 1 + ug].
+fn parameter_bounds<T: Real>(p: &Params<T>, u: T, ug: T) -> Result<([T; 10], [T; 10]), Error> {
+    let nominal = Estimates::true_values(&Quadrotor::new(*p)?).phi;
+    let (mut lower, mut upper) = (nominal, nominal);
+    for corner in 0u32..32 {
+        let scale = |bit: u32| if corner & (1 << bit) != 0 { T::one() + u } else { T::one() - u };
+        let q = Params {
+            mass: p.mass * scale(0),
+            inertia_x: p.inertia_x * scale(1),
+            inertia_y: p.inertia_y * scale(2),
+            inertia_z: p.inertia_z * scale(3),
+            rotor_inertia: p.rotor_inertia * scale(4),
+            ..*p
+        };
+        let phi = Estimates::true_values(&Quadrotor::new(q)?).phi;
+        for ((lo, hi), v) in lower.iter_mut().zip(upper.iter_mut()).zip(phi) {
+            *lo = lo.min(v);
+            *hi = hi.max(v);
+        }
+    }
+    let g = p.gravity;
+    let (g_lo, g_hi) = (g * (T::one() - ug), g * (T::one() + ug));
+    if let (Some(lo), Some(hi)) = (lower.get_mut(8), upper.get_mut(8)) {
+        *lo = g_lo;
+        *hi = g_hi;
+    }
+    Ok((lower, upper))
+}
+
+impl<T: Real, R: Reference<T>> Tracking<T, R> {
+    /// The tracking law for a vehicle with `nominal` parameters (what the
+    /// controller believes; its estimates start there, the disturbance
+    /// estimates at 0), tuned by `gains`, following `reference`, at period
+    /// `dt` \[s\]. Validates everything once.
+    pub fn new(nominal: Params<T>, gains: TrackingGains<T>, reference: R, dt: T) -> Result<Self, Error> {
+        gains.validate()?;
+        positive("dt", dt)?;
+        let quad = Quadrotor::new(nominal)?;
+        let phi0 = Estimates::true_values(&quad).phi;
+        let (lower, upper) = parameter_bounds(&nominal, gains.parameter_uncertainty, gains.gravity_uncertainty)?;
+        let gamma: [T; 10] = core::array::from_fn(|k| {
+            let rate = gains.adaptation_rate.get(k).copied().unwrap_or_else(T::zero);
+            let n = phi0.get(k).copied().unwrap_or_else(T::zero).abs();
+            let n = if n > T::zero() { n } else { T::one() };
+            rate * n * n
+        });
+        let [g1, g2, g3, g4, g5, g6, g7, g8, g9, g10] = gamma;
+        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = phi0;
+        let [l1, l2, l3, l4, l5, l6, l7, l8, l9, l10] = lower;
+        let [u1, u2, u3, u4, u5, u6, u7, u8, u9, u10] = upper;
+        let [gd_roll, gd_pitch, gd_yaw] = gains.disturbance_gamma;
+        let k = quad.coefficients();
+        let mg = nominal.mass * nominal.gravity;
+        // Differential squared speed at hover: δ = Ωh²·min(T/W − 1, 1).
+        let hover_sq = mg / (lit::<T>(4.0) * nominal.thrust_factor);
+        let delta = hover_sq * (gains.thrust_to_weight - T::one()).min(T::one());
+        let frac = gains.disturbance_fraction;
+        let d_roll = frac * k.b1 * lit::<T>(2.0) * nominal.thrust_factor * delta;
+        let d_pitch = frac * k.b2 * lit::<T>(2.0) * nominal.thrust_factor * delta;
+        let d_yaw = frac * k.b3 * lit::<T>(4.0) * nominal.drag_factor * delta;
+        let [s_angle, s_rate, s_position, s_velocity] = gains.design_noise;
+        let zone = |c1: T, s_q: T, s_qdot: T| gains.dead_zone_factor * (s_qdot * s_qdot + c1 * c1 * s_q * s_q).sqrt();
+        let sigma = gains.leakage;
+        let roll = ChannelLaw::new(
+            Channel::Roll,
+            gains.roll.channel_gains(),
+            g1,
+            SVector::from([g2, g3, gd_roll]),
+            Robust {
+                dead_zone: zone(gains.roll.c1, s_angle, s_rate),
+                sigma,
+                b_nominal: p1,
+                theta_nominal: SVector::from([p2, p3, T::zero()]),
+                b_bounds: (l1, u1),
+                theta_lower: SVector::from([l2, l3, -d_roll]),
+                theta_upper: SVector::from([u2, u3, d_roll]),
+            },
+        );
+        let pitch = ChannelLaw::new(
+            Channel::Pitch,
+            gains.pitch.channel_gains(),
+            g4,
+            SVector::from([g5, g6, gd_pitch]),
+            Robust {
+                dead_zone: zone(gains.pitch.c1, s_angle, s_rate),
+                sigma,
+                b_nominal: p4,
+                theta_nominal: SVector::from([p5, p6, T::zero()]),
+                b_bounds: (l4, u4),
+                theta_lower: SVector::from([l5, l6, -d_pitch]),
+                theta_upper: SVector::from([u5, u6, d_pitch]),
+            },
+        );
+        let yaw = ChannelLaw::new(
+            Channel::Yaw,
+            gains.yaw.channel_gains(),
+            g7,
+            Vector2::new(g8, gd_yaw),
+            Robust {
+                dead_zone: zone(gains.yaw.c1, s_angle, s_rate),
+                sigma,
+                b_nominal: p7,
+                theta_nominal: Vector2::new(p8, T::zero()),
+                b_bounds: (l7, u7),
+                theta_lower: Vector2::new(l8, -d_yaw),
+                theta_upper: Vector2::new(u8, d_yaw),
+            },
+        );
+        let altitude = ChannelLaw::new(
+            Channel::Altitude,
+            gains.altitude.channel_gains(),
+            g10,
+            Vector1::new(g9),
+            Robust {
+                dead_zone: zone(gains.altitude.c1, s_position, s_velocity),
+                sigma,
+                b_nominal: p10,
+                theta_nominal: Vector1::new(p9),
+                b_bounds: (l10, u10),
+                theta_lower: Vector1::new(l9),
+                theta_upper: Vector1::new(u9),
+            },
+        );
+        let max_thrust = mg * gains.thrust_to_weight;
+        let (sin_tilt, cos_tilt) = gains.tilt_max.sin_and_cos();
+        let limits = Limits {
+            tan_tilt: sin_tilt / cos_tilt,
+            cos_tilt,
+            thrust_cap: gains.thrust_cap * max_thrust,
+            thrust_floor: gains.thrust_floor * mg,
+        };
+        Ok(Self::assemble(roll, pitch, yaw, altitude, gains, nominal, reference, dt, limits, true, [T::zero(); 2]))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        roll: ChannelLaw<T, 3>,
+        pitch: ChannelLaw<T, 3>,
+        yaw: ChannelLaw<T, 2>,
+        altitude: ChannelLaw<T, 1>,
+        gains: TrackingGains<T>,
+        nominal: Params<T>,
+        reference: R,
+        dt: T,
+        limits: Limits<T>,
+        position_loop: bool,
+        attitude_setpoint: [T; 2],
+    ) -> Self {
+        let zero = Desired::constant(T::zero());
+        Self {
+            roll,
+            pitch,
+            yaw,
+            altitude,
+            horizontal_integral: [T::zero(); 2],
+            lowpass: LowPass::new(gains.feedback_cutoff, dt),
+            gains,
+            nominal,
+            reference,
+            dt,
+            feedback: [T::zero(); 4],
+            roll_filter: CommandFilter::at_rest(T::zero()),
+            pitch_filter: CommandFilter::at_rest(T::zero()),
+            limits,
+            desired: [zero; 4],
+            position_loop,
+            attitude_setpoint,
+            started: false,
+            diagnostics: Diagnostics::default(),
+        }
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &TrackingGains<T> {
+        &self.gains
+    }
+
+    /// The nominal parameters the controller believes.
+    pub fn nominal(&self) -> &Params<T> {
+        &self.nominal
+    }
+
+    /// The reference.
+    pub fn reference(&self) -> &R {
+        &self.reference
+    }
+
+    /// The reference, mutable (to change a set-point in flight).
+    pub fn reference_mut(&mut self) -> &mut R {
+        &mut self.reference
+    }
+
+    /// The current estimates φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ.
+    pub fn estimates(&self) -> TrackingEstimates<T> {
+        let (r, p, y, a) = (&self.roll, &self.pitch, &self.yaw, &self.altitude);
+        [
+            r.b_hat,
+            r.theta_hat.x,
+            r.theta_hat.y,
+            p.b_hat,
+            p.theta_hat.x,
+            p.theta_hat.y,
+            y.b_hat,
+            y.theta_hat.x,
+            a.theta_hat.x,
+            a.b_hat,
+            r.theta_hat.z,
+            p.theta_hat.z,
+            y.theta_hat.y,
+        ]
+    }
+
+    /// Replaces the estimates (each finite; φ̂1, φ̂4, φ̂7, φ̂10 > 0), clamped
+    /// into their projection bounds.
+    pub fn set_estimates(&mut self, estimates: &TrackingEstimates<T>) -> Result<(), Error> {
+        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, d_roll, d_pitch, d_yaw] = *estimates;
+        Estimates { phi: [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] }.validate()?;
+        crate::error::finite("d_phi", d_roll)?;
+        crate::error::finite("d_theta", d_pitch)?;
+        crate::error::finite("d_psi", d_yaw)?;
+        fn clamp<T: Real, const N: usize>(law: &mut ChannelLaw<T, N>, b: T, theta: SVector<T, N>) {
+            let r = law.robust;
+            let (lo, hi) = r.b_bounds;
+            let theta = theta.zip_zip_map(&r.theta_lower, &r.theta_upper, |v, lo, hi| v.max(lo).min(hi));
+            law.set_estimates(b.max(lo).min(hi), theta);
+        }
+        clamp(&mut self.roll, p1, SVector::from([p2, p3, d_roll]));
+        clamp(&mut self.pitch, p4, SVector::from([p5, p6, d_pitch]));
+        clamp(&mut self.yaw, p7, Vector2::new(p8, d_yaw));
+        clamp(&mut self.altitude, p10, Vector1::new(p9));
+        Ok(())
+    }
+
+    /// The lower and upper projection bounds of the 13 estimates.
+    pub fn bounds(&self) -> (TrackingEstimates<T>, TrackingEstimates<T>) {
+        let (r, p, y, a) = (&self.roll.robust, &self.pitch.robust, &self.yaw.robust, &self.altitude.robust);
+        let lower = [
+            r.b_bounds.0,
+            r.theta_lower.x,
+            r.theta_lower.y,
+            p.b_bounds.0,
+            p.theta_lower.x,
+            p.theta_lower.y,
+            y.b_bounds.0,
+            y.theta_lower.x,
+            a.theta_lower.x,
+            a.b_bounds.0,
+            r.theta_lower.z,
+            p.theta_lower.z,
+            y.theta_lower.y,
+        ];
+        let upper = [
+            r.b_bounds.1,
+            r.theta_upper.x,
+            r.theta_upper.y,
+            p.b_bounds.1,
+            p.theta_upper.x,
+            p.theta_upper.y,
+            y.b_bounds.1,
+            y.theta_upper.x,
+            a.theta_upper.x,
+            a.b_bounds.1,
+            r.theta_upper.z,
+            p.theta_upper.z,
+            y.theta_upper.y,
+        ];
+        (lower, upper)
+    }
+
+    /// The dead zones e2₀ of roll, pitch, yaw and altitude.
+    pub fn dead_zones(&self) -> [T; 4] {
+        [self.roll.robust.dead_zone, self.pitch.robust.dead_zone, self.yaw.robust.dead_zone, self.altitude.robust.dead_zone]
+    }
+
+    /// Each channel's V of MODEL.md §6.1 (roll, pitch, yaw, altitude) at the
+    /// state x against the references of the last command, with the
+    /// estimates' errors against `truth` (φ1…φ10, dφ, dθ, dψ):
+    /// `V = ½e1² + ½kI ξ² + ½e2² + ½θ̃ᵀΓ⁻¹θ̃ + b̃²/(2γb)`.
+    pub fn lyapunov(&self, x: &State<T>, truth: &TrackingEstimates<T>) -> [T; 4] {
+        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, d_roll, d_pitch, d_yaw] = *truth;
+        let [roll, pitch, yaw, altitude] = self.desired;
+        [
+            self.roll.lyapunov_to(&roll, x.attitude.x, x.rates.x, p1, &SVector::from([p2, p3, d_roll])),
+            self.pitch.lyapunov_to(&pitch, x.attitude.y, x.rates.y, p4, &SVector::from([p5, p6, d_pitch])),
+            self.yaw.lyapunov_to(&yaw, x.attitude.z, x.rates.z, p7, &Vector2::new(p8, d_yaw)),
+            self.altitude.lyapunov_to(&altitude, x.position.z, x.velocity.z, p10, &Vector1::new(p9)),
+        ]
+    }
+
+    /// The first non-finite measurement, if any.
+    #[cold]
+    fn measurement_error(x: &State<T>, omega_r: T) -> Error {
+        match x.check_finite() {
+            Err(e) => e,
+            Ok(()) if !omega_r.is_finite() => Error::NonFiniteMeasurement { name: "omega_r" },
+            Ok(()) => Error::NonFiniteMeasurement { name: "state" },
+        }
+    }
+
+    /// The first unusable channel command, in the order roll, pitch, yaw, altitude.
+    #[cold]
+    fn command_error(&self, u: [T; 4]) -> Error {
+        let [roll, pitch, yaw, altitude] = u;
+        let first = || -> Result<(), Error> {
+            self.roll.check(roll)?;
+            self.pitch.check(pitch)?;
+            self.yaw.check(yaw)?;
+            self.altitude.check(altitude)?;
+            Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: f64::NAN })
+        };
+        first().err().unwrap_or(Error::NonFiniteCommand { channel: Channel::Altitude })
+    }
+
+    fn tick_command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<TrackingCommand<T>, Error> {
+        let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
+        if !all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r]) {
+            return Err(Self::measurement_error(x, omega_r));
+        }
+        let dt = self.dt;
+        if !self.started {
+            self.reference.start(x.position, x.attitude.z);
+            self.feedback = [p.x, p.y, v.x, v.y];
+            self.roll_filter = CommandFilter::at_rest(a.x);
+            self.pitch_filter = CommandFilter::at_rest(a.y);
+            self.started = true;
+        }
+        let r: ReferencePoint<T> = self.reference.next(t, dt);
+        let (phi, theta) = (a.x, a.y);
+        let (phi_dot, theta_dot, psi_dot) = (w.x, w.y, w.z);
+        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([phi, theta]);
+        let cos_phi_cos_theta = cos_phi * cos_theta;
+        let one = T::one();
+
+        // Altitude: u = cφcθ U1, the vertical thrust the law asks for.
+        let z_desired = Desired { value: r.position.z, rate: r.velocity.z, accel: r.acceleration.z };
+        let altitude = self.altitude.law_to(&z_desired, p.z, v.z, Vector1::new(-one), one);
+
+        let mut tilt_limited = false;
+        let mut horizontal_error = [T::zero(); 2];
+        let (phi_raw, theta_raw, vertical) = if self.position_loop {
+            let lp = self.lowpass;
+            let [fx, fy, fvx, fvy] = self.feedback;
+            let feedback = [lp.step(fx, p.x), lp.step(fy, p.y), lp.step(fvx, v.x), lp.step(fvy, v.y)];
+            self.feedback = feedback;
+            let [fx, fy, fvx, fvy] = feedback;
+            let h = &self.gains.horizontal;
+            let [xi_x, xi_y] = self.horizontal_integral;
+            let outer = |q: T, q_dot: T, q_d: T, q_dot_d: T, q_ddot_d: T, xi: T| {
+                let e1 = q - q_d;
+                let alpha = q_dot_d - h.c1 * e1 - h.k_i * xi;
+                let e2 = q_dot - alpha;
+                let alpha_dot = q_ddot_d - h.c1 * (q_dot - q_dot_d) - h.k_i * e1;
+                (e1, alpha_dot - e1 - h.c2 * e2)
+            };
+            let (ex, ax) = outer(fx, fvx, r.position.x, r.velocity.x, r.acceleration.x, xi_x);
+            let (ey, ay) = outer(fy, fvy, r.position.y, r.velocity.y, r.acceleration.y, xi_y);
+            horizontal_error = [ex, ey];
+            // Thrust vector with the mass estimate m̂ = 1/φ̂10 (φ̂10 > 0 by projection).
+            let mass = one / self.altitude.b_hat;
+            let fz = altitude.u.max(self.limits.thrust_floor);
+            let (mut f_x, mut f_y) = (mass * ax, mass * ay);
+            let horizontal = (f_x * f_x + f_y * f_y).sqrt();
+            let allowed = fz * self.limits.tan_tilt;
+            if horizontal > allowed {
+                let scale = allowed / horizontal;
+                f_x *= scale;
+                f_y *= scale;
+                tilt_limited = true;
+            }
+            let (sin_psi, cos_psi) = r.yaw.sin_and_cos();
+            let norm = (f_x * f_x + f_y * f_y + fz * fz).sqrt();
+            let theta_d = (f_x * cos_psi + f_y * sin_psi).atan2(fz);
+            let phi_d = ((f_x * sin_psi - f_y * cos_psi) / norm).max(-one).min(one).asin();
+            (phi_d, theta_d, fz)
+        } else {
+            let [roll, pitch] = self.attitude_setpoint;
+            (roll, pitch, altitude.u)
+        };
+
+        // Command filters: φ_c, φ̇_c, φ̈_c (raw set-points in the special case).
+        let (roll_desired, pitch_desired) = if self.position_loop {
+            let (omega, zeta) = (self.gains.command_filter_omega, self.gains.command_filter_zeta);
+            let (roll_accel, roll_next) = self.roll_filter.step(phi_raw, omega, zeta, dt);
+            let (pitch_accel, pitch_next) = self.pitch_filter.step(theta_raw, omega, zeta, dt);
+            let rd = Desired { value: self.roll_filter.value, rate: self.roll_filter.rate, accel: roll_accel };
+            let pd = Desired { value: self.pitch_filter.value, rate: self.pitch_filter.rate, accel: pitch_accel };
+            self.roll_filter = roll_next;
+            self.pitch_filter = pitch_next;
+            (rd, pd)
+        } else {
+            (Desired::constant(phi_raw), Desired::constant(theta_raw))
+        };
+        let yaw_desired = Desired { value: r.yaw, rate: r.yaw_rate, accel: r.yaw_accel };
+        let roll = self.roll.law_to(
+            &roll_desired,
+            phi,
+            phi_dot,
+            SVector::from([-theta_dot * omega_r, theta_dot * psi_dot, one]),
+            one,
+        );
+        let pitch = self.pitch.law_to(
+            &pitch_desired,
+            theta,
+            theta_dot,
+            SVector::from([-phi_dot * omega_r, phi_dot * psi_dot, one]),
+            one,
+        );
+        let yaw = self.yaw.law_to(&yaw_desired, a.z, psi_dot, Vector2::new(phi_dot * theta_dot, one), one);
+
+        let axis = if self.position_loop { cos_phi_cos_theta.max(self.limits.cos_tilt) } else { cos_phi_cos_theta };
+        let mut thrust = vertical / axis;
+        let mut thrust_capped = false;
+        if self.position_loop && thrust > self.limits.thrust_cap {
+            thrust = self.limits.thrust_cap;
+            thrust_capped = true;
+        }
+        let ok = (axis > T::zero())
+            & self.roll.usable(roll.u)
+            & self.pitch.usable(pitch.u)
+            & self.yaw.usable(yaw.u)
+            & self.altitude.usable(altitude.u)
+            & all_finite([thrust]);
+        if !ok {
+            if axis <= T::zero() {
+                return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: to_f64(cos_phi_cos_theta) });
+            }
+            return Err(self.command_error([roll.u, pitch.u, yaw.u, altitude.u]));
+        }
+        self.desired = [roll_desired, pitch_desired, yaw_desired, z_desired];
+        Ok(TrackingCommand {
+            input: Input { thrust, roll_force: roll.u, pitch_force: pitch.u, yaw_moment: yaw.u },
+            tilt_limited,
+            thrust_capped,
+            cos_phi_cos_theta,
+            horizontal_error,
+            roll,
+            pitch,
+            yaw,
+            altitude,
+        })
+    }
+
+    fn tick_adapt(&mut self, cmd: &TrackingCommand<T>, applied: &Input<T>, saturation: &Saturation) {
+        let dt = self.dt;
+        self.roll.adapt(&cmd.roll, applied.roll_force, dt, saturation.roll);
+        self.pitch.adapt(&cmd.pitch, applied.pitch_force, dt, saturation.pitch);
+        self.yaw.adapt(&cmd.yaw, applied.yaw_moment, dt, saturation.yaw);
+        let altitude_frozen = saturation.thrust | cmd.thrust_capped;
+        self.altitude.adapt(&cmd.altitude, cmd.cos_phi_cos_theta * applied.thrust, dt, altitude_frozen);
+        let horizontal_frozen = cmd.tilt_limited | saturation.roll | saturation.pitch;
+        if self.position_loop && !horizontal_frozen {
+            for (xi, &e) in self.horizontal_integral.iter_mut().zip(cmd.horizontal_error.iter()) {
+                *xi += dt * e;
+            }
+        }
+        let half = lit::<T>(0.5);
+        let channel_v = |c1: &ChannelCommandView<T>, k_i: T, xi: T| {
+            half * (c1.e1 * c1.e1 + k_i * xi * xi + c1.e2 * c1.e2)
+        };
+        let views = [
+            ChannelCommandView { e1: cmd.roll.e1, e2: cmd.roll.e2 },
+            ChannelCommandView { e1: cmd.pitch.e1, e2: cmd.pitch.e2 },
+            ChannelCommandView { e1: cmd.yaw.e1, e2: cmd.yaw.e2 },
+            ChannelCommandView { e1: cmd.altitude.e1, e2: cmd.altitude.e2 },
+        ];
+        let xis = [self.roll.xi, self.pitch.xi, self.yaw.xi, self.altitude.xi];
+        let k_is = [self.gains.roll.k_i, self.gains.pitch.k_i, self.gains.yaw.k_i, self.gains.altitude.k_i];
+        let mut lyapunov_tracking = T::zero();
+        for ((view, &k_i), &xi) in views.iter().zip(k_is.iter()).zip(xis.iter()) {
+            lyapunov_tracking += channel_v(view, k_i, xi);
+        }
+        let [ex, ey] = cmd.horizontal_error;
+        let [xi_x, xi_y] = self.horizontal_integral;
+        let [vr, vp, vy, va] = views;
+        self.diagnostics = Diagnostics {
+            tracking_error: [vr.e1, vp.e1, vy.e1, va.e1, ex, ey],
+            sliding_surface: [vr.e2, vp.e2, vy.e2, va.e2, T::zero(), T::zero()],
+            integral: [self.roll.xi, self.pitch.xi, self.yaw.xi, self.altitude.xi, xi_x, xi_y],
+            lyapunov_tracking,
+            channels: [self.roll.status, self.pitch.status, self.yaw.status, self.altitude.status],
+            tilt_limited: cmd.tilt_limited,
+            thrust_capped: cmd.thrust_capped,
+        };
+    }
+}
+
+/// e1, e2 of one channel's command.
+#[derive(Clone, Copy)]
+struct ChannelCommandView<T> {
+    e1: T,
+    e2: T,
+}
+
+impl<T: Real> Tracking<T, crate::reference::Hold<T>> {
+    /// The paper's law as the special case of the tracking law (MODEL.md
+    /// §6.1): c1 = kI = ks = 0 and the rate gains c2, c4, c6, c8 of `gains`,
+    /// no disturbance terms, no dead zone, no leakage, unbounded estimates,
+    /// constant set-points and no outer loop. Reproduces
+    /// [`AdaptiveBackstepping::paper`](crate::AdaptiveBackstepping::paper)
+    /// to rounding.
+    pub fn paper_special_case(
+        estimates: Estimates<T>,
+        gains: &Gains<T>,
+        setpoint: Setpoint<T>,
+        dt: T,
+    ) -> Result<Self, Error> {
+        gains.validate()?;
+        setpoint.validate()?;
+        estimates.validate()?;
+        positive("dt", dt)?;
+        let [_, c2, _, c4, _, c6, _, c8] = gains.c;
+        let [g1, g2, g3, g4, g5, g6, g7, g8, g9, g10] = gains.gamma;
+        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = estimates.phi;
+        let tuning = |rate: T| ChannelGains {
+            position: T::zero(),
+            rate,
+            integral: T::zero(),
+            sliding: T::zero(),
+            boundary_layer: T::one(),
+        };
+        fn off<T: Real, const N: usize>(b: T, theta: SVector<T, N>) -> Robust<T, N> {
+            Robust { b_nominal: b, theta_nominal: theta, ..Robust::off() }
+        }
+        let roll = ChannelLaw::new(
+            Channel::Roll,
+            tuning(c2),
+            g1,
+            SVector::from([g2, g3, T::zero()]),
+            off(p1, SVector::from([p2, p3, T::zero()])),
+        );
+        let pitch = ChannelLaw::new(
+            Channel::Pitch,
+            tuning(c4),
+            g4,
+            SVector::from([g5, g6, T::zero()]),
+            off(p4, SVector::from([p5, p6, T::zero()])),
+        );
+        let yaw = ChannelLaw::new(Channel::Yaw, tuning(c6), g7, Vector2::new(g8, T::zero()), off(p7, Vector2::new(p8, T::zero())));
+        let altitude = ChannelLaw::new(Channel::Altitude, tuning(c8), g10, Vector1::new(g9), off(p10, Vector1::new(p9)));
+        let hold = crate::reference::Hold(ReferencePoint::hold(
+            Vector3::new(T::zero(), T::zero(), setpoint.altitude),
+            setpoint.yaw,
+        ));
+        let nominal = Params::paper();
+        let limits = Limits { tan_tilt: T::zero(), cos_tilt: T::zero(), thrust_cap: T::zero(), thrust_floor: T::zero() };
+        Ok(Self::assemble(
+            roll,
+            pitch,
+            yaw,
+            altitude,
+            TrackingGains::default(),
+            nominal,
+            hold,
+            dt,
+            limits,
+            false,
+            [setpoint.roll, setpoint.pitch],
+        ))
+    }
+}
+
+impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
+    type Command = TrackingCommand<T>;
+    type Estimates = TrackingEstimates<T>;
+    const ESTIMATE_NAMES: &'static [&'static str] = &ESTIMATE_NAMES;
+
+    fn dt(&self) -> T {
+        self.dt
+    }
+
+    #[inline]
+    fn command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<TrackingCommand<T>, Error> {
+        self.tick_command(t, x, omega_r)
+    }
+
+    fn input(cmd: &TrackingCommand<T>) -> Input<T> {
+        cmd.input
+    }
+
+    #[inline]
+    fn adapt(&mut self, cmd: &TrackingCommand<T>, applied: &Input<T>, saturation: &Saturation) -> Result<(), Error> {
+        if !applied.is_finite() {
+            return Err(Error::NonFiniteMeasurement { name: "applied input" });
+        }
+        self.tick_adapt(cmd, applied, saturation);
+        Ok(())
+    }
+
+    fn estimates(&self) -> TrackingEstimates<T> {
+        Tracking::estimates(self)
+    }
+
+    fn diagnostics(&self) -> Diagnostics<T> {
+        self.diagnostics
+    }
+
+    fn reference_position(&self, t: T) -> Option<Vector3<T>> {
+        Some(self.reference.target(t).position)
+    }
+}
