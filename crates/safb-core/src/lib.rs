@@ -50,8 +50,12 @@ extern crate std;
 
 mod control;
 mod csv;
+mod disturbance;
 mod error;
+mod gaussian;
 mod model;
+mod motor;
+mod noise;
 mod params;
 mod real;
 mod rk4;
@@ -68,8 +72,12 @@ pub struct ReadmeDoctests;
 
 pub use control::{AdaptiveBackstepping, Command, Estimates, Gains, Setpoint};
 pub use csv::{write_csv_row, CSV_HEADER};
+pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
 pub use error::{Channel, Error};
+pub use gaussian::NormalStream;
 pub use model::Quadrotor;
+pub use motor::MotorLag;
+pub use noise::{MeasurementNoise, NoiseLevels};
 pub use params::{Coefficients, Params};
 pub use real::Real;
 pub use rk4::{rk4_step, rk4_step_from};

@@ -1,0 +1,93 @@
+//! A seeded stream of standard-normal numbers, the same bits everywhere.
+
+use rand_xoshiro::rand_core::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+use crate::real::lit;
+use crate::Real;
+
+/// 2⁻⁵³, the spacing of the uniform grid.
+const TWO_POW_MINUS_53: f64 = 1.0 / 9_007_199_254_740_992.0;
+
+/// A reproducible stream of independent standard-normal numbers N(0, 1).
+///
+/// The source is [`Xoshiro256PlusPlus`] seeded with
+/// `SeedableRng::seed_from_u64(seed)` (rand_xoshiro 0.8, rand_core 0.10).
+/// Each raw 64-bit word `x` is mapped to a uniform number in (0, 1] from its
+/// 53 high bits, so `ln u` is always finite:
+///
+/// ```text
+/// u = ((x >> 11) + 1) · 2⁻⁵³        u ∈ {2⁻⁵³, 2·2⁻⁵³, …, 1}, exact in f64
+/// ```
+///
+/// Two uniforms (u₁ from the first word, u₂ from the second) give a pair of
+/// normals by Box–Muller, the cosine one first, the sine one next:
+///
+/// ```text
+/// r  = sqrt(−2 ln u₁)
+/// n₁ = r · cos(2π u₂)      (returned first)
+/// n₂ = r · sin(2π u₂)      (returned by the next call)
+/// ```
+///
+/// The arithmetic is f64 with the pure-Rust `libm` crate's `log`, `sqrt`,
+/// `sin` and `cos`, whatever the target and features, so a seed gives the
+/// same bits on every platform, with or without `std`. [`sample`](Self::sample)
+/// rounds that f64 to the caller's type: an `f32` run draws the `f64` run's
+/// numbers rounded to nearest `f32`.
+///
+/// ```
+/// let mut a = safb_core::NormalStream::new(7);
+/// let mut b = safb_core::NormalStream::new(7);
+/// let x: f64 = a.sample();
+/// let y: f32 = b.sample();
+/// assert_eq!(x as f32, y);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct NormalStream {
+    rng: Xoshiro256PlusPlus,
+    /// The sine half of the last Box–Muller pair, not yet returned.
+    spare: Option<f64>,
+}
+
+impl NormalStream {
+    /// The stream of `seed` (any `u64`; 0 is a good seed too).
+    pub fn new(seed: u64) -> Self {
+        Self { rng: Xoshiro256PlusPlus::seed_from_u64(seed), spare: None }
+    }
+
+    /// The next uniform in (0, 1] (one raw word, its 53 high bits).
+    #[inline]
+    fn uniform(&mut self) -> f64 {
+        ((self.rng.next_u64() >> 11) + 1) as f64 * TWO_POW_MINUS_53
+    }
+
+    /// The next standard normal, in f64 (dimensionless).
+    #[inline]
+    pub fn next_f64(&mut self) -> f64 {
+        if let Some(n) = self.spare.take() {
+            return n;
+        }
+        let u1 = self.uniform();
+        let u2 = self.uniform();
+        let r = libm::sqrt(-2.0 * libm::log(u1));
+        let angle = core::f64::consts::TAU * u2;
+        self.spare = Some(r * libm::sin(angle));
+        r * libm::cos(angle)
+    }
+
+    /// The next standard normal in the caller's type: [`next_f64`](Self::next_f64)
+    /// rounded to `T` (exact for `f64`).
+    #[inline]
+    pub fn sample<T: Real>(&mut self) -> T {
+        lit(self.next_f64())
+    }
+
+    /// The next three normals as a vector (x, y, z drawn in that order).
+    #[inline]
+    pub(crate) fn next_vector3<T: Real>(&mut self) -> nalgebra::Vector3<T> {
+        let x = self.sample();
+        let y = self.sample();
+        let z = self.sample();
+        nalgebra::Vector3::new(x, y, z)
+    }
+}
