@@ -186,14 +186,8 @@ impl<T: Real> DisturbanceProcess<T> {
     pub fn new(cfg: Disturbance<T>, dt: T) -> Result<Self, Error> {
         cfg.validate()?;
         positive("dt", dt)?;
-        let mut process = Self {
-            cfg,
-            dt,
-            correlation: T::zero(),
-            innovation: T::zero(),
-            gust: Wrench::default(),
-            stream: None,
-        };
+        let mut process =
+            Self { cfg, dt, correlation: T::zero(), innovation: T::zero(), gust: Wrench::default(), stream: None };
         if let Some(g) = cfg.gust {
             let a = (-dt / g.time_constant).exp();
             process.correlation = a;

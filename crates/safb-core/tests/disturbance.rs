@@ -1,7 +1,7 @@
 //! External disturbances (constant, step, Gauss–Markov gust) and the
 //! first-order motor lag.
 
-#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
+#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic, clippy::needless_range_loop)]
 
 mod common;
 use common::Float;
@@ -36,7 +36,11 @@ fn gust_is_stationary_gauss_markov<T: Float>() {
         let mean = sum[i] / n;
         let var = sum2[i] / n - mean * mean;
         let rho = (lag1[i] / n - mean * mean) / var;
-        assert!((var / (sigma[i] * sigma[i]) - 1.0).abs() < 0.05, "axis {i}: variance {var} vs {}", sigma[i] * sigma[i]);
+        assert!(
+            (var / (sigma[i] * sigma[i]) - 1.0).abs() < 0.05,
+            "axis {i}: variance {var} vs {}",
+            sigma[i] * sigma[i]
+        );
         assert!((rho - a).abs() < 0.02, "axis {i}: lag-1 autocorrelation {rho} vs {a}");
     }
 }
@@ -156,8 +160,14 @@ fn bad_disturbances_are_named<T: Float>() {
         let d = Disturbance { start_time: bad, ..Disturbance::default() };
         assert_eq!(invalid_name(DisturbanceProcess::new(d, dt)), "disturbance.start_time");
         let gust = |g: Gust<T>| Disturbance { gust: Some(g), ..Disturbance::default() };
-        assert_eq!(invalid_name(DisturbanceProcess::new(gust(Gust { force: bad, ..Gust::default() }), dt)), "gust.force");
-        assert_eq!(invalid_name(DisturbanceProcess::new(gust(Gust { torque: bad, ..Gust::default() }), dt)), "gust.torque");
+        assert_eq!(
+            invalid_name(DisturbanceProcess::new(gust(Gust { force: bad, ..Gust::default() }), dt)),
+            "gust.force"
+        );
+        assert_eq!(
+            invalid_name(DisturbanceProcess::new(gust(Gust { torque: bad, ..Gust::default() }), dt)),
+            "gust.torque"
+        );
     }
     for bad in [T::zero(), T::f(-1.0), nan, inf] {
         let g = Gust { force: T::one(), time_constant: bad, ..Gust::default() };

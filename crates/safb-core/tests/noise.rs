@@ -1,6 +1,6 @@
 //! The seeded normal stream and the measurement noise built on it.
 
-#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
+#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic, clippy::needless_range_loop)]
 
 mod common;
 use common::Float;
@@ -110,7 +110,8 @@ fn groups<T: Float>(s: &State<T>) -> [Vector3<T>; 4] {
 
 fn noise_has_the_set_levels<T: Float>() {
     const CALLS: usize = 50_000;
-    let levels = NoiseLevels { angle: T::f(0.01), rate: T::f(0.05), position: T::f(0.02), velocity: T::f(0.1), seed: 3 };
+    let levels =
+        NoiseLevels { angle: T::f(0.01), rate: T::f(0.05), position: T::f(0.02), velocity: T::f(0.1), seed: 3 };
     let sigmas = [0.01, 0.05, 0.02, 0.1];
     let x = state::<T>();
     let mut noise = MeasurementNoise::new(levels).unwrap();
@@ -217,4 +218,3 @@ fn levels_round_trip_through_serde() {
     assert_eq!(partial, NoiseLevels { rate: 0.5, ..NoiseLevels::default() });
     assert!(serde_json::from_str::<NoiseLevels<f64>>(r#"{"angel": 0.5}"#).is_err());
 }
-
