@@ -52,7 +52,9 @@ impl<T: Real> Wrench<T> {
 ///
 /// with nₖ independent standard normals from a
 /// [`NormalStream`](crate::NormalStream) of `seed`, six per tick in the
-/// fixed order force x, y, z, torque x, y, z.
+/// fixed order force x, y, z, torque x, y, z. a is computed in `T`
+/// (nalgebra's `exp`): with `f32` and dt/τ below about 6·10⁻⁸, a rounds to
+/// 1 and the gust stays at g₀.
 ///
 /// Default: σ = 0 on both (no gust), τ = 1 s, seed 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
