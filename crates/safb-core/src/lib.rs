@@ -54,6 +54,7 @@ mod error;
 mod model;
 mod params;
 mod real;
+mod reference;
 mod rk4;
 mod rotor;
 mod scenarios;
@@ -72,6 +73,11 @@ pub use error::{Channel, Error};
 pub use model::Quadrotor;
 pub use params::{Coefficients, Params};
 pub use real::Real;
+#[cfg(feature = "std")]
+pub use reference::AnyReference;
+pub use reference::{
+    Circle, Lissajous, Reference, ReferencePoint, Sample, Samples, ShapedSetpoint, Shaper, Shaping, Waypoint, Waypoints,
+};
 pub use rk4::{rk4_step, rk4_step_from};
 pub use rotor::Actuation;
 pub use scenarios::{PaperFigure, Scenario};
