@@ -246,7 +246,7 @@ fn small_step_is_the_linear_response<T: Float>() {
             let want = 1.0 - (1.0 + wn * t) * (-wn * t).exp();
             worst = worst.max((p.position.x.to() / step - want).abs()).max((p.position.z.to() / step - want).abs());
         }
-        assert!(worst < 2.0 * wn * dt, "dt = {dt}: error {worst}");
+        assert!(worst < 0.5 * wn * dt, "dt = {dt}: error {worst}");
         errors.push(worst);
     }
     // O(dt): ten times smaller tick, about ten times smaller error
@@ -491,3 +491,18 @@ fn any_reference_delegates<T: Float>() {
     assert_eq!((first.position, first.velocity, first.yaw), (v3(-1.0, 0.5, 0.2), Vector3::zeros(), T::f(0.3)));
 }
 for_both_floats!(any_reference_delegates);
+
+#[test]
+fn configuration_round_trips_through_serde() {
+    let s: Shaping<f64> = serde_json::from_str(r#"{"max_accel": 1.5}"#).unwrap();
+    assert_eq!(s, Shaping { max_accel: 1.5, ..Shaping::default() });
+    assert!(serde_json::from_str::<Shaping<f64>>(r#"{"max_acel": 1.5}"#).is_err());
+    let c = Circle::new(Vector3::new(1.0, 2.0, 3.0), 1.5, -0.5, 0.2).unwrap();
+    assert_eq!(serde_json::from_str::<Circle<f64>>(&serde_json::to_string(&c).unwrap()).unwrap(), c);
+    let l = Lissajous::<f32>::figure8(2.0, 0.5, 1.0).unwrap();
+    assert_eq!(serde_json::from_str::<Lissajous<f32>>(&serde_json::to_string(&l).unwrap()).unwrap(), l);
+    let w = vec![wp::<f64>(0.0, 1.0, 0.5), wp(2.0, 3.0, -0.5)];
+    assert_eq!(serde_json::from_str::<Vec<Waypoint<f64>>>(&serde_json::to_string(&w).unwrap()).unwrap(), w);
+    let smp = vec![sample::<f64>(0.0, 1.0), sample(1.0, 2.0)];
+    assert_eq!(serde_json::from_str::<Vec<Sample<f64>>>(&serde_json::to_string(&smp).unwrap()).unwrap(), smp);
+}
