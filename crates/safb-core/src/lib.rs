@@ -84,7 +84,12 @@ pub use motor::MotorLag;
 pub use noise::{MeasurementNoise, NoiseLevels};
 pub use params::{Coefficients, Params};
 pub use real::Real;
-pub use reference::*;
+#[cfg(feature = "std")]
+pub use reference::AnyReference;
+pub use reference::{
+    Circle, Hold, Lissajous, Reference, ReferencePoint, Sample, Samples, ShapedSetpoint, Shaper, Shaping, Waypoint,
+    Waypoints,
+};
 pub use rk4::{rk4_step, rk4_step_from};
 pub use rotor::Actuation;
 pub use scenarios::{PaperFigure, Scenario};

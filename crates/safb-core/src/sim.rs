@@ -3,8 +3,11 @@
 use nalgebra::Vector3;
 
 use crate::control::{AdaptiveBackstepping, Controller, Saturation};
+use crate::disturbance::{Disturbance, DisturbanceProcess};
 use crate::error::Error;
 use crate::model::{Quadrotor, Trig};
+use crate::motor::MotorLag;
+use crate::noise::{MeasurementNoise, NoiseLevels};
 use crate::real::lit;
 use crate::state::{Input, State};
 use crate::{Estimates, Real};
@@ -14,7 +17,9 @@ use crate::{Estimates, Real};
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",
-    serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned, E: serde::Serialize + serde::de::DeserializeOwned")
+    serde(
+        bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned, E: serde::Serialize + serde::de::DeserializeOwned"
+    )
 )]
 pub struct Tick<T: Real, E = Estimates<T>> {
     /// k, the tick index.
@@ -51,13 +56,24 @@ pub struct Tick<T: Real, E = Estimates<T>> {
 /// assert!(last.abs() < 1e-3 * 0.1);
 /// # Ok::<(), safb_core::Error>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ClosedLoop<T: Real, C = AdaptiveBackstepping<T>> {
     plant: Quadrotor<T>,
     controller: C,
     state: State<T>,
     omega_r: T,
     k: usize,
+    environment: Environment<T>,
+}
+
+/// What acts on the loop besides the rigid body: measurement noise, an
+/// external wrench and motor lag (MODEL.md §8). All off by default, so the
+/// paper's figures are untouched.
+#[derive(Debug, Clone, PartialEq)]
+struct Environment<T: Real> {
+    noise: Option<MeasurementNoise<T>>,
+    disturbance: Option<DisturbanceProcess<T>>,
+    motors: Option<MotorLag<T>>,
 }
 
 impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
@@ -65,7 +81,37 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     /// before the first tick. The plant is stepped at the controller's dt.
     pub fn new(plant: Quadrotor<T>, controller: C, initial: State<T>) -> Result<Self, Error> {
         initial.check_finite()?;
-        Ok(Self { plant, controller, state: initial, omega_r: T::zero(), k: 0 })
+        let environment = Environment { noise: None, disturbance: None, motors: None };
+        Ok(Self { plant, controller, state: initial, omega_r: T::zero(), k: 0, environment })
+    }
+
+    /// With white measurement noise: the controller sees x_k plus seeded
+    /// Gaussian noise of `levels` (the recorded state is the true one).
+    /// Levels all zero: no noise.
+    pub fn with_noise(mut self, levels: NoiseLevels<T>) -> Result<Self, Error> {
+        self.environment.noise = if levels.is_off() { None } else { Some(MeasurementNoise::new(levels)?) };
+        Ok(self)
+    }
+
+    /// With an external force and torque ([`Disturbance`]), held over each
+    /// tick. A disturbance that is all off: none.
+    pub fn with_disturbance(mut self, disturbance: Disturbance<T>) -> Result<Self, Error> {
+        self.environment.disturbance =
+            if disturbance.is_off() { None } else { Some(DisturbanceProcess::new(disturbance, self.controller.dt())?) };
+        Ok(self)
+    }
+
+    /// With first-order motor lag of time constant τ \[s\] (0: none), the
+    /// rotors starting at the plant's hover speed.
+    pub fn with_motor_lag(mut self, time_constant: T) -> Result<Self, Error> {
+        crate::error::non_negative("motor_time_constant", time_constant)?;
+        self.environment.motors = if time_constant > T::zero() {
+            let hover = self.plant.params().hover_rotor_speed();
+            Some(MotorLag::new(time_constant, self.controller.dt(), nalgebra::Vector4::repeat(hover))?)
+        } else {
+            None
+        };
+        Ok(self)
     }
 
     /// The plant.
@@ -112,14 +158,29 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         let t = self.time();
         // sin/cos of x_k serve the first RK4 stage.
         let trig = Trig::of(&self.state.attitude);
-        let cmd = self.controller.command(t, &self.state, self.omega_r)?;
+        let env = &mut self.environment;
+        let cmd = match env.noise.as_mut() {
+            None => self.controller.command(t, &self.state, self.omega_r)?,
+            Some(noise) => self.controller.command(t, &noise.measure(&self.state), self.omega_r)?,
+        };
         let commanded = self.plant.rotor_speeds_squared(&C::input(&cmd));
-        let (delivered, saturated) = self.plant.clip_speeds_squared(&commanded);
-        let saturation = if saturated { Saturation::of_rotors(&commanded, &delivered) } else { Saturation::NONE };
+        let (clipped, saturated) = self.plant.clip_speeds_squared(&commanded);
+        let saturation = if saturated { Saturation::of_rotors(&commanded, &clipped) } else { Saturation::NONE };
+        let delivered = match env.motors.as_mut() {
+            None => clipped,
+            Some(motors) => motors.apply(&clipped),
+        };
         let (input, omega_r) = self.plant.rotor_output(&delivered);
         let row = self.row(t, input, saturated); // before the adaptation: φ̂_k
         self.controller.adapt(&cmd, &input, &saturation)?;
-        self.state = self.plant.step_with(&self.state, &trig, &input, omega_r, self.controller.dt());
+        let dt = self.controller.dt();
+        self.state = match self.environment.disturbance.as_mut() {
+            None => self.plant.step_with(&self.state, &trig, &input, omega_r, dt),
+            Some(disturbance) => {
+                let w = disturbance.next(t);
+                self.plant.step_wrench_with(&self.state, &trig, &input, omega_r, &w.force, &w.torque, dt)
+            }
+        };
         self.omega_r = omega_r;
         self.k += 1;
         Ok(row)

@@ -348,7 +348,14 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// [`law`](Self::law) against a reference `r` given at the tick (the
     /// tracking law's references move every tick), always the general path.
     #[inline(always)]
-    pub fn law_to(&self, r: &Desired<T>, q: T, q_dot: T, regressor: SVector<T, N>, input_gain: T) -> ChannelCommand<T, N> {
+    pub fn law_to(
+        &self,
+        r: &Desired<T>,
+        q: T,
+        q_dot: T,
+        regressor: SVector<T, N>,
+        input_gain: T,
+    ) -> ChannelCommand<T, N> {
         let g = &self.gains;
         let (e1, e2) = self.errors_to(r, q, q_dot);
         let alpha_dot = r.accel - g.position * (q_dot - r.rate) - g.integral * e1;
@@ -433,7 +440,11 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
 
 /// Three zipped iterators as one of triples.
 #[inline(always)]
-fn itertools3<A: Iterator, B: Iterator, C: Iterator>(a: A, b: B, c: C) -> impl Iterator<Item = (A::Item, B::Item, C::Item)> {
+fn itertools3<A: Iterator, B: Iterator, C: Iterator>(
+    a: A,
+    b: B,
+    c: C,
+) -> impl Iterator<Item = (A::Item, B::Item, C::Item)> {
     a.zip(b).zip(c).map(|((a, b), c)| (a, b, c))
 }
 

@@ -212,9 +212,8 @@ impl<T: Real> TrackingGains<T> {
 /// The tracking law's 13 estimates: φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ.
 pub type TrackingEstimates<T> = [T; 13];
 
-const ESTIMATE_NAMES: [&str; 13] = [
-    "phi1", "phi2", "phi3", "phi4", "phi5", "phi6", "phi7", "phi8", "phi9", "phi10", "d_phi", "d_theta", "d_psi",
-];
+const ESTIMATE_NAMES: [&str; 13] =
+    ["phi1", "phi2", "phi3", "phi4", "phi5", "phi6", "phi7", "phi8", "phi9", "phi10", "d_phi", "d_theta", "d_psi"];
 
 /// Limits derived once from the gains and the nominal parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -262,7 +261,8 @@ pub struct TrackingCommand<T: Real> {
 /// Y = [φ̇θ̇, 1], θ = [φ8, dψ]; altitude: u = cφcθ U1, b = φ10, Y = [−1], θ = [φ9].
 ///
 /// The outer loop (MODEL.md §6.3) runs the same backstepping step without
-/// adaptation on x and y (fed back through a first-order low-pass) for the
+/// adaptation on x and y (their errors fed back through a first-order
+/// low-pass) for the
 /// desired accelerations a_x, a_y; with F = m̂ (a_x, a_y) and F_z the
 /// altitude channel's u (floored), the horizontal force is cut to the tilt
 /// cone |F_h| ≤ F_z tan(tilt_max), and
@@ -308,8 +308,9 @@ pub struct Tracking<T: Real, R> {
     reference: R,
     dt: T,
     lowpass: LowPass<T>,
-    /// x, y, ẋ, ẏ through the low-pass.
+    /// x − x_d, y − y_d, ẋ − ẋ_d, ẏ − ẏ_d through the low-pass.
     feedback: [T; 4],
+    feedback_started: bool,
     roll_filter: CommandFilter<T>,
     pitch_filter: CommandFilter<T>,
     limits: Limits<T>,
@@ -485,6 +486,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             reference,
             dt,
             feedback: [T::zero(); 4],
+            feedback_started: false,
             roll_filter: CommandFilter::at_rest(T::zero()),
             pitch_filter: CommandFilter::at_rest(T::zero()),
             limits,
@@ -595,7 +597,12 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
 
     /// The dead zones e2₀ of roll, pitch, yaw and altitude.
     pub fn dead_zones(&self) -> [T; 4] {
-        [self.roll.robust.dead_zone, self.pitch.robust.dead_zone, self.yaw.robust.dead_zone, self.altitude.robust.dead_zone]
+        [
+            self.roll.robust.dead_zone,
+            self.pitch.robust.dead_zone,
+            self.yaw.robust.dead_zone,
+            self.altitude.robust.dead_zone,
+        ]
     }
 
     /// Each channel's V of MODEL.md §6.1 (roll, pitch, yaw, altitude) at the
@@ -645,7 +652,6 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         let dt = self.dt;
         if !self.started {
             self.reference.start(x.position, x.attitude.z);
-            self.feedback = [p.x, p.y, v.x, v.y];
             self.roll_filter = CommandFilter::at_rest(a.x);
             self.pitch_filter = CommandFilter::at_rest(a.y);
             self.started = true;
@@ -664,22 +670,29 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         let mut tilt_limited = false;
         let mut horizontal_error = [T::zero(); 2];
         let (phi_raw, theta_raw, vertical) = if self.position_loop {
+            // The low-pass acts on the errors (x − x_d, ẋ − ẋ_d): it smooths
+            // the feedback without displacing the point the loop tracks.
             let lp = self.lowpass;
+            let raw = [p.x - r.position.x, p.y - r.position.y, v.x - r.velocity.x, v.y - r.velocity.y];
+            if !self.feedback_started {
+                self.feedback = raw;
+                self.feedback_started = true;
+            }
             let [fx, fy, fvx, fvy] = self.feedback;
-            let feedback = [lp.step(fx, p.x), lp.step(fy, p.y), lp.step(fvx, v.x), lp.step(fvy, v.y)];
+            let [rx, ry, rvx, rvy] = raw;
+            let feedback = [lp.step(fx, rx), lp.step(fy, ry), lp.step(fvx, rvx), lp.step(fvy, rvy)];
             self.feedback = feedback;
-            let [fx, fy, fvx, fvy] = feedback;
+            let [ex, ey, evx, evy] = feedback;
             let h = &self.gains.horizontal;
             let [xi_x, xi_y] = self.horizontal_integral;
-            let outer = |q: T, q_dot: T, q_d: T, q_dot_d: T, q_ddot_d: T, xi: T| {
-                let e1 = q - q_d;
-                let alpha = q_dot_d - h.c1 * e1 - h.k_i * xi;
-                let e2 = q_dot - alpha;
-                let alpha_dot = q_ddot_d - h.c1 * (q_dot - q_dot_d) - h.k_i * e1;
-                (e1, alpha_dot - e1 - h.c2 * e2)
+            // α = q̇_d − c1 e1 − kI ξ, e2 = q̇ − α, α' = q̈_d − c1 ė1 − kI e1.
+            let outer = |e1: T, e1_dot: T, q_ddot_d: T, xi: T| {
+                let e2 = e1_dot + h.c1 * e1 + h.k_i * xi;
+                let alpha_dot = q_ddot_d - h.c1 * e1_dot - h.k_i * e1;
+                alpha_dot - e1 - h.c2 * e2
             };
-            let (ex, ax) = outer(fx, fvx, r.position.x, r.velocity.x, r.acceleration.x, xi_x);
-            let (ey, ay) = outer(fy, fvy, r.position.y, r.velocity.y, r.acceleration.y, xi_y);
+            let ax = outer(ex, evx, r.acceleration.x, xi_x);
+            let ay = outer(ey, evy, r.acceleration.y, xi_y);
             horizontal_error = [ex, ey];
             // Thrust vector with the mass estimate m̂ = 1/φ̂10 (φ̂10 > 0 by projection).
             let mass = one / self.altitude.b_hat;
@@ -780,9 +793,8 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             }
         }
         let half = lit::<T>(0.5);
-        let channel_v = |c1: &ChannelCommandView<T>, k_i: T, xi: T| {
-            half * (c1.e1 * c1.e1 + k_i * xi * xi + c1.e2 * c1.e2)
-        };
+        let channel_v =
+            |c1: &ChannelCommandView<T>, k_i: T, xi: T| half * (c1.e1 * c1.e1 + k_i * xi * xi + c1.e2 * c1.e2);
         let views = [
             ChannelCommandView { e1: cmd.roll.e1, e2: cmd.roll.e2 },
             ChannelCommandView { e1: cmd.pitch.e1, e2: cmd.pitch.e2 },
@@ -861,14 +873,19 @@ impl<T: Real> Tracking<T, crate::reference::Hold<T>> {
             SVector::from([g5, g6, T::zero()]),
             off(p4, SVector::from([p5, p6, T::zero()])),
         );
-        let yaw = ChannelLaw::new(Channel::Yaw, tuning(c6), g7, Vector2::new(g8, T::zero()), off(p7, Vector2::new(p8, T::zero())));
-        let altitude = ChannelLaw::new(Channel::Altitude, tuning(c8), g10, Vector1::new(g9), off(p10, Vector1::new(p9)));
-        let hold = crate::reference::Hold(ReferencePoint::hold(
-            Vector3::new(T::zero(), T::zero(), setpoint.altitude),
-            setpoint.yaw,
-        ));
+        let yaw = ChannelLaw::new(
+            Channel::Yaw,
+            tuning(c6),
+            g7,
+            Vector2::new(g8, T::zero()),
+            off(p7, Vector2::new(p8, T::zero())),
+        );
+        let altitude =
+            ChannelLaw::new(Channel::Altitude, tuning(c8), g10, Vector1::new(g9), off(p10, Vector1::new(p9)));
+        let hold = crate::reference::Hold::new(Vector3::new(T::zero(), T::zero(), setpoint.altitude), setpoint.yaw)?;
         let nominal = Params::paper();
-        let limits = Limits { tan_tilt: T::zero(), cos_tilt: T::zero(), thrust_cap: T::zero(), thrust_floor: T::zero() };
+        let limits =
+            Limits { tan_tilt: T::zero(), cos_tilt: T::zero(), thrust_cap: T::zero(), thrust_floor: T::zero() };
         Ok(Self::assemble(
             roll,
             pitch,
