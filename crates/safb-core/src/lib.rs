@@ -61,7 +61,7 @@ mod real;
 mod reference;
 mod rk4;
 mod rotor;
-mod scenarios;
+mod scenario;
 mod sim;
 mod state;
 mod trig;
@@ -75,6 +75,8 @@ pub use control::{
     AdaptiveBackstepping, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains, Saturation,
     Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
 };
+#[cfg(feature = "std")]
+pub use control::{AnyCommand, AnyController, AnyEstimates};
 pub use csv::{write_csv_row, CSV_HEADER};
 pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
 pub use error::{Channel, Error};
@@ -92,7 +94,9 @@ pub use reference::{
 };
 pub use rk4::{rk4_step, rk4_step_from};
 pub use rotor::Actuation;
-pub use scenarios::{PaperFigure, Scenario};
+#[cfg(feature = "files")]
+pub use scenario::FileError;
+pub use scenario::{ControllerSpec, Law, PaperFigure, PlantSpec, ReferenceSpec, Scenario};
 pub use sim::{ClosedLoop, Tick};
 pub use state::{Input, State};
 pub use trig::{sin_cos_f32, sin_cos_f64};

@@ -35,7 +35,7 @@ pub struct Tick<T: Real, E = Estimates<T>> {
     pub input: Input<T>,
     /// φ̂_k, the estimates U_k was computed with (before this tick's
     /// adaptation), in the order of the controller's
-    /// [`ESTIMATE_NAMES`](Controller::ESTIMATE_NAMES).
+    /// [`estimate_names`](Controller::estimate_names).
     pub estimates: E,
     /// `true` when the rotors clipped the command.
     pub saturated: bool,

@@ -108,10 +108,10 @@ fn scenario_duration_and_dt<T: Float>() {
     let s = Scenario::<T>::paper(2).unwrap();
     assert_eq!(s.steps(), Ok(10_000));
     for bad in bad_values::<T>() {
-        assert_eq!(invalid_name(Scenario { duration: bad, ..s }.steps()), "duration");
-        assert_eq!(invalid_name(Scenario { dt: bad, ..s }.closed_loop()), "dt");
+        assert_eq!(invalid_name(Scenario { duration: bad, ..s.clone() }.steps()), "duration");
+        assert_eq!(invalid_name(Scenario { dt: bad, ..s.clone() }.closed_loop()), "dt");
     }
-    assert_eq!(invalid_name(Scenario { duration: T::f(1e-5), ..s }.steps()), "duration");
+    assert_eq!(invalid_name(Scenario { duration: T::f(1e-5), ..s.clone() }.steps()), "duration");
     assert!(Scenario::<T>::paper(1).is_none() && Scenario::<T>::paper(11).is_none());
 }
 for_both_floats!(scenario_duration_and_dt);
@@ -187,7 +187,7 @@ fn an_effectiveness_estimate_driven_through_zero_is_refused<T: Float>() {
     let mut sim = ClosedLoop::new(quad, ctrl, x).unwrap();
     sim.tick().unwrap();
     assert!(sim.controller().estimates().phi[0] < T::zero());
-    let frozen = sim;
+    let frozen = sim.clone();
     match sim.tick() {
         Err(Error::InvalidEffectiveness { channel: Channel::Roll, value }) => assert!(value < 0.0),
         other => panic!("{other:?}"),

@@ -308,7 +308,10 @@ impl<T: Real> AdaptiveBackstepping<T> {
 impl<T: Real> super::Controller<T> for AdaptiveBackstepping<T> {
     type Command = Command<T>;
     type Estimates = Estimates<T>;
-    const ESTIMATE_NAMES: &'static [&'static str] = &Estimates::<T>::NAMES;
+
+    fn estimate_names(&self) -> &'static [&'static str] {
+        &Estimates::<T>::NAMES
+    }
 
     fn dt(&self) -> T {
         self.dt

@@ -14,6 +14,8 @@
 //! `command` computes U from the measured state, `adapt` advances the
 //! estimates with the U the plant really got.
 
+#[cfg(feature = "std")]
+mod any;
 mod backstepping;
 mod channel;
 mod filters;
@@ -26,6 +28,8 @@ use crate::error::Error;
 use crate::state::{Input, State};
 use crate::Real;
 
+#[cfg(feature = "std")]
+pub use any::{AnyCommand, AnyController, AnyEstimates};
 pub use backstepping::{AdaptiveBackstepping, Command};
 pub use channel::ChannelStatus;
 pub use gains::{Estimates, Gains, Setpoint};
@@ -39,10 +43,11 @@ pub use tracking::{ChannelTuning, Tracking, TrackingCommand, TrackingEstimates, 
 pub trait Controller<T: Real> {
     /// One tick's command, carrying what [`adapt`](Self::adapt) needs.
     type Command: Copy;
-    /// The controller's estimates, in the order of [`ESTIMATE_NAMES`](Self::ESTIMATE_NAMES).
+    /// The controller's estimates, in the order of [`estimate_names`](Self::estimate_names).
     type Estimates: Copy + AsRef<[T]>;
+
     /// The estimates' names (CSV columns, Python fields): `phi1`…
-    const ESTIMATE_NAMES: &'static [&'static str];
+    fn estimate_names(&self) -> &'static [&'static str];
 
     /// The control period dt \[s\].
     fn dt(&self) -> T;

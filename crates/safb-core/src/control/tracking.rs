@@ -905,7 +905,10 @@ impl<T: Real> Tracking<T, crate::reference::Hold<T>> {
 impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
     type Command = TrackingCommand<T>;
     type Estimates = TrackingEstimates<T>;
-    const ESTIMATE_NAMES: &'static [&'static str] = &ESTIMATE_NAMES;
+
+    fn estimate_names(&self) -> &'static [&'static str] {
+        &ESTIMATE_NAMES
+    }
 
     fn dt(&self) -> T {
         self.dt

@@ -1,5 +1,16 @@
 //! A scenario (everything a closed-loop run needs) and the paper's nine.
 
+#[cfg(feature = "files")]
+mod file;
+mod spec;
+
+#[cfg(feature = "files")]
+pub use file::FileError;
+pub use spec::{ControllerSpec, Law, PlantSpec, ReferenceSpec};
+
+use crate::disturbance::Disturbance;
+use crate::noise::NoiseLevels;
+
 use crate::control::{AdaptiveBackstepping, Estimates, Gains, Setpoint};
 use crate::error::{positive, Channel, Error};
 use crate::model::Quadrotor;
@@ -9,18 +20,23 @@ use crate::sim::ClosedLoop;
 use crate::state::State;
 use crate::Real;
 
-/// A closed-loop run, described: parameters, gains, initial state,
-/// set-points, initial estimates, duration and period. With the `serde`
-/// feature every field is optional in a file (the defaults below) and
-/// unknown keys are refused.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A closed-loop run, described: the nominal parameters, the paper law's
+/// gains, initial state, set-points, initial estimates, duration and
+/// period; which controller flies ([`ControllerSpec`]) on which reference
+/// ([`ReferenceSpec`]); the true vehicle where it differs ([`PlantSpec`]),
+/// an external [`Disturbance`] and measurement [`NoiseLevels`] (all off by
+/// default). With the `serde` feature every field is optional in a file
+/// (the defaults below) and unknown keys are refused.
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",
     serde(default, deny_unknown_fields, bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned")
 )]
 pub struct Scenario<T: Real> {
-    /// The plant (default: [`Params::paper`]; its `max_rotor_speed` is the rotor limit).
+    /// The nominal vehicle, what the controller believes, and the plant
+    /// unless [`plant`](Self::plant) says otherwise (default:
+    /// [`Params::paper`]; its `max_rotor_speed` is the rotor limit).
     pub params: Params<T>,
     /// The controller's gains (default: [`Gains::default`]).
     pub gains: Gains<T>,
@@ -34,6 +50,16 @@ pub struct Scenario<T: Real> {
     pub duration: T,
     /// dt, the control and integration period \[s\] (default 1e-3).
     pub dt: T,
+    /// The law and its gains (default: the paper's law).
+    pub controller: ControllerSpec<T>,
+    /// What the tracking law follows (default: hold the initial position).
+    pub reference: ReferenceSpec<T>,
+    /// The true vehicle where it differs from `params` (default: the same).
+    pub plant: PlantSpec<T>,
+    /// External force and torque (default: none).
+    pub disturbance: Disturbance<T>,
+    /// Measurement noise (default: none).
+    pub noise: NoiseLevels<T>,
 }
 
 impl<T: Real> Default for Scenario<T> {
@@ -46,6 +72,11 @@ impl<T: Real> Default for Scenario<T> {
             initial_estimates: None,
             duration: lit(10.0),
             dt: lit(1e-3),
+            controller: ControllerSpec::default(),
+            reference: ReferenceSpec::default(),
+            plant: PlantSpec::default(),
+            disturbance: Disturbance::default(),
+            noise: NoiseLevels::default(),
         }
     }
 }
@@ -151,9 +182,44 @@ impl<T: Real> Scenario<T> {
     /// Validates everything and builds the closed loop at tick 0.
     pub fn closed_loop(&self) -> Result<ClosedLoop<T>, Error> {
         self.steps()?;
-        let plant = Quadrotor::new(self.params)?;
-        let estimates = self.initial_estimates.unwrap_or_else(|| Estimates::true_values(&plant));
+        let nominal = Quadrotor::new(self.params)?;
+        let plant = Quadrotor::new(self.plant.params(&self.params)?)?;
+        let estimates = self.initial_estimates.unwrap_or_else(|| Estimates::true_values(&nominal));
         let controller = AdaptiveBackstepping::paper(estimates, &self.gains, self.setpoint, self.dt)?;
-        ClosedLoop::new(plant, controller, self.initial_state)
+        self.environment(ClosedLoop::new(plant, controller, self.initial_state)?)
+    }
+
+    /// The scenario's disturbance, noise and motor lag on a closed loop.
+    fn environment<C: crate::Controller<T>>(&self, sim: ClosedLoop<T, C>) -> Result<ClosedLoop<T, C>, Error> {
+        sim.with_disturbance(self.disturbance)?.with_noise(self.noise)?.with_motor_lag(self.plant.motor_time_constant)
+    }
+
+    /// The closed loop of the law [`controller`](Self::controller) names,
+    /// on the plant, reference, disturbance and noise of the scenario
+    /// (`std`). With the tracking law, `initial_estimates` (if given) sets
+    /// φ̂1…φ̂10 (d̂ start at 0).
+    #[cfg(feature = "std")]
+    pub fn simulation(&self) -> Result<ClosedLoop<T, crate::AnyController<T>>, Error> {
+        use crate::AnyController;
+        self.steps()?;
+        let plant = Quadrotor::new(self.plant.params(&self.params)?)?;
+        let controller: AnyController<T> = match self.controller.law {
+            Law::Paper => {
+                let nominal = Quadrotor::new(self.params)?;
+                let estimates = self.initial_estimates.unwrap_or_else(|| Estimates::true_values(&nominal));
+                AdaptiveBackstepping::paper(estimates, &self.gains, self.setpoint, self.dt)?.into()
+            }
+            Law::Tracking => {
+                let reference = self.reference.build(&self.initial_state.position)?;
+                let mut c = crate::Tracking::new(self.params, self.controller.tracking, reference, self.dt)?;
+                if let Some(e) = self.initial_estimates {
+                    let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = e.phi;
+                    let z = T::zero();
+                    c.set_estimates(&[p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, z, z, z])?;
+                }
+                c.into()
+            }
+        };
+        self.environment(ClosedLoop::new(plant, controller, self.initial_state)?)
     }
 }
