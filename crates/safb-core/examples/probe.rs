@@ -45,6 +45,7 @@ fn run<R: Reference<f64> + Clone>(
     let mut tilt = 0.0f64;
     let mut settle = 0.0;
     let mut clipped = 0;
+    let mut minr = [f64::INFINITY; 4];
     let mut bound = false;
     let mut exc = 0.0f64;
     let truth0 = Tracking::<f64, Hold<f64>>::new(
@@ -82,6 +83,7 @@ fn run<R: Reference<f64> + Clone>(
         if row.saturated {
             clipped += 1;
         }
+        for (j, i) in [0usize, 3, 6, 9].into_iter().enumerate() { minr[j] = minr[j].min(row.estimates[i] / truth0[i]); }
         let d = sim.controller().diagnostics();
         bound |= d.on_bound();
         for (i, (&v, &t0)) in row.estimates.iter().zip(truth0.iter()).enumerate().take(10) {
@@ -96,6 +98,7 @@ fn run<R: Reference<f64> + Clone>(
     println!("{name}: rms {:.2} cm max {:.2} cm rms>10 {:.2} cm | mean last z {:.4} cm x {:.4} cm | maxx {:.3} maxz {:.3} minz {:.3} tilt {:.1}° settle5cm {:.2}s clipped {} | exc {:.3} bound {} | final {:?}",
         100.0 * (sq / n as f64).sqrt(), 100.0 * maxe, 100.0 * (sq10 / n10.max(1) as f64).sqrt(), 100.0 * lastz / nl.max(1) as f64, 100.0 * lastx / nl.max(1) as f64,
         maxx, maxz, minz, tilt.to_degrees(), settle, clipped, exc, bound, f.position);
+    println!("   min b/b {:?}", minr);
     println!("   est {:?}", sim.controller().estimates().map(|v| (v * 1e4).round() / 1e4));
 }
 
