@@ -83,7 +83,9 @@ fn run<R: Reference<f64> + Clone>(
         if row.saturated {
             clipped += 1;
         }
-        for (j, i) in [0usize, 3, 6, 9].into_iter().enumerate() { minr[j] = minr[j].min(row.estimates[i] / truth0[i]); }
+        for (j, i) in [0usize, 3, 6, 9].into_iter().enumerate() {
+            minr[j] = minr[j].min(row.estimates[i] / truth0[i]);
+        }
         let d = sim.controller().diagnostics();
         bound |= d.on_bound();
         for (i, (&v, &t0)) in row.estimates.iter().zip(truth0.iter()).enumerate().take(10) {

@@ -13,7 +13,10 @@
 use std::alloc::System;
 use std::hint::black_box;
 
-use safb_core::{AdaptiveBackstepping, Estimates, Gains, Params, Quadrotor, Real, Scenario, Setpoint, State};
+use safb_core::{
+    AdaptiveBackstepping, ClosedLoop, Disturbance, Estimates, Gains, Lissajous, NoiseLevels, Params, Quadrotor, Real,
+    Scenario, Setpoint, ShapedSetpoint, Shaping, State, Tracking, TrackingGains,
+};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 
 #[global_allocator]
@@ -88,6 +91,37 @@ fn ticks_allocate_nothing<T: Real>(name: &str) {
     });
     ran.expect("the hand-written loop runs");
     assert_eq!(ops, 0, "{name}: command/actuate/adapt/step/update touched the heap");
+
+    // The tracking law: a figure-8 with wind, gusts and sensor noise, and a
+    // 10 m shaped step (tilt cone, thrust cap and rotor clip on the path).
+    let lit = |x: f64| -> T { nalgebra::convert(x) };
+    let nominal = Params::<T>::paper().with_thrust_to_weight(lit(2.0));
+    let mut x0 = State::<T>::zeros();
+    x0.position.z = lit(1.0);
+    let figure8 = Lissajous::figure8(lit(1.0), lit(0.7071), lit(1.0)).expect("figure-8");
+    let wind = Disturbance {
+        force: nalgebra::Vector3::new(lit(0.3), lit(0.0), lit(0.0)),
+        gust: Some(safb_core::Gust { force: lit(0.1), torque: lit(0.001), time_constant: lit(0.5), seed: 3 }),
+        ..Disturbance::default()
+    };
+    let noise = NoiseLevels { angle: lit(0.0087), rate: lit(0.05), position: lit(0.01), velocity: lit(0.05), seed: 5 };
+    let ctrl = Tracking::new(nominal, TrackingGains::default(), figure8, dt).expect("tracking law");
+    let mut sim = ClosedLoop::new(quad, ctrl, x0)
+        .and_then(|s| s.with_disturbance(wind))
+        .and_then(|s| s.with_noise(noise))
+        .and_then(|s| s.with_motor_lag(lit(0.02)))
+        .expect("closed loop");
+    let (ops, ran) = heap_ops(|| (0..TICKS).try_for_each(|_| sim.tick().map(|t| drop(black_box(t)))));
+    ran.expect("the tracking ticks run");
+    assert_eq!(ops, 0, "{name}: {TICKS} tracking-law ticks touched the heap");
+    let step =
+        ShapedSetpoint::new(nalgebra::Vector3::new(lit(10.0), lit(10.0), lit(1.0)), lit(0.0), Shaping::default())
+            .expect("set-point");
+    let ctrl = Tracking::new(nominal, TrackingGains::default(), step, dt).expect("tracking law");
+    let mut sim = ClosedLoop::new(quad, ctrl, x0).expect("closed loop");
+    let (ops, ran) = heap_ops(|| sim.run(TICKS, |t| drop(black_box(t))));
+    ran.expect("the tracking run runs");
+    assert_eq!(ops, 0, "{name}: a tracking-law run touched the heap");
 }
 
 fn main() {
@@ -98,5 +132,5 @@ fn main() {
 
     ticks_allocate_nothing::<f32>("f32");
     ticks_allocate_nothing::<f64>("f64");
-    println!("no_alloc: ticks, runs and the hand-written loop allocate nothing (f32, f64)");
+    println!("no_alloc: ticks, runs, the hand-written loop and the tracking law allocate nothing (f32, f64)");
 }
