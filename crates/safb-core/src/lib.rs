@@ -53,6 +53,7 @@ mod csv;
 mod disturbance;
 mod error;
 mod gaussian;
+mod metrics;
 mod model;
 mod motor;
 mod noise;
@@ -72,13 +73,14 @@ mod trig;
 pub struct ReadmeDoctests;
 
 pub use control::{
-    AdaptiveBackstepping, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains, Saturation,
-    Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
+    AdaptiveBackstepping, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains, Pid, PidCommand,
+    PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
 };
 pub use csv::{write_csv_row, CSV_HEADER};
 pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
 pub use error::{Channel, Error};
 pub use gaussian::NormalStream;
+pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
 pub use model::Quadrotor;
 pub use motor::MotorLag;
 pub use noise::{MeasurementNoise, NoiseLevels};

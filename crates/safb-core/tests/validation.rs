@@ -187,7 +187,7 @@ fn an_effectiveness_estimate_driven_through_zero_is_refused<T: Float>() {
     let mut sim = ClosedLoop::new(quad, ctrl, x).unwrap();
     sim.tick().unwrap();
     assert!(sim.controller().estimates().phi[0] < T::zero());
-    let frozen = sim;
+    let frozen = sim.clone();
     match sim.tick() {
         Err(Error::InvalidEffectiveness { channel: Channel::Roll, value }) => assert!(value < 0.0),
         other => panic!("{other:?}"),

@@ -9,6 +9,7 @@
 //! |---|---|
 //! | [`AdaptiveBackstepping`] | the paper's law (MODEL.md §4): attitude and altitude to constant set-points |
 //! | [`Tracking`] | the tracking law (MODEL.md §6): position and trajectory tracking |
+//! | [`Pid`] | the baseline (MODEL.md §7): a PX4-style cascaded PID, nominal parameters only |
 //!
 //! Each splits a tick in two so a mixer can sit between them (MODEL.md §4.1):
 //! `command` computes U from the measured state, `adapt` advances the
@@ -18,6 +19,7 @@ mod backstepping;
 mod channel;
 mod filters;
 mod gains;
+mod pid;
 mod tracking;
 
 use nalgebra::{Vector3, Vector4};
@@ -29,6 +31,7 @@ use crate::Real;
 pub use backstepping::{AdaptiveBackstepping, Command};
 pub use channel::ChannelStatus;
 pub use gains::{Estimates, Gains, Setpoint};
+pub use pid::{Pid, PidCommand, PidGains};
 pub use tracking::{ChannelTuning, Tracking, TrackingCommand, TrackingEstimates, TrackingGains};
 
 /// A controller the closed loop can run: the seam between the laws and the

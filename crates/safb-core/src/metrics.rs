@@ -1,0 +1,335 @@
+//! Run metrics (MODEL.md §8), accumulated tick by tick: no heap, no
+//! stored run, `no_std`.
+//!
+//! A run feeds each [`Tick`] row to [`Metrics::record`] and reads a
+//! [`MetricsSummary`] at the end:
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use safb_core::{ClosedLoop, Controller, Hold, Metrics, MetricsConfig, Params, Pid, PidGains, Quadrotor, State};
+//! let nominal = Params::<f64>::paper();
+//! let plant = Quadrotor::new(nominal.with_thrust_to_weight(2.0))?;
+//! let target = Hold::new(Vector3::new(0.0, 0.0, 1.0), 0.0)?;
+//! let mut x0 = State::zeros();
+//! x0.position.z = 1.0;
+//! let mut sim = ClosedLoop::new(plant, Pid::new(nominal, PidGains::default(), target, 1e-3)?, x0)?;
+//! let mut metrics = Metrics::new(MetricsConfig::new(2.0, x0.position))?;
+//! sim.run(2_000, |row| metrics.record(row, &plant, false))?;
+//! let s = metrics.summary();
+//! assert!(s.finite && s.position_rms < 1e-6);
+//! # Ok::<(), safb_core::Error>(())
+//! ```
+//!
+//! Sums are kept in `f64` whatever `T` (600 000 squared errors lose
+//! nothing in f64 that f32 would).
+
+use nalgebra::Vector3;
+
+use crate::control::TrackingEstimates;
+use crate::error::{finite, non_negative, positive, Error};
+use crate::model::Quadrotor;
+use crate::real::{lit, to_f64};
+use crate::sim::Tick;
+use crate::Real;
+
+/// What [`Metrics`] needs to know about the run besides its rows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(deny_unknown_fields, bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned")
+)]
+pub struct MetricsConfig<T: Real> {
+    /// The relative settling band, a fraction of the step's size |p_ref − p_start| \[–\]: 0.02.
+    pub settle_band_fraction: T,
+    /// The absolute settling band \[m\]: 0.05.
+    pub settle_band: T,
+    /// The final window the mean errors are taken over \[s\]: 10.
+    pub last_window: T,
+    /// The run's duration \[s\] (so the last window is known while recording).
+    pub duration: T,
+    /// The position RMS is also reported over t ≥ this \[s\] (S2's "RMS after 10 s"): 10.
+    pub late_from: T,
+    /// The start position of a step \[m\] (the overshoot and relative band are against it).
+    pub step_start: Vector3<T>,
+    /// The true values of the controller's estimates (in its
+    /// [`ESTIMATE_NAMES`](crate::Controller::ESTIMATE_NAMES) order), for the
+    /// excursion max|φ̂k/φk − 1|; `None`: not scored. Extra estimates beyond
+    /// 13, or truths beyond the controller's count, are ignored.
+    pub truth: Option<TrackingEstimates<T>>,
+}
+
+impl<T: Real> MetricsConfig<T> {
+    /// The defaults (2 %, 5 cm, last 10 s, late RMS from 10 s, no truth)
+    /// for a run of `duration` \[s\] starting at `step_start` \[m\].
+    pub fn new(duration: T, step_start: Vector3<T>) -> Self {
+        Self {
+            settle_band_fraction: lit(0.02),
+            settle_band: lit(0.05),
+            last_window: lit(10.0),
+            duration,
+            late_from: lit(10.0),
+            step_start,
+            truth: None,
+        }
+    }
+
+    /// Every value finite and in range; the error names it.
+    pub fn validate(&self) -> Result<(), Error> {
+        non_negative("settle_band_fraction", self.settle_band_fraction)?;
+        non_negative("settle_band", self.settle_band)?;
+        positive("last_window", self.last_window)?;
+        non_negative("duration", self.duration)?;
+        finite("late_from", self.late_from)?;
+        for &c in self.step_start.iter() {
+            finite("step_start", c)?;
+        }
+        if let Some(truth) = &self.truth {
+            for &c in truth.iter() {
+                finite("truth", c)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The scores of a run, as plain `f64` (SI units, angles in rad).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct MetricsSummary {
+    /// Rows recorded (the finite ones are scored).
+    pub ticks: u64,
+    /// RMS over the rows of |p − p_ref|, p_ref the unshaped reference
+    /// (`row.reference`; rows without one are not scored) \[m\].
+    pub position_rms: f64,
+    /// The same RMS over the rows with t ≥ `late_from` \[m\] (0 if none).
+    pub position_rms_late: f64,
+    /// max |p − p_ref| \[m\].
+    pub position_max: f64,
+    /// RMS of the tilt-angle error √(φ² + θ²) against level \[rad\].
+    pub attitude_rms: f64,
+    /// max √(φ² + θ²) \[rad\].
+    pub attitude_max: f64,
+    /// RMS of the yaw error |ψ − 0| \[rad\] (the scenarios fly at yaw 0).
+    pub yaw_rms: f64,
+    /// max |ψ| \[rad\].
+    pub yaw_max: f64,
+    /// Settling into the relative band: the last time \[s\] |p − p_ref| was
+    /// above `settle_band_fraction`·|p_ref − step_start| (0 if never; with no
+    /// step the band is 0, so any error counts).
+    pub settling_time_fraction: f64,
+    /// Settling into the absolute band: the last time \[s\] |p − p_ref| > `settle_band` (0 if never).
+    pub settling_time_band: f64,
+    /// Overshoot per axis (x, y, z) in % of the step:
+    /// `100·max_t((p_i − start_i)/(ref_i − start_i) − 1)`, negative when the
+    /// target was never reached; 0 for an axis with no step (|step| ≤ 1 µm).
+    pub overshoot_percent: [f64; 3],
+    /// The mean signed error p − p_ref per axis (x, y, z) over t ≥ duration − last_window \[m\].
+    pub last_window_mean: [f64; 3],
+    /// ∫ (U1² + U2² + U3² + U4²) dt of the applied inputs, each row's input
+    /// held until the next row's time (the last row adds nothing) \[N²·s, mixed\].
+    pub effort: f64,
+    /// ∫ (U2² + U3² + U4²) dt, likewise.
+    pub attitude_effort: f64,
+    /// Fraction of rows whose rotors clipped (`row.saturated`) \[–\].
+    pub saturated_fraction: f64,
+    /// Rows whose rotors clipped.
+    pub saturated_ticks: u64,
+    /// max over rows and rotors of Ωi/Ωmax, Ωi² from the applied U through
+    /// the plant's inverse rotor map (NaN if the plant has no Ωmax) \[–\].
+    pub peak_rotor_fraction: f64,
+    /// max acos(cos φ cos θ) \[rad\].
+    pub max_tilt: f64,
+    /// min z \[m\].
+    pub min_altitude: f64,
+    /// max |φ̂k/φk − 1| over the estimates whose truth is nonzero (0 without a truth).
+    pub estimate_excursion: f64,
+    /// Which estimate (its index) reached [`estimate_excursion`](Self::estimate_excursion).
+    pub estimate_excursion_index: Option<usize>,
+    /// Rows on which the controller reported an estimate on a bound.
+    pub bound_hits: u64,
+    /// Every recorded value (state, input, estimates, reference, time) was finite.
+    pub finite: bool,
+}
+
+/// Accumulates a run's [`MetricsSummary`] row by row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Metrics<T: Real> {
+    config: MetricsConfig<T>,
+    summary: MetricsSummary,
+    position_sq: f64,
+    position_late_sq: f64,
+    position_scored: u64,
+    position_late_scored: u64,
+    attitude_sq: f64,
+    yaw_sq: f64,
+    finite_ticks: u64,
+    overshoot: [f64; 3],
+    last_sum: [f64; 3],
+    last_count: u64,
+    /// The previous row's time and Σ U², Σ U2..U4².
+    previous: Option<(f64, f64, f64)>,
+}
+
+impl<T: Real> Metrics<T> {
+    /// Empty, for a run described by `config` (validated).
+    pub fn new(config: MetricsConfig<T>) -> Result<Self, Error> {
+        config.validate()?;
+        let summary = MetricsSummary { min_altitude: f64::INFINITY, finite: true, ..MetricsSummary::default() };
+        Ok(Self {
+            config,
+            summary,
+            position_sq: 0.0,
+            position_late_sq: 0.0,
+            position_scored: 0,
+            position_late_scored: 0,
+            attitude_sq: 0.0,
+            yaw_sq: 0.0,
+            finite_ticks: 0,
+            overshoot: [f64::NEG_INFINITY; 3],
+            last_sum: [0.0; 3],
+            last_count: 0,
+            previous: None,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MetricsConfig<T> {
+        &self.config
+    }
+
+    /// Adds one row of the run. `plant` gives the rotor map and Ωmax (the
+    /// plant the loop flies); `on_bound` is the controller's
+    /// [`Diagnostics::on_bound`](crate::Diagnostics::on_bound) after the tick
+    /// (`false` when not scored). Never panics, never allocates; a
+    /// non-finite value marks the run non-finite and is left out of the sums.
+    pub fn record<E: AsRef<[T]>>(&mut self, row: &Tick<T, E>, plant: &Quadrotor<T>, on_bound: bool) {
+        let s = &mut self.summary;
+        s.ticks += 1;
+        let t = to_f64(row.time);
+        let x = &row.state;
+        let u = row.input.to_array().map(to_f64);
+        let mut finite = t.is_finite() && x.check_finite().is_ok() && u.iter().all(|v| v.is_finite());
+        finite &= row.estimates.as_ref().iter().all(|v| v.is_finite());
+        if let Some(r) = &row.reference {
+            finite &= r.iter().all(|v| v.is_finite());
+        }
+        if !finite {
+            s.finite = false;
+            return;
+        }
+        self.finite_ticks += 1;
+        let f = |v: T| to_f64(v);
+
+        // Effort: the previous row's input held until this row.
+        let [u1, u2, u3, u4] = u;
+        let attitude_sq = u2 * u2 + u3 * u3 + u4 * u4;
+        let all_sq = u1 * u1 + attitude_sq;
+        if let Some((t0, all0, att0)) = self.previous {
+            let h = t - t0;
+            s.effort += all0 * h;
+            s.attitude_effort += att0 * h;
+        }
+        self.previous = Some((t, all_sq, attitude_sq));
+
+        // Attitude.
+        let (phi, theta, psi) = (f(x.attitude.x), f(x.attitude.y), f(x.attitude.z));
+        let tilt_sq = phi * phi + theta * theta;
+        self.attitude_sq += tilt_sq;
+        s.attitude_max = s.attitude_max.max(tilt_sq.sqrt());
+        self.yaw_sq += psi * psi;
+        s.yaw_max = s.yaw_max.max(psi.abs());
+        let cc = (libm::cos(phi) * libm::cos(theta)).clamp(-1.0, 1.0);
+        s.max_tilt = s.max_tilt.max(libm::acos(cc));
+        s.min_altitude = s.min_altitude.min(f(x.position.z));
+
+        // Position against the unshaped reference.
+        if let Some(r) = &row.reference {
+            let p = [f(x.position.x), f(x.position.y), f(x.position.z)];
+            let rf = [f(r.x), f(r.y), f(r.z)];
+            let st = [f(self.config.step_start.x), f(self.config.step_start.y), f(self.config.step_start.z)];
+            let e = [p[0] - rf[0], p[1] - rf[1], p[2] - rf[2]];
+            let e_sq = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+            let e_norm = e_sq.sqrt();
+            self.position_sq += e_sq;
+            self.position_scored += 1;
+            if t >= f(self.config.late_from) {
+                self.position_late_sq += e_sq;
+                self.position_late_scored += 1;
+            }
+            s.position_max = s.position_max.max(e_norm);
+            let step = [rf[0] - st[0], rf[1] - st[1], rf[2] - st[2]];
+            let step_norm = (step[0] * step[0] + step[1] * step[1] + step[2] * step[2]).sqrt();
+            if e_norm > f(self.config.settle_band_fraction) * step_norm {
+                s.settling_time_fraction = t;
+            }
+            if e_norm > f(self.config.settle_band) {
+                s.settling_time_band = t;
+            }
+            for (((o, &pi), &si), &di) in self.overshoot.iter_mut().zip(p.iter()).zip(st.iter()).zip(step.iter()) {
+                if di.abs() > 1e-6 {
+                    *o = o.max((pi - si) / di - 1.0);
+                }
+            }
+            if t >= f(self.config.duration) - f(self.config.last_window) {
+                for (sum, &ei) in self.last_sum.iter_mut().zip(e.iter()) {
+                    *sum += ei;
+                }
+                self.last_count += 1;
+            }
+        }
+
+        // Actuators.
+        if row.saturated {
+            s.saturated_ticks += 1;
+        }
+        let speeds = plant.rotor_speeds_squared(&row.input);
+        let peak_sq = speeds.iter().fold(0.0f64, |m, &w| m.max(f(w)));
+        let fraction = match plant.params().max_rotor_speed {
+            Some(w_max) if f(w_max) > 0.0 => libm::sqrt(peak_sq) / f(w_max),
+            _ => f64::NAN,
+        };
+        // NaN (no Ωmax) sticks; f64::max would drop it.
+        if fraction.is_nan() || s.peak_rotor_fraction.is_nan() {
+            s.peak_rotor_fraction = f64::NAN;
+        } else {
+            s.peak_rotor_fraction = s.peak_rotor_fraction.max(fraction);
+        }
+
+        // Estimates.
+        if let Some(truth) = &self.config.truth {
+            for (k, (&est, &tru)) in row.estimates.as_ref().iter().zip(truth.iter()).enumerate() {
+                let tru = f(tru);
+                if tru != 0.0 {
+                    let excursion = (f(est) / tru - 1.0).abs();
+                    if excursion > s.estimate_excursion || s.estimate_excursion_index.is_none() {
+                        s.estimate_excursion = excursion;
+                        s.estimate_excursion_index = Some(k);
+                    }
+                }
+            }
+        }
+        if on_bound {
+            s.bound_hits += 1;
+        }
+    }
+
+    /// The scores so far.
+    pub fn summary(&self) -> MetricsSummary {
+        let mut s = self.summary;
+        let rms = |sum: f64, n: u64| if n > 0 { libm::sqrt(sum / n as f64) } else { 0.0 };
+        s.position_rms = rms(self.position_sq, self.position_scored);
+        s.position_rms_late = rms(self.position_late_sq, self.position_late_scored);
+        let finite_ticks = self.finite_ticks;
+        s.attitude_rms = rms(self.attitude_sq, finite_ticks);
+        s.yaw_rms = rms(self.yaw_sq, finite_ticks);
+        s.overshoot_percent = self.overshoot.map(|o| if o.is_finite() { 100.0 * o } else { 0.0 });
+        let n = self.last_count;
+        s.last_window_mean = self.last_sum.map(|v| if n > 0 { v / n as f64 } else { 0.0 });
+        s.saturated_fraction = if s.ticks > 0 { s.saturated_ticks as f64 / s.ticks as f64 } else { 0.0 };
+        if !s.min_altitude.is_finite() {
+            s.min_altitude = 0.0;
+        }
+        s
+    }
+}
