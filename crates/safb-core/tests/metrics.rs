@@ -1,0 +1,201 @@
+//! Run metrics against hand-computed cases: a sine error, a step with a
+//! known overshoot and settling, clipped ticks, the last-window mean, the
+//! effort of a constant input, rotor speeds, tilt, estimates and
+//! finiteness. Every check runs for f32 and f64.
+
+#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
+
+mod common;
+use common::Float;
+use nalgebra::Vector3;
+use safb_core::{Error, Input, Metrics, MetricsConfig, Params, Quadrotor, State, Tick};
+
+fn v3<T: Float>(x: f64, y: f64, z: f64) -> Vector3<T> {
+    Vector3::new(T::f(x), T::f(y), T::f(z))
+}
+
+fn plant<T: Float>() -> Quadrotor<T> {
+    Quadrotor::new(Params::<T>::paper().with_thrust_to_weight(T::f(2.0))).unwrap()
+}
+
+/// A row at t with the position, the reference and the input (others zero).
+fn row<T: Float>(k: usize, t: f64, position: Vector3<T>, reference: Vector3<T>, input: Input<T>) -> Tick<T, [T; 2]> {
+    let mut state = State::zeros();
+    state.position = position;
+    Tick {
+        k,
+        time: T::f(t),
+        state,
+        omega_r: T::zero(),
+        input,
+        estimates: [T::zero(); 2],
+        saturated: false,
+        reference: Some(reference),
+    }
+}
+
+fn hover<T: Float>() -> Input<T> {
+    let p = Params::<T>::paper();
+    Input { thrust: p.mass * p.gravity, ..Input::default() }
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+fn sine_error_has_rms_amplitude_over_root_two<T: Float>() {
+    // x − x_ref = A sin(2π t / P) over two whole periods, sampled at P/1000.
+    let (a, period, n) = (0.3, 2.0, 2000);
+    let quad = plant::<T>();
+    let mut m = Metrics::new(MetricsConfig::new(T::f(4.0), v3(0.0, 0.0, 1.0))).unwrap();
+    for k in 0..n {
+        let t = k as f64 * period / 1000.0;
+        let e = a * (core::f64::consts::TAU * t / period).sin();
+        m.record(&row(k, t, v3(e, 0.0, 1.0), v3(0.0, 0.0, 1.0), hover()), &quad, false);
+    }
+    let s = m.summary();
+    let tol = 1e-9 + 10.0 * T::EPS;
+    assert!(close(s.position_rms, a / 2f64.sqrt(), tol), "RMS {} vs {}", s.position_rms, a / 2f64.sqrt());
+    assert!(close(s.position_max, a, tol), "max {}", s.position_max);
+    assert_eq!(s.ticks, n as u64);
+    assert!(s.finite);
+}
+for_both_floats!(sine_error_has_rms_amplitude_over_root_two);
+
+fn step_with_a_known_overshoot_and_settling<T: Float>() {
+    // z: 1 → 3 m. Linear rise to 3.2 m by t = 1 s, linear return to 3 m by
+    // t = 2 s, then held: overshoot 10 %, |e| = 0.2 (2 − t) on [1, 2]:
+    // above 5 cm until t = 1.75 s, above 2 % of 2 m (4 cm) until t = 1.8 s.
+    let dt = 1e-3;
+    let quad = plant::<T>();
+    let mut m = Metrics::new(MetricsConfig::new(T::f(4.0), v3(0.0, 0.0, 1.0))).unwrap();
+    for k in 0..=4000 {
+        let t = k as f64 * dt;
+        let z = if t <= 1.0 {
+            1.0 + 2.2 * t
+        } else if t <= 2.0 {
+            3.2 - 0.2 * (t - 1.0)
+        } else {
+            3.0
+        };
+        m.record(&row(k, t, v3(0.0, 0.0, z), v3(0.0, 0.0, 3.0), hover()), &quad, false);
+    }
+    let s = m.summary();
+    let tol = 1e-6 + 1e3 * T::EPS; // f32 rounds the positions
+    assert!(close(s.overshoot_percent[2], 10.0, 100.0 * tol), "overshoot {:?}", s.overshoot_percent);
+    assert_eq!(s.overshoot_percent[0], 0.0, "no step in x");
+    assert_eq!(s.overshoot_percent[1], 0.0, "no step in y");
+    assert!(close(s.settling_time_band, 1.75, dt + tol), "into 5 cm at {}", s.settling_time_band);
+    assert!(close(s.settling_time_fraction, 1.8, dt + tol), "into 2 % at {}", s.settling_time_fraction);
+    assert!(close(s.position_max, 2.0, tol), "max {}", s.position_max);
+    assert!(close(s.min_altitude, 1.0, tol));
+}
+for_both_floats!(step_with_a_known_overshoot_and_settling);
+
+fn a_step_never_reached_has_a_negative_overshoot<T: Float>() {
+    let quad = plant::<T>();
+    let mut m = Metrics::new(MetricsConfig::new(T::f(1.0), v3(0.0, 0.0, 1.0))).unwrap();
+    for (k, x) in [0.0, 4.0, 9.0].into_iter().enumerate() {
+        m.record(&row(k, k as f64, v3(x, 0.0, 1.0), v3(10.0, 0.0, 1.0), hover()), &quad, false);
+    }
+    let o = m.summary().overshoot_percent[0];
+    assert!(close(o, -10.0, 1e-4), "{o}");
+}
+for_both_floats!(a_step_never_reached_has_a_negative_overshoot);
+
+fn counts_clipped_ticks<T: Float>() {
+    let quad = plant::<T>();
+    let mut m = Metrics::new(MetricsConfig::new(T::f(1.0), v3(0.0, 0.0, 1.0))).unwrap();
+    for k in 0..100 {
+        let mut r = row(k, k as f64 * 0.01, v3(0.0, 0.0, 1.0), v3(0.0, 0.0, 1.0), hover());
+        r.saturated = k % 3 == 0; // 0, 3, …, 99: 34 rows
+        m.record(&r, &quad, k < 5);
+    }
+    let s = m.summary();
+    assert_eq!(s.saturated_ticks, 34);
+    assert!(close(s.saturated_fraction, 0.34, 1e-12));
+    assert_eq!(s.bound_hits, 5);
+}
+for_both_floats!(counts_clipped_ticks);
+
+fn last_window_mean_is_signed_per_axis<T: Float>() {
+    // 20 s at 10 ms: e = (1, 1, 0) before t = 10 s, (0.25, −0.5, 0.125) from it on.
+    let quad = plant::<T>();
+    let mut config = MetricsConfig::new(T::f(20.0), v3(0.0, 0.0, 1.0));
+    config.last_window = T::f(10.0);
+    let mut m = Metrics::new(config).unwrap();
+    for k in 0..2000 {
+        let t = k as f64 * 0.01;
+        let e = if k < 1000 { v3(1.0, 1.0, 0.0) } else { v3(0.25, -0.5, 0.125) };
+        m.record(&row(k, t, v3(0.0, 0.0, 1.0) + e, v3(0.0, 0.0, 1.0), hover()), &quad, false);
+    }
+    let mean = m.summary().last_window_mean;
+    let tol = 1e-6;
+    assert!(close(mean[0], 0.25, tol) && close(mean[1], -0.5, tol) && close(mean[2], 0.125, tol), "{mean:?}");
+}
+for_both_floats!(last_window_mean_is_signed_per_axis);
+
+fn effort_of_a_constant_input_is_u_squared_times_duration<T: Float>() {
+    // N + 1 rows (a run's N ticks and the final row), each input held until the next row.
+    let u = Input { thrust: T::f(6.0), roll_force: T::f(0.1), pitch_force: T::f(-0.2), yaw_moment: T::f(0.01) };
+    let (n, dt) = (5000, 1e-3);
+    let quad = plant::<T>();
+    let mut m = Metrics::new(MetricsConfig::new(T::f(5.0), v3(0.0, 0.0, 1.0))).unwrap();
+    for k in 0..=n {
+        m.record(&row(k, k as f64 * dt, v3(0.0, 0.0, 1.0), v3(0.0, 0.0, 1.0), u), &quad, false);
+    }
+    let s = m.summary();
+    let duration = n as f64 * dt;
+    let sq = |v: T| v.to() * v.to();
+    let attitude = sq(u.roll_force) + sq(u.pitch_force) + sq(u.yaw_moment);
+    let all = sq(u.thrust) + attitude;
+    let tol = 1e-9 + 1e4 * T::EPS;
+    assert!(close(s.effort, all * duration, tol * all * duration), "{} vs {}", s.effort, all * duration);
+    assert!(close(s.attitude_effort, attitude * duration, tol * attitude * duration), "{}", s.attitude_effort);
+}
+for_both_floats!(effort_of_a_constant_input_is_u_squared_times_duration);
+
+fn rotor_fraction_tilt_and_estimates<T: Float>() {
+    let quad = plant::<T>();
+    let mut config = MetricsConfig::new(T::f(1.0), v3(0.0, 0.0, 1.0));
+    let mut truth = [T::zero(); 13];
+    truth[0] = T::f(2.0); // truth[1] = 0: not scored
+    config.truth = Some(truth);
+    let mut m = Metrics::new(config).unwrap();
+    let mut r = row(0, 0.0, v3(0.0, 0.0, 1.0), v3(0.0, 0.0, 1.0), hover());
+    r.state.attitude = v3(0.3, 0.4, 0.1);
+    r.estimates = [T::f(2.5), T::f(7.0)];
+    m.record(&r, &quad, false);
+    let s = m.summary();
+    // Hover at thrust-to-weight 2: Ω/Ωmax = 1/√2.
+    assert!(close(s.peak_rotor_fraction, 0.5f64.sqrt(), 1e-5), "{}", s.peak_rotor_fraction);
+    let tilt = (0.3f64.cos() * 0.4f64.cos()).acos();
+    assert!(close(s.max_tilt, tilt, 1e-6), "{}", s.max_tilt);
+    assert!(close(s.attitude_max, 0.5, 1e-6));
+    assert!(close(s.yaw_max, 0.1, 1e-6));
+    assert!(close(s.estimate_excursion, 0.25, 1e-6), "{}", s.estimate_excursion);
+    assert_eq!(s.estimate_excursion_index, Some(0));
+}
+for_both_floats!(rotor_fraction_tilt_and_estimates);
+
+fn a_non_finite_row_marks_the_run<T: Float>() {
+    let quad = plant::<T>();
+    let mut m = Metrics::new(MetricsConfig::new(T::f(1.0), v3(0.0, 0.0, 1.0))).unwrap();
+    m.record(&row(0, 0.0, v3(0.0, 0.0, 1.0), v3(0.0, 0.0, 1.0), hover()), &quad, false);
+    assert!(m.summary().finite);
+    m.record(&row(1, 0.001, v3(f64::NAN, 0.0, 1.0), v3(0.0, 0.0, 1.0), hover()), &quad, false);
+    let s = m.summary();
+    assert!(!s.finite);
+    assert!(s.position_rms.is_finite() && s.position_max.is_finite(), "the NaN row stays out of the sums");
+}
+for_both_floats!(a_non_finite_row_marks_the_run);
+
+fn bad_config_is_rejected_by_name<T: Float>() {
+    let mut config = MetricsConfig::new(T::f(1.0), v3(0.0, 0.0, 1.0));
+    config.last_window = T::zero();
+    assert!(matches!(Metrics::new(config), Err(Error::InvalidParameter { name: "last_window", .. })));
+    let mut config = MetricsConfig::new(T::f(1.0), v3(0.0, 0.0, 1.0));
+    config.settle_band = T::f(-0.05);
+    assert!(matches!(Metrics::new(config), Err(Error::InvalidParameter { name: "settle_band", .. })));
+}
+for_both_floats!(bad_config_is_rejected_by_name);

@@ -1,0 +1,246 @@
+//! The PX4-style baseline (MODEL.md §7): hover, integrator clamps through
+//! rotor saturation, the saturation rule, a step, the figure-8 and gain
+//! validation. Every check runs for f32 and f64.
+
+#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
+
+mod common;
+use common::Float;
+use nalgebra::Vector3;
+use safb_core::{
+    ClosedLoop, Controller, Error, Hold, Input, Lissajous, Metrics, MetricsConfig, Params, Pid, PidGains, Quadrotor,
+    Reference, Saturation, ShapedSetpoint, Shaping, State,
+};
+
+fn v3<T: Float>(x: f64, y: f64, z: f64) -> Vector3<T> {
+    Vector3::new(T::f(x), T::f(y), T::f(z))
+}
+
+/// The nominal vehicle and the plant at thrust-to-weight 2.
+fn vehicle<T: Float>() -> (Params<T>, Quadrotor<T>) {
+    let nominal = Params::<T>::paper();
+    (nominal, Quadrotor::new(nominal.with_thrust_to_weight(T::f(2.0))).unwrap())
+}
+
+fn hover_start<T: Float>() -> State<T> {
+    let mut x0 = State::zeros();
+    x0.position.z = T::f(1.0);
+    x0
+}
+
+fn loop_on<T: Float, R: Reference<T>>(reference: R) -> ClosedLoop<T, Pid<T, R>> {
+    let (nominal, plant) = vehicle::<T>();
+    let ctrl = Pid::new(nominal, PidGains::default(), reference, T::f(1e-3)).unwrap();
+    ClosedLoop::new(plant, ctrl, hover_start()).unwrap()
+}
+
+fn holds_hover_with_exact_parameters<T: Float>() {
+    let mut sim = loop_on::<T, _>(Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap());
+    let mut worst = 0.0f64;
+    for _ in 0..10_000 {
+        let row = sim.tick().unwrap();
+        worst = worst.max((row.state.position - row.reference.unwrap()).norm().to());
+    }
+    assert!(worst < 1e-3, "hover error {worst} m");
+    assert!(sim.state().attitude.norm().to() < 1e-3);
+}
+for_both_floats!(holds_hover_with_exact_parameters);
+
+fn corrects_a_heavier_plant_with_its_z_integrator<T: Float>() {
+    let nominal = Params::<T>::paper();
+    let plant = Params { mass: T::f(1.3) * nominal.mass, ..nominal.with_thrust_to_weight(T::f(2.0)) };
+    let ctrl = Pid::new(nominal, PidGains::default(), Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap(), T::f(1e-3));
+    let mut sim = ClosedLoop::new(Quadrotor::new(plant).unwrap(), ctrl.unwrap(), hover_start()).unwrap();
+    for _ in 0..20_000 {
+        sim.tick().unwrap();
+    }
+    let dz = (sim.state().position.z - T::f(1.0)).to().abs();
+    assert!(dz < 1e-2, "z error after 20 s: {dz} m");
+    // The integrator carries the missing 30 % of the weight: i_z ≈ 0.3 g.
+    let iz = sim.controller().velocity_integral()[2].to();
+    assert!((iz - 0.3 * 9.81).abs() < 0.1, "i_z = {iz}");
+}
+for_both_floats!(corrects_a_heavier_plant_with_its_z_integrator);
+
+/// Runs `steps` ticks toward a raw (unshaped) set-point and checks every
+/// integrator against its clamp on every tick; returns the saturated ticks
+/// the ticks a rate integrator was frozen on and the ticks the thrust was cut.
+fn integrators_in_clamps<T: Float>(target: Vector3<T>, steps: usize) -> (usize, usize, usize) {
+    let mut sim = loop_on::<T, _>(Hold::new(target, T::zero()).unwrap());
+    let g = PidGains::<f64>::default();
+    let tol = 1e-9 + 4.0 * T::EPS;
+    let (mut saturated, mut frozen, mut capped) = (0, 0, 0);
+    for _ in 0..steps {
+        let row = sim.tick().unwrap();
+        assert!(row.state.check_finite().is_ok());
+        let d = sim.controller().diagnostics();
+        let i = d.integral.map(|v| v.to());
+        for (k, limit) in g.rate_integral_limit.iter().enumerate() {
+            assert!(i[k].abs() <= limit * (1.0 + tol), "rate integrator {k} = {} beyond {limit}", i[k]);
+        }
+        assert!(i[3].abs() <= 9.81 * (1.0 + tol), "z integrator {} beyond 1 g", i[3]);
+        saturated += usize::from(row.saturated);
+        frozen += usize::from(d.frozen());
+        capped += usize::from(d.thrust_capped);
+    }
+    (saturated, frozen, capped)
+}
+
+fn integrators_stay_in_their_clamps_through_saturation<T: Float>() {
+    let (saturated, frozen, _) = integrators_in_clamps::<T>(v3(10.0, 0.0, 1.0), 8_000);
+    assert!(saturated > 0, "the 10 m step never saturated the rotors: the test proves nothing");
+    assert!(frozen > 0, "saturation never froze a rate integrator");
+    // The 10 m step with a 2 m climb: the horizontal thrust is cut to what
+    // the 2·weight limit leaves over the vertical (vertical first).
+    let (saturated, _, capped) = integrators_in_clamps::<T>(v3(10.0, 0.0, 3.0), 8_000);
+    assert!(capped > 0, "the climbing step never reached the thrust limit");
+    assert!(saturated > 0, "the climbing step never saturated the rotors");
+    // A 4 m climb asks for more than 2·weight vertically: F_z on its bound.
+    let (_, _, capped) = integrators_in_clamps::<T>(v3(0.0, 0.0, 5.0), 6_000);
+    assert!(capped > 0, "the 4 m climb never reached the thrust limit");
+}
+for_both_floats!(integrators_stay_in_their_clamps_through_saturation);
+
+fn saturation_freezes_a_rate_integrator_only_in_its_direction<T: Float>() {
+    let (nominal, _) = vehicle::<T>();
+    let fresh =
+        || Pid::new(nominal, PidGains::default(), Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap(), T::f(1e-3));
+    let mut x = hover_start::<T>();
+    x.rates.x = T::f(-0.5); // rolling left: the roll rate error and its increment are > 0
+    let sat = Saturation { thrust: true, roll: true, pitch: false, yaw: true };
+    // The mixer delivered less roll force than asked: the increment (> 0) is frozen.
+    let mut pid = fresh().unwrap();
+    let cmd = pid.command(T::zero(), &x, T::zero()).unwrap();
+    let u = Pid::<T, Hold<T>>::input(&cmd);
+    assert!(u.roll_force > T::zero());
+    let short = Input { roll_force: u.roll_force * T::f(0.5), ..u };
+    pid.adapt(&cmd, &short, &sat).unwrap();
+    assert_eq!(pid.rate_integral()[0], T::zero(), "integrated into the saturation");
+    assert!(pid.diagnostics().channels[0].frozen);
+    // More than asked (the clip fell the other way): it unwinds, so it integrates.
+    let mut pid = fresh().unwrap();
+    let cmd = pid.command(T::zero(), &x, T::zero()).unwrap();
+    let over = Input { roll_force: u.roll_force * T::f(2.0), ..u };
+    pid.adapt(&cmd, &over, &sat).unwrap();
+    let expected = 33.0 * 0.5 * 1e-3;
+    assert!((pid.rate_integral()[0].to() - expected).abs() < 1e-6, "{}", pid.rate_integral()[0]);
+    // No saturation flag on the axis: integrates whatever was delivered.
+    let mut pid = fresh().unwrap();
+    let cmd = pid.command(T::zero(), &x, T::zero()).unwrap();
+    pid.adapt(&cmd, &short, &Saturation { roll: false, ..sat }).unwrap();
+    assert!((pid.rate_integral()[0].to() - expected).abs() < 1e-6);
+}
+for_both_floats!(saturation_freezes_a_rate_integrator_only_in_its_direction);
+
+fn tracks_a_2m_step<T: Float>() {
+    let target = ShapedSetpoint::new(v3(2.0, 0.0, 3.0), T::zero(), Shaping::default()).unwrap();
+    let mut sim = loop_on::<T, _>(target);
+    let mut metrics = Metrics::new(MetricsConfig::new(T::f(15.0), v3(0.0, 0.0, 1.0))).unwrap();
+    let plant = *sim.plant();
+    sim.run(15_000, |row| metrics.record(row, &plant, false)).unwrap();
+    let s = metrics.summary();
+    assert!(s.finite);
+    assert!((sim.state().position - v3(2.0, 0.0, 3.0)).norm().to() < 0.02, "{:?}", sim.state().position);
+    assert!(s.overshoot_percent.iter().all(|&o| o < 5.0), "{:?}", s.overshoot_percent);
+    assert!(s.max_tilt < 45f64.to_radians());
+    assert!(s.settling_time_band < 8.0, "into 5 cm at {} s", s.settling_time_band);
+}
+for_both_floats!(tracks_a_2m_step);
+
+fn follows_the_figure8<T: Float>() {
+    let f8 = Lissajous::figure8(T::f(1.0), T::f(1.0 / 2f64.sqrt()), T::f(1.0)).unwrap();
+    let mut sim = loop_on::<T, _>(f8);
+    let mut metrics = Metrics::new(MetricsConfig::new(T::f(30.0), v3(0.0, 0.0, 1.0))).unwrap();
+    let plant = *sim.plant();
+    sim.run(30_000, |row| metrics.record(row, &plant, false)).unwrap();
+    let s = metrics.summary();
+    assert!(s.finite);
+    // MODEL.md quotes about 7 cm RMS for a fair PID on S2.
+    assert!(s.position_rms < 0.15, "figure-8 RMS {} m", s.position_rms);
+    assert!(s.position_rms_late < 0.15, "figure-8 RMS after 10 s {} m", s.position_rms_late);
+}
+for_both_floats!(follows_the_figure8);
+
+fn invalid<T>(r: Result<T, Error>) -> &'static str {
+    match r {
+        Err(Error::InvalidParameter { name, .. }) => name,
+        Err(e) => panic!("wrong error {e:?}"),
+        Ok(_) => panic!("accepted"),
+    }
+}
+
+fn bad_gains_are_rejected_by_name<T: Float>() {
+    let (nominal, _) = vehicle::<T>();
+    let hold = || Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap();
+    let build = |g: PidGains<T>| Pid::new(nominal, g, hold(), T::f(1e-3));
+    let d = PidGains::<T>::default();
+    assert!(d.validate().is_ok());
+    let cases: [(PidGains<T>, &str); 9] = [
+        (PidGains { rate_p: [-T::one(), d.rate_p[1], d.rate_p[2]], ..d }, "rate_p.roll"),
+        (PidGains { velocity_i: [d.velocity_i[0], d.velocity_i[1], T::f(f64::NAN)], ..d }, "velocity_i.z"),
+        (PidGains { position_p: [d.position_p[0], T::f(-1.0), d.position_p[2]], ..d }, "position_p.y"),
+        (PidGains { tilt_max: T::f(2.0), ..d }, "tilt_max"),
+        (PidGains { thrust_max: T::f(0.9), ..d }, "thrust_max"),
+        (PidGains { thrust_min: T::f(1.0), ..d }, "thrust_min"),
+        (PidGains { speed_limit_down: T::zero(), ..d }, "speed_limit_down"),
+        (PidGains { rate_limit: [d.rate_limit[0], d.rate_limit[1], T::zero()], ..d }, "rate_limit.yaw"),
+        (PidGains { rate_integral_limit: [T::f(f64::INFINITY), T::one(), T::one()], ..d }, "rate_integral_limit.roll"),
+    ];
+    for (gains, name) in cases {
+        assert_eq!(invalid(build(gains)), name);
+        assert_eq!(invalid(gains.validate()), name);
+    }
+    assert_eq!(invalid(Pid::new(nominal, d, hold(), T::zero())), "dt");
+    let bad_mass = Params { mass: -T::one(), ..nominal };
+    assert_eq!(invalid(Pid::new(bad_mass, d, hold(), T::f(1e-3))), "mass");
+}
+for_both_floats!(bad_gains_are_rejected_by_name);
+
+fn refuses_a_non_finite_measurement<T: Float>() {
+    let (nominal, _) = vehicle::<T>();
+    let mut pid = Pid::new(nominal, PidGains::default(), Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap(), T::f(1e-3))
+        .unwrap();
+    let mut x = hover_start::<T>();
+    x.velocity.x = T::f(f64::NAN);
+    assert!(matches!(pid.command(T::zero(), &x, T::zero()), Err(Error::NonFiniteMeasurement { name: "x10" })));
+    assert!(Pid::<T, Hold<T>>::ESTIMATE_NAMES.is_empty());
+}
+for_both_floats!(refuses_a_non_finite_measurement);
+
+fn integrators_stop_at_their_clamps<T: Float>() {
+    // A held rate error with every input delivered: i_ω grows at I·e until the clamp.
+    let (nominal, _) = vehicle::<T>();
+    let hold = Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap();
+    let mut pid = Pid::new(nominal, PidGains::default(), hold, T::f(1e-3)).unwrap();
+    let mut x = hover_start::<T>();
+    x.rates = v3(-2.0, 2.0, -2.0);
+    for k in 0..3000 {
+        let cmd = pid.command(T::f(k as f64 * 1e-3), &x, T::zero()).unwrap();
+        pid.adapt(&cmd, &Pid::<T, Hold<T>>::input(&cmd), &Saturation::NONE).unwrap();
+    }
+    let i = pid.rate_integral().map(|v| v.to());
+    assert!(close(i[0], 30.0) && close(i[1], -30.0) && close(i[2], 5.0), "{i:?}");
+}
+for_both_floats!(integrators_stop_at_their_clamps);
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-4 * b.abs().max(1.0)
+}
+
+fn z_integrator_integrates_conditionally<T: Float>() {
+    // 1 m below the target at rest: e_vz = 1 m/s, a_z = 4 + i_z. Once
+    // m(a_z + g) reaches 2·weight (i_z = 2g − 4 − g = 5.81 m/s²) F_z sits on
+    // its bound and i_z stops growing.
+    let (nominal, _) = vehicle::<T>();
+    let hold = Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap();
+    let mut pid = Pid::new(nominal, PidGains::default(), hold, T::f(1e-3)).unwrap();
+    let x = State::zeros();
+    for k in 0..10_000 {
+        let cmd = pid.command(T::f(k as f64 * 1e-3), &x, T::zero()).unwrap();
+        pid.adapt(&cmd, &Pid::<T, Hold<T>>::input(&cmd), &Saturation::NONE).unwrap();
+    }
+    let iz = pid.velocity_integral()[2].to();
+    assert!((iz - (9.81 - 4.0)).abs() < 0.01, "i_z = {iz}");
+    assert!(pid.diagnostics().thrust_capped);
+}
+for_both_floats!(z_integrator_integrates_conditionally);
