@@ -80,10 +80,16 @@ fn main() -> Result<(), Error> {
     // RAW=1: the steps as raw set-points (Hold), unshaped, for comparison.
     let raw = std::env::var("RAW").is_ok_and(|v| v == "1");
     if raw && want("S3") {
-        print("S3 raw step (2, 0, 3)", &run(&at(nominal, 15.0, none, quiet), Hold::new(Vector3::new(2.0, 0.0, 3.0), 0.0)?)?);
+        print(
+            "S3 raw step (2, 0, 3)",
+            &run(&at(nominal, 15.0, none, quiet), Hold::new(Vector3::new(2.0, 0.0, 3.0), 0.0)?)?,
+        );
     }
     if raw && want("S3b") {
-        print("S3b raw step (10, 10, 1)", &run(&at(nominal, 15.0, none, quiet), Hold::new(Vector3::new(10.0, 10.0, 1.0), 0.0)?)?);
+        print(
+            "S3b raw step (10, 10, 1)",
+            &run(&at(nominal, 15.0, none, quiet), Hold::new(Vector3::new(10.0, 10.0, 1.0), 0.0)?)?,
+        );
     }
     if want("S3") {
         print("S3 step (2, 0, 3)", &run(&at(nominal, 15.0, none, quiet), sp([2.0, 0.0, 3.0])?)?);

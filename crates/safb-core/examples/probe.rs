@@ -1,4 +1,5 @@
 //! Temporary: the §8 scenarios for the tracking law, printed.
+#![allow(clippy::unwrap_used)] // a temporary probe
 use nalgebra::Vector3;
 use safb_core::*;
 

@@ -73,8 +73,8 @@ mod trig;
 pub struct ReadmeDoctests;
 
 pub use control::{
-    AdaptiveBackstepping, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains, Pid, PidCommand,
-    PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
+    AdaptiveBackstepping, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains, Pid,
+    PidCommand, PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
 };
 pub use csv::{write_csv_row, CSV_HEADER};
 pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};

@@ -236,7 +236,7 @@ impl<T: Real> Metrics<T> {
         let (phi, theta, psi) = (f(x.attitude.x), f(x.attitude.y), f(x.attitude.z));
         let tilt_sq = phi * phi + theta * theta;
         self.attitude_sq += tilt_sq;
-        s.attitude_max = s.attitude_max.max(tilt_sq.sqrt());
+        s.attitude_max = s.attitude_max.max(libm::sqrt(tilt_sq));
         self.yaw_sq += psi * psi;
         s.yaw_max = s.yaw_max.max(psi.abs());
         let cc = (libm::cos(phi) * libm::cos(theta)).clamp(-1.0, 1.0);
@@ -250,7 +250,7 @@ impl<T: Real> Metrics<T> {
             let st = [f(self.config.step_start.x), f(self.config.step_start.y), f(self.config.step_start.z)];
             let e = [p[0] - rf[0], p[1] - rf[1], p[2] - rf[2]];
             let e_sq = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
-            let e_norm = e_sq.sqrt();
+            let e_norm = libm::sqrt(e_sq);
             self.position_sq += e_sq;
             self.position_scored += 1;
             if t >= f(self.config.late_from) {
@@ -259,7 +259,7 @@ impl<T: Real> Metrics<T> {
             }
             s.position_max = s.position_max.max(e_norm);
             let step = [rf[0] - st[0], rf[1] - st[1], rf[2] - st[2]];
-            let step_norm = (step[0] * step[0] + step[1] * step[1] + step[2] * step[2]).sqrt();
+            let step_norm = libm::sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
             if e_norm > f(self.config.settle_band_fraction) * step_norm {
                 s.settling_time_fraction = t;
             }

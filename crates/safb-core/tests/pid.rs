@@ -103,8 +103,7 @@ for_both_floats!(integrators_stay_in_their_clamps_through_saturation);
 
 fn saturation_freezes_a_rate_integrator_only_in_its_direction<T: Float>() {
     let (nominal, _) = vehicle::<T>();
-    let fresh =
-        || Pid::new(nominal, PidGains::default(), Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap(), T::f(1e-3));
+    let fresh = || Pid::new(nominal, PidGains::default(), Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap(), T::f(1e-3));
     let mut x = hover_start::<T>();
     x.rates.x = T::f(-0.5); // rolling left: the roll rate error and its increment are > 0
     let sat = Saturation { thrust: true, roll: true, pitch: false, yaw: true };
@@ -198,8 +197,8 @@ for_both_floats!(bad_gains_are_rejected_by_name);
 
 fn refuses_a_non_finite_measurement<T: Float>() {
     let (nominal, _) = vehicle::<T>();
-    let mut pid = Pid::new(nominal, PidGains::default(), Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap(), T::f(1e-3))
-        .unwrap();
+    let mut pid =
+        Pid::new(nominal, PidGains::default(), Hold::new(v3(0.0, 0.0, 1.0), T::zero()).unwrap(), T::f(1e-3)).unwrap();
     let mut x = hover_start::<T>();
     x.velocity.x = T::f(f64::NAN);
     assert!(matches!(pid.command(T::zero(), &x, T::zero()), Err(Error::NonFiniteMeasurement { name: "x10" })));

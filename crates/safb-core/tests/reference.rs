@@ -454,6 +454,7 @@ fn any_reference_delegates<T: Float>() {
         let step = |d: &mut AnyReference<T>, t: T| -> ReferencePoint<T> {
             // the same calls on the inner value
             match d {
+                AnyReference::Hold(r) => r.next(t, dt),
                 AnyReference::Setpoint(r) => r.next(t, dt),
                 AnyReference::Waypoints(r) => r.next(t, dt),
                 AnyReference::Circle(r) => r.next(t, dt),
@@ -462,6 +463,7 @@ fn any_reference_delegates<T: Float>() {
             }
         };
         match &mut direct {
+            AnyReference::Hold(r) => r.start(start, yaw),
             AnyReference::Setpoint(r) => r.start(start, yaw),
             AnyReference::Waypoints(r) => r.start(start, yaw),
             AnyReference::Circle(r) => r.start(start, yaw),
@@ -474,6 +476,7 @@ fn any_reference_delegates<T: Float>() {
             assert_eq!(got, step(&mut direct, t), "{any:?} tick {k}");
             assert!(got.is_finite());
             let target = match &direct {
+                AnyReference::Hold(r) => r.target(t),
                 AnyReference::Setpoint(r) => r.target(t),
                 AnyReference::Waypoints(r) => r.target(t),
                 AnyReference::Circle(r) => r.target(t),
