@@ -1,7 +1,8 @@
 //! The PX4-style baseline (MODEL.md §7) on the scenarios S1–S5 of §8, set
 //! up as in `probe.rs` (plant at thrust-to-weight 2 of the nominal vehicle,
 //! starting at rest in hover at (0, 0, 1) m, dt = 1 ms), scored by
-//! [`Metrics`]. `cargo run --release -p safb-core --example pid_probe [S1 S2 …]`.
+//! [`Metrics`]; the steps S3, S3b both shaped (as `probe.rs`) and raw.
+//! `cargo run --release -p safb-core --example pid_probe [S1 S2 …]`.
 
 use nalgebra::Vector3;
 use safb_core::*;
@@ -77,15 +78,16 @@ fn main() -> Result<(), Error> {
         let f8 = Lissajous::figure8(1.0, 1.0 / 2f64.sqrt(), 1.0)?;
         print("S2 figure-8", &run(&at(nominal, 30.0, none, quiet), f8)?);
     }
-    // RAW=1: the steps as raw set-points (Hold), unshaped, for comparison.
-    let raw = std::env::var("RAW").is_ok_and(|v| v == "1");
-    if raw && want("S3") {
+    // The steps also as raw set-points (Hold, unshaped): PX4 has no
+    // pre-filter of its own here, and the quoted fair-PID step numbers
+    // match this variant (overshoot 3.1 %, S3b −0.1 % and 10.7 s).
+    if want("S3") {
         print(
             "S3 raw step (2, 0, 3)",
             &run(&at(nominal, 15.0, none, quiet), Hold::new(Vector3::new(2.0, 0.0, 3.0), 0.0)?)?,
         );
     }
-    if raw && want("S3b") {
+    if want("S3b") {
         print(
             "S3b raw step (10, 10, 1)",
             &run(&at(nominal, 15.0, none, quiet), Hold::new(Vector3::new(10.0, 10.0, 1.0), 0.0)?)?,

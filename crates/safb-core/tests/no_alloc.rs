@@ -13,7 +13,10 @@
 use std::alloc::System;
 use std::hint::black_box;
 
-use safb_core::{AdaptiveBackstepping, Estimates, Gains, Params, Quadrotor, Real, Scenario, Setpoint, State};
+use safb_core::{
+    AdaptiveBackstepping, ClosedLoop, Controller, Estimates, Gains, Hold, Metrics, MetricsConfig, Params, Pid,
+    PidGains, Quadrotor, Real, Scenario, Setpoint, State,
+};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 
 #[global_allocator]
@@ -88,6 +91,23 @@ fn ticks_allocate_nothing<T: Real>(name: &str) {
     });
     ran.expect("the hand-written loop runs");
     assert_eq!(ops, 0, "{name}: command/actuate/adapt/step/update touched the heap");
+
+    // The PID baseline on a raw 10 m step (rotors clip), scored by Metrics.
+    let nominal = Params::<T>::paper();
+    let target = Hold::new(nalgebra::Vector3::new(nalgebra::convert(10.0), T::zero(), T::one()), T::zero());
+    let pid = Pid::new(nominal, PidGains::default(), target.expect("hold"), dt).expect("pid");
+    let mut x0 = State::<T>::zeros();
+    x0.position.z = T::one();
+    let mut sim = ClosedLoop::new(quad, pid, x0).expect("loop");
+    let mut metrics = Metrics::new(MetricsConfig::new(nalgebra::convert(10.0), x0.position)).expect("metrics");
+    let (ops, ran) = heap_ops(|| {
+        (0..TICKS).try_for_each(|_| {
+            sim.tick().map(|row| metrics.record(&row, &quad, sim.controller().diagnostics().on_bound()))
+        })
+    });
+    ran.expect("the PID runs");
+    assert!(black_box(metrics.summary()).finite);
+    assert_eq!(ops, 0, "{name}: PID ticks and Metrics::record touched the heap");
 }
 
 fn main() {
@@ -98,5 +118,5 @@ fn main() {
 
     ticks_allocate_nothing::<f32>("f32");
     ticks_allocate_nothing::<f64>("f64");
-    println!("no_alloc: ticks, runs and the hand-written loop allocate nothing (f32, f64)");
+    println!("no_alloc: ticks, runs, the hand-written loop, the PID and the metrics allocate nothing (f32, f64)");
 }

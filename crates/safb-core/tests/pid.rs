@@ -243,3 +243,17 @@ fn z_integrator_integrates_conditionally<T: Float>() {
     assert!(pid.diagnostics().thrust_capped);
 }
 for_both_floats!(z_integrator_integrates_conditionally);
+
+#[test]
+fn gains_and_summaries_round_trip_through_serde() {
+    let g = PidGains::<f64> { tilt_max: 0.5, ..PidGains::default() };
+    let json = serde_json::to_string(&g).unwrap();
+    assert_eq!(serde_json::from_str::<PidGains<f64>>(&json).unwrap(), g);
+    // Missing fields take the defaults; unknown ones are refused.
+    let partial: PidGains<f64> = serde_json::from_str(r#"{"rate_p": [20.0, 20.0, 8.0]}"#).unwrap();
+    assert_eq!(partial, PidGains { rate_p: [20.0, 20.0, 8.0], ..PidGains::default() });
+    assert!(serde_json::from_str::<PidGains<f64>>(r#"{"rate_pp": 1.0}"#).is_err());
+    let s = safb_core::MetricsSummary { position_rms: 0.07, estimate_excursion_index: Some(3), ..Default::default() };
+    let back: safb_core::MetricsSummary = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+    assert_eq!(back, s);
+}
