@@ -14,8 +14,9 @@ use std::alloc::System;
 use std::hint::black_box;
 
 use safb_core::{
-    AdaptiveBackstepping, ClosedLoop, Disturbance, Estimates, Gains, Lissajous, NoiseLevels, Params, Quadrotor, Real,
-    Scenario, Setpoint, ShapedSetpoint, Shaping, State, Tracking, TrackingGains,
+    AdaptiveBackstepping, ClosedLoop, Controller, Disturbance, Estimates, Gains, Hold, Lissajous, Metrics,
+    MetricsConfig, NoiseLevels, Params, Pid, PidGains, Quadrotor, Real, Scenario, Setpoint, ShapedSetpoint, Shaping,
+    State, Tracking, TrackingGains,
 };
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 
@@ -122,6 +123,23 @@ fn ticks_allocate_nothing<T: Real>(name: &str) {
     let (ops, ran) = heap_ops(|| sim.run(TICKS, |t| drop(black_box(t))));
     ran.expect("the tracking run runs");
     assert_eq!(ops, 0, "{name}: a tracking-law run touched the heap");
+
+    // The PID baseline on a raw 10 m step (rotors clip), scored by Metrics.
+    let nominal = Params::<T>::paper();
+    let target = Hold::new(nalgebra::Vector3::new(nalgebra::convert(10.0), T::zero(), T::one()), T::zero());
+    let pid = Pid::new(nominal, PidGains::default(), target.expect("hold"), dt).expect("pid");
+    let mut x0 = State::<T>::zeros();
+    x0.position.z = T::one();
+    let mut sim = ClosedLoop::new(quad, pid, x0).expect("loop");
+    let mut metrics = Metrics::new(MetricsConfig::new(nalgebra::convert(10.0), x0.position)).expect("metrics");
+    let (ops, ran) = heap_ops(|| {
+        (0..TICKS).try_for_each(|_| {
+            sim.tick().map(|row| metrics.record(&row, &quad, sim.controller().diagnostics().on_bound()))
+        })
+    });
+    ran.expect("the PID runs");
+    assert!(black_box(metrics.summary()).finite);
+    assert_eq!(ops, 0, "{name}: PID ticks and Metrics::record touched the heap");
 }
 
 fn main() {
