@@ -65,6 +65,8 @@ mod rotor;
 mod scenario;
 mod sim;
 mod state;
+#[cfg(feature = "std")]
+pub mod study;
 mod trig;
 
 /// The README's Rust examples, compiled and run as doc tests.
@@ -98,7 +100,9 @@ pub use rk4::{rk4_step, rk4_step_from};
 pub use rotor::Actuation;
 #[cfg(feature = "files")]
 pub use scenario::FileError;
-pub use scenario::{ControllerSpec, Law, PaperFigure, PlantSpec, ReferenceSpec, Scenario};
+#[cfg(feature = "std")]
+pub use scenario::RunOutcome;
+pub use scenario::{ControllerSpec, Law, MetricsSpec, PaperFigure, PlantSpec, ReferenceSpec, Scenario};
 pub use sim::{ClosedLoop, Tick};
 pub use state::{Input, State};
 pub use trig::{sin_cos_f32, sin_cos_f64};

@@ -150,6 +150,12 @@ pub struct MetricsSummary {
     pub bound_hits: u64,
     /// Every recorded value (state, input, estimates, reference, time) was finite.
     pub finite: bool,
+    /// The largest position error from `late_from` on \[m\].
+    pub position_max_late: f64,
+    /// The mean position error (its norm) from `late_from` on \[m\].
+    pub position_mean_late: f64,
+    /// The largest |φ|, |θ|, |ψ| from `late_from` on \[rad\].
+    pub angle_max_late: f64,
 }
 
 /// Accumulates a run's [`MetricsSummary`] row by row.
@@ -161,6 +167,7 @@ pub struct Metrics<T: Real> {
     position_late_sq: f64,
     position_scored: u64,
     position_late_scored: u64,
+    position_late_sum: f64,
     attitude_sq: f64,
     yaw_sq: f64,
     finite_ticks: u64,
@@ -183,6 +190,7 @@ impl<T: Real> Metrics<T> {
             position_late_sq: 0.0,
             position_scored: 0,
             position_late_scored: 0,
+            position_late_sum: 0.0,
             attitude_sq: 0.0,
             yaw_sq: 0.0,
             finite_ticks: 0,
@@ -242,6 +250,10 @@ impl<T: Real> Metrics<T> {
         let cc = (libm::cos(phi) * libm::cos(theta)).clamp(-1.0, 1.0);
         s.max_tilt = s.max_tilt.max(libm::acos(cc));
         s.min_altitude = s.min_altitude.min(f(x.position.z));
+        let late = t >= f(self.config.late_from);
+        if late {
+            s.angle_max_late = s.angle_max_late.max(phi.abs()).max(theta.abs()).max(psi.abs());
+        }
 
         // Position against the unshaped reference.
         if let Some(r) = &row.reference {
@@ -253,9 +265,11 @@ impl<T: Real> Metrics<T> {
             let e_norm = libm::sqrt(e_sq);
             self.position_sq += e_sq;
             self.position_scored += 1;
-            if t >= f(self.config.late_from) {
+            if late {
                 self.position_late_sq += e_sq;
+                self.position_late_sum += e_norm;
                 self.position_late_scored += 1;
+                s.position_max_late = s.position_max_late.max(e_norm);
             }
             s.position_max = s.position_max.max(e_norm);
             let step = [rf[0] - st[0], rf[1] - st[1], rf[2] - st[2]];
@@ -320,6 +334,8 @@ impl<T: Real> Metrics<T> {
         let rms = |sum: f64, n: u64| if n > 0 { libm::sqrt(sum / n as f64) } else { 0.0 };
         s.position_rms = rms(self.position_sq, self.position_scored);
         s.position_rms_late = rms(self.position_late_sq, self.position_late_scored);
+        let late = self.position_late_scored;
+        s.position_mean_late = if late > 0 { self.position_late_sum / late as f64 } else { 0.0 };
         let finite_ticks = self.finite_ticks;
         s.attitude_rms = rms(self.attitude_sq, finite_ticks);
         s.yaw_rms = rms(self.yaw_sq, finite_ticks);

@@ -5,7 +5,10 @@
 
 use core::panic::PanicInfo;
 
-use safb_core::{AdaptiveBackstepping, ClosedLoop, Estimates, Gains, Quadrotor, Setpoint, State};
+use safb_core::{
+    AdaptiveBackstepping, ClosedLoop, Estimates, Gains, Lissajous, Params, Quadrotor, Setpoint, State, Tracking,
+    TrackingGains,
+};
 
 /// Runs figure 2 (φ(0) = 0.1 rad) for `steps` ticks at 1 kHz in `f32` and
 /// returns the final roll angle [rad], or NaN if the run stops on an error.
@@ -30,6 +33,37 @@ pub extern "C" fn safb_fig2_final_roll_f32(steps: u32) -> f32 {
         }
     }
     sim.state().attitude.x
+}
+
+/// Flies the tracking law (MODEL.md §6, §6.4's gains) along the figure-8 of
+/// MODEL.md §8 S2 for `steps` ticks at 1 kHz in `f32`, from hover at
+/// (0, 0, 1) with rotors at T/W 2, and returns the final distance to the
+/// reference [m], or NaN if the run stops on an error.
+#[no_mangle]
+pub extern "C" fn safb_figure8_error_f32(steps: u32) -> f32 {
+    let nominal = Params::<f32>::paper().with_thrust_to_weight(2.0);
+    let Ok(quad) = Quadrotor::new(nominal) else {
+        return f32::NAN;
+    };
+    let Ok(figure8) = Lissajous::figure8(1.0, core::f32::consts::FRAC_1_SQRT_2, 1.0) else {
+        return f32::NAN;
+    };
+    let Ok(ctrl) = Tracking::new(nominal, TrackingGains::default(), figure8, 1e-3) else {
+        return f32::NAN;
+    };
+    let mut x0 = State::zeros();
+    x0.position.z = 1.0;
+    let Ok(mut sim) = ClosedLoop::new(quad, ctrl, x0) else {
+        return f32::NAN;
+    };
+    let mut error = f32::NAN;
+    for _ in 0..steps {
+        match sim.tick() {
+            Ok(row) => error = row.reference.map_or(f32::NAN, |r| (row.state.position - r).norm()),
+            Err(_) => return f32::NAN,
+        }
+    }
+    error
 }
 
 #[panic_handler]

@@ -3,7 +3,9 @@
 
 use nalgebra::Vector3;
 
-use super::{AdaptiveBackstepping, Command, Controller, Diagnostics, Saturation, Tracking, TrackingCommand};
+use super::{
+    AdaptiveBackstepping, Command, Controller, Diagnostics, Pid, PidCommand, Saturation, Tracking, TrackingCommand,
+};
 use crate::error::Error;
 use crate::reference::AnyReference;
 use crate::state::{Input, State};
@@ -16,6 +18,8 @@ pub enum AnyController<T: Real> {
     Paper(AdaptiveBackstepping<T>),
     /// The tracking law on any reference.
     Tracking(Tracking<T, AnyReference<T>>),
+    /// The PX4-style cascade on any reference.
+    Pid(Pid<T, AnyReference<T>>),
 }
 
 /// The command of an [`AnyController`].
@@ -25,6 +29,8 @@ pub enum AnyCommand<T: Real> {
     Paper(Command<T>),
     /// The tracking law's.
     Tracking(TrackingCommand<T>),
+    /// The PID's.
+    Pid(PidCommand<T>),
 }
 
 /// Up to 13 estimates, as many as the controller has.
@@ -64,12 +70,19 @@ impl<T: Real> From<Tracking<T, AnyReference<T>>> for AnyController<T> {
     }
 }
 
+impl<T: Real> From<Pid<T, AnyReference<T>>> for AnyController<T> {
+    fn from(c: Pid<T, AnyReference<T>>) -> Self {
+        AnyController::Pid(c)
+    }
+}
+
 impl<T: Real> AnyController<T> {
-    /// `"paper"` or `"tracking"`.
+    /// `"paper"`, `"tracking"` or `"pid"`.
     pub fn law(&self) -> &'static str {
         match self {
             AnyController::Paper(_) => "paper",
             AnyController::Tracking(_) => "tracking",
+            AnyController::Pid(_) => "pid",
         }
     }
 }
@@ -82,6 +95,7 @@ impl<T: Real> Controller<T> for AnyController<T> {
         match self {
             AnyController::Paper(c) => c.estimate_names(),
             AnyController::Tracking(c) => c.estimate_names(),
+            AnyController::Pid(c) => c.estimate_names(),
         }
     }
 
@@ -89,6 +103,7 @@ impl<T: Real> Controller<T> for AnyController<T> {
         match self {
             AnyController::Paper(c) => Controller::dt(c),
             AnyController::Tracking(c) => c.dt(),
+            AnyController::Pid(c) => c.dt(),
         }
     }
 
@@ -96,6 +111,7 @@ impl<T: Real> Controller<T> for AnyController<T> {
         Ok(match self {
             AnyController::Paper(c) => AnyCommand::Paper(Controller::command(c, t, x, omega_r)?),
             AnyController::Tracking(c) => AnyCommand::Tracking(c.command(t, x, omega_r)?),
+            AnyController::Pid(c) => AnyCommand::Pid(c.command(t, x, omega_r)?),
         })
     }
 
@@ -103,6 +119,7 @@ impl<T: Real> Controller<T> for AnyController<T> {
         match cmd {
             AnyCommand::Paper(c) => c.input,
             AnyCommand::Tracking(c) => c.input,
+            AnyCommand::Pid(c) => c.input,
         }
     }
 
@@ -110,6 +127,7 @@ impl<T: Real> Controller<T> for AnyController<T> {
         match (self, cmd) {
             (AnyController::Paper(c), AnyCommand::Paper(cmd)) => Controller::adapt(c, cmd, applied, saturation),
             (AnyController::Tracking(c), AnyCommand::Tracking(cmd)) => c.adapt(cmd, applied, saturation),
+            (AnyController::Pid(c), AnyCommand::Pid(cmd)) => c.adapt(cmd, applied, saturation),
             _ => Err(Error::InvalidParameter {
                 name: "command",
                 value: f64::NAN,
@@ -122,6 +140,7 @@ impl<T: Real> Controller<T> for AnyController<T> {
         match self {
             AnyController::Paper(c) => AnyEstimates::from_slice(&c.estimates().phi),
             AnyController::Tracking(c) => AnyEstimates::from_slice(&c.estimates()),
+            AnyController::Pid(_) => AnyEstimates::from_slice(&[]),
         }
     }
 
@@ -129,6 +148,7 @@ impl<T: Real> Controller<T> for AnyController<T> {
         match self {
             AnyController::Paper(c) => c.diagnostics(),
             AnyController::Tracking(c) => c.diagnostics(),
+            AnyController::Pid(c) => c.diagnostics(),
         }
     }
 
@@ -136,6 +156,7 @@ impl<T: Real> Controller<T> for AnyController<T> {
         match self {
             AnyController::Paper(c) => c.reference_position(t),
             AnyController::Tracking(c) => c.reference_position(t),
+            AnyController::Pid(c) => c.reference_position(t),
         }
     }
 }

@@ -122,7 +122,10 @@ pub struct TrackingGains<T> {
     pub feedback_cutoff: T,
     /// The command filters' natural frequency ωn \[rad/s\]: 25.
     pub command_filter_omega: T,
-    /// The command filters' damping ζ: 1.
+    /// The command filters' damping ζ: 0.7 (MODEL.md §6.4 flew 1; 0.7 cuts
+    /// the filter's lag 2ζ/ωn from 80 to 56 ms at the same noise gain ωn²:
+    /// the S2 figure-8's RMS error falls from 5.3 to 4.8 cm, 2.8 to 1.9 cm
+    /// after 10 s, with the other studies unchanged or better).
     pub command_filter_zeta: T,
 }
 
@@ -150,7 +153,7 @@ impl<T: Real> Default for TrackingGains<T> {
             thrust_floor: lit(0.1),
             feedback_cutoff: lit(5.0),
             command_filter_omega: lit(25.0),
-            command_filter_zeta: lit(1.0),
+            command_filter_zeta: lit(0.7),
         }
     }
 }

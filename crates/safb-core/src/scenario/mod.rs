@@ -2,10 +2,14 @@
 
 #[cfg(feature = "files")]
 mod file;
+mod run;
 mod spec;
 
 #[cfg(feature = "files")]
 pub use file::FileError;
+pub use run::MetricsSpec;
+#[cfg(feature = "std")]
+pub use run::RunOutcome;
 pub use spec::{ControllerSpec, Law, PlantSpec, ReferenceSpec};
 
 use crate::disturbance::Disturbance;
@@ -60,6 +64,8 @@ pub struct Scenario<T: Real> {
     pub disturbance: Disturbance<T>,
     /// Measurement noise (default: none).
     pub noise: NoiseLevels<T>,
+    /// How runs are scored (default: [`MetricsSpec::default`]).
+    pub metrics: MetricsSpec<T>,
 }
 
 impl<T: Real> Default for Scenario<T> {
@@ -77,6 +83,7 @@ impl<T: Real> Default for Scenario<T> {
             plant: PlantSpec::default(),
             disturbance: Disturbance::default(),
             noise: NoiseLevels::default(),
+            metrics: MetricsSpec::default(),
         }
     }
 }
@@ -218,6 +225,10 @@ impl<T: Real> Scenario<T> {
                     c.set_estimates(&[p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, z, z, z])?;
                 }
                 c.into()
+            }
+            Law::Pid => {
+                let reference = self.reference.build(&self.initial_state.position)?;
+                crate::Pid::new(self.params, self.controller.pid, reference, self.dt)?.into()
             }
         };
         self.environment(ClosedLoop::new(plant, controller, self.initial_state)?)

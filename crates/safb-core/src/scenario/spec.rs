@@ -1,10 +1,8 @@
 //! The sections of a scenario beyond the paper's: which law, which
 //! reference, and the true vehicle where it differs from the nominal one.
 
-use nalgebra::Vector3;
-
-use crate::control::TrackingGains;
-use crate::error::{finite, invertible, Error};
+use crate::control::{PidGains, TrackingGains};
+use crate::error::{invertible, Error};
 use crate::params::Params;
 use crate::real::{lit, to_f64};
 use crate::reference::Shaping;
@@ -20,14 +18,17 @@ pub enum Law {
     Paper,
     /// The tracking law (MODEL.md §6).
     Tracking,
+    /// The PX4-style cascaded PID (MODEL.md §7), the non-adaptive baseline.
+    Pid,
 }
 
 impl Law {
-    /// `"paper"` or `"tracking"`.
+    /// `"paper"`, `"tracking"` or `"pid"`.
     pub const fn name(self) -> &'static str {
         match self {
             Law::Paper => "paper",
             Law::Tracking => "tracking",
+            Law::Pid => "pid",
         }
     }
 }
@@ -45,11 +46,13 @@ pub struct ControllerSpec<T> {
     pub law: Law,
     /// The tracking law's gains (default: MODEL.md §6.4).
     pub tracking: TrackingGains<T>,
+    /// The PID's gains and limits (default: MODEL.md §7).
+    pub pid: PidGains<T>,
 }
 
 impl<T: Real> Default for ControllerSpec<T> {
     fn default() -> Self {
-        Self { law: Law::Paper, tracking: TrackingGains::default() }
+        Self { law: Law::Paper, tracking: TrackingGains::default(), pid: PidGains::default() }
     }
 }
 
@@ -256,9 +259,10 @@ impl<T: Real> ReferenceSpec<T> {
 
     /// The reference, validated, for a vehicle starting at `initial` \[m\].
     #[cfg(feature = "std")]
-    pub fn build(&self, initial: &Vector3<T>) -> Result<crate::reference::AnyReference<T>, Error> {
+    pub fn build(&self, initial: &nalgebra::Vector3<T>) -> Result<crate::reference::AnyReference<T>, Error> {
+        use crate::error::finite;
         use crate::reference::{Circle, Lissajous, Samples, ShapedSetpoint, Waypoints};
-        use nalgebra::Vector2;
+        use nalgebra::{Vector2, Vector3};
         Ok(match self {
             ReferenceSpec::Setpoint { position, yaw, shaping } => {
                 let p = position.map_or(*initial, Vector3::from);

@@ -1,0 +1,130 @@
+//! Running a scenario to the end, scored as it goes (`std`).
+
+#[cfg(feature = "std")]
+use crate::control::{AnyController, AnyEstimates, Controller};
+use crate::error::Error;
+use crate::metrics::MetricsConfig;
+#[cfg(feature = "std")]
+use crate::metrics::{Metrics, MetricsSummary};
+use crate::model::Quadrotor;
+#[cfg(feature = "std")]
+use crate::reference::{AnyReference, Reference};
+#[cfg(feature = "std")]
+use crate::sim::Tick;
+use crate::Real;
+
+#[cfg(feature = "std")]
+use super::Law;
+use super::Scenario;
+
+/// What a scored run ended with.
+#[cfg(feature = "std")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOutcome {
+    /// The scores over the rows recorded.
+    pub metrics: MetricsSummary,
+    /// The tick error that stopped the run early (the controller could not
+    /// go on: e.g. the paper's law tumbling), or `None` for a whole run.
+    pub stopped: Option<Error>,
+}
+
+/// The `[metrics]` section: how a run is scored ([`MetricsConfig`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(default, deny_unknown_fields, bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned")
+)]
+pub struct MetricsSpec<T> {
+    /// The settling band as a fraction of the step: 0.02.
+    pub settle_band_fraction: T,
+    /// The settling band \[m\]: 0.05.
+    pub settle_band: T,
+    /// The window the mean errors are taken over, at the end \[s\]: 10.
+    pub last_window: T,
+    /// The late scores (RMS, max, mean, angles) start here \[s\]: 10.
+    pub late_from: T,
+}
+
+impl<T: Real> Default for MetricsSpec<T> {
+    fn default() -> Self {
+        let lit = crate::real::lit::<T>;
+        Self { settle_band_fraction: lit(0.02), settle_band: lit(0.05), last_window: lit(10.0), late_from: lit(10.0) }
+    }
+}
+
+impl<T: Real> Scenario<T> {
+    /// How this scenario's runs are scored: its `[metrics]` section, the
+    /// start position, the duration and the true plant's estimates (for
+    /// the estimates' excursion).
+    pub fn metrics_config(&self) -> Result<MetricsConfig<T>, Error> {
+        let m = &self.metrics;
+        let plant = Quadrotor::new(self.plant.params(&self.params)?)?;
+        let phi = crate::Estimates::true_values(&plant).phi;
+        let truth = core::array::from_fn(|k| phi.get(k).copied().unwrap_or_else(T::zero));
+        let config = MetricsConfig {
+            settle_band_fraction: m.settle_band_fraction,
+            settle_band: m.settle_band,
+            last_window: m.last_window,
+            duration: self.duration,
+            late_from: m.late_from,
+            step_start: self.initial_state.position,
+            truth: Some(truth),
+        };
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Runs the scenario's `simulation` (`std`) to the end,
+    /// handing each of the N + 1 rows to `record` and scoring it. Position
+    /// errors are taken against the unshaped reference; a law that tracks
+    /// none (the paper's) is scored against the scenario's
+    /// [`reference`](Self::reference) all the same (its rows keep
+    /// `reference: None`). A configuration error is an `Err`; a tick error
+    /// stops the run and is reported in [`RunOutcome::stopped`].
+    #[cfg(feature = "std")]
+    pub fn run(&self, mut record: impl FnMut(&Tick<T, AnyEstimates<T>>)) -> Result<RunOutcome, Error> {
+        let steps = self.steps()?;
+        let mut sim = self.simulation()?;
+        let mut metrics = Metrics::new(self.metrics_config()?)?;
+        let scoring: Option<AnyReference<T>> = match self.controller.law {
+            Law::Paper => Some(self.reference.build(&self.initial_state.position)?),
+            Law::Tracking | Law::Pid => None,
+        };
+        let plant = *sim.plant();
+        let mut score = |row: &Tick<T, AnyEstimates<T>>, controller: &AnyController<T>| {
+            let on_bound = controller.diagnostics().on_bound();
+            match &scoring {
+                Some(r) => {
+                    let scored = Tick { reference: Some(r.target(row.time).position), ..*row };
+                    metrics.record(&scored, &plant, on_bound);
+                }
+                None => metrics.record(row, &plant, on_bound),
+            }
+        };
+        for _ in 0..steps {
+            match sim.tick() {
+                Ok(row) => {
+                    score(&row, sim.controller());
+                    record(&row);
+                }
+                Err(e) => return Ok(RunOutcome { metrics: stopped(metrics.summary()), stopped: Some(e) }),
+            }
+        }
+        match sim.peek() {
+            Ok(row) => {
+                score(&row, sim.controller());
+                record(&row);
+                Ok(RunOutcome { metrics: metrics.summary(), stopped: None })
+            }
+            Err(e) => Ok(RunOutcome { metrics: stopped(metrics.summary()), stopped: Some(e) }),
+        }
+    }
+}
+
+/// A run stopped early did not stay finite to the end.
+#[cfg(feature = "std")]
+fn stopped(mut m: MetricsSummary) -> MetricsSummary {
+    m.finite = false;
+    m
+}

@@ -1,0 +1,127 @@
+//! The studies of MODEL.md §8 (`std`): the scenarios S1–S6, for any law,
+//! and how a Monte Carlo run counts as a success.
+//!
+//! Each at dt = 1 ms, rotors limited at T/W 2 of the nominal vehicle,
+//! starting at rest in hover at (0, 0, 1), position errors against the
+//! unshaped reference. The paper's law flies them with c = 2 in every
+//! channel (it holds attitude and altitude only).
+
+use std::vec::Vec;
+
+use nalgebra::Vector3;
+use rand_xoshiro::rand_core::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+use crate::control::Gains;
+use crate::disturbance::Disturbance;
+use crate::metrics::MetricsSummary;
+use crate::noise::NoiseLevels;
+use crate::params::Params;
+use crate::reference::Shaping;
+use crate::scenario::{Law, ReferenceSpec, Scenario};
+
+/// The single-run studies, in order.
+pub const CASES: [&str; 6] = ["S1", "S2", "S3", "S3b", "S4", "S5"];
+
+/// The design noise of S5: 0.5°, 0.05 rad/s, 0.01 m, 0.05 m/s.
+pub fn design_noise(seed: u64) -> NoiseLevels<f64> {
+    NoiseLevels { angle: 0.5f64.to_radians(), rate: 0.05, position: 0.01, velocity: 0.05, seed }
+}
+
+fn setpoint(x: f64, y: f64, z: f64) -> ReferenceSpec<f64> {
+    ReferenceSpec::Setpoint { position: Some([x, y, z]), yaw: 0.0, shaping: Shaping::default() }
+}
+
+/// The common ground: the paper's vehicle with rotors at T/W 2, hover at
+/// (0, 0, 1), the law, and the paper's law at c = 2 in every channel
+/// holding altitude `altitude`.
+fn base(law: Law, duration: f64, reference: ReferenceSpec<f64>, altitude: f64) -> Scenario<f64> {
+    let mut s = Scenario::<f64> {
+        params: Params::paper().with_thrust_to_weight(2.0),
+        gains: Gains { c: [0.0, 2.0, 0.0, 2.0, 0.0, 2.0, 0.0, 2.0], gamma: [0.01; 10] },
+        duration,
+        reference,
+        ..Scenario::default()
+    };
+    s.controller.law = law;
+    s.initial_state.position.z = 1.0;
+    s.setpoint.altitude = altitude;
+    s
+}
+
+/// Study `case` (`"S1"` … `"S5"`, `"S3b"`) for `law`; S5 lasts
+/// `s5_duration` seconds (600 in the full study). `None` for an unknown case.
+pub fn scenario(case: &str, law: Law, s5_duration: f64) -> Option<Scenario<f64>> {
+    Some(match case {
+        "S1" => {
+            let mut s = base(law, 20.0, setpoint(0.0, 0.0, 1.0), 1.0);
+            s.plant.mass = Some(1.3 * s.params.mass);
+            s
+        }
+        "S2" => {
+            let figure8 =
+                ReferenceSpec::Figure8 { amplitude: 1.0, omega: core::f64::consts::FRAC_1_SQRT_2, altitude: 1.0 };
+            base(law, 30.0, figure8, 1.0)
+        }
+        "S3" => base(law, 15.0, setpoint(2.0, 0.0, 3.0), 3.0),
+        "S3b" => base(law, 15.0, setpoint(10.0, 10.0, 1.0), 1.0),
+        "S4" => {
+            let mut s = base(law, 60.0, setpoint(0.0, 0.0, 1.0), 1.0);
+            s.disturbance = Disturbance {
+                force: Vector3::new(0.3, 0.0, 0.0),
+                torque: Vector3::new(0.005, 0.0, 0.0),
+                ..Disturbance::default()
+            };
+            s
+        }
+        "S5" => {
+            let mut s = base(law, s5_duration, setpoint(0.0, 0.0, 1.0), 1.0);
+            s.noise = design_noise(5);
+            s
+        }
+        _ => return None,
+    })
+}
+
+/// S6: `runs` hover scenarios of 10 s with m, Ix, Iy, Iz, Jr of the plant
+/// each uniform in ±30 % of nominal and the initial roll, pitch, yaw each
+/// uniform in ±0.3 rad, drawn from `seed` (xoshiro256++); scored from 8 s.
+pub fn monte_carlo(law: Law, runs: usize, seed: u64) -> Vec<Scenario<f64>> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    // [0, 1) from the 53 high bits.
+    let mut uniform = |lo: f64, hi: f64| lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64);
+    (0..runs)
+        .map(|_| {
+            let mut s = base(law, 10.0, setpoint(0.0, 0.0, 1.0), 1.0);
+            let p = s.params;
+            s.plant.mass = Some(p.mass * uniform(0.7, 1.3));
+            s.plant.inertia_x = Some(p.inertia_x * uniform(0.7, 1.3));
+            s.plant.inertia_y = Some(p.inertia_y * uniform(0.7, 1.3));
+            s.plant.inertia_z = Some(p.inertia_z * uniform(0.7, 1.3));
+            s.plant.rotor_inertia = Some(p.rotor_inertia * uniform(0.7, 1.3));
+            s.initial_state.attitude = Vector3::new(uniform(-0.3, 0.3), uniform(-0.3, 0.3), uniform(-0.3, 0.3));
+            s.metrics.late_from = 8.0;
+            s
+        })
+        .collect()
+}
+
+/// S6's success: finite to the end, position error < 5 cm and every angle
+/// < 1° over 8–10 s.
+pub fn success(m: &MetricsSummary) -> bool {
+    m.finite && m.position_max_late < 0.05 && m.angle_max_late < 1f64.to_radians()
+}
+
+/// The Wilson score interval's lower bound for `successes` of `n` at 95 %.
+pub fn wilson_lower(successes: usize, n: usize) -> f64 {
+    if n == 0 {
+        return 0.0;
+    }
+    let (k, n) = (successes as f64, n as f64);
+    let z = 1.959_963_984_540_054;
+    let p = k / n;
+    let z2 = z * z;
+    let centre = p + z2 / (2.0 * n);
+    let spread = z * libm::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n));
+    (centre - spread) / (1.0 + z2 / n)
+}
