@@ -3,7 +3,7 @@
 //! bounds, saturation freezes the adaptation, and it leaves no offset under
 //! a heavier plant or a constant wind.
 
-#![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
 
 mod common;
 use common::Float;
@@ -114,9 +114,7 @@ fn manual_tick<T: Float, R: Reference<T>>(
 fn lyapunov_does_not_rise<T: Float>() {
     let p = nominal::<T>();
     let plant = Quadrotor::new(p).unwrap();
-    let mut gains = TrackingGains::<T>::default();
-    gains.leakage = T::f(0.0);
-    gains.dead_zone_factor = T::f(0.0);
+    let gains = TrackingGains::<T> { leakage: T::f(0.0), dead_zone_factor: T::f(0.0), ..Default::default() };
     let reference = ShapedSetpoint::new(v3(0.1, -0.1, 1.1), T::f(0.1), Shaping::default()).unwrap();
     let k_i = [gains.roll.k_i, gains.pitch.k_i, gains.yaw.k_i, gains.altitude.k_i].map(|k| k.to());
     let mut ctrl = Tracking::new(p, gains, reference, T::f(1e-3)).unwrap();
