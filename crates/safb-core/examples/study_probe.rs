@@ -1,5 +1,5 @@
 //! Temporary: the §8 studies for the three laws, printed.
-#![allow(clippy::unwrap_used, missing_docs)]
+#![allow(clippy::unwrap_used, clippy::indexing_slicing, missing_docs)]
 use safb_core::study;
 use safb_core::Law;
 
