@@ -99,7 +99,7 @@ fn ticks_allocate_nothing<T: Real>(name: &str) {
     let nominal = Params::<T>::paper().with_thrust_to_weight(lit(2.0));
     let mut x0 = State::<T>::zeros();
     x0.position.z = lit(1.0);
-    let figure8 = Lissajous::figure8(lit(1.0), lit(0.7071), lit(1.0)).expect("figure-8");
+    let figure8 = Lissajous::figure8(lit(1.0), lit(core::f64::consts::FRAC_1_SQRT_2), lit(1.0)).expect("figure-8");
     let wind = Disturbance {
         force: nalgebra::Vector3::new(lit(0.3), lit(0.0), lit(0.0)),
         gust: Some(safb_core::Gust { force: lit(0.1), torque: lit(0.001), time_constant: lit(0.5), seed: 3 }),
@@ -112,7 +112,13 @@ fn ticks_allocate_nothing<T: Real>(name: &str) {
         .and_then(|s| s.with_noise(noise))
         .and_then(|s| s.with_motor_lag(lit(0.02)))
         .expect("closed loop");
-    let (ops, ran) = heap_ops(|| (0..TICKS).try_for_each(|_| sim.tick().map(|t| drop(black_box(t)))));
+    let (ops, ran) = heap_ops(|| {
+        (0..TICKS).try_for_each(|_| {
+            sim.tick().map(|t| {
+                black_box(t);
+            })
+        })
+    });
     ran.expect("the tracking ticks run");
     assert_eq!(ops, 0, "{name}: {TICKS} tracking-law ticks touched the heap");
     let step =
@@ -120,7 +126,11 @@ fn ticks_allocate_nothing<T: Real>(name: &str) {
             .expect("set-point");
     let ctrl = Tracking::new(nominal, TrackingGains::default(), step, dt).expect("tracking law");
     let mut sim = ClosedLoop::new(quad, ctrl, x0).expect("closed loop");
-    let (ops, ran) = heap_ops(|| sim.run(TICKS, |t| drop(black_box(t))));
+    let (ops, ran) = heap_ops(|| {
+        sim.run(TICKS, |t| {
+            black_box(t);
+        })
+    });
     ran.expect("the tracking run runs");
     assert_eq!(ops, 0, "{name}: a tracking-law run touched the heap");
 
