@@ -1,12 +1,15 @@
 //! `closed_loop/tick/{f32,f64}`: one whole tick of MODEL.md §4.1 (command,
 //! rotor map with clipping, adaptation, RK4), replaying the first second of
-//! a moving closed loop; and `closed_loop/sim_10s/{f32,f64}`: the paper's
-//! figure 2, 10 s at 1 kHz, nothing recorded.
+//! a moving closed loop; `closed_loop/tracking_tick/{f32,f64}`: the same
+//! for the tracking law (MODEL.md §6: outer loop, filters, law, robust
+//! adaptation, rotor map and clip, RK4 with a wind force and torque) on the
+//! first second of §8's figure-8; and `closed_loop/sim_10s/{f32,f64}`: the
+//! paper's figure 2, 10 s at 1 kHz, nothing recorded.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use safb_benches::{moving_closed_loop, time_cycling, TRAJECTORY_TICKS};
+use safb_benches::{moving_closed_loop, time_cycling, tracking_closed_loop, TRAJECTORY_TICKS};
 use safb_core::{Real, Scenario};
 
 mod common;
@@ -16,10 +19,15 @@ fn closed_loop<T: Real>(c: &mut Criterion, name: &str) {
         eprintln!("closed_loop/*/{name}: the bench scenario failed to build");
         return;
     };
-    // One pass of the replay must run clean, or the bench would time errors.
-    let mut check = fresh;
-    if (0..TRAJECTORY_TICKS).any(|_| check.tick().is_err()) {
-        eprintln!("closed_loop/tick/{name}: the bench trajectory fails");
+    let Ok(tracking) = tracking_closed_loop::<T>() else {
+        eprintln!("closed_loop/tracking_tick/{name}: the tracking scenario failed to build");
+        return;
+    };
+    // One pass of each replay must run clean, or the bench would time errors.
+    let mut check = fresh.clone();
+    let mut check_tracking = tracking.clone();
+    if (0..TRAJECTORY_TICKS).any(|_| check.tick().is_err() || check_tracking.tick().is_err()) {
+        eprintln!("closed_loop/*tick/{name}: a bench trajectory fails");
         return;
     }
     let passes = [(); TRAJECTORY_TICKS];
@@ -27,6 +35,13 @@ fn closed_loop<T: Real>(c: &mut Criterion, name: &str) {
     group.bench_function(BenchmarkId::new("tick", name), |b| {
         b.iter_custom(|iters| {
             time_cycling(iters, &passes, &fresh, |sim, _| {
+                let _ = black_box(sim.tick());
+            })
+        })
+    });
+    group.bench_function(BenchmarkId::new("tracking_tick", name), |b| {
+        b.iter_custom(|iters| {
+            time_cycling(iters, &passes, &tracking, |sim, _| {
                 let _ = black_box(sim.tick());
             })
         })

@@ -8,7 +8,10 @@
 //! channel oscillates: unit position gain, c8 = 0.01), rotors limited at a
 //! thrust-to-weight ratio of 2.
 
-use safb_core::{ClosedLoop, Error, Gains, Input, Params, Real, Scenario, State};
+use safb_core::{
+    ClosedLoop, Disturbance, Error, Gains, Input, Lissajous, Params, Quadrotor, Real, Scenario, State, Tracking,
+    TrackingGains,
+};
 
 /// Ticks in the recorded trajectory (1 s at 1 kHz): benches cycle through it.
 pub const TRAJECTORY_TICKS: usize = 1000;
@@ -45,6 +48,24 @@ pub fn moving_scenario<T: Real>() -> Scenario<T> {
 /// The closed loop of [`moving_scenario`] at tick 0.
 pub fn moving_closed_loop<T: Real>() -> Result<ClosedLoop<T>, Error> {
     moving_scenario().closed_loop()
+}
+
+/// The tracking law (MODEL.md §6, §6.4's gains) on §8's S2 figure-8 with
+/// S4's wind (0.3 N along x, 0.005 N·m of roll torque) at tick 0: the
+/// tracking-law tick of the benches, disturbance on the RK4 path.
+pub fn tracking_closed_loop<T: Real>() -> Result<ClosedLoop<T, Tracking<T, Lissajous<T>>>, Error> {
+    let lit = |x: f64| -> T { nalgebra::convert(x) };
+    let nominal = Params::<T>::paper().with_thrust_to_weight(lit(2.0));
+    let figure8 = Lissajous::figure8(lit(1.0), lit(core::f64::consts::FRAC_1_SQRT_2), lit(1.0))?;
+    let controller = Tracking::new(nominal, TrackingGains::default(), figure8, lit(1e-3))?;
+    let mut x0 = State::zeros();
+    x0.position.z = lit(1.0);
+    let wind = Disturbance {
+        force: nalgebra::Vector3::new(lit(0.3), T::zero(), T::zero()),
+        torque: nalgebra::Vector3::new(lit(0.005), T::zero(), T::zero()),
+        ..Disturbance::default()
+    };
+    ClosedLoop::new(Quadrotor::new(nominal)?, controller, x0)?.with_disturbance(wind)
 }
 
 /// The first [`TRAJECTORY_TICKS`] rows of [`moving_closed_loop`].
