@@ -169,6 +169,8 @@ pub struct Metrics<T: Real> {
     position_late_scored: u64,
     position_late_sum: f64,
     attitude_sq: f64,
+    attitude_max_sq: f64,
+    min_cos_tilt: f64,
     yaw_sq: f64,
     finite_ticks: u64,
     overshoot: [f64; 3],
@@ -192,6 +194,8 @@ impl<T: Real> Metrics<T> {
             position_late_scored: 0,
             position_late_sum: 0.0,
             attitude_sq: 0.0,
+            attitude_max_sq: 0.0,
+            min_cos_tilt: 1.0,
             yaw_sq: 0.0,
             finite_ticks: 0,
             overshoot: [f64::NEG_INFINITY; 3],
@@ -244,11 +248,12 @@ impl<T: Real> Metrics<T> {
         let (phi, theta, psi) = (f(x.attitude.x), f(x.attitude.y), f(x.attitude.z));
         let tilt_sq = phi * phi + theta * theta;
         self.attitude_sq += tilt_sq;
-        s.attitude_max = s.attitude_max.max(libm::sqrt(tilt_sq));
+        // Maxima of monotone functions: the square root and acos at the summary.
+        self.attitude_max_sq = self.attitude_max_sq.max(tilt_sq);
         self.yaw_sq += psi * psi;
         s.yaw_max = s.yaw_max.max(psi.abs());
-        let cc = (libm::cos(phi) * libm::cos(theta)).clamp(-1.0, 1.0);
-        s.max_tilt = s.max_tilt.max(libm::acos(cc));
+        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([x.attitude.x, x.attitude.y]);
+        self.min_cos_tilt = self.min_cos_tilt.min(f(cos_phi * cos_theta));
         s.min_altitude = s.min_altitude.min(f(x.position.z));
         let late = t >= f(self.config.late_from);
         if late {
@@ -338,6 +343,8 @@ impl<T: Real> Metrics<T> {
         s.position_mean_late = if late > 0 { self.position_late_sum / late as f64 } else { 0.0 };
         let finite_ticks = self.finite_ticks;
         s.attitude_rms = rms(self.attitude_sq, finite_ticks);
+        s.attitude_max = libm::sqrt(self.attitude_max_sq);
+        s.max_tilt = libm::acos(self.min_cos_tilt.clamp(-1.0, 1.0));
         s.yaw_rms = rms(self.yaw_sq, finite_ticks);
         s.overshoot_percent = self.overshoot.map(|o| if o.is_finite() { 100.0 * o } else { 0.0 });
         let n = self.last_count;
