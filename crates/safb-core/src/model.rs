@@ -147,7 +147,7 @@ impl<T: Real> Quadrotor<T> {
 
     /// [`step`](Self::step) with the sines and cosines of x already computed
     /// (the closed loop shares them with the controller).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn step_with(&self, x: &State<T>, trig: &Trig<T>, u: &Input<T>, omega_r: T, dt: T) -> State<T> {
         let k1 = self.derivative_with(x, trig, u, omega_r);
         rk4_step_from(|s| self.derivative_with(&s, &Trig::of(&s.attitude), u, omega_r), *x, k1, dt)
@@ -178,7 +178,7 @@ impl<T: Real> Quadrotor<T> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(never)]
     pub(crate) fn step_wrench_with(
         &self,
         x: &State<T>,

@@ -35,7 +35,7 @@ where
 
 /// [`rk4_step`] with its first stage k1 = f(x) already evaluated (a caller
 /// that has f's work at x at hand, e.g. shared with a controller).
-#[inline]
+#[inline(always)]
 pub fn rk4_step_from<T, V, F>(mut f: F, x: V, k1: V, h: T) -> V
 where
     T: Real,

@@ -189,7 +189,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// Step (2) of the tick (MODEL.md §4.1): U_k from the measured state
     /// x_k, the current estimates and the residual rotor speed Ωr_k \[rad/s\].
     /// Changes nothing; see [`adapt`](Self::adapt).
-    #[inline]
+    #[inline(always)]
     pub fn command(&self, x: &State<T>, omega_r: T) -> Result<Command<T>, Error> {
         let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([x.attitude.x, x.attitude.y]);
         self.command_with(x, omega_r, cos_phi * cos_theta)
@@ -261,7 +261,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// estimate still count in f32), with the errors and regressors of `cmd` and the inputs
     /// `applied` that the plant really gets (Ū_k; pass `cmd.input` when
     /// nothing clips). Refuses a non-finite `applied`, changing nothing.
-    #[inline]
+    #[inline(always)]
     pub fn adapt(&mut self, cmd: &Command<T>, applied: &Input<T>) -> Result<(), Error> {
         if !applied.is_finite() {
             return Err(Error::NonFiniteMeasurement { name: "applied input" });

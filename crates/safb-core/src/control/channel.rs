@@ -85,6 +85,9 @@ pub(crate) struct ChannelLaw<T: Real, const N: usize> {
     pub carry: Carry<T, N>,
     /// The safeguards of MODEL.md §6.2 (all off in the paper's law).
     pub robust: Robust<T, N>,
+    /// Whether any safeguard is on (derived from `robust` at construction):
+    /// without, the adaptation takes the paper's plain gradient path.
+    guarded: bool,
     /// What the last adaptation step did.
     pub status: ChannelStatus,
     reference: Desired<T>,
@@ -123,6 +126,16 @@ pub(crate) struct Robust<T: Real, const N: usize> {
 }
 
 impl<T: Real, const N: usize> Robust<T, N> {
+    /// Whether any safeguard acts: a dead zone, leakage, or a finite bound.
+    pub fn is_on(&self) -> bool {
+        let bounded = |v: T| v.is_finite();
+        self.dead_zone > T::zero()
+            || self.sigma > T::zero()
+            || bounded(self.b_bounds.0)
+            || bounded(self.b_bounds.1)
+            || self.theta_lower.iter().chain(self.theta_upper.iter()).any(|&v| bounded(v))
+    }
+
     /// No safeguard: the paper's gradient law.
     pub fn off() -> Self {
         let inf = T::max_value().unwrap_or_else(T::one) * lit(2.0);
@@ -249,6 +262,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             xi: zero,
             carry: Carry::zero(),
             robust: Robust::off(),
+            guarded: false,
             status: ChannelStatus::default(),
             reference: Desired::constant(setpoint),
             regulator: false,
@@ -274,6 +288,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             theta_hat: robust.theta_nominal,
             xi: T::zero(),
             carry: Carry::zero(),
+            guarded: robust.is_on(),
             robust,
             status: ChannelStatus::default(),
             reference: Desired::constant(T::zero()),
@@ -375,10 +390,27 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// leakage σ toward the nominal values, projection onto the bounds; and
     /// nothing at all (estimates and ξ frozen) while `frozen`, i.e. while
     /// the channel's actuators saturate.
-    #[inline]
+    #[inline(always)]
     pub fn adapt(&mut self, cmd: &ChannelCommand<T, N>, u_applied: T, dt: T, frozen: bool) {
         if frozen {
             self.status = ChannelStatus { frozen: true, on_bound: self.status.on_bound, in_dead_zone: false };
+            return;
+        }
+        if !self.guarded {
+            // The paper's gradient law: no zone, no leakage, no bounds.
+            let step = dt * cmd.e2;
+            accumulate(&mut self.b_hat, &mut self.carry.b_hat, self.gamma_b * u_applied * step);
+            for ((theta, carry), (&gamma, &y)) in self
+                .theta_hat
+                .iter_mut()
+                .zip(self.carry.theta_hat.iter_mut())
+                .zip(self.gamma.iter().zip(cmd.regressor.iter()))
+            {
+                accumulate(theta, carry, gamma * y * step);
+            }
+            if self.gains.integral > T::zero() {
+                accumulate(&mut self.xi, &mut self.carry.xi, dt * cmd.e1);
+            }
             return;
         }
         let r = self.robust;
