@@ -66,17 +66,34 @@ pub enum Error {
         /// The estimate.
         value: f64,
     },
-    /// The thrust axis is horizontal or points down (cos φ · cos θ ≤ 0), so
-    /// no thrust can act on the altitude (the altitude law divides by it).
+    /// The thrust axis is tilted beyond the floor every law shares,
+    /// cos φ · cos θ < [`MIN_COS_TILT`] (about 89.4°, or pointing down): the
+    /// thrust can hardly act on the altitude, and the altitude laws divide
+    /// by cos φ · cos θ.
     ThrustAxisDegenerate {
         /// The value of cos φ · cos θ.
         cos_phi_cos_theta: f64,
     },
+    /// The plant's state left the floats over a step (an input or a
+    /// disturbance too large for the integrator): nothing was applied.
+    NonFiniteState,
     /// The law produced a non-finite command (overflow) on a channel.
     NonFiniteCommand {
         /// The channel whose command overflowed.
         channel: Channel,
     },
+}
+
+/// The floor of cos φ · cos θ below which every law refuses to command
+/// ([`Error::ThrustAxisDegenerate`]): 0.01, a thrust axis tilted about
+/// 89.4° from vertical. Above it the laws' commands stay finite (U1 at most
+/// 100 × the level thrust before the rotors clip).
+pub const MIN_COS_TILT: f64 = 0.01;
+
+/// Whether cos φ · cos θ is at or above [`MIN_COS_TILT`] (false for NaN).
+#[inline(always)]
+pub(crate) fn tilt_ok<T: crate::Real>(cos_phi_cos_theta: T) -> bool {
+    cos_phi_cos_theta >= crate::real::lit(MIN_COS_TILT)
 }
 
 impl fmt::Display for Error {
@@ -94,9 +111,12 @@ impl fmt::Display for Error {
             }
             Error::ThrustAxisDegenerate { cos_phi_cos_theta } => write!(
                 f,
-                "thrust axis degenerate: cos(phi)*cos(theta) = {} <= 0, thrust cannot act on altitude",
+                "thrust axis degenerate: cos(phi)*cos(theta) = {} < {MIN_COS_TILT}, the floor (a tilt beyond about 89.4 degrees): refused",
                 Number(cos_phi_cos_theta)
             ),
+            Error::NonFiniteState => {
+                f.write_str("the plant's state is not finite after the step (an input or disturbance too large)")
+            }
             Error::NonFiniteCommand { channel } => {
                 write!(f, "the {channel} law produced a non-finite command")
             }

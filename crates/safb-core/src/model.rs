@@ -156,6 +156,25 @@ impl<T: Real> Quadrotor<T> {
 
 /// The sines and cosines of the attitude (φ, θ, ψ), computed once per state.
 impl<T: Real> Quadrotor<T> {
+    /// [`step`](Self::step), refusing a state or input that is not finite or
+    /// a result that leaves the floats ([`Error::NonFiniteState`]).
+    pub fn step_checked(&self, x: &State<T>, u: &Input<T>, omega_r: T, dt: T) -> Result<State<T>, Error> {
+        x.check_finite()?;
+        if !u.is_finite() {
+            return Err(Error::NonFiniteMeasurement { name: "input" });
+        }
+        if !omega_r.is_finite() {
+            return Err(Error::NonFiniteMeasurement { name: "omega_r" });
+        }
+        crate::error::positive("dt", dt)?;
+        let next = self.step(x, u, omega_r, dt);
+        if next.is_finite() {
+            Ok(next)
+        } else {
+            Err(Error::NonFiniteState)
+        }
+    }
+
     /// [`step`](Self::step) with an external force `force` \[N, inertial
     /// frame\] and torque `torque` \[N·m, body frame\] held over the step:
     ///

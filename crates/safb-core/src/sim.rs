@@ -152,7 +152,8 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     /// One tick: (1) read x_k, Ωr_k; (2) U_k from the current estimates;
     /// (3) rotor map, clip, Ū_k and the new Ωr; (4) φ̂_{k+1} from Ū_k;
     /// (5) RK4 over dt with Ū_k and the new Ωr held. Returns the tick's row.
-    /// On error the plant has not moved.
+    /// On error the plant has not moved (a state that would leave the floats
+    /// is refused as [`Error::NonFiniteState`]).
     #[inline]
     pub fn tick(&mut self) -> Result<Tick<T, C::Estimates>, Error> {
         let t = self.time();
@@ -174,13 +175,17 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         let row = self.row(t, input, saturated); // before the adaptation: φ̂_k
         self.controller.adapt(&cmd, &input, &saturation)?;
         let dt = self.controller.dt();
-        self.state = match self.environment.disturbance.as_mut() {
+        let next = match self.environment.disturbance.as_mut() {
             None => self.plant.step_with(&self.state, &trig, &input, omega_r, dt),
             Some(disturbance) => {
                 let w = disturbance.next(t);
                 self.plant.step_wrench_with(&self.state, &trig, &input, omega_r, &w.force, &w.torque, dt)
             }
         };
+        if !next.is_finite() {
+            return Err(Error::NonFiniteState);
+        }
+        self.state = next;
         self.omega_r = omega_r;
         self.k += 1;
         Ok(row)

@@ -84,6 +84,12 @@ impl<T: Real> State<T> {
         SVector::from(self.to_paper_array())
     }
 
+    /// Whether every component is finite (branch-free).
+    pub fn is_finite(&self) -> bool {
+        let (a, w, p, v) = (&self.attitude, &self.rates, &self.position, &self.velocity);
+        crate::real::all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z])
+    }
+
     /// `Ok` when every component is finite, else an error naming the first
     /// bad one in the paper's notation (`"x1"` … `"x12"`).
     pub fn check_finite(&self) -> Result<(), Error> {

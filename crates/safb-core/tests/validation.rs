@@ -216,7 +216,7 @@ fn errors_display_what_is_wrong() {
     let e = Error::InvalidParameter { name: "mass", value: 5e-324, requirement: "finite and > 0" };
     assert_eq!(e.to_string(), "invalid mass = 5e-324: must be finite and > 0");
     let e = Error::ThrustAxisDegenerate { cos_phi_cos_theta: -1e300 };
-    assert!(e.to_string().contains("= -1e300 <= 0"), "{e}");
+    assert!(e.to_string().contains("= -1e300 < 0.01"), "{e}");
     let e = Error::InvalidEffectiveness { channel: Channel::Roll, value: f64::NAN };
     assert!(e.to_string().contains("estimate is NaN"), "{e}");
     let e = Error::InvalidEffectiveness { channel: Channel::Pitch, value: 0.0 };

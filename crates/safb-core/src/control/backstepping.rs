@@ -33,7 +33,8 @@ use crate::Real;
 /// # Degenerate input
 /// [`command`](Self::command) returns an [`Error`] (and computes nothing)
 /// when the state or Ωr is not finite, when an effectiveness estimate
-/// φ̂1, φ̂4, φ̂7, φ̂10 is not finite and > 0, when cos φ cos θ ≤ 0, or when a
+/// φ̂1, φ̂4, φ̂7, φ̂10 is not finite and > 0, when cos φ cos θ is below
+/// [`MIN_COS_TILT`](crate::MIN_COS_TILT), or when a
 /// command overflows. It never returns NaN or Inf.
 ///
 /// # Example: the controller in a loop, a mixer in between
@@ -213,7 +214,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
         let u = [roll.u, pitch.u, yaw.u, altitude.u];
         let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
         let ok = all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r])
-            & (cos_phi_cos_theta > T::zero())
+            & crate::error::tilt_ok(cos_phi_cos_theta)
             & self.roll.usable(roll.u)
             & self.pitch.usable(pitch.u)
             & self.yaw.usable(yaw.u)
@@ -243,7 +244,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
             if !omega_r.is_finite() {
                 return Err(Error::NonFiniteMeasurement { name: "omega_r" });
             }
-            if cos_phi_cos_theta <= T::zero() {
+            if !crate::error::tilt_ok(cos_phi_cos_theta) {
                 return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: to_f64(cos_phi_cos_theta) });
             }
             let [roll, pitch, yaw, altitude] = u;

@@ -328,6 +328,10 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
                 Ok(()) => Error::NonFiniteMeasurement { name: "omega_r" },
             });
         }
+        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([a.x, a.y]);
+        if !crate::error::tilt_ok(cos_phi * cos_theta) {
+            return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: crate::real::to_f64(cos_phi * cos_theta) });
+        }
         let dt = self.dt;
         if !self.started {
             self.reference.start(x.position, x.attitude.z);

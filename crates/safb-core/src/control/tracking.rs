@@ -756,14 +756,15 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             thrust = self.limits.thrust_cap;
             thrust_capped = true;
         }
-        let ok = (axis > T::zero())
+        let ok = crate::error::tilt_ok(cos_phi_cos_theta)
+            & (axis > T::zero())
             & self.roll.usable(roll.u)
             & self.pitch.usable(pitch.u)
             & self.yaw.usable(yaw.u)
             & self.altitude.usable(altitude.u)
             & all_finite([thrust]);
         if !ok {
-            if axis <= T::zero() {
+            if !crate::error::tilt_ok(cos_phi_cos_theta) || axis <= T::zero() {
                 return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: to_f64(cos_phi_cos_theta) });
             }
             return Err(self.command_error([roll.u, pitch.u, yaw.u, altitude.u]));
