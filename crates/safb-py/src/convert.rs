@@ -197,3 +197,142 @@ pub fn input(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Input<f64>> {
 pub fn array1<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, values)
 }
+
+/// A Python value (dict, list/tuple/ndarray, float, int, bool, str, None)
+/// as JSON, for the core's serde derives. A non-finite float is a
+/// `ValueError` naming its dotted `path`; another type a `TypeError`.
+pub fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
+    use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyTuple};
+    use serde_json::Value;
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(Value::Bool(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        if let Ok(v) = obj.extract::<u64>() {
+            return Ok(Value::from(v));
+        }
+        if let Ok(v) = obj.extract::<i64>() {
+            return Ok(Value::from(v));
+        }
+        return Err(value_error(format!("{path} is {}: it does not fit in 64 bits", obj.str()?)));
+    }
+    if obj.is_instance_of::<PyString>() {
+        return Ok(Value::String(obj.extract()?));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut map = serde_json::Map::new();
+        for (k, v) in d.iter() {
+            let key: String = k.extract().map_err(|_| type_error(format!("{path} has a key that is not a string")))?;
+            let sub = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+            map.insert(key, to_json(&v, &sub)?);
+        }
+        return Ok(Value::Object(map));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() || obj.cast::<PyUntypedArray>().is_ok() {
+        if let Ok(arr) = obj.cast::<PyUntypedArray>() {
+            if !arr.dtype().is_equiv_to(&numpy::dtype::<f64>(obj.py())) && arr.dtype().kind() != b'i' {
+                return Err(type_error(format!("{path} must be float64, got dtype {}", arr.dtype())));
+            }
+        }
+        let items: Vec<Bound<'_, PyAny>> = obj.try_iter()?.collect::<PyResult<_>>()?;
+        return items
+            .iter()
+            .enumerate()
+            .map(|(i, v)| to_json(v, &format!("{path}[{i}]")))
+            .collect::<PyResult<Vec<_>>>()
+            .map(Value::Array);
+    }
+    if obj.is_instance_of::<PyFloat>() || obj.extract::<f64>().is_ok() {
+        let v: f64 = obj.extract()?;
+        if !v.is_finite() {
+            return Err(value_error(format!("{path} is {v}: every value must be finite")));
+        }
+        return Ok(Value::from(v));
+    }
+    Err(type_error(format!("{path} must be a number, a sequence or a dict, got {}", type_name(obj))))
+}
+
+/// JSON (from the core's serde derives) as Python dicts, lists, floats, ints, bools, str and None.
+pub fn from_json<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use pyo3::types::{PyDict, PyList};
+    use pyo3::IntoPyObjectExt;
+    use serde_json::Value;
+    Ok(match value {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => b.into_bound_py_any(py)?,
+        Value::Number(n) => match (n.as_u64(), n.as_i64(), n.as_f64()) {
+            (Some(u), _, _) if !n.is_f64() => u.into_bound_py_any(py)?,
+            (_, Some(i), _) if !n.is_f64() => i.into_bound_py_any(py)?,
+            (_, _, f) => f.unwrap_or(f64::NAN).into_bound_py_any(py)?,
+        },
+        Value::String(s) => s.into_bound_py_any(py)?,
+        Value::Array(items) => {
+            let list = PyList::empty(py);
+            for v in items {
+                list.append(from_json(py, v)?)?;
+            }
+            list.into_any()
+        }
+        Value::Object(map) => {
+            let d = PyDict::new(py);
+            for (k, v) in map {
+                d.set_item(k, from_json(py, v)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// `user` laid over `base` (JSON objects, key by key, recursively), every
+/// key of `user` known to `base`: an unknown key is a `TypeError` naming
+/// its dotted path and the keys possible there.
+pub fn overlay(base: &mut serde_json::Value, user: serde_json::Value, path: &str) -> PyResult<()> {
+    use serde_json::Value;
+    match (base, user) {
+        (Value::Object(b), Value::Object(u)) => {
+            for (key, value) in u {
+                let sub = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+                let known: Vec<String> = b.keys().cloned().collect();
+                match b.get_mut(&key) {
+                    Some(slot) if slot.is_object() && value.is_object() => overlay(slot, value, &sub)?,
+                    Some(slot) => *slot = value,
+                    None => {
+                        return Err(type_error(format!(
+                            "unknown field `{sub}` (expected one of: {})",
+                            known.join(", ")
+                        )))
+                    }
+                }
+            }
+            Ok(())
+        }
+        (b, u) => {
+            *b = u;
+            Ok(())
+        }
+    }
+}
+
+/// A core configuration value from a Python dict laid over `default`:
+/// unknown keys a `TypeError` by dotted path (prefixed `what`), a value of
+/// the wrong type a `TypeError` naming the section.
+pub fn section<T: serde::Serialize + serde::de::DeserializeOwned>(
+    obj: &Bound<'_, PyAny>,
+    default: &T,
+    what: &str,
+) -> PyResult<T> {
+    if !obj.is_instance_of::<pyo3::types::PyDict>() {
+        return Err(type_error(format!("{what} must be a dict, got {}", type_name(obj))));
+    }
+    let mut base = serde_json::to_value(default).map_err(|e| value_error(e.to_string()))?;
+    overlay(&mut base, to_json(obj, what)?, what)?;
+    serde_json::from_value(base).map_err(|e| type_error(format!("in `{what}`: {e}")))
+}
+
+/// A core configuration value as a Python dict.
+pub fn section_dict<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    from_json(py, &serde_json::to_value(value).map_err(|e| value_error(e.to_string()))?)
+}

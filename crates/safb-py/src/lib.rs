@@ -11,7 +11,8 @@
 //! | [`types`] | `Params`, `Gains`, `Setpoint`, `State` |
 //! | [`plant`] | `Quadrotor`, `Actuation` |
 //! | [`controller`] | `AdaptiveBackstepping`, `Command` |
-//! | [`scenario`] | `Scenario` (TOML/JSON files), `PaperFigure`, `paper_figures` |
+//! | [`tracking`] | `Tracking`, `TrackingCommand`, `TrackingGains`, references |
+//! | [`scenario`] | `Scenario` (files through the core), `PaperFigure`, `paper_figures` |
 //! | [`sim`] | `simulate`, `simulate_batch`, `SimulationResult`, `BatchResult` |
 
 pub mod controller;
@@ -20,6 +21,7 @@ pub mod errors;
 pub mod plant;
 pub mod scenario;
 pub mod sim;
+pub mod tracking;
 pub mod types;
 
 /// Adaptive backstepping control of quadrotor UAVs (the Rust core, `safb._safb`).
@@ -35,6 +37,8 @@ mod _safb {
     use crate::scenario::{paper_figures, PyPaperFigure, PyScenario};
     #[pymodule_export]
     use crate::sim::{simulate, simulate_batch, PyBatchResult, PySimulationResult};
+    #[pymodule_export]
+    use crate::tracking::{check_reference, PyTracking, PyTrackingCommand, PyTrackingGains};
     #[pymodule_export]
     use crate::types::{PyGains, PyParams, PySetpoint, PyState};
 

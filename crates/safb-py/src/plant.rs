@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use safb_core::{Estimates, Quadrotor};
 
-use crate::convert::{array1, finite_scalar, finite_state, finite_vector, input};
+use crate::convert::{array1, check_finite, finite_scalar, finite_state, finite_vector, input};
 use crate::errors::{value_error, CoreResultExt};
 use crate::types::{py_float, py_list, PyParams};
 
@@ -131,7 +131,32 @@ impl PyQuadrotor {
     /// Command → squared speeds → clip → what the plant really gets.
     fn actuate(&self, u: &Bound<'_, PyAny>) -> PyResult<PyActuation> {
         let u = input(u, "u")?;
-        Ok(PyActuation { inner: self.inner.actuate(&u) })
+        let inner = self.inner.actuate(&u);
+        let saturation = if inner.saturated {
+            safb_core::Saturation::of_rotors(&self.inner.rotor_speeds_squared(&u), &inner.speeds_squared)
+        } else {
+            safb_core::Saturation::NONE
+        };
+        Ok(PyActuation { inner, saturation })
+    }
+
+    /// The rotor speeds Ω1…Ω4 [rad/s] that give the inputs `u` (U1…U4, or
+    /// an (N, 4) array of them): the rotor map's squared speeds, clipped
+    /// to [0, Ωmax²], square-rooted. For inputs the rotors really delivered
+    /// (a run's `u`) the clip changes nothing.
+    fn rotor_speeds<'py>(&self, py: Python<'py>, u: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let speeds = |row: [f64; 4]| -> PyResult<[f64; 4]> {
+            check_finite(&row, "u")?;
+            let w = self.inner.rotor_speeds_squared(&safb_core::Input::from_array(row));
+            let (clipped, _) = self.inner.clip_speeds_squared(&w);
+            Ok([clipped.x.sqrt(), clipped.y.sqrt(), clipped.z.sqrt(), clipped.w.sqrt()])
+        };
+        if let Ok(row) = crate::convert::vector::<4>(u, "u") {
+            return Ok(array1(py, &speeds(row)?).into_any());
+        }
+        let rows = crate::convert::matrix::<4>(u, "u")?;
+        let out: Vec<Vec<f64>> = rows.into_iter().map(|r| speeds(r).map(|s| s.to_vec())).collect::<PyResult<_>>()?;
+        Ok(numpy::PyArray2::from_vec2(py, &out).map_err(|e| value_error(e.to_string()))?.into_any())
     }
 
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
@@ -151,6 +176,8 @@ impl PyQuadrotor {
 pub struct PyActuation {
     /// The core value.
     pub inner: safb_core::Actuation<f64>,
+    /// Which channels the clip touched (`Saturation::of_rotors`).
+    pub saturation: safb_core::Saturation,
 }
 
 #[pymethods]
@@ -174,6 +201,13 @@ impl PyActuation {
     #[getter]
     fn saturated(&self) -> bool {
         self.inner.saturated
+    }
+    /// Which channels saturated (rotors 2, 4 make roll, 1, 3 pitch, all
+    /// thrust and yaw): a dict of `thrust`, `roll`, `pitch`, `yaw` bools, as
+    /// `Tracking.adapt(saturation=...)` takes (it takes the Actuation too).
+    #[getter]
+    fn saturation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::convert::section_dict(py, &self.saturation)
     }
 
     fn __repr__(&self) -> String {

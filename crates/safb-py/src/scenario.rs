@@ -1,33 +1,87 @@
-//! A run described (`Scenario`), the paper's nine (`PaperFigure`), and
-//! scenario files in TOML or JSON, read through the core's serde derives.
+//! A run described (`Scenario`) and the paper's nine (`PaperFigure`).
+//! Scenario files (TOML, JSON) are the core's (`Scenario::from_toml`, …).
 
 use std::path::PathBuf;
 
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use safb_core::{Estimates, PaperFigure, Params, Scenario};
-use serde_json::{Map, Value};
+use safb_core::{Disturbance, Estimates, FileError, Law, NoiseLevels, PaperFigure, PlantSpec, Scenario};
 
-use crate::convert::{array1, state, vector, Int};
+use crate::convert::{array1, section, section_dict, state, vector, Int};
 use crate::errors::{config_error, type_error, value_error, CoreResultExt};
+use crate::tracking::{reference_object, reference_spec, PyTrackingGains};
 use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint, PyState};
+
+/// The keywords of `Scenario(...)` and `Scenario.replace(...)`.
+const FIELDS: &str = "params, gains, initial_state, setpoint, initial_estimates, duration, dt, controller, \
+                      tracking_gains, reference, plant, disturbance, noise";
 
 /// Everything a closed-loop run needs: parameters (with the rotor limit
 /// `params.max_rotor_speed`), gains, initial state, set-points, initial
-/// estimates (None: the true values of `params`), duration [s] and dt [s].
+/// estimates (None: the true values of `params`), duration [s] and dt [s];
+/// the law (`controller`), its tracking gains and reference, the true
+/// vehicle (`plant`), a disturbance and measurement noise.
 /// Validated on construction.
 #[pyclass(name = "Scenario", module = "safb", frozen, eq, from_py_object)]
 #[derive(Clone, PartialEq)]
 pub struct PyScenario {
-    /// Validated: `closed_loop()` succeeds.
+    /// Validated: `simulation()` succeeds.
     pub inner: Scenario<f64>,
 }
 
+/// A `FileError` of the core as `safb.SafbError`.
+fn file_error(e: FileError) -> PyErr {
+    config_error(e.0)
+}
+
+/// `"paper"` or `"tracking"`.
+fn law(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
+    let name: String =
+        obj.extract().map_err(|_| type_error("controller must be a str: \"paper\" or \"tracking\""))?;
+    match name.as_str() {
+        "paper" => Ok(Law::Paper),
+        "tracking" => Ok(Law::Tracking),
+        _ => Err(value_error(format!("controller is {name:?}: it must be \"paper\" or \"tracking\""))),
+    }
+}
+
+/// Sets the field `name` of `s` from a Python value (None: the default for
+/// the optional sections).
+fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+    let d = Scenario::<f64>::default();
+    let none = value.is_none();
+    match name {
+        "params" => s.params = if none { d.params } else { value.extract::<PyParams>()?.inner },
+        "gains" => s.gains = if none { d.gains } else { value.extract::<PyGains>()?.inner },
+        "initial_state" => s.initial_state = if none { d.initial_state } else { state(value, "initial_state")? },
+        "setpoint" => s.setpoint = if none { d.setpoint } else { value.extract::<PySetpoint>()?.inner },
+        "initial_estimates" => {
+            s.initial_estimates =
+                if none { None } else { Some(Estimates { phi: vector::<10>(value, "initial_estimates")? }) }
+        }
+        "duration" => s.duration = value.extract()?,
+        "dt" => s.dt = value.extract()?,
+        "controller" => s.controller.law = law(value)?,
+        "tracking_gains" => {
+            s.controller.tracking = if none { d.controller.tracking } else { PyTrackingGains::from_any(value)? }
+        }
+        "reference" => s.reference = if none { d.reference } else { reference_spec(value)? },
+        "plant" => s.plant = if none { PlantSpec::default() } else { section(value, &PlantSpec::default(), "plant")? },
+        "disturbance" => {
+            s.disturbance =
+                if none { Disturbance::default() } else { section(value, &Disturbance::default(), "disturbance")? }
+        }
+        "noise" => s.noise = if none { NoiseLevels::default() } else { section(value, &NoiseLevels::default(), "noise")? },
+        _ => return Err(type_error(format!("Scenario has no field {name:?}; fields: {FIELDS}"))),
+    }
+    Ok(())
+}
+
 impl PyScenario {
-    /// Validates (the whole closed loop is built once) and wraps.
+    /// Validates (the whole closed loop of its law is built once) and wraps.
     pub fn new_checked(inner: Scenario<f64>) -> PyResult<Self> {
-        inner.closed_loop().py()?;
+        inner.simulation().py()?;
         Ok(Self { inner })
     }
 
@@ -49,32 +103,48 @@ impl PyScenario {
         initial_estimates = None,
         duration = 10.0,
         dt = 1e-3,
+        controller = None,
+        tracking_gains = None,
+        reference = None,
+        plant = None,
+        disturbance = None,
+        noise = None,
     ))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
-        params: Option<PyParams>,
-        gains: Option<PyGains>,
+        params: Option<&Bound<'_, PyAny>>,
+        gains: Option<&Bound<'_, PyAny>>,
         initial_state: Option<&Bound<'_, PyAny>>,
-        setpoint: Option<PySetpoint>,
+        setpoint: Option<&Bound<'_, PyAny>>,
         initial_estimates: Option<&Bound<'_, PyAny>>,
         duration: f64,
         dt: f64,
+        controller: Option<&Bound<'_, PyAny>>,
+        tracking_gains: Option<&Bound<'_, PyAny>>,
+        reference: Option<&Bound<'_, PyAny>>,
+        plant: Option<&Bound<'_, PyAny>>,
+        disturbance: Option<&Bound<'_, PyAny>>,
+        noise: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let d = Scenario::<f64>::default();
-        Self::new_checked(Scenario {
-            params: params.map_or(d.params, |p| p.inner),
-            gains: gains.map_or(d.gains, |g| g.inner),
-            initial_state: match initial_state {
-                Some(x) => state(x, "initial_state")?,
-                None => d.initial_state,
-            },
-            setpoint: setpoint.map_or(d.setpoint, |s| s.inner),
-            initial_estimates: match initial_estimates {
-                Some(e) => Some(Estimates { phi: vector::<10>(e, "initial_estimates")? }),
-                None => None,
-            },
-            duration,
-            dt,
-        })
+        let mut s = Scenario::<f64> { duration, dt, ..Scenario::default() };
+        for (name, value) in [
+            ("params", params),
+            ("gains", gains),
+            ("initial_state", initial_state),
+            ("setpoint", setpoint),
+            ("initial_estimates", initial_estimates),
+            ("controller", controller),
+            ("tracking_gains", tracking_gains),
+            ("reference", reference),
+            ("plant", plant),
+            ("disturbance", disturbance),
+            ("noise", noise),
+        ] {
+            if let Some(v) = value {
+                apply(&mut s, name, v)?;
+            }
+        }
+        Self::new_checked(s)
     }
 
     /// The scenario of the paper's figure 2…10 (MODEL.md §5).
@@ -88,83 +158,62 @@ impl PyScenario {
             .ok_or_else(|| value_error(format!("the paper has figures 2 to 10, not {figure}")))
     }
 
-    /// A scenario from TOML text (unknown keys are refused, every key optional).
+    /// A scenario from TOML text (unknown keys are refused by dotted path, every key optional).
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
-        Self::new_checked(from_toml(text).map_err(config_error)?)
+        Scenario::from_toml(text).map(|inner| Self { inner }).map_err(file_error)
     }
 
-    /// A scenario from JSON text (unknown keys are refused, every key optional).
+    /// A scenario from JSON text (unknown keys are refused by dotted path, every key optional).
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
-        Self::new_checked(from_json(text).map_err(config_error)?)
+        Scenario::from_json(text).map(|inner| Self { inner }).map_err(file_error)
     }
 
-    /// A scenario from a `.toml` or `.json` file.
+    /// A scenario from a `.toml` or `.json` file (`OSError` when it cannot be read).
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        let text = std::fs::read_to_string(&path)
+        std::fs::metadata(&path)
             .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", path.display())))?;
-        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-        let parsed = match ext.as_deref() {
-            Some("toml") => from_toml(&text),
-            Some("json") => from_json(&text),
-            _ => return Err(value_error(format!("{}: a scenario file must end in .toml or .json", path.display()))),
-        };
-        let scenario = parsed.map_err(|e| config_error(format!("{}: {e}", path.display())))?;
-        scenario.closed_loop().map_err(|e| config_error(format!("{}: {e}", path.display())))?;
-        Ok(Self { inner: scenario })
+        Scenario::load(&path).map(|inner| Self { inner }).map_err(file_error)
     }
 
     /// The scenario as TOML text (`Scenario.from_toml` reads it back).
     fn to_toml(&self) -> PyResult<String> {
-        toml::to_string(&self.inner).map_err(|e| value_error(e.to_string()))
+        self.inner.to_toml().map_err(|e| value_error(e.0))
     }
 
     /// The scenario as JSON text (`Scenario.from_json` reads it back).
     fn to_json(&self) -> PyResult<String> {
-        serde_json::to_string_pretty(&self.inner).map_err(|e| value_error(e.to_string()))
+        self.inner.to_json().map_err(|e| value_error(e.0))
     }
 
     /// A copy with the given fields replaced (same keywords as the constructor).
     #[pyo3(signature = (**changes))]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut s = self.inner;
+        let mut s = self.inner.clone();
         if let Some(changes) = changes {
             for (key, value) in changes.iter() {
                 let name: String = key.extract()?;
-                match name.as_str() {
-                    "params" => s.params = value.extract::<PyParams>()?.inner,
-                    "gains" => s.gains = value.extract::<PyGains>()?.inner,
-                    "initial_state" => s.initial_state = state(&value, "initial_state")?,
-                    "setpoint" => s.setpoint = value.extract::<PySetpoint>()?.inner,
-                    "initial_estimates" => {
-                        s.initial_estimates = if value.is_none() {
-                            None
-                        } else {
-                            Some(Estimates { phi: vector::<10>(&value, "initial_estimates")? })
-                        }
-                    }
-                    "duration" => s.duration = value.extract()?,
-                    "dt" => s.dt = value.extract()?,
-                    _ => {
-                        return Err(type_error(format!(
-                            "Scenario has no field {name:?}; fields: params, gains, initial_state, setpoint, \
-                             initial_estimates, duration, dt"
-                        )))
-                    }
-                }
+                apply(&mut s, &name, &value)?;
             }
         }
         Self::new_checked(s)
     }
 
-    /// The plant's parameters (`params.max_rotor_speed` is the rotor limit).
+    /// The nominal parameters: what the controller believes, and the plant
+    /// unless `plant` overrides (`params.max_rotor_speed` is the rotor limit).
     #[getter]
     fn params(&self) -> PyParams {
         PyParams { inner: self.inner.params }
     }
-    /// The controller's gains.
+    /// The true vehicle's parameters: `params` with `plant` laid over (its
+    /// `max_rotor_speed` is the limit the rotors really have).
+    #[getter]
+    fn plant_params(&self) -> PyResult<PyParams> {
+        Ok(PyParams { inner: self.inner.plant.params(&self.inner.params).py()? })
+    }
+    /// The paper law's gains.
     #[getter]
     fn gains(&self) -> PyGains {
         PyGains { inner: self.inner.gains }
@@ -174,7 +223,7 @@ impl PyScenario {
     fn initial_state(&self) -> PyState {
         PyState { inner: self.inner.initial_state }
     }
-    /// The constant set-points.
+    /// The paper law's constant set-points.
     #[getter]
     fn setpoint(&self) -> PySetpoint {
         PySetpoint { inner: self.inner.setpoint }
@@ -194,6 +243,36 @@ impl PyScenario {
     fn dt(&self) -> f64 {
         self.inner.dt
     }
+    /// The law: "paper" or "tracking".
+    #[getter]
+    fn controller(&self) -> &'static str {
+        self.inner.controller.law.name()
+    }
+    /// The tracking law's gains.
+    #[getter]
+    fn tracking_gains(&self) -> PyTrackingGains {
+        PyTrackingGains { inner: self.inner.controller.tracking }
+    }
+    /// What the tracking law follows, as a `safb.reference` object.
+    #[getter]
+    fn reference<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        reference_object(py, &self.inner.reference)
+    }
+    /// The true vehicle where it differs from `params` (a dict; None: as nominal).
+    #[getter]
+    fn plant<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.plant)
+    }
+    /// The external force and torque (a dict).
+    #[getter]
+    fn disturbance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.disturbance)
+    }
+    /// The measurement noise (a dict).
+    #[getter]
+    fn noise<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.noise)
+    }
     /// N = round(T/dt), the number of ticks; a run records N + 1 rows.
     #[getter]
     #[pyo3(name = "steps")]
@@ -210,13 +289,21 @@ impl PyScenario {
         d.set_item("initial_estimates", self.inner.initial_estimates.map(|e| e.phi.to_vec()))?;
         d.set_item("duration", self.inner.duration)?;
         d.set_item("dt", self.inner.dt)?;
+        d.set_item("controller", self.controller())?;
+        d.set_item("tracking_gains", self.tracking_gains())?;
+        d.set_item("reference", self.reference(py)?)?;
+        d.set_item("plant", self.plant(py)?)?;
+        d.set_item("disturbance", self.disturbance(py)?)?;
+        d.set_item("noise", self.noise(py)?)?;
         Ok((PyTuple::empty(py), d))
     }
 
-    fn __repr__(&self) -> String {
+    /// The constructor call; the sections beyond the paper's only when they differ from the default.
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let s = &self.inner;
-        format!(
-            "Scenario(params={}, gains={}, initial_state={}, setpoint={}, initial_estimates={}, duration={}, dt={})",
+        let d = Scenario::<f64>::default();
+        let mut text = format!(
+            "Scenario(params={}, gains={}, initial_state={}, setpoint={}, initial_estimates={}, duration={}, dt={}",
             self.params().__repr__(),
             self.gains().__repr__(),
             self.initial_state().__repr__(),
@@ -224,127 +311,27 @@ impl PyScenario {
             s.initial_estimates.map_or("None".into(), |e| py_list(&e.phi)),
             py_float(s.duration),
             py_float(s.dt)
-        )
-    }
-}
-
-// --------------------------------------------------------------------------------------------
-// Configuration files
-
-/// Parses TOML into a scenario.
-pub fn from_toml(text: &str) -> Result<Scenario<f64>, String> {
-    let table: toml::Table = toml::from_str(text).map_err(|e| format!("invalid TOML: {e}"))?;
-    for (key, value) in &table {
-        non_finite_float(value, key)?;
-    }
-    let value = serde_json::to_value(&table).map_err(|e| format!("invalid TOML: {e}"))?;
-    from_value(value)
-}
-
-/// TOML can spell `nan` and `inf`, JSON (the intermediate form) cannot:
-/// refuse them here, by path.
-fn non_finite_float(value: &toml::Value, path: &str) -> Result<(), String> {
-    match value {
-        toml::Value::Float(f) if !f.is_finite() => Err(format!("`{path}` is {f}: every value must be finite")),
-        toml::Value::Array(items) => {
-            items.iter().enumerate().try_for_each(|(i, v)| non_finite_float(v, &format!("{path}[{i}]")))
+        );
+        if s.controller.law != d.controller.law {
+            text += &format!(", controller='{}'", self.controller());
         }
-        toml::Value::Table(t) => t.iter().try_for_each(|(k, v)| non_finite_float(v, &format!("{path}.{k}"))),
-        _ => Ok(()),
-    }
-}
-
-/// Parses JSON into a scenario.
-pub fn from_json(text: &str) -> Result<Scenario<f64>, String> {
-    let value: Value = serde_json::from_str(text).map_err(|e| format!("invalid JSON: {e}"))?;
-    from_value(value)
-}
-
-/// Every key of `user` that `reference` (the serialized default) lacks, as
-/// dotted paths, with the keys that were possible there.
-fn unknown_keys(user: &Map<String, Value>, reference: &Map<String, Value>, prefix: &str, out: &mut Vec<String>) {
-    for (key, value) in user {
-        let path = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
-        match reference.get(key) {
-            None => {
-                let known: Vec<&str> = reference.keys().map(String::as_str).collect();
-                out.push(format!("`{path}` (expected one of: {})", known.join(", ")));
-            }
-            Some(Value::Object(sub_ref)) => {
-                if let Value::Object(sub_user) = value {
-                    unknown_keys(sub_user, sub_ref, &path, out);
-                }
-            }
-            Some(_) => {}
+        if s.controller.tracking != d.controller.tracking {
+            text += &format!(", tracking_gains={}", self.tracking_gains().__repr__(py)?);
         }
-    }
-}
-
-/// `user` laid over `base`, table by table.
-fn merge(base: &mut Value, user: Value) {
-    match (base, user) {
-        (Value::Object(b), Value::Object(u)) => {
-            for (key, value) in u {
-                match b.get_mut(&key) {
-                    Some(slot @ Value::Object(_)) if value.is_object() => merge(slot, value),
-                    Some(slot) => *slot = value,
-                    None => {
-                        b.insert(key, value);
-                    }
-                }
-            }
+        if s.reference != d.reference {
+            text += &format!(", reference={}", self.reference(py)?.repr()?);
         }
-        (b, u) => *b = u,
-    }
-}
-
-/// A scenario from a parsed document: unknown keys refused (all of them
-/// named), missing keys filled from `Scenario::default()`, then the core's
-/// serde derive reads it; a type error is located to its section.
-fn from_value(user: Value) -> Result<Scenario<f64>, String> {
-    let Value::Object(user_map) = user else {
-        return Err("a scenario must be a table (TOML) or an object (JSON)".into());
-    };
-    let mut merged = serde_json::to_value(Scenario::<f64>::default()).map_err(|e| e.to_string())?;
-    if let Value::Object(reference) = &merged {
-        let mut unknown = Vec::new();
-        unknown_keys(&user_map, reference, "", &mut unknown);
-        if !unknown.is_empty() {
-            return Err(format!("unknown key{} {}", if unknown.len() > 1 { "s" } else { "" }, unknown.join("; ")));
+        if s.plant != d.plant {
+            text += &format!(", plant={}", self.plant(py)?.repr()?);
         }
-    }
-    merge(&mut merged, Value::Object(user_map));
-    serde_json::from_value::<Scenario<f64>>(merged.clone()).map_err(|e| {
-        let section = locate_error(&merged);
-        match section {
-            Some(s) => format!("in `{s}`: {e}"),
-            None => e.to_string(),
+        if s.disturbance != d.disturbance {
+            text += &format!(", disturbance={}", self.disturbance(py)?.repr()?);
         }
-    })
-}
-
-/// The first top-level section that does not read as its type.
-fn locate_error(merged: &Value) -> Option<&'static str> {
-    fn fails<T: serde::de::DeserializeOwned>(v: Option<&Value>) -> bool {
-        v.is_some_and(|v| serde_json::from_value::<T>(v.clone()).is_err())
-    }
-    let get = |k: &str| merged.get(k);
-    if fails::<Params<f64>>(get("params")) {
-        Some("params")
-    } else if fails::<safb_core::Gains<f64>>(get("gains")) {
-        Some("gains")
-    } else if fails::<safb_core::State<f64>>(get("initial_state")) {
-        Some("initial_state")
-    } else if fails::<safb_core::Setpoint<f64>>(get("setpoint")) {
-        Some("setpoint")
-    } else if fails::<Option<Estimates<f64>>>(get("initial_estimates")) {
-        Some("initial_estimates")
-    } else if fails::<f64>(get("duration")) {
-        Some("duration")
-    } else if fails::<f64>(get("dt")) {
-        Some("dt")
-    } else {
-        None
+        if s.noise != d.noise {
+            text += &format!(", noise={}", self.noise(py)?.repr()?);
+        }
+        text.push(')');
+        Ok(text)
     }
 }
 

@@ -14,17 +14,49 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntyped
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
-use safb_core::{Error, Scenario, State, Tick};
+use safb_core::{AnyController, AnyEstimates, ClosedLoop, Controller, Error, Scenario, State, Tick};
 
 use crate::convert::{matrix, Int};
 use crate::errors::{config_error, core_error, type_error, value_error};
 use crate::scenario::PyScenario;
 use crate::types::{py_float, py_list, PyParams, PyState};
 
-/// Widths of a row's blocks.
+/// Widths of a row's blocks (the estimates' is the controller's).
 const NX: usize = 12;
 const NU: usize = 4;
-const NE: usize = 10;
+/// The reference position's.
+const NR: usize = 3;
+
+/// The paper law's estimate names (a result's default).
+const PAPER_NAMES: [&str; 10] = ["phi1", "phi2", "phi3", "phi4", "phi5", "phi6", "phi7", "phi8", "phi9", "phi10"];
+
+/// What a run records besides x, u: the estimates' names (their width)
+/// and whether the law tracks a reference (then `reference` is recorded).
+#[derive(Clone)]
+struct Columns {
+    names: Vec<String>,
+    reference: bool,
+}
+
+impl Columns {
+    fn of(sim: &ClosedLoop<f64, AnyController<f64>>) -> Self {
+        let c = sim.controller();
+        Self {
+            names: c.estimate_names().iter().map(|n| n.to_string()).collect(),
+            reference: c.reference_position(0.0).is_some(),
+        }
+    }
+    fn ne(&self) -> usize {
+        self.names.len()
+    }
+    fn nr(&self) -> usize {
+        if self.reference {
+            NR
+        } else {
+            0
+        }
+    }
+}
 
 /// Which ticks a run records.
 #[derive(Clone, Copy)]
@@ -68,6 +100,7 @@ struct Buffers {
     x: Vec<f64>,
     u: Vec<f64>,
     estimates: Vec<f64>,
+    reference: Vec<f64>,
     omega_r: Vec<f64>,
     saturated: Vec<bool>,
 }
@@ -75,14 +108,15 @@ struct Buffers {
 impl Buffers {
     /// `t` of `rows` rows (shared by a batch) and the rest of `runs × rows`,
     /// or `MemoryError` (never an abort).
-    fn zeroed(runs: usize, rows: usize) -> PyResult<Self> {
+    fn zeroed(runs: usize, rows: usize, columns: &Columns) -> PyResult<Self> {
+        let (ne, nr) = (columns.ne(), columns.nr());
         let too_big = || {
             pyo3::exceptions::PyMemoryError::new_err(
                 "the recording does not fit in memory: record fewer ticks (every=...) or fewer runs",
             )
         };
         let n = runs.checked_mul(rows).ok_or_else(too_big)?;
-        let f64s = n.checked_mul(NX + NU + NE + 1).and_then(|v| v.checked_add(rows)).ok_or_else(too_big)?;
+        let f64s = n.checked_mul(NX + NU + ne + nr + 1).and_then(|v| v.checked_add(rows)).ok_or_else(too_big)?;
         let bytes = f64s.checked_mul(size_of::<f64>()).and_then(|b| b.checked_add(n)).ok_or_else(too_big)?;
         // `vec!` aborts when an allocation fails, so first ask fallibly for the
         // whole recording at once (not touched, given back at once). Under
@@ -98,7 +132,8 @@ impl Buffers {
             t: vec![0.0; rows],
             x: vec![0.0; n * NX],
             u: vec![0.0; n * NU],
-            estimates: vec![0.0; n * NE],
+            estimates: vec![0.0; n * ne],
+            reference: vec![0.0; n * nr],
             omega_r: vec![0.0; n],
             saturated: vec![false; n],
         })
@@ -116,24 +151,29 @@ struct SliceSink<'a> {
     x: std::slice::ChunksExactMut<'a, f64>,
     u: std::slice::ChunksExactMut<'a, f64>,
     estimates: std::slice::ChunksExactMut<'a, f64>,
+    reference: std::slice::ChunksExactMut<'a, f64>,
     omega_r: std::slice::IterMut<'a, f64>,
     saturated: std::slice::IterMut<'a, bool>,
 }
 
 impl<'a> SliceSink<'a> {
+    #[allow(clippy::too_many_arguments)]
     fn new(
         t: &'a mut [f64],
         x: &'a mut [f64],
         u: &'a mut [f64],
         estimates: &'a mut [f64],
+        reference: &'a mut [f64],
         omega_r: &'a mut [f64],
         saturated: &'a mut [bool],
+        columns: &Columns,
     ) -> Self {
         Self {
             t: t.iter_mut(),
             x: x.chunks_exact_mut(NX),
             u: u.chunks_exact_mut(NU),
-            estimates: estimates.chunks_exact_mut(NE),
+            estimates: estimates.chunks_exact_mut(columns.ne().max(1)),
+            reference: reference.chunks_exact_mut(NR),
             omega_r: omega_r.iter_mut(),
             saturated: saturated.iter_mut(),
         }
@@ -141,7 +181,7 @@ impl<'a> SliceSink<'a> {
 
     /// Records one row (the slices have exactly one row per recorded tick).
     #[inline]
-    fn push(&mut self, tick: &Tick<f64>) {
+    fn push(&mut self, tick: &Tick<f64, AnyEstimates<f64>>) {
         if let Some(t) = self.t.next() {
             *t = tick.time;
         }
@@ -152,7 +192,10 @@ impl<'a> SliceSink<'a> {
             u.copy_from_slice(&tick.input.to_array());
         }
         if let Some(e) = self.estimates.next() {
-            e.copy_from_slice(&tick.estimates.phi);
+            e.iter_mut().zip(tick.estimates.as_ref()).for_each(|(d, s)| *d = *s);
+        }
+        if let (Some(r), Some(p)) = (self.reference.next(), tick.reference) {
+            r.copy_from_slice(p.as_slice());
         }
         if let Some(w) = self.omega_r.next() {
             *w = tick.omega_r;
@@ -181,13 +224,16 @@ impl RunError {
     }
 }
 
-/// Runs one scenario, writing the recorded rows into `sink`. `simulate` and
-/// `simulate_batch` share this one (non-generic) function, so the core's
-/// `ClosedLoop::run` and `tick` are instantiated once in the extension and
-/// LLVM inlines the whole tick into this loop, as in the core's benches.
-fn record_run(scenario: &Scenario<f64>, layout: Layout, sink: &mut SliceSink<'_>) -> Result<(), RunError> {
-    let dt = scenario.dt;
-    let mut sim = scenario.closed_loop().map_err(|error| RunError { error, tick: 0, dt })?;
+/// Runs one scenario's closed loop (`Scenario::simulation`, any law),
+/// writing the recorded rows into `sink`. `simulate` and `simulate_batch`
+/// share this one (non-generic) function, so the core's `ClosedLoop::run`
+/// and `tick` are instantiated once in the extension.
+fn record_run(
+    mut sim: ClosedLoop<f64, AnyController<f64>>,
+    layout: Layout,
+    sink: &mut SliceSink<'_>,
+) -> Result<(), RunError> {
+    let dt = sim.controller().dt();
     let mut next_tick = 0usize;
     sim.run(layout.steps, |tick| {
         next_tick = tick.k + 1;
@@ -201,27 +247,41 @@ fn record_run(scenario: &Scenario<f64>, layout: Layout, sink: &mut SliceSink<'_>
 // --------------------------------------------------------------------------------------------
 // simulate
 
+/// A scenario's closed loop, any law (validated when the scenario was built).
+fn closed_loop(scenario: &Scenario<f64>) -> PyResult<ClosedLoop<f64, AnyController<f64>>> {
+    scenario.simulation().map_err(core_error)
+}
+
+/// An (R, W) block as a new array.
+fn block2(py: Python<'_>, rows: usize, width: usize, values: Vec<f64>) -> PyResult<Py<PyArray2<f64>>> {
+    Ok(Array2::from_shape_vec((rows, width), values).map_err(shape_error)?.into_pyarray(py).unbind())
+}
+
 /// Runs a scenario in Rust (GIL released) and returns its recorded rows.
 #[pyfunction]
 #[pyo3(signature = (scenario, *, every = Int::Fits(1)), text_signature = "(scenario, *, every=1)")]
 pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: Int) -> PyResult<PySimulationResult> {
-    let scenario = scenario.inner;
-    let layout = Layout::new(scenario.steps().map_err(core_error)?, &every)?;
+    let layout = Layout::new(scenario.inner.steps().map_err(core_error)?, &every)?;
+    let sim = closed_loop(&scenario.inner)?;
+    let columns = Columns::of(&sim);
     let r = layout.rows;
-    let mut b = Buffers::zeroed(1, r)?;
+    let mut b = Buffers::zeroed(1, r, &columns)?;
     {
-        let Buffers { t, x, u, estimates, omega_r, saturated } = &mut b;
-        let mut sink = SliceSink::new(t, x, u, estimates, omega_r, saturated);
-        py.detach(|| record_run(&scenario, layout, &mut sink)).map_err(|e| core_error_message(&e))?;
+        let Buffers { t, x, u, estimates, reference, omega_r, saturated } = &mut b;
+        let mut sink = SliceSink::new(t, x, u, estimates, reference, omega_r, saturated, &columns);
+        py.detach(|| record_run(sim, layout, &mut sink)).map_err(|e| core_error_message(&e))?;
     }
+    let reference = if columns.reference { Some(block2(py, r, NR, b.reference)?) } else { None };
     Ok(PySimulationResult {
         t: b.t.into_pyarray(py).unbind(),
         k: layout.ticks().into_pyarray(py).unbind(),
-        x: Array2::from_shape_vec((r, NX), b.x).map_err(shape_error)?.into_pyarray(py).unbind(),
-        u: Array2::from_shape_vec((r, NU), b.u).map_err(shape_error)?.into_pyarray(py).unbind(),
-        estimates: Array2::from_shape_vec((r, NE), b.estimates).map_err(shape_error)?.into_pyarray(py).unbind(),
+        x: block2(py, r, NX, b.x)?,
+        u: block2(py, r, NU, b.u)?,
+        estimates: block2(py, r, columns.ne(), b.estimates)?,
         omega_r: b.omega_r.into_pyarray(py).unbind(),
         saturated: b.saturated.into_pyarray(py).unbind(),
+        estimate_names: columns.names,
+        reference,
     })
 }
 
@@ -233,6 +293,8 @@ fn core_error_message(e: &RunError) -> PyErr {
 // simulate_batch
 
 /// Runs M scenarios in parallel in Rust (GIL released) and stacks them.
+/// The runs must share dt, duration and the law (a batch of one law has
+/// one estimate width); mixing laws is refused.
 #[pyfunction]
 #[pyo3(
     signature = (scenarios, *, initial_states = None, params = None, every = Int::Fits(1), threads = None),
@@ -250,8 +312,10 @@ pub fn simulate_batch(
     let first = runs.first().ok_or_else(|| value_error("simulate_batch needs at least one run"))?;
     let steps = first.steps().map_err(core_error)?;
     let dt = first.dt;
+    let law = first.controller.law;
+    let mut sims = Vec::with_capacity(runs.len());
     for (i, s) in runs.iter().enumerate() {
-        s.closed_loop().map_err(|e| config_error(format!("run {i}: {e}")))?;
+        sims.push(s.simulation().map_err(|e| config_error(format!("run {i}: {e}")))?);
         if s.steps().map_err(core_error)? != steps || s.dt != dt {
             return Err(value_error(format!(
                 "run {i} has dt = {} and {} ticks, run 0 has dt = {} and {steps}: runs must share dt and duration to stack",
@@ -260,7 +324,16 @@ pub fn simulate_batch(
                 py_float(dt)
             )));
         }
+        if s.controller.law != law {
+            return Err(value_error(format!(
+                "run {i} flies the {} law, run 0 the {} law: a batch stacks runs of one law \
+                 (their estimates differ in number); run them in two batches",
+                s.controller.law.name(),
+                law.name()
+            )));
+        }
     }
+    let columns = sims.first().map(Columns::of).ok_or_else(|| value_error("no run"))?;
     let pool = match threads {
         None => None,
         Some(n) => {
@@ -275,20 +348,27 @@ pub fn simulate_batch(
     };
     let layout = Layout::new(steps, &every)?;
     let (m, r) = (runs.len(), layout.rows);
-    let mut b = Buffers::zeroed(m, r)?;
+    let (ne, nr) = (columns.ne(), columns.nr());
+    let mut b = Buffers::zeroed(m, r, &columns)?;
     let outcome = {
-        let Buffers { t, x, u, estimates, omega_r, saturated } = &mut b;
+        let Buffers { t, x, u, estimates, reference, omega_r, saturated } = &mut b;
         // One sink per run over its rows of the (M, R, ·) blocks; `t` is
-        // shared, so only run 0 writes it.
+        // shared, so only run 0 writes it. Without a reference the
+        // reference block is empty: each run gets an empty slice.
         let mut t0 = Some(t.as_mut_slice());
-        let sinks: Vec<(&Scenario<f64>, SliceSink<'_>)> = runs
-            .iter()
+        let mut refs: Vec<&mut [f64]> =
+            if nr > 0 { reference.chunks_exact_mut(r * nr).collect() } else { (0..m).map(|_| Default::default()).collect() };
+        let sinks: Vec<(ClosedLoop<f64, AnyController<f64>>, SliceSink<'_>)> = sims
+            .into_iter()
             .zip(x.chunks_exact_mut(r * NX))
             .zip(u.chunks_exact_mut(r * NU))
-            .zip(estimates.chunks_exact_mut(r * NE))
+            .zip(estimates.chunks_exact_mut(r * ne))
+            .zip(refs.drain(..))
             .zip(omega_r.chunks_exact_mut(r))
             .zip(saturated.chunks_exact_mut(r))
-            .map(|(((((s, x), u), e), w), sat)| (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, w, sat)))
+            .map(|((((((s, x), u), e), rf), w), sat)| {
+                (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, rf, w, sat, &columns))
+            })
             .collect();
         let work = move || {
             let results: Vec<Result<(), RunError>> =
@@ -303,26 +383,30 @@ pub fn simulate_batch(
     if let Some((i, e)) = outcome {
         return Err(crate::errors::SafbError::new_err(format!("run {i}: {}", e.message())));
     }
+    let block3 = |width: usize, values: Vec<f64>| -> PyResult<Py<PyArray3<f64>>> {
+        Ok(Array3::from_shape_vec((m, r, width), values).map_err(shape_error)?.into_pyarray(py).unbind())
+    };
+    let reference = if columns.reference { Some(block3(NR, b.reference)?) } else { None };
     Ok(PyBatchResult {
         t: b.t.into_pyarray(py).unbind(),
         k: layout.ticks().into_pyarray(py).unbind(),
-        x: Array3::from_shape_vec((m, r, NX), b.x).map_err(shape_error)?.into_pyarray(py).unbind(),
-        u: Array3::from_shape_vec((m, r, NU), b.u).map_err(shape_error)?.into_pyarray(py).unbind(),
-        estimates: Array3::from_shape_vec((m, r, NE), b.estimates).map_err(shape_error)?.into_pyarray(py).unbind(),
+        x: block3(NX, b.x)?,
+        u: block3(NU, b.u)?,
+        estimates: block3(ne, b.estimates)?,
         omega_r: Array2::from_shape_vec((m, r), b.omega_r).map_err(shape_error)?.into_pyarray(py).unbind(),
         saturated: Array2::from_shape_vec((m, r), b.saturated).map_err(shape_error)?.into_pyarray(py).unbind(),
+        estimate_names: columns.names,
+        reference,
     })
 }
 
-/// The M scenarios of a batch: `scenarios` (one, broadcast, or a sequence)
-/// with per-run `initial_states` (M, 12) and/or `params` (M Params) laid over.
 fn batch_scenarios(
     scenarios: &Bound<'_, PyAny>,
     initial_states: Option<&Bound<'_, PyAny>>,
     params: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<Scenario<f64>>> {
     let base: Vec<Scenario<f64>> = if let Ok(s) = scenarios.cast::<PyScenario>() {
-        vec![s.get().inner]
+        vec![s.get().inner.clone()]
     } else {
         let list: Vec<PyScenario> = scenarios
             .extract()
@@ -352,7 +436,7 @@ fn batch_scenarios(
     }
     (0..m)
         .map(|i| {
-            let mut s = base.get(i).or(base.first()).copied().ok_or_else(|| value_error("no scenario"))?;
+            let mut s = base.get(i).or(base.first()).cloned().ok_or_else(|| value_error("no scenario"))?;
             if let Some(x) = states.as_ref().and_then(|v| v.get(i)) {
                 s.initial_state = State::from_paper_array(*x);
             }
@@ -364,13 +448,23 @@ fn batch_scenarios(
         .collect()
 }
 
+
 // --------------------------------------------------------------------------------------------
 // Results
 
+/// The estimate names of a result: given (a sequence of str), else the
+/// paper law's ten.
+fn names_arg(names: Option<Vec<String>>) -> Vec<String> {
+    names.unwrap_or_else(|| PAPER_NAMES.iter().map(|n| n.to_string()).collect())
+}
+
 /// One run's recorded rows as float64 arrays: `t` (R,), `k` (R,) tick
 /// indices, `x` (R, 12) in the paper's order, `u` (R, 4) the applied inputs,
-/// `estimates` (R, 10), `omega_r` (R,) and `saturated` (R,). With every
-/// tick recorded, R = N + 1 and row k is the reproduction CSV's row k.
+/// `estimates` (R, E) the controller's E estimates named by
+/// `estimate_names` (10 for the paper law, 13 for the tracking law),
+/// `reference` (R, 3) the unshaped reference position for a law that
+/// tracks one (None for the paper law), `omega_r` (R,) and `saturated`
+/// (R,). With every tick recorded, R = N + 1 and row k is the CSV's row k.
 #[pyclass(name = "SimulationResult", module = "safb", frozen)]
 pub struct PySimulationResult {
     /// t_k [s].
@@ -385,7 +479,7 @@ pub struct PySimulationResult {
     /// Ū_k = U1…U4 applied over [t_k, t_k + dt) (on the last row: what the law computes).
     #[pyo3(get)]
     u: Py<PyArray2<f64>>,
-    /// φ̂_k, the estimates U_k was computed with.
+    /// The estimates U_k was computed with, in the order of `estimate_names`.
     #[pyo3(get)]
     estimates: Py<PyArray2<f64>>,
     /// Ωr_k, applied over the previous interval [rad/s].
@@ -394,6 +488,10 @@ pub struct PySimulationResult {
     /// Whether the rotors clipped U_k.
     #[pyo3(get)]
     saturated: Py<PyArray1<bool>>,
+    estimate_names: Vec<String>,
+    /// The unshaped reference position at t_k [m] (None: the law tracks none).
+    #[pyo3(get)]
+    reference: Option<Py<PyArray2<f64>>>,
 }
 
 fn expect_shape(name: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
@@ -407,7 +505,8 @@ fn expect_shape(name: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
 #[pymethods]
 impl PySimulationResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
         k: Bound<'_, PyArray1<i64>>,
@@ -416,14 +515,20 @@ impl PySimulationResult {
         estimates: Bound<'_, PyArray2<f64>>,
         omega_r: Bound<'_, PyArray1<f64>>,
         saturated: Bound<'_, PyArray1<bool>>,
+        estimate_names: Option<Vec<String>>,
+        reference: Option<Bound<'_, PyArray2<f64>>>,
     ) -> PyResult<Self> {
         let r = t.len();
+        let names = names_arg(estimate_names);
         expect_shape("k", k.shape(), &[r])?;
         expect_shape("x", x.shape(), &[r, NX])?;
         expect_shape("u", u.shape(), &[r, NU])?;
-        expect_shape("estimates", estimates.shape(), &[r, NE])?;
+        expect_shape("estimates", estimates.shape(), &[r, names.len()])?;
         expect_shape("omega_r", omega_r.shape(), &[r])?;
         expect_shape("saturated", saturated.shape(), &[r])?;
+        if let Some(rf) = &reference {
+            expect_shape("reference", rf.shape(), &[r, NR])?;
+        }
         Ok(Self {
             t: t.unbind(),
             k: k.unbind(),
@@ -432,12 +537,21 @@ impl PySimulationResult {
             estimates: estimates.unbind(),
             omega_r: omega_r.unbind(),
             saturated: saturated.unbind(),
+            estimate_names: names,
+            reference: reference.map(Bound::unbind),
         })
     }
 
     /// The number of recorded rows.
     fn __len__(&self, py: Python<'_>) -> usize {
         self.t.bind(py).len()
+    }
+
+    /// The names of the `estimates` columns (phi1…phi10; the tracking law
+    /// adds d_phi, d_theta, d_psi).
+    #[getter]
+    fn estimate_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, &self.estimate_names)
     }
 
     /// The state of the last recorded row (the final state x_N).
@@ -451,16 +565,30 @@ impl PySimulationResult {
         Ok(PyState { inner: State::from_paper_array(a) })
     }
 
-    /// The rows in the reproduction CSV format (header
-    /// `t,x1,…,x12,U1,…,U4,phi1,…,phi10`, Rust `{:?}` floats): written to
-    /// `path`, or returned as a string when `path` is None.
+    /// The rows as CSV (Rust `{:?}` floats): `t,x1,…,x12,U1,…,U4`, then
+    /// `ref_x,ref_y,ref_z` when the law tracks a reference, then the
+    /// estimates by name (for the paper law exactly the reproduction CSV,
+    /// `safb_core::CSV_HEADER`). Written to `path`, or returned as a
+    /// string when `path` is None.
     #[pyo3(signature = (path = None))]
     fn to_csv(&self, py: Python<'_>, path: Option<PathBuf>) -> PyResult<Option<String>> {
-        let t = self.t.bind(py).try_readonly().map_err(|e| value_error(e.to_string()))?;
-        let x = self.x.bind(py).try_readonly().map_err(|e| value_error(e.to_string()))?;
-        let u = self.u.bind(py).try_readonly().map_err(|e| value_error(e.to_string()))?;
-        let e = self.estimates.bind(py).try_readonly().map_err(|e| value_error(e.to_string()))?;
-        let text = csv(t.as_array(), x.as_array(), u.as_array(), e.as_array());
+        let ro = |e: numpy::BorrowError| value_error(e.to_string());
+        let t = self.t.bind(py).try_readonly().map_err(ro)?;
+        let x = self.x.bind(py).try_readonly().map_err(ro)?;
+        let u = self.u.bind(py).try_readonly().map_err(ro)?;
+        let e = self.estimates.bind(py).try_readonly().map_err(ro)?;
+        let rf = match &self.reference {
+            Some(r) => Some(r.bind(py).try_readonly().map_err(ro)?),
+            None => None,
+        };
+        let text = csv(
+            t.as_array(),
+            x.as_array(),
+            u.as_array(),
+            rf.as_ref().map(|r| r.as_array()),
+            e.as_array(),
+            &self.estimate_names,
+        );
         match path {
             None => Ok(Some(text)),
             Some(p) => {
@@ -482,6 +610,8 @@ impl PySimulationResult {
         d.set_item("estimates", &self.estimates)?;
         d.set_item("omega_r", &self.omega_r)?;
         d.set_item("saturated", &self.saturated)?;
+        d.set_item("estimate_names", self.estimate_names.clone())?;
+        d.set_item("reference", &self.reference)?;
         Ok((PyTuple::empty(py), d))
     }
 
@@ -495,26 +625,53 @@ impl PySimulationResult {
         let final_attitude = self.final_state(py).map(|s| py_list(s.inner.attitude.as_slice())).unwrap_or_default();
         let clipped =
             self.saturated.bind(py).try_readonly().map(|s| s.as_array().iter().filter(|&&v| v).count()).unwrap_or(0);
+        let ne = self.estimate_names.len();
+        let reference = if self.reference.is_some() { format!(", reference: ({r}, 3)") } else { String::new() };
         format!(
-            "SimulationResult(rows={r}, t={span}, x: ({r}, 12), u: ({r}, 4), estimates: ({r}, 10), \
+            "SimulationResult(rows={r}, t={span}, x: ({r}, 12), u: ({r}, 4), estimates: ({r}, {ne}){reference}, \
              final attitude={final_attitude}, saturated rows={clipped})"
         )
     }
 }
 
-/// The CSV text of a run's rows, in the core's format ([`safb_core::CSV_HEADER`]).
-fn csv(t: ArrayView1<'_, f64>, x: ArrayView2<'_, f64>, u: ArrayView2<'_, f64>, e: ArrayView2<'_, f64>) -> String {
-    let mut s = String::with_capacity((t.len() + 1) * 27 * 22);
-    s.push_str(safb_core::CSV_HEADER);
+/// The CSV text of a run's rows: the core's row format
+/// ([`safb_core::write_csv_row`]); the header `t,x1…x12,U1…U4`, the
+/// reference's columns if any, then the estimates' names.
+fn csv(
+    t: ArrayView1<'_, f64>,
+    x: ArrayView2<'_, f64>,
+    u: ArrayView2<'_, f64>,
+    reference: Option<ArrayView2<'_, f64>>,
+    e: ArrayView2<'_, f64>,
+    names: &[String],
+) -> String {
+    let nr = if reference.is_some() { NR } else { 0 };
+    let mut s = String::with_capacity((t.len() + 1) * (1 + NX + NU + nr + names.len()) * 22);
+    s.push('t');
+    (1..=NX).for_each(|i| s.push_str(&format!(",x{i}")));
+    (1..=NU).for_each(|i| s.push_str(&format!(",U{i}")));
+    if reference.is_some() {
+        s.push_str(",ref_x,ref_y,ref_z");
+    }
+    names.iter().for_each(|n| {
+        s.push(',');
+        s.push_str(n);
+    });
     s.push('\n');
+    let empty = Array2::<f64>::zeros((0, 0));
+    let rf = reference.unwrap_or_else(|| empty.view());
+    let mut rf_rows = rf.rows().into_iter();
     for (((t, x), u), e) in t.iter().zip(x.rows()).zip(u.rows()).zip(e.rows()) {
-        let _ = safb_core::write_csv_row(&mut s, *t, x.iter().chain(u.iter()).chain(e.iter()).copied());
+        let r = if nr > 0 { rf_rows.next() } else { None };
+        let values = x.iter().chain(u.iter()).chain(r.into_iter().flatten()).chain(e.iter()).copied();
+        let _ = safb_core::write_csv_row(&mut s, *t, values);
     }
     s
 }
 
-/// M runs stacked: `t` (R,) and `k` (R,) shared, `x` (M, R, 12), `u` (M, R, 4),
-/// `estimates` (M, R, 10), `omega_r` (M, R), `saturated` (M, R).
+/// M runs of one law stacked: `t` (R,) and `k` (R,) shared, `x` (M, R, 12),
+/// `u` (M, R, 4), `estimates` (M, R, E) named by `estimate_names`,
+/// `reference` (M, R, 3) or None, `omega_r` (M, R), `saturated` (M, R).
 /// `batch[i]` is run i as a `SimulationResult`.
 #[pyclass(name = "BatchResult", module = "safb", frozen)]
 pub struct PyBatchResult {
@@ -530,7 +687,7 @@ pub struct PyBatchResult {
     /// Ū, (M, R, 4).
     #[pyo3(get)]
     u: Py<PyArray3<f64>>,
-    /// φ̂, (M, R, 10).
+    /// The estimates, (M, R, E).
     #[pyo3(get)]
     estimates: Py<PyArray3<f64>>,
     /// Ωr, (M, R).
@@ -539,12 +696,17 @@ pub struct PyBatchResult {
     /// Clipped, (M, R).
     #[pyo3(get)]
     saturated: Py<PyArray2<bool>>,
+    estimate_names: Vec<String>,
+    /// The reference position, (M, R, 3), or None.
+    #[pyo3(get)]
+    reference: Option<Py<PyArray3<f64>>>,
 }
 
 #[pymethods]
 impl PyBatchResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
         k: Bound<'_, PyArray1<i64>>,
@@ -553,15 +715,21 @@ impl PyBatchResult {
         estimates: Bound<'_, PyArray3<f64>>,
         omega_r: Bound<'_, PyArray2<f64>>,
         saturated: Bound<'_, PyArray2<bool>>,
+        estimate_names: Option<Vec<String>>,
+        reference: Option<Bound<'_, PyArray3<f64>>>,
     ) -> PyResult<Self> {
         let r = t.len();
         let m = x.shape().first().copied().unwrap_or(0);
+        let names = names_arg(estimate_names);
         expect_shape("k", k.shape(), &[r])?;
         expect_shape("x", x.shape(), &[m, r, NX])?;
         expect_shape("u", u.shape(), &[m, r, NU])?;
-        expect_shape("estimates", estimates.shape(), &[m, r, NE])?;
+        expect_shape("estimates", estimates.shape(), &[m, r, names.len()])?;
         expect_shape("omega_r", omega_r.shape(), &[m, r])?;
         expect_shape("saturated", saturated.shape(), &[m, r])?;
+        if let Some(rf) = &reference {
+            expect_shape("reference", rf.shape(), &[m, r, NR])?;
+        }
         Ok(Self {
             t: t.unbind(),
             k: k.unbind(),
@@ -570,12 +738,20 @@ impl PyBatchResult {
             estimates: estimates.unbind(),
             omega_r: omega_r.unbind(),
             saturated: saturated.unbind(),
+            estimate_names: names,
+            reference: reference.map(Bound::unbind),
         })
     }
 
     /// M, the number of runs.
     fn __len__(&self, py: Python<'_>) -> usize {
         self.x.bind(py).shape().first().copied().unwrap_or(0)
+    }
+
+    /// The names of the `estimates` columns.
+    #[getter]
+    fn estimate_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, &self.estimate_names)
     }
 
     /// Run `i` (negative counts from the end) as a `SimulationResult` (copies).
@@ -594,6 +770,13 @@ impl PyBatchResult {
         let s = self.saturated.bind(py).try_readonly().map_err(ro)?;
         let t = self.t.bind(py).try_readonly().map_err(ro)?;
         let k = self.k.bind(py).try_readonly().map_err(ro)?;
+        let reference = match &self.reference {
+            Some(rf) => {
+                let rf = rf.bind(py).try_readonly().map_err(ro)?;
+                Some(rf.as_array().index_axis(Axis(0), idx).to_owned().into_pyarray(py).unbind())
+            }
+            None => None,
+        };
         Ok(PySimulationResult {
             t: t.as_array().to_owned().into_pyarray(py).unbind(),
             k: k.as_array().to_owned().into_pyarray(py).unbind(),
@@ -602,6 +785,8 @@ impl PyBatchResult {
             estimates: e.as_array().index_axis(Axis(0), idx).to_owned().into_pyarray(py).unbind(),
             omega_r: w.as_array().index_axis(Axis(0), idx).to_owned().into_pyarray(py).unbind(),
             saturated: s.as_array().index_axis(Axis(0), idx).to_owned().into_pyarray(py).unbind(),
+            estimate_names: self.estimate_names.clone(),
+            reference,
         })
     }
 
@@ -614,6 +799,8 @@ impl PyBatchResult {
         d.set_item("estimates", &self.estimates)?;
         d.set_item("omega_r", &self.omega_r)?;
         d.set_item("saturated", &self.saturated)?;
+        d.set_item("estimate_names", self.estimate_names.clone())?;
+        d.set_item("reference", &self.reference)?;
         Ok((PyTuple::empty(py), d))
     }
 
@@ -621,7 +808,12 @@ impl PyBatchResult {
         let m = self.__len__(py);
         let t = self.t.bind(py);
         let r = t.len();
+        let ne = self.estimate_names.len();
         let end = r.checked_sub(1).and_then(|i| t.get_owned(i)).map_or("?".into(), py_float);
-        format!("BatchResult(runs={m}, rows={r}, t=0.0..{end} s, x: ({m}, {r}, 12), u: ({m}, {r}, 4), estimates: ({m}, {r}, 10))")
+        let reference = if self.reference.is_some() { format!(", reference: ({m}, {r}, 3)") } else { String::new() };
+        format!(
+            "BatchResult(runs={m}, rows={r}, t=0.0..{end} s, x: ({m}, {r}, 12), u: ({m}, {r}, 4), \
+             estimates: ({m}, {r}, {ne}){reference})"
+        )
     }
 }

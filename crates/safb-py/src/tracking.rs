@@ -1,0 +1,450 @@
+//! The tracking law (MODEL.md §6): `Tracking`, its `TrackingCommand` and
+//! `TrackingGains`, and the conversion of `safb.reference` objects to the
+//! core's `ReferenceSpec`.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use safb_core::{
+    AnyReference, Controller, Estimates, Params, Quadrotor, ReferenceSpec, Saturation, Tracking, TrackingCommand,
+    TrackingGains,
+};
+
+use crate::convert::{array1, check_finite, finite_scalar, finite_state, finite_vector, input, overlay, section_dict, to_json};
+use crate::errors::{type_error, value_error, CoreResultExt};
+use crate::plant::{PyActuation, PyQuadrotor};
+use crate::types::{py_float, PyParams};
+
+// --------------------------------------------------------------------------------------------
+// TrackingGains
+
+/// The tracking law's gains (MODEL.md §6.4 by default): keyword arguments
+/// named like the fields of the core's `TrackingGains` and the scenario
+/// file's `[controller.tracking]` section (`roll={"c1": 12.0, ...}`,
+/// `tilt_max=0.5`, …), every one optional. Read a field as an attribute
+/// (`gains.roll["c1"]`, `gains.tilt_max`) or all with `to_dict()`.
+#[pyclass(name = "TrackingGains", module = "safb", frozen, eq, from_py_object)]
+#[derive(Clone, PartialEq)]
+pub struct PyTrackingGains {
+    /// Validated.
+    pub inner: TrackingGains<f64>,
+}
+
+impl PyTrackingGains {
+    /// From a `TrackingGains` or a dict of its fields.
+    pub fn from_any(obj: &Bound<'_, PyAny>) -> PyResult<TrackingGains<f64>> {
+        if let Ok(g) = obj.cast::<PyTrackingGains>() {
+            return Ok(g.get().inner);
+        }
+        if obj.is_instance_of::<PyDict>() {
+            return Self::over(&TrackingGains::default(), obj);
+        }
+        Err(type_error("tracking_gains must be a TrackingGains or a dict of its fields"))
+    }
+
+    /// `fields` (a dict) laid over `base`, validated.
+    fn over(base: &TrackingGains<f64>, fields: &Bound<'_, PyAny>) -> PyResult<TrackingGains<f64>> {
+        let mut value = serde_json::to_value(base).map_err(|e| value_error(e.to_string()))?;
+        overlay(&mut value, to_json(fields, "")?, "")?;
+        let gains: TrackingGains<f64> =
+            serde_json::from_value(value).map_err(|e| type_error(format!("TrackingGains: {e}")))?;
+        gains.validate().py()?;
+        Ok(gains)
+    }
+
+    fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        Ok(section_dict(py, &self.inner)?.cast_into::<PyDict>()?)
+    }
+}
+
+#[pymethods]
+impl PyTrackingGains {
+    #[new]
+    #[pyo3(signature = (**fields))]
+    fn new(fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let base = TrackingGains::default();
+        Ok(Self { inner: match fields { Some(f) => Self::over(&base, f.as_any())?, None => base } })
+    }
+
+    /// Every field, as a dict of floats, lists and dicts (the file's layout).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.dict(py)
+    }
+
+    /// A copy with the given fields replaced (a channel's dict may be partial).
+    #[pyo3(signature = (**changes))]
+    fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Ok(Self { inner: match changes { Some(c) => Self::over(&self.inner, c.as_any())?, None => self.inner } })
+    }
+
+    fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        self.dict(py)?.get_item(name)?.ok_or_else(|| {
+            pyo3::exceptions::PyAttributeError::new_err(format!("TrackingGains has no field {name:?}"))
+        })
+    }
+
+    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        Ok((PyTuple::empty(py), self.dict(py)?))
+    }
+
+    /// `TrackingGains(...)` with the fields that differ from the default.
+    pub fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let d = PyTrackingGains { inner: TrackingGains::default() }.dict(py)?;
+        let mut parts = Vec::new();
+        for (k, v) in self.dict(py)?.iter() {
+            if !d.get_item(&k)?.is_some_and(|dv| dv.eq(&v).unwrap_or(false)) {
+                parts.push(format!("{}={}", k.str()?, v.repr()?));
+            }
+        }
+        Ok(format!("TrackingGains({})", parts.join(", ")))
+    }
+}
+
+// --------------------------------------------------------------------------------------------
+// References
+
+/// A reference (`safb.reference` object with `to_dict()`, or a dict in the
+/// file's `[reference]` layout with `kind`) as the core's `ReferenceSpec`:
+/// the kind's defaults, the given fields laid over (unknown ones refused).
+pub fn reference_spec(obj: &Bound<'_, PyAny>) -> PyResult<ReferenceSpec<f64>> {
+    let dict = if obj.is_instance_of::<PyDict>() {
+        obj.clone()
+    } else if obj.hasattr("to_dict")? {
+        obj.call_method0("to_dict")?
+    } else {
+        return Err(type_error(
+            "reference must be a safb.reference object (Setpoint, Waypoints, Circle, Figure8, Lissajous, Samples) \
+             or a dict with a 'kind'",
+        ));
+    };
+    let mut user = to_json(&dict, "reference")?;
+    let kind = match user.get("kind") {
+        None => "setpoint".to_string(),
+        Some(serde_json::Value::String(k)) => k.clone(),
+        Some(other) => return Err(type_error(format!("reference.kind must be a str, not {other}"))),
+    };
+    let default = ReferenceSpec::<f64>::default_of(&kind).ok_or_else(|| {
+        value_error(format!("reference.kind is {kind:?}: it must be one of {}", ReferenceSpec::<f64>::KINDS.join(", ")))
+    })?;
+    if let Some(map) = user.as_object_mut() {
+        map.insert("kind".into(), serde_json::Value::String(kind));
+    }
+    let mut base = serde_json::to_value(default).map_err(|e| value_error(e.to_string()))?;
+    overlay(&mut base, user, "reference")?;
+    serde_json::from_value(base).map_err(|e| type_error(format!("in `reference`: {e}")))
+}
+
+/// A `ReferenceSpec` as a `safb.reference` object.
+pub fn reference_object<'py>(py: Python<'py>, spec: &ReferenceSpec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    let d = section_dict(py, spec)?;
+    py.import("safb.reference")?.call_method1("from_dict", (d,))
+}
+
+/// Validates a reference (`safb.reference` object or dict) as the core
+/// would build it for a vehicle starting at `initial_position`; raises the
+/// core's error naming the field.
+#[pyfunction]
+#[pyo3(signature = (reference, *, initial_position = None))]
+pub fn check_reference(reference: &Bound<'_, PyAny>, initial_position: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    let p = match initial_position {
+        Some(p) => finite_vector::<3>(p, "initial_position")?,
+        None => [0.0; 3],
+    };
+    reference_spec(reference)?.build(&p.into()).py()?;
+    Ok(())
+}
+
+// --------------------------------------------------------------------------------------------
+// Tracking
+
+/// The tracking law of MODEL.md §6 on a reference: position and
+/// trajectory tracking with integral action, a boundary-layer sliding term
+/// and robust, projected adaptation of 13 estimates φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ.
+///
+/// `params` are the nominal parameters the law believes (default: the
+/// paper's Table 1; the estimates start at their true values, d̂ at 0);
+/// `gains` a `TrackingGains` (or dict); `reference` a `safb.reference`
+/// object or dict (default: hold `initial_position`); `dt` the control
+/// period [s]. Copies keep everything; pickling is refused (the law's
+/// filters and integral states are not restorable from its arguments).
+#[pyclass(name = "Tracking", module = "safb")]
+pub struct PyTracking {
+    inner: Tracking<f64, AnyReference<f64>>,
+    spec: ReferenceSpec<f64>,
+}
+
+/// The 13 true estimates from a `Params`/`Quadrotor` (d = 0) or a 13-vector.
+fn truth_arg(obj: &Bound<'_, PyAny>) -> PyResult<[f64; 13]> {
+    let phi = if let Ok(p) = obj.cast::<PyParams>() {
+        Some(Estimates::true_values(&Quadrotor::new(p.get().inner).py()?).phi)
+    } else if let Ok(q) = obj.cast::<PyQuadrotor>() {
+        Some(Estimates::true_values(&q.get().inner).phi)
+    } else {
+        None
+    };
+    let v = match phi {
+        Some(phi) => {
+            let mut v = [0.0; 13];
+            v.iter_mut().zip(phi).for_each(|(d, s)| *d = s);
+            v
+        }
+        None => finite_vector::<13>(obj, "truth")?,
+    };
+    check_finite(&v, "truth")?;
+    Ok(v)
+}
+
+/// Which channels saturated: None (none), a bool (all or none), an
+/// `Actuation` (what its clip touched) or a dict of `thrust`, `roll`,
+/// `pitch`, `yaw` bools.
+fn saturation_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Saturation> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Saturation::NONE) };
+    if let Ok(a) = obj.cast::<PyActuation>() {
+        return Ok(a.get().saturation);
+    }
+    if let Ok(all) = obj.cast::<pyo3::types::PyBool>() {
+        let b = all.is_true();
+        return Ok(Saturation { thrust: b, roll: b, pitch: b, yaw: b });
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut s = Saturation::NONE;
+        for (k, v) in d.iter() {
+            let key: String = k.extract()?;
+            let flag: bool = v.extract().map_err(|_| type_error(format!("saturation[{key:?}] must be a bool")))?;
+            match key.as_str() {
+                "thrust" => s.thrust = flag,
+                "roll" => s.roll = flag,
+                "pitch" => s.pitch = flag,
+                "yaw" => s.yaw = flag,
+                _ => {
+                    return Err(type_error(format!(
+                        "saturation has no channel {key:?}; channels: thrust, roll, pitch, yaw"
+                    )))
+                }
+            }
+        }
+        return Ok(s);
+    }
+    Err(type_error("saturation must be None, a bool, an Actuation or a dict of thrust/roll/pitch/yaw bools"))
+}
+
+#[pymethods]
+impl PyTracking {
+    #[new]
+    #[pyo3(signature = (*, params = None, gains = None, reference = None, dt = 1e-3, initial_position = None))]
+    fn new(
+        params: Option<PyParams>,
+        gains: Option<&Bound<'_, PyAny>>,
+        reference: Option<&Bound<'_, PyAny>>,
+        dt: f64,
+        initial_position: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let params = params.map_or_else(Params::paper, |p| p.inner);
+        let gains = match gains {
+            Some(g) if !g.is_none() => PyTrackingGains::from_any(g)?,
+            _ => TrackingGains::default(),
+        };
+        let spec = match reference {
+            Some(r) if !r.is_none() => reference_spec(r)?,
+            _ => ReferenceSpec::default(),
+        };
+        let p = match initial_position {
+            Some(p) => finite_vector::<3>(p, "initial_position")?,
+            None => [0.0; 3],
+        };
+        let built = spec.build(&p.into()).py()?;
+        Ok(Self { inner: Tracking::new(params, gains, built, dt).py()?, spec })
+    }
+
+    /// U_k at time `t` [s] from the (measured) state `x` and Ωr [rad/s].
+    /// Advances the law's filters and reference by one tick (not its
+    /// estimates): call it once per tick, then `adapt`.
+    #[pyo3(signature = (t, x, omega_r = 0.0))]
+    fn command(&mut self, t: f64, x: &Bound<'_, PyAny>, omega_r: f64) -> PyResult<PyTrackingCommand> {
+        let t = finite_scalar(t, "t")?;
+        let x = crate::convert::state(x, "x")?;
+        Ok(PyTrackingCommand { inner: self.inner.command(t, &x, omega_r).py()? })
+    }
+
+    /// Advances the estimates and integral states with the inputs `applied`
+    /// the plant really got (default: the command's) and which channels
+    /// saturated (`saturation`: None, a bool, an `Actuation`, or a dict of
+    /// thrust/roll/pitch/yaw bools).
+    #[pyo3(signature = (command, applied = None, saturation = None))]
+    fn adapt(
+        &mut self,
+        command: &PyTrackingCommand,
+        applied: Option<&Bound<'_, PyAny>>,
+        saturation: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let applied = match applied {
+            Some(a) if !a.is_none() => input(a, "applied")?,
+            _ => command.inner.input,
+        };
+        let saturation = saturation_arg(saturation)?;
+        self.inner.adapt(&command.inner, &applied, &saturation).py()
+    }
+
+    /// One tick without a mixer: `command` then `adapt` with U_k itself, no
+    /// saturation. Returns U1…U4.
+    #[pyo3(signature = (t, x, omega_r = 0.0))]
+    fn update<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        x: &Bound<'py, PyAny>,
+        omega_r: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let cmd = self.command(t, x, omega_r)?;
+        self.inner.adapt(&cmd.inner, &cmd.inner.input, &Saturation::NONE).py()?;
+        Ok(array1(py, &cmd.inner.input.to_array()))
+    }
+
+    /// φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ (13), a new array; assign 13 values to replace
+    /// them (clamped into their bounds).
+    #[getter]
+    fn get_estimates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.estimates())
+    }
+
+    #[setter]
+    fn set_estimates(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = finite_vector::<13>(value, "estimates")?;
+        self.inner.set_estimates(&v).py()
+    }
+
+    /// The estimates' names: phi1…phi10, d_phi, d_theta, d_psi.
+    #[getter]
+    fn estimate_names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.inner.estimate_names())
+    }
+
+    /// The projection bounds of the 13 estimates: `(lower, upper)`.
+    #[getter]
+    fn bounds<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let (lo, hi) = self.inner.bounds();
+        (array1(py, &lo), array1(py, &hi))
+    }
+
+    /// The dead zones e2₀ of roll, pitch, yaw and altitude.
+    #[getter]
+    fn dead_zones<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.dead_zones())
+    }
+
+    /// The flags and internal states after the last tick, as a dict:
+    /// `tracking_error`, `sliding_surface`, `integral` (roll, pitch, yaw,
+    /// altitude, x, y), `lyapunov_tracking`, `channels` (per roll, pitch,
+    /// yaw, altitude: `frozen`, `on_bound`, `in_dead_zone`), `tilt_limited`,
+    /// `thrust_capped`, and the summaries `frozen`, `on_bound`, `in_dead_zone`.
+    #[getter]
+    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let d = self.inner.diagnostics();
+        let dict = section_dict(py, &d)?;
+        dict.set_item("frozen", d.frozen())?;
+        dict.set_item("on_bound", d.on_bound())?;
+        dict.set_item("in_dead_zone", d.in_dead_zone())?;
+        Ok(dict)
+    }
+
+    /// The unshaped reference position at `t` [s].
+    fn reference_position<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let t = finite_scalar(t, "t")?;
+        let p = self.inner.reference_position(t).unwrap_or_default();
+        Ok(array1(py, p.as_slice()))
+    }
+
+    /// Each channel's V of MODEL.md §6.1 (roll, pitch, yaw, altitude) at
+    /// the state `x`, against the true estimates `truth` (a `Params` or
+    /// `Quadrotor`, d = 0, or 13 values).
+    #[pyo3(signature = (x, *, truth))]
+    fn lyapunov<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        truth: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = finite_state(x, "x")?;
+        Ok(array1(py, &self.inner.lyapunov(&x, &truth_arg(truth)?)))
+    }
+
+    /// The nominal parameters.
+    #[getter]
+    fn params(&self) -> PyParams {
+        PyParams { inner: *self.inner.nominal() }
+    }
+
+    /// The gains.
+    #[getter]
+    fn gains(&self) -> PyTrackingGains {
+        PyTrackingGains { inner: *self.inner.gains() }
+    }
+
+    /// The reference, as a `safb.reference` object.
+    #[getter]
+    fn reference<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        reference_object(py, &self.spec)
+    }
+
+    /// The control period dt [s].
+    #[getter]
+    fn dt(&self) -> f64 {
+        Controller::dt(&self.inner)
+    }
+
+    fn __copy__(&self) -> Self {
+        Self { inner: self.inner.clone(), spec: self.spec.clone() }
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.__copy__()
+    }
+
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(type_error("a Tracking controller cannot be pickled (its filter and integral states are not restorable); copy.deepcopy works"))
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "Tracking(params={}, gains={}, reference={}, dt={})",
+            self.params().__repr__(),
+            self.gains().__repr__(py)?,
+            self.reference(py)?.repr()?,
+            py_float(self.dt())
+        ))
+    }
+}
+
+/// One tick's command U_k of the tracking law, with what `Tracking.adapt` needs.
+#[pyclass(name = "TrackingCommand", module = "safb", frozen)]
+pub struct PyTrackingCommand {
+    inner: TrackingCommand<f64>,
+}
+
+#[pymethods]
+impl PyTrackingCommand {
+    /// U1…U4, the commanded inputs.
+    #[getter]
+    fn input<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.input.to_array())
+    }
+    /// The thrust vector was cut to the tilt cone.
+    #[getter]
+    fn tilt_limited(&self) -> bool {
+        self.inner.tilt_limited
+    }
+    /// U1 was cut to its cap.
+    #[getter]
+    fn thrust_capped(&self) -> bool {
+        self.inner.thrust_capped
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "TrackingCommand(input={}, tilt_limited={}, thrust_capped={})",
+            crate::types::py_list(&self.inner.input.to_array()),
+            if self.inner.tilt_limited { "True" } else { "False" },
+            if self.inner.thrust_capped { "True" } else { "False" }
+        )
+    }
+}
