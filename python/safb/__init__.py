@@ -11,6 +11,11 @@ Quick start::
     import safb
     result = safb.simulate(safb.Scenario.paper(2))   # φ(0) = 0.1 rad, 10 s at 1 kHz
     result.t.shape, result.x.shape                   # (10001,), (10001, 12)
+
+The tracking law (MODEL.md §6) on a reference from ``safb.reference``::
+
+    s = safb.Scenario(controller="tracking", reference=safb.reference.Figure8(), duration=20.0)
+    r = safb.simulate(s)      # r.estimates (20001, 13), r.estimate_names, r.reference (20001, 3)
 """
 
 from safb._safb import (
@@ -27,11 +32,16 @@ from safb._safb import (
     Setpoint,
     SimulationResult,
     State,
+    Tracking,
+    TrackingCommand,
+    TrackingGains,
     __version__,
     paper_figures,
+    resolve_reference,
     simulate,
     simulate_batch,
 )
+from safb import reference
 
 #: The paper's state order, x1…x12, as names.
 STATE_NAMES = ("phi", "phi_dot", "theta", "theta_dot", "psi", "psi_dot", "z", "z_dot", "x", "x_dot", "y", "y_dot")
@@ -54,8 +64,13 @@ __all__ = [
     "Setpoint",
     "SimulationResult",
     "State",
+    "Tracking",
+    "TrackingCommand",
+    "TrackingGains",
     "__version__",
     "paper_figures",
+    "reference",
+    "resolve_reference",
     "simulate",
     "simulate_batch",
 ]

@@ -8,7 +8,7 @@ roll force [N], pitch force [N], yaw moment [N·m]); estimates φ̂1…φ̂10.
 from __future__ import annotations
 
 import os
-from typing import Any, Sequence, Union, final
+from typing import Any, Mapping, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -28,8 +28,12 @@ __all__ = [
     "Setpoint",
     "SimulationResult",
     "State",
+    "Tracking",
+    "TrackingCommand",
+    "TrackingGains",
     "__version__",
     "paper_figures",
+    "resolve_reference",
     "simulate",
     "simulate_batch",
 ]
@@ -40,6 +44,8 @@ _VectorLike = Union[npt.NDArray[np.float64], Sequence[float]]
 #: A `State`, or a 12-vector in the paper's order.
 _StateLike = Union["State", _VectorLike]
 _PathLike = Union[str, "os.PathLike[str]"]
+#: A `safb.reference` object (anything with ``to_dict()``) or a ``[reference]`` dict with ``kind``.
+_ReferenceLike = Any
 
 class SafbError(ValueError):
     """A value safb refuses: a parameter outside its domain, a non-finite
@@ -187,6 +193,9 @@ class Actuation:
         """Ωr of the clipped speeds [rad/s]."""
     @property
     def saturated(self) -> bool: ...
+    @property
+    def saturation(self) -> dict[str, bool]:
+        """Which channels saturated: thrust, roll (rotors 2, 4), pitch (1, 3), yaw."""
 
 @final
 class Quadrotor:
@@ -210,6 +219,8 @@ class Quadrotor:
         """(clipped to [0, Ωmax²], whether anything was clipped)."""
     def rotor_output(self, speeds_squared: _VectorLike) -> tuple[_F64, float]:
         """(U1…U4, Ωr) produced by non-negative squared speeds."""
+    def rotor_speeds(self, u: _VectorLike | _F64 | Sequence[Sequence[float]]) -> _F64:
+        """Ω1…Ω4 [rad/s] giving U1…U4 (shape (4,) or (N, 4)): the rotor map, clipped, square-rooted."""
     def actuate(self, u: _VectorLike) -> Actuation:
         """Command → squared speeds → clip → what the plant really gets."""
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
@@ -275,7 +286,20 @@ class Scenario:
         initial_estimates: _VectorLike | None = None,
         duration: float = 10.0,
         dt: float = 1e-3,
-    ) -> Scenario: ...
+        controller: str | None = None,
+        tracking_gains: TrackingGains | Mapping[str, Any] | None = None,
+        reference: _ReferenceLike | None = None,
+        plant: Mapping[str, Any] | None = None,
+        disturbance: Mapping[str, Any] | None = None,
+        noise: Mapping[str, Any] | None = None,
+    ) -> Scenario:
+        """`controller` "paper" (default) or "tracking"; `tracking_gains` a
+        TrackingGains or dict; `reference` a safb.reference object or dict;
+        `plant` (mass, arm_length, inertia_x/y/z, rotor_inertia,
+        thrust_factor, drag_factor, thrust_to_weight > 1,
+        motor_time_constant), `disturbance` (force, torque, start_time,
+        gust) and `noise` (angle, rate, position, velocity, seed) dicts in
+        the scenario file's layout."""
     @staticmethod
     def paper(figure: int) -> Scenario:
         """The scenario of the paper's figure 2…10."""
@@ -303,6 +327,23 @@ class Scenario:
     def duration(self) -> float: ...
     @property
     def dt(self) -> float: ...
+    @property
+    def controller(self) -> str:
+        """The law: "paper" or "tracking"."""
+    @property
+    def tracking_gains(self) -> TrackingGains: ...
+    @property
+    def reference(self) -> Any:
+        """A safb.reference object."""
+    @property
+    def plant(self) -> dict[str, Any]: ...
+    @property
+    def plant_params(self) -> Params:
+        """The true vehicle: params with plant laid over (its max_rotor_speed is the real limit)."""
+    @property
+    def disturbance(self) -> dict[str, Any]: ...
+    @property
+    def noise(self) -> dict[str, Any]: ...
     @property
     def steps(self) -> int:
         """N = round(duration/dt); a full recording has N + 1 rows."""
@@ -351,6 +392,8 @@ class SimulationResult:
         estimates: _F64,
         omega_r: _F64,
         saturated: npt.NDArray[np.bool_],
+        estimate_names: Sequence[str] | None = None,
+        reference: _F64 | None = None,
     ) -> SimulationResult: ...
     @property
     def t(self) -> _F64:
@@ -366,7 +409,13 @@ class SimulationResult:
         """Ū_k applied over [t_k, t_k + dt), shape (R, 4)."""
     @property
     def estimates(self) -> _F64:
-        """φ̂_k that U_k was computed with, shape (R, 10)."""
+        """The estimates U_k was computed with, shape (R, E), E = len(estimate_names)."""
+    @property
+    def estimate_names(self) -> tuple[str, ...]:
+        """phi1…phi10 (paper law); the tracking law adds d_phi, d_theta, d_psi."""
+    @property
+    def reference(self) -> _F64 | None:
+        """The unshaped reference position at t_k [m], (R, 3); None for the paper law."""
     @property
     def omega_r(self) -> _F64:
         """Ωr_k [rad/s], shape (R,)."""
@@ -376,7 +425,7 @@ class SimulationResult:
     @property
     def final_state(self) -> State: ...
     def to_csv(self, path: _PathLike | None = None) -> str | None:
-        """The reproduction CSV: to `path`, or returned when `path` is None."""
+        """t,x1…x12,U1…U4[,ref_x,ref_y,ref_z],<estimate names>: to `path`, or returned when `path` is None."""
     def __len__(self) -> int: ...
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
 
@@ -395,6 +444,8 @@ class BatchResult:
         estimates: _F64,
         omega_r: _F64,
         saturated: npt.NDArray[np.bool_],
+        estimate_names: Sequence[str] | None = None,
+        reference: _F64 | None = None,
     ) -> BatchResult: ...
     @property
     def t(self) -> _F64: ...
@@ -410,6 +461,11 @@ class BatchResult:
     def omega_r(self) -> _F64: ...
     @property
     def saturated(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def estimate_names(self) -> tuple[str, ...]: ...
+    @property
+    def reference(self) -> _F64 | None:
+        """(M, R, 3) for the tracking law, None for the paper law."""
     def __len__(self) -> int: ...
     def __getitem__(self, i: int, /) -> SimulationResult: ...
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
@@ -428,4 +484,153 @@ def simulate_batch(
 ) -> BatchResult:
     """Run M scenarios in parallel (rayon, GIL released): one scenario with
     M `initial_states` (M, 12) and/or M `params`, or a sequence of M
-    scenarios (sharing dt and duration). `threads=None` uses every core."""
+    scenarios (sharing dt, duration and the law: mixing laws is refused).
+    `threads=None` uses every core."""
+
+def resolve_reference(reference: _ReferenceLike, *, initial_position: _VectorLike | None = None) -> dict[str, Any]:
+    """The reference validated by the core and returned as a complete ``[reference]`` dict."""
+
+@final
+class TrackingGains:
+    """The tracking law's gains (MODEL.md §6.4 by default); keywords as the
+    core's fields (roll, pitch, yaw, altitude, horizontal: dicts of c1, c2,
+    k_i, k_s, epsilon; adaptation_rate (10), disturbance_gamma (3), leakage,
+    design_noise (4), dead_zone_factor, parameter_uncertainty,
+    gravity_uncertainty, disturbance_fraction, tilt_max, thrust_to_weight,
+    thrust_cap, thrust_floor, feedback_cutoff, command_filter_omega,
+    command_filter_zeta). Fields read as attributes."""
+
+    def __new__(cls, **fields: Any) -> TrackingGains: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def replace(self, **changes: Any) -> TrackingGains: ...
+    @property
+    def roll(self) -> dict[str, float]:
+        """Roll: c1 10, c2 12, kI 20, ks 1, ε 0.2 (a dict of c1, c2, k_i, k_s, epsilon)."""
+    @property
+    def pitch(self) -> dict[str, float]:
+        """Pitch: as roll."""
+    @property
+    def yaw(self) -> dict[str, float]:
+        """Yaw: c1 4, c2 5, kI 4, ks 0.5, ε 0.2."""
+    @property
+    def altitude(self) -> dict[str, float]:
+        """Altitude: c1 2, c2 2, kI 1, ks 0.2, ε 0.1."""
+    @property
+    def horizontal(self) -> dict[str, float]:
+        """x and y, the outer loop (ks unused): c1 1.5, c2 1, kI 0.8."""
+    @property
+    def adaptation_rate(self) -> _F64:
+        """r in γk = r·nk² for φ̂1…φ̂10 (10)."""
+    @property
+    def disturbance_gamma(self) -> _F64:
+        """γ of d̂φ, d̂θ, d̂ψ (3)."""
+    @property
+    def design_noise(self) -> _F64:
+        """The design noise σ of angle [rad], rate [rad/s], position [m], velocity [m/s] (4)."""
+    @property
+    def leakage(self) -> float:
+        """σ [1/s], the leakage toward the nominal values."""
+    @property
+    def dead_zone_factor(self) -> float:
+        """e2₀ = factor·√(σ_q̇² + (c1 σ_q)²)."""
+    @property
+    def parameter_uncertainty(self) -> float:
+        """Relative uncertainty of m, Ix, Iy, Iz, Jr behind the bounds."""
+    @property
+    def gravity_uncertainty(self) -> float:
+        """Relative uncertainty of g (bounds of φ̂9)."""
+    @property
+    def disturbance_fraction(self) -> float:
+        """|d̂| ≤ this × the channel's authority at hover."""
+    @property
+    def tilt_max(self) -> float:
+        """The tilt cone's half-angle [rad]."""
+    @property
+    def thrust_to_weight(self) -> float:
+        """The thrust-to-weight ratio the law designs for (> 1)."""
+    @property
+    def thrust_cap(self) -> float:
+        """U1 ≤ this × the maximum thrust."""
+    @property
+    def thrust_floor(self) -> float:
+        """F_z ≥ this × m g."""
+    @property
+    def feedback_cutoff(self) -> float:
+        """The outer loop's feedback low-pass cut-off [Hz] (0: none)."""
+    @property
+    def command_filter_omega(self) -> float:
+        """The command filters' ωn [rad/s]."""
+    @property
+    def command_filter_zeta(self) -> float:
+        """The command filters' damping ζ."""
+    def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
+    def __eq__(self, other: object, /) -> bool: ...
+
+@final
+class TrackingCommand:
+    """One tick's command of the tracking law."""
+
+    @property
+    def input(self) -> _F64:
+        """U1…U4."""
+    @property
+    def tilt_limited(self) -> bool: ...
+    @property
+    def thrust_capped(self) -> bool: ...
+
+@final
+class Tracking:
+    """The tracking law of MODEL.md §6: 13 estimates φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ."""
+
+    def __new__(
+        cls,
+        *,
+        params: Params | None = None,
+        gains: TrackingGains | Mapping[str, Any] | None = None,
+        reference: _ReferenceLike | None = None,
+        dt: float = 1e-3,
+        initial_position: _VectorLike | None = None,
+    ) -> Tracking: ...
+    def command(self, t: float, x: _StateLike, omega_r: float = 0.0) -> TrackingCommand:
+        """U_k at t; advances the filters and reference (not the estimates)."""
+    def adapt(
+        self,
+        command: TrackingCommand,
+        applied: _VectorLike | None = None,
+        saturation: Actuation | bool | Mapping[str, bool] | None = None,
+    ) -> None:
+        """Advances the estimates with what the plant got and which channels saturated."""
+    def update(self, t: float, x: _StateLike, omega_r: float = 0.0) -> _F64:
+        """command + adapt with U_k, no saturation; returns U1…U4."""
+    @property
+    def estimates(self) -> _F64:
+        """φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ (13)."""
+    @estimates.setter
+    def estimates(self, value: _VectorLike) -> None: ...
+    @property
+    def estimate_names(self) -> tuple[str, ...]: ...
+    @property
+    def bounds(self) -> tuple[_F64, _F64]:
+        """(lower, upper) projection bounds of the 13 estimates."""
+    @property
+    def dead_zones(self) -> _F64:
+        """e2₀ of roll, pitch, yaw, altitude."""
+    @property
+    def diagnostics(self) -> dict[str, Any]:
+        """Errors, sliding surfaces, integrals, per-channel flags after the last tick."""
+    def reference_position(self, t: float) -> _F64:
+        """The unshaped reference position at t [m]."""
+    def lyapunov(self, x: _StateLike, *, truth: Params | Quadrotor | _VectorLike) -> _F64:
+        """V per channel (roll, pitch, yaw, altitude) against the true estimates."""
+    @property
+    def params(self) -> Params: ...
+    @property
+    def gains(self) -> TrackingGains: ...
+    @property
+    def reference(self) -> Any: ...
+    @property
+    def dt(self) -> float: ...
+    def __copy__(self) -> Tracking: ...
+    def __deepcopy__(self, memo: Any) -> Tracking: ...
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Refused: raises TypeError (copy.deepcopy works)."""

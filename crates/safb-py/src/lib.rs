@@ -38,7 +38,7 @@ mod _safb {
     #[pymodule_export]
     use crate::sim::{simulate, simulate_batch, PyBatchResult, PySimulationResult};
     #[pymodule_export]
-    use crate::tracking::{check_reference, PyTracking, PyTrackingCommand, PyTrackingGains};
+    use crate::tracking::{resolve_reference, PyTracking, PyTrackingCommand, PyTrackingGains};
     #[pymodule_export]
     use crate::types::{PyGains, PyParams, PySetpoint, PyState};
 

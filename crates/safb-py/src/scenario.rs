@@ -37,8 +37,7 @@ fn file_error(e: FileError) -> PyErr {
 
 /// `"paper"` or `"tracking"`.
 fn law(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
-    let name: String =
-        obj.extract().map_err(|_| type_error("controller must be a str: \"paper\" or \"tracking\""))?;
+    let name: String = obj.extract().map_err(|_| type_error("controller must be a str: \"paper\" or \"tracking\""))?;
     match name.as_str() {
         "paper" => Ok(Law::Paper),
         "tracking" => Ok(Law::Tracking),
@@ -72,7 +71,9 @@ fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResul
             s.disturbance =
                 if none { Disturbance::default() } else { section(value, &Disturbance::default(), "disturbance")? }
         }
-        "noise" => s.noise = if none { NoiseLevels::default() } else { section(value, &NoiseLevels::default(), "noise")? },
+        "noise" => {
+            s.noise = if none { NoiseLevels::default() } else { section(value, &NoiseLevels::default(), "noise")? }
+        }
         _ => return Err(type_error(format!("Scenario has no field {name:?}; fields: {FIELDS}"))),
     }
     Ok(())

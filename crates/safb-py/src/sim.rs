@@ -356,8 +356,11 @@ pub fn simulate_batch(
         // shared, so only run 0 writes it. Without a reference the
         // reference block is empty: each run gets an empty slice.
         let mut t0 = Some(t.as_mut_slice());
-        let mut refs: Vec<&mut [f64]> =
-            if nr > 0 { reference.chunks_exact_mut(r * nr).collect() } else { (0..m).map(|_| Default::default()).collect() };
+        let mut refs: Vec<&mut [f64]> = if nr > 0 {
+            reference.chunks_exact_mut(r * nr).collect()
+        } else {
+            (0..m).map(|_| Default::default()).collect()
+        };
         let sinks: Vec<(ClosedLoop<f64, AnyController<f64>>, SliceSink<'_>)> = sims
             .into_iter()
             .zip(x.chunks_exact_mut(r * NX))
@@ -447,7 +450,6 @@ fn batch_scenarios(
         })
         .collect()
 }
-
 
 // --------------------------------------------------------------------------------------------
 // Results

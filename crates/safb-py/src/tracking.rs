@@ -10,7 +10,9 @@ use safb_core::{
     TrackingGains,
 };
 
-use crate::convert::{array1, check_finite, finite_scalar, finite_state, finite_vector, input, overlay, section_dict, to_json};
+use crate::convert::{
+    array1, check_finite, finite_scalar, finite_state, finite_vector, input, overlay, section_dict, to_json,
+};
 use crate::errors::{type_error, value_error, CoreResultExt};
 use crate::plant::{PyActuation, PyQuadrotor};
 use crate::types::{py_float, PyParams};
@@ -21,8 +23,9 @@ use crate::types::{py_float, PyParams};
 /// The tracking law's gains (MODEL.md §6.4 by default): keyword arguments
 /// named like the fields of the core's `TrackingGains` and the scenario
 /// file's `[controller.tracking]` section (`roll={"c1": 12.0, ...}`,
-/// `tilt_max=0.5`, …), every one optional. Read a field as an attribute
-/// (`gains.roll["c1"]`, `gains.tilt_max`) or all with `to_dict()`.
+/// `tilt_max=0.5`, …), every one optional; a channel's dict may be
+/// partial. Read a field as an attribute (`gains.roll["c1"]`,
+/// `gains.tilt_max`) or all with `to_dict()`.
 #[pyclass(name = "TrackingGains", module = "safb", frozen, eq, from_py_object)]
 #[derive(Clone, PartialEq)]
 pub struct PyTrackingGains {
@@ -63,7 +66,12 @@ impl PyTrackingGains {
     #[pyo3(signature = (**fields))]
     fn new(fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let base = TrackingGains::default();
-        Ok(Self { inner: match fields { Some(f) => Self::over(&base, f.as_any())?, None => base } })
+        Ok(Self {
+            inner: match fields {
+                Some(f) => Self::over(&base, f.as_any())?,
+                None => base,
+            },
+        })
     }
 
     /// Every field, as a dict of floats, lists and dicts (the file's layout).
@@ -74,13 +82,113 @@ impl PyTrackingGains {
     /// A copy with the given fields replaced (a channel's dict may be partial).
     #[pyo3(signature = (**changes))]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        Ok(Self { inner: match changes { Some(c) => Self::over(&self.inner, c.as_any())?, None => self.inner } })
+        Ok(Self {
+            inner: match changes {
+                Some(c) => Self::over(&self.inner, c.as_any())?,
+                None => self.inner,
+            },
+        })
     }
 
-    fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        self.dict(py)?.get_item(name)?.ok_or_else(|| {
-            pyo3::exceptions::PyAttributeError::new_err(format!("TrackingGains has no field {name:?}"))
-        })
+    /// Roll: c1 10, c2 12, kI 20, ks 1, ε 0.2 (a dict of c1, c2, k_i, k_s, epsilon).
+    #[getter]
+    fn roll<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.roll)
+    }
+    /// Pitch: as roll.
+    #[getter]
+    fn pitch<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.pitch)
+    }
+    /// Yaw: c1 4, c2 5, kI 4, ks 0.5, ε 0.2.
+    #[getter]
+    fn yaw<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.yaw)
+    }
+    /// Altitude: c1 2, c2 2, kI 1, ks 0.2, ε 0.1.
+    #[getter]
+    fn altitude<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.altitude)
+    }
+    /// x and y, the outer loop (ks unused): c1 1.5, c2 1, kI 0.8.
+    #[getter]
+    fn horizontal<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.horizontal)
+    }
+    /// r in γk = r·nk² for φ̂1…φ̂10 (10).
+    #[getter]
+    fn adaptation_rate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.adaptation_rate)
+    }
+    /// γ of d̂φ, d̂θ, d̂ψ (3).
+    #[getter]
+    fn disturbance_gamma<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.disturbance_gamma)
+    }
+    /// The design noise σ of angle [rad], rate [rad/s], position [m], velocity [m/s] (4).
+    #[getter]
+    fn design_noise<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.design_noise)
+    }
+    /// σ [1/s], the leakage toward the nominal values.
+    #[getter]
+    fn leakage(&self) -> f64 {
+        self.inner.leakage
+    }
+    /// e2₀ = factor·√(σ_q̇² + (c1 σ_q)²).
+    #[getter]
+    fn dead_zone_factor(&self) -> f64 {
+        self.inner.dead_zone_factor
+    }
+    /// Relative uncertainty of m, Ix, Iy, Iz, Jr behind the bounds.
+    #[getter]
+    fn parameter_uncertainty(&self) -> f64 {
+        self.inner.parameter_uncertainty
+    }
+    /// Relative uncertainty of g (bounds of φ̂9).
+    #[getter]
+    fn gravity_uncertainty(&self) -> f64 {
+        self.inner.gravity_uncertainty
+    }
+    /// |d̂| ≤ this × the channel's authority at hover.
+    #[getter]
+    fn disturbance_fraction(&self) -> f64 {
+        self.inner.disturbance_fraction
+    }
+    /// The tilt cone's half-angle [rad].
+    #[getter]
+    fn tilt_max(&self) -> f64 {
+        self.inner.tilt_max
+    }
+    /// The thrust-to-weight ratio the law designs for (> 1).
+    #[getter]
+    fn thrust_to_weight(&self) -> f64 {
+        self.inner.thrust_to_weight
+    }
+    /// U1 ≤ this × the maximum thrust.
+    #[getter]
+    fn thrust_cap(&self) -> f64 {
+        self.inner.thrust_cap
+    }
+    /// F_z ≥ this × m g.
+    #[getter]
+    fn thrust_floor(&self) -> f64 {
+        self.inner.thrust_floor
+    }
+    /// The outer loop's feedback low-pass cut-off [Hz] (0: none).
+    #[getter]
+    fn feedback_cutoff(&self) -> f64 {
+        self.inner.feedback_cutoff
+    }
+    /// The command filters' ωn [rad/s].
+    #[getter]
+    fn command_filter_omega(&self) -> f64 {
+        self.inner.command_filter_omega
+    }
+    /// The command filters' damping ζ.
+    #[getter]
+    fn command_filter_zeta(&self) -> f64 {
+        self.inner.command_filter_zeta
     }
 
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
@@ -140,18 +248,24 @@ pub fn reference_object<'py>(py: Python<'py>, spec: &ReferenceSpec<f64>) -> PyRe
     py.import("safb.reference")?.call_method1("from_dict", (d,))
 }
 
-/// Validates a reference (`safb.reference` object or dict) as the core
-/// would build it for a vehicle starting at `initial_position`; raises the
-/// core's error naming the field.
+/// A reference (`safb.reference` object or dict) as the core reads it:
+/// validated as the core would build it for a vehicle starting at
+/// `initial_position` (the error names the field), returned as the
+/// complete `[reference]` section (every default filled in).
 #[pyfunction]
 #[pyo3(signature = (reference, *, initial_position = None))]
-pub fn check_reference(reference: &Bound<'_, PyAny>, initial_position: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+pub fn resolve_reference<'py>(
+    py: Python<'py>,
+    reference: &Bound<'py, PyAny>,
+    initial_position: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
     let p = match initial_position {
         Some(p) => finite_vector::<3>(p, "initial_position")?,
         None => [0.0; 3],
     };
-    reference_spec(reference)?.build(&p.into()).py()?;
-    Ok(())
+    let spec = reference_spec(reference)?;
+    spec.build(&p.into()).py()?;
+    section_dict(py, &spec)
 }
 
 // --------------------------------------------------------------------------------------------
