@@ -7,8 +7,13 @@
     ``summary.md``, the table of residuals beside the paper's claims, which
     it also prints.
 
-``safb simulate CONFIG [--csv FILE] [--plot FILE] [--every K]``
-    Runs a scenario file (TOML or JSON; see ``safb.Scenario.load``).
+``safb simulate CONFIG [--csv FILE] [--plot [FILE]] [--every K]``
+    Runs a scenario file (TOML or JSON; see ``safb.Scenario.load``), any
+    law. ``--csv`` writes ``t,x1…x12,U1…U4``, then ``ref_x,ref_y,ref_z``
+    when the law tracks a reference, then the estimates by name.
+    ``--plot`` saves (or, without FILE, shows) position against the
+    reference (x, y, z against t and a top view), attitude, rotor speeds
+    with their limit Ωmax, and the estimates relative to their true values.
 
 Everything numeric runs in the Rust core; this module only arranges files.
 """
@@ -28,13 +33,14 @@ _SYMBOL = {"phi": "φ", "theta": "θ", "psi": "ψ"}
 _PLOT_HINT = "matplotlib is not installed: install it with `pip install 'safb[plot]'` (from a clone: `pip install '.[plot]'`)"
 
 
-def _pyplot() -> Optional[Any]:
-    """matplotlib.pyplot on the Agg backend, or None when matplotlib is missing."""
+def _pyplot(interactive: bool = False) -> Optional[Any]:
+    """matplotlib.pyplot (on the Agg backend unless `interactive`), or None when matplotlib is missing."""
     try:
         import matplotlib
     except ImportError:
         return None
-    matplotlib.use("Agg")
+    if not interactive:
+        matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     return plt
@@ -131,30 +137,85 @@ def reproduce(out: Path) -> int:
     return 0
 
 
-def plot_run(plt: Any, result: safb.SimulationResult, title: str, path: Path) -> None:
-    """Attitude and position against time."""
-    f, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.0, 6.0), dpi=110, sharex=True)
-    for i, name in ((0, "φ roll"), (2, "θ pitch"), (4, "ψ yaw")):
-        ax1.plot(result.t, result.x[:, i], lw=1.4, label=name)
-    ax1.set_ylabel("angle [rad]")
-    ax1.set_title(title)
-    ax1.grid(True, alpha=0.3)
-    ax1.legend(fontsize=8)
-    for i, name in ((8, "x"), (10, "y"), (6, "z")):
-        ax2.plot(result.t, result.x[:, i], lw=1.4, label=name)
-    ax2.set_xlabel("time t [s]")
-    ax2.set_ylabel("position [m]")
-    ax2.grid(True, alpha=0.3)
-    ax2.legend(fontsize=8)
+def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, title: str, path: Optional[Path]) -> None:
+    """Position against the reference (x, y, z against t, and y against x),
+    attitude, rotor speeds with their limit Ωmax, and the estimates over
+    their true values; saved to `path`, or shown when `path` is None."""
+    t, x = result.t, result.x
+    ref = result.reference
+    tracking = scenario.controller == "tracking"
+    plant = safb.Quadrotor(scenario.plant_params)
+    f, axes = plt.subplots(3, 2, figsize=(11.0, 10.0), dpi=100)
+    (ax_pos, ax_top), (ax_att, ax_rot), (ax_est, ax_dist) = axes
+    for i, (col, name) in enumerate(((8, "x"), (10, "y"), (6, "z"))):
+        ax_pos.plot(t, x[:, col], lw=1.4, color=f"C{i}", label=name)
+        if ref is not None:
+            ax_pos.plot(t, ref[:, i], lw=1.0, ls="--", color=f"C{i}", label=f"{name} reference")
+    if not tracking:
+        ax_pos.axhline(scenario.setpoint.altitude, color="0.5", lw=0.8, ls=":", label="z set-point")
+    ax_pos.set_xlabel("time t [s]")
+    ax_pos.set_ylabel("position [m]")
+    ax_pos.legend(fontsize=7, ncol=2)
+    ax_top.plot(x[:, 8], x[:, 10], lw=1.4, label="flown")
+    if ref is not None:
+        ax_top.plot(ref[:, 0], ref[:, 1], lw=1.0, ls="--", color="k", label="reference")
+    ax_top.set_xlabel("x [m]")
+    ax_top.set_ylabel("y [m]")
+    ax_top.set_aspect("equal", adjustable="datalim")
+    ax_top.set_title("top view")
+    ax_top.legend(fontsize=7)
+    setpoints = (scenario.setpoint.roll, scenario.setpoint.pitch, scenario.setpoint.yaw)
+    for i, (col, name) in enumerate(((0, "φ roll"), (2, "θ pitch"), (4, "ψ yaw"))):
+        ax_att.plot(t, x[:, col], lw=1.4, color=f"C{i}", label=name)
+        if not tracking:
+            ax_att.axhline(setpoints[i], color=f"C{i}", lw=0.8, ls=":")
+    ax_att.set_xlabel("time t [s]")
+    ax_att.set_ylabel("angle [rad]")
+    ax_att.legend(fontsize=7)
+    omega = plant.rotor_speeds(result.u)
+    for i in range(4):
+        ax_rot.plot(t, omega[:, i], lw=1.0, label=f"Ω{i + 1}")
+    limit = scenario.plant_params.max_rotor_speed
+    if limit is not None:
+        ax_rot.axhline(limit, color="r", lw=1.0, ls="--", label="Ωmax")
+    ax_rot.set_xlabel("time t [s]")
+    ax_rot.set_ylabel("rotor speed [rad/s]")
+    ax_rot.legend(fontsize=7, ncol=3)
+    truth = plant.true_estimates()
+    names = result.estimate_names
+    for k, value in enumerate(truth):
+        if value != 0.0:
+            ax_est.plot(t, result.estimates[:, k] / value, lw=1.0, label=f"{names[k]} / true")
+    ax_est.axhline(1.0, color="0.5", lw=0.8, ls=":")
+    ax_est.set_xlabel("time t [s]")
+    ax_est.set_ylabel("estimate / true value")
+    ax_est.legend(fontsize=6, ncol=3)
+    extra = [k for k, n in enumerate(names) if k >= len(truth)]
+    if extra:
+        for k in extra:
+            ax_dist.plot(t, result.estimates[:, k], lw=1.0, label=names[k])
+        ax_dist.set_ylabel("disturbance estimates [rad/s²]")
+        ax_dist.legend(fontsize=7)
+    else:
+        ax_dist.plot(t, result.omega_r, lw=1.0, label="Ωr")
+        ax_dist.set_ylabel("residual rotor speed Ωr [rad/s]")
+        ax_dist.legend(fontsize=7)
+    ax_dist.set_xlabel("time t [s]")
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    f.suptitle(title, fontsize=10)
     f.tight_layout()
-    f.savefig(path)
+    if path is None:
+        plt.show()
+    else:
+        f.savefig(path)
     plt.close(f)
 
 
-def simulate_file(config: Path, csv: Optional[Path], plot: Optional[Path], every: int) -> int:
+def simulate_file(config: Path, csv: Optional[Path], plot: Optional[str], every: int) -> int:
     plt = None
     if plot is not None:
-        plt = _pyplot()
+        plt = _pyplot(interactive=plot == "")
         if plt is None:
             print(f"safb: error: --plot needs matplotlib; {_PLOT_HINT}", file=sys.stderr)
             return 1
@@ -162,16 +223,24 @@ def simulate_file(config: Path, csv: Optional[Path], plot: Optional[Path], every
     result = safb.simulate(scenario, every=every)
     final = result.final_state
     print(f"{config}: {scenario.steps} ticks of {_num(scenario.dt)} s ({_num(scenario.duration)} s), {len(result)} rows")
-    print(f"gains: {gains_label(scenario.gains)}")
+    if scenario.controller == "tracking":
+        print(f"law: tracking, reference: {scenario.reference!r}")
+    else:
+        print(f"gains: {gains_label(scenario.gains)}")
     print(f"final attitude (φ, θ, ψ) [rad]: {np.array2string(final.attitude, precision=6)}")
     print(f"final position (x, y, z) [m]:   {np.array2string(final.position, precision=6)}")
+    if result.reference is not None:
+        error = np.linalg.norm(result.x[:, [8, 10, 6]] - result.reference, axis=1)
+        print(f"position error to the reference [m]: final {error[-1]:.6f}, max {error.max():.6f}")
     print(f"rows with clipped rotors: {int(result.saturated.sum())}")
     if csv is not None:
         result.to_csv(csv)
         print(f"wrote {csv}")
     if plot is not None and plt is not None:
-        plot_run(plt, result, f"{config.name}: {gains_label(scenario.gains)}", plot)
-        print(f"wrote {plot}")
+        law = "tracking law" if scenario.controller == "tracking" else gains_label(scenario.gains)
+        plot_run(plt, scenario, result, f"{config.name}: {law}", Path(plot) if plot else None)
+        if plot:
+            print(f"wrote {plot}")
     return 0
 
 
@@ -186,7 +255,14 @@ def build_parser() -> argparse.ArgumentParser:
     sim = sub.add_parser("simulate", help="run a scenario file (TOML or JSON)")
     sim.add_argument("config", type=Path, metavar="CONFIG", help="scenario file, .toml or .json")
     sim.add_argument("--csv", type=Path, metavar="FILE", help="write the rows in the reproduction CSV format")
-    sim.add_argument("--plot", type=Path, metavar="FILE", help="write a PNG of attitude and position (needs matplotlib)")
+    sim.add_argument(
+        "--plot",
+        nargs="?",
+        const="",
+        metavar="FILE",
+        help="save a PNG of position against the reference, attitude, rotor speeds and estimates; "
+        "without FILE, show it (needs matplotlib)",
+    )
     sim.add_argument("--every", type=int, default=1, metavar="K", help="record every K-th tick (default 1)")
     return parser
 

@@ -51,7 +51,7 @@ impl PyTrackingGains {
         overlay(&mut value, to_json(fields, "")?, "")?;
         let gains: TrackingGains<f64> =
             serde_json::from_value(value).map_err(|e| type_error(format!("TrackingGains: {e}")))?;
-        gains.validate().py()?;
+        gains.validate().map_err(|e| crate::errors::SafbError::new_err(format!("tracking_gains: {e}")))?;
         Ok(gains)
     }
 
