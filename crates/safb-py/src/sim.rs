@@ -14,7 +14,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntyped
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
-use safb_core::{AnyController, AnyEstimates, ClosedLoop, Controller, Error, Scenario, State, Tick};
+use safb_core::{AnyController, ClosedLoop, Controller, Error, Law, Scenario, State, Tick};
 
 use crate::convert::{matrix, Int};
 use crate::errors::{config_error, core_error, type_error, value_error};
@@ -39,11 +39,16 @@ struct Columns {
 }
 
 impl Columns {
-    fn of(sim: &ClosedLoop<f64, AnyController<f64>>) -> Self {
-        let c = sim.controller();
-        Self {
-            names: c.estimate_names().iter().map(|n| n.to_string()).collect(),
-            reference: c.reference_position(0.0).is_some(),
+    fn of(run: &Run) -> Self {
+        fn of<C: Controller<f64>>(c: &C) -> Columns {
+            Columns {
+                names: c.estimate_names().iter().map(|n| n.to_string()).collect(),
+                reference: c.reference_position(0.0).is_some(),
+            }
+        }
+        match run {
+            Run::Paper(sim) => of(sim.controller()),
+            Run::Any(sim) => of(sim.controller()),
         }
     }
     fn ne(&self) -> usize {
@@ -181,7 +186,7 @@ impl<'a> SliceSink<'a> {
 
     /// Records one row (the slices have exactly one row per recorded tick).
     #[inline]
-    fn push(&mut self, tick: &Tick<f64, AnyEstimates<f64>>) {
+    fn push<E: AsRef<[f64]>>(&mut self, tick: &Tick<f64, E>) {
         if let Some(t) = self.t.next() {
             *t = tick.time;
         }
@@ -224,12 +229,38 @@ impl RunError {
     }
 }
 
-/// Runs one scenario's closed loop (`Scenario::simulation`, any law),
-/// writing the recorded rows into `sink`. `simulate` and `simulate_batch`
-/// share this one (non-generic) function, so the core's `ClosedLoop::run`
-/// and `tick` are instantiated once in the extension.
-fn record_run(
-    mut sim: ClosedLoop<f64, AnyController<f64>>,
+/// A scenario's closed loop, ready to run: the paper law as the core's
+/// `Scenario::closed_loop` builds it (statically dispatched, as fast as
+/// before the tracking law existed), any other law through
+/// `Scenario::simulation`. For the paper law the two are the same loop.
+/// One value per run, moved once: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
+enum Run {
+    Paper(ClosedLoop<f64>),
+    Any(ClosedLoop<f64, AnyController<f64>>),
+}
+
+impl Run {
+    fn new(scenario: &Scenario<f64>) -> Result<Self, Error> {
+        Ok(match scenario.controller.law {
+            Law::Paper => Run::Paper(scenario.closed_loop()?),
+            _ => Run::Any(scenario.simulation()?),
+        })
+    }
+}
+
+/// Runs one scenario's closed loop, writing the recorded rows into `sink`.
+/// `simulate` and `simulate_batch` share this one function, so the core's
+/// `ClosedLoop::run` and `tick` are instantiated once per law in the extension.
+fn record_run(run: Run, layout: Layout, sink: &mut SliceSink<'_>) -> Result<(), RunError> {
+    match run {
+        Run::Paper(sim) => record(sim, layout, sink),
+        Run::Any(sim) => record(sim, layout, sink),
+    }
+}
+
+fn record<C: Controller<f64> + Clone>(
+    mut sim: ClosedLoop<f64, C>,
     layout: Layout,
     sink: &mut SliceSink<'_>,
 ) -> Result<(), RunError> {
@@ -248,8 +279,8 @@ fn record_run(
 // simulate
 
 /// A scenario's closed loop, any law (validated when the scenario was built).
-fn closed_loop(scenario: &Scenario<f64>) -> PyResult<ClosedLoop<f64, AnyController<f64>>> {
-    scenario.simulation().map_err(core_error)
+fn closed_loop(scenario: &Scenario<f64>) -> PyResult<Run> {
+    Run::new(scenario).map_err(core_error)
 }
 
 /// An (R, W) block as a new array.
@@ -315,7 +346,7 @@ pub fn simulate_batch(
     let law = first.controller.law;
     let mut sims = Vec::with_capacity(runs.len());
     for (i, s) in runs.iter().enumerate() {
-        sims.push(s.simulation().map_err(|e| config_error(format!("run {i}: {e}")))?);
+        sims.push(Run::new(s).map_err(|e| config_error(format!("run {i}: {e}")))?);
         if s.steps().map_err(core_error)? != steps || s.dt != dt {
             return Err(value_error(format!(
                 "run {i} has dt = {} and {} ticks, run 0 has dt = {} and {steps}: runs must share dt and duration to stack",
@@ -361,7 +392,7 @@ pub fn simulate_batch(
         } else {
             (0..m).map(|_| Default::default()).collect()
         };
-        let sinks: Vec<(ClosedLoop<f64, AnyController<f64>>, SliceSink<'_>)> = sims
+        let sinks: Vec<(Run, SliceSink<'_>)> = sims
             .into_iter()
             .zip(x.chunks_exact_mut(r * NX))
             .zip(u.chunks_exact_mut(r * NU))
