@@ -376,3 +376,11 @@ def test_cli_simulates_the_contract(tmp_path):
     header = (tmp_path / "run.csv").read_text().splitlines()[0]
     assert header.endswith(",U4,ref_x,ref_y,ref_z,phi1,phi2,phi3,phi4,phi5,phi6,phi7,phi8,phi9,phi10,d_phi,d_theta,d_psi")
     assert (tmp_path / "run.png").stat().st_size > 10_000
+
+
+def test_argument_types_are_named():
+    with pytest.raises(TypeError, match="params must be a safb.Params, got float"):
+        safb.Scenario(params=1.0)
+    with pytest.raises(TypeError, match="setpoint must be a safb.Setpoint"):
+        safb.Scenario(setpoint=Setpoint())  # a position reference is not the paper law's set-point
+    assert safb.Scenario(noise={"angle": 0.01, "seed": np.int64(3)}).noise["seed"] == 3

@@ -245,6 +245,15 @@ pub fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value
             .collect::<PyResult<Vec<_>>>()
             .map(Value::Array);
     }
+    if !obj.is_instance_of::<PyFloat>() && obj.hasattr("__index__")? {
+        // A numpy integer (a seed).
+        if let Ok(v) = obj.extract::<u64>() {
+            return Ok(Value::from(v));
+        }
+        if let Ok(v) = obj.extract::<i64>() {
+            return Ok(Value::from(v));
+        }
+    }
     if obj.is_instance_of::<PyFloat>() || obj.extract::<f64>().is_ok() {
         let v: f64 = obj.extract()?;
         if !v.is_finite() {

@@ -45,16 +45,30 @@ fn law(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
     }
 }
 
+/// `value` as the pyclass `T`, else a `TypeError` naming the field and the class.
+fn extract_as<T: Clone + for<'a, 'py> FromPyObject<'a, 'py>>(
+    value: &Bound<'_, PyAny>,
+    field: &str,
+    class: &str,
+) -> PyResult<T> {
+    value.extract::<T>().map_err(|_| {
+        let got = value.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+        type_error(format!("{field} must be a safb.{class}, got {got}"))
+    })
+}
+
 /// Sets the field `name` of `s` from a Python value (None: the default for
 /// the optional sections).
 fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
     let d = Scenario::<f64>::default();
     let none = value.is_none();
     match name {
-        "params" => s.params = if none { d.params } else { value.extract::<PyParams>()?.inner },
-        "gains" => s.gains = if none { d.gains } else { value.extract::<PyGains>()?.inner },
+        "params" => s.params = if none { d.params } else { extract_as::<PyParams>(value, "params", "Params")?.inner },
+        "gains" => s.gains = if none { d.gains } else { extract_as::<PyGains>(value, "gains", "Gains")?.inner },
         "initial_state" => s.initial_state = if none { d.initial_state } else { state(value, "initial_state")? },
-        "setpoint" => s.setpoint = if none { d.setpoint } else { value.extract::<PySetpoint>()?.inner },
+        "setpoint" => {
+            s.setpoint = if none { d.setpoint } else { extract_as::<PySetpoint>(value, "setpoint", "Setpoint")?.inner }
+        }
         "initial_estimates" => {
             s.initial_estimates =
                 if none { None } else { Some(Estimates { phi: vector::<10>(value, "initial_estimates")? }) }

@@ -2,9 +2,12 @@
 //!
 //! A run of N ticks records rows k = 0, every, 2·every, … and always the
 //! final row k = N, each row as in the core's `ClosedLoop::run` (and the
-//! reproduction CSV): t_k, x_k, the applied inputs Ū_k, Ωr_k, φ̂_k and
-//! whether the rotors clipped. Rows are written straight into
-//! preallocated buffers with the GIL released; the batch runs on rayon.
+//! reproduction CSV): t_k, x_k, the applied inputs Ū_k, Ωr_k, the
+//! controller's estimates (named by its `estimate_names`: 10 for the
+//! paper law, 13 for the tracking law), the unshaped reference position
+//! (tracking law only) and whether the rotors clipped. Any law runs
+//! (`Scenario::simulation`). Rows are written straight into preallocated
+//! buffers with the GIL released; the batch runs on rayon.
 
 use std::io::Write as _;
 use std::path::PathBuf;
