@@ -125,6 +125,7 @@ def test_unknown_keys_are_refused_by_dotted_path():
         ({"tracking_gains": {"roll": {"c1": -1.0}}}, r"roll\.c1"),
         ({"tracking_gains": {"tilt_max": 2.0}}, "tilt_max"),
         ({"controller": "tracking", "reference": Circle(radius=1.0).to_dict() | {"radius": -1.0}}, "radius"),
+        ({"reference": {"kind": "circle", "radius": -1.0}}, "radius"),  # checked under the paper law too
     ],
 )
 def test_bad_sections_name_the_field(kwargs, field):

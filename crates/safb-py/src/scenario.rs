@@ -94,9 +94,11 @@ fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResul
 }
 
 impl PyScenario {
-    /// Validates (the whole closed loop of its law is built once) and wraps.
+    /// Validates (the whole closed loop of its law is built once, and the
+    /// reference even when the paper law ignores it) and wraps.
     pub fn new_checked(inner: Scenario<f64>) -> PyResult<Self> {
         inner.simulation().py()?;
+        inner.reference.build(&inner.initial_state.position).py()?;
         Ok(Self { inner })
     }
 
