@@ -151,6 +151,8 @@ def test_files_refuse_bad_values_by_name():
         safb.Scenario.from_toml("[disturbance]\nforce = [nan, 0.0, 0.0]\n")
     with pytest.raises(ValueError, match="plant.thrust_to_weight"):
         safb.Scenario.from_toml("[plant]\nthrust_to_weight = 1.0\n")
+    with pytest.raises(ValueError, match="radius"):  # the paper law flies, the reference is still checked
+        safb.Scenario.from_toml('[reference]\nkind = "circle"\nradius = -1.0\n')
 
 
 def test_samples_are_validated():

@@ -178,13 +178,13 @@ impl PyScenario {
     /// A scenario from TOML text (unknown keys are refused by dotted path, every key optional).
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
-        Scenario::from_toml(text).map(|inner| Self { inner }).map_err(file_error)
+        Scenario::from_toml(text).map_err(file_error).and_then(Self::new_checked)
     }
 
     /// A scenario from JSON text (unknown keys are refused by dotted path, every key optional).
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
-        Scenario::from_json(text).map(|inner| Self { inner }).map_err(file_error)
+        Scenario::from_json(text).map_err(file_error).and_then(Self::new_checked)
     }
 
     /// A scenario from a `.toml` or `.json` file (`OSError` when it cannot be read).
@@ -192,7 +192,8 @@ impl PyScenario {
     fn load(path: PathBuf) -> PyResult<Self> {
         std::fs::metadata(&path)
             .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", path.display())))?;
-        Scenario::load(&path).map(|inner| Self { inner }).map_err(file_error)
+        let inner = Scenario::load(&path).map_err(file_error)?;
+        Self::new_checked(inner).map_err(|e| config_error(format!("{}: {e}", path.display())))
     }
 
     /// The scenario as TOML text (`Scenario.from_toml` reads it back).
