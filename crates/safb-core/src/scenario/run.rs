@@ -1,7 +1,7 @@
 //! Running a scenario to the end, scored as it goes (`std`).
 
 #[cfg(feature = "std")]
-use crate::control::{AnyController, AnyEstimates, Controller};
+use crate::control::{AnyEstimates, Controller};
 use crate::error::Error;
 use crate::metrics::MetricsConfig;
 #[cfg(feature = "std")]
@@ -13,9 +13,9 @@ use crate::reference::{AnyReference, Reference};
 use crate::sim::Tick;
 use crate::Real;
 
-#[cfg(feature = "std")]
-use super::Law;
 use super::Scenario;
+#[cfg(feature = "std")]
+use crate::sim::ClosedLoop;
 
 /// What a scored run ended with.
 #[cfg(feature = "std")]
@@ -75,24 +75,36 @@ impl<T: Real> Scenario<T> {
         Ok(config)
     }
 
-    /// Runs the scenario's `simulation` (`std`) to the end,
-    /// handing each of the N + 1 rows to `record` and scoring it. Position
-    /// errors are taken against the unshaped reference; a law that tracks
-    /// none (the paper's) is scored against the scenario's
-    /// [`reference`](Self::reference) all the same (its rows keep
-    /// `reference: None`). A configuration error is an `Err`; a tick error
-    /// stops the run and is reported in [`RunOutcome::stopped`].
+    /// Runs the scenario's `simulation` (`std`) to the end, handing each of
+    /// the N + 1 rows to `record` and scoring it: [`run_loop`](Self::run_loop)
+    /// on [`simulation`](Self::simulation).
     #[cfg(feature = "std")]
-    pub fn run(&self, mut record: impl FnMut(&Tick<T, AnyEstimates<T>>)) -> Result<RunOutcome, Error> {
+    pub fn run(&self, record: impl FnMut(&Tick<T, AnyEstimates<T>>)) -> Result<RunOutcome, Error> {
+        self.run_loop(self.simulation()?, record)
+    }
+
+    /// Runs `sim` (this scenario's closed loop, built by
+    /// [`closed_loop`](Self::closed_loop) or [`simulation`](Self::simulation))
+    /// for the scenario's N ticks, handing each of the N + 1 rows to
+    /// `record` and scoring it. Position errors are taken against the
+    /// unshaped reference; a law that tracks none (the paper's) is scored
+    /// against the scenario's [`reference`](Self::reference) all the same
+    /// (its rows keep `reference: None`). A configuration error is an `Err`;
+    /// a tick error stops the run and is reported in [`RunOutcome::stopped`].
+    #[cfg(feature = "std")]
+    pub fn run_loop<C: Controller<T> + Clone>(
+        &self,
+        mut sim: ClosedLoop<T, C>,
+        mut record: impl FnMut(&Tick<T, C::Estimates>),
+    ) -> Result<RunOutcome, Error> {
         let steps = self.steps()?;
-        let mut sim = self.simulation()?;
         let mut metrics = Metrics::new(self.metrics_config()?)?;
-        let scoring: Option<AnyReference<T>> = match self.controller.law {
-            Law::Paper => Some(self.reference.build(&self.initial_state.position)?),
-            Law::Tracking | Law::Pid => None,
+        let scoring: Option<AnyReference<T>> = match sim.controller().reference_position(T::zero()) {
+            None => Some(self.reference.build(&self.initial_state.position)?),
+            Some(_) => None,
         };
         let plant = *sim.plant();
-        let mut score = |row: &Tick<T, AnyEstimates<T>>, controller: &AnyController<T>| {
+        let mut score = |row: &Tick<T, C::Estimates>, controller: &C| {
             let on_bound = controller.diagnostics().on_bound();
             match &scoring {
                 Some(r) => {
