@@ -1,8 +1,10 @@
 //! # safb-core
 //!
 //! Sliding-surface adaptive backstepping control of quadrotor UAVs: the
-//! plant model, the paper's adaptive controller, a classical RK4 stepper and
-//! the discrete closed loop. `no_std`, no heap, generic over `f32` and `f64`.
+//! plant model, the paper's adaptive controller, the tracking law that
+//! flies (MODEL.md §6), a PX4-style PID baseline (§7), a classical RK4
+//! stepper and the discrete closed loop. `no_std`, no heap, generic over
+//! `f32` and `f64`.
 //!
 //! The one reading of the equations is the project's `MODEL.md`; the
 //! paper's symbols appear in the doc comments, words in the identifiers.
@@ -13,9 +15,16 @@
 //! | [`State`], [`Input`] | the 12-state (paper order x1…x12 on request) and U1…U4 |
 //! | [`Quadrotor`] | the validated model: ẋ = f(x, U, Ωr), RK4 step, rotor map |
 //! | [`rk4_step`] | the stepper |
-//! | [`AdaptiveBackstepping`] | the controller; [`AdaptiveBackstepping::paper`] is the paper's law |
-//! | [`ClosedLoop`] | the tick of MODEL.md §4.1 and a no-allocation run driver |
-//! | [`Scenario`], [`PaperFigure`] | a run described; the paper's figures 2–10 |
+//! | [`Controller`] | the seam every law implements: command, adapt, estimates, diagnostics |
+//! | [`AdaptiveBackstepping`] | the paper's law (MODEL.md §4): attitude and altitude to set-points |
+//! | [`Tracking`], [`TrackingGains`] | the tracking law (MODEL.md §6): position and trajectory tracking |
+//! | [`Pid`], [`PidGains`] | the PX4-style cascade (MODEL.md §7), the non-adaptive baseline |
+//! | [`Reference`] | what a tracking law follows: [`ShapedSetpoint`], [`Waypoints`], [`Circle`], [`Lissajous`], [`Samples`], [`Hold`] |
+//! | [`Disturbance`], [`NoiseLevels`], [`MotorLag`] | the plant's realism: wind and gusts, sensor noise, motor lag |
+//! | [`ClosedLoop`] | the tick of MODEL.md §4.1, generic over the controller, and a no-allocation run driver |
+//! | [`Metrics`] | a run's scores, accumulated tick by tick (no heap) |
+//! | [`Scenario`], [`PaperFigure`] | a run described (TOML/JSON with `files`); the paper's figures 2–10 |
+//! | `study` (`std`) | the studies of MODEL.md §8 |
 //! | [`CSV_HEADER`], [`write_csv_row`] | the recorded-run CSV format |
 //!
 //! # Conventions
@@ -26,6 +35,7 @@
 //! - `std` (default): the platform's float math and [`ClosedLoop::simulate`].
 //! - `libm`: pure-Rust float math, for targets without `std`.
 //! - `serde`: `Serialize`/`Deserialize` on every configuration and state type.
+//! - `files`: scenario files, TOML and JSON ([`Scenario::from_toml`], …): `std` + `serde`.
 //!
 //! One of `std` or `libm` must be enabled.
 //!

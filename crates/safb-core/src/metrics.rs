@@ -53,7 +53,7 @@ pub struct MetricsConfig<T: Real> {
     /// The start position of a step \[m\] (the overshoot and relative band are against it).
     pub step_start: Vector3<T>,
     /// The true values of the controller's estimates (in its
-    /// [`ESTIMATE_NAMES`](crate::Controller::ESTIMATE_NAMES) order), for the
+    /// [`estimate_names`](crate::Controller::estimate_names) order), for the
     /// excursion max|φ̂k/φk − 1|; `None`: not scored. Extra estimates beyond
     /// 13, or truths beyond the controller's count, are ignored.
     pub truth: Option<TrackingEstimates<T>>,

@@ -259,9 +259,12 @@ pub struct TrackingCommand<T: Real> {
 /// θ̂' = Proj(Γ Y e2 [|e2| ≥ e2₀] − σ(θ̂ − θ̂₀))    b̂' = Proj(γb u e2 [|e2| ≥ e2₀] − σ(b̂ − b̂₀))
 /// ```
 ///
-/// roll: u = U2, b = φ1, Y = [−θ̇Ωr, θ̇ψ̇, 1], θ = [φ2, φ3, dφ]; pitch: u = U3,
-/// b = φ4, Y = [−φ̇Ωr, φ̇ψ̇, 1], θ = [φ5, φ6, dθ]; yaw: u = U4, b = φ7,
-/// Y = [φ̇θ̇, 1], θ = [φ8, dψ]; altitude: u = cφcθ U1, b = φ10, Y = [−1], θ = [φ9].
+/// ```text
+/// roll      u = U2        b = φ1    Y = [−θ̇Ωr, θ̇ψ̇, 1]   θ = [φ2, φ3, dφ]
+/// pitch     u = U3        b = φ4    Y = [−φ̇Ωr, φ̇ψ̇, 1]   θ = [φ5, φ6, dθ]
+/// yaw       u = U4        b = φ7    Y = [φ̇θ̇, 1]         θ = [φ8, dψ]
+/// altitude  u = cφcθ U1   b = φ10   Y = [−1]            θ = [φ9]
+/// ```
 ///
 /// The outer loop (MODEL.md §6.3) runs the same backstepping step without
 /// adaptation on x and y (their errors fed back through a first-order
