@@ -104,6 +104,14 @@ impl<T: Real> Params<T> {
         invertible("drag_factor", self.drag_factor)?;
         if let Some(w) = self.max_rotor_speed {
             positive("max_rotor_speed", w)?;
+            // 4 b Ωmax² > m g, or the vehicle cannot hover.
+            if !(w > self.hover_rotor_speed()) {
+                return Err(Error::InvalidParameter {
+                    name: "max_rotor_speed",
+                    value: crate::real::to_f64(w),
+                    requirement: "above the hover speed sqrt(m g / 4b): at or below it (thrust-to-weight <= 1) the vehicle cannot hover",
+                });
+            }
         }
         Ok(())
     }

@@ -111,7 +111,15 @@ fn scenario_duration_and_dt<T: Float>() {
         assert_eq!(invalid_name(Scenario { duration: bad, ..s.clone() }.steps()), "duration");
         assert_eq!(invalid_name(Scenario { dt: bad, ..s.clone() }.closed_loop()), "dt");
     }
-    assert_eq!(invalid_name(Scenario { duration: T::f(1e-5), ..s.clone() }.steps()), "duration");
+    // dt longer than the run: refused (it would run one tick past the duration).
+    assert_eq!(invalid_name(Scenario { duration: T::f(1e-5), ..s.clone() }.steps()), "dt");
+    assert_eq!(invalid_name(Scenario { duration: T::f(1.0), dt: T::f(1.5), ..s.clone() }.steps()), "dt");
+    // Rotors that cannot lift the vehicle (thrust-to-weight <= 1): refused up front.
+    for ratio in [0.5, 1.0] {
+        let params = Params::<T>::paper().with_thrust_to_weight(T::f(ratio));
+        assert_eq!(invalid_name(Quadrotor::new(params)), "max_rotor_speed", "T/W = {ratio}");
+    }
+    assert!(Quadrotor::new(Params::<T>::paper().with_thrust_to_weight(T::f(1.01))).is_ok());
     assert!(Scenario::<T>::paper(1).is_none() && Scenario::<T>::paper(11).is_none());
 }
 for_both_floats!(scenario_duration_and_dt);

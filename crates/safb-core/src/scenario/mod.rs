@@ -175,6 +175,13 @@ impl<T: Real> Scenario<T> {
     pub fn steps(&self) -> Result<usize, Error> {
         let duration = positive("duration", self.duration)?;
         let dt = positive("dt", self.dt)?;
+        if dt > duration {
+            return Err(Error::InvalidParameter {
+                name: "dt",
+                value: to_f64(dt),
+                requirement: "at most the duration (a run is a whole number of ticks)",
+            });
+        }
         let n = to_f64((duration / dt).round());
         if !(1.0..=4_294_967_296.0).contains(&n) {
             return Err(Error::InvalidParameter {
