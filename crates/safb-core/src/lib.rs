@@ -108,11 +108,11 @@ pub use reference::{
 };
 pub use rk4::{rk4_step, rk4_step_from};
 pub use rotor::Actuation;
-#[cfg(feature = "files")]
-pub use scenario::FileError;
 #[cfg(feature = "std")]
 pub use scenario::RunOutcome;
 pub use scenario::{ControllerSpec, Law, MetricsSpec, PaperFigure, PlantSpec, ReferenceSpec, Scenario};
+#[cfg(feature = "files")]
+pub use scenario::{FileError, MAX_SCENARIO_BYTES};
 pub use sim::{ClosedLoop, Tick};
 pub use state::{Input, State};
 pub use trig::{sin_cos_f32, sin_cos_f64};

@@ -105,7 +105,7 @@ impl<T: Real> Params<T> {
         if let Some(w) = self.max_rotor_speed {
             positive("max_rotor_speed", w)?;
             // 4 b Ωmax² > m g, or the vehicle cannot hover.
-            if !(w > self.hover_rotor_speed()) {
+            if w.partial_cmp(&self.hover_rotor_speed()) != Some(core::cmp::Ordering::Greater) {
                 return Err(Error::InvalidParameter {
                     name: "max_rotor_speed",
                     value: crate::real::to_f64(w),

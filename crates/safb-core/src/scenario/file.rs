@@ -13,6 +13,79 @@ use serde_json::{Map, Value};
 use super::{ReferenceSpec, Scenario};
 use crate::Real;
 
+/// The largest scenario text read, in bytes (8 MiB): larger files are
+/// refused before parsing, with their size in the message (a parsed TOML
+/// or JSON document takes tens of times its text in memory).
+pub const MAX_SCENARIO_BYTES: usize = 8 << 20;
+
+fn check_size(len: usize) -> Result<(), FileError> {
+    if len > MAX_SCENARIO_BYTES {
+        return Err(FileError(format!(
+            "the scenario is {len} bytes, over the {MAX_SCENARIO_BYTES}-byte limit (MAX_SCENARIO_BYTES)"
+        )));
+    }
+    Ok(())
+}
+
+/// A JSON document whose objects may not repeat a key (serde_json keeps
+/// the last one silently; TOML refuses them, and so does this).
+struct UniqueKeys(Value);
+
+impl<'de> serde::Deserialize<'de> for UniqueKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = UniqueKeys;
+            fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str("a JSON value")
+            }
+            fn visit_bool<E>(self, v: bool) -> Result<UniqueKeys, E> {
+                Ok(UniqueKeys(Value::Bool(v)))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<UniqueKeys, E> {
+                Ok(UniqueKeys(Value::from(v)))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<UniqueKeys, E> {
+                Ok(UniqueKeys(Value::from(v)))
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<UniqueKeys, E> {
+                Ok(UniqueKeys(Value::from(v)))
+            }
+            fn visit_str<E>(self, v: &str) -> Result<UniqueKeys, E> {
+                Ok(UniqueKeys(Value::String(v.into())))
+            }
+            fn visit_string<E>(self, v: String) -> Result<UniqueKeys, E> {
+                Ok(UniqueKeys(Value::String(v)))
+            }
+            fn visit_unit<E>(self) -> Result<UniqueKeys, E> {
+                Ok(UniqueKeys(Value::Null))
+            }
+            fn visit_none<E>(self) -> Result<UniqueKeys, E> {
+                Ok(UniqueKeys(Value::Null))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<UniqueKeys, A::Error> {
+                let mut items = Vec::new();
+                while let Some(UniqueKeys(v)) = seq.next_element()? {
+                    items.push(v);
+                }
+                Ok(UniqueKeys(Value::Array(items)))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<UniqueKeys, A::Error> {
+                let mut out = Map::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    let UniqueKeys(v) = map.next_value()?;
+                    if out.contains_key(&key) {
+                        return Err(serde::de::Error::custom(format!("duplicate key `{key}`")));
+                    }
+                    out.insert(key, v);
+                }
+                Ok(UniqueKeys(Value::Object(out)))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
 /// Why a scenario file was refused: the message names the key or section.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct FileError(pub String);
@@ -37,6 +110,7 @@ impl<T: Real + Serialize + DeserializeOwned> Scenario<T> {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn from_toml(text: &str) -> Result<Self, FileError> {
+        check_size(text.len())?;
         let table: toml::Table = toml::from_str(text).map_err(|e| FileError(format!("invalid TOML: {e}")))?;
         for (key, value) in &table {
             non_finite_float(value, key)?;
@@ -47,12 +121,16 @@ impl<T: Real + Serialize + DeserializeOwned> Scenario<T> {
 
     /// A scenario from JSON text (as [`from_toml`](Self::from_toml)).
     pub fn from_json(text: &str) -> Result<Self, FileError> {
-        let value: Value = serde_json::from_str(text).map_err(|e| FileError(format!("invalid JSON: {e}")))?;
+        check_size(text.len())?;
+        let UniqueKeys(value) = serde_json::from_str(text).map_err(|e| FileError(format!("invalid JSON: {e}")))?;
         Self::checked(from_value(value)?)
     }
 
     /// A scenario from a `.toml` or `.json` file; errors begin with the path.
     pub fn load(path: &std::path::Path) -> Result<Self, FileError> {
+        let size = std::fs::metadata(path).map_err(|e| FileError(format!("{}: {e}", path.display())))?.len();
+        check_size(usize::try_from(size).unwrap_or(usize::MAX))
+            .map_err(|e| FileError(format!("{}: {e}", path.display())))?;
         let text = std::fs::read_to_string(path).map_err(|e| FileError(format!("{}: {e}", path.display())))?;
         let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         let parsed = match ext.as_deref() {

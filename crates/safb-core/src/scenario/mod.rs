@@ -6,7 +6,7 @@ mod run;
 mod spec;
 
 #[cfg(feature = "files")]
-pub use file::FileError;
+pub use file::{FileError, MAX_SCENARIO_BYTES};
 pub use run::MetricsSpec;
 #[cfg(feature = "std")]
 pub use run::RunOutcome;
