@@ -84,6 +84,40 @@ pub enum Error {
     },
 }
 
+/// Which side of the validate-once, step-infallibly split an [`Error`] is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ErrorKind {
+    /// A constructor refused its configuration (a parameter, gain, limit,
+    /// reference or scenario field, named): nothing was built.
+    Configuration,
+    /// A tick refused its inputs or could not go on (a non-finite
+    /// measurement, an unusable estimate, a tilt past the floor, an
+    /// overflow), naming the channel or the measurement: nothing was applied.
+    Tick,
+}
+
+impl Error {
+    /// Whether a constructor ([`ErrorKind::Configuration`]) or a tick
+    /// ([`ErrorKind::Tick`]) refused.
+    ///
+    /// ```
+    /// use safb_core::{Error, ErrorKind, Params, Quadrotor};
+    /// let e = Quadrotor::new(Params { mass: -1.0, ..Params::<f64>::paper() }).unwrap_err();
+    /// assert_eq!(e.kind(), ErrorKind::Configuration);
+    /// assert_eq!(Error::NonFiniteState.kind(), ErrorKind::Tick);
+    /// ```
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::InvalidParameter { .. } => ErrorKind::Configuration,
+            Error::NonFiniteMeasurement { .. }
+            | Error::InvalidEffectiveness { .. }
+            | Error::ThrustAxisDegenerate { .. }
+            | Error::NonFiniteState
+            | Error::NonFiniteCommand { .. } => ErrorKind::Tick,
+        }
+    }
+}
+
 /// The floor of cos φ · cos θ below which every law refuses to command
 /// ([`Error::ThrustAxisDegenerate`]): 0.01, a thrust axis tilted about
 /// 89.4° from vertical. Above it the laws' commands stay finite (U1 at most

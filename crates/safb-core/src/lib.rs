@@ -92,7 +92,7 @@ pub use control::{
 pub use control::{AnyCommand, AnyController, AnyEstimates};
 pub use csv::{write_csv_row, CSV_HEADER};
 pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
-pub use error::{Channel, Error, MIN_COS_TILT};
+pub use error::{Channel, Error, ErrorKind, MIN_COS_TILT};
 pub use gaussian::NormalStream;
 pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
 pub use model::Quadrotor;

@@ -215,8 +215,20 @@ impl<T: Real> Quadrotor<T> {
             position: Vector3::zeros(),
             velocity: force * self.reciprocals.mass,
         };
-        let k1 = self.derivative_with(x, trig, u, omega_r) + offset;
-        rk4_step_from(|s| self.derivative_with(&s, &Trig::of(&s.attitude), u, omega_r) + offset, *x, k1, dt)
+        // RK4 written out (as rk4_step_from): the stages inline into one body.
+        let f = |s: &State<T>| self.derivative_offset(s, &Trig::of(&s.attitude), u, omega_r, &offset);
+        let k1 = self.derivative_offset(x, trig, u, omega_r, &offset);
+        let half = dt * lit::<T>(0.5);
+        let k2 = f(&(*x + k1 * half));
+        let k3 = f(&(*x + k2 * half));
+        let k4 = f(&(*x + k3 * dt));
+        *x + (k1 + (k2 + k3) * lit::<T>(2.0) + k4) * (dt / lit::<T>(6.0))
+    }
+
+    /// ẋ = f(x, U, Ωr) + a constant offset (the wrench's accelerations).
+    #[inline(always)]
+    fn derivative_offset(&self, x: &State<T>, trig: &Trig<T>, u: &Input<T>, omega_r: T, offset: &State<T>) -> State<T> {
+        self.derivative_with(x, trig, u, omega_r) + *offset
     }
 }
 
