@@ -251,6 +251,8 @@ pub struct Pid<T: Real, R> {
     /// The low-passed measured rate.
     rate_filtered: Vector3<T>,
     started: bool,
+    /// The unshaped reference position of the last command, and its t.
+    last_target: Option<(T, Vector3<T>)>,
     diagnostics: Diagnostics<T>,
 }
 
@@ -291,6 +293,7 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
             acceleration_filtered: Vector3::zeros(),
             rate_filtered: Vector3::zeros(),
             started: false,
+            last_target: None,
             diagnostics: Diagnostics::default(),
         })
     }
@@ -340,7 +343,8 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
             self.rate_filtered = *w;
             self.started = true;
         }
-        let r: ReferencePoint<T> = self.reference.next(t, dt);
+        let (r, target): (ReferencePoint<T>, _) = self.reference.next_with_target(t, dt);
+        self.last_target = Some((t, target));
         let g = &self.gains;
         let (zero, one) = (T::zero(), T::one());
 
@@ -566,6 +570,9 @@ impl<T: Real, R: Reference<T>> Controller<T> for Pid<T, R> {
     }
 
     fn reference_position(&self, t: T) -> Option<Vector3<T>> {
-        Some(self.reference.target(t).position)
+        match self.last_target {
+            Some((at, position)) if at == t => Some(position),
+            _ => Some(self.reference.target(t).position),
+        }
     }
 }

@@ -326,6 +326,8 @@ pub struct Tracking<T: Real, R> {
     position_loop: bool,
     attitude_setpoint: [T; 2],
     started: bool,
+    /// The unshaped reference position of the last command, and its t.
+    last_target: Option<(T, Vector3<T>)>,
     diagnostics: Diagnostics<T>,
 }
 
@@ -500,6 +502,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             position_loop,
             attitude_setpoint,
             started: false,
+            last_target: None,
             diagnostics: Diagnostics::default(),
         }
     }
@@ -662,7 +665,8 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             self.pitch_filter = CommandFilter::at_rest(a.y);
             self.started = true;
         }
-        let r: ReferencePoint<T> = self.reference.next(t, dt);
+        let (r, target): (ReferencePoint<T>, _) = self.reference.next_with_target(t, dt);
+        self.last_target = Some((t, target));
         let (phi, theta) = (a.x, a.y);
         let (phi_dot, theta_dot, psi_dot) = (w.x, w.y, w.z);
         let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([phi, theta]);
@@ -948,6 +952,9 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
     }
 
     fn reference_position(&self, t: T) -> Option<Vector3<T>> {
-        Some(self.reference.target(t).position)
+        match self.last_target {
+            Some((at, position)) if at == t => Some(position),
+            _ => Some(self.reference.target(t).position),
+        }
     }
 }

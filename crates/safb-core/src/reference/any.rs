@@ -60,6 +60,10 @@ impl<T: Real> Reference<T> for AnyReference<T> {
     fn target(&self, t: T) -> ReferencePoint<T> {
         delegate!(self, r => r.target(t))
     }
+
+    fn next_with_target(&mut self, t: T, dt: T) -> (ReferencePoint<T>, Vector3<T>) {
+        delegate!(self, r => r.next_with_target(t, dt))
+    }
 }
 
 impl<T: Real> From<Hold<T>> for AnyReference<T> {

@@ -80,6 +80,11 @@ impl<T: Real> Reference<T> for Circle<T> {
         self.target(t)
     }
 
+    fn next_with_target(&mut self, t: T, dt: T) -> (ReferencePoint<T>, Vector3<T>) {
+        let point = self.next(t, dt);
+        (point, point.position)
+    }
+
     fn target(&self, t: T) -> ReferencePoint<T> {
         let (r, w) = (self.radius, self.omega);
         let (s, c) = (w * t).sin_and_cos();

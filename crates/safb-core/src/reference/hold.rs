@@ -36,6 +36,11 @@ impl<T: Real> Reference<T> for Hold<T> {
         self.0
     }
 
+    fn next_with_target(&mut self, t: T, dt: T) -> (ReferencePoint<T>, Vector3<T>) {
+        let point = self.next(t, dt);
+        (point, point.position)
+    }
+
     fn target(&self, _t: T) -> ReferencePoint<T> {
         self.0
     }

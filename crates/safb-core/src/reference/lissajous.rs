@@ -114,6 +114,11 @@ impl<T: Real> Reference<T> for Lissajous<T> {
         self.target(t)
     }
 
+    fn next_with_target(&mut self, t: T, dt: T) -> (ReferencePoint<T>, Vector3<T>) {
+        let point = self.next(t, dt);
+        (point, point.position)
+    }
+
     fn target(&self, t: T) -> ReferencePoint<T> {
         let (a, w, d) = (&self.amplitude, &self.omega, &self.phase);
         let ([sx, sy], [cx, cy]) = T::sin_and_cos_lanes([w.x * t + d.x, w.y * t + d.y]);

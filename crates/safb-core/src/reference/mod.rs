@@ -122,6 +122,15 @@ pub trait Reference<T: Real> {
     /// or the trajectory at `t`): what tracking errors are scored against.
     /// Pure.
     fn target(&self, t: T) -> ReferencePoint<T>;
+
+    /// [`next`](Self::next) and the position of [`target`](Self::target)
+    /// at the same t, in one call: a reference that is not shaped (its
+    /// `next` is its `target`) computes them once. Never panics.
+    #[inline]
+    fn next_with_target(&mut self, t: T, dt: T) -> (ReferencePoint<T>, Vector3<T>) {
+        let point = self.next(t, dt);
+        (point, self.target(t).position)
+    }
 }
 
 /// `Ok(v)` when every component of `v` is finite, else the named error
