@@ -45,18 +45,22 @@ for f in "${licenses[@]}"; do
     cmp -s "$f" "crates/safb-core/$f" || fail "crates/safb-core/$f is missing or differs from $f: cp $f crates/safb-core/"
 done
 
-step "tools: maturin, twine"
-"$python" -m pip install --quiet "maturin>=1.9.3,<2" "twine>=6.1"
+# maturin and twine in a venv of their own, kept under the target dir between
+# runs: the caller's Python environment is left alone.
+step "tools: maturin, twine (in $CARGO_TARGET_DIR/release-check-tools)"
+tools=$CARGO_TARGET_DIR/release-check-tools
+[ -x "$tools/bin/python" ] || "$python" -m venv "$tools"
+"$tools/bin/python" -m pip install --quiet "maturin>=1.9.3,<2" "twine>=6.1"
 
 step "build: sdist and abi3 wheel"
-"$python" -m maturin sdist --out "$dist" 2>&1 | tail -n 1
-"$python" -m maturin build --release --out "$dist" 2>&1 | tail -n 1
+"$tools/bin/maturin" sdist --out "$dist" 2>&1 | tail -n 1
+"$tools/bin/maturin" build --release --out "$dist" 2>&1 | tail -n 1
 sdist=$(ls "$dist"/safb-"$version".tar.gz) || fail "no sdist safb-$version.tar.gz"
 wheel=$(ls "$dist"/safb-"$version"-*abi3*.whl) || fail "no abi3 wheel safb-$version-*abi3*.whl"
 ls -l "$sdist" "$wheel"
 
 step "twine check --strict"
-"$python" -m twine check --strict "$sdist" "$wheel"
+"$tools/bin/twine" check --strict "$sdist" "$wheel"
 
 step "contents: sdist ($(basename "$sdist"))"
 tar -tzf "$sdist" | sed "s|^safb-$version/||" | sort >"$work/sdist.txt"
@@ -98,8 +102,16 @@ smoke() { # venv label
 }
 
 step "fresh venv: pip install the sdist (builds from source)"
+# Cargo hashes path packages by their path relative to the workspace root and
+# the sdist's files are dated 2006, so with a warm target dir the build from the
+# unpacked sdist would take the tree's artifacts as fresh and compile nothing.
+# Dropping the two crates' release artifacts makes it compile the sdist's own
+# sources (the dependencies stay compiled).
+cargo clean --quiet --release -p safb-core -p safb-py
 "$python" -m venv "$work/venv-sdist"
-"$work/venv-sdist/bin/python" -m pip install --quiet "$sdist" pytest
+"$work/venv-sdist/bin/python" -m pip install --verbose "$sdist" pytest >"$work/pip-sdist.log" 2>&1 ||
+    { tail -n 40 "$work/pip-sdist.log"; fail "pip install $(basename "$sdist")"; }
+grep -E 'Compiling safb|Finished .release|Built wheel' "$work/pip-sdist.log" || fail "pip did not build the sdist from source (see $work/pip-sdist.log)"
 smoke "$work/venv-sdist" sdist
 
 step "fresh venv: pip install the wheel"
@@ -114,7 +126,7 @@ if [ -n "$(git status --porcelain 2>/dev/null)" ]; then
     echo "(working tree has uncommitted changes: --allow-dirty)"
 fi
 cargo package -p safb-core --locked "${dirty[@]}" >"$work/package.log" 2>&1 || { cat "$work/package.log"; fail "cargo package -p safb-core"; }
-grep -Ev '^\s*(Compiling|Checking) ' "$work/package.log"
+awk '!/^ *(Compiling|Checking) / || /safb/' "$work/package.log"
 crate=$CARGO_TARGET_DIR/package/safb-core-$version.crate
 [ -s "$crate" ] || fail "no $crate"
 
