@@ -8,7 +8,7 @@ roll force [N], pitch force [N], yaw moment [N·m]); estimates φ̂1…φ̂10.
 from __future__ import annotations
 
 import os
-from typing import Any, Mapping, Sequence, Union, final
+from typing import Any, Mapping, Sequence, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -36,6 +36,11 @@ __all__ = [
     "resolve_reference",
     "simulate",
     "simulate_batch",
+    "study_cases",
+    "study_monte_carlo",
+    "study_scenario",
+    "study_success",
+    "wilson_lower",
 ]
 
 _F64 = npt.NDArray[np.float64]
@@ -288,13 +293,17 @@ class Scenario:
         dt: float = 1e-3,
         controller: str | None = None,
         tracking_gains: TrackingGains | Mapping[str, Any] | None = None,
+        pid_gains: Mapping[str, Any] | None = None,
         reference: _ReferenceLike | None = None,
         plant: Mapping[str, Any] | None = None,
         disturbance: Mapping[str, Any] | None = None,
         noise: Mapping[str, Any] | None = None,
+        metrics: Mapping[str, Any] | None = None,
     ) -> Scenario:
-        """`controller` "paper" (default) or "tracking"; `tracking_gains` a
-        TrackingGains or dict; `reference` a safb.reference object or dict;
+        """`controller` "paper" (default), "tracking" or "pid"; `tracking_gains` a
+        TrackingGains or dict; `pid_gains` a dict of the PID's gains (MODEL.md §7);
+        `metrics` how runs are scored (settle_band_fraction, settle_band,
+        last_window, late_from); `reference` a safb.reference object or dict;
         `plant` (mass, arm_length, inertia_x/y/z, rotor_inertia,
         thrust_factor, drag_factor, thrust_to_weight > 1,
         motor_time_constant), `disturbance` (force, torque, start_time,
@@ -329,9 +338,15 @@ class Scenario:
     def dt(self) -> float: ...
     @property
     def controller(self) -> str:
-        """The law: "paper" or "tracking"."""
+        """The law: "paper", "tracking" or "pid"."""
     @property
     def tracking_gains(self) -> TrackingGains: ...
+    @property
+    def pid_gains(self) -> dict[str, Any]:
+        """The PID's gains (MODEL.md §7)."""
+    @property
+    def metrics(self) -> dict[str, Any]:
+        """How runs are scored: settle_band_fraction, settle_band [m], last_window [s], late_from [s]."""
     @property
     def reference(self) -> Any:
         """A safb.reference object."""
@@ -394,7 +409,19 @@ class SimulationResult:
         saturated: npt.NDArray[np.bool_],
         estimate_names: Sequence[str] | None = None,
         reference: _F64 | None = None,
+        metrics: Mapping[str, Any] | None = None,
     ) -> SimulationResult: ...
+    @property
+    def metrics(self) -> dict[str, Any]:
+        """The run's scores over every tick (SI units: m, rad, s), the core's
+        MetricsSummary: position_rms, position_max, position_rms_late,
+        position_max_late, position_mean_late, angle_max_late, attitude_rms,
+        attitude_max, yaw_rms, yaw_max, settling_time_fraction,
+        settling_time_band, overshoot_percent (x, y, z), last_window_mean
+        (x, y, z), effort, attitude_effort, saturated_fraction,
+        saturated_ticks, peak_rotor_fraction, max_tilt, min_altitude,
+        estimate_excursion, estimate_excursion_index, bound_hits, finite,
+        ticks. Empty for a result built without them."""
     @property
     def t(self) -> _F64:
         """t_k [s], shape (R,)."""
@@ -446,7 +473,11 @@ class BatchResult:
         saturated: npt.NDArray[np.bool_],
         estimate_names: Sequence[str] | None = None,
         reference: _F64 | None = None,
+        metrics: Sequence[Mapping[str, Any]] | None = None,
     ) -> BatchResult: ...
+    @property
+    def metrics(self) -> list[dict[str, Any]]:
+        """Each run's scores (as SimulationResult.metrics), M dicts."""
     @property
     def t(self) -> _F64: ...
     @property
@@ -481,11 +512,29 @@ def simulate_batch(
     params: Sequence[Params] | None = None,
     every: int = 1,
     threads: int | None = None,
+    record: bool = True,
 ) -> BatchResult:
     """Run M scenarios in parallel (rayon, GIL released): one scenario with
     M `initial_states` (M, 12) and/or M `params`, or a sequence of M
     scenarios (sharing dt, duration and the law: mixing laws is refused).
-    `threads=None` uses every core."""
+    `threads=None` uses every core. Every run is scored (`metrics`);
+    `record=False` keeps only the scores (arrays of 0 rows)."""
+
+def study_cases() -> list[str]:
+    """MODEL.md §8's single-run studies, in order: S1, S2, S3, S3b, S4, S5."""
+
+def study_scenario(case: str, *, controller: str, s5_duration: float = 600.0) -> Scenario:
+    """Study `case` flown by `controller` ("tracking", "pid" or "paper")."""
+
+def study_monte_carlo(*, controller: str, runs: int = 1000, seed: int = 6) -> list[Scenario]:
+    """S6: `runs` randomised hover scenarios of 10 s, scored from 8 s."""
+
+@overload
+def study_success(metrics: Mapping[str, Any]) -> bool: ...
+@overload
+def study_success(metrics: BatchResult | Sequence[Mapping[str, Any]]) -> list[bool]: ...
+def wilson_lower(successes: int, n: int) -> float:
+    """The Wilson score interval's lower bound at 95 %."""
 
 def resolve_reference(reference: _ReferenceLike, *, initial_position: _VectorLike | None = None) -> dict[str, Any]:
     """The reference validated by the core and returned as a complete ``[reference]`` dict."""

@@ -14,13 +14,17 @@
 //! | [`tracking`] | `Tracking`, `TrackingCommand`, `TrackingGains`, references |
 //! | [`scenario`] | `Scenario` (files through the core), `PaperFigure`, `paper_figures` |
 //! | [`sim`] | `simulate`, `simulate_batch`, `SimulationResult`, `BatchResult` |
+//! | [`metrics`] | a run's scores (`MetricsSummary`) as a dict and back |
+//! | [`study`] | MODEL.md §8's studies: `study_scenario`, `study_monte_carlo`, `study_success`, `wilson_lower` |
 
 pub mod controller;
 pub mod convert;
 pub mod errors;
+pub mod metrics;
 pub mod plant;
 pub mod scenario;
 pub mod sim;
+pub mod study;
 pub mod tracking;
 pub mod types;
 
@@ -37,6 +41,8 @@ mod _safb {
     use crate::scenario::{paper_figures, PyPaperFigure, PyScenario};
     #[pymodule_export]
     use crate::sim::{simulate, simulate_batch, PyBatchResult, PySimulationResult};
+    #[pymodule_export]
+    use crate::study::{study_cases, study_monte_carlo, study_scenario, study_success, wilson_lower};
     #[pymodule_export]
     use crate::tracking::{resolve_reference, PyTracking, PyTrackingCommand, PyTrackingGains};
     #[pymodule_export]

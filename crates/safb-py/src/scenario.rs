@@ -15,7 +15,7 @@ use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint, PyState};
 
 /// The keywords of `Scenario(...)` and `Scenario.replace(...)`.
 const FIELDS: &str = "params, gains, initial_state, setpoint, initial_estimates, duration, dt, controller, \
-                      tracking_gains, reference, plant, disturbance, noise";
+                      tracking_gains, pid_gains, reference, plant, disturbance, noise, metrics";
 
 /// Everything a closed-loop run needs: parameters (with the rotor limit
 /// `params.max_rotor_speed`), gains, initial state, set-points, initial
@@ -35,13 +35,15 @@ fn file_error(e: FileError) -> PyErr {
     config_error(e.0)
 }
 
-/// `"paper"` or `"tracking"`.
-fn law(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
-    let name: String = obj.extract().map_err(|_| type_error("controller must be a str: \"paper\" or \"tracking\""))?;
+/// `"paper"`, `"tracking"` or `"pid"`.
+pub(crate) fn law(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
+    let name: String =
+        obj.extract().map_err(|_| type_error("controller must be a str: \"paper\", \"tracking\" or \"pid\""))?;
     match name.as_str() {
         "paper" => Ok(Law::Paper),
         "tracking" => Ok(Law::Tracking),
-        _ => Err(value_error(format!("controller is {name:?}: it must be \"paper\" or \"tracking\""))),
+        "pid" => Ok(Law::Pid),
+        _ => Err(value_error(format!("controller is {name:?}: it must be \"paper\", \"tracking\" or \"pid\""))),
     }
 }
 
@@ -79,6 +81,10 @@ fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResul
         "tracking_gains" => {
             s.controller.tracking = if none { d.controller.tracking } else { PyTrackingGains::from_any(value)? }
         }
+        "pid_gains" => {
+            s.controller.pid = if none { d.controller.pid } else { section(value, &d.controller.pid, "pid_gains")? }
+        }
+        "metrics" => s.metrics = if none { d.metrics } else { section(value, &d.metrics, "metrics")? },
         "reference" => s.reference = if none { d.reference } else { reference_spec(value)? },
         "plant" => s.plant = if none { PlantSpec::default() } else { section(value, &PlantSpec::default(), "plant")? },
         "disturbance" => {
@@ -122,10 +128,12 @@ impl PyScenario {
         dt = 1e-3,
         controller = None,
         tracking_gains = None,
+        pid_gains = None,
         reference = None,
         plant = None,
         disturbance = None,
         noise = None,
+        metrics = None,
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -138,10 +146,12 @@ impl PyScenario {
         dt: f64,
         controller: Option<&Bound<'_, PyAny>>,
         tracking_gains: Option<&Bound<'_, PyAny>>,
+        pid_gains: Option<&Bound<'_, PyAny>>,
         reference: Option<&Bound<'_, PyAny>>,
         plant: Option<&Bound<'_, PyAny>>,
         disturbance: Option<&Bound<'_, PyAny>>,
         noise: Option<&Bound<'_, PyAny>>,
+        metrics: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let mut s = Scenario::<f64> { duration, dt, ..Scenario::default() };
         for (name, value) in [
@@ -152,10 +162,12 @@ impl PyScenario {
             ("initial_estimates", initial_estimates),
             ("controller", controller),
             ("tracking_gains", tracking_gains),
+            ("pid_gains", pid_gains),
             ("reference", reference),
             ("plant", plant),
             ("disturbance", disturbance),
             ("noise", noise),
+            ("metrics", metrics),
         ] {
             if let Some(v) = value {
                 apply(&mut s, name, v)?;
@@ -261,7 +273,7 @@ impl PyScenario {
     fn dt(&self) -> f64 {
         self.inner.dt
     }
-    /// The law: "paper" or "tracking".
+    /// The law: "paper", "tracking" or "pid".
     #[getter]
     fn controller(&self) -> &'static str {
         self.inner.controller.law.name()
@@ -291,6 +303,17 @@ impl PyScenario {
     fn noise<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         section_dict(py, &self.inner.noise)
     }
+    /// The PID's gains (MODEL.md §7; a dict).
+    #[getter]
+    fn pid_gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.controller.pid)
+    }
+    /// How runs are scored (the `[metrics]` section; a dict): settling
+    /// bands, the last window, where the late scores start.
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.metrics)
+    }
     /// N = round(T/dt), the number of ticks; a run records N + 1 rows.
     #[getter]
     #[pyo3(name = "steps")]
@@ -313,6 +336,8 @@ impl PyScenario {
         d.set_item("plant", self.plant(py)?)?;
         d.set_item("disturbance", self.disturbance(py)?)?;
         d.set_item("noise", self.noise(py)?)?;
+        d.set_item("pid_gains", self.pid_gains(py)?)?;
+        d.set_item("metrics", self.metrics(py)?)?;
         Ok((PyTuple::empty(py), d))
     }
 
@@ -347,6 +372,12 @@ impl PyScenario {
         }
         if s.noise != d.noise {
             text += &format!(", noise={}", self.noise(py)?.repr()?);
+        }
+        if s.controller.pid != d.controller.pid {
+            text += &format!(", pid_gains={}", self.pid_gains(py)?.repr()?);
+        }
+        if s.metrics != d.metrics {
+            text += &format!(", metrics={}", self.metrics(py)?.repr()?);
         }
         text.push(')');
         Ok(text)

@@ -17,7 +17,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntyped
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use rayon::prelude::*;
-use safb_core::{AnyController, ClosedLoop, Controller, Error, Law, Scenario, State, Tick};
+use safb_core::{AnyController, ClosedLoop, Controller, Error, Law, MetricsSummary, Scenario, State, Tick};
 
 use crate::convert::{matrix, Int};
 use crate::errors::{config_error, core_error, type_error, value_error};
@@ -252,30 +252,42 @@ impl Run {
     }
 }
 
-/// Runs one scenario's closed loop, writing the recorded rows into `sink`.
-/// `simulate` and `simulate_batch` share this one function, so the core's
-/// `ClosedLoop::run` and `tick` are instantiated once per law in the extension.
-fn record_run(run: Run, layout: Layout, sink: &mut SliceSink<'_>) -> Result<(), RunError> {
+/// Runs one scenario's closed loop through the core's `Scenario::run_loop`
+/// (every tick scored), writing the recorded rows into `sink`, and returns
+/// the run's scores. `simulate` and `simulate_batch` share this one
+/// function, so the core's loop is instantiated once per law in the extension.
+fn record_run(
+    scenario: &Scenario<f64>,
+    run: Run,
+    layout: Layout,
+    sink: &mut SliceSink<'_>,
+) -> Result<MetricsSummary, RunError> {
     match run {
-        Run::Paper(sim) => record(sim, layout, sink),
-        Run::Any(sim) => record(sim, layout, sink),
+        Run::Paper(sim) => record(scenario, sim, layout, sink),
+        Run::Any(sim) => record(scenario, sim, layout, sink),
     }
 }
 
 fn record<C: Controller<f64> + Clone>(
-    mut sim: ClosedLoop<f64, C>,
+    scenario: &Scenario<f64>,
+    sim: ClosedLoop<f64, C>,
     layout: Layout,
     sink: &mut SliceSink<'_>,
-) -> Result<(), RunError> {
+) -> Result<MetricsSummary, RunError> {
     let dt = sim.controller().dt();
     let mut next_tick = 0usize;
-    sim.run(layout.steps, |tick| {
-        next_tick = tick.k + 1;
-        if layout.records(tick.k) {
-            sink.push(tick);
-        }
-    })
-    .map_err(|error| RunError { error, tick: next_tick, dt })
+    let outcome = scenario
+        .run_loop(sim, |tick| {
+            next_tick = tick.k + 1;
+            if layout.records(tick.k) {
+                sink.push(tick);
+            }
+        })
+        .map_err(|error| RunError { error, tick: 0, dt })?;
+    match outcome.stopped {
+        Some(error) => Err(RunError { error, tick: next_tick, dt }),
+        None => Ok(outcome.metrics),
+    }
 }
 
 // --------------------------------------------------------------------------------------------
@@ -300,11 +312,12 @@ pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: Int) -> PyResult<P
     let columns = Columns::of(&sim);
     let r = layout.rows;
     let mut b = Buffers::zeroed(1, r, &columns)?;
-    {
+    let metrics = {
         let Buffers { t, x, u, estimates, reference, omega_r, saturated } = &mut b;
         let mut sink = SliceSink::new(t, x, u, estimates, reference, omega_r, saturated, &columns);
-        py.detach(|| record_run(sim, layout, &mut sink)).map_err(|e| core_error_message(&e))?;
-    }
+        let scenario = &scenario.inner;
+        py.detach(|| record_run(scenario, sim, layout, &mut sink)).map_err(|e| core_error_message(&e))?
+    };
     let reference = if columns.reference { Some(block2(py, r, NR, b.reference)?) } else { None };
     Ok(PySimulationResult {
         t: b.t.into_pyarray(py).unbind(),
@@ -316,6 +329,7 @@ pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: Int) -> PyResult<P
         saturated: b.saturated.into_pyarray(py).unbind(),
         estimate_names: columns.names,
         reference,
+        metrics: Some(metrics),
     })
 }
 
@@ -326,13 +340,15 @@ fn core_error_message(e: &RunError) -> PyErr {
 // --------------------------------------------------------------------------------------------
 // simulate_batch
 
-/// Runs M scenarios in parallel in Rust (GIL released) and stacks them.
-/// The runs must share dt, duration and the law (a batch of one law has
-/// one estimate width); mixing laws is refused.
+/// Runs M scenarios in parallel in Rust (GIL released) and stacks them,
+/// each scored (`metrics`, one dict per run). The runs must share dt,
+/// duration and the law (a batch of one law has one estimate width);
+/// mixing laws is refused. `record=False` keeps no rows (every array has
+/// 0 rows), only the scores: a Monte Carlo's path.
 #[pyfunction]
 #[pyo3(
-    signature = (scenarios, *, initial_states = None, params = None, every = Int::Fits(1), threads = None),
-    text_signature = "(scenarios, *, initial_states=None, params=None, every=1, threads=None)"
+    signature = (scenarios, *, initial_states = None, params = None, every = Int::Fits(1), threads = None, record = true),
+    text_signature = "(scenarios, *, initial_states=None, params=None, every=1, threads=None, record=True)"
 )]
 pub fn simulate_batch(
     py: Python<'_>,
@@ -341,6 +357,7 @@ pub fn simulate_batch(
     params: Option<&Bound<'_, PyAny>>,
     every: Int,
     threads: Option<Int>,
+    record: bool,
 ) -> PyResult<PyBatchResult> {
     let runs = batch_scenarios(scenarios, initial_states, params)?;
     let first = runs.first().ok_or_else(|| value_error("simulate_batch needs at least one run"))?;
@@ -381,52 +398,58 @@ pub fn simulate_batch(
         }
     };
     let layout = Layout::new(steps, &every)?;
-    let (m, r) = (runs.len(), layout.rows);
+    // Without recording, every block has 0 rows: only the scores are kept.
+    let r = if record { layout.rows } else { 0 };
+    let m = runs.len();
     let (ne, nr) = (columns.ne(), columns.nr());
     let mut b = Buffers::zeroed(m, r, &columns)?;
     let outcome = {
         let Buffers { t, x, u, estimates, reference, omega_r, saturated } = &mut b;
         // One sink per run over its rows of the (M, R, ·) blocks; `t` is
-        // shared, so only run 0 writes it. Without a reference the
-        // reference block is empty: each run gets an empty slice.
+        // shared, so only run 0 writes it. An empty block (no reference,
+        // no estimates, nothing recorded) gives each run an empty slice.
         let mut t0 = Some(t.as_mut_slice());
-        let mut refs: Vec<&mut [f64]> = if nr > 0 {
-            reference.chunks_exact_mut(r * nr).collect()
-        } else {
-            (0..m).map(|_| Default::default()).collect()
-        };
-        let sinks: Vec<(Run, SliceSink<'_>)> = sims
-            .into_iter()
-            .zip(x.chunks_exact_mut(r * NX))
-            .zip(u.chunks_exact_mut(r * NU))
-            .zip(estimates.chunks_exact_mut(r * ne))
-            .zip(refs.drain(..))
-            .zip(omega_r.chunks_exact_mut(r))
-            .zip(saturated.chunks_exact_mut(r))
+        let sinks: Vec<((&Scenario<f64>, Run), SliceSink<'_>)> = runs
+            .iter()
+            .zip(sims)
+            .zip(per_run(x, m, r * NX))
+            .zip(per_run(u, m, r * NU))
+            .zip(per_run(estimates, m, r * ne))
+            .zip(per_run(reference, m, r * nr))
+            .zip(per_run(omega_r, m, r))
+            .zip(per_run(saturated, m, r))
             .map(|((((((s, x), u), e), rf), w), sat)| {
                 (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, rf, w, sat, &columns))
             })
             .collect();
         let work = move || {
-            let results: Vec<Result<(), RunError>> =
-                sinks.into_par_iter().map(|(s, mut sink)| record_run(s, layout, &mut sink)).collect();
-            results.into_iter().enumerate().find_map(|(i, res)| res.err().map(|e| (i, e)))
+            let results: Vec<Result<MetricsSummary, RunError>> = sinks
+                .into_par_iter()
+                .map(|((scenario, s), mut sink)| record_run(scenario, s, layout, &mut sink))
+                .collect();
+            let mut metrics = Vec::with_capacity(results.len());
+            for (i, res) in results.into_iter().enumerate() {
+                match res {
+                    Ok(m) => metrics.push(m),
+                    Err(e) => return Err((i, e)),
+                }
+            }
+            Ok(metrics)
         };
         py.detach(|| match &pool {
             Some(pool) => pool.install(work),
             None => work(),
         })
     };
-    if let Some((i, e)) = outcome {
-        return Err(crate::errors::SafbError::new_err(format!("run {i}: {}", e.message())));
-    }
+    let metrics = outcome.map_err(|(i, e)| crate::errors::SafbError::new_err(format!("run {i}: {}", e.message())))?;
     let block3 = |width: usize, values: Vec<f64>| -> PyResult<Py<PyArray3<f64>>> {
         Ok(Array3::from_shape_vec((m, r, width), values).map_err(shape_error)?.into_pyarray(py).unbind())
     };
     let reference = if columns.reference { Some(block3(NR, b.reference)?) } else { None };
+    let ticks = if record { layout.ticks() } else { Vec::new() };
     Ok(PyBatchResult {
         t: b.t.into_pyarray(py).unbind(),
-        k: layout.ticks().into_pyarray(py).unbind(),
+        k: ticks.into_pyarray(py).unbind(),
         x: block3(NX, b.x)?,
         u: block3(NU, b.u)?,
         estimates: block3(ne, b.estimates)?,
@@ -434,7 +457,18 @@ pub fn simulate_batch(
         saturated: Array2::from_shape_vec((m, r), b.saturated).map_err(shape_error)?.into_pyarray(py).unbind(),
         estimate_names: columns.names,
         reference,
+        metrics: metrics.into_iter().map(Some).collect(),
     })
+}
+
+/// `block` cut into `m` runs of `width` values each (`m` empty slices
+/// when `width` is 0: nothing of this block is recorded).
+fn per_run<T>(block: &mut [T], m: usize, width: usize) -> Vec<&mut [T]> {
+    if width == 0 {
+        (0..m).map(|_| Default::default()).collect()
+    } else {
+        block.chunks_exact_mut(width).collect()
+    }
 }
 
 fn batch_scenarios(
@@ -488,6 +522,17 @@ fn batch_scenarios(
 // --------------------------------------------------------------------------------------------
 // Results
 
+/// A result's `metrics=` argument: None or an empty dict (no scores), or
+/// a whole metrics dict.
+fn metrics_arg(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<MetricsSummary>> {
+    match obj {
+        None => Ok(None),
+        Some(o) if o.is_none() => Ok(None),
+        Some(o) if o.cast::<PyDict>().is_ok_and(|d| d.is_empty()) => Ok(None),
+        Some(o) => crate::metrics::from_dict(o, what).map(Some),
+    }
+}
+
 /// The estimate names of a result: given (a sequence of str), else the
 /// paper law's ten.
 fn names_arg(names: Option<Vec<String>>) -> Vec<String> {
@@ -528,6 +573,8 @@ pub struct PySimulationResult {
     /// The unshaped reference position at t_k [m] (None: the law tracks none).
     #[pyo3(get)]
     reference: Option<Py<PyArray2<f64>>>,
+    /// The run's scores over every tick (None: a result built without them).
+    metrics: Option<MetricsSummary>,
 }
 
 fn expect_shape(name: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
@@ -541,7 +588,7 @@ fn expect_shape(name: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
 #[pymethods]
 impl PySimulationResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, metrics = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
@@ -553,7 +600,9 @@ impl PySimulationResult {
         saturated: Bound<'_, PyArray1<bool>>,
         estimate_names: Option<Vec<String>>,
         reference: Option<Bound<'_, PyArray2<f64>>>,
+        metrics: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let metrics = metrics_arg(metrics.as_ref(), "metrics")?;
         let r = t.len();
         let names = names_arg(estimate_names);
         expect_shape("k", k.shape(), &[r])?;
@@ -575,7 +624,21 @@ impl PySimulationResult {
             saturated: saturated.unbind(),
             estimate_names: names,
             reference: reference.map(Bound::unbind),
+            metrics,
         })
+    }
+
+    /// The run's scores over every tick (recorded or not), as a new dict
+    /// keyed by the core's `MetricsSummary` fields in SI units (m, rad, s;
+    /// see MODEL.md §8): `position_rms`, `position_max`, `settling_time_band`,
+    /// `overshoot_percent` (x, y, z), `effort`, `estimate_excursion`, …
+    /// Empty for a result built without them.
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        match &self.metrics {
+            Some(m) => crate::metrics::to_dict(py, m),
+            None => Ok(PyDict::new(py)),
+        }
     }
 
     /// The number of recorded rows.
@@ -648,6 +711,7 @@ impl PySimulationResult {
         d.set_item("saturated", &self.saturated)?;
         d.set_item("estimate_names", self.estimate_names.clone())?;
         d.set_item("reference", &self.reference)?;
+        d.set_item("metrics", self.metrics(py)?)?;
         Ok((PyTuple::empty(py), d))
     }
 
@@ -736,12 +800,14 @@ pub struct PyBatchResult {
     /// The reference position, (M, R, 3), or None.
     #[pyo3(get)]
     reference: Option<Py<PyArray3<f64>>>,
+    /// Each run's scores (None: built without them).
+    metrics: Vec<Option<MetricsSummary>>,
 }
 
 #[pymethods]
 impl PyBatchResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, metrics = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
@@ -753,6 +819,7 @@ impl PyBatchResult {
         saturated: Bound<'_, PyArray2<bool>>,
         estimate_names: Option<Vec<String>>,
         reference: Option<Bound<'_, PyArray3<f64>>>,
+        metrics: Option<Vec<Bound<'_, PyAny>>>,
     ) -> PyResult<Self> {
         let r = t.len();
         let m = x.shape().first().copied().unwrap_or(0);
@@ -766,6 +833,17 @@ impl PyBatchResult {
         if let Some(rf) = &reference {
             expect_shape("reference", rf.shape(), &[m, r, NR])?;
         }
+        let metrics = match metrics {
+            None => vec![None; m],
+            Some(list) if list.len() == m => list
+                .iter()
+                .enumerate()
+                .map(|(i, d)| metrics_arg(Some(d), &format!("metrics[{i}]")))
+                .collect::<PyResult<Vec<_>>>()?,
+            Some(list) => {
+                return Err(value_error(format!("metrics must have {m} dicts (one per run), got {}", list.len())))
+            }
+        };
         Ok(Self {
             t: t.unbind(),
             k: k.unbind(),
@@ -776,7 +854,20 @@ impl PyBatchResult {
             saturated: saturated.unbind(),
             estimate_names: names,
             reference: reference.map(Bound::unbind),
+            metrics,
         })
+    }
+
+    /// Each run's scores, a list of M new dicts (as `SimulationResult.metrics`).
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.metrics
+            .iter()
+            .map(|m| match m {
+                Some(m) => crate::metrics::to_dict(py, m),
+                None => Ok(PyDict::new(py)),
+            })
+            .collect()
     }
 
     /// M, the number of runs.
@@ -823,6 +914,7 @@ impl PyBatchResult {
             saturated: s.as_array().index_axis(Axis(0), idx).to_owned().into_pyarray(py).unbind(),
             estimate_names: self.estimate_names.clone(),
             reference,
+            metrics: self.metrics.get(idx).copied().flatten(),
         })
     }
 
@@ -837,6 +929,7 @@ impl PyBatchResult {
         d.set_item("saturated", &self.saturated)?;
         d.set_item("estimate_names", self.estimate_names.clone())?;
         d.set_item("reference", &self.reference)?;
+        d.set_item("metrics", self.metrics(py)?)?;
         Ok((PyTuple::empty(py), d))
     }
 

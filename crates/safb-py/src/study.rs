@@ -1,0 +1,85 @@
+//! The studies of MODEL.md §8, as the core defines them (`safb_core::study`):
+//! the scenarios S1–S5 and S3b, the Monte Carlo S6, its success test and
+//! the Wilson bound. Python builds nothing of its own; `safb study` (the
+//! CLI, `python/safb/study.py`) only runs and writes these.
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use safb_core::study;
+
+use crate::convert::Int;
+use crate::errors::{type_error, value_error};
+use crate::scenario::{law, PyScenario};
+use crate::sim::PyBatchResult;
+
+/// The single-run studies, in order: ("S1", "S2", "S3", "S3b", "S4", "S5").
+#[pyfunction]
+pub fn study_cases() -> Vec<&'static str> {
+    study::CASES.to_vec()
+}
+
+/// Study `case` (one of `study_cases()`) flown by `controller` ("tracking",
+/// "pid" or "paper"; the paper's law with c = 2 in every channel), at
+/// dt = 1 ms, rotors at thrust-to-weight 2, from hover at (0, 0, 1) m;
+/// S5 lasts `s5_duration` seconds (600 in the full study).
+#[pyfunction]
+#[pyo3(signature = (case, *, controller, s5_duration = 600.0))]
+pub fn study_scenario(case: &str, controller: &Bound<'_, PyAny>, s5_duration: f64) -> PyResult<PyScenario> {
+    let law = law(controller)?;
+    let s = study::scenario(case, law, s5_duration)
+        .ok_or_else(|| value_error(format!("unknown study case {case:?}; the cases: {}", study::CASES.join(", "))))?;
+    PyScenario::new_checked(s)
+}
+
+/// S6: `runs` hover scenarios of 10 s for `controller`, m, Ix, Iy, Iz, Jr
+/// each uniform in ±30 % of nominal and the initial roll, pitch, yaw each
+/// uniform in ±0.3 rad, drawn from `seed`; scored from 8 s.
+#[pyfunction]
+#[pyo3(signature = (*, controller, runs = Int::Fits(1000), seed = 6))]
+pub fn study_monte_carlo(controller: &Bound<'_, PyAny>, runs: Int, seed: u64) -> PyResult<Vec<PyScenario>> {
+    let law = law(controller)?;
+    let runs = runs.count("runs", "")?;
+    // The core's scenarios are valid by construction (same as `study_scenario`);
+    // validating 1 000 closed loops here would double the batch's set-up.
+    Ok(study::monte_carlo(law, runs, seed).into_iter().map(|inner| PyScenario { inner }).collect())
+}
+
+/// S6's success: finite to the end, position error < 5 cm and every angle
+/// < 1° over 8–10 s. Given one run's metrics dict: a bool; given a
+/// `BatchResult` or a sequence of metrics dicts: a list of bools.
+#[pyfunction]
+pub fn study_success(py: Python<'_>, metrics: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+    use pyo3::IntoPyObjectExt;
+    if metrics.is_instance_of::<PyDict>() {
+        let m = crate::metrics::from_dict(metrics, "metrics")?;
+        return study::success(&m).into_py_any(py);
+    }
+    let dicts: Vec<Bound<'_, PyAny>> = if let Ok(batch) = metrics.cast::<PyBatchResult>() {
+        batch.getattr("metrics")?.extract()?
+    } else {
+        metrics
+            .extract()
+            .map_err(|_| type_error("metrics must be a metrics dict, a BatchResult or a sequence of metrics dicts"))?
+    };
+    let flags = dicts
+        .iter()
+        .enumerate()
+        .map(|(i, d)| crate::metrics::from_dict(d, &format!("metrics[{i}]")).map(|m| study::success(&m)))
+        .collect::<PyResult<Vec<bool>>>()?;
+    flags.into_py_any(py)
+}
+
+/// The Wilson score interval's lower bound at 95 % for `successes` of `n`.
+#[pyfunction]
+#[pyo3(signature = (successes, n))]
+pub fn wilson_lower(successes: Int, n: Int) -> PyResult<f64> {
+    let k = successes
+        .value()
+        .and_then(|v| usize::try_from(v).ok())
+        .ok_or_else(|| value_error(format!("successes is {successes}: it must be an integer >= 0")))?;
+    let n = n.count("n", "")?;
+    if k > n {
+        return Err(value_error(format!("successes ({k}) must not exceed n ({n})")));
+    }
+    Ok(study::wilson_lower(k, n))
+}

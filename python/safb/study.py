@@ -1,0 +1,536 @@
+"""The studies of MODEL.md §8, run and written: ``safb study``.
+
+Every scenario, the Monte Carlo draw, the scores and the success test are
+the Rust core's (``safb_core::study``, ``Scenario::run_loop``); this module
+runs them, converts the scores to metres, degrees and seconds, and writes
+the files::
+
+    import safb.study
+    s = safb.study.scenario("S3", controller="pid")       # a safb.Scenario
+    r = safb.simulate(s)
+    r.metrics["settling_time_band"]                        # s
+    records = safb.study.run(out="study", quick=True)      # what study.json holds
+
+The outputs (``run``): ``S1.csv`` … ``S5.csv`` (and ``S3b.csv``): per
+controller, t, the state, the reference position, the applied U (S5 every
+10th tick); ``S1.png`` …: position error against time for all controllers,
+and the path's top view for S2 and S3b; ``study.json``: a list of records
+``{"scenario", "controller", "metrics", "note"}``; ``STUDY.md``: the tables.
+Every file is written under a temporary name and renamed; the summaries last.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import os
+import platform
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+import safb
+from safb._safb import study_cases, study_monte_carlo, study_scenario, study_success, wilson_lower
+
+__all__ = [
+    "CASES",
+    "CONTROLLERS",
+    "monte_carlo",
+    "run",
+    "scenario",
+    "study_metrics",
+    "success",
+    "wilson_lower",
+]
+
+#: The single-run studies, in order (the core's ``study::CASES``).
+CASES: Tuple[str, ...] = tuple(study_cases())
+#: The laws every study is flown by.
+CONTROLLERS: Tuple[str, ...] = ("tracking", "pid", "paper")
+#: The core's study scenarios and success test, under short names.
+scenario = study_scenario
+monte_carlo = study_monte_carlo
+success = study_success
+
+#: What each case is (MODEL.md §8), for the tables and figures.
+DESCRIPTIONS: Dict[str, str] = {
+    "S1": "hover at (0, 0, 1) m for 20 s, the plant 30 % heavier than the controller believes",
+    "S2": "figure-8, A = 1 m, ω = 1/√2 rad/s (1 m/s peak), z = 1 m, 30 s",
+    "S3": "step to (2, 0, 3) m at t = 0, 15 s",
+    "S3b": "step to (10, 10, 1) m at t = 0, 15 s",
+    "S4": "wind 0.3 N along x and a body roll torque 0.005 N·m, 60 s",
+    "S5": "hover with the design measurement noise (seeded)",
+    "S6": "Monte Carlo: m, Ix, Iy, Iz, Jr ±30 %, initial roll, pitch, yaw ±0.3 rad, hover, 10 s",
+}
+#: The cases that are steps (their overshoot means something).
+_STEPS = ("S3", "S3b")
+#: The cases whose path is drawn from above too.
+_TOP_VIEW = ("S2", "S3b")
+#: A run is called hopeless when it blew up or its position error after 10 s stays above this [m].
+HOPELESS_LATE_RMS = 0.5
+_REQUIRED = (
+    "rms_m",
+    "max_m",
+    "mean_last_z_m",
+    "mean_last_x_m",
+    "overshoot_x_pct",
+    "overshoot_z_pct",
+    "settle_5cm_s",
+    "min_z_m",
+    "max_tilt_deg",
+    "effort_att",
+    "max_est_excursion",
+    "bound_hit",
+    "finite",
+)
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def study_metrics(metrics: Mapping[str, Any], *, estimate_names: Sequence[str] = ()) -> Dict[str, Any]:
+    """A run's metrics dict (``SimulationResult.metrics``, SI units, rad) as
+    study.json's record: lengths in metres, angles in degrees, times in
+    seconds; non-finite values become None (JSON has no NaN)."""
+    if not isinstance(metrics, Mapping):
+        raise TypeError(f"metrics must be a mapping of a run's metrics, got {type(metrics).__name__}")
+    m = metrics
+    deg = math.degrees
+    index = m["estimate_excursion_index"]
+    name = estimate_names[index] if index is not None and index < len(estimate_names) else None
+    out: Dict[str, Any] = {
+        "rms_m": m["position_rms"],
+        "max_m": m["position_max"],
+        "rms_late_m": m["position_rms_late"],
+        "max_late_m": m["position_max_late"],
+        "mean_late_m": m["position_mean_late"],
+        "mean_last_x_m": m["last_window_mean"][0],
+        "mean_last_y_m": m["last_window_mean"][1],
+        "mean_last_z_m": m["last_window_mean"][2],
+        "overshoot_x_pct": m["overshoot_percent"][0],
+        "overshoot_y_pct": m["overshoot_percent"][1],
+        "overshoot_z_pct": m["overshoot_percent"][2],
+        "settle_5cm_s": m["settling_time_band"],
+        "settle_2pct_s": m["settling_time_fraction"],
+        "min_z_m": m["min_altitude"],
+        "max_tilt_deg": deg(m["max_tilt"]),
+        "attitude_rms_deg": deg(m["attitude_rms"]),
+        "attitude_max_deg": deg(m["attitude_max"]),
+        "yaw_rms_deg": deg(m["yaw_rms"]),
+        "yaw_max_deg": deg(m["yaw_max"]),
+        "angle_max_late_deg": deg(m["angle_max_late"]),
+        "effort": m["effort"],
+        "effort_att": m["attitude_effort"],
+        "saturated_fraction": m["saturated_fraction"],
+        "saturated_ticks": m["saturated_ticks"],
+        "peak_rotor_fraction": m["peak_rotor_fraction"],
+        "max_est_excursion": m["estimate_excursion"],
+        "max_est_excursion_estimate": name,
+        "bound_hits": m["bound_hits"],
+        "bound_hit": m["bound_hits"] > 0,
+        "finite": bool(m["finite"]),
+        "ticks": m["ticks"],
+    }
+    return {k: _json_value(v) for k, v in out.items()}
+
+
+def _json_value(v: Any) -> Any:
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def _stopped_metrics(message: str) -> Dict[str, Any]:
+    """The record of a run the core stopped (no scores): the required names, None."""
+    out: Dict[str, Any] = {k: None for k in _REQUIRED}
+    out.update(finite=False, bound_hit=False, stopped=message)
+    return out
+
+
+def _hopeless(m: Mapping[str, Any]) -> Optional[str]:
+    if not m.get("finite", False):
+        return "hopeless: " + str(m.get("stopped", "not finite"))
+    late = m.get("rms_late_m")
+    if late is not None and late > HOPELESS_LATE_RMS:
+        return f"hopeless: error after 10 s {_fmt(100 * late, 1)} cm"
+    return None
+
+
+# ---------------------------------------------------------------------------------------------
+# Progress
+
+
+class _Progress:
+    """A plain stderr bar: redrawn in place on a terminal, one line per step otherwise."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.total, self.done, self.enabled = total, 0, enabled
+        self.tty = enabled and sys.stderr.isatty()
+        self.start = time.perf_counter()
+
+    def step(self, label: str, n: int = 1) -> None:
+        self.done = min(self.total, self.done + n)
+        if not self.enabled:
+            return
+        width = 30
+        filled = round(width * self.done / self.total) if self.total else width
+        bar = "#" * filled + "-" * (width - filled)
+        text = f"[{bar}] {self.done:3d}/{self.total} {time.perf_counter() - self.start:6.1f} s  {label}"
+        if self.tty:
+            sys.stderr.write("\r" + text.ljust(78))
+        else:
+            sys.stderr.write(text + "\n")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.tty:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+# ---------------------------------------------------------------------------------------------
+# Files
+
+
+def _check_out(out: Path) -> None:
+    """`out` must be (or become) a directory: a clear error when a file is in the way."""
+    for p in (out, *out.parents):
+        if p.exists():
+            if not p.is_dir():
+                what = "is" if p == out else f"is in the way of {out}:"
+                raise ValueError(f"--out {out}: {p} {what} a file, not a directory")
+            return
+
+
+def _atomic(path: Path, write: Callable[[Path], None]) -> None:
+    """`write(tmp)` then rename tmp to `path` (no half-written file under the final name)."""
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _write_text(path: Path, text: str) -> None:
+    _atomic(path, lambda p: p.write_text(text, encoding="utf-8"))
+
+
+_CSV_COLUMNS = ["controller", "t", *safb.STATE_NAMES, "ref_x", "ref_y", "ref_z", "U1", "U2", "U3", "U4"]
+
+
+def _write_csv(path: Path, results: Mapping[str, Optional[safb.SimulationResult]], reference: np.ndarray) -> None:
+    def write(p: Path) -> None:
+        with p.open("w", encoding="utf-8", newline="") as fh:
+            fh.write(",".join(_CSV_COLUMNS) + "\n")
+            for controller, r in results.items():
+                if r is None:
+                    continue
+                ref = r.reference if r.reference is not None else reference[: len(r)]
+                block = np.column_stack([r.t, r.x, ref, r.u])
+                fmt = controller + "," + ",".join(["%.10g"] * block.shape[1])
+                np.savetxt(fh, block, fmt=fmt)
+
+    _atomic(path, write)
+
+
+def _position_error(r: safb.SimulationResult, reference: np.ndarray) -> np.ndarray:
+    ref = r.reference if r.reference is not None else reference[: len(r)]
+    return np.linalg.norm(r.x[:, [8, 10, 6]] - ref, axis=1)
+
+
+def _plot(plt: Any, case: str, results: Mapping[str, Optional[safb.SimulationResult]], reference: np.ndarray, path: Path) -> None:
+    top = case in _TOP_VIEW
+    f, axes = plt.subplots(1, 2 if top else 1, figsize=(12.0 if top else 8.0, 4.6), dpi=100, squeeze=False)
+    ax = axes[0, 0]
+    for i, (controller, r) in enumerate(results.items()):
+        if r is None:
+            continue
+        ax.semilogy(r.t, np.maximum(_position_error(r, reference), 1e-6), lw=1.1, color=f"C{i}", label=controller)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("position error |p − p_ref| [m]")
+    ax.axhline(0.05, color="0.5", lw=0.8, ls=":", label="5 cm")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    if top:
+        ax2 = axes[0, 1]
+        for i, (controller, r) in enumerate(results.items()):
+            if r is not None:
+                ax2.plot(r.x[:, 8], r.x[:, 10], lw=1.1, color=f"C{i}", label=controller)
+        ax2.plot(reference[:, 0], reference[:, 1], lw=1.0, ls="--", color="k", label="reference")
+        ax2.set_xlabel("x [m]")
+        ax2.set_ylabel("y [m]")
+        ax2.set_aspect("equal", adjustable="datalim")
+        ax2.set_title("top view")
+        ax2.grid(True, alpha=0.3)
+        ax2.legend(fontsize=8)
+    f.suptitle(f"{case}: {DESCRIPTIONS[case]}", fontsize=10)
+    f.tight_layout()
+    _atomic(path, lambda p: f.savefig(p, format="png"))
+    plt.close(f)
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables
+
+
+def _fmt(v: Optional[float], digits: int = 2) -> str:
+    if v is None:
+        return "—"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    if abs(v) >= 1e5:
+        return f"{v:.3g}"
+    return f"{v:.{digits}f}"
+
+
+def _cm(v: Optional[float]) -> Optional[float]:
+    return None if v is None else 100.0 * v
+
+
+def single_table(records: Sequence[Mapping[str, Any]]) -> str:
+    """The S1–S5, S3b table (Markdown) from study.json's records."""
+    lines = [
+        "| scenario | controller | RMS [cm] | max [cm] | RMS after 10 s [cm] | mean x, z last 10 s [cm] | "
+        "overshoot x, z [%] | settle 5 cm [s] | min z [m] | max tilt [°] | attitude effort | "
+        "estimate excursion | bound hits | finite | note |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for rec in records:
+        if rec["scenario"] == "S6":
+            continue
+        m = rec["metrics"]
+        step = rec["scenario"] in _STEPS
+        overshoot = f"{_fmt(m['overshoot_x_pct'])}, {_fmt(m['overshoot_z_pct'])}" if step else "—"
+        excursion = m["max_est_excursion"]
+        name = m.get("max_est_excursion_estimate")
+        exc = "—" if name is None else f"{_fmt(excursion, 4)} ({name})"
+        lines.append(
+            f"| {rec['scenario']} | {rec['controller']} | {_fmt(_cm(m['rms_m']))} | {_fmt(_cm(m['max_m']))} | "
+            f"{_fmt(_cm(m.get('rms_late_m')))} | {_fmt(_cm(m['mean_last_x_m']), 3)}, {_fmt(_cm(m['mean_last_z_m']), 3)} | "
+            f"{overshoot} | {_fmt(m['settle_5cm_s'])} | {_fmt(m['min_z_m'], 3)} | {_fmt(m['max_tilt_deg'], 1)} | "
+            f"{_fmt(m['effort_att'], 3)} | {exc} | {_fmt(m.get('bound_hits'))} | {_fmt(m['finite'])} | "
+            f"{rec.get('note') or ''} |"
+        )
+    return "\n".join(lines)
+
+
+def monte_carlo_table(records: Sequence[Mapping[str, Any]]) -> str:
+    """The S6 table (Markdown) from study.json's records."""
+    lines = [
+        "| controller | runs | successes | success rate | Wilson lower 95 % | median error 8–10 s [cm] | wall time [s] | note |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for rec in records:
+        if rec["scenario"] != "S6":
+            continue
+        m = rec["metrics"]
+        lines.append(
+            f"| {rec['controller']} | {m['runs']} | {_fmt(m.get('successes'))} | {_fmt(m.get('success_rate'), 4)} | "
+            f"{_fmt(m.get('success_lower95'), 4)} | {_fmt(_cm(m.get('median_err_8_10_m')), 3)} | "
+            f"{_fmt(m.get('wall_time_s'))} | {rec.get('note') or ''} |"
+        )
+    return "\n".join(lines)
+
+
+def _machine() -> Dict[str, Any]:
+    try:
+        cores = len(os.sched_getaffinity(0))  # what `nproc` prints
+    except AttributeError:  # not Linux
+        cores = os.cpu_count() or 1
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8", errors="replace").splitlines():
+            if line.lower().startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "nproc": cores,
+        "cpu": model,
+        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "python": platform.python_version(),
+        "safb": safb.__version__,
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# The study
+
+
+def _single(case: str, controller: str, s5_duration: float) -> Tuple[Optional[safb.SimulationResult], Dict[str, Any]]:
+    s = study_scenario(case, controller=controller, s5_duration=s5_duration)
+    every = 10 if case == "S5" else 1
+    try:
+        r = safb.simulate(s, every=every)
+    except safb.SafbError as e:
+        return None, _stopped_metrics(str(e))
+    return r, study_metrics(r.metrics, estimate_names=r.estimate_names)
+
+
+def _monte_carlo(controller: str, runs: int, seed: int, chunks: int, progress: _Progress) -> Dict[str, Any]:
+    scenarios = study_monte_carlo(controller=controller, runs=runs, seed=seed)
+    size = max(1, -(-runs // chunks))
+    flags: List[bool] = []
+    late: List[float] = []
+    start = time.perf_counter()
+    stopped = None
+    for i in range(0, runs, size):
+        try:
+            batch = safb.simulate_batch(scenarios[i : i + size], record=False)
+        except safb.SafbError as e:
+            stopped = str(e)
+            break
+        flags.extend(study_success(batch))
+        late.extend(m["position_mean_late"] for m in batch.metrics)
+        progress.step(f"S6 {controller}: {min(i + size, runs)}/{runs} runs")
+    wall = time.perf_counter() - start
+    if stopped is not None:
+        progress.step(f"S6 {controller}: stopped", n=chunks)
+        return {"runs": runs, "successes": None, "success_rate": None, "success_lower95": None,
+                "median_err_8_10_m": None, "wall_time_s": wall, "stopped": stopped}
+    k = sum(flags)
+    return {
+        "runs": runs,
+        "successes": k,
+        "success_rate": k / runs,
+        "success_lower95": wilson_lower(k, runs),
+        "median_err_8_10_m": float(np.median(late)),
+        "wall_time_s": wall,
+    }
+
+
+def run(
+    *,
+    out: PathLike = "study",
+    quick: bool = False,
+    progress: bool = True,
+    plots: bool = True,
+    seed: int = 6,
+) -> List[Dict[str, Any]]:
+    """Runs MODEL.md §8's studies S1–S6 and S3b for the tracking law, the
+    PID and the paper's law and writes ``out``'s files (see the module);
+    returns study.json's records. ``quick``: S5 lasts 60 s (600 in full)
+    and S6 has 100 runs (1 000). ``progress`` draws a bar on stderr;
+    ``plots`` False (or matplotlib missing) skips the PNGs."""
+    if not isinstance(quick, bool):
+        raise TypeError(f"quick must be a bool, got {type(quick).__name__}")
+    out = Path(out)
+    _check_out(out)
+    out.mkdir(parents=True, exist_ok=True)
+    plt = None
+    if plots:
+        from safb.cli import _pyplot
+
+        plt = _pyplot()
+    s5_duration = 60.0 if quick else 600.0
+    mc_runs = 100 if quick else 1000
+    chunks = 10
+    progress_bar = _Progress(len(CASES) * len(CONTROLLERS) + len(CONTROLLERS) * chunks + len(CASES), progress)
+    started = time.perf_counter()
+
+    # S1–S5, S3b: every (case, law) run on its own core (the GIL is released), S5 first.
+    jobs = [(case, c) for case in CASES for c in CONTROLLERS]
+    order = sorted(jobs, key=lambda j: j[0] != "S5")
+    done: Dict[Tuple[str, str], Tuple[Optional[safb.SimulationResult], Dict[str, Any]]] = {}
+    workers = _machine()["nproc"]
+    with ThreadPoolExecutor(max_workers=max(1, min(workers, len(order)))) as pool:
+        futures = {job: pool.submit(_single, job[0], job[1], s5_duration) for job in order}
+        for job in order:
+            done[job] = futures[job].result()
+            progress_bar.step(f"{job[0]} {job[1]}")
+    singles_time = time.perf_counter() - started
+
+    # S6 through the batch path, in chunks so the bar moves.
+    mc: Dict[str, Dict[str, Any]] = {}
+    for c in CONTROLLERS:
+        mc[c] = _monte_carlo(c, mc_runs, seed, chunks, progress_bar)
+
+    records: List[Dict[str, Any]] = []
+    for case in CASES:
+        results = {c: done[(case, c)][0] for c in CONTROLLERS}
+        reference = next((r.reference for r in results.values() if r is not None and r.reference is not None), None)
+        if reference is None:
+            reference = np.full((max((len(r) for r in results.values() if r is not None), default=0), 3), np.nan)
+        _write_csv(out / f"{case}.csv", results, reference)
+        if plt is not None:
+            _plot(plt, case, results, reference, out / f"{case}.png")
+        progress_bar.step(f"wrote {case}.csv" + (f", {case}.png" if plt is not None else ""))
+        for c in CONTROLLERS:
+            m = done[(case, c)][1]
+            records.append({"scenario": case, "controller": c, "metrics": m, "note": _hopeless(m)})
+    for c in CONTROLLERS:
+        m = mc[c]
+        note = None
+        if m.get("stopped"):
+            note = "hopeless: " + m["stopped"]
+        elif m["successes"] == 0:
+            note = "hopeless: no run succeeded"
+        records.append({"scenario": "S6", "controller": c, "metrics": {k: _json_value(v) for k, v in m.items()}, "note": note})
+    progress_bar.close()
+    total = time.perf_counter() - started
+
+    machine = _machine()
+    tables = single_table(records) + "\n\n" + monte_carlo_table(records)
+    command = "safb study" + (" --quick" if quick else "") + f" --out {out}"
+    mc_times = ", ".join(f"{c} {mc[c]['wall_time_s']:.2f} s" for c in CONTROLLERS)
+    text = _study_md(command, machine, quick, s5_duration, mc_runs, total, singles_time, mc_times, tables, plt is not None)
+    # The summaries last: study.json, then STUDY.md.
+    _write_text(out / "study.json", json.dumps(records, indent=1, allow_nan=False) + "\n")
+    _write_text(out / "STUDY.md", text)
+    print(tables)
+    print(f"\nwall time {total:.1f} s (single runs {singles_time:.1f} s; Monte Carlo of {mc_runs} runs: {mc_times})")
+    print(f"wrote S1.csv … S5.csv, S3b.csv{', the PNGs' if plt is not None else ''}, study.json and STUDY.md to {out}")
+    return records
+
+
+def _study_md(
+    command: str,
+    machine: Mapping[str, Any],
+    quick: bool,
+    s5_duration: float,
+    mc_runs: int,
+    total: float,
+    singles_time: float,
+    mc_times: str,
+    tables: str,
+    plotted: bool,
+) -> str:
+    cases = "\n".join(f"- **{c}**: {DESCRIPTIONS[c]}" for c in (*CASES, "S6"))
+    return f"""# safb: the studies of MODEL.md §8
+
+`{command}` ({'quick: ' if quick else ''}S5 {s5_duration:g} s, {mc_runs} Monte Carlo runs per law), on
+{machine['nproc']} cores ({machine['cpu']}), {machine['date']}, Python {machine['python']}, safb {machine['safb']}.
+Wall time {total:.1f} s: the single runs {singles_time:.1f} s (one per core at a time), the Monte
+Carlo through `simulate_batch(record=False)` (rayon, nothing recorded): {mc_times}.
+
+Each run at dt = 1 ms, rotors limited at thrust-to-weight 2 of the nominal vehicle, from rest in
+hover at (0, 0, 1) m; the position error is taken against the unshaped reference on every tick.
+The laws: the tracking law (MODEL.md §6, safb's defaults), the PX4-style PID (§7) on the same
+shaped references, and the paper's law with c = 2 in every channel, which holds attitude and
+altitude only (it is scored against the same reference all the same).
+
+{cases}
+
+{tables}
+
+How to read it: lengths in cm (the JSON has metres), angles in degrees, times in seconds.
+"Settle 5 cm" is the last time the error was above 5 cm (0: never). The overshoot is shown for
+the steps only (S3, S3b; in % of the step per axis, negative when never reached). The attitude
+effort is ∫(U2² + U3² + U4²) dt [N²·s]. The estimate excursion is max |φ̂k/φk − 1| over the
+estimates with a nonzero true value, and which one (the PID has none). A row is "hopeless"
+when the run did not stay finite or its error after 10 s stayed above {100 * HOPELESS_LATE_RMS:g} cm; an S6 row when
+no run succeeded. S6's success: finite, position error < 5 cm and every angle < 1° over
+8–10 s; the Wilson bound is the 95 % score interval's lower end.
+
+Files: `S1.csv` … `S5.csv`, `S3b.csv` (per controller: t, the state in the paper's order, the
+reference position, the applied U; S5 every 10th tick){', `S1.png` … (position error against time, all controllers; the top view for S2 and S3b)' if plotted else ''}, and `study.json` (every score, in metres, degrees and seconds).
+"""
