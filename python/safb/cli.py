@@ -15,6 +15,12 @@
     reference (x, y, z against t and a top view), attitude, rotor speeds
     with their limit Ωmax, and the estimates relative to their true values.
 
+``safb study [--out DIR] [--quick]``
+    Runs the studies S1–S6 and S3b of MODEL.md §8 for the tracking law,
+    the PID and the paper's law (``safb.study``): prints the table and
+    writes ``DIR/STUDY.md``, ``DIR/study.json``, ``DIR/S1.csv`` … and one
+    PNG per scenario. ``--quick``: S5 lasts 60 s and S6 has 100 runs.
+
 Everything numeric runs in the Rust core; this module only arranges files.
 """
 
@@ -233,6 +239,7 @@ def simulate_file(config: Path, csv: Optional[Path], plot: Optional[str], every:
         error = np.linalg.norm(result.x[:, [8, 10, 6]] - result.reference, axis=1)
         print(f"position error to the reference [m]: final {error[-1]:.6f}, max {error.max():.6f}")
     print(f"rows with clipped rotors: {int(result.saturated.sum())}")
+    print(metrics_summary(result.metrics, result.estimate_names))
     if csv is not None:
         result.to_csv(csv)
         print(f"wrote {csv}")
@@ -242,6 +249,32 @@ def simulate_file(config: Path, csv: Optional[Path], plot: Optional[str], every:
         if plot:
             print(f"wrote {plot}")
     return 0
+
+
+def metrics_summary(m: Any, estimate_names: Sequence[str] = ()) -> str:
+    """A run's scores (``SimulationResult.metrics``) as a few lines of text."""
+    deg = np.degrees
+    ox, oy, oz = m["overshoot_percent"]
+    lx, ly, lz = m["last_window_mean"]
+    k = m["estimate_excursion_index"]
+    which = f" ({estimate_names[k]})" if k is not None and k < len(estimate_names) else ""
+    return "\n".join(
+        [
+            "scores (every tick, against the unshaped reference):",
+            f"  position error [m]: RMS {m['position_rms']:.6f}, max {m['position_max']:.6f}, "
+            f"RMS from {_num(10.0)} s {m['position_rms_late']:.6f}",
+            f"  mean error over the last window (x, y, z) [m]: {lx:+.6f}, {ly:+.6f}, {lz:+.6f}",
+            f"  settling [s]: into 5 cm {m['settling_time_band']:.3f}, into 2 % of the step "
+            f"{m['settling_time_fraction']:.3f}; overshoot (x, y, z) [%]: {ox:.2f}, {oy:.2f}, {oz:.2f}",
+            f"  attitude error [deg]: RMS {deg(m['attitude_rms']):.3f}, max {deg(m['attitude_max']):.3f}; "
+            f"max tilt {deg(m['max_tilt']):.2f}; min altitude {m['min_altitude']:.4f} m",
+            f"  effort ∫ΣU² dt {m['effort']:.4g}, attitude effort ∫(U2²+U3²+U4²) dt {m['attitude_effort']:.4g}",
+            f"  clipped rotors on {100 * m['saturated_fraction']:.2f} % of ticks, peak Ω/Ωmax "
+            f"{m['peak_rotor_fraction']:.3f}",
+            f"  estimate excursion max|φ̂/φ − 1| {m['estimate_excursion']:.4g}{which}, bound hits "
+            f"{m['bound_hits']}, finite: {'yes' if m['finite'] else 'no'}",
+        ]
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -264,6 +297,14 @@ def build_parser() -> argparse.ArgumentParser:
         "without FILE, show it (needs matplotlib)",
     )
     sim.add_argument("--every", type=int, default=1, metavar="K", help="record every K-th tick (default 1)")
+    st = sub.add_parser(
+        "study",
+        help="run MODEL.md §8's studies S1-S6 for the tracking law, the PID and the paper's law; "
+        "write STUDY.md, study.json, CSVs and PNGs",
+    )
+    st.add_argument("--out", type=Path, default=Path("study"), metavar="DIR", help="output directory (default: study)")
+    st.add_argument("--quick", action="store_true", help="S5 60 s instead of 600, 100 Monte Carlo runs instead of 1000")
+    st.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     return parser
 
 
@@ -272,6 +313,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         if args.command == "reproduce":
             return reproduce(args.out)
+        if args.command == "study":
+            from safb import study
+
+            study.run(out=args.out, quick=args.quick, progress=not args.no_progress)
+            if _pyplot() is None:
+                print(f"PNG figures skipped: {_PLOT_HINT}", file=sys.stderr)
+            return 0
         return simulate_file(args.config, args.csv, args.plot, args.every)
     except (ValueError, TypeError, OSError) as e:
         print(f"safb: error: {e}", file=sys.stderr)
