@@ -16,6 +16,12 @@ The tracking law (MODEL.md §6) on a reference from ``safb.reference``::
 
     s = safb.Scenario(controller="tracking", reference=safb.reference.Figure8(), duration=20.0)
     r = safb.simulate(s)      # r.estimates (20001, 13), r.estimate_names, r.reference (20001, 3)
+    r.metrics["position_rms"] # every run is scored in Rust as it goes (MODEL.md §8)
+
+The studies of MODEL.md §8 (``safb study`` on the command line)::
+
+    s = safb.study.scenario("S3", controller="pid")   # "tracking", "pid" or "paper"
+    safb.study.run(out="study", quick=True)           # STUDY.md, study.json, CSVs, PNGs
 """
 
 from safb._safb import (
@@ -73,4 +79,8 @@ __all__ = [
     "resolve_reference",
     "simulate",
     "simulate_batch",
+    "study",
 ]
+
+# After the names above: safb.study uses them.
+from safb import study  # noqa: E402

@@ -206,7 +206,7 @@ def _check_out(out: Path) -> None:
             return
 
 
-def _atomic(path: Path, write: Callable[[Path], None]) -> None:
+def _atomic(path: Path, write: Callable[[Path], object]) -> None:
     """`write(tmp)` then rename tmp to `path` (no half-written file under the final name)."""
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     try:
@@ -221,13 +221,12 @@ def _write_text(path: Path, text: str) -> None:
     _atomic(path, lambda p: p.write_text(text, encoding="utf-8"))
 
 
-_CSV_COLUMNS = ["controller", "t", *safb.STATE_NAMES, "ref_x", "ref_y", "ref_z", "U1", "U2", "U3", "U4"]
-
-
 def _write_csv(path: Path, results: Mapping[str, Optional[safb.SimulationResult]], reference: np.ndarray) -> None:
+    columns = ["controller", "t", *safb.STATE_NAMES, "ref_x", "ref_y", "ref_z", "U1", "U2", "U3", "U4"]
+
     def write(p: Path) -> None:
         with p.open("w", encoding="utf-8", newline="") as fh:
-            fh.write(",".join(_CSV_COLUMNS) + "\n")
+            fh.write(",".join(columns) + "\n")
             for controller, r in results.items():
                 if r is None:
                     continue
@@ -251,7 +250,7 @@ def _plot(plt: Any, case: str, results: Mapping[str, Optional[safb.SimulationRes
     for i, (controller, r) in enumerate(results.items()):
         if r is None:
             continue
-        ax.semilogy(r.t, np.maximum(_position_error(r, reference), 1e-6), lw=1.1, color=f"C{i}", label=controller)
+        ax.semilogy(r.t, np.maximum(_position_error(r, reference), 1e-4), lw=1.1, color=f"C{i}", label=controller)
     ax.set_xlabel("time t [s]")
     ax.set_ylabel("position error |p − p_ref| [m]")
     ax.axhline(0.05, color="0.5", lw=0.8, ls=":", label="5 cm")

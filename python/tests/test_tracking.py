@@ -121,7 +121,7 @@ def test_unknown_keys_are_refused_by_dotted_path():
         ({"disturbance": {"force": [float("nan"), 0.0, 0.0]}}, r"disturbance\.force\[0\]"),
         ({"disturbance": {"torque": [0.0, float("inf"), 0.0]}}, r"disturbance\.torque\[1\]"),
         ({"noise": {"angle": -0.1}}, "noise.angle"),
-        ({"controller": "pid"}, "controller"),
+        ({"controller": "px4"}, "controller"),
         ({"tracking_gains": {"roll": {"c1": -1.0}}}, r"roll\.c1"),
         ({"tracking_gains": {"tilt_max": 2.0}}, "tilt_max"),
         ({"controller": "tracking", "reference": Circle(radius=1.0).to_dict() | {"radius": -1.0}}, "radius"),

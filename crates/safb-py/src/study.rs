@@ -35,7 +35,7 @@ pub fn study_scenario(case: &str, controller: &Bound<'_, PyAny>, s5_duration: f6
 /// each uniform in ±30 % of nominal and the initial roll, pitch, yaw each
 /// uniform in ±0.3 rad, drawn from `seed`; scored from 8 s.
 #[pyfunction]
-#[pyo3(signature = (*, controller, runs = Int::Fits(1000), seed = 6))]
+#[pyo3(signature = (*, controller, runs = Int::Fits(1000), seed = 6), text_signature = "(*, controller, runs=1000, seed=6)")]
 pub fn study_monte_carlo(controller: &Bound<'_, PyAny>, runs: Int, seed: u64) -> PyResult<Vec<PyScenario>> {
     let law = law(controller)?;
     let runs = runs.count("runs", "")?;

@@ -1,0 +1,71 @@
+"""`safb study --quick` end to end: every file written, study.json valid with
+the required names, the numbers the core's studies give."""
+
+import csv
+import json
+import math
+
+import pytest
+
+from test_cli import PNG_MAGIC, run_safb
+
+import safb
+
+REQUIRED = [
+    "rms_m", "max_m", "mean_last_z_m", "mean_last_x_m", "overshoot_x_pct", "overshoot_z_pct", "settle_5cm_s",
+    "min_z_m", "max_tilt_deg", "effort_att", "max_est_excursion", "bound_hit", "finite",
+]
+S6 = ["runs", "success_rate", "success_lower95", "median_err_8_10_m"]
+CASES = ["S1", "S2", "S3", "S3b", "S4", "S5"]
+
+
+def test_study_quick(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "q"
+    proc = run_safb("study", "--quick", "--out", str(out), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr and "[" in proc.stderr  # the progress bar
+    records = json.loads((out / "study.json").read_text(), parse_constant=lambda c: pytest.fail(f"JSON has {c}"))
+    assert isinstance(records, list)
+    seen = {(r["scenario"], r["controller"]) for r in records}
+    assert seen == {(c, law) for c in CASES + ["S6"] for law in ("tracking", "pid", "paper")}
+    for r in records:
+        m = r["metrics"]
+        names = S6 if r["scenario"] == "S6" else REQUIRED
+        assert all(n in m for n in names), (r["scenario"], r["controller"], set(names) - set(m))
+        if r["scenario"] != "S6":
+            assert isinstance(m["bound_hit"], bool) and isinstance(m["finite"], bool)
+    by = {(r["scenario"], r["controller"]): r for r in records}
+    # the same numbers as a run of the core's scenario here (metres, degrees)
+    s3 = safb.simulate(safb.study.scenario("S3", controller="tracking")).metrics
+    m = by["S3", "tracking"]["metrics"]
+    assert m["rms_m"] == s3["position_rms"] and m["max_tilt_deg"] == pytest.approx(math.degrees(s3["max_tilt"]))
+    assert 0.0 < m["overshoot_x_pct"] < 1.0 and 2.0 < m["settle_5cm_s"] < 5.0
+    mc = by["S6", "tracking"]["metrics"]
+    assert mc["runs"] == 100 and mc["success_rate"] == 1.0
+    assert mc["success_lower95"] == pytest.approx(safb.study.wilson_lower(100, 100))
+    assert by["S1", "paper"]["note"].startswith("hopeless") and by["S1", "tracking"]["note"] is None
+    for case in CASES:
+        png = out / f"{case}.png"
+        assert png.read_bytes().startswith(PNG_MAGIC)
+        with (out / f"{case}.csv").open() as fh:
+            rows = csv.reader(fh)
+            header = next(rows)
+            assert header[:2] == ["controller", "t"] and header[-7:] == ["ref_x", "ref_y", "ref_z", "U1", "U2", "U3", "U4"]
+            assert len(header) == 2 + 12 + 3 + 4
+            controllers = {row[0] for row in rows}
+        assert controllers == {"tracking", "pid", "paper"}
+    study_md = (out / "STUDY.md").read_text()
+    assert "| scenario | controller | RMS [cm] |" in study_md and "Wilson" in study_md and "nproc" not in study_md
+    assert "| S3 | tracking |" in proc.stdout
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary left behind
+
+
+def test_study_out_is_a_file(tmp_path):
+    f = tmp_path / "taken"
+    f.write_text("x")
+    proc = run_safb("study", "--quick", "--out", str(f), cwd=tmp_path)
+    assert proc.returncode == 1
+    assert "not a directory" in proc.stderr and "Errno" not in proc.stderr and "Traceback" not in proc.stderr
+    proc = run_safb("study", "--quick", "--out", str(f / "sub"), cwd=tmp_path)
+    assert proc.returncode == 1 and "not a directory" in proc.stderr and "Errno" not in proc.stderr
