@@ -507,7 +507,7 @@ def _study_md(
     return f"""# safb: the studies of MODEL.md §8
 
 `{command}` ({'quick: ' if quick else ''}S5 {s5_duration:g} s, {mc_runs} Monte Carlo runs per law), on
-{machine['nproc']} cores ({machine['cpu']}), {machine['date']}, Python {machine['python']}, safb {machine['safb']}.
+{machine['nproc']} cores (`nproc`), {machine['cpu']}, {machine['date']}, Python {machine['python']}, safb {machine['safb']}.
 Wall time {total:.1f} s: the single runs {singles_time:.1f} s (one per core at a time), the Monte
 Carlo through `simulate_batch(record=False)` (rayon, nothing recorded): {mc_times}.
 

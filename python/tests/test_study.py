@@ -56,7 +56,7 @@ def test_study_quick(tmp_path):
             controllers = {row[0] for row in rows}
         assert controllers == {"tracking", "pid", "paper"}
     study_md = (out / "STUDY.md").read_text()
-    assert "| scenario | controller | RMS [cm] |" in study_md and "Wilson" in study_md and "nproc" not in study_md
+    assert "| scenario | controller | RMS [cm] |" in study_md and "Wilson" in study_md
     assert "| S3 | tracking |" in proc.stdout
     assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary left behind
 
