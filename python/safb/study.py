@@ -64,7 +64,8 @@ DESCRIPTIONS: Dict[str, str] = {
     "S3": "step to (2, 0, 3) m at t = 0, 15 s",
     "S3b": "step to (10, 10, 1) m at t = 0, 15 s",
     "S4": "wind 0.3 N along x and a body roll torque 0.005 N·m, 60 s",
-    "S5": "hover with the design measurement noise (seeded)",
+    "S5": "hover with the design measurement noise (angles 0.5°, rates 0.05 rad/s, position 0.01 m, "
+    "velocity 0.05 m/s), seeded; 600 s (60 s with --quick)",
     "S6": "Monte Carlo: m, Ix, Iy, Iz, Jr ±30 %, initial roll, pitch, yaw ±0.3 rad, hover, 10 s",
 }
 #: The cases that are steps (their overshoot means something).
@@ -356,6 +357,7 @@ def _machine() -> Dict[str, Any]:
         "nproc": cores,
         "cpu": model,
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "load": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
         "python": platform.python_version(),
         "safb": safb.__version__,
     }
@@ -434,13 +436,14 @@ def run(
     mc_runs = 100 if quick else 1000
     chunks = 10
     progress_bar = _Progress(len(CASES) * len(CONTROLLERS) + len(CONTROLLERS) * chunks + len(CASES), progress)
+    machine = _machine()  # before the runs: the load average is the other programs'
     started = time.perf_counter()
 
     # S1–S5, S3b: every (case, law) run on its own core (the GIL is released), S5 first.
     jobs = [(case, c) for case in CASES for c in CONTROLLERS]
     order = sorted(jobs, key=lambda j: j[0] != "S5")
     done: Dict[Tuple[str, str], Tuple[Optional[safb.SimulationResult], Dict[str, Any]]] = {}
-    workers = _machine()["nproc"]
+    workers = machine["nproc"]
     with ThreadPoolExecutor(max_workers=max(1, min(workers, len(order)))) as pool:
         futures = {job: pool.submit(_single, job[0], job[1], s5_duration) for job in order}
         for job in order:
@@ -477,7 +480,6 @@ def run(
     progress_bar.close()
     total = time.perf_counter() - started
 
-    machine = _machine()
     tables = single_table(records) + "\n\n" + monte_carlo_table(records)
     command = "safb study" + (" --quick" if quick else "") + f" --out {out}"
     mc_times = ", ".join(f"{c} {mc[c]['wall_time_s']:.2f} s" for c in CONTROLLERS)
@@ -504,10 +506,11 @@ def _study_md(
     plotted: bool,
 ) -> str:
     cases = "\n".join(f"- **{c}**: {DESCRIPTIONS[c]}" for c in (*CASES, "S6"))
+    load = "" if machine.get("load") is None else f", 1-minute load average {machine['load']:.2f} at the start"
     return f"""# safb: the studies of MODEL.md §8
 
 `{command}` ({'quick: ' if quick else ''}S5 {s5_duration:g} s, {mc_runs} Monte Carlo runs per law), on
-{machine['nproc']} cores (`nproc`), {machine['cpu']}, {machine['date']}, Python {machine['python']}, safb {machine['safb']}.
+{machine['nproc']} cores (`nproc`), {machine['cpu']}, {machine['date']}, Python {machine['python']}, safb {machine['safb']}{load}.
 Wall time {total:.1f} s: the single runs {singles_time:.1f} s (one per core at a time), the Monte
 Carlo through `simulate_batch(record=False)` (rayon, nothing recorded): {mc_times}.
 
