@@ -239,7 +239,7 @@ def simulate_file(config: Path, csv: Optional[Path], plot: Optional[str], every:
         error = np.linalg.norm(result.x[:, [8, 10, 6]] - result.reference, axis=1)
         print(f"position error to the reference [m]: final {error[-1]:.6f}, max {error.max():.6f}")
     print(f"rows with clipped rotors: {int(result.saturated.sum())}")
-    print(metrics_summary(result.metrics, result.estimate_names))
+    print(metrics_summary(result.metrics, result.estimate_names, scenario.metrics["late_from"]))
     if csv is not None:
         result.to_csv(csv)
         print(f"wrote {csv}")
@@ -251,8 +251,9 @@ def simulate_file(config: Path, csv: Optional[Path], plot: Optional[str], every:
     return 0
 
 
-def metrics_summary(m: Any, estimate_names: Sequence[str] = ()) -> str:
-    """A run's scores (``SimulationResult.metrics``) as a few lines of text."""
+def metrics_summary(m: Any, estimate_names: Sequence[str] = (), late_from: float = 10.0) -> str:
+    """A run's scores (``SimulationResult.metrics``) as a few lines of text; `late_from` [s] is
+    where the scenario's late scores start (``Scenario.metrics["late_from"]``)."""
     deg = np.degrees
     ox, oy, oz = m["overshoot_percent"]
     lx, ly, lz = m["last_window_mean"]
@@ -262,7 +263,7 @@ def metrics_summary(m: Any, estimate_names: Sequence[str] = ()) -> str:
         [
             "scores (every tick, against the unshaped reference):",
             f"  position error [m]: RMS {m['position_rms']:.6f}, max {m['position_max']:.6f}, "
-            f"RMS from {_num(10.0)} s {m['position_rms_late']:.6f}",
+            f"RMS from {_num(late_from)} s {m['position_rms_late']:.6f}",
             f"  mean error over the last window (x, y, z) [m]: {lx:+.6f}, {ly:+.6f}, {lz:+.6f}",
             f"  settling [s]: into 5 cm {m['settling_time_band']:.3f}, into 2 % of the step "
             f"{m['settling_time_fraction']:.3f}; overshoot (x, y, z) [%]: {ox:.2f}, {oy:.2f}, {oz:.2f}",
