@@ -161,7 +161,10 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         let trig = Trig::of(&self.state.attitude);
         let env = &mut self.environment;
         let cmd = match env.noise.as_mut() {
-            None => self.controller.command(t, &self.state, self.omega_r)?,
+            None => {
+                let cos_tilt = trig.cos_phi * trig.cos_theta;
+                self.controller.command_with_cos_tilt(t, &self.state, self.omega_r, cos_tilt)?
+            }
             Some(noise) => self.controller.command(t, &noise.measure(&self.state), self.omega_r)?,
         };
         let commanded = self.plant.rotor_speeds_squared(&C::input(&cmd));

@@ -115,6 +115,21 @@ impl<T: Real> Controller<T> for AnyController<T> {
         })
     }
 
+    fn command_with_cos_tilt(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        cos_phi_cos_theta: T,
+    ) -> Result<AnyCommand<T>, Error> {
+        match self {
+            AnyController::Paper(c) => {
+                Ok(AnyCommand::Paper(c.command_with_cos_tilt(t, x, omega_r, cos_phi_cos_theta)?))
+            }
+            other => other.command(t, x, omega_r),
+        }
+    }
+
     fn input(cmd: &AnyCommand<T>) -> Input<T> {
         match cmd {
             AnyCommand::Paper(c) => c.input,

@@ -324,6 +324,17 @@ impl<T: Real> super::Controller<T> for AdaptiveBackstepping<T> {
         AdaptiveBackstepping::command(self, x, omega_r)
     }
 
+    #[inline(always)]
+    fn command_with_cos_tilt(
+        &mut self,
+        _t: T,
+        x: &State<T>,
+        omega_r: T,
+        cos_phi_cos_theta: T,
+    ) -> Result<Command<T>, Error> {
+        self.command_with(x, omega_r, cos_phi_cos_theta)
+    }
+
     fn input(cmd: &Command<T>) -> Input<T> {
         cmd.input
     }

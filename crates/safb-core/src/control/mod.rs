@@ -61,6 +61,22 @@ pub trait Controller<T: Real> {
     /// are unchanged.
     fn command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<Self::Command, Error>;
 
+    /// [`command`](Self::command) given cos φ · cos θ of `x` already
+    /// computed (the closed loop shares its trigonometry with the first RK4
+    /// stage). Only a performance hook: the default ignores it.
+    #[doc(hidden)]
+    #[inline(always)]
+    fn command_with_cos_tilt(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        cos_phi_cos_theta: T,
+    ) -> Result<Self::Command, Error> {
+        let _ = cos_phi_cos_theta;
+        self.command(t, x, omega_r)
+    }
+
     /// The inputs U1…U4 a command asks for.
     fn input(cmd: &Self::Command) -> Input<T>;
 
