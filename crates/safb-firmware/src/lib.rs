@@ -1,0 +1,283 @@
+//! The 1 kHz loop of the firmware example, shared by the Cortex-M4F
+//! binaries and the host example so that both print the same lines.
+//!
+//! One tick is what an autopilot's control task does:
+//!
+//! 1. read the sensors (here: the simulated plant state x_k);
+//! 2. run the controller (U_k from the current estimates);
+//! 3. mix: rotor map U → Ω², clip to [0, Ωmax²], and what the clipped
+//!    speeds really give (Ū_k, Ωr), then adapt the estimates on Ū_k;
+//! 4. write the motors (here: step the simulated plant over dt with Ū_k).
+//!
+//! It is the order of safb-core's `ClosedLoop::tick` (MODEL.md §4.1), and
+//! the host example checks that the two give the same bits.
+//!
+//! Values leave as raw bits (`f32::to_bits` in hex), so the image carries
+//! no float formatting.
+#![no_std]
+
+use nalgebra::Vector4;
+use safb_core::{
+    AdaptiveBackstepping, Controller, Error, Estimates, Gains, Input, Lissajous, Params, Quadrotor, Saturation,
+    Setpoint, State, Tracking, TrackingGains,
+};
+
+/// The control period [s] (1 kHz).
+pub const DT: f32 = 1e-3;
+/// Ticks of the figure-2 run (10 s).
+pub const FIGURE2_TICKS: u32 = 10_000;
+/// Ticks of the figure-8 run (5 s).
+pub const FIGURE8_TICKS: u32 = 5_000;
+/// Ticks of each controller-only timing run.
+pub const CONTROLLER_TICKS: u32 = 10_000;
+
+/// The paper's law (figure 2).
+pub type PaperLaw = AdaptiveBackstepping<f32>;
+/// The tracking law on the figure-8.
+pub type TrackingLaw = Tracking<f32, Lissajous<f32>>;
+
+/// What the mixer hands the motors, and the controller for its adaptation.
+#[derive(Debug, Clone, Copy)]
+pub struct Mix {
+    /// Ω1²…Ω4² after clipping: the motor commands [rad²/s²].
+    pub speeds_squared: Vector4<f32>,
+    /// Ū, the inputs the clipped speeds give.
+    pub applied: Input<f32>,
+    /// Ωr = Ω2 + Ω4 − Ω1 − Ω3 of the clipped speeds [rad/s].
+    pub omega_r: f32,
+    /// Which channels the clipping touched.
+    pub saturation: Saturation,
+}
+
+/// The mixer: rotor map, clip, forward map.
+#[inline(always)]
+pub fn mix(rotors: &Quadrotor<f32>, u: &Input<f32>) -> Mix {
+    let commanded = rotors.rotor_speeds_squared(u);
+    let (speeds_squared, saturated) = rotors.clip_speeds_squared(&commanded);
+    let saturation = if saturated { Saturation::of_rotors(&commanded, &speeds_squared) } else { Saturation::NONE };
+    let (applied, omega_r) = rotors.rotor_output(&speeds_squared);
+    Mix { speeds_squared, applied, omega_r, saturation }
+}
+
+/// The control task and, standing in for sensors and motors, the plant.
+#[derive(Debug, Clone)]
+pub struct Autopilot<C> {
+    /// The airframe: the mixer's rotor map and (simulation only) the plant.
+    pub plant: Quadrotor<f32>,
+    /// The control law.
+    pub controller: C,
+    /// The plant state x_k (what the sensors read).
+    pub state: State<f32>,
+    /// Ωr of the last mix [rad/s].
+    pub omega_r: f32,
+    /// The index k of the next tick.
+    pub k: u32,
+}
+
+impl<C: Controller<f32>> Autopilot<C> {
+    /// A control task from its parts, Ωr = 0 before the first tick.
+    pub fn new(plant: Quadrotor<f32>, controller: C, initial: State<f32>) -> Self {
+        Self { plant, controller, state: initial, omega_r: 0.0, k: 0 }
+    }
+
+    /// t_k = k·dt [s] (k < 2²⁴: exact in f32, as in `ClosedLoop::time`).
+    #[inline(always)]
+    fn time(&self) -> f32 {
+        self.k as f32 * DT
+    }
+
+    /// The control part of a tick, from the state the sensors give:
+    /// command, mix, adapt. Returns the motor commands.
+    #[inline(always)]
+    pub fn control(&mut self, sensed: &State<f32>) -> Result<Mix, Error> {
+        let cmd = self.controller.command(self.time(), sensed, self.omega_r)?;
+        let m = mix(&self.plant, &C::input(&cmd));
+        self.controller.adapt(&cmd, &m.applied, &m.saturation)?;
+        self.omega_r = m.omega_r;
+        self.k += 1;
+        Ok(m)
+    }
+
+    /// One whole tick: read sensors, control, mix, write motors (step the
+    /// plant over dt with what the rotors deliver).
+    #[inline(always)]
+    pub fn tick(&mut self) -> Result<(), Error> {
+        let sensed = self.state; // 1. sensors
+        let m = self.control(&sensed)?; // 2.–3. controller, mixer, adaptation
+        self.state = self.plant.step(&sensed, &m.applied, m.omega_r, DT); // 4. motors → plant
+        Ok(())
+    }
+
+    /// Runs `ticks` whole ticks.
+    #[inline(never)]
+    pub fn run(&mut self, ticks: u32) -> Result<(), Error> {
+        for _ in 0..ticks {
+            self.tick()?;
+        }
+        Ok(())
+    }
+
+    /// Runs `ticks` control parts on a fixed sensor reading (no plant),
+    /// handing each mix to `motors`.
+    #[inline(never)]
+    pub fn run_controller(&mut self, ticks: u32, sensed: &State<f32>, mut motors: impl FnMut(&Mix)) -> Result<(), Error> {
+        for _ in 0..ticks {
+            motors(&self.control(sensed)?);
+        }
+        Ok(())
+    }
+
+    /// Prints the final state, Ωr and the estimates as `V <scenario> <name> <hex bits>` lines.
+    pub fn report(&self, scenario: &str, out: &mut impl Sink) {
+        let x = &self.state;
+        let values = [
+            ("phi", x.attitude.x),
+            ("theta", x.attitude.y),
+            ("psi", x.attitude.z),
+            ("p", x.rates.x),
+            ("q", x.rates.y),
+            ("r", x.rates.z),
+            ("x", x.position.x),
+            ("y", x.position.y),
+            ("z", x.position.z),
+            ("vx", x.velocity.x),
+            ("vy", x.velocity.y),
+            ("vz", x.velocity.z),
+            ("omega_r", self.omega_r),
+        ];
+        for (name, v) in values {
+            value_line(out, scenario, name, v);
+        }
+        let estimates = self.controller.estimates();
+        for (&name, &v) in self.controller.estimate_names().iter().zip(estimates.as_ref()) {
+            value_line(out, scenario, name, v);
+        }
+    }
+}
+
+/// Figure 2 of the paper: the paper's law, roll gains, φ(0) = 0.1 rad.
+pub fn figure2() -> Result<Autopilot<PaperLaw>, Error> {
+    let quad = Quadrotor::<f32>::paper();
+    let ctrl = AdaptiveBackstepping::paper(Estimates::true_values(&quad), &Gains::paper_roll(), Setpoint::default(), DT)?;
+    Ok(Autopilot::new(quad, ctrl, figure2_initial()))
+}
+
+/// x(0) of figure 2.
+pub fn figure2_initial() -> State<f32> {
+    let mut x0 = State::zeros();
+    x0.attitude.x = 0.1;
+    x0
+}
+
+/// The tracking law along the figure-8 (amplitude 1 m, ω = 1/√2 rad/s,
+/// altitude 1 m), rotors at T/W 2, from rest at (0, 0, 1).
+pub fn figure8() -> Result<Autopilot<TrackingLaw>, Error> {
+    let nominal = Params::<f32>::paper().with_thrust_to_weight(2.0);
+    let quad = Quadrotor::new(nominal)?;
+    let reference = Lissajous::figure8(1.0, core::f32::consts::FRAC_1_SQRT_2, 1.0)?;
+    let ctrl = Tracking::new(nominal, TrackingGains::default(), reference, DT)?;
+    Ok(Autopilot::new(quad, ctrl, figure8_initial()))
+}
+
+/// x(0) of the figure-8 run.
+pub fn figure8_initial() -> State<f32> {
+    let mut x0 = State::zeros();
+    x0.position.z = 1.0;
+    x0
+}
+
+/// Where the lines go: semihosting on the board, stdout on the host.
+pub trait Sink {
+    /// Writes raw bytes.
+    fn write(&mut self, bytes: &[u8]);
+}
+
+/// A line of up to 96 bytes, built without `core::fmt`.
+pub struct Line {
+    buf: [u8; 96],
+    len: usize,
+}
+
+impl Line {
+    /// An empty line.
+    pub fn new() -> Self {
+        Self { buf: [0; 96], len: 0 }
+    }
+
+    /// Appends text (cut at the capacity).
+    pub fn text(&mut self, s: &str) -> &mut Self {
+        for &b in s.as_bytes() {
+            if let Some(slot) = self.buf.get_mut(self.len) {
+                *slot = b;
+                self.len += 1;
+            }
+        }
+        self
+    }
+
+    /// Appends 8 lower-case hex digits.
+    pub fn hex(&mut self, v: u32) -> &mut Self {
+        const DIGITS: &[u8; 16] = b"0123456789abcdef";
+        let mut s = [0u8; 8];
+        for (i, d) in s.iter_mut().enumerate() {
+            *d = DIGITS[((v >> (28 - 4 * i)) & 0xf) as usize];
+        }
+        self.text(core::str::from_utf8(&s).unwrap_or("????????"))
+    }
+
+    /// Appends a decimal number.
+    pub fn dec(&mut self, mut v: u64) -> &mut Self {
+        let mut s = [0u8; 20];
+        let mut i = s.len();
+        loop {
+            i -= 1;
+            s[i] = b'0' + (v % 10) as u8;
+            v /= 10;
+            if v == 0 {
+                break;
+            }
+        }
+        self.text(core::str::from_utf8(&s[i..]).unwrap_or("?"))
+    }
+
+    /// Ends the line and writes it.
+    pub fn send(&mut self, out: &mut impl Sink) {
+        self.text("\n");
+        out.write(&self.buf[..self.len]);
+        self.len = 0;
+    }
+}
+
+impl Default for Line {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// `V <scenario> <name> <bits of v in hex>`.
+pub fn value_line(out: &mut impl Sink, scenario: &str, name: &str, v: f32) {
+    Line::new().text("V ").text(scenario).text(" ").text(name).text(" ").hex(v.to_bits()).send(out);
+}
+
+/// Runs both scenarios and prints their values; `Err(scenario)` if one stops on an error.
+pub fn run_scenarios(out: &mut impl Sink) -> Result<(), &'static str> {
+    let mut fig2 = figure2().map_err(|_| "figure2 set-up")?;
+    fig2.run(FIGURE2_TICKS).map_err(|_| "figure2")?;
+    fig2.report("figure2", out);
+    let mut f8 = figure8().map_err(|_| "figure8 set-up")?;
+    f8.run(FIGURE8_TICKS).map_err(|_| "figure8")?;
+    f8.report("figure8", out);
+    Ok(())
+}
+
+#[cfg(target_os = "none")]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    // No message formatting (it would pull core::fmt in): say so and fail.
+    if let Ok(mut err) = cortex_m_semihosting::hio::hstderr() {
+        let _ = err.write_all(b"panic\n");
+    }
+    loop {
+        cortex_m_semihosting::debug::exit(cortex_m_semihosting::debug::EXIT_FAILURE);
+    }
+}

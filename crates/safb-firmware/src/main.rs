@@ -1,0 +1,144 @@
+//! The firmware check on the Cortex-M4F (QEMU mps2-an386): figure 2 and the
+//! figure-8 as whole loops, each value printed as raw bits; then the
+//! instruction counts per tick (SysTick under `-icount shift=0`), whole
+//! loop and controller only; then the hardware square root against libm's.
+//! Exits with the semihosting status: 0 if everything ran.
+#![no_std]
+#![no_main]
+
+use core::sync::atomic::{AtomicU32, Ordering};
+
+use cortex_m::peripheral::{syst::SystClkSource, SCB, SYST};
+use cortex_m_rt::{entry, exception};
+use cortex_m_semihosting::{debug, hio};
+use safb_firmware::{figure2, figure2_initial, figure8, figure8_initial, Line, Sink, CONTROLLER_TICKS};
+
+/// Semihosting stdout.
+struct Host(hio::HostStream);
+
+impl Sink for Host {
+    fn write(&mut self, bytes: &[u8]) {
+        let _ = self.0.write_all(bytes);
+    }
+}
+
+/// SysTick wraps since the last reset.
+static WRAPS: AtomicU32 = AtomicU32::new(0);
+const RELOAD: u32 = 0x00FF_FFFF;
+
+#[exception]
+fn SysTick() {
+    WRAPS.fetch_add(1, Ordering::Relaxed);
+}
+
+/// SysTick counts since the last [`restart`], wraps included.
+fn counts() -> u64 {
+    loop {
+        let before = WRAPS.load(Ordering::SeqCst);
+        let current = SYST::get_current();
+        let pending = SCB::is_pendst_pending();
+        let after = WRAPS.load(Ordering::SeqCst);
+        if before == after && !pending {
+            return u64::from(before) * u64::from(RELOAD + 1) + u64::from(RELOAD - current);
+        }
+    }
+}
+
+/// Restarts the count at 0.
+fn restart(syst: &mut SYST) {
+    syst.clear_current(); // the next count reloads
+    WRAPS.store(0, Ordering::SeqCst);
+    while SYST::get_current() == 0 {}
+    let _ = syst.has_wrapped(); // clears COUNTFLAG
+    WRAPS.store(0, Ordering::SeqCst);
+}
+
+/// A known instruction count: `subs` + `bne`, `n` times.
+#[inline(never)]
+fn spin(n: u32) {
+    unsafe {
+        core::arch::asm!("1:", "subs {0}, {0}, #1", "bne 1b", inout(reg) n => _, options(nomem, nostack));
+    }
+}
+
+/// `T <name> <ticks> <systick counts>`.
+fn timing(out: &mut Host, name: &str, ticks: u32, counts: u64) {
+    Line::new().text("T ").text(name).text(" ").dec(u64::from(ticks)).text(" ").dec(counts).send(out);
+}
+
+fn fail(out: &mut Host, what: &str) -> ! {
+    Line::new().text("E ").text(what).send(out);
+    loop {
+        debug::exit(debug::EXIT_FAILURE);
+    }
+}
+
+#[entry]
+fn main() -> ! {
+    let Ok(stdout) = hio::hstdout() else {
+        loop {
+            debug::exit(debug::EXIT_FAILURE);
+        }
+    };
+    let mut out = Host(stdout);
+    let Some(mut cp) = cortex_m::Peripherals::take() else { fail(&mut out, "peripherals") };
+    cp.SYST.set_clock_source(SystClkSource::Core);
+    cp.SYST.set_reload(RELOAD);
+    cp.SYST.clear_current();
+    cp.SYST.enable_interrupt();
+    cp.SYST.enable_counter();
+    let syst = &mut cp.SYST;
+
+    // 1. The values, compared bit for bit with the host by scripts/firmware.sh.
+    if let Err(what) = safb_firmware::run_scenarios(&mut out) {
+        fail(&mut out, what);
+    }
+
+    // 2. Instructions per SysTick count: two spins whose difference is 2·10⁶ instructions.
+    let mut calib = [0u64; 2];
+    for (c, n) in calib.iter_mut().zip([1_000_000u32, 2_000_000]) {
+        restart(syst);
+        spin(n);
+        *c = counts();
+    }
+    timing(&mut out, "calibration", 2_000_000, calib[1] - calib[0]);
+
+    // 3. Whole loops (sensors, controller, mixer, plant) and the controller alone.
+    let Ok(mut fig2) = figure2() else { fail(&mut out, "figure2 set-up") };
+    restart(syst);
+    if fig2.run(safb_firmware::FIGURE2_TICKS).is_err() {
+        fail(&mut out, "figure2 timing");
+    }
+    timing(&mut out, "paper", safb_firmware::FIGURE2_TICKS, counts());
+
+    let Ok(mut f8) = figure8() else { fail(&mut out, "figure8 set-up") };
+    restart(syst);
+    if f8.run(safb_firmware::FIGURE8_TICKS).is_err() {
+        fail(&mut out, "figure8 timing");
+    }
+    timing(&mut out, "tracking", safb_firmware::FIGURE8_TICKS, counts());
+
+    let Ok(mut fig2) = figure2() else { fail(&mut out, "figure2 set-up") };
+    let sensed = figure2_initial();
+    restart(syst);
+    if fig2.run_controller(CONTROLLER_TICKS, &sensed, |m| {
+        core::hint::black_box(m.speeds_squared);
+    }).is_err() {
+        fail(&mut out, "controller-only timing");
+    }
+    timing(&mut out, "controller-only", CONTROLLER_TICKS, counts());
+
+    let Ok(mut f8) = figure8() else { fail(&mut out, "figure8 set-up") };
+    let sensed = figure8_initial();
+    restart(syst);
+    if f8.run_controller(CONTROLLER_TICKS, &sensed, |m| {
+        core::hint::black_box(m.speeds_squared);
+    }).is_err() {
+        fail(&mut out, "tracking controller-only timing");
+    }
+    timing(&mut out, "tracking-controller-only", CONTROLLER_TICKS, counts());
+
+    Line::new().text("D done").send(&mut out);
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {}
+}
