@@ -24,6 +24,16 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// [`sin_and_cos`](Self::sin_and_cos) of each of N angles, lane by lane
     /// (branch-free, for SIMD): the sines, then the cosines.
     fn sin_and_cos_lanes<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
+
+    /// √x, correctly rounded: the square roots of the per-tick path (the
+    /// rotor map's Ωr, the tracking law's thrust vector). The bits of
+    /// `sqrt` for every non-NaN x; for `f32` with the `fpu-sqrt` feature on
+    /// hard-float Arm (Cortex-M4F), the FPU's `vsqrt.f32` instead of libm's
+    /// software `sqrtf`.
+    #[inline(always)]
+    fn fsqrt(self) -> Self {
+        self.sqrt()
+    }
 }
 
 impl Real for f64 {
@@ -47,6 +57,12 @@ impl Real for f32 {
         }
         #[cfg(not(feature = "std"))]
         crate::trig::sin_cos_lanes_f32(x)
+    }
+
+    #[cfg(all(feature = "fpu-sqrt", target_arch = "arm", target_abi = "eabihf"))]
+    #[inline(always)]
+    fn fsqrt(self) -> f32 {
+        safb_fpu_sqrt::sqrt_f32(self)
     }
 }
 

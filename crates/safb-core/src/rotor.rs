@@ -80,7 +80,7 @@ impl<T: Real> Quadrotor<T> {
             pitch_force: p.thrust_factor * (w3 - w1),
             yaw_moment: p.drag_factor * (w2 + w4 - w1 - w3),
         };
-        let omega_r = w2.sqrt() + w4.sqrt() - w1.sqrt() - w3.sqrt();
+        let omega_r = w2.fsqrt() + w4.fsqrt() - w1.fsqrt() - w3.fsqrt();
         (input, omega_r)
     }
 

@@ -120,7 +120,12 @@ impl<C: Controller<f32>> Autopilot<C> {
     /// Runs `ticks` control parts on a fixed sensor reading (no plant),
     /// handing each mix to `motors`.
     #[inline(never)]
-    pub fn run_controller(&mut self, ticks: u32, sensed: &State<f32>, mut motors: impl FnMut(&Mix)) -> Result<(), Error> {
+    pub fn run_controller(
+        &mut self,
+        ticks: u32,
+        sensed: &State<f32>,
+        mut motors: impl FnMut(&Mix),
+    ) -> Result<(), Error> {
         for _ in 0..ticks {
             motors(&self.control(sensed)?);
         }
@@ -158,7 +163,8 @@ impl<C: Controller<f32>> Autopilot<C> {
 /// Figure 2 of the paper: the paper's law, roll gains, φ(0) = 0.1 rad.
 pub fn figure2() -> Result<Autopilot<PaperLaw>, Error> {
     let quad = Quadrotor::<f32>::paper();
-    let ctrl = AdaptiveBackstepping::paper(Estimates::true_values(&quad), &Gains::paper_roll(), Setpoint::default(), DT)?;
+    let ctrl =
+        AdaptiveBackstepping::paper(Estimates::true_values(&quad), &Gains::paper_roll(), Setpoint::default(), DT)?;
     Ok(Autopilot::new(quad, ctrl, figure2_initial()))
 }
 

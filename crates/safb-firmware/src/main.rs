@@ -73,6 +73,48 @@ fn fail(out: &mut Host, what: &str) -> ! {
     }
 }
 
+/// The i-th of `n` sweep inputs: even in the bit pattern over [0, 10⁶] (subnormals to
+/// 10⁶, log-uniform) for i < n/2, then even in value over [0, 10⁶].
+#[cfg(feature = "fpu-sqrt")]
+#[inline(always)]
+fn sweep_input(i: u32, n: u32) -> f32 {
+    let half = n / 2;
+    if i < half {
+        f32::from_bits(((1.0e6f32.to_bits() as u64 * i as u64) / half as u64) as u32)
+    } else {
+        (i - half) as f32 * (1.0e6 / half as f32)
+    }
+}
+
+/// `S sqrt <inputs> <mismatches>`, then the cost of each root (`T sqrt-fpu`, `T sqrt-libm`).
+#[cfg(feature = "fpu-sqrt")]
+fn sqrt_sweep(out: &mut Host, syst: &mut SYST) {
+    const N: u32 = 2_000_000;
+    let mut mismatches = 0u64;
+    for i in 0..=N {
+        let x = sweep_input(i, N);
+        mismatches += u64::from(safb_fpu_sqrt::sqrt_f32(x).to_bits() != libm::sqrtf(x).to_bits());
+    }
+    Line::new().text("S sqrt ").dec(u64::from(N) + 1).text(" ").dec(mismatches).send(out);
+    // The costs, as loops over 10⁵ inputs 10·i (the loop itself counts too: see `T sqrt-none`).
+    const M: u32 = 100_000;
+    restart(syst);
+    for i in 0..M {
+        core::hint::black_box(core::hint::black_box(i as f32 * 10.0));
+    }
+    timing(out, "sqrt-none", M, counts());
+    restart(syst);
+    for i in 0..M {
+        core::hint::black_box(safb_fpu_sqrt::sqrt_f32(core::hint::black_box(i as f32 * 10.0)));
+    }
+    timing(out, "sqrt-fpu", M, counts());
+    restart(syst);
+    for i in 0..M {
+        core::hint::black_box(libm::sqrtf(core::hint::black_box(i as f32 * 10.0)));
+    }
+    timing(out, "sqrt-libm", M, counts());
+}
+
 #[entry]
 fn main() -> ! {
     let Ok(stdout) = hio::hstdout() else {
@@ -121,9 +163,12 @@ fn main() -> ! {
     let Ok(mut fig2) = figure2() else { fail(&mut out, "figure2 set-up") };
     let sensed = figure2_initial();
     restart(syst);
-    if fig2.run_controller(CONTROLLER_TICKS, &sensed, |m| {
-        core::hint::black_box(m.speeds_squared);
-    }).is_err() {
+    if fig2
+        .run_controller(CONTROLLER_TICKS, &sensed, |m| {
+            core::hint::black_box(m.speeds_squared);
+        })
+        .is_err()
+    {
         fail(&mut out, "controller-only timing");
     }
     timing(&mut out, "controller-only", CONTROLLER_TICKS, counts());
@@ -131,12 +176,19 @@ fn main() -> ! {
     let Ok(mut f8) = figure8() else { fail(&mut out, "figure8 set-up") };
     let sensed = figure8_initial();
     restart(syst);
-    if f8.run_controller(CONTROLLER_TICKS, &sensed, |m| {
-        core::hint::black_box(m.speeds_squared);
-    }).is_err() {
+    if f8
+        .run_controller(CONTROLLER_TICKS, &sensed, |m| {
+            core::hint::black_box(m.speeds_squared);
+        })
+        .is_err()
+    {
         fail(&mut out, "tracking controller-only timing");
     }
     timing(&mut out, "tracking-controller-only", CONTROLLER_TICKS, counts());
+
+    // 4. The FPU's square root against libm's, bit for bit.
+    #[cfg(feature = "fpu-sqrt")]
+    sqrt_sweep(&mut out, syst);
 
     Line::new().text("D done").send(&mut out);
     debug::exit(debug::EXIT_SUCCESS);

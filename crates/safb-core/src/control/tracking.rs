@@ -701,7 +701,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             let mass = one / self.altitude.b_hat;
             let fz = altitude.u.max(self.limits.thrust_floor);
             let (mut f_x, mut f_y) = (mass * ax, mass * ay);
-            let horizontal = (f_x * f_x + f_y * f_y).sqrt();
+            let horizontal = (f_x * f_x + f_y * f_y).fsqrt();
             let allowed = fz * self.limits.tan_tilt;
             if horizontal > allowed {
                 let scale = allowed / horizontal;
@@ -710,7 +710,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
                 tilt_limited = true;
             }
             let (sin_psi, cos_psi) = r.yaw.sin_and_cos();
-            let norm = (f_x * f_x + f_y * f_y + fz * fz).sqrt();
+            let norm = (f_x * f_x + f_y * f_y + fz * fz).fsqrt();
             let theta_d = (f_x * cos_psi + f_y * sin_psi).atan2(fz);
             let phi_d = ((f_x * sin_psi - f_y * cos_psi) / norm).max(-one).min(one).asin();
             (phi_d, theta_d, fz)
