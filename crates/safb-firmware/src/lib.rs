@@ -109,25 +109,41 @@ impl<C: Controller<f32>> Autopilot<C> {
     }
 
     /// Runs `ticks` whole ticks.
-    #[inline(never)]
     pub fn run(&mut self, ticks: u32) -> Result<(), Error> {
-        for _ in 0..ticks {
-            self.tick()?;
-        }
-        Ok(())
+        self.drive(ticks, None)
     }
 
-    /// Runs `ticks` control parts on a fixed sensor reading (no plant),
-    /// handing each mix to `motors`.
+    /// Runs `ticks` control parts on a fixed sensor reading (no plant), the
+    /// motor commands going nowhere (`black_box`): the controller-only timing.
+    pub fn run_controller(&mut self, ticks: u32, sensed: &State<f32>) -> Result<(), Error> {
+        self.drive(ticks, Some(sensed))
+    }
+
+    /// The one loop behind [`run`](Self::run) and
+    /// [`run_controller`](Self::run_controller). One call site of the law's
+    /// `command` and `adapt`, so that the optimiser inlines them as it would
+    /// in an autopilot's single control task: with two call sites it kept
+    /// the tracking law's out of line, ≈ 900 instructions a tick dearer.
     #[inline(never)]
-    pub fn run_controller(
-        &mut self,
-        ticks: u32,
-        sensed: &State<f32>,
-        mut motors: impl FnMut(&Mix),
-    ) -> Result<(), Error> {
+    fn drive(&mut self, ticks: u32, fixed: Option<&State<f32>>) -> Result<(), Error> {
         for _ in 0..ticks {
-            motors(&self.control(sensed)?);
+            // Opaque, so that the optimiser does not unswitch the loop into two
+            // copies of the law (≈ 3 instructions a tick).
+            let hold = core::hint::black_box(fixed);
+            // 1. sensors
+            let sensed = match hold {
+                None => self.state,
+                Some(x) => *x,
+            };
+            // 2.–3. controller, mixer, adaptation
+            let m = self.control(&sensed)?;
+            // 4. motors → plant
+            match hold {
+                None => self.state = self.plant.step(&sensed, &m.applied, m.omega_r, DT),
+                Some(_) => {
+                    core::hint::black_box(m.speeds_squared);
+                }
+            }
         }
         Ok(())
     }

@@ -163,12 +163,7 @@ fn main() -> ! {
     let Ok(mut fig2) = figure2() else { fail(&mut out, "figure2 set-up") };
     let sensed = figure2_initial();
     restart(syst);
-    if fig2
-        .run_controller(CONTROLLER_TICKS, &sensed, |m| {
-            core::hint::black_box(m.speeds_squared);
-        })
-        .is_err()
-    {
+    if fig2.run_controller(CONTROLLER_TICKS, &sensed).is_err() {
         fail(&mut out, "controller-only timing");
     }
     timing(&mut out, "controller-only", CONTROLLER_TICKS, counts());
@@ -176,12 +171,7 @@ fn main() -> ! {
     let Ok(mut f8) = figure8() else { fail(&mut out, "figure8 set-up") };
     let sensed = figure8_initial();
     restart(syst);
-    if f8
-        .run_controller(CONTROLLER_TICKS, &sensed, |m| {
-            core::hint::black_box(m.speeds_squared);
-        })
-        .is_err()
-    {
+    if f8.run_controller(CONTROLLER_TICKS, &sensed).is_err() {
         fail(&mut out, "tracking controller-only timing");
     }
     timing(&mut out, "tracking-controller-only", CONTROLLER_TICKS, counts());
