@@ -1,8 +1,8 @@
-/* MPS2 AN386 (Cortex-M4, QEMU): 4 MiB SSRAM1 at 0 holds the code,
-   4 MiB SSRAM2 at 0x20000000 the data. A real STM32F4 would have
-   FLASH 0x08000000 (1M) and RAM 0x20000000 (128K) here instead. */
+/* MPS2 AN386 (Cortex-M4, QEMU): SSRAM1 at 0 (4 MiB) holds the code, SSRAM2
+   at 0x20000000 the data; RAM is cut to 128 KiB, an STM32F405's main SRAM.
+   On an STM32F4: FLASH : ORIGIN = 0x08000000, LENGTH = 1M (and RAM as here). */
 MEMORY
 {
   FLASH : ORIGIN = 0x00000000, LENGTH = 4M
-  RAM   : ORIGIN = 0x20000000, LENGTH = 4M
+  RAM   : ORIGIN = 0x20000000, LENGTH = 128K
 }

@@ -115,8 +115,41 @@ fn sqrt_sweep(out: &mut Host, syst: &mut SYST) {
     timing(out, "sqrt-libm", M, counts());
 }
 
+extern "C" {
+    /// The end of .bss (cortex-m-rt's linker script): the stack grows down towards it.
+    static mut __ebss: u32;
+    /// The initial stack pointer, the top of RAM.
+    static _stack_start: u32;
+}
+
+const PAINT: u32 = 0x5AFB_5AFB;
+
+/// Fills the free RAM between .bss and the current stack (less a margin) with [`PAINT`].
+fn paint_stack() {
+    let bottom = core::ptr::addr_of_mut!(__ebss);
+    let sp = cortex_m::register::msp::read() as usize - 64;
+    let mut p = bottom;
+    while (p as usize) < sp {
+        unsafe {
+            p.write_volatile(PAINT);
+            p = p.add(1);
+        }
+    }
+}
+
+/// The deepest the stack has been since [`paint_stack`] [bytes].
+fn stack_used() -> usize {
+    let top = core::ptr::addr_of!(_stack_start) as usize;
+    let mut p = core::ptr::addr_of_mut!(__ebss) as *const u32;
+    while (p as usize) < top && unsafe { p.read_volatile() } == PAINT {
+        p = unsafe { p.add(1) };
+    }
+    top - p as usize
+}
+
 #[entry]
 fn main() -> ! {
+    paint_stack();
     let Ok(stdout) = hio::hstdout() else {
         loop {
             debug::exit(debug::EXIT_FAILURE);
@@ -180,6 +213,7 @@ fn main() -> ! {
     #[cfg(feature = "fpu-sqrt")]
     sqrt_sweep(&mut out, syst);
 
+    Line::new().text("M stack ").dec(stack_used() as u64).send(&mut out);
     Line::new().text("D done").send(&mut out);
     debug::exit(debug::EXIT_SUCCESS);
     loop {}
