@@ -5,7 +5,8 @@
 #   bash scripts/firmware.sh
 #
 # 1. installs qemu-system-arm (and binutils-arm-none-eabi for the sizes) if
-#    missing — with apt-get, only as root; otherwise it says what to install;
+#    missing — with apt-get, only as root (or in CI with passwordless sudo);
+#    otherwise it says what to install and fails;
 # 2. adds the rustup target thumbv7em-none-eabihf if missing;
 # 3. builds the firmware (release: opt-level 3, fat LTO) and the host example
 #    (both with safb-core `default-features = false, features = ["libm"]`);
@@ -26,12 +27,14 @@ need=()
 command -v qemu-system-arm >/dev/null || need+=(qemu-system-arm)
 command -v arm-none-eabi-size >/dev/null || need+=(binutils-arm-none-eabi)
 if [ ${#need[@]} -gt 0 ]; then
-    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    sudo=()
+    [ "$(id -u)" = 0 ] || sudo=(sudo -n)
+    if command -v apt-get >/dev/null && { [ "$(id -u)" = 0 ] || { [ "${CI:-}" = "true" ] && sudo -n true 2>/dev/null; }; }; then
         echo "== installing ${need[*]} (apt-get)"
-        timeout 300 apt-get update -qq
-        DEBIAN_FRONTEND=noninteractive timeout 300 apt-get install -y -qq "${need[@]}" >/dev/null
+        timeout 300 "${sudo[@]}" apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive timeout 300 "${sudo[@]}" apt-get install -y -qq "${need[@]}" >/dev/null
     elif [[ " ${need[*]} " == *" qemu-system-arm "* ]]; then
-        echo "firmware check: qemu-system-arm is not installed and this is not root, so it was not installed." >&2
+        echo "firmware check: qemu-system-arm is not installed, and this is neither root nor CI with sudo, so it was not installed." >&2
         echo "  Debian/Ubuntu: sudo apt-get install qemu-system-arm binutils-arm-none-eabi (QEMU >= 7.2: the mps2-an386 board)" >&2
         exit 1
     else

@@ -215,6 +215,7 @@ fn main() -> ! {
 
     Line::new().text("M stack ").dec(stack_used() as u64).send(&mut out);
     Line::new().text("D done").send(&mut out);
-    debug::exit(debug::EXIT_SUCCESS);
-    loop {}
+    loop {
+        debug::exit(debug::EXIT_SUCCESS);
+    }
 }
