@@ -9,7 +9,9 @@
 //!
 //! 1. fast path, one predictable branch for the whole array: every lane 0
 //!    or within [floor, π/4] (an attitude's usual case) goes straight to
-//!    the polynomials, with no reduction and no per-lane select;
+//!    the polynomials, with no reduction and no per-lane select; every lane
+//!    within π/4 but one below the floor: the same with the tiny-angle
+//!    select, still no reduction;
 //! 2. otherwise reduce by the nearest multiple j of π/2, with π/2 split in
 //!    three parts (Cody–Waite) so that j·(first part) is exact, and swap and
 //!    negate by j mod 4 with bit operations;
@@ -156,6 +158,13 @@ macro_rules! kernel {
             if x.iter().fold(true, |ok, v| ok & direct(v.abs())) {
                 for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
                     (*s, *c) = polynomials(v);
+                }
+            } else if x.iter().fold(true, |ok, v| ok & (v.abs() <= core::$float::consts::FRAC_PI_4)) {
+                // Within π/4 with a lane below the floor (a tiny, non-zero
+                // angle, e.g. a yaw that rounding keeps off zero): no
+                // reduction either (j = 0 makes `lane` exactly this).
+                for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
+                    (*s, *c) = near_zero(v);
                 }
             } else if x.iter().fold(true, |ok, v| ok & (v.abs() <= $range)) {
                 for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
