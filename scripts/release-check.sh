@@ -42,7 +42,9 @@ licenses=(LICENSE-MIT LICENSE-APACHE)
 step "license texts (version $version)"
 for f in "${licenses[@]}"; do
     [ -s "$f" ] || fail "$f is missing at the root"
-    cmp -s "$f" "crates/safb-core/$f" || fail "crates/safb-core/$f is missing or differs from $f: cp $f crates/safb-core/"
+    for crate in safb-core safb-fpu-sqrt; do
+        cmp -s "$f" "crates/$crate/$f" || fail "crates/$crate/$f is missing or differs from $f: cp $f crates/$crate/"
+    done
 done
 
 # maturin and twine in a venv of their own, kept under the target dir between
@@ -119,13 +121,13 @@ step "fresh venv: pip install the wheel"
 "$work/venv-wheel/bin/python" -m pip install --quiet "$wheel" pytest
 smoke "$work/venv-wheel" wheel
 
-step "cargo package -p safb-core (verified)"
+step "cargo package -p safb-fpu-sqrt -p safb-core (verified; packaged together, so the core's optional path dependency resolves)"
 dirty=()
 if [ -n "$(git status --porcelain 2>/dev/null)" ]; then
     dirty=(--allow-dirty)
     echo "(working tree has uncommitted changes: --allow-dirty)"
 fi
-cargo package -p safb-core --locked "${dirty[@]}" >"$work/package.log" 2>&1 || { cat "$work/package.log"; fail "cargo package -p safb-core"; }
+cargo package -p safb-fpu-sqrt -p safb-core --locked "${dirty[@]}" >"$work/package.log" 2>&1 || { cat "$work/package.log"; fail "cargo package -p safb-fpu-sqrt -p safb-core"; }
 awk '!/^ *(Compiling|Checking) / || /safb/' "$work/package.log"
 crate=$CARGO_TARGET_DIR/package/safb-core-$version.crate
 [ -s "$crate" ] || fail "no $crate"
