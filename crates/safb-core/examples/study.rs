@@ -1,4 +1,10 @@
-//! Temporary: the §8 studies for the three laws, printed.
+//! The studies of MODEL.md §8 from Rust: S1–S5 and S3b for the tracking
+//! law, the PID and the paper's law, then the S6 Monte Carlo, one line each
+//! (`safb study` in Python writes the tables, JSON, CSVs and plots).
+//!
+//! ```text
+//! cargo run --release -p safb-core --example study [-- S2 S6]   # S5=60 shortens S5 [s]
+//! ```
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, missing_docs)]
 use safb_core::study;
 use safb_core::Law;
