@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use safb_core::{AdaptiveBackstepping, Command, Estimates, Quadrotor};
 
-use crate::convert::{array1, finite_vector, input, state, vector};
+use crate::convert::{array1, finite_vector, input, state, vector, Float};
 use crate::errors::{type_error, CoreResultExt};
 use crate::plant::PyQuadrotor;
 use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint};
@@ -41,14 +41,18 @@ fn estimates_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Estimates<f64>>
 #[pymethods]
 impl PyAdaptiveBackstepping {
     #[new]
-    #[pyo3(signature = (*, gains = None, params = None, estimates = None, setpoint = None, dt = 1e-3))]
+    #[pyo3(
+        signature = (*, gains = None, params = None, estimates = None, setpoint = None, dt = Float(1e-3)),
+        text_signature = "(*, gains=None, params=None, estimates=None, setpoint=None, dt=1e-3)"
+    )]
     fn new(
         gains: Option<PyGains>,
         params: Option<PyParams>,
         estimates: Option<&Bound<'_, PyAny>>,
         setpoint: Option<PySetpoint>,
-        dt: f64,
+        dt: Float,
     ) -> PyResult<Self> {
+        let dt = dt.0;
         let estimates = match (estimates, params) {
             (Some(_), Some(_)) => {
                 return Err(type_error(
@@ -68,24 +72,24 @@ impl PyAdaptiveBackstepping {
     /// One tick without a mixer: U_k from the state `x` (paper order or a
     /// `safb.State`) and the residual rotor speed `omega_r` [rad/s], then
     /// the estimates advanced with U_k. Returns U1…U4.
-    #[pyo3(signature = (x, omega_r = 0.0))]
+    #[pyo3(signature = (x, omega_r = Float(0.0)), text_signature = "($self, x, omega_r=0.0)")]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
-        omega_r: f64,
+        omega_r: Float,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = state(x, "x")?;
-        let u = self.inner.update(&x, omega_r).py()?;
+        let u = self.inner.update(&x, omega_r.0).py()?;
         Ok(array1(py, &u.to_array()))
     }
 
     /// U_k from the state and Ωr, changing nothing; pass the result (and
     /// what the rotors really gave) to `adapt`.
-    #[pyo3(signature = (x, omega_r = 0.0))]
-    fn command(&self, x: &Bound<'_, PyAny>, omega_r: f64) -> PyResult<PyCommand> {
+    #[pyo3(signature = (x, omega_r = Float(0.0)), text_signature = "($self, x, omega_r=0.0)")]
+    fn command(&self, x: &Bound<'_, PyAny>, omega_r: Float) -> PyResult<PyCommand> {
         let x = state(x, "x")?;
-        Ok(PyCommand { inner: self.inner.command(&x, omega_r).py()? })
+        Ok(PyCommand { inner: self.inner.command(&x, omega_r.0).py()? })
     }
 
     /// Advances the estimates by one period with the errors of `command` and

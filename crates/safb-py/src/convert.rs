@@ -67,6 +67,41 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Int {
     }
 }
 
+/// A Python float argument: a `float`, an `int` or anything with
+/// `__float__` (numpy scalars), but not a `bool` — `mass=True` is a
+/// `TypeError`, not 1.0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Float(pub f64);
+
+impl Float {
+    /// `obj` as a float, refusing bools, the `TypeError` naming `what`.
+    pub fn from_any(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
+        if obj.is_instance_of::<pyo3::types::PyBool>() || is_numpy_bool(obj) {
+            return Err(type_error(format!("{what} must be a float, got bool")));
+        }
+        obj.extract::<f64>().map_err(|_| type_error(format!("{what} must be a float, got {}", type_name(obj))))
+    }
+}
+
+/// A numpy bool scalar (`np.True_`), which has `__float__`.
+fn is_numpy_bool(obj: &Bound<'_, PyAny>) -> bool {
+    obj.get_type().name().is_ok_and(|n| matches!(n.to_string().as_str(), "bool" | "bool_"))
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Float {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        Float::from_any(&obj, "the value").map(Float)
+    }
+}
+
+impl From<Float> for f64 {
+    fn from(v: Float) -> f64 {
+        v.0
+    }
+}
+
 /// The type of `obj`, for messages.
 fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into())
@@ -87,6 +122,42 @@ fn refuse_array(obj: &Bound<'_, PyAny>, what: &str, shape: &str) -> PyErr {
             "{what} must be a float64 numpy array or a sequence of floats of shape {shape}, got {}",
             type_name(obj)
         )),
+    }
+}
+
+/// Why a sequence is not one of floats.
+enum NotFloats {
+    /// Not a sequence, or an item that is no number.
+    Other,
+    /// A bool where a float belongs.
+    Bool,
+}
+
+/// A Python sequence of floats (a bool in it refused).
+fn floats(obj: &Bound<'_, PyAny>, what: &str) -> Result<Vec<f64>, NotFloats> {
+    if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
+        return array1_values(arr).map_err(|_| NotFloats::Other);
+    }
+    if obj.cast::<PyUntypedArray>().is_ok() || obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyBytes>() {
+        return Err(NotFloats::Other);
+    }
+    let items: Vec<Bound<'_, PyAny>> = obj.extract().map_err(|_| NotFloats::Other)?;
+    items
+        .iter()
+        .map(|v| {
+            if v.is_instance_of::<pyo3::types::PyBool>() || is_numpy_bool(v) {
+                Err(NotFloats::Bool)
+            } else {
+                Float::from_any(v, what).map_err(|_| NotFloats::Other)
+            }
+        })
+        .collect()
+}
+
+fn refuse_sequence(obj: &Bound<'_, PyAny>, what: &str, shape: &str, e: NotFloats) -> PyErr {
+    match e {
+        NotFloats::Bool => type_error(format!("{what} must be floats, got a bool")),
+        NotFloats::Other => refuse_array(obj, what, shape),
     }
 }
 
@@ -113,7 +184,7 @@ pub fn vector<const N: usize>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[f
     {
         return Err(refuse_array(obj, what, &shape()));
     } else {
-        obj.extract::<Vec<f64>>().map_err(|_| refuse_array(obj, what, &shape()))?
+        floats(obj, what).map_err(|e| refuse_sequence(obj, what, &shape(), e))?
     };
     let n = values.len();
     <[f64; N]>::try_from(values).map_err(|_| value_error(format!("{what} must have shape {}, got ({n},)", shape())))
@@ -157,7 +228,12 @@ pub fn matrix<const N: usize>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Ve
     } else if obj.cast::<PyUntypedArray>().is_ok() || obj.is_instance_of::<PyString>() {
         return Err(refuse_array(obj, what, &shape));
     } else {
-        obj.extract::<Vec<Vec<f64>>>().map_err(|_| refuse_array(obj, what, &shape))?
+        let outer: Vec<Bound<'_, PyAny>> = obj.extract().map_err(|_| refuse_array(obj, what, &shape))?;
+        outer
+            .iter()
+            .map(|row| floats(row, what))
+            .collect::<Result<_, _>>()
+            .map_err(|e| refuse_sequence(obj, what, &shape, e))?
     };
     rows.into_iter()
         .map(|r| {

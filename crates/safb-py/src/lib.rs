@@ -50,6 +50,13 @@ mod _safb {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        // Fetch numpy's C-API capsule now, at import: done lazily inside the
+        // first call that makes an array, an interrupt arriving meanwhile
+        // made the `numpy` crate panic (a `PanicException`, which `except
+        // Exception` misses). Importing numpy first makes any failure an
+        // ordinary exception; the capsule is then only a lookup.
+        m.py().import("numpy")?;
+        let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
         m.add("SafbError", m.py().get_type::<crate::errors::SafbError>())?;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         Ok(())

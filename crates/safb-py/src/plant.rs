@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use safb_core::{Estimates, Quadrotor};
 
-use crate::convert::{array1, check_finite, finite_scalar, finite_state, finite_vector, input};
+use crate::convert::{array1, check_finite, finite_scalar, finite_state, finite_vector, input, Float};
 use crate::errors::{value_error, CoreResultExt};
 use crate::types::{py_float, py_list, PyParams};
 
@@ -60,39 +60,48 @@ impl PyQuadrotor {
     }
 
     /// dx/dt in the paper's order, for state `x`, inputs `u` = U1…U4 and the
-    /// residual rotor speed `omega_r` [rad/s].
-    #[pyo3(signature = (x, u, *, omega_r = 0.0))]
+    /// residual rotor speed `omega_r` [rad/s]. A derivative that is not
+    /// finite (inputs too large for float64) raises `SafbError`.
+    #[pyo3(signature = (x, u, *, omega_r = Float(0.0)), text_signature = "($self, x, u, *, omega_r=0.0)")]
     fn derivative<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        omega_r: f64,
+        omega_r: Float,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = finite_state(x, "x")?;
         let u = input(u, "u")?;
-        let omega_r = finite_scalar(omega_r, "omega_r")?;
-        Ok(array1(py, &self.inner.derivative(&x, &u, omega_r).to_paper_array()))
+        let omega_r = finite_scalar(omega_r.into(), "omega_r")?;
+        let dx = self.inner.derivative(&x, &u, omega_r).to_paper_array();
+        if dx.iter().any(|v| !v.is_finite()) {
+            return Err(crate::errors::SafbError::new_err(
+                "the derivative is not finite (the inputs or the state too large for float64)",
+            ));
+        }
+        Ok(array1(py, &dx))
     }
 
     /// One classical RK4 step over `dt` [s] with `u` and `omega_r` held;
-    /// returns the next state in the paper's order.
-    #[pyo3(signature = (x, u, *, omega_r = 0.0, dt = 1e-3))]
+    /// returns the next state in the paper's order. A step whose result
+    /// leaves the floats (an input too large) raises `SafbError`.
+    #[pyo3(signature = (x, u, *, omega_r = Float(0.0), dt = Float(1e-3)), text_signature = "($self, x, u, *, omega_r=0.0, dt=1e-3)")]
     fn step<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        omega_r: f64,
-        dt: f64,
+        omega_r: Float,
+        dt: Float,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = finite_state(x, "x")?;
         let u = input(u, "u")?;
-        let omega_r = finite_scalar(omega_r, "omega_r")?;
+        let omega_r = finite_scalar(omega_r.into(), "omega_r")?;
+        let dt = f64::from(dt);
         if !(dt.is_finite() && dt > 0.0) {
             return Err(value_error(format!("dt is {dt}: it must be finite and > 0")));
         }
-        let next = self.inner.step(&x, &u, omega_r, dt);
+        let next = self.inner.step_checked(&x, &u, omega_r, dt).py()?;
         Ok(array1(py, &next.to_paper_array()))
     }
 

@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use safb_core::{Disturbance, Estimates, FileError, Law, NoiseLevels, PaperFigure, PlantSpec, Scenario};
 
-use crate::convert::{array1, section, section_dict, state, vector, Int};
+use crate::convert::{array1, section, section_dict, state, vector, Float, Int};
 use crate::errors::{config_error, type_error, value_error, CoreResultExt};
 use crate::tracking::{reference_object, reference_spec, PyTrackingGains};
 use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint, PyState};
@@ -75,8 +75,8 @@ fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResul
             s.initial_estimates =
                 if none { None } else { Some(Estimates { phi: vector::<10>(value, "initial_estimates")? }) }
         }
-        "duration" => s.duration = value.extract()?,
-        "dt" => s.dt = value.extract()?,
+        "duration" => s.duration = Float::from_any(value, "duration")?,
+        "dt" => s.dt = Float::from_any(value, "dt")?,
         "controller" => s.controller.law = law(value)?,
         "tracking_gains" => {
             s.controller.tracking = if none { d.controller.tracking } else { PyTrackingGains::from_any(value)? }
@@ -117,24 +117,29 @@ impl PyScenario {
 #[pymethods]
 impl PyScenario {
     #[new]
-    #[pyo3(signature = (
-        *,
-        params = None,
-        gains = None,
-        initial_state = None,
-        setpoint = None,
-        initial_estimates = None,
-        duration = 10.0,
-        dt = 1e-3,
-        controller = None,
-        tracking_gains = None,
-        pid_gains = None,
-        reference = None,
-        plant = None,
-        disturbance = None,
-        noise = None,
-        metrics = None,
-    ))]
+    #[pyo3(
+        signature = (
+            *,
+            params = None,
+            gains = None,
+            initial_state = None,
+            setpoint = None,
+            initial_estimates = None,
+            duration = Float(10.0),
+            dt = Float(1e-3),
+            controller = None,
+            tracking_gains = None,
+            pid_gains = None,
+            reference = None,
+            plant = None,
+            disturbance = None,
+            noise = None,
+            metrics = None,
+        ),
+        text_signature = "(*, params=None, gains=None, initial_state=None, setpoint=None, initial_estimates=None, \
+                          duration=10.0, dt=1e-3, controller=None, tracking_gains=None, pid_gains=None, \
+                          reference=None, plant=None, disturbance=None, noise=None, metrics=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         params: Option<&Bound<'_, PyAny>>,
@@ -142,8 +147,8 @@ impl PyScenario {
         initial_state: Option<&Bound<'_, PyAny>>,
         setpoint: Option<&Bound<'_, PyAny>>,
         initial_estimates: Option<&Bound<'_, PyAny>>,
-        duration: f64,
-        dt: f64,
+        duration: Float,
+        dt: Float,
         controller: Option<&Bound<'_, PyAny>>,
         tracking_gains: Option<&Bound<'_, PyAny>>,
         pid_gains: Option<&Bound<'_, PyAny>>,
@@ -153,7 +158,7 @@ impl PyScenario {
         noise: Option<&Bound<'_, PyAny>>,
         metrics: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let mut s = Scenario::<f64> { duration, dt, ..Scenario::default() };
+        let mut s = Scenario::<f64> { duration: duration.0, dt: dt.0, ..Scenario::default() };
         for (name, value) in [
             ("params", params),
             ("gains", gains),

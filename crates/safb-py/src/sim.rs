@@ -10,7 +10,10 @@
 //! buffers with the GIL released; the batch runs on rayon.
 
 use std::io::Write as _;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 use numpy::ndarray::{Array2, Array3, ArrayView1, ArrayView2, Axis};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
@@ -29,6 +32,17 @@ const NX: usize = 12;
 const NU: usize = 4;
 /// The reference position's.
 const NR: usize = 3;
+
+/// How many ticks a run goes between checks for an interrupt (Ctrl-C):
+/// a few milliseconds of work for any law.
+const CHECK_EVERY: usize = 4096;
+
+/// The default cap on the values a recording holds (`max_values=`):
+/// 2·10⁸ float64s, about 1.6 GB.
+pub const DEFAULT_MAX_VALUES: i64 = 200_000_000;
+
+/// How many batch threads per core `threads=` may ask for.
+const THREADS_PER_CORE: usize = 4;
 
 /// The paper law's estimate names (a result's default).
 const PAPER_NAMES: [&str; 10] = ["phi1", "phi2", "phi3", "phi4", "phi5", "phi6", "phi7", "phi8", "phi9", "phi10"];
@@ -148,6 +162,36 @@ impl Buffers {
     }
 }
 
+/// Refuses, before anything is allocated, a recording of `runs × rows`
+/// rows over `max_values` values (every recorded number, flag included).
+fn check_recording(runs: usize, rows: usize, columns: &Columns, max_values: &Int) -> PyResult<()> {
+    let cap = max_values.count("max_values", "")?;
+    let width = NX + NU + columns.ne() + columns.nr() + 2;
+    let values = (runs as u128) * (rows as u128) * (width as u128) + rows as u128;
+    if values > cap as u128 {
+        let gb = values as f64 * 8.0 / 1e9;
+        return Err(value_error(format!(
+            "the recording would hold {values} values ({runs} run(s) × {rows} rows × {width}, about {gb:.1} GB), \
+             over max_values = {cap}: record fewer ticks (every=...), fewer runs (or record=False), \
+             or pass a larger max_values"
+        )));
+    }
+    Ok(())
+}
+
+impl Buffers {
+    /// Keeps one run's first `rows` rows.
+    fn truncate(&mut self, rows: usize, columns: &Columns) {
+        self.t.truncate(rows);
+        self.x.truncate(rows * NX);
+        self.u.truncate(rows * NU);
+        self.estimates.truncate(rows * columns.ne());
+        self.reference.truncate(rows * columns.nr());
+        self.omega_r.truncate(rows);
+        self.saturated.truncate(rows);
+    }
+}
+
 fn shape_error(e: numpy::ndarray::ShapeError) -> PyErr {
     value_error(e.to_string())
 }
@@ -162,6 +206,8 @@ struct SliceSink<'a> {
     reference: std::slice::ChunksExactMut<'a, f64>,
     omega_r: std::slice::IterMut<'a, f64>,
     saturated: std::slice::IterMut<'a, bool>,
+    /// The rows written so far.
+    rows: usize,
 }
 
 impl<'a> SliceSink<'a> {
@@ -184,12 +230,14 @@ impl<'a> SliceSink<'a> {
             reference: reference.chunks_exact_mut(NR),
             omega_r: omega_r.iter_mut(),
             saturated: saturated.iter_mut(),
+            rows: 0,
         }
     }
 
     /// Records one row (the slices have exactly one row per recorded tick).
     #[inline]
     fn push<E: AsRef<[f64]>>(&mut self, tick: &Tick<f64, E>) {
+        self.rows += 1;
         if let Some(t) = self.t.next() {
             *t = tick.time;
         }
@@ -219,17 +267,25 @@ struct RunError {
     error: Error,
     tick: usize,
     dt: f64,
+    /// The scores up to the failing tick (None: the run never started).
+    metrics: Option<MetricsSummary>,
 }
 
 impl RunError {
     fn message(&self) -> String {
-        format!(
-            "the run stopped at tick {} (t = {} s): {}",
-            self.tick,
-            py_float(self.tick as f64 * self.dt),
-            self.error
-        )
+        format!("the run stopped at tick {} (t = {} s): {}", self.tick, py_float(self.time()), self.error)
     }
+    fn time(&self) -> f64 {
+        self.tick as f64 * self.dt
+    }
+}
+
+/// Why a run did not finish.
+enum Stopped {
+    /// A tick (or the configuration) failed.
+    Failed(Box<RunError>),
+    /// The caller's `stop` said so (an interrupt).
+    Interrupted,
 }
 
 /// A scenario's closed loop, ready to run: the paper law as the core's
@@ -256,15 +312,18 @@ impl Run {
 /// (every tick scored), writing the recorded rows into `sink`, and returns
 /// the run's scores. `simulate` and `simulate_batch` share this one
 /// function, so the core's loop is instantiated once per law in the extension.
+/// Every [`CHECK_EVERY`] ticks it asks `stop` whether to give up (an
+/// interrupt), and then returns [`Stopped::Interrupted`] at once.
 fn record_run(
     scenario: &Scenario<f64>,
     run: Run,
     layout: Layout,
     sink: &mut SliceSink<'_>,
-) -> Result<MetricsSummary, RunError> {
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<MetricsSummary, Stopped> {
     match run {
-        Run::Paper(sim) => record(scenario, sim, layout, sink),
-        Run::Any(sim) => record(scenario, sim, layout, sink),
+        Run::Paper(sim) => record(scenario, sim, layout, sink, stop),
+        Run::Any(sim) => record(scenario, sim, layout, sink, stop),
     }
 }
 
@@ -273,21 +332,38 @@ fn record<C: Controller<f64> + Clone>(
     sim: ClosedLoop<f64, C>,
     layout: Layout,
     sink: &mut SliceSink<'_>,
-) -> Result<MetricsSummary, RunError> {
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<MetricsSummary, Stopped> {
     let dt = sim.controller().dt();
     let mut next_tick = 0usize;
-    let outcome = scenario
-        .run_loop(sim, |tick| {
+    let flow = scenario
+        .run_loop_until(sim, |tick| {
             next_tick = tick.k + 1;
             if layout.records(tick.k) {
                 sink.push(tick);
             }
+            if tick.k % CHECK_EVERY == CHECK_EVERY - 1 && stop() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
         })
-        .map_err(|error| RunError { error, tick: 0, dt })?;
-    match outcome.stopped {
-        Some(error) => Err(RunError { error, tick: next_tick, dt }),
-        None => Ok(outcome.metrics),
+        .map_err(|error| Stopped::Failed(Box::new(RunError { error, tick: 0, dt, metrics: None })))?;
+    match flow {
+        ControlFlow::Break(()) => Err(Stopped::Interrupted),
+        ControlFlow::Continue(outcome) => match outcome.stopped {
+            Some(error) => {
+                Err(Stopped::Failed(Box::new(RunError { error, tick: next_tick, dt, metrics: Some(outcome.metrics) })))
+            }
+            None => Ok(outcome.metrics),
+        },
     }
+}
+
+/// `KeyboardInterrupt` (or whatever the signal handler raised), for a run
+/// its caller stopped.
+fn interrupted(raised: Option<PyErr>) -> PyErr {
+    raised.unwrap_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err(()))
 }
 
 // --------------------------------------------------------------------------------------------
@@ -304,24 +380,71 @@ fn block2(py: Python<'_>, rows: usize, width: usize, values: Vec<f64>) -> PyResu
 }
 
 /// Runs a scenario in Rust (GIL released) and returns its recorded rows.
+/// Checks for Ctrl-C every few milliseconds (`KeyboardInterrupt`);
+/// refuses a recording over `max_values` values before allocating it; a
+/// failing tick raises `SafbError` (`on_error="raise"`) or returns the
+/// rows recorded before it with `result.stopped` set (`"truncate"`).
 #[pyfunction]
-#[pyo3(signature = (scenario, *, every = Int::Fits(1)), text_signature = "(scenario, *, every=1)")]
-pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: Int) -> PyResult<PySimulationResult> {
+#[pyo3(
+    signature = (scenario, *, every = Int::Fits(1), on_error = "raise", max_values = Int::Fits(DEFAULT_MAX_VALUES)),
+    text_signature = "(scenario, *, every=1, on_error='raise', max_values=200000000)"
+)]
+pub fn simulate(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    every: Int,
+    on_error: &str,
+    max_values: Int,
+) -> PyResult<PySimulationResult> {
+    let truncate = match on_error {
+        "raise" => false,
+        "truncate" => true,
+        other => {
+            return Err(value_error(format!("on_error is {other:?}: it must be \"raise\" or \"truncate\"")));
+        }
+    };
     let layout = Layout::new(scenario.inner.steps().map_err(core_error)?, &every)?;
     let sim = closed_loop(&scenario.inner)?;
     let columns = Columns::of(&sim);
+    check_recording(1, layout.rows, &columns, &max_values)?;
     let r = layout.rows;
     let mut b = Buffers::zeroed(1, r, &columns)?;
-    let metrics = {
+    let (outcome, rows, raised) = {
         let Buffers { t, x, u, estimates, reference, omega_r, saturated } = &mut b;
         let mut sink = SliceSink::new(t, x, u, estimates, reference, omega_r, saturated, &columns);
         let scenario = &scenario.inner;
-        py.detach(|| record_run(scenario, sim, layout, &mut sink)).map_err(|e| core_error_message(&e))?
+        let mut raised: Option<PyErr> = None;
+        let outcome = py.detach(|| {
+            // Back on the interpreter for a moment, every few milliseconds.
+            let mut stop = || match Python::attach(|py| py.check_signals()) {
+                Ok(()) => false,
+                Err(e) => {
+                    raised = Some(e);
+                    true
+                }
+            };
+            record_run(scenario, sim, layout, &mut sink, &mut stop)
+        });
+        (outcome, sink.rows, raised)
     };
+    let (metrics, stopped, r) = match outcome {
+        Ok(m) => (Some(m), None, r),
+        Err(Stopped::Interrupted) => return Err(interrupted(raised)),
+        Err(Stopped::Failed(e)) => match e.metrics {
+            Some(m) if truncate => {
+                let stop = RunStop { tick: e.tick, time: e.time(), error: e.error.to_string() };
+                (Some(m), Some(stop), rows)
+            }
+            _ => return Err(core_error_message(&e)),
+        },
+    };
+    b.truncate(r, &columns);
+    let mut ticks = layout.ticks();
+    ticks.truncate(r);
     let reference = if columns.reference { Some(block2(py, r, NR, b.reference)?) } else { None };
     Ok(PySimulationResult {
         t: b.t.into_pyarray(py).unbind(),
-        k: layout.ticks().into_pyarray(py).unbind(),
+        k: ticks.into_pyarray(py).unbind(),
         x: block2(py, r, NX, b.x)?,
         u: block2(py, r, NU, b.u)?,
         estimates: block2(py, r, columns.ne(), b.estimates)?,
@@ -329,8 +452,17 @@ pub fn simulate(py: Python<'_>, scenario: &PyScenario, every: Int) -> PyResult<P
         saturated: b.saturated.into_pyarray(py).unbind(),
         estimate_names: columns.names,
         reference,
-        metrics: Some(metrics),
+        metrics,
+        stopped,
     })
+}
+
+/// Where and why a run kept with `on_error="truncate"` stopped.
+#[derive(Clone, Debug)]
+struct RunStop {
+    tick: usize,
+    time: f64,
+    error: String,
 }
 
 fn core_error_message(e: &RunError) -> PyErr {
@@ -344,12 +476,16 @@ fn core_error_message(e: &RunError) -> PyErr {
 /// each scored (`metrics`, one dict per run). The runs must share dt,
 /// duration and the law (a batch of one law has one estimate width);
 /// mixing laws is refused. `record=False` keeps no rows (every array has
-/// 0 rows), only the scores: a Monte Carlo's path.
+/// 0 rows), only the scores: a Monte Carlo's path. `threads` is at most
+/// 4 × the cores; a recording over `max_values` values is refused before
+/// it is allocated; Ctrl-C stops every run within milliseconds
+/// (`KeyboardInterrupt`).
 #[pyfunction]
 #[pyo3(
-    signature = (scenarios, *, initial_states = None, params = None, every = Int::Fits(1), threads = None, record = true),
-    text_signature = "(scenarios, *, initial_states=None, params=None, every=1, threads=None, record=True)"
+    signature = (scenarios, *, initial_states = None, params = None, every = Int::Fits(1), threads = None, record = true, max_values = Int::Fits(DEFAULT_MAX_VALUES)),
+    text_signature = "(scenarios, *, initial_states=None, params=None, every=1, threads=None, record=True, max_values=200000000)"
 )]
+#[allow(clippy::too_many_arguments)]
 pub fn simulate_batch(
     py: Python<'_>,
     scenarios: &Bound<'_, PyAny>,
@@ -358,6 +494,7 @@ pub fn simulate_batch(
     every: Int,
     threads: Option<Int>,
     record: bool,
+    max_values: Int,
 ) -> PyResult<PyBatchResult> {
     let runs = batch_scenarios(scenarios, initial_states, params)?;
     let first = runs.first().ok_or_else(|| value_error("simulate_batch needs at least one run"))?;
@@ -389,6 +526,13 @@ pub fn simulate_batch(
         None => None,
         Some(n) => {
             let n = n.count("threads", " (or None for all cores)")?;
+            let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+            let cap = THREADS_PER_CORE * cores;
+            if n > cap {
+                return Err(value_error(format!(
+                    "threads is {n}: at most {cap} ({THREADS_PER_CORE} × the {cores} cores), or None for all cores"
+                )));
+            }
             Some(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(n)
@@ -402,6 +546,7 @@ pub fn simulate_batch(
     let r = if record { layout.rows } else { 0 };
     let m = runs.len();
     let (ne, nr) = (columns.ne(), columns.nr());
+    check_recording(m, r, &columns, &max_values)?;
     let mut b = Buffers::zeroed(m, r, &columns)?;
     let outcome = {
         let Buffers { t, x, u, estimates, reference, omega_r, saturated } = &mut b;
@@ -422,26 +567,67 @@ pub fn simulate_batch(
                 (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, rf, w, sat, &columns))
             })
             .collect();
+        let cancel = AtomicBool::new(false);
+        let cancel = &cancel;
         let work = move || {
-            let results: Vec<Result<MetricsSummary, RunError>> = sinks
+            let results: Vec<Result<MetricsSummary, Stopped>> = sinks
                 .into_par_iter()
-                .map(|((scenario, s), mut sink)| record_run(scenario, s, layout, &mut sink))
+                .map(|((scenario, s), mut sink)| {
+                    let mut stop = || cancel.load(Ordering::Relaxed);
+                    if stop() {
+                        return Err(Stopped::Interrupted);
+                    }
+                    record_run(scenario, s, layout, &mut sink, &mut stop)
+                })
                 .collect();
-            let mut metrics = Vec::with_capacity(results.len());
-            for (i, res) in results.into_iter().enumerate() {
-                match res {
-                    Ok(m) => metrics.push(m),
-                    Err(e) => return Err((i, e)),
-                }
-            }
-            Ok(metrics)
+            results
         };
-        py.detach(|| match &pool {
-            Some(pool) => pool.install(work),
-            None => work(),
+        // The runs go on on the pool while this thread, the caller's, checks
+        // for signals every few milliseconds (only the main thread can) and
+        // tells the runs to stop through `cancel`.
+        py.detach(|| {
+            std::thread::scope(|scope| {
+                let (done, finished) = std::sync::mpsc::channel::<()>();
+                let worker = scope.spawn(move || {
+                    let results = match &pool {
+                        Some(pool) => pool.install(work),
+                        None => work(),
+                    };
+                    let _ = done.send(());
+                    results
+                });
+                let mut raised: Option<PyErr> = None;
+                while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
+                    finished.recv_timeout(Duration::from_millis(5))
+                {
+                    if raised.is_none() {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            raised = Some(e);
+                            cancel.store(true, Ordering::Relaxed);
+                        }
+                    }
+                }
+                (worker.join(), raised)
+            })
         })
     };
-    let metrics = outcome.map_err(|(i, e)| crate::errors::SafbError::new_err(format!("run {i}: {}", e.message())))?;
+    let (results, raised) = outcome;
+    let results = results.map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("a batch worker failed"))?;
+    let mut metrics = Vec::with_capacity(results.len());
+    let mut was_interrupted = false;
+    for (i, res) in results.into_iter().enumerate() {
+        match res {
+            Ok(m) => metrics.push(m),
+            Err(Stopped::Interrupted) => was_interrupted = true,
+            Err(Stopped::Failed(e)) if !was_interrupted && raised.is_none() => {
+                return Err(crate::errors::SafbError::new_err(format!("run {i}: {}", e.message())))
+            }
+            Err(Stopped::Failed(_)) => was_interrupted = true,
+        }
+    }
+    if was_interrupted || raised.is_some() {
+        return Err(interrupted(raised));
+    }
     let block3 = |width: usize, values: Vec<f64>| -> PyResult<Py<PyArray3<f64>>> {
         Ok(Array3::from_shape_vec((m, r, width), values).map_err(shape_error)?.into_pyarray(py).unbind())
     };
@@ -488,6 +674,14 @@ fn batch_scenarios(
     let params: Option<Vec<PyParams>> = params
         .map(|p| p.extract().map_err(|_| type_error("params must be a sequence of Params objects")))
         .transpose()?;
+    let empty = [
+        ("scenarios", Some(base.len())),
+        ("initial_states", states.as_ref().map(Vec::len)),
+        ("params", params.as_ref().map(Vec::len)),
+    ];
+    if let Some((name, _)) = empty.iter().find(|(_, n)| *n == Some(0)) {
+        return Err(value_error(format!("simulate_batch needs at least one run: {name} is empty")));
+    }
     let mut lengths = vec![("scenarios", base.len())];
     if let Some(s) = &states {
         lengths.push(("initial_states", s.len()));
@@ -575,6 +769,21 @@ pub struct PySimulationResult {
     reference: Option<Py<PyArray2<f64>>>,
     /// The run's scores over every tick (None: a result built without them).
     metrics: Option<MetricsSummary>,
+    /// Where a run kept with `on_error="truncate"` stopped (None: it ran to the end).
+    stopped: Option<RunStop>,
+}
+
+/// A result's `stopped=` argument: None, or a dict of `tick`, `t`, `error`.
+fn stopped_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<RunStop>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(None) };
+    let d = obj.cast::<PyDict>().map_err(|_| type_error("stopped must be None or a dict of tick, t, error"))?;
+    let get = |key: &str| {
+        d.get_item(key)?.ok_or_else(|| type_error(format!("stopped must have the key {key:?} (tick, t, error)")))
+    };
+    let tick: usize = get("tick")?.extract().map_err(|_| type_error("stopped[\"tick\"] must be an int >= 0"))?;
+    let time = crate::convert::Float::from_any(&get("t")?, "stopped[\"t\"]")?;
+    let error: String = get("error")?.extract().map_err(|_| type_error("stopped[\"error\"] must be a str"))?;
+    Ok(Some(RunStop { tick, time, error }))
 }
 
 fn expect_shape(name: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
@@ -588,7 +797,7 @@ fn expect_shape(name: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
 #[pymethods]
 impl PySimulationResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, metrics = None))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, metrics = None, stopped = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
@@ -601,8 +810,10 @@ impl PySimulationResult {
         estimate_names: Option<Vec<String>>,
         reference: Option<Bound<'_, PyArray2<f64>>>,
         metrics: Option<Bound<'_, PyAny>>,
+        stopped: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let metrics = metrics_arg(metrics.as_ref(), "metrics")?;
+        let stopped = stopped_arg(stopped.as_ref())?;
         let r = t.len();
         let names = names_arg(estimate_names);
         expect_shape("k", k.shape(), &[r])?;
@@ -625,7 +836,26 @@ impl PySimulationResult {
             estimate_names: names,
             reference: reference.map(Bound::unbind),
             metrics,
+            stopped,
         })
+    }
+
+    /// None for a run that reached its end; for one kept with
+    /// `simulate(..., on_error="truncate")` after a tick failed, a dict:
+    /// `tick` (the tick that failed, k; the rows end at tick k − 1 or
+    /// before), `t` (k·dt [s]) and `error` (the core's message).
+    #[getter]
+    fn stopped<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        self.stopped
+            .as_ref()
+            .map(|s| {
+                let d = PyDict::new(py);
+                d.set_item("tick", s.tick)?;
+                d.set_item("t", s.time)?;
+                d.set_item("error", &s.error)?;
+                Ok(d)
+            })
+            .transpose()
     }
 
     /// The run's scores over every tick (recorded or not), as a new dict
@@ -712,6 +942,7 @@ impl PySimulationResult {
         d.set_item("estimate_names", self.estimate_names.clone())?;
         d.set_item("reference", &self.reference)?;
         d.set_item("metrics", self.metrics(py)?)?;
+        d.set_item("stopped", self.stopped(py)?)?;
         Ok((PyTuple::empty(py), d))
     }
 
@@ -727,9 +958,13 @@ impl PySimulationResult {
             self.saturated.bind(py).try_readonly().map(|s| s.as_array().iter().filter(|&&v| v).count()).unwrap_or(0);
         let ne = self.estimate_names.len();
         let reference = if self.reference.is_some() { format!(", reference: ({r}, 3)") } else { String::new() };
+        let stopped = match &self.stopped {
+            Some(s) => format!(", stopped at tick {}", s.tick),
+            None => String::new(),
+        };
         format!(
             "SimulationResult(rows={r}, t={span}, x: ({r}, 12), u: ({r}, 4), estimates: ({r}, {ne}){reference}, \
-             final attitude={final_attitude}, saturated rows={clipped})"
+             final attitude={final_attitude}, saturated rows={clipped}{stopped})"
         )
     }
 }
@@ -915,6 +1150,7 @@ impl PyBatchResult {
             estimate_names: self.estimate_names.clone(),
             reference,
             metrics: self.metrics.get(idx).copied().flatten(),
+            stopped: None,
         })
     }
 

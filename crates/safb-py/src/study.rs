@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use safb_core::study;
 
-use crate::convert::Int;
+use crate::convert::{Float, Int};
 use crate::errors::{type_error, value_error};
 use crate::scenario::{law, PyScenario};
 use crate::sim::PyBatchResult;
@@ -23,8 +23,12 @@ pub fn study_cases() -> Vec<&'static str> {
 /// dt = 1 ms, rotors at thrust-to-weight 2, from hover at (0, 0, 1) m;
 /// S5 lasts `s5_duration` seconds (600 in the full study).
 #[pyfunction]
-#[pyo3(signature = (case, *, controller, s5_duration = 600.0))]
-pub fn study_scenario(case: &str, controller: &Bound<'_, PyAny>, s5_duration: f64) -> PyResult<PyScenario> {
+#[pyo3(
+    signature = (case, *, controller, s5_duration = Float(600.0)),
+    text_signature = "(case, *, controller, s5_duration=600.0)"
+)]
+pub fn study_scenario(case: &str, controller: &Bound<'_, PyAny>, s5_duration: Float) -> PyResult<PyScenario> {
+    let s5_duration = s5_duration.0;
     let law = law(controller)?;
     let s = study::scenario(case, law, s5_duration)
         .ok_or_else(|| value_error(format!("unknown study case {case:?}; the cases: {}", study::CASES.join(", "))))?;

@@ -11,7 +11,7 @@ use safb_core::{
 };
 
 use crate::convert::{
-    array1, check_finite, finite_scalar, finite_state, finite_vector, input, overlay, section_dict, to_json,
+    array1, check_finite, finite_scalar, finite_state, finite_vector, input, overlay, section_dict, to_json, Float,
 };
 use crate::errors::{type_error, value_error, CoreResultExt};
 use crate::plant::{PyActuation, PyQuadrotor};
@@ -345,14 +345,18 @@ fn saturation_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Saturation> {
 #[pymethods]
 impl PyTracking {
     #[new]
-    #[pyo3(signature = (*, params = None, gains = None, reference = None, dt = 1e-3, initial_position = None))]
+    #[pyo3(
+        signature = (*, params = None, gains = None, reference = None, dt = Float(1e-3), initial_position = None),
+        text_signature = "(*, params=None, gains=None, reference=None, dt=1e-3, initial_position=None)"
+    )]
     fn new(
         params: Option<PyParams>,
         gains: Option<&Bound<'_, PyAny>>,
         reference: Option<&Bound<'_, PyAny>>,
-        dt: f64,
+        dt: Float,
         initial_position: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let dt = dt.0;
         let params = params.map_or_else(Params::paper, |p| p.inner);
         let gains = match gains {
             Some(g) if !g.is_none() => PyTrackingGains::from_any(g)?,
@@ -373,11 +377,11 @@ impl PyTracking {
     /// U_k at time `t` [s] from the (measured) state `x` and Ωr [rad/s].
     /// Advances the law's filters and reference by one tick (not its
     /// estimates): call it once per tick, then `adapt`.
-    #[pyo3(signature = (t, x, omega_r = 0.0))]
-    fn command(&mut self, t: f64, x: &Bound<'_, PyAny>, omega_r: f64) -> PyResult<PyTrackingCommand> {
-        let t = finite_scalar(t, "t")?;
+    #[pyo3(signature = (t, x, omega_r = Float(0.0)), text_signature = "($self, t, x, omega_r=0.0)")]
+    fn command(&mut self, t: Float, x: &Bound<'_, PyAny>, omega_r: Float) -> PyResult<PyTrackingCommand> {
+        let t = finite_scalar(t.0, "t")?;
         let x = crate::convert::state(x, "x")?;
-        Ok(PyTrackingCommand { inner: self.inner.command(t, &x, omega_r).py()? })
+        Ok(PyTrackingCommand { inner: self.inner.command(t, &x, omega_r.0).py()? })
     }
 
     /// Advances the estimates and integral states with the inputs `applied`
@@ -401,13 +405,13 @@ impl PyTracking {
 
     /// One tick without a mixer: `command` then `adapt` with U_k itself, no
     /// saturation. Returns U1…U4.
-    #[pyo3(signature = (t, x, omega_r = 0.0))]
+    #[pyo3(signature = (t, x, omega_r = Float(0.0)), text_signature = "($self, t, x, omega_r=0.0)")]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
-        t: f64,
+        t: Float,
         x: &Bound<'py, PyAny>,
-        omega_r: f64,
+        omega_r: Float,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let cmd = self.command(t, x, omega_r)?;
         self.inner.adapt(&cmd.inner, &cmd.inner.input, &Saturation::NONE).py()?;
@@ -462,8 +466,8 @@ impl PyTracking {
     }
 
     /// The unshaped reference position at `t` [s].
-    fn reference_position<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let t = finite_scalar(t, "t")?;
+    fn reference_position<'py>(&self, py: Python<'py>, t: Float) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let t = finite_scalar(t.0, "t")?;
         let p = self.inner.reference_position(t).unwrap_or_default();
         Ok(array1(py, p.as_slice()))
     }

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use safb_core::{Gains, Params, Setpoint, State};
 
-use crate::convert::{array1, finite_vector, vector};
+use crate::convert::{array1, finite_vector, vector, Float};
 use crate::errors::{type_error, CoreResultExt};
 
 /// A float as Python's `repr` writes it (`6.5e-05`, `1e+16`, `0.65`).
@@ -104,43 +104,48 @@ impl PyParams {
 #[pymethods]
 impl PyParams {
     #[new]
-    #[pyo3(signature = (
-        *,
-        gravity = 9.81,
-        mass = 0.65,
-        arm_length = 0.23,
-        inertia_x = 7.5e-3,
-        inertia_y = 7.5e-3,
-        inertia_z = 1.3e-3,
-        rotor_inertia = 6.5e-5,
-        thrust_factor = 3.13e-5,
-        drag_factor = 7.5e-7,
-        max_rotor_speed = None,
-    ))]
+    #[pyo3(
+        signature = (
+            *,
+            gravity = Float(9.81),
+            mass = Float(0.65),
+            arm_length = Float(0.23),
+            inertia_x = Float(7.5e-3),
+            inertia_y = Float(7.5e-3),
+            inertia_z = Float(1.3e-3),
+            rotor_inertia = Float(6.5e-5),
+            thrust_factor = Float(3.13e-5),
+            drag_factor = Float(7.5e-7),
+            max_rotor_speed = None,
+        ),
+        text_signature = "(*, gravity=9.81, mass=0.65, arm_length=0.23, inertia_x=7.5e-3, inertia_y=7.5e-3, \
+                          inertia_z=1.3e-3, rotor_inertia=6.5e-5, thrust_factor=3.13e-5, drag_factor=7.5e-7, \
+                          max_rotor_speed=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        gravity: f64,
-        mass: f64,
-        arm_length: f64,
-        inertia_x: f64,
-        inertia_y: f64,
-        inertia_z: f64,
-        rotor_inertia: f64,
-        thrust_factor: f64,
-        drag_factor: f64,
-        max_rotor_speed: Option<f64>,
+        gravity: Float,
+        mass: Float,
+        arm_length: Float,
+        inertia_x: Float,
+        inertia_y: Float,
+        inertia_z: Float,
+        rotor_inertia: Float,
+        thrust_factor: Float,
+        drag_factor: Float,
+        max_rotor_speed: Option<Float>,
     ) -> PyResult<Self> {
         Self::new_checked(Params {
-            gravity,
-            mass,
-            arm_length,
-            inertia_x,
-            inertia_y,
-            inertia_z,
-            rotor_inertia,
-            thrust_factor,
-            drag_factor,
-            max_rotor_speed,
+            gravity: gravity.0,
+            mass: mass.0,
+            arm_length: arm_length.0,
+            inertia_x: inertia_x.0,
+            inertia_y: inertia_y.0,
+            inertia_z: inertia_z.0,
+            rotor_inertia: rotor_inertia.0,
+            thrust_factor: thrust_factor.0,
+            drag_factor: drag_factor.0,
+            max_rotor_speed: max_rotor_speed.map(f64::from),
         })
     }
 
@@ -158,7 +163,8 @@ impl PyParams {
 
     /// A copy with `max_rotor_speed` set for a thrust-to-weight ratio
     /// (4 b Ωmax² = ratio · m g); MODEL.md's default where a limit is needed is 2.
-    fn with_thrust_to_weight(&self, ratio: f64) -> PyResult<Self> {
+    fn with_thrust_to_weight(&self, ratio: Float) -> PyResult<Self> {
+        let ratio = ratio.0;
         if !(ratio.is_finite() && ratio > 0.0) {
             return Err(crate::errors::value_error(format!("ratio is {ratio}: it must be finite and > 0")));
         }
@@ -173,9 +179,10 @@ impl PyParams {
             for (key, value) in changes.iter() {
                 let name: String = key.extract()?;
                 if name == "max_rotor_speed" {
-                    p.max_rotor_speed = value.extract()?;
+                    p.max_rotor_speed =
+                        if value.is_none() { None } else { Some(Float::from_any(&value, "max_rotor_speed")?) };
                 } else if let Some(slot) = param_mut(&mut p, &name) {
-                    *slot = value.extract()?;
+                    *slot = Float::from_any(&value, &name)?;
                 } else {
                     return Err(type_error(format!(
                         "Params has no field {name:?}; fields: {}, max_rotor_speed",
@@ -355,9 +362,12 @@ pub struct PySetpoint {
 #[pymethods]
 impl PySetpoint {
     #[new]
-    #[pyo3(signature = (*, roll = 0.0, pitch = 0.0, yaw = 0.0, altitude = 0.0))]
-    fn new(roll: f64, pitch: f64, yaw: f64, altitude: f64) -> PyResult<Self> {
-        let inner = Setpoint { roll, pitch, yaw, altitude };
+    #[pyo3(
+        signature = (*, roll = Float(0.0), pitch = Float(0.0), yaw = Float(0.0), altitude = Float(0.0)),
+        text_signature = "(*, roll=0.0, pitch=0.0, yaw=0.0, altitude=0.0)"
+    )]
+    fn new(roll: Float, pitch: Float, yaw: Float, altitude: Float) -> PyResult<Self> {
+        let inner = Setpoint { roll: roll.0, pitch: pitch.0, yaw: yaw.0, altitude: altitude.0 };
         inner.validate().py()?;
         Ok(Self { inner })
     }

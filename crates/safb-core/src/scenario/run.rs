@@ -16,6 +16,8 @@ use crate::Real;
 use super::Scenario;
 #[cfg(feature = "std")]
 use crate::sim::ClosedLoop;
+#[cfg(feature = "std")]
+use core::ops::ControlFlow;
 
 /// What a scored run ended with.
 #[cfg(feature = "std")]
@@ -94,9 +96,44 @@ impl<T: Real> Scenario<T> {
     #[cfg(feature = "std")]
     pub fn run_loop<C: Controller<T> + Clone>(
         &self,
-        mut sim: ClosedLoop<T, C>,
+        sim: ClosedLoop<T, C>,
         mut record: impl FnMut(&Tick<T, C::Estimates>),
     ) -> Result<RunOutcome, Error> {
+        let whole = self.run_loop_until(sim, |row| {
+            record(row);
+            ControlFlow::<core::convert::Infallible>::Continue(())
+        })?;
+        match whole {
+            ControlFlow::Continue(outcome) => Ok(outcome),
+            ControlFlow::Break(never) => match never {},
+        }
+    }
+
+    /// [`run_loop`](Self::run_loop) that the caller can stop early: after
+    /// each row is scored, `record` returns [`ControlFlow::Continue`] to go
+    /// on or [`ControlFlow::Break`] to stop there, and then the loop returns
+    /// `Ok(ControlFlow::Break(b))` at once (no further tick, no scores).
+    /// A whole run, or one stopped by a tick error, is
+    /// `Ok(ControlFlow::Continue(outcome))` as from `run_loop`. This is how
+    /// a host checks for an interrupt every few thousand ticks.
+    ///
+    /// ```
+    /// use core::ops::ControlFlow;
+    /// let s = safb_core::Scenario::<f64>::default();
+    /// let mut rows = 0;
+    /// let stopped = s.run_loop_until(s.closed_loop()?, |_| {
+    ///     rows += 1;
+    ///     if rows == 10 { ControlFlow::Break("enough") } else { ControlFlow::Continue(()) }
+    /// })?;
+    /// assert_eq!((stopped, rows), (ControlFlow::Break("enough"), 10));
+    /// # Ok::<(), safb_core::Error>(())
+    /// ```
+    #[cfg(feature = "std")]
+    pub fn run_loop_until<C: Controller<T> + Clone, B>(
+        &self,
+        mut sim: ClosedLoop<T, C>,
+        mut record: impl FnMut(&Tick<T, C::Estimates>) -> ControlFlow<B>,
+    ) -> Result<ControlFlow<B, RunOutcome>, Error> {
         let steps = self.steps()?;
         let mut metrics = Metrics::new(self.metrics_config()?)?;
         let scoring: Option<AnyReference<T>> = match sim.controller().reference_position(T::zero()) {
@@ -118,19 +155,27 @@ impl<T: Real> Scenario<T> {
             match sim.tick() {
                 Ok(row) => {
                     score(&row, sim.controller());
-                    record(&row);
+                    if let ControlFlow::Break(b) = record(&row) {
+                        return Ok(ControlFlow::Break(b));
+                    }
                 }
-                Err(e) => return Ok(RunOutcome { metrics: stopped(metrics.summary()), stopped: Some(e) }),
+                Err(e) => {
+                    let outcome = RunOutcome { metrics: stopped(metrics.summary()), stopped: Some(e) };
+                    return Ok(ControlFlow::Continue(outcome));
+                }
             }
         }
-        match sim.peek() {
+        let outcome = match sim.peek() {
             Ok(row) => {
                 score(&row, sim.controller());
-                record(&row);
-                Ok(RunOutcome { metrics: metrics.summary(), stopped: None })
+                if let ControlFlow::Break(b) = record(&row) {
+                    return Ok(ControlFlow::Break(b));
+                }
+                RunOutcome { metrics: metrics.summary(), stopped: None }
             }
-            Err(e) => Ok(RunOutcome { metrics: stopped(metrics.summary()), stopped: Some(e) }),
-        }
+            Err(e) => RunOutcome { metrics: stopped(metrics.summary()), stopped: Some(e) },
+        };
+        Ok(ControlFlow::Continue(outcome))
     }
 }
 
