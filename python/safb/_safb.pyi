@@ -8,7 +8,7 @@ roll force [N], pitch force [N], yaw moment [N·m]); estimates φ̂1…φ̂10.
 from __future__ import annotations
 
 import os
-from typing import Any, Mapping, Sequence, Union, final, overload
+from typing import Any, Literal, Mapping, Sequence, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -410,7 +410,13 @@ class SimulationResult:
         estimate_names: Sequence[str] | None = None,
         reference: _F64 | None = None,
         metrics: Mapping[str, Any] | None = None,
+        stopped: Mapping[str, Any] | None = None,
     ) -> SimulationResult: ...
+    @property
+    def stopped(self) -> dict[str, Any] | None:
+        """None for a run that reached its end; for one kept with
+        ``simulate(..., on_error="truncate")`` after a tick failed:
+        ``{"tick": k, "t": k·dt, "error": message}`` (the rows end before tick k)."""
     @property
     def metrics(self) -> dict[str, Any]:
         """The run's scores over every tick (SI units: m, rad, s), the core's
@@ -501,9 +507,22 @@ class BatchResult:
     def __getitem__(self, i: int, /) -> SimulationResult: ...
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
 
-def simulate(scenario: Scenario, *, every: int = 1) -> SimulationResult:
+def simulate(
+    scenario: Scenario,
+    *,
+    every: int = 1,
+    on_error: Literal["raise", "truncate"] = "raise",
+    max_values: int = 200000000,
+) -> SimulationResult:
     """Run a scenario in Rust (GIL released). Records ticks 0, every, 2·every, …
-    and always the final tick N."""
+    and always the final tick N.
+
+    A tick that fails (the law tumbling, the state leaving the floats)
+    raises SafbError with ``on_error="raise"``; with ``"truncate"`` the
+    result holds the rows recorded before it and ``result.stopped`` says
+    where and why. A recording of more than ``max_values`` values (default
+    2·10⁸ float64s, about 1.6 GB) is refused with ValueError before anything
+    is allocated. Ctrl-C raises KeyboardInterrupt within milliseconds."""
 
 def simulate_batch(
     scenarios: Scenario | Sequence[Scenario],
@@ -513,12 +532,16 @@ def simulate_batch(
     every: int = 1,
     threads: int | None = None,
     record: bool = True,
+    max_values: int = 200000000,
 ) -> BatchResult:
     """Run M scenarios in parallel (rayon, GIL released): one scenario with
     M `initial_states` (M, 12) and/or M `params`, or a sequence of M
     scenarios (sharing dt, duration and the law: mixing laws is refused).
     `threads=None` uses every core. Every run is scored (`metrics`);
-    `record=False` keeps only the scores (arrays of 0 rows)."""
+    `record=False` keeps only the scores (arrays of 0 rows). `threads` is
+    at most 4 × the cores; a recording over `max_values` values is refused
+    before it is allocated; Ctrl-C stops every run and raises
+    KeyboardInterrupt within milliseconds."""
 
 def study_cases() -> list[str]:
     """MODEL.md §8's single-run studies, in order: S1, S2, S3, S3b, S4, S5."""

@@ -21,12 +21,17 @@
     writes ``DIR/STUDY.md``, ``DIR/study.json``, ``DIR/S1.csv`` … and one
     PNG per scenario. ``--quick``: S5 lasts 60 s and S6 has 100 runs.
 
+Every file is written under a temporary name in its directory and renamed
+into place when complete (``safb._files``), summaries last: an interrupted
+run (Ctrl-C, SIGTERM) leaves no cut-short file under a final name.
+
 Everything numeric runs in the Rust core; this module only arranges files.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 from typing import Any, Optional, Sequence
@@ -34,6 +39,7 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 import safb
+from safb._files import atomic_write, check_out_dir, same_file, write_text
 
 _SYMBOL = {"phi": "φ", "theta": "θ", "psi": "ψ"}
 _PLOT_HINT = "matplotlib is not installed: install it with `pip install 'safb[plot]'` (from a clone: `pip install '.[plot]'`)"
@@ -94,7 +100,7 @@ def plot_figure(plt: Any, fig: safb.PaperFigure, result: safb.SimulationResult, 
     ax.grid(True, alpha=0.3)
     ax.legend(loc="center right", fontsize=8)
     f.tight_layout()
-    f.savefig(path)
+    atomic_write(path, lambda p: f.savefig(p, format="png"))
     plt.close(f)
 
 
@@ -114,12 +120,13 @@ def summary_table(rows: Sequence[tuple]) -> str:
 
 
 def reproduce(out: Path) -> int:
+    check_out_dir(out)
     out.mkdir(parents=True, exist_ok=True)
     plt = _pyplot()
     rows = []
     for fig in safb.paper_figures():
         result = safb.simulate(fig.scenario())
-        result.to_csv(out / f"fig{fig.figure:02d}.csv")
+        atomic_write(out / f"fig{fig.figure:02d}.csv", result.to_csv)
         if plt is not None:
             plot_figure(plt, fig, result, out / f"fig{fig.figure:02d}.png")
         rows.append((fig, fig.residual_percent(result.final_state)))
@@ -134,7 +141,7 @@ def reproduce(out: Path) -> int:
         "same residual for all nine figures; the paper's 0.4 % / 0.1 % split does not follow "
         "from its own law (MODEL.md §5). The numbers are what the law gives, not tuned to the paper's.\n"
     )
-    (out / "summary.md").write_text(summary, encoding="utf-8")
+    write_text(out / "summary.md", summary)
     print(table)
     what = "fig02.csv … fig10.csv" + (", fig02.png … fig10.png" if plt is not None else "")
     print(f"\nwrote {what} and summary.md to {out}")
@@ -214,11 +221,18 @@ def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, t
     if path is None:
         plt.show()
     else:
-        f.savefig(path)
+        fmt = path.suffix.lstrip(".").lower() or "png"
+        atomic_write(path, lambda p: f.savefig(p, format=fmt))
     plt.close(f)
 
 
 def simulate_file(config: Path, csv: Optional[Path], plot: Optional[str], every: int) -> int:
+    outputs = [("--csv", csv), ("--plot", Path(plot) if plot else None)]
+    for option, path in outputs:
+        if path is not None and same_file(path, config):
+            raise ValueError(f"{option} {path} is the scenario file itself: it would be overwritten; choose another name")
+    if csv is not None and plot and same_file(csv, Path(plot)):
+        raise ValueError(f"--csv and --plot both name {csv}: choose two files")
     plt = None
     if plot is not None:
         plt = _pyplot(interactive=plot == "")
@@ -241,7 +255,7 @@ def simulate_file(config: Path, csv: Optional[Path], plot: Optional[str], every:
     print(f"rows with clipped rotors: {int(result.saturated.sum())}")
     print(metrics_summary(result.metrics, result.estimate_names, scenario.metrics["late_from"]))
     if csv is not None:
-        result.to_csv(csv)
+        atomic_write(csv, result.to_csv)
         print(f"wrote {csv}")
     if plot is not None and plt is not None:
         law = "tracking law" if scenario.controller == "tracking" else gains_label(scenario.gains)
@@ -309,8 +323,25 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _terminate(signum: int, frame: Any) -> None:
+    """SIGTERM as SystemExit, so a file being written is removed, not left half done."""
+    raise SystemExit(128 + signum)
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     args = build_parser().parse_args(argv)
+    try:
+        previous = signal.signal(signal.SIGTERM, _terminate)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = None
+    try:
+        return _run(args)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(args: argparse.Namespace) -> int:
     try:
         if args.command == "reproduce":
             return reproduce(args.out)

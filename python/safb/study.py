@@ -30,11 +30,12 @@ import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 import safb
+from safb._files import atomic_write, check_out_dir, write_text
 from safb._safb import study_cases, study_monte_carlo, study_scenario, study_success, wilson_lower
 
 __all__ = [
@@ -197,29 +198,9 @@ class _Progress:
 # Files
 
 
-def _check_out(out: Path) -> None:
-    """`out` must be (or become) a directory: a clear error when a file is in the way."""
-    for p in (out, *out.parents):
-        if p.exists():
-            if not p.is_dir():
-                what = "is" if p == out else f"is in the way of {out}:"
-                raise ValueError(f"--out {out}: {p} {what} a file, not a directory")
-            return
-
-
-def _atomic(path: Path, write: Callable[[Path], object]) -> None:
-    """`write(tmp)` then rename tmp to `path` (no half-written file under the final name)."""
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
-def _write_text(path: Path, text: str) -> None:
-    _atomic(path, lambda p: p.write_text(text, encoding="utf-8"))
+_check_out = check_out_dir
+_atomic = atomic_write
+_write_text = write_text
 
 
 def _write_csv(path: Path, results: Mapping[str, Optional[safb.SimulationResult]], reference: np.ndarray) -> None:

@@ -92,7 +92,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Float {
     type Error = PyErr;
 
     fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        Float::from_any(&obj, "the value").map(Float)
+        Float::from_any(&obj, "a float argument").map(Float)
     }
 }
 
