@@ -38,6 +38,18 @@ fn estimates_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Estimates<f64>>
     Ok(Estimates { phi: vector::<10>(obj, what)? })
 }
 
+impl PyAdaptiveBackstepping {
+    /// Refuses (and undoes) an adaptation that left the estimates non-finite.
+    fn keep_finite(&mut self, before: AdaptiveBackstepping<f64>) -> PyResult<()> {
+        if self.inner.estimates().phi.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            self.inner = before;
+            Err(crate::errors::SafbError::new_err("the adaptation overflowed: the estimates would not be finite (the errors or the inputs too large); the law is left as it was"))
+        }
+    }
+}
+
 #[pymethods]
 impl PyAdaptiveBackstepping {
     #[new]
@@ -80,7 +92,9 @@ impl PyAdaptiveBackstepping {
         omega_r: Float,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = state(x, "x")?;
+        let before = self.inner;
         let u = self.inner.update(&x, omega_r.0).py()?;
+        self.keep_finite(before)?;
         Ok(array1(py, &u.to_array()))
     }
 
@@ -100,7 +114,9 @@ impl PyAdaptiveBackstepping {
             Some(a) => input(a, "applied")?,
             None => command.inner.input,
         };
-        self.inner.adapt(&command.inner, &applied).py()
+        let before = self.inner;
+        self.inner.adapt(&command.inner, &applied).py()?;
+        self.keep_finite(before)
     }
 
     /// φ̂1…φ̂10, a new float64 array; assign a 10-vector to replace them.

@@ -9,6 +9,16 @@ use crate::convert::{array1, check_finite, finite_scalar, finite_state, finite_v
 use crate::errors::{value_error, CoreResultExt};
 use crate::types::{py_float, py_list, PyParams};
 
+/// `values` (what a method computed from finite arguments) all finite,
+/// else `SafbError` naming `what`: an overflow is refused, never returned.
+fn finite_out(values: &[f64], what: &str) -> PyResult<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(crate::errors::SafbError::new_err(format!("{what} is not finite (the arguments too large for float64)")))
+    }
+}
+
 /// The validated quadrotor model (MODEL.md §2). All arrays float64; states
 /// in the paper's order x1…x12 (a `safb.State` is accepted too), inputs
 /// U1…U4. Non-finite arguments are refused with `ValueError`.
@@ -108,7 +118,9 @@ impl PyQuadrotor {
     /// The squared rotor speeds Ω1²…Ω4² that give `u` exactly (unclipped).
     fn rotor_speeds_squared<'py>(&self, py: Python<'py>, u: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let u = input(u, "u")?;
-        Ok(array1(py, self.inner.rotor_speeds_squared(&u).as_slice()))
+        let w = self.inner.rotor_speeds_squared(&u);
+        finite_out(w.as_slice(), "the squared rotor speeds")?;
+        Ok(array1(py, w.as_slice()))
     }
 
     /// Squared speeds clipped to [0, Ωmax²]: `(clipped, saturated)`.
@@ -134,13 +146,19 @@ impl PyQuadrotor {
             return Err(value_error(format!("speeds_squared[{i}] is negative: squared speeds must be >= 0")));
         }
         let (u, omega_r) = self.inner.rotor_output(&w.into());
+        finite_out(&u.to_array(), "the rotors' output U")?;
+        finite_out(&[omega_r], "omega_r")?;
         Ok((array1(py, &u.to_array()), omega_r))
     }
 
     /// Command → squared speeds → clip → what the plant really gets.
     fn actuate(&self, u: &Bound<'_, PyAny>) -> PyResult<PyActuation> {
         let u = input(u, "u")?;
+        finite_out(self.inner.rotor_speeds_squared(&u).as_slice(), "the squared rotor speeds")?;
         let inner = self.inner.actuate(&u);
+        finite_out(inner.speeds_squared.as_slice(), "the squared rotor speeds")?;
+        finite_out(&inner.input.to_array(), "the delivered input")?;
+        finite_out(&[inner.omega_r], "omega_r")?;
         let saturation = if inner.saturated {
             safb_core::Saturation::of_rotors(&self.inner.rotor_speeds_squared(&u), &inner.speeds_squared)
         } else {
@@ -158,7 +176,9 @@ impl PyQuadrotor {
             check_finite(&row, "u")?;
             let w = self.inner.rotor_speeds_squared(&safb_core::Input::from_array(row));
             let (clipped, _) = self.inner.clip_speeds_squared(&w);
-            Ok([clipped.x.sqrt(), clipped.y.sqrt(), clipped.z.sqrt(), clipped.w.sqrt()])
+            let speeds = [clipped.x.sqrt(), clipped.y.sqrt(), clipped.z.sqrt(), clipped.w.sqrt()];
+            finite_out(&speeds, "the rotor speeds")?;
+            Ok(speeds)
         };
         if let Ok(row) = crate::convert::vector::<4>(u, "u") {
             return Ok(array1(py, &speeds(row)?).into_any());

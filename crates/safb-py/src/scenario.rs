@@ -105,6 +105,8 @@ impl PyScenario {
     pub fn new_checked(inner: Scenario<f64>) -> PyResult<Self> {
         inner.simulation().py()?;
         inner.reference.build(&inner.initial_state.position).py()?;
+        crate::types::finite_model(&inner.params)?;
+        crate::types::finite_model(&inner.plant.params(&inner.params).py()?)?;
         Ok(Self { inner })
     }
 

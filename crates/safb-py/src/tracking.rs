@@ -342,6 +342,18 @@ fn saturation_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Saturation> {
     Err(type_error("saturation must be None, a bool, an Actuation or a dict of thrust/roll/pitch/yaw bools"))
 }
 
+impl PyTracking {
+    /// Refuses (and undoes) an adaptation that left the estimates non-finite.
+    fn keep_finite(&mut self, before: Tracking<f64, AnyReference<f64>>) -> PyResult<()> {
+        if self.inner.estimates().iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            self.inner = before;
+            Err(crate::errors::SafbError::new_err("the adaptation overflowed: the estimates would not be finite (the errors or the inputs too large); the law is left as it was"))
+        }
+    }
+}
+
 #[pymethods]
 impl PyTracking {
     #[new]
@@ -400,7 +412,9 @@ impl PyTracking {
             _ => command.inner.input,
         };
         let saturation = saturation_arg(saturation)?;
-        self.inner.adapt(&command.inner, &applied, &saturation).py()
+        let before = self.inner.clone();
+        self.inner.adapt(&command.inner, &applied, &saturation).py()?;
+        self.keep_finite(before)
     }
 
     /// One tick without a mixer: `command` then `adapt` with U_k itself, no
@@ -414,7 +428,9 @@ impl PyTracking {
         omega_r: Float,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let cmd = self.command(t, x, omega_r)?;
+        let before = self.inner.clone();
         self.inner.adapt(&cmd.inner, &cmd.inner.input, &Saturation::NONE).py()?;
+        self.keep_finite(before)?;
         Ok(array1(py, &cmd.inner.input.to_array()))
     }
 

@@ -97,8 +97,41 @@ impl PyParams {
     /// Validates and wraps.
     pub fn new_checked(inner: Params<f64>) -> PyResult<Self> {
         inner.validate().py()?;
+        finite_model(&inner)?;
         Ok(Self { inner })
     }
+}
+
+/// Refuses parameters each finite but whose model constants (a1…a5,
+/// b1…b3, MODEL.md §2) or true estimates φ1…φ10 overflow — e.g. an arm of
+/// 1e308 m, b1 = L/Ix = inf — so no method returns a non-finite value.
+pub fn finite_model(p: &Params<f64>) -> PyResult<()> {
+    let q = safb_core::Quadrotor::new(*p).py()?;
+    let k = q.coefficients();
+    let constants = [
+        ("a1", k.a1),
+        ("a2", k.a2),
+        ("a3", k.a3),
+        ("a4", k.a4),
+        ("a5", k.a5),
+        ("b1", k.b1),
+        ("b2", k.b2),
+        ("b3", k.b3),
+    ];
+    if let Some((name, v)) = constants.iter().find(|(_, v)| !v.is_finite()) {
+        return Err(crate::errors::SafbError::new_err(format!(
+            "the parameters give the model constant {name} = {v} (MODEL.md §2): every one must be finite"
+        )));
+    }
+    let phi = safb_core::Estimates::true_values(&q).phi;
+    if let Some(i) = phi.iter().position(|v| !v.is_finite()) {
+        return Err(crate::errors::SafbError::new_err(format!(
+            "the parameters give the true estimate phi{} = {}: every one must be finite",
+            i + 1,
+            phi.get(i).copied().unwrap_or(f64::NAN)
+        )));
+    }
+    Ok(())
 }
 
 #[pymethods]
