@@ -44,21 +44,22 @@ EDGES = [0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308, 1e-300, 1e300, -1e
 #: Any float, weighted towards the edges.
 edgy = st.one_of(st.sampled_from(EDGES), st.floats(allow_nan=True, allow_infinity=True, allow_subnormal=True))
 #: Mostly sensible floats, sometimes an edge (so that calls get past validation and run).
-tame = st.one_of(st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), edgy)
+tame = st.integers(0, 19).flatmap(lambda i: edgy if i == 19 else st.floats(-2.0, 2.0))
 #: What a caller might pass where a float belongs.
 scalar = st.one_of(edgy, st.integers(-(10**400), 10**400), st.booleans(), st.none(), st.text(max_size=3))
+
+
+def mostly(sane, wild):
+    """`sane` nine times in ten, else `wild`: calls get past validation and run."""
+    return st.integers(0, 9).flatmap(lambda i: wild if i == 9 else sane)
 
 
 def vec(n, elements=tame):
     """n values as a list, a float64 array, a wrong length or a wrong type."""
     good = st.lists(elements, min_size=n, max_size=n)
-    return st.one_of(
-        good,
-        good.map(lambda v: np.array(v, dtype=float) if all(isinstance(x, float) for x in v) else v),
-        st.lists(elements, min_size=0, max_size=n + 2),
-        st.lists(scalar, min_size=n, max_size=n),
-        scalar,
-    )
+    sane = st.one_of(good, good.map(lambda v: np.array(v, dtype=float)))
+    wild = st.one_of(st.lists(elements, min_size=0, max_size=n + 2), st.lists(scalar, min_size=n, max_size=n), scalar)
+    return st.integers(0, 4).flatmap(lambda i: wild if i == 4 else sane)
 
 
 def assert_finite(value, path="result"):
@@ -113,10 +114,13 @@ def test_params(fields):
         outcome(lambda: p.with_thrust_to_weight(2.0))
 
 
-@given(duration=st.one_of(st.sampled_from([0.05, 0.2]), scalar), dt=st.one_of(st.sampled_from([1e-3, 1e-2]), scalar),
-       attitude=vec(3), rates=vec(3), setpoint=st.lists(tame, min_size=4, max_size=4),
-       controller=st.sampled_from(["paper", "tracking", "pid", "nope", None]), mass=scalar,
-       every=st.one_of(st.integers(-2, 50), st.integers(-(10**30), 10**30)),
+@given(duration=mostly(st.sampled_from([0.05, 0.2, 0.5]), scalar), dt=mostly(st.sampled_from([1e-3, 1e-2, 2e-3]), scalar),
+       attitude=mostly(st.lists(st.floats(-1.6, 1.6), min_size=3, max_size=3), vec(3)),
+       rates=mostly(st.lists(st.floats(-50, 50), min_size=3, max_size=3), vec(3)),
+       setpoint=st.lists(mostly(st.floats(-1.0, 1.0), tame), min_size=4, max_size=4),
+       controller=st.sampled_from(["paper", "tracking", "pid", "nope", None]),
+       mass=mostly(st.floats(0.1, 5.0), scalar),
+       every=mostly(st.integers(1, 50), st.one_of(st.integers(-2, 0), st.integers(-(10**30), 10**30))),
        on_error=st.sampled_from(["raise", "truncate"]))
 def test_scenario_and_simulate(duration, dt, attitude, rates, setpoint, controller, mass, every, on_error):
     def build():

@@ -79,7 +79,13 @@ impl Float {
         if obj.is_instance_of::<pyo3::types::PyBool>() || is_numpy_bool(obj) {
             return Err(type_error(format!("{what} must be a float, got bool")));
         }
-        obj.extract::<f64>().map_err(|_| type_error(format!("{what} must be a float, got {}", type_name(obj))))
+        obj.extract::<f64>().map_err(|e| {
+            if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) {
+                value_error(format!("{what} is too large for a float64"))
+            } else {
+                type_error(format!("{what} must be a float, got {}", type_name(obj)))
+            }
+        })
     }
 }
 
