@@ -270,3 +270,25 @@ def test_truncate_when_the_first_tick_fails():
     r = safb.simulate(s, on_error="truncate")
     # the very first tick fails: no rows, but still a result that says why
     assert len(r) == 0 and r.stopped is not None and r.stopped["tick"] == 0
+
+
+# --------------------------------------------------------------------------------------------
+# What the property tests found (test_properties.py): each returned inf or NaN before
+
+
+def test_found_by_the_property_tests():
+    with pytest.raises(safb.SafbError, match="b1 = inf"):
+        safb.Params(arm_length=1.7976931348623157e308)
+    with pytest.raises(safb.SafbError, match="phi10"):
+        safb.Scenario(duration=0.05, plant={"mass": 1.7976931348623157e308})
+    law = safb.AdaptiveBackstepping()
+    x = np.zeros(12)
+    x[7] = 5.2589749437908754e157
+    before = law.estimates
+    with pytest.raises(safb.SafbError, match="adaptation overflowed"):
+        law.update(x)
+    np.testing.assert_array_equal(law.estimates, before)  # left as it was
+    with pytest.raises(safb.SafbError, match="not finite"):
+        safb.Quadrotor().rotor_speeds_squared([0.0, 0.0, 0.0, 1.7976931348623157e308])
+    with pytest.raises(ValueError, match="too large for a float64"):
+        safb.Params(mass=10**400)

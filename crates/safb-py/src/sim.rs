@@ -8,6 +8,14 @@
 //! (tracking law only) and whether the rotors clipped. Any law runs
 //! (`Scenario::simulation`). Rows are written straight into preallocated
 //! buffers with the GIL released; the batch runs on rayon.
+//!
+//! Interrupts: `simulate` re-attaches every [`CHECK_EVERY`] ticks to run
+//! Python's signal handlers (`Python::check_signals`); a batch's calling
+//! thread checks them every 5 ms while the runs go on, and stops every
+//! run through a shared flag. Either way the handler's exception
+//! (`KeyboardInterrupt`) is raised within milliseconds and nothing is
+//! returned. A recording over `max_values` values ([`DEFAULT_MAX_VALUES`])
+//! is refused before anything is allocated.
 
 use std::io::Write as _;
 use std::ops::ControlFlow;
