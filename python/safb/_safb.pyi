@@ -416,7 +416,8 @@ class SimulationResult:
     def stopped(self) -> dict[str, Any] | None:
         """None for a run that reached its end; for one kept with
         ``simulate(..., on_error="truncate")`` after a tick failed:
-        ``{"tick": k, "t": k·dt, "error": message}`` (the rows end before tick k)."""
+        ``{"tick": k, "t": k·dt, "error": message}`` (the rows end before tick k;
+        a run whose scores overflowed keeps every row, tick = N, no metrics)."""
     @property
     def metrics(self) -> dict[str, Any]:
         """The run's scores over every tick (SI units: m, rad, s), the core's

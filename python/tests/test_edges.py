@@ -181,14 +181,14 @@ def test_huge_scenario_file_refused_before_reading(tmp_path):
 # 5. Small silent-wrong cases
 
 
-def test_csv_onto_the_scenario_file_refused(tmp_path, capsys):
+def test_csv_onto_the_scenario_file_refused(tmp_path, capsys, monkeypatch):
     config = tmp_path / "s.toml"
     text = "duration = 0.1\n"
     config.write_text(text)
     assert cli.main(["simulate", str(config), "--csv", str(config)]) == 1
     assert "is the scenario file itself" in capsys.readouterr().err
     assert config.read_text() == text
-    os.chdir(tmp_path)
+    monkeypatch.chdir(tmp_path)
     assert cli.main(["simulate", "s.toml", "--csv", "./s.toml"]) == 1
     assert config.read_text() == text
 
@@ -292,3 +292,14 @@ def test_found_by_the_property_tests():
         safb.Quadrotor().rotor_speeds_squared([0.0, 0.0, 0.0, 1.7976931348623157e308])
     with pytest.raises(ValueError, match="too large for a float64"):
         safb.Params(mass=10**400)
+
+
+def test_scores_that_overflow_are_refused_not_returned():
+    s = safb.Scenario(duration=0.05, initial_state=safb.State(attitude=[0.0, 0.0, -1e300], rates=[0.0, 0.0, 1.0]))
+    with pytest.raises(safb.SafbError, match="overflowed float64"):
+        safb.simulate(s)
+    r = safb.simulate(s, on_error="truncate")
+    assert len(r) == 51 and np.isfinite(r.x).all()
+    assert r.stopped is not None and r.stopped["tick"] == 50 and r.metrics == {}
+    with pytest.raises(safb.SafbError, match="run 0: .*overflowed"):
+        safb.simulate_batch(s, record=False)

@@ -272,7 +272,10 @@ impl<'a> SliceSink<'a> {
 
 /// Where a run stopped, for the error message.
 struct RunError {
-    error: Error,
+    /// The core's error (or the scores' overflow), as text.
+    error: String,
+    /// A tick failed (the rows before it can be kept), not the configuration.
+    truncatable: bool,
     tick: usize,
     dt: f64,
     /// The scores up to the failing tick (None: the run never started).
@@ -356,16 +359,77 @@ fn record<C: Controller<f64> + Clone>(
                 ControlFlow::Continue(())
             }
         })
-        .map_err(|error| Stopped::Failed(Box::new(RunError { error, tick: 0, dt, metrics: None })))?;
+        .map_err(|error| {
+            Stopped::Failed(Box::new(RunError {
+                error: error.to_string(),
+                truncatable: false,
+                tick: 0,
+                dt,
+                metrics: None,
+            }))
+        })?;
     match flow {
         ControlFlow::Break(()) => Err(Stopped::Interrupted),
         ControlFlow::Continue(outcome) => match outcome.stopped {
-            Some(error) => {
-                Err(Stopped::Failed(Box::new(RunError { error, tick: next_tick, dt, metrics: Some(outcome.metrics) })))
-            }
-            None => Ok(outcome.metrics),
+            Some(error) => Err(Stopped::Failed(Box::new(RunError {
+                error: error.to_string(),
+                truncatable: true,
+                tick: next_tick,
+                dt,
+                metrics: overflowed(&outcome.metrics).is_none().then_some(outcome.metrics),
+            }))),
+            None => match overflowed(&outcome.metrics) {
+                None => Ok(outcome.metrics),
+                Some((name, v)) => Err(Stopped::Failed(Box::new(RunError {
+                    error: format!(
+                        "its score {name} = {v} overflowed float64 (the state grew too large to score); \
+                         the rows are finite (on_error=\"truncate\" keeps them, without scores)"
+                    ),
+                    truncatable: true,
+                    tick: next_tick.saturating_sub(1),
+                    dt,
+                    metrics: None,
+                }))),
+            },
         },
     }
+}
+
+/// The first of a run's scores that is not finite, if any:
+/// `peak_rotor_fraction` aside, NaN by definition without a rotor limit.
+/// A plant driven to ~1e154 and beyond stays finite but its squared
+/// errors do not.
+fn overflowed(m: &MetricsSummary) -> Option<(&'static str, f64)> {
+    let [ox, oy, oz] = m.overshoot_percent;
+    let [lx, ly, lz] = m.last_window_mean;
+    [
+        ("position_rms", m.position_rms),
+        ("position_rms_late", m.position_rms_late),
+        ("position_max", m.position_max),
+        ("attitude_rms", m.attitude_rms),
+        ("attitude_max", m.attitude_max),
+        ("yaw_rms", m.yaw_rms),
+        ("yaw_max", m.yaw_max),
+        ("settling_time_fraction", m.settling_time_fraction),
+        ("settling_time_band", m.settling_time_band),
+        ("overshoot_percent", ox),
+        ("overshoot_percent", oy),
+        ("overshoot_percent", oz),
+        ("last_window_mean", lx),
+        ("last_window_mean", ly),
+        ("last_window_mean", lz),
+        ("effort", m.effort),
+        ("attitude_effort", m.attitude_effort),
+        ("saturated_fraction", m.saturated_fraction),
+        ("max_tilt", m.max_tilt),
+        ("min_altitude", m.min_altitude),
+        ("estimate_excursion", m.estimate_excursion),
+        ("position_max_late", m.position_max_late),
+        ("position_mean_late", m.position_mean_late),
+        ("angle_max_late", m.angle_max_late),
+    ]
+    .into_iter()
+    .find(|(_, v)| !v.is_finite())
 }
 
 /// `KeyboardInterrupt` (or whatever the signal handler raised), for a run
@@ -438,13 +502,11 @@ pub fn simulate(
     let (metrics, stopped, r) = match outcome {
         Ok(m) => (Some(m), None, r),
         Err(Stopped::Interrupted) => return Err(interrupted(raised)),
-        Err(Stopped::Failed(e)) => match e.metrics {
-            Some(m) if truncate => {
-                let stop = RunStop { tick: e.tick, time: e.time(), error: e.error.to_string() };
-                (Some(m), Some(stop), rows)
-            }
-            _ => return Err(core_error_message(&e)),
-        },
+        Err(Stopped::Failed(e)) if truncate && e.truncatable => {
+            let stop = RunStop { tick: e.tick, time: e.time(), error: e.error.clone() };
+            (e.metrics, Some(stop), rows)
+        }
+        Err(Stopped::Failed(e)) => return Err(core_error_message(&e)),
     };
     b.truncate(r, &columns);
     let mut ticks = layout.ticks();
@@ -851,7 +913,9 @@ impl PySimulationResult {
     /// None for a run that reached its end; for one kept with
     /// `simulate(..., on_error="truncate")` after a tick failed, a dict:
     /// `tick` (the tick that failed, k; the rows end at tick k − 1 or
-    /// before), `t` (k·dt [s]) and `error` (the core's message).
+    /// before), `t` (k·dt [s]) and `error` (the core's message). A run
+    /// whose rows are finite but whose scores overflowed keeps every row,
+    /// `tick` = N, and no `metrics`.
     #[getter]
     fn stopped<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         self.stopped
