@@ -5,9 +5,19 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use safb_core::{Estimates, Quadrotor};
 
-use crate::convert::{array1, check_finite, finite_scalar, finite_state, finite_vector, input};
+use crate::convert::{array1, check_finite, finite_scalar, finite_state, finite_vector, input, Float};
 use crate::errors::{value_error, CoreResultExt};
 use crate::types::{py_float, py_list, PyParams};
+
+/// `values` (what a method computed from finite arguments) all finite,
+/// else `SafbError` naming `what`: an overflow is refused, never returned.
+fn finite_out(values: &[f64], what: &str) -> PyResult<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(crate::errors::SafbError::new_err(format!("{what} is not finite (the arguments too large for float64)")))
+    }
+}
 
 /// The validated quadrotor model (MODEL.md §2). All arrays float64; states
 /// in the paper's order x1…x12 (a `safb.State` is accepted too), inputs
@@ -60,46 +70,57 @@ impl PyQuadrotor {
     }
 
     /// dx/dt in the paper's order, for state `x`, inputs `u` = U1…U4 and the
-    /// residual rotor speed `omega_r` [rad/s].
-    #[pyo3(signature = (x, u, *, omega_r = 0.0))]
+    /// residual rotor speed `omega_r` [rad/s]. A derivative that is not
+    /// finite (inputs too large for float64) raises `SafbError`.
+    #[pyo3(signature = (x, u, *, omega_r = Float(0.0)), text_signature = "($self, x, u, *, omega_r=0.0)")]
     fn derivative<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        omega_r: f64,
+        omega_r: Float,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = finite_state(x, "x")?;
         let u = input(u, "u")?;
-        let omega_r = finite_scalar(omega_r, "omega_r")?;
-        Ok(array1(py, &self.inner.derivative(&x, &u, omega_r).to_paper_array()))
+        let omega_r = finite_scalar(omega_r.into(), "omega_r")?;
+        let dx = self.inner.derivative(&x, &u, omega_r).to_paper_array();
+        if dx.iter().any(|v| !v.is_finite()) {
+            return Err(crate::errors::SafbError::new_err(
+                "the derivative is not finite (the inputs or the state too large for float64)",
+            ));
+        }
+        Ok(array1(py, &dx))
     }
 
     /// One classical RK4 step over `dt` [s] with `u` and `omega_r` held;
-    /// returns the next state in the paper's order.
-    #[pyo3(signature = (x, u, *, omega_r = 0.0, dt = 1e-3))]
+    /// returns the next state in the paper's order. A step whose result
+    /// leaves the floats (an input too large) raises `SafbError`.
+    #[pyo3(signature = (x, u, *, omega_r = Float(0.0), dt = Float(1e-3)), text_signature = "($self, x, u, *, omega_r=0.0, dt=1e-3)")]
     fn step<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        omega_r: f64,
-        dt: f64,
+        omega_r: Float,
+        dt: Float,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = finite_state(x, "x")?;
         let u = input(u, "u")?;
-        let omega_r = finite_scalar(omega_r, "omega_r")?;
+        let omega_r = finite_scalar(omega_r.into(), "omega_r")?;
+        let dt = f64::from(dt);
         if !(dt.is_finite() && dt > 0.0) {
             return Err(value_error(format!("dt is {dt}: it must be finite and > 0")));
         }
-        let next = self.inner.step(&x, &u, omega_r, dt);
+        let next = self.inner.step_checked(&x, &u, omega_r, dt).py()?;
         Ok(array1(py, &next.to_paper_array()))
     }
 
     /// The squared rotor speeds Ω1²…Ω4² that give `u` exactly (unclipped).
     fn rotor_speeds_squared<'py>(&self, py: Python<'py>, u: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let u = input(u, "u")?;
-        Ok(array1(py, self.inner.rotor_speeds_squared(&u).as_slice()))
+        let w = self.inner.rotor_speeds_squared(&u);
+        finite_out(w.as_slice(), "the squared rotor speeds")?;
+        Ok(array1(py, w.as_slice()))
     }
 
     /// Squared speeds clipped to [0, Ωmax²]: `(clipped, saturated)`.
@@ -125,13 +146,19 @@ impl PyQuadrotor {
             return Err(value_error(format!("speeds_squared[{i}] is negative: squared speeds must be >= 0")));
         }
         let (u, omega_r) = self.inner.rotor_output(&w.into());
+        finite_out(&u.to_array(), "the rotors' output U")?;
+        finite_out(&[omega_r], "omega_r")?;
         Ok((array1(py, &u.to_array()), omega_r))
     }
 
     /// Command → squared speeds → clip → what the plant really gets.
     fn actuate(&self, u: &Bound<'_, PyAny>) -> PyResult<PyActuation> {
         let u = input(u, "u")?;
+        finite_out(self.inner.rotor_speeds_squared(&u).as_slice(), "the squared rotor speeds")?;
         let inner = self.inner.actuate(&u);
+        finite_out(inner.speeds_squared.as_slice(), "the squared rotor speeds")?;
+        finite_out(&inner.input.to_array(), "the delivered input")?;
+        finite_out(&[inner.omega_r], "omega_r")?;
         let saturation = if inner.saturated {
             safb_core::Saturation::of_rotors(&self.inner.rotor_speeds_squared(&u), &inner.speeds_squared)
         } else {
@@ -149,7 +176,9 @@ impl PyQuadrotor {
             check_finite(&row, "u")?;
             let w = self.inner.rotor_speeds_squared(&safb_core::Input::from_array(row));
             let (clipped, _) = self.inner.clip_speeds_squared(&w);
-            Ok([clipped.x.sqrt(), clipped.y.sqrt(), clipped.z.sqrt(), clipped.w.sqrt()])
+            let speeds = [clipped.x.sqrt(), clipped.y.sqrt(), clipped.z.sqrt(), clipped.w.sqrt()];
+            finite_out(&speeds, "the rotor speeds")?;
+            Ok(speeds)
         };
         if let Ok(row) = crate::convert::vector::<4>(u, "u") {
             return Ok(array1(py, &speeds(row)?).into_any());
