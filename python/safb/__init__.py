@@ -22,6 +22,10 @@ The studies of MODEL.md §8 (``safb study`` on the command line)::
 
     s = safb.study.scenario("S3", controller="pid")   # "tracking", "pid" or "paper"
     safb.study.run(out="study", quick=True)           # STUDY.md, study.json, CSVs, PNGs
+
+Parameter sweeps and Monte Carlo, locally or on Dask (``pip install "safb[dask]"``)::
+
+    df = safb.sweep(s, grid={"plant.mass": [0.6, 0.8]}, samples={"noise.angle": ("uniform", 0, 0.01)}, n_samples=50)
 """
 
 from safb._safb import (
@@ -80,7 +84,10 @@ __all__ = [
     "simulate",
     "simulate_batch",
     "study",
+    "sweep",
 ]
 
 # After the names above: safb.study uses them.
 from safb import study  # noqa: E402
+# safb.sweep is a callable module: safb.sweep(scenario, grid=...) (needs the dask extra to run).
+from safb import sweep  # noqa: E402

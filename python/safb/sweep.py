@@ -1,0 +1,972 @@
+"""Parameter sweeps and Monte Carlo over scenarios, locally or on Dask: ``safb sweep``.
+
+``safb.sweep(scenario, grid=..., samples=..., n_samples=..., seeds=..., seed=...)``
+returns a pandas DataFrame, one row per run::
+
+    import safb
+    base = safb.Scenario(controller="tracking", duration=10.0)
+    df = safb.sweep(
+        base,
+        grid={"controller": ["tracking", "pid"], "plant.mass": [0.6, 0.65, 0.8]},
+        samples={"initial_state.attitude[0]": {"dist": "uniform", "low": -0.3, "high": 0.3}},
+        n_samples=100,
+        seed=7,
+    )                                   # 2 × 3 × 100 = 600 runs
+    df.groupby(["controller", "plant.mass"]).rms_m.median()
+
+    from dask.distributed import Client
+    df = safb.sweep(base, grid=..., executor=Client("tcp://scheduler:8786"))   # same rows
+
+Needs the ``dask`` extra: ``pip install "safb[dask]"`` (pandas, pyarrow, tqdm, dask,
+distributed); the core package does not.
+
+Axes
+----
+An axis is a dotted path into the scenario's sections, the keywords of
+``safb.Scenario`` in the scenario file's layout, with ``[i]`` for an element of
+a vector:
+
+==============================  ==================================================
+``controller``                  the law: "paper", "tracking" or "pid"
+``duration``, ``dt``            [s]
+``params.<field>``              the controller's model (``Params``): ``params.mass``,
+                                ``params.inertia_x``, ``params.max_rotor_speed``, …
+``plant.<field>``               the true vehicle laid over params: ``plant.mass``,
+                                ``plant.thrust_to_weight``, ``plant.motor_time_constant``, …
+``gains.c[i]``, ``gains.gamma[i]``   the paper law's c1…c8 (``gains.c[0]`` is c1), γ1…γ10
+``tracking_gains.<...>``        ``tracking_gains.roll.c1``, ``tracking_gains.leakage``,
+                                ``tracking_gains.adaptation_rate[0]``, …
+``pid_gains.<...>``             ``pid_gains.rate_p[0]``, ``pid_gains.tilt_max``, …
+``initial_state.<v>[i]``        v in attitude (φ, θ, ψ), rates, position (x, y, z), velocity
+``initial_estimates[i]``        (only when the scenario has initial estimates)
+``setpoint.<field>``            roll, pitch, yaw, altitude
+``reference.<...>``             the ``[reference]`` table: ``reference.shaping.omega_n``, …
+``disturbance.<...>``           ``disturbance.force[0]`` [N], ``disturbance.torque[2]``,
+                                ``disturbance.start_time``
+``noise.<field>``               angle, rate, position, velocity (the σ of each), seed
+``metrics.<field>``             settle_band, late_from, …
+==============================  ==================================================
+
+A path must exist in the base scenario (its value may be None, e.g. ``plant.mass``);
+a whole vector can be set too (``"disturbance.force": [[0.1, 0, 0], [0.3, 0, 0]]``).
+A bad name or value is refused with a ValueError naming it before anything runs:
+every grid value and each sample distribution's bounds are tried on the base scenario.
+
+Runs
+----
+``grid`` maps axes to lists of values; its runs are the product of the axes, in the
+given order, the last axis fastest. ``samples`` maps axes to distributions, drawn
+``n_samples`` times per grid point: ``{"dist": "uniform", "low": a, "high": b}`` or
+``{"dist": "normal", "mean": m, "std": s}`` (optionally clipped to ``low``/``high``).
+Each (grid point, sample) is flown ``seeds`` times. Run ``i`` (0-based, grid outer,
+then sample, then repetition) gets its own random words from
+``numpy.random.SeedSequence(seed, spawn_key=(i,))``: the first is the run's seed (the
+``seed`` column, given to the scenario as ``noise.seed`` unless ``noise.seed`` is an
+axis), the next ones its sampled values (uniform: one word, normal: two, Box-Muller).
+Nothing depends on the chunking, the number of workers or the executor.
+
+The frame's columns: ``run``, the grid axes, the sample axes (named as given),
+``seed``, ``error`` (None, or why the core refused the run: its metrics are then NaN
+and ``finite`` False), then the studies' metrics (``safb.study.study_metrics``:
+lengths in m, angles in degrees, times in s: ``rms_m``, ``max_m``, ``rms_late_m``, …,
+``max_tilt_deg``, ``effort_att``, ``saturated_fraction``, ``bound_hits``, ``finite``,
+``ticks``). Non-finite scores are NaN.
+
+Executors
+---------
+``executor=None`` (local): chunks of ``chunk`` runs through the Rust batch path
+(``simulate_batch(record=False)``, rayon, GIL released); the runs of a chunk are
+grouped by law, dt and duration so that they stack. Two chunks are in flight, so the
+next one is built while the current one runs. ``executor=`` a
+``dask.distributed.Client``: each chunk is one task on a worker (one batch call there,
+``threads`` per task, default the worker's thread count); the metrics stream back
+(``as_completed``) with at most a few chunks per worker thread outstanding. Nothing
+keeps trajectories, except for the runs named in ``keep_trajectories``: then
+``sweep`` returns ``(frame, {run: SimulationResult})``.
+
+``sweep_to_file`` (and ``safb sweep SWEEP.toml --out runs.parquet``) writes the rows
+chunk by chunk (memory O(chunk), not O(runs)) to a temporary file renamed at the end:
+an interrupted sweep (Ctrl-C cancels the outstanding tasks) leaves nothing behind.
+Parquet (pyarrow) or CSV, by the extension.
+
+SWEEP.toml
+----------
+::
+
+    seed = 7          # the sweep seed (default 0)
+    chunk = 1000      # runs per task (default 1000)
+    seeds = 1         # repetitions of each point (default 1)
+
+    [scenario]        # a scenario file's tables (safb.Scenario.load), nested
+    duration = 10.0
+    [scenario.controller]
+    law = "tracking"
+
+    [grid]
+    controller = ["tracking", "pid"]
+    "plant.mass" = [0.6, 0.65, 0.8]
+
+    [samples]
+    n = 100
+    "initial_state.attitude[0]" = { dist = "uniform", low = -0.3, high = 0.3 }
+
+Instead of ``[scenario]``, ``scenario = "path/to/scenario.toml"`` (relative to the
+sweep file) names a scenario file.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import itertools
+import math
+import os
+import re
+import sys
+import time
+import types
+from pathlib import Path
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+import safb
+from safb.study import study_metrics
+
+__all__ = ["EXTRA_HINT", "METRIC_COLUMNS", "load_sweep", "main", "plan_size", "sweep", "sweep_to_file"]
+
+EXTRA_HINT = 'safb sweeps need the dask extra: pip install "safb[dask]" (from a clone: pip install ".[dask]")'
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+#: The metric columns, in order, and their kinds ("f" float, "i" int, "b" bool, "s" str).
+METRIC_COLUMNS: Tuple[Tuple[str, str], ...] = (
+    ("rms_m", "f"),
+    ("max_m", "f"),
+    ("rms_late_m", "f"),
+    ("max_late_m", "f"),
+    ("mean_late_m", "f"),
+    ("mean_last_x_m", "f"),
+    ("mean_last_y_m", "f"),
+    ("mean_last_z_m", "f"),
+    ("overshoot_x_pct", "f"),
+    ("overshoot_y_pct", "f"),
+    ("overshoot_z_pct", "f"),
+    ("settle_5cm_s", "f"),
+    ("settle_2pct_s", "f"),
+    ("min_z_m", "f"),
+    ("max_tilt_deg", "f"),
+    ("attitude_rms_deg", "f"),
+    ("attitude_max_deg", "f"),
+    ("yaw_rms_deg", "f"),
+    ("yaw_max_deg", "f"),
+    ("angle_max_late_deg", "f"),
+    ("effort", "f"),
+    ("effort_att", "f"),
+    ("saturated_fraction", "f"),
+    ("saturated_ticks", "i"),
+    ("peak_rotor_fraction", "f"),
+    ("max_est_excursion", "f"),
+    ("max_est_excursion_estimate", "s"),
+    ("bound_hits", "i"),
+    ("bound_hit", "b"),
+    ("finite", "b"),
+    ("ticks", "i"),
+)
+
+# The sections of a scenario (keywords of safb.Scenario), as plain data.
+_SCALARS = ("controller", "duration", "dt")
+_SECTIONS = (
+    "params",
+    "gains",
+    "initial_state",
+    "setpoint",
+    "initial_estimates",
+    "tracking_gains",
+    "pid_gains",
+    "reference",
+    "plant",
+    "disturbance",
+    "noise",
+    "metrics",
+)
+_TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
+_INDEX = re.compile(r"\[(\d+)\]")
+
+
+def _need(module: str) -> Any:
+    """Import an optional dependency of the dask extra, or a clear ImportError."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as e:
+        raise ImportError(f"{EXTRA_HINT} ({module} is missing: {e})") from e
+
+
+# ---------------------------------------------------------------------------------------------
+# Scenario sections and axis paths
+
+
+def _sections(s: safb.Scenario) -> Dict[str, Any]:
+    """The scenario as plain data: the keywords safb.Scenario takes."""
+    g = s.gains
+    st = s.initial_state
+    sp = s.setpoint
+    est = s.initial_estimates
+    return {
+        "controller": s.controller,
+        "duration": s.duration,
+        "dt": s.dt,
+        "params": s.params.to_dict(),
+        "gains": {"c": [float(v) for v in g.c], "gamma": [float(v) for v in g.gamma]},
+        "initial_state": {
+            "attitude": [float(v) for v in st.attitude],
+            "rates": [float(v) for v in st.rates],
+            "position": [float(v) for v in st.position],
+            "velocity": [float(v) for v in st.velocity],
+        },
+        "setpoint": {"roll": sp.roll, "pitch": sp.pitch, "yaw": sp.yaw, "altitude": sp.altitude},
+        "initial_estimates": None if est is None else [float(v) for v in est],
+        "tracking_gains": s.tracking_gains.to_dict(),
+        "pid_gains": s.pid_gains,
+        "reference": s.reference.to_dict(),
+        "plant": s.plant,
+        "disturbance": s.disturbance,
+        "noise": s.noise,
+        "metrics": s.metrics,
+    }
+
+
+def _build(section: str, value: Any) -> Any:
+    """A section's plain data as the keyword value safb.Scenario takes."""
+    if section == "params":
+        return safb.Params(**value)
+    if section == "gains":
+        return safb.Gains(c=value["c"], gamma=value["gamma"])
+    if section == "initial_state":
+        return safb.State(**value)
+    if section == "setpoint":
+        return safb.Setpoint(**value)
+    return value
+
+
+def _parse(name: Any) -> Tuple[Any, ...]:
+    """An axis name as its path: ("plant", "mass"), ("initial_state", "attitude", 0), ..."""
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"axis {name!r}: an axis is a dotted path such as 'plant.mass' (see safb.sweep)")
+    path: List[Any] = []
+    for part in name.split("."):
+        m = _TOKEN.fullmatch(part)
+        if m is None:
+            raise ValueError(f"axis {name!r}: {part!r} is not a name with optional [i] indices")
+        path.append(m.group(1))
+        path.extend(int(i) for i in _INDEX.findall(m.group(2)))
+    head = path[0]
+    if head in _SCALARS:
+        if len(path) != 1:
+            raise ValueError(f"axis {name!r}: {head!r} has no fields")
+    elif head not in _SECTIONS:
+        known = ", ".join((*_SCALARS, *_SECTIONS))
+        raise ValueError(f"axis {name!r}: unknown section {head!r} (expected one of: {known})")
+    elif len(path) == 1:
+        raise ValueError(f"axis {name!r}: name a field of {head!r}, e.g. {head}.<field>")
+    return tuple(path)
+
+
+def _check_path(name: str, path: Tuple[Any, ...], sections: Mapping[str, Any]) -> None:
+    """The path must lead to an existing field of the base scenario."""
+    node: Any = sections
+    where = ""
+    for i, key in enumerate(path):
+        last = i == len(path) - 1
+        if isinstance(key, int):
+            if not isinstance(node, list):
+                raise ValueError(f"axis {name!r}: {where or 'it'} is not a vector (cannot index [{key}])")
+            if key >= len(node):
+                raise ValueError(f"axis {name!r}: index [{key}] is out of range ({where} has {len(node)} elements)")
+            where += f"[{key}]"
+        else:
+            if not isinstance(node, dict):
+                what = "unset (None) in the base scenario" if node is None else "not a table"
+                raise ValueError(f"axis {name!r}: {where} is {what}, it has no field {key!r}")
+            if key not in node:
+                known = ", ".join(sorted(str(k) for k in node))
+                raise ValueError(f"axis {name!r}: unknown field {key!r} in {where or 'the scenario'} (expected one of: {known})")
+            where = f"{where}.{key}" if where else key
+        node = node[key]
+        if last:
+            return
+
+
+def _set(sections: Dict[str, Any], path: Tuple[Any, ...], value: Any) -> None:
+    node: Any = sections
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays as Python values (so that rows and TOML agree)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    return value
+
+
+# ---------------------------------------------------------------------------------------------
+# Distributions
+
+
+_U53 = 2.0**-53
+
+
+def _dist(name: str, spec: Any) -> Tuple[str, float, float, Optional[float], Optional[float]]:
+    """A sample distribution as (kind, a, b, low, high): uniform (low, high) or normal (mean, std)."""
+    if isinstance(spec, (tuple, list)) and len(spec) == 3 and isinstance(spec[0], str):
+        spec = {"dist": spec[0], ("low" if spec[0] == "uniform" else "mean"): spec[1],
+                ("high" if spec[0] == "uniform" else "std"): spec[2]}
+    if not isinstance(spec, Mapping):
+        raise ValueError(f"samples axis {name!r}: a distribution is a dict such as "
+                         "{'dist': 'uniform', 'low': 0, 'high': 1} or {'dist': 'normal', 'mean': 0, 'std': 1}, "
+                         f"got {spec!r}")
+    kind = spec.get("dist")
+    allowed = {"uniform": {"dist", "low", "high"}, "normal": {"dist", "mean", "std", "low", "high"}}
+    if kind not in allowed:
+        raise ValueError(f"samples axis {name!r}: dist must be 'uniform' or 'normal', got {kind!r}")
+    extra = set(spec) - allowed[kind]
+    if extra:
+        raise ValueError(f"samples axis {name!r}: unknown key(s) {sorted(extra)} for a {kind} distribution")
+
+    def num(key: str, required: bool) -> Optional[float]:
+        v = spec.get(key)
+        if v is None:
+            if required:
+                raise ValueError(f"samples axis {name!r}: a {kind} distribution needs {key!r}")
+            return None
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not math.isfinite(v):
+            raise ValueError(f"samples axis {name!r}: {key} must be a finite number, got {v!r}")
+        return float(v)
+
+    if kind == "uniform":
+        lo, hi = num("low", True), num("high", True)
+        assert lo is not None and hi is not None
+        if not lo <= hi:
+            raise ValueError(f"samples axis {name!r}: low {lo} must not exceed high {hi}")
+        return ("uniform", lo, hi, lo, hi)
+    mean, std = num("mean", True), num("std", True)
+    assert mean is not None and std is not None
+    if std < 0:
+        raise ValueError(f"samples axis {name!r}: std must be >= 0, got {std}")
+    lo, hi = num("low", False), num("high", False)
+    if lo is not None and hi is not None and not lo <= hi:
+        raise ValueError(f"samples axis {name!r}: low {lo} must not exceed high {hi}")
+    return ("normal", mean, std, lo, hi)
+
+
+def _draw(dist: Tuple[str, float, float, Optional[float], Optional[float]], w1: int, w2: int) -> float:
+    kind, a, b, lo, hi = dist
+    if kind == "uniform":
+        return a + (b - a) * ((w1 >> 11) * _U53)
+    u1 = ((w1 >> 11) + 1) * _U53  # (0, 1]
+    u2 = (w2 >> 11) * _U53
+    v = a + b * math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+    if lo is not None:
+        v = max(lo, v)
+    if hi is not None:
+        v = min(hi, v)
+    return v
+
+
+# ---------------------------------------------------------------------------------------------
+# The plan: everything a worker needs to build runs start..stop
+
+
+class _Plan:
+    """A validated sweep: the base scenario, the axes, the counts and the seed (picklable)."""
+
+    def __init__(
+        self,
+        scenario: safb.Scenario,
+        grid: Optional[Mapping[str, Sequence[Any]]],
+        samples: Optional[Mapping[str, Any]],
+        n_samples: Optional[int],
+        seeds: int,
+        seed: int,
+    ) -> None:
+        if not isinstance(scenario, safb.Scenario):
+            raise TypeError(f"scenario must be a safb.Scenario, got {type(scenario).__name__}")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        if isinstance(seeds, bool) or not isinstance(seeds, (int, np.integer)) or seeds < 1:
+            raise ValueError(f"seeds must be a positive integer (repetitions of each point), got {seeds!r}")
+        grid = dict(grid or {})
+        samples = dict(samples or {})
+        if samples and n_samples is None:
+            raise ValueError("samples need n_samples (how many draws per grid point)")
+        if n_samples is not None and (isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 1):
+            raise ValueError(f"n_samples must be a positive integer, got {n_samples!r}")
+        both = set(grid) & set(samples)
+        if both:
+            raise ValueError(f"axis {sorted(both)[0]!r} is both in grid and samples")
+        self.scenario = scenario
+        self.base = _sections(scenario)
+        self.grid_names = list(grid)
+        self.grid_paths = []
+        self.grid_values: List[List[Any]] = []
+        for name in self.grid_names:
+            path = _parse(name)
+            _check_path(name, path, self.base)
+            values = grid[name]
+            if isinstance(values, (str, bytes)) or not isinstance(values, (Sequence, np.ndarray)):
+                raise ValueError(f"grid axis {name!r}: its values must be a list, got {values!r}")
+            values = [_plain(v) for v in values]
+            if not values:
+                raise ValueError(f"grid axis {name!r}: no values")
+            self.grid_paths.append(path)
+            self.grid_values.append(values)
+        self.sample_names = list(samples)
+        self.sample_paths = []
+        self.sample_dists = []
+        for name in self.sample_names:
+            path = _parse(name)
+            _check_path(name, path, self.base)
+            self.sample_paths.append(path)
+            self.sample_dists.append(_dist(name, samples[name]))
+        self.n_samples = int(n_samples) if samples or n_samples is not None else 1
+        self.seeds = int(seeds)
+        self.seed = int(seed)
+        self.seed_axis = ("noise", "seed") in self.grid_paths or ("noise", "seed") in self.sample_paths
+        self.grid_shape = [len(v) for v in self.grid_values]
+        self.points = math.prod(self.grid_shape)
+        self.size = self.points * self.n_samples * self.seeds
+        self._validate()
+
+    def _validate(self) -> None:
+        """Every grid value and each distribution's bounds tried on the base scenario."""
+        for name, path, values in zip(self.grid_names, self.grid_paths, self.grid_values):
+            for v in values:
+                self._try(f"grid axis {name!r} value {v!r}", [(path, v)])
+        for name, path, dist in zip(self.sample_names, self.sample_paths, self.sample_dists):
+            kind, a, b, lo, hi = dist
+            probes = [a, b] if kind == "uniform" else [a] + [x for x in (lo, hi) if x is not None]
+            for v in probes:
+                self._try(f"samples axis {name!r} value {v!r}", [(path, v)])
+        if self.size:
+            self._try("run 0", self.changes(0)[1])
+
+    def _try(self, what: str, changes: List[Tuple[Tuple[Any, ...], Any]]) -> None:
+        try:
+            self.build(changes)
+        except (ValueError, TypeError, KeyError, OverflowError) as e:
+            raise ValueError(f"{what}: {e}") from e
+
+    def words(self, i: int) -> np.ndarray:
+        n = 1 + 2 * len(self.sample_dists)
+        return np.random.SeedSequence(self.seed, spawn_key=(i,)).generate_state(n, np.uint64)
+
+    def changes(self, i: int) -> Tuple[List[Any], List[Tuple[Tuple[Any, ...], Any]], int]:
+        """Run i's axis values (grid, then samples), its changes to the base and its seed."""
+        point, rest = divmod(i, self.n_samples * self.seeds)
+        idx = np.unravel_index(point, self.grid_shape) if self.grid_shape else ()
+        w = self.words(i)
+        run_seed = int(w[0])
+        values: List[Any] = [vals[int(k)] for vals, k in zip(self.grid_values, idx)]
+        for j, dist in enumerate(self.sample_dists):
+            values.append(_draw(dist, int(w[1 + 2 * j]), int(w[2 + 2 * j])))
+        paths = self.grid_paths + self.sample_paths
+        changes: List[Tuple[Tuple[Any, ...], Any]] = []
+        if not self.seed_axis:
+            changes.append((("noise", "seed"), run_seed))
+        changes.extend(zip(paths, values))
+        return values, changes, run_seed
+
+    def build(self, changes: List[Tuple[Tuple[Any, ...], Any]]) -> safb.Scenario:
+        touched = {path[0] for path, _ in changes}
+        sec = {k: copy.deepcopy(self.base[k]) for k in touched}
+        for path, v in changes:
+            if len(path) == 1:
+                sec[path[0]] = v
+            else:
+                _set(sec, path, v)
+        return self.scenario.replace(**{k: _build(k, v) for k, v in sec.items()})
+
+    @property
+    def axis_names(self) -> List[str]:
+        return self.grid_names + self.sample_names
+
+
+def plan_size(
+    *,
+    grid: Optional[Mapping[str, Sequence[Any]]] = None,
+    n_samples: Optional[int] = None,
+    seeds: int = 1,
+) -> int:
+    """How many runs a sweep has: the product of the grid's axes × n_samples × seeds."""
+    return math.prod(len(v) for v in (grid or {}).values()) * (n_samples or 1) * seeds
+
+
+# ---------------------------------------------------------------------------------------------
+# One chunk (what a Dask task runs)
+
+
+def _stopped_row(message: str) -> Dict[str, Any]:
+    row: Dict[str, Any] = {}
+    for name, kind in METRIC_COLUMNS:
+        row[name] = {"f": math.nan, "i": 0, "b": False, "s": None}[kind]
+    row["error"] = message
+    return row
+
+
+def _metric_row(m: Mapping[str, Any], names: Sequence[str]) -> Dict[str, Any]:
+    sm = study_metrics(m, estimate_names=names)
+    row = {name: (math.nan if kind == "f" and sm[name] is None else sm[name]) for name, kind in METRIC_COLUMNS}
+    row["error"] = None
+    return row
+
+
+def _run_chunk(
+    plan: _Plan, start: int, stop: int, keep: Sequence[int] = (), threads: Optional[int] = None
+) -> Tuple[int, Dict[str, Any], Dict[int, Any]]:
+    """Runs start..stop of the plan, metrics only: (start, columns, {run: SimulationResult} for `keep`)."""
+    if threads == -1:  # on a Dask worker: as many threads as the worker has
+        try:
+            from distributed import get_worker
+
+            threads = max(1, int(get_worker().state.nthreads))
+        except Exception:  # pragma: no cover - not on a worker
+            threads = None
+    runs = range(start, stop)
+    axis_values: List[List[Any]] = []
+    seeds: List[int] = []
+    scenarios: List[Optional[safb.Scenario]] = []
+    rows: List[Optional[Dict[str, Any]]] = [None] * len(runs)
+    for j, i in enumerate(runs):
+        values, changes, run_seed = plan.changes(i)
+        axis_values.append(values)
+        seeds.append(run_seed)
+        try:
+            scenarios.append(plan.build(changes))
+        except (ValueError, TypeError) as e:  # a sampled value outside the domain
+            scenarios.append(None)
+            rows[j] = _stopped_row(f"refused: {e}")
+    # Stack the runs that share law, dt and duration.
+    groups: Dict[Tuple[str, float, float], List[int]] = {}
+    for j, s in enumerate(scenarios):
+        if s is not None:
+            groups.setdefault((s.controller, s.dt, s.duration), []).append(j)
+    for members in groups.values():
+        batch = [scenarios[j] for j in members]
+        try:
+            result = safb.simulate_batch(batch, record=False, threads=threads)
+            names = result.estimate_names
+            for j, m in zip(members, result.metrics):
+                rows[j] = _metric_row(m, names)
+        except safb.SafbError:
+            for j in members:  # one run stopped the batch: run them one by one
+                try:
+                    r = safb.simulate_batch([scenarios[j]], record=False, threads=1)
+                    rows[j] = _metric_row(r.metrics[0], r.estimate_names)
+                except safb.SafbError as e:
+                    rows[j] = _stopped_row(str(e))
+    columns: Dict[str, Any] = {"run": np.arange(start, stop, dtype=np.int64)}
+    for k, name in enumerate(plan.axis_names):
+        columns[name] = [v[k] for v in axis_values]
+    columns["seed"] = np.array(seeds, dtype=np.uint64)
+    first = [("error", "s"), *METRIC_COLUMNS]
+    for name, kind in first:
+        vals = [r[name] for r in rows]  # type: ignore[index]
+        if kind == "f":
+            columns[name] = np.array(vals, dtype=np.float64)
+        elif kind == "i":
+            columns[name] = np.array(vals, dtype=np.int64)
+        elif kind == "b":
+            columns[name] = np.array(vals, dtype=bool)
+        else:
+            columns[name] = vals
+    trajectories: Dict[int, Any] = {}
+    for i in keep:
+        s = scenarios[i - start] if start <= i < stop else None
+        if s is not None:
+            try:
+                trajectories[i] = safb.simulate(s)
+            except safb.SafbError:
+                pass
+    return start, columns, trajectories
+
+
+# ---------------------------------------------------------------------------------------------
+# Executors
+
+
+def _chunks(size: int, chunk: int) -> List[Tuple[int, int]]:
+    return [(a, min(a + chunk, size)) for a in range(0, size, chunk)]
+
+
+class _Bar:
+    def __init__(self, total: int, enabled: Optional[bool], desc: str) -> None:
+        if enabled is None:
+            enabled = sys.stderr.isatty()
+        self.bar = None
+        if enabled:
+            tqdm = _need("tqdm")
+            self.bar = tqdm.tqdm(total=total, unit="run", desc=desc, file=sys.stderr, smoothing=0.1)
+
+    def update(self, n: int) -> None:
+        if self.bar is not None:
+            self.bar.update(n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _stream(
+    plan: _Plan,
+    *,
+    executor: Any,
+    chunk: int,
+    keep: Sequence[int],
+    threads: Optional[int],
+    progress: Optional[bool],
+) -> Iterator[Tuple[Dict[str, Any], Dict[int, Any]]]:
+    """The chunks' columns in run order, a bounded number in flight."""
+    spans = _chunks(plan.size, chunk)
+    keep_of = {span: [i for i in keep if span[0] <= i < span[1]] for span in spans}
+    bar = _Bar(plan.size, progress, "sweep" if executor is None else "sweep (dask)")
+    pending: Dict[int, Tuple[Dict[str, Any], Dict[int, Any]]] = {}
+    next_start = 0
+
+    def ready() -> Iterator[Tuple[Dict[str, Any], Dict[int, Any]]]:
+        nonlocal next_start
+        while next_start in pending:
+            cols, traj = pending.pop(next_start)
+            next_start += len(cols["run"])
+            yield cols, traj
+
+    try:
+        if executor is None:
+            from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+
+            pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="safb-sweep")
+            try:
+                todo = iter(spans)
+                flight = set()
+                for span in itertools.islice(todo, 2):
+                    flight.add(pool.submit(_run_chunk, plan, span[0], span[1], keep_of[span], threads))
+                while flight:
+                    done, flight = wait(flight, timeout=0.5, return_when=FIRST_COMPLETED)
+                    for f in done:
+                        start, cols, traj = f.result()
+                        bar.update(len(cols["run"]))
+                        pending[start] = (cols, traj)
+                        span = next(todo, None)
+                        if span is not None:
+                            flight.add(pool.submit(_run_chunk, plan, span[0], span[1], keep_of[span], threads))
+                    yield from ready()
+            finally:
+                pool.shutdown(wait=False, cancel_futures=True)
+        else:
+            distributed = _need("distributed")
+            client = executor
+            if not isinstance(client, distributed.Client):
+                raise TypeError(f"executor must be None (local) or a dask.distributed.Client, got {type(client).__name__}")
+            nthreads = sum(client.nthreads().values()) or 1
+            window = max(2, 2 * nthreads)
+            plan_f = client.scatter(plan, broadcast=True, hash=False)
+            todo = iter(spans)
+            futures = []
+            task_threads = -1 if threads is None else threads
+            for span in itertools.islice(todo, window):
+                futures.append(client.submit(_run_chunk, plan_f, span[0], span[1], keep_of[span], task_threads, pure=False))
+            ac = distributed.as_completed(futures)
+            try:
+                for f in ac:
+                    start, cols, traj = f.result()
+                    f.release()
+                    bar.update(len(cols["run"]))
+                    pending[start] = (cols, traj)
+                    span = next(todo, None)
+                    if span is not None:
+                        ac.add(client.submit(_run_chunk, plan_f, span[0], span[1], keep_of[span], task_threads, pure=False))
+                    yield from ready()
+            except BaseException:
+                outstanding = [f for f in ac.futures] if hasattr(ac, "futures") else []
+                client.cancel(outstanding + futures, force=True)
+                raise
+            finally:
+                client.cancel([plan_f])
+    finally:
+        bar.close()
+
+
+def _frame(plan: _Plan, cols_list: List[Dict[str, Any]]) -> Any:
+    pd = _need("pandas")
+    names = ["run", *plan.axis_names, "seed", "error", *(n for n, _ in METRIC_COLUMNS)]
+    if not cols_list:
+        return pd.DataFrame({n: [] for n in names})
+    out: Dict[str, Any] = {}
+    for n in names:
+        parts = [c[n] for c in cols_list]
+        if isinstance(parts[0], np.ndarray):
+            out[n] = np.concatenate(parts)
+        else:
+            out[n] = [v for p in parts for v in p]
+    return pd.DataFrame(out, columns=names)
+
+
+def _setup(
+    scenario: safb.Scenario,
+    grid: Optional[Mapping[str, Sequence[Any]]],
+    samples: Optional[Mapping[str, Any]],
+    n_samples: Optional[int],
+    seeds: int,
+    seed: int,
+    chunk: int,
+    keep_trajectories: Optional[Sequence[int]],
+) -> Tuple[_Plan, List[int]]:
+    _need("pandas")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
+    plan = _Plan(scenario, grid, samples, n_samples, seeds, seed)
+    keep = sorted({int(i) for i in (keep_trajectories or ())})
+    bad = [i for i in keep if not 0 <= i < plan.size]
+    if bad:
+        raise ValueError(f"keep_trajectories: run {bad[0]} is not in 0..{plan.size - 1}")
+    return plan, keep
+
+
+def sweep(
+    scenario: safb.Scenario,
+    *,
+    grid: Optional[Mapping[str, Sequence[Any]]] = None,
+    samples: Optional[Mapping[str, Any]] = None,
+    n_samples: Optional[int] = None,
+    seeds: int = 1,
+    seed: int = 0,
+    executor: Any = None,
+    chunk: int = 1000,
+    threads: Optional[int] = None,
+    keep_trajectories: Optional[Sequence[int]] = None,
+    progress: Optional[bool] = None,
+) -> Any:
+    """Runs a sweep (see the module) and returns a pandas DataFrame, one row per run in
+    run order; with ``keep_trajectories`` (run indices), ``(frame, {run: SimulationResult})``.
+
+    ``executor`` None runs locally (``threads`` rayon threads, default every core); a
+    ``dask.distributed.Client`` runs each chunk as a task (``threads`` per task, default
+    the worker's). ``progress``: a tqdm bar on stderr (default: when stderr is a terminal)."""
+    plan, keep = _setup(scenario, grid, samples, n_samples, seeds, seed, chunk, keep_trajectories)
+    cols_list: List[Dict[str, Any]] = []
+    trajectories: Dict[int, Any] = {}
+    for cols, traj in _stream(plan, executor=executor, chunk=int(chunk), keep=keep, threads=threads, progress=progress):
+        cols_list.append(cols)
+        trajectories.update(traj)
+    frame = _frame(plan, cols_list)
+    if keep_trajectories is not None:
+        return frame, trajectories
+    return frame
+
+
+# ---------------------------------------------------------------------------------------------
+# Files
+
+
+def _format(path: Path) -> str:
+    ext = path.suffix.lower()
+    if ext in (".parquet", ".pq"):
+        return "parquet"
+    if ext == ".csv":
+        return "csv"
+    raise ValueError(f"--out {path}: the extension must be .parquet (or .pq) or .csv")
+
+
+def sweep_to_file(
+    scenario: safb.Scenario,
+    out: PathLike,
+    *,
+    grid: Optional[Mapping[str, Sequence[Any]]] = None,
+    samples: Optional[Mapping[str, Any]] = None,
+    n_samples: Optional[int] = None,
+    seeds: int = 1,
+    seed: int = 0,
+    executor: Any = None,
+    chunk: int = 1000,
+    threads: Optional[int] = None,
+    progress: Optional[bool] = None,
+) -> int:
+    """As ``sweep``, the rows written chunk by chunk to ``out`` (.parquet through pyarrow,
+    or .csv) under a temporary name, renamed when complete; returns the number of rows.
+    Memory stays O(chunk). On an error or Ctrl-C nothing is left behind."""
+    out = Path(out)
+    kind = _format(out)
+    plan, _ = _setup(scenario, grid, samples, n_samples, seeds, seed, chunk, None)
+    if kind == "parquet":
+        pa = _need("pyarrow")
+        pq = _need("pyarrow.parquet")
+    if out.parent and not out.parent.exists():
+        raise ValueError(f"--out {out}: the directory {out.parent} does not exist")
+    tmp = out.with_name(f".{out.name}.tmp{os.getpid()}")
+    rows = 0
+    writer = None
+    schema = None
+    try:
+        with open(tmp, "wb") as fh:
+            for cols, _ in _stream(plan, executor=executor, chunk=int(chunk), keep=(), threads=threads, progress=progress):
+                frame = _frame(plan, [cols])
+                if kind == "csv":
+                    fh.write(frame.to_csv(index=False, header=rows == 0).encode("utf-8"))
+                else:
+                    if schema is None:
+                        schema = _schema(pa, pa.Schema.from_pandas(frame, preserve_index=False))
+                        writer = pq.ParquetWriter(fh, schema)
+                    writer.write_table(pa.Table.from_pandas(frame, schema=schema, preserve_index=False))
+                rows += len(frame)
+            if kind == "parquet":
+                if writer is None:  # no runs: an empty file with the columns
+                    frame = _frame(plan, [])
+                    pq.write_table(pa.Table.from_pandas(frame, preserve_index=False), fh)
+                else:
+                    writer.close()
+                    writer = None
+        os.replace(tmp, out)
+    finally:
+        if writer is not None:
+            try:
+                writer.close()
+            except Exception:
+                pass
+        if tmp.exists():
+            tmp.unlink()
+    return rows
+
+
+def _schema(pa: Any, schema: Any) -> Any:
+    """Columns that are all None in the first chunk are strings (error, the excursion's estimate)."""
+    fields = [pa.field(f.name, pa.string()) if pa.types.is_null(f.type) else f for f in schema]
+    return pa.schema(fields, metadata=schema.metadata)
+
+
+# ---------------------------------------------------------------------------------------------
+# SWEEP.toml and the command line
+
+
+def _toml_loads(text: str) -> Dict[str, Any]:
+    try:
+        import tomllib  # type: ignore[import-not-found]
+    except ImportError:  # Python < 3.11
+        tomllib = _need("tomli")
+    return tomllib.loads(text)
+
+
+_SWEEP_KEYS = {"scenario", "grid", "samples", "seed", "seeds", "chunk"}
+
+
+def load_sweep(path: PathLike) -> Dict[str, Any]:
+    """A SWEEP.toml (see the module) as the keywords of ``sweep``: scenario, grid,
+    samples, n_samples, seeds, seed, chunk. Unknown keys are refused by name."""
+    path = Path(path)
+    data = _toml_loads(path.read_text(encoding="utf-8"))
+    unknown = set(data) - _SWEEP_KEYS
+    if unknown:
+        raise ValueError(f"{path}: unknown key(s) {sorted(unknown)} (expected: {', '.join(sorted(_SWEEP_KEYS))})")
+    sc = data.get("scenario", {})
+    if isinstance(sc, str):
+        scenario = safb.Scenario.load(path.parent / sc)
+    elif isinstance(sc, Mapping):
+        try:
+            scenario = safb.Scenario.from_json(json.dumps(sc))
+        except (ValueError, TypeError) as e:
+            raise ValueError(f"{path}: [scenario]: {e}") from e
+    else:
+        raise ValueError(f"{path}: scenario must be a table or a scenario file's path")
+    samples = dict(data.get("samples", {}))
+    n = samples.pop("n", None)
+    if samples and n is None:
+        raise ValueError(f"{path}: [samples] needs n (draws per grid point)")
+    grid = data.get("grid", {})
+    if not isinstance(grid, Mapping):
+        raise ValueError(f"{path}: [grid] must be a table of axis = [values]")
+    return {
+        "scenario": scenario,
+        "grid": dict(grid),
+        "samples": samples,
+        "n_samples": n,
+        "seeds": data.get("seeds", 1),
+        "seed": data.get("seed", 0),
+        "chunk": data.get("chunk", 1000),
+    }
+
+
+def add_arguments(parser: Any) -> Any:
+    """The arguments of ``safb sweep`` on an argparse parser (or subparser)."""
+    parser.add_argument("config", type=Path, metavar="SWEEP.toml", help="the sweep: [scenario], [grid], [samples], seed, chunk")
+    parser.add_argument("--out", type=Path, required=True, metavar="FILE", help="the runs' table: .parquet or .csv")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (e.g. tcp://host:8786); default: local")
+    parser.add_argument("--chunk", type=int, metavar="N", help="runs per task (default: the file's chunk, else 1000)")
+    parser.add_argument("--threads", type=int, metavar="N", help="threads per batch (default: every core, or the worker's)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    return parser
+
+
+def run_args(args: Any) -> int:
+    """``safb sweep`` with parsed arguments (see add_arguments)."""
+    try:
+        spec = load_sweep(args.config)
+        if args.chunk is not None:
+            spec["chunk"] = args.chunk
+        client = None
+        if args.scheduler:
+            distributed = _need("distributed")
+            client = distributed.Client(args.scheduler)
+        try:
+            started = time.perf_counter()
+            n = sweep_to_file(
+                spec.pop("scenario"),
+                args.out,
+                executor=client,
+                threads=args.threads,
+                progress=not args.no_progress,
+                **spec,
+            )
+            wall = time.perf_counter() - started
+        finally:
+            if client is not None:
+                client.close()
+    except KeyboardInterrupt:
+        print("safb: interrupted; nothing written", file=sys.stderr)
+        return 130
+    except (ValueError, TypeError, OSError, ImportError) as e:
+        print(f"safb: error: {e}", file=sys.stderr)
+        return 1
+    print(f"wrote {n} runs to {args.out} in {wall:.1f} s")
+    return 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """``safb sweep SWEEP.toml --out runs.parquet [--scheduler ADDRESS]``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="safb sweep", description="Run a parameter sweep (safb.sweep) and write its runs.")
+    add_arguments(parser)
+    return run_args(parser.parse_args(argv))
+
+
+class _CallableModule(types.ModuleType):
+    """``safb.sweep(...)`` calls ``safb.sweep.sweep(...)``: the module is callable."""
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        return sweep(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule
+
+if __name__ == "__main__":  # python -m safb.sweep: run the package's module (picklable for Dask)
+    from safb.sweep import main as _main
+
+    raise SystemExit(_main())
