@@ -709,7 +709,7 @@ def _frame(plan: _Plan, cols_list: List[Dict[str, Any]]) -> Any:
     pd = _need("pandas")
     names = ["run", *plan.axis_names, "seed", "error", *(n for n, _ in METRIC_COLUMNS)]
     if not cols_list:
-        return pd.DataFrame({n: [] for n in names})
+        return pd.DataFrame({n: [] for n in names}).astype({"error": "string", "max_est_excursion_estimate": "string"})
     out: Dict[str, Any] = {}
     for n in names:
         parts = [c[n] for c in cols_list]
@@ -717,7 +717,9 @@ def _frame(plan: _Plan, cols_list: List[Dict[str, Any]]) -> Any:
             out[n] = np.concatenate(parts)
         else:
             out[n] = [v for p in parts for v in p]
-    return pd.DataFrame(out, columns=names)
+    frame = pd.DataFrame(out, columns=names)
+    # The text columns as pandas' string dtype (missing: <NA>), the same after a parquet round trip.
+    return frame.astype({"error": "string", "max_est_excursion_estimate": "string"})
 
 
 def _setup(
