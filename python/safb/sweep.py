@@ -59,10 +59,12 @@ given order, the last axis fastest. ``samples`` maps axes to distributions, draw
 ``n_samples`` times per grid point: ``{"dist": "uniform", "low": a, "high": b}`` or
 ``{"dist": "normal", "mean": m, "std": s}`` (optionally clipped to ``low``/``high``).
 Each (grid point, sample) is flown ``seeds`` times. Run ``i`` (0-based, grid outer,
-then sample, then repetition) gets its own random words from
-``numpy.random.SeedSequence(seed, spawn_key=(i,))``: the first is the run's seed (the
-``seed`` column, given to the scenario as ``noise.seed`` unless ``noise.seed`` is an
-axis), the next ones its sampled values (uniform: one word, normal: two, Box-Muller).
+then sample, then repetition) gets its own random 64-bit words, a counter-based hash
+of (sweep seed, i, k) alone (SplitMix64's mixer: ``w(i, k) = mix(mix(key + (i+1)γ) +
+(k+1)γ)``, ``key = mix(seed + γ)``): word 0 is the run's seed (the ``seed`` column,
+given to the scenario as ``noise.seed`` unless ``noise.seed`` is an axis), words
+2j+1, 2j+2 draw sample axis j (uniform: the top 53 bits of the first; normal:
+Box-Muller on both).
 Nothing depends on the chunking, the number of workers or the executor.
 
 The frame's columns: ``run``, the grid axes, the sample axes (named as given),
@@ -116,7 +118,6 @@ sweep file) names a scenario file.
 
 from __future__ import annotations
 
-import copy
 import json
 import itertools
 import math
@@ -131,7 +132,6 @@ from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 import safb
-from safb.study import study_metrics
 
 __all__ = ["EXTRA_HINT", "METRIC_COLUMNS", "load_sweep", "main", "plan_size", "sweep", "sweep_to_file"]
 
@@ -299,13 +299,6 @@ def _check_path(name: str, path: Tuple[Any, ...], sections: Mapping[str, Any]) -
             return
 
 
-def _set(sections: Dict[str, Any], path: Tuple[Any, ...], value: Any) -> None:
-    node: Any = sections
-    for key in path[:-1]:
-        node = node[key]
-    node[path[-1]] = value
-
-
 def _plain(value: Any) -> Any:
     """numpy scalars and arrays as Python values (so that rows and TOML agree)."""
     if isinstance(value, np.ndarray):
@@ -324,6 +317,28 @@ def _plain(value: Any) -> Any:
 
 
 _U53 = 2.0**-53
+_GAMMA = np.uint64(0x9E3779B97F4A7C15)
+
+
+def _mix(z: np.ndarray) -> np.ndarray:
+    """SplitMix64's finaliser, on uint64 arrays (wrapping)."""
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+def _words(seed: int, runs: np.ndarray, n: int) -> np.ndarray:
+    """Run i's n random words, a counter-based hash of (seed, i, k) alone:
+    w(i, k) = mix(mix(key + (i + 1) γ) + (k + 1) γ), key = mix(seed + γ), mix SplitMix64's."""
+    with np.errstate(over="ignore"):
+        key = _mix(np.array([seed], dtype=np.uint64) + _GAMMA)
+        row = _mix(key + (runs + np.uint64(1)) * _GAMMA)
+        k = (np.arange(n, dtype=np.uint64) + np.uint64(1)) * _GAMMA
+        return _mix(row[:, None] + k[None, :])
+
+
+def _shallow(v: Any) -> Any:
+    return dict(v) if isinstance(v, dict) else list(v) if isinstance(v, list) else v
 
 
 def _dist(name: str, spec: Any) -> Tuple[str, float, float, Optional[float], Optional[float]]:
@@ -466,34 +481,49 @@ class _Plan:
         except (ValueError, TypeError, KeyError, OverflowError) as e:
             raise ValueError(f"{what}: {e}") from e
 
-    def words(self, i: int) -> np.ndarray:
-        n = 1 + 2 * len(self.sample_dists)
-        return np.random.SeedSequence(self.seed, spawn_key=(i,)).generate_state(n, np.uint64)
+    def changes_many(self, start: int, stop: int) -> List[Tuple[List[Any], List[Tuple[Tuple[Any, ...], Any]], int]]:
+        """Runs start..stop: each one's axis values (grid, then samples), its changes to the
+        base and its seed (the draws vectorised over the runs, element by element the same)."""
+        runs = np.arange(start, stop, dtype=np.uint64)
+        w = _words(self.seed, runs, 1 + 2 * len(self.sample_dists))
+        points = np.arange(start, stop, dtype=np.int64) // (self.n_samples * self.seeds)
+        idx = np.unravel_index(points, self.grid_shape) if self.grid_shape else ()
+        columns: List[List[Any]] = [[vals[int(k)] for k in ks] for vals, ks in zip(self.grid_values, idx)]
+        for j, dist in enumerate(self.sample_dists):
+            kind, a, b, lo, hi = dist
+            if kind == "uniform":
+                columns.append((a + (b - a) * ((w[:, 1 + 2 * j] >> np.uint64(11)).astype(np.float64) * _U53)).tolist())
+            else:
+                columns.append([_draw(dist, int(w1), int(w2)) for w1, w2 in zip(w[:, 1 + 2 * j].tolist(), w[:, 2 + 2 * j].tolist())])
+        paths = self.grid_paths + self.sample_paths
+        out = []
+        for r, run_seed in enumerate(w[:, 0].tolist()):
+            values = [col[r] for col in columns]
+            changes: List[Tuple[Tuple[Any, ...], Any]] = []
+            if not self.seed_axis:
+                changes.append((("noise", "seed"), run_seed))
+            changes.extend(zip(paths, values))
+            out.append((values, changes, run_seed))
+        return out
 
     def changes(self, i: int) -> Tuple[List[Any], List[Tuple[Tuple[Any, ...], Any]], int]:
-        """Run i's axis values (grid, then samples), its changes to the base and its seed."""
-        point, rest = divmod(i, self.n_samples * self.seeds)
-        idx = np.unravel_index(point, self.grid_shape) if self.grid_shape else ()
-        w = self.words(i)
-        run_seed = int(w[0])
-        values: List[Any] = [vals[int(k)] for vals, k in zip(self.grid_values, idx)]
-        for j, dist in enumerate(self.sample_dists):
-            values.append(_draw(dist, int(w[1 + 2 * j]), int(w[2 + 2 * j])))
-        paths = self.grid_paths + self.sample_paths
-        changes: List[Tuple[Tuple[Any, ...], Any]] = []
-        if not self.seed_axis:
-            changes.append((("noise", "seed"), run_seed))
-        changes.extend(zip(paths, values))
-        return values, changes, run_seed
+        """Run i's axis values, its changes to the base and its seed."""
+        return self.changes_many(i, i + 1)[0]
 
     def build(self, changes: List[Tuple[Tuple[Any, ...], Any]]) -> safb.Scenario:
-        touched = {path[0] for path, _ in changes}
-        sec = {k: copy.deepcopy(self.base[k]) for k in touched}
+        sec: Dict[str, Any] = {}
         for path, v in changes:
+            head = path[0]
             if len(path) == 1:
-                sec[path[0]] = v
-            else:
-                _set(sec, path, v)
+                sec[head] = v
+                continue
+            if head not in sec:
+                sec[head] = _shallow(self.base[head])
+            node = sec[head]
+            for key in path[1:-1]:  # copy the containers along the path, not the whole section
+                node[key] = _shallow(node[key])
+                node = node[key]
+            node[path[-1]] = v
         return self.scenario.replace(**{k: _build(k, v) for k, v in sec.items()})
 
     @property
@@ -515,19 +545,62 @@ def plan_size(
 # One chunk (what a Dask task runs)
 
 
-def _stopped_row(message: str) -> Dict[str, Any]:
-    row: Dict[str, Any] = {}
-    for name, kind in METRIC_COLUMNS:
-        row[name] = {"f": math.nan, "i": 0, "b": False, "s": None}[kind]
-    row["error"] = message
-    return row
+_DEG = 180.0 / math.pi  # math.degrees' factor
+# metric column -> (the core's name, element of a 3-vector or None, scale)
+_FLOATS: Dict[str, Tuple[str, Optional[int], float]] = {
+    "rms_m": ("position_rms", None, 1.0),
+    "max_m": ("position_max", None, 1.0),
+    "rms_late_m": ("position_rms_late", None, 1.0),
+    "max_late_m": ("position_max_late", None, 1.0),
+    "mean_late_m": ("position_mean_late", None, 1.0),
+    "mean_last_x_m": ("last_window_mean", 0, 1.0),
+    "mean_last_y_m": ("last_window_mean", 1, 1.0),
+    "mean_last_z_m": ("last_window_mean", 2, 1.0),
+    "overshoot_x_pct": ("overshoot_percent", 0, 1.0),
+    "overshoot_y_pct": ("overshoot_percent", 1, 1.0),
+    "overshoot_z_pct": ("overshoot_percent", 2, 1.0),
+    "settle_5cm_s": ("settling_time_band", None, 1.0),
+    "settle_2pct_s": ("settling_time_fraction", None, 1.0),
+    "min_z_m": ("min_altitude", None, 1.0),
+    "max_tilt_deg": ("max_tilt", None, _DEG),
+    "attitude_rms_deg": ("attitude_rms", None, _DEG),
+    "attitude_max_deg": ("attitude_max", None, _DEG),
+    "yaw_rms_deg": ("yaw_rms", None, _DEG),
+    "yaw_max_deg": ("yaw_max", None, _DEG),
+    "angle_max_late_deg": ("angle_max_late", None, _DEG),
+    "effort": ("effort", None, 1.0),
+    "effort_att": ("attitude_effort", None, 1.0),
+    "saturated_fraction": ("saturated_fraction", None, 1.0),
+    "peak_rotor_fraction": ("peak_rotor_fraction", None, 1.0),
+    "max_est_excursion": ("estimate_excursion", None, 1.0),
+}
+_INTS = {"saturated_ticks": "saturated_ticks", "bound_hits": "bound_hits", "ticks": "ticks"}
 
 
-def _metric_row(m: Mapping[str, Any], names: Sequence[str]) -> Dict[str, Any]:
-    sm = study_metrics(m, estimate_names=names)
-    row = {name: (math.nan if kind == "f" and sm[name] is None else sm[name]) for name, kind in METRIC_COLUMNS}
-    row["error"] = None
-    return row
+def _metric_columns(ms: Sequence[Optional[Mapping[str, Any]]], names: Sequence[Sequence[str]]) -> Dict[str, Any]:
+    """The runs' metrics dicts (None: refused) as the frame's columns, vectorised;
+    the same values as ``safb.study.study_metrics`` (non-finite: NaN)."""
+    ok = np.array([m is not None for m in ms], dtype=bool)
+    cols: Dict[str, Any] = {}
+    for col, (key, k, scale) in _FLOATS.items():
+        if k is None:
+            v = np.array([m[key] if m is not None else math.nan for m in ms], dtype=np.float64)
+        else:
+            v = np.array([m[key][k] if m is not None else math.nan for m in ms], dtype=np.float64)
+        if scale != 1.0:
+            v = v * scale
+        v[~np.isfinite(v)] = math.nan
+        cols[col] = v
+    for col, key in _INTS.items():
+        cols[col] = np.array([m[key] if m is not None else 0 for m in ms], dtype=np.int64)
+    est: List[Optional[str]] = []
+    for m, n in zip(ms, names):
+        i = None if m is None else m["estimate_excursion_index"]
+        est.append(n[i] if i is not None and i < len(n) else None)
+    cols["max_est_excursion_estimate"] = est
+    cols["bound_hit"] = cols["bound_hits"] > 0
+    cols["finite"] = np.array([bool(m["finite"]) if m is not None else False for m in ms], dtype=bool)
+    return {name: cols[name] for name, _ in METRIC_COLUMNS}
 
 
 def _run_chunk(
@@ -545,16 +618,17 @@ def _run_chunk(
     axis_values: List[List[Any]] = []
     seeds: List[int] = []
     scenarios: List[Optional[safb.Scenario]] = []
-    rows: List[Optional[Dict[str, Any]]] = [None] * len(runs)
-    for j, i in enumerate(runs):
-        values, changes, run_seed = plan.changes(i)
+    metrics: List[Optional[Mapping[str, Any]]] = [None] * len(runs)
+    est_names: List[Sequence[str]] = [()] * len(runs)
+    errors: List[Optional[str]] = [None] * len(runs)
+    for j, (values, changes, run_seed) in enumerate(plan.changes_many(start, stop)):
         axis_values.append(values)
         seeds.append(run_seed)
         try:
             scenarios.append(plan.build(changes))
         except (ValueError, TypeError) as e:  # a sampled value outside the domain
             scenarios.append(None)
-            rows[j] = _stopped_row(f"refused: {e}")
+            errors[j] = f"refused: {e}"
     # Stack the runs that share law, dt and duration.
     groups: Dict[Tuple[str, float, float], List[int]] = {}
     for j, s in enumerate(scenarios):
@@ -566,29 +640,20 @@ def _run_chunk(
             result = safb.simulate_batch(batch, record=False, threads=threads)
             names = result.estimate_names
             for j, m in zip(members, result.metrics):
-                rows[j] = _metric_row(m, names)
+                metrics[j], est_names[j] = m, names
         except safb.SafbError:
             for j in members:  # one run stopped the batch: run them one by one
                 try:
                     r = safb.simulate_batch([scenarios[j]], record=False, threads=1)
-                    rows[j] = _metric_row(r.metrics[0], r.estimate_names)
+                    metrics[j], est_names[j] = r.metrics[0], r.estimate_names
                 except safb.SafbError as e:
-                    rows[j] = _stopped_row(str(e))
+                    errors[j] = str(e)
     columns: Dict[str, Any] = {"run": np.arange(start, stop, dtype=np.int64)}
     for k, name in enumerate(plan.axis_names):
         columns[name] = [v[k] for v in axis_values]
     columns["seed"] = np.array(seeds, dtype=np.uint64)
-    first = [("error", "s"), *METRIC_COLUMNS]
-    for name, kind in first:
-        vals = [r[name] for r in rows]  # type: ignore[index]
-        if kind == "f":
-            columns[name] = np.array(vals, dtype=np.float64)
-        elif kind == "i":
-            columns[name] = np.array(vals, dtype=np.int64)
-        elif kind == "b":
-            columns[name] = np.array(vals, dtype=bool)
-        else:
-            columns[name] = vals
+    columns["error"] = errors
+    columns.update(_metric_columns(metrics, est_names))
     trajectories: Dict[int, Any] = {}
     for i in keep:
         s = scenarios[i - start] if start <= i < stop else None

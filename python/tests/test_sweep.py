@@ -61,8 +61,15 @@ def test_a_row_is_the_run_of_its_scenario():
         initial_state=safb.State(attitude=[row["initial_state.attitude[0]"], 0.0, 0.0]),
         noise=dict(BASE.noise, angle=row["noise.angle"], seed=int(row["seed"])),
     )
-    m = safb.study.study_metrics(safb.simulate(s).metrics)
+    r = safb.simulate(s)
+    m = safb.study.study_metrics(r.metrics, estimate_names=r.estimate_names)
     assert row.rms_m == m["rms_m"] and row.max_tilt_deg == m["max_tilt_deg"] and row.effort_att == m["effort_att"]
+    for name in METRICS:  # every column is the studies' metric, to the bit (None: NaN / <NA>)
+        got, want = row[name], m[name]
+        if want is None:
+            assert pd.isna(got), name
+        else:
+            assert got == want and type(want)(got) == want, name
     # the noise seed is the run's: another seed gives another run
     other = safb.simulate(s.replace(noise=dict(s.noise, seed=int(row["seed"]) + 1))).metrics
     assert other["position_rms"] != m["rms_m"]

@@ -1,0 +1,129 @@
+"""Benchmark of safb.sweep (a benchmark, not a test). Needs ``pip install "safb[dask]"``.
+
+Prints, in one run on this machine:
+
+* local, metrics only: ``safb.sweep`` of N runs of 10 s (paper's law, a grid over
+  the plant's mass) in M ticks/s, beside a bare ``simulate_batch(record=False)`` of
+  the same N scenarios (built beforehand) in the same run;
+* Dask: the same sweep of 10 000 runs of 10 s on a 2-worker ``LocalCluster``
+  (processes, one thread each) on this machine, against local: the ratio of
+  throughputs (cluster start-up not counted);
+* memory: peak RSS of a child process writing a sweep to parquet
+  (``sweep_to_file``, O(chunk)) for R runs, and of one returning the DataFrame.
+
+    python benches/python/sweep_bench.py                 # 10 000 runs, RSS of 10^5 runs of 10 s
+    python benches/python/sweep_bench.py --quick         # 2 000 runs, RSS of 10^4
+    python benches/python/sweep_bench.py --rss-runs 1000000 --rss-duration 0.05
+
+Targets: local >= 12 M ticks/s on 2 cores; Dask within 15 % of local; a 10^6-run
+sweep to a file holds no trajectories (its RSS does not grow with the runs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+import safb
+
+CODE_RSS = """
+import resource, sys, time, numpy as np, safb
+from safb.sweep import sweep_to_file
+runs, duration, mode, out = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3], sys.argv[4]
+base = safb.Scenario(controller="paper", duration=duration)
+grid = {"plant.mass": list(np.linspace(0.55, 0.75, runs))}
+t = time.perf_counter()
+if mode == "file":
+    sweep_to_file(base, out, grid=grid, chunk=1000, progress=False)
+else:
+    df = safb.sweep(base, grid=grid, chunk=1000, progress=False)
+wall = time.perf_counter() - t
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, wall)
+"""
+
+
+def mass_grid(n: int) -> dict:
+    return {"plant.mass": list(np.linspace(0.55, 0.75, n))}
+
+
+def bare(base: safb.Scenario, n: int, chunk: int) -> float:
+    """simulate_batch(record=False) of the same n scenarios (built beforehand), in chunks: ticks/s."""
+    scenarios = [base.replace(plant=dict(base.plant, mass=float(m))) for m in mass_grid(n)["plant.mass"]]
+    t = time.perf_counter()
+    for i in range(0, n, chunk):
+        safb.simulate_batch(scenarios[i : i + chunk], record=False)
+    return n * (base.steps + 1) / (time.perf_counter() - t)
+
+
+def swept(base: safb.Scenario, n: int, chunk: int, executor=None) -> float:
+    t = time.perf_counter()
+    df = safb.sweep(base, grid=mass_grid(n), chunk=chunk, executor=executor, progress=False)
+    wall = time.perf_counter() - t
+    assert len(df) == n and df.finite.all()
+    return n * (base.steps + 1) / wall
+
+
+def rss(runs: int, duration: float, mode: str) -> tuple:
+    out = f"/tmp/safb-sweep-bench-{os.getpid()}.parquet"
+    proc = subprocess.run([sys.executable, "-c", CODE_RSS, str(runs), str(duration), mode, out], capture_output=True,
+                          text=True, check=True)
+    if os.path.exists(out):
+        os.unlink(out)
+    kb, wall = proc.stdout.split()
+    return int(kb) / 1024, float(wall)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--runs", type=int, help="runs of the throughput comparisons (default 10 000; 2 000 with --quick)")
+    ap.add_argument("--chunk", type=int, default=1000)
+    ap.add_argument("--rss-runs", type=int, help="runs of the memory measurement (default 10^5; 10^4 with --quick)")
+    ap.add_argument("--rss-duration", type=float, default=10.0)
+    ap.add_argument("--no-dask", action="store_true")
+    a = ap.parse_args()
+    n = a.runs or (2000 if a.quick else 10_000)
+    rss_runs = a.rss_runs or (10_000 if a.quick else 100_000)
+    base = safb.Scenario(controller="paper", duration=10.0)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    print(f"safb {safb.__version__}, {cores} cores, load {os.getloadavg()[0]:.2f}; {n} runs of 10 s (paper law), chunk {a.chunk}")
+
+    swept(base, min(n, 200), a.chunk)  # warm up
+    b = bare(base, n, a.chunk)
+    s = swept(base, n, a.chunk)
+    print(f"local   bare simulate_batch(record=False): {b / 1e6:6.2f} M ticks/s")
+    print(f"local   safb.sweep (metrics only):         {s / 1e6:6.2f} M ticks/s  ({100 * s / b:.1f} % of bare; target >= 12)")
+
+    if not a.no_dask:
+        from dask.distributed import Client, LocalCluster
+
+        t = time.perf_counter()
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+            with Client(cluster) as client:
+                start = time.perf_counter() - t
+                swept(base, min(n, 200), a.chunk, client)  # warm up the workers
+                d = swept(base, n, a.chunk, client)
+                s2 = swept(base, n, a.chunk)  # local again, just after, for a fair ratio
+        ratio = d / ((s + s2) / 2)
+        print(f"dask    2-worker LocalCluster (processes): {d / 1e6:6.2f} M ticks/s  (cluster start {start:.1f} s, not counted)")
+        print(f"local   again:                             {s2 / 1e6:6.2f} M ticks/s")
+        print(f"dask / local: {ratio:.3f} (target >= 0.85)")
+
+    for mode in ("file", "frame"):
+        mb, wall = rss(rss_runs, a.rss_duration, mode)
+        ticks = rss_runs * (round(a.rss_duration / 1e-3) + 1)
+        what = "sweep_to_file (parquet)" if mode == "file" else "safb.sweep -> DataFrame"
+        print(f"memory  {what:24s} {rss_runs} runs of {a.rss_duration:g} s: peak RSS {mb:7.1f} MB, "
+              f"{wall:.1f} s ({ticks / wall / 1e6:.2f} M ticks/s)")
+    base_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"(this process, with the cluster and {n}-run frames: peak RSS {base_mb:.0f} MB)")
+
+
+if __name__ == "__main__":
+    main()
