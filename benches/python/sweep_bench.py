@@ -97,6 +97,7 @@ def main() -> None:
                     help="memory measurements, MODE file (sweep_to_file, parquet) or frame (safb.sweep); default "
                     "100000:10:file 1000000:0.05:file 1000000:0.05:frame (--quick: 10000:10:file 10000:10:frame)")
     ap.add_argument("--no-dask", action="store_true")
+    ap.add_argument("--repeat", type=int, default=3, help="rounds of (bare, local, Dask); the best of each is compared")
     a = ap.parse_args()
     n = a.runs or (2000 if a.quick else 10_000)
     specs = a.rss if a.rss is not None else (
@@ -105,26 +106,38 @@ def main() -> None:
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     print(f"safb {safb.__version__}, {cores} cores, load {os.getloadavg()[0]:.2f}; {n} runs of 10 s (paper law; Monte Carlo over the mass and the initial roll), chunk {a.chunk}")
 
+    # The machine may be shared: the measurements alternate (bare, local, Dask) for
+    # --repeat rounds, every figure is printed, the best of each is compared.
     swept(base, min(n, 200), a.chunk)  # warm up
-    b = bare(base, n, a.chunk)
-    s = swept(base, n, a.chunk)
-    print(f"local   bare simulate_batch(record=False): {b / 1e6:6.2f} M ticks/s")
-    print(f"local   safb.sweep (metrics only):         {s / 1e6:6.2f} M ticks/s  ({100 * s / b:.1f} % of bare; target >= 12)")
-
+    cluster = client = None
     if not a.no_dask:
         from dask.distributed import Client, LocalCluster
 
         t = time.perf_counter()
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-            with Client(cluster) as client:
-                start = time.perf_counter() - t
-                swept(base, min(n, 200), a.chunk, client)  # warm up the workers
-                d = swept(base, n, a.chunk, client)
-                s2 = swept(base, n, a.chunk)  # local again, just after, for a fair ratio
-        ratio = d / ((s + s2) / 2)
-        print(f"dask    2-worker LocalCluster (processes): {d / 1e6:6.2f} M ticks/s  (cluster start {start:.1f} s, not counted)")
-        print(f"local   again:                             {s2 / 1e6:6.2f} M ticks/s")
-        print(f"dask / local: {ratio:.3f} (target >= 0.85)")
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+        print(f"dask    2-worker LocalCluster (processes, 1 thread each) started in {time.perf_counter() - t:.1f} s (not counted)")
+        swept(base, min(n, 200), a.chunk, client)  # warm up the workers
+    best = {"bare": 0.0, "local": 0.0, "dask": 0.0}
+    try:
+        for r in range(a.repeat):
+            got = {"bare": bare(base, n, a.chunk), "local": swept(base, n, a.chunk)}
+            if client is not None:
+                got["dask"] = swept(base, n, a.chunk, client)
+            for k, v in got.items():
+                best[k] = max(best[k], v)
+            print(f"round {r + 1}: " + ", ".join(f"{k} {v / 1e6:.2f}" for k, v in got.items()) + " M ticks/s "
+                  f"(load {os.getloadavg()[0]:.2f})", flush=True)
+    finally:
+        if client is not None:
+            client.close()
+            cluster.close()
+    b, s, d = best["bare"], best["local"], best["dask"]
+    print(f"local   bare simulate_batch(record=False): {b / 1e6:6.2f} M ticks/s (best of {a.repeat})")
+    print(f"local   safb.sweep (metrics only):         {s / 1e6:6.2f} M ticks/s  ({100 * s / b:.1f} % of bare; target >= 12)")
+    if client is not None:
+        print(f"dask    safb.sweep on the LocalCluster:    {d / 1e6:6.2f} M ticks/s")
+        print(f"dask / local: {d / s:.3f} (target >= 0.85)")
 
     mb0, _ = rss(0, 1.0, "import")
     print(f"memory  after the imports (safb, numpy, pandas, pyarrow): peak RSS {mb0:7.1f} MB")

@@ -321,3 +321,20 @@ def test_without_the_extra_a_clear_import_error(tmp_path):
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert 'pip install "safb[dask]"' in proc.stdout and "pandas" in proc.stdout
+
+
+def test_the_lines_for_safb_cli(tmp_path):
+    """What cli.py registers as `safb sweep`: a subparser with add_arguments, run_args."""
+    import argparse
+
+    from safb.sweep import add_arguments, run_args
+
+    parser = argparse.ArgumentParser(prog="safb")
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_arguments(sub.add_parser("sweep"))
+    cfg = tmp_path / "sweep.toml"
+    cfg.write_text(SWEEP_TOML)
+    out = tmp_path / "runs.csv"
+    args = parser.parse_args(["sweep", str(cfg), "--out", str(out), "--no-progress", "--chunk", "5"])
+    assert args.command == "sweep" and run_args(args) == 0
+    assert len(pd.read_csv(out)) == 18
