@@ -416,8 +416,8 @@ class _Plan:
     ) -> None:
         if not isinstance(scenario, safb.Scenario):
             raise TypeError(f"scenario must be a safb.Scenario, got {type(scenario).__name__}")
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+            raise ValueError(f"seed must be an integer in 0..2**64-1, got {seed!r}")
         if isinstance(seeds, bool) or not isinstance(seeds, (int, np.integer)) or seeds < 1:
             raise ValueError(f"seeds must be a positive integer (repetitions of each point), got {seeds!r}")
         grid = dict(grid or {})
@@ -829,12 +829,13 @@ def sweep(
     ``dask.distributed.Client`` runs each chunk as a task (``threads`` per task, default
     the worker's). ``progress``: a tqdm bar on stderr (default: when stderr is a terminal)."""
     plan, keep = _setup(scenario, grid, samples, n_samples, seeds, seed, chunk, keep_trajectories)
-    cols_list: List[Dict[str, Any]] = []
+    pd = _need("pandas")
+    frames: List[Any] = []  # each chunk as a frame at once: numpy columns, not Python lists
     trajectories: Dict[int, Any] = {}
     for cols, traj in _stream(plan, executor=executor, chunk=int(chunk), keep=keep, threads=threads, progress=progress):
-        cols_list.append(cols)
+        frames.append(_frame(plan, [cols]))
         trajectories.update(traj)
-    frame = _frame(plan, cols_list)
+    frame = pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0] if frames else _frame(plan, [])
     if keep_trajectories is not None:
         return frame, trajectories
     return frame
