@@ -453,7 +453,7 @@ class _Plan:
             _check_path(name, path, self.base)
             self.sample_paths.append(path)
             self.sample_dists.append(_dist(name, samples[name]))
-        self.n_samples = int(n_samples) if samples or n_samples is not None else 1
+        self.n_samples = 1 if n_samples is None else int(n_samples)
         self.seeds = int(seeds)
         self.seed = int(seed)
         self.seed_axis = ("noise", "seed") in self.grid_paths or ("noise", "seed") in self.sample_paths
@@ -635,19 +635,19 @@ def _run_chunk(
         if s is not None:
             groups.setdefault((s.controller, s.dt, s.duration), []).append(j)
     for members in groups.values():
-        batch = [scenarios[j] for j in members]
+        batch = [s for s in (scenarios[j] for j in members) if s is not None]
         try:
             result = safb.simulate_batch(batch, record=False, threads=threads)
             names = result.estimate_names
             for j, m in zip(members, result.metrics):
                 metrics[j], est_names[j] = m, names
         except safb.SafbError:
-            for j in members:  # one run stopped the batch: run them one by one
+            for j, one in zip(members, batch):  # one run stopped the batch: run them one by one
                 try:
-                    r = safb.simulate_batch([scenarios[j]], record=False, threads=1)
+                    r = safb.simulate_batch([one], record=False, threads=1)
                     metrics[j], est_names[j] = r.metrics[0], r.estimate_names
                 except safb.SafbError as e:
-                    errors[j] = str(e)
+                    errors[j] = re.sub(r"^run 0: ", "", str(e))  # the batch of one's index, not the sweep's
     columns: Dict[str, Any] = {"run": np.arange(start, stop, dtype=np.int64)}
     for k, name in enumerate(plan.axis_names):
         columns[name] = [v[k] for v in axis_values]
@@ -730,9 +730,9 @@ def _stream(
                         start, cols, traj = f.result()
                         bar.update(len(cols["run"]))
                         pending[start] = (cols, traj)
-                        span = next(todo, None)
-                        if span is not None:
-                            flight.add(pool.submit(_run_chunk, plan, span[0], span[1], keep_of[span], threads))
+                        nxt = next(todo, None)
+                        if nxt is not None:
+                            flight.add(pool.submit(_run_chunk, plan, nxt[0], nxt[1], keep_of[nxt], threads))
                     yield from ready()
             finally:
                 pool.shutdown(wait=False, cancel_futures=True)
@@ -756,9 +756,9 @@ def _stream(
                     f.release()
                     bar.update(len(cols["run"]))
                     pending[start] = (cols, traj)
-                    span = next(todo, None)
-                    if span is not None:
-                        ac.add(client.submit(_run_chunk, plan_f, span[0], span[1], keep_of[span], task_threads, pure=False))
+                    nxt = next(todo, None)
+                    if nxt is not None:
+                        ac.add(client.submit(_run_chunk, plan_f, nxt[0], nxt[1], keep_of[nxt], task_threads, pure=False))
                     yield from ready()
             except BaseException:
                 outstanding = [f for f in ac.futures] if hasattr(ac, "futures") else []
@@ -881,8 +881,8 @@ def sweep_to_file(
         raise ValueError(f"--out {out}: the directory {out.parent} does not exist")
     tmp = out.with_name(f".{out.name}.tmp{os.getpid()}")
     rows = 0
-    writer = None
-    schema = None
+    writer: Any = None
+    schema: Any = None
     try:
         with open(tmp, "wb") as fh:
             for cols, _ in _stream(plan, executor=executor, chunk=int(chunk), keep=(), threads=threads, progress=progress):

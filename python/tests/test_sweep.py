@@ -154,6 +154,16 @@ def test_a_sampled_value_outside_the_domain_is_a_row_with_its_error():
     assert not df.finite[bad].any() and df.rms_m[bad].isna().all() and df.rms_m[~bad].notna().all()
 
 
+def test_a_run_the_core_stops_does_not_stop_its_chunk():
+    s = safb.Scenario(controller="paper", duration=0.5)
+    df = safb.sweep(s, grid={"initial_state.attitude[0]": [0.1, 3.0, 0.2]}, chunk=3, progress=False)
+    assert list(df.finite) == [True, False, True]
+    assert df.error[0] is pd.NA and df.error[2] is pd.NA and "stopped" in df.error[1] and not df.error[1].startswith("run")
+    assert df.rms_m[[0, 2]].notna().all() and math.isnan(df.rms_m[1])
+    alone = safb.sweep(s, grid={"initial_state.attitude[0]": [0.2]}, progress=False)
+    assert alone.rms_m[0] == df.rms_m[2]
+
+
 def test_trajectories_only_when_asked():
     df, traj = small(keep_trajectories=[2, 9])
     assert sorted(traj) == [2, 9]
