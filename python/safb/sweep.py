@@ -57,7 +57,8 @@ Runs
 ``grid`` maps axes to lists of values; its runs are the product of the axes, in the
 given order, the last axis fastest. ``samples`` maps axes to distributions, drawn
 ``n_samples`` times per grid point: ``{"dist": "uniform", "low": a, "high": b}`` or
-``{"dist": "normal", "mean": m, "std": s}`` (optionally clipped to ``low``/``high``).
+``{"dist": "normal", "mean": m, "std": s}`` (optionally clipped to ``low``/``high``),
+or in short ``("uniform", a, b)``, ``("normal", m, s)``.
 Each (grid point, sample) is flown ``seeds`` times. Run ``i`` (0-based, grid outer,
 then sample, then repetition) gets its own random 64-bit words, a counter-based hash
 of (sweep seed, i, k) alone (SplitMix64's mixer: ``w(i, k) = mix(mix(key + (i+1)γ) +
