@@ -320,6 +320,14 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", type=Path, default=Path("study"), metavar="DIR", help="output directory (default: study)")
     st.add_argument("--quick", action="store_true", help="S5 60 s instead of 600, 100 Monte Carlo runs instead of 1000")
     st.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    from safb.sweep import add_arguments as sweep_arguments
+
+    sweep_arguments(
+        sub.add_parser(
+            "sweep",
+            help="run a parameter sweep / Monte Carlo (SWEEP.toml), locally or on Dask; write .parquet or .csv",
+        )
+    )
     return parser
 
 
@@ -345,6 +353,10 @@ def _run(args: argparse.Namespace) -> int:
     try:
         if args.command == "reproduce":
             return reproduce(args.out)
+        if args.command == "sweep":
+            from safb.sweep import run_args
+
+            return run_args(args)
         if args.command == "study":
             from safb import study
 
