@@ -21,6 +21,10 @@
     writes ``DIR/STUDY.md``, ``DIR/study.json``, ``DIR/S1.csv`` … and one
     PNG per scenario. ``--quick``: S5 lasts 60 s and S6 has 100 runs.
 
+``safb sweep SWEEP.toml --out FILE [--scheduler ADDRESS]``
+    A parameter grid and Monte Carlo (``safb.sweep``), locally or on a Dask
+    cluster, one row of inputs and scores per run, to ``.parquet`` or ``.csv``.
+
 Every file is written under a temporary name in its directory and renamed
 into place when complete (``safb._files``), summaries last: an interrupted
 run (Ctrl-C, SIGTERM) leaves no cut-short file under a final name.
