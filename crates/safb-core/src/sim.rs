@@ -1,6 +1,6 @@
 //! The discrete closed loop of MODEL.md §4.1 and its run driver.
 
-use nalgebra::Vector3;
+use nalgebra::{Vector3, Vector4};
 
 use crate::control::{AdaptiveBackstepping, Controller, Saturation};
 use crate::disturbance::{Disturbance, DisturbanceProcess};
@@ -156,33 +156,73 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     /// is refused as [`Error::NonFiniteState`]).
     #[inline]
     pub fn tick(&mut self) -> Result<Tick<T, C::Estimates>, Error> {
+        self.tick_with(|u| u)
+    }
+
+    /// [`tick`](Self::tick) with the law's command U_k replaced by
+    /// `shape(U_k)` before step (3): what a residual policy adds to the law
+    /// goes through the same rotor map and clip, and the law adapts on what
+    /// the rotors really deliver. `tick()` is `tick_with(|u| u)`.
+    #[inline]
+    pub fn tick_with(&mut self, shape: impl FnOnce(Input<T>) -> Input<T>) -> Result<Tick<T, C::Estimates>, Error> {
         let t = self.time();
         // sin/cos of x_k serve the first RK4 stage.
         let trig = Trig::of(&self.state.attitude);
-        let env = &mut self.environment;
-        let cmd = match env.noise.as_mut() {
+        let cmd = match self.environment.noise.as_mut() {
             None => {
                 let cos_tilt = trig.cos_phi * trig.cos_theta;
                 self.controller.command_with_cos_tilt(t, &self.state, self.omega_r, cos_tilt)?
             }
             Some(noise) => self.controller.command(t, &noise.measure(&self.state), self.omega_r)?,
         };
-        let commanded = self.plant.rotor_speeds_squared(&C::input(&cmd));
-        let (clipped, saturated) = self.plant.clip_speeds_squared(&commanded);
-        let saturation = if saturated { Saturation::of_rotors(&commanded, &clipped) } else { Saturation::NONE };
-        let delivered = match env.motors.as_mut() {
+        let commanded = self.plant.rotor_speeds_squared(&shape(C::input(&cmd)));
+        let (_, input, omega_r, saturated, saturation) = self.deliver(&commanded);
+        let row = self.row(t, input, saturated); // before the adaptation: φ̂_k
+        self.controller.adapt(&cmd, &input, &saturation)?;
+        self.advance(t, &trig, &input, omega_r)?;
+        Ok(row)
+    }
+
+    /// One tick with the controller bypassed: `input` (U1…U4) goes through
+    /// steps (3) and (5) of [`tick`](Self::tick) — rotor map, clip, motor
+    /// lag, the disturbance and RK4 — and the law neither commands nor
+    /// adapts (its estimates and filters stay as they are). Returns what
+    /// the rotors delivered. On error the plant has not moved.
+    #[inline]
+    pub fn tick_open(&mut self, input: &Input<T>) -> Result<crate::Actuation<T>, Error> {
+        let t = self.time();
+        let trig = Trig::of(&self.state.attitude);
+        let commanded = self.plant.rotor_speeds_squared(input);
+        let (speeds_squared, delivered, omega_r, saturated, _) = self.deliver(&commanded);
+        self.advance(t, &trig, &delivered, omega_r)?;
+        Ok(crate::Actuation { speeds_squared, input: delivered, omega_r, saturated })
+    }
+
+    /// Step (3): clip the commanded squared speeds, pass them through the
+    /// motors, and give the delivered squared speeds, Ū, the new Ωr and
+    /// the saturation flags.
+    #[inline(always)]
+    fn deliver(&mut self, commanded: &Vector4<T>) -> (Vector4<T>, Input<T>, T, bool, Saturation) {
+        let (clipped, saturated) = self.plant.clip_speeds_squared(commanded);
+        let saturation = if saturated { Saturation::of_rotors(commanded, &clipped) } else { Saturation::NONE };
+        let delivered = match self.environment.motors.as_mut() {
             None => clipped,
             Some(motors) => motors.apply(&clipped),
         };
         let (input, omega_r) = self.plant.rotor_output(&delivered);
-        let row = self.row(t, input, saturated); // before the adaptation: φ̂_k
-        self.controller.adapt(&cmd, &input, &saturation)?;
+        (delivered, input, omega_r, saturated, saturation)
+    }
+
+    /// Step (5): RK4 over dt with Ū and Ωr held (and the disturbance of
+    /// t), refusing a non-finite result; then k advances.
+    #[inline(always)]
+    fn advance(&mut self, t: T, trig: &Trig<T>, input: &Input<T>, omega_r: T) -> Result<(), Error> {
         let dt = self.controller.dt();
         let next = match self.environment.disturbance.as_mut() {
-            None => self.plant.step_with(&self.state, &trig, &input, omega_r, dt),
+            None => self.plant.step_with(&self.state, trig, input, omega_r, dt),
             Some(disturbance) => {
                 let w = disturbance.next(t);
-                self.plant.step_wrench_with(&self.state, &trig, &input, omega_r, &w.force, &w.torque, dt)
+                self.plant.step_wrench_with(&self.state, trig, input, omega_r, &w.force, &w.torque, dt)
             }
         };
         if !next.is_finite() {
@@ -191,7 +231,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         self.state = next;
         self.omega_r = omega_r;
         self.k += 1;
-        Ok(row)
+        Ok(())
     }
 
     /// The row of tick k: x_k, Ωr_k, the current estimates and what the rotors deliver.

@@ -15,11 +15,13 @@
 //! | [`scenario`] | `Scenario` (files through the core), `PaperFigure`, `paper_figures` |
 //! | [`sim`] | `simulate`, `simulate_batch`, `SimulationResult`, `BatchResult` |
 //! | [`metrics`] | a run's scores (`MetricsSummary`) as a dict and back |
+//! | [`gym`] | `VecQuadrotor`, the engine of `safb.gym` (Gymnasium environments) |
 //! | [`study`] | MODEL.md §8's studies: `study_scenario`, `study_monte_carlo`, `study_success`, `wilson_lower` |
 
 pub mod controller;
 pub mod convert;
 pub mod errors;
+pub mod gym;
 pub mod metrics;
 pub mod plant;
 pub mod scenario;
@@ -35,6 +37,8 @@ mod _safb {
 
     #[pymodule_export]
     use crate::controller::{PyAdaptiveBackstepping, PyCommand};
+    #[pymodule_export]
+    use crate::gym::PyVecQuadrotor;
     #[pymodule_export]
     use crate::plant::{PyActuation, PyQuadrotor};
     #[pymodule_export]
