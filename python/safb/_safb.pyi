@@ -683,3 +683,62 @@ class Tracking:
     def __deepcopy__(self, memo: Any) -> Tracking: ...
     def __reduce__(self) -> tuple[Any, ...]:
         """Refused: raises TypeError (copy.deepcopy works)."""
+
+# ---------------------------------------------------------------------------------------------
+# Gymnasium engine (safb.gym)
+
+_F32 = npt.NDArray[np.float32]
+
+@final
+class VecQuadrotor:
+    """N scenario closed loops stepped together for one (N, 4) action array, GIL released;
+    the engine of ``safb.gym`` (see its docs for spaces, reward and termination)."""
+
+    def __new__(
+        cls,
+        scenarios: Scenario | Sequence[Scenario],
+        num_envs: int | None = None,
+        *,
+        action: str = "thrust",
+        residual: bool = False,
+        residual_scale: float = 0.25,
+        observe_error: bool = True,
+        frame_skip: int = 1,
+        alive_bonus: float = 1.0,
+        position_weight: float = 1.0,
+        velocity_weight: float = 0.1,
+        effort_weight: float = 0.01,
+        crash_penalty: float = 100.0,
+        bounds: tuple[float, float, float] = (5.0, 5.0, 5.0),
+        randomize: Mapping[str, float] | None = None,
+        parallel_threshold: int = 64,
+    ) -> VecQuadrotor: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def obs_dim(self) -> int:
+        """12, or 18 with the tracking error."""
+    @property
+    def step_dt(self) -> float:
+        """frame_skip · dt [s]."""
+    @property
+    def max_episode_steps(self) -> int: ...
+    def reset(self, seeds: Sequence[int]) -> _F32:
+        """Starts every episode, vehicle i from seeds[i]; (N, obs_dim) float32."""
+    def reset_one(self, seed: int) -> _F32:
+        """Starts vehicle 0's episode; its observation."""
+    def step_one(self, action: Any) -> tuple[_F32, float, bool, bool]:
+        """One step of vehicle 0, no auto-reset: (obs, reward, terminated, truncated)."""
+    def step(
+        self, actions: Any
+    ) -> tuple[_F32, _F64, npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+        """One step of all N with NEXT_STEP auto-reset; the same four buffers every call."""
+    def states(self) -> _F64:
+        """True states (N, 12), paper order."""
+    def times(self) -> _F64: ...
+    def targets(self) -> _F64:
+        """Unshaped reference positions (N, 3) [m]."""
+    def statuses(self) -> list[str]:
+        """"running", "tilt", "ground", "out_of_bounds" or "refused" per vehicle."""
+    def plant_params(self, index: int) -> Params:
+        """The episode's true plant parameters of vehicle `index`."""

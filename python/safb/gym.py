@@ -94,10 +94,8 @@ try:
     from gymnasium import spaces
     from gymnasium.vector import AutoresetMode, VectorEnv
     from gymnasium.vector.utils import batch_space
-except ImportError as e:  # pragma: no cover - exercised only without the extra
-    raise ImportError(
-        "safb.gym needs gymnasium: install the extra with pip install 'safb[gym]'"
-    ) from e
+except ImportError:  # pragma: no cover - exercised only without the extra
+    raise ImportError("safb.gym needs gymnasium: install the extra with pip install 'safb[gym]'") from None
 
 from safb._safb import Scenario, VecQuadrotor
 
