@@ -17,7 +17,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 use safb_core::{
-    AnyController, AnyReference, ClosedLoop, Input, MeasurementNoise, Reference, Scenario, MIN_COS_TILT,
+    AnyController, AnyReference, ClosedLoop, Input, MeasurementNoise, Reference, ReferencePoint, Scenario, MIN_COS_TILT,
 };
 
 use crate::convert::Int;
@@ -87,8 +87,7 @@ impl Randomize {
         let mut r = Randomize::default();
         let Some(d) = d else { return Ok(r) };
         for (k, v) in d.iter() {
-            let key: String =
-                k.extract().map_err(|_| type_error("randomize: keys must be strings".to_string()))?;
+            let key: String = k.extract().map_err(|_| type_error("randomize: keys must be strings".to_string()))?;
             let value: f64 = v
                 .extract()
                 .map_err(|_| type_error(format!("randomize[{key:?}] must be a float, got {}", v.get_type())))?;
@@ -214,7 +213,7 @@ fn with_rotor_limit(mut s: Scenario<f64>) -> Scenario<f64> {
 impl Vehicle {
     fn new(base: Scenario<f64>, cfg: &Config) -> PyResult<Self> {
         let base = with_rotor_limit(base);
-        if !(base.initial_state.position.z > 0.0) {
+        if base.initial_state.position.z.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return Err(value_error(format!(
                 "scenario initial_state z is {}: it must be above the ground (z > 0), which ends an episode",
                 base.initial_state.position.z
@@ -239,9 +238,11 @@ impl Vehicle {
             s.plant.rotor_inertia = Some(rng.scale(plant.rotor_inertia, r.rotor_inertia));
             s.plant.thrust_factor = Some(rng.scale(plant.thrust_factor, r.thrust_factor));
             s.plant.drag_factor = Some(rng.scale(plant.drag_factor, r.drag_factor));
-            for i in 0..3 {
-                s.disturbance.force[i] = rng.shift(s.disturbance.force[i], r.force);
-                s.disturbance.torque[i] = rng.shift(s.disturbance.torque[i], r.torque);
+            for f in s.disturbance.force.iter_mut() {
+                *f = rng.shift(*f, r.force);
+            }
+            for m in s.disturbance.torque.iter_mut() {
+                *m = rng.shift(*m, r.torque);
             }
             if let Some(g) = s.disturbance.gust.as_mut() {
                 g.seed = rng.next_u64();
@@ -254,10 +255,11 @@ impl Vehicle {
             n.velocity *= k;
             n.seed = rng.next_u64();
             let x = &mut s.initial_state;
-            for i in 0..3 {
-                x.attitude[i] = rng.shift(x.attitude[i], r.attitude);
-                x.position[i] = rng.shift(x.position[i], r.position);
-                x.velocity[i] = rng.shift(x.velocity[i], r.velocity);
+            for (q, h) in [(&mut x.attitude, r.attitude), (&mut x.position, r.position), (&mut x.velocity, r.velocity)]
+            {
+                for c in q.iter_mut() {
+                    *c = rng.shift(*c, h);
+                }
             }
         }
         let sim = s.simulation().py()?;
@@ -273,7 +275,8 @@ impl Vehicle {
         let p = *sim.plant().params();
         let omega_max = p.max_rotor_speed.ok_or_else(|| value_error("the plant has no rotor limit"))?;
         let w2 = omega_max * omega_max;
-        let half_range = [2.0 * p.thrust_factor * w2, p.thrust_factor * w2, p.thrust_factor * w2, 2.0 * p.drag_factor * w2];
+        let half_range =
+            [2.0 * p.thrust_factor * w2, p.thrust_factor * w2, p.thrust_factor * w2, 2.0 * p.drag_factor * w2];
         let ticks = s.steps().py()?;
         Ok(Self {
             base,
@@ -306,6 +309,12 @@ impl Vehicle {
     /// the observation noise), then p − p_d and v − v_d against the
     /// unshaped reference at t.
     fn observe(&mut self, cfg: &Config, obs: &mut [f32]) {
+        let target = self.reference.target(self.sim.time());
+        self.observe_against(cfg, obs, &target);
+    }
+
+    /// [`observe`](Self::observe) with p_d(t), v_d(t) already evaluated.
+    fn observe_against(&mut self, cfg: &Config, obs: &mut [f32], target: &ReferencePoint<f64>) {
         let x = *self.sim.state();
         let measured = match self.observation_noise.as_mut() {
             Some(n) => n.measure(&x),
@@ -315,7 +324,6 @@ impl Vehicle {
             *o = v as f32;
         }
         if cfg.observe_error {
-            let target = self.reference.target(self.sim.time());
             let ep = measured.position - target.position;
             let ev = measured.velocity - target.velocity;
             for (o, v) in obs.iter_mut().skip(12).zip([ep.x, ep.y, ep.z, ev.x, ev.y, ev.z]) {
@@ -328,7 +336,9 @@ impl Vehicle {
     fn input_of(&self, a: &[f64; 4], cfg: &Config) -> Input<f64> {
         let h = &self.half_range;
         match (cfg.action, cfg.residual) {
-            (ActionMode::Thrust, false) => Input::from_array([h[0] * (1.0 + a[0]), h[1] * a[1], h[2] * a[2], h[3] * a[3]]),
+            (ActionMode::Thrust, false) => {
+                Input::from_array([h[0] * (1.0 + a[0]), h[1] * a[1], h[2] * a[2], h[3] * a[3]])
+            }
             (ActionMode::Thrust, true) => {
                 let k = cfg.residual_scale;
                 Input::from_array([k * h[0] * a[0], k * h[1] * a[1], k * h[2] * a[2], k * h[3] * a[3]])
@@ -381,7 +391,7 @@ impl Vehicle {
         if !reward.is_finite() {
             reward = -w.crash;
         }
-        self.observe(cfg, obs);
+        self.observe_against(cfg, obs, &target);
         (reward, terminated, truncated)
     }
 
@@ -391,7 +401,8 @@ impl Vehicle {
         let x = self.sim.state();
         let (phi, theta) = (x.attitude.x, x.attitude.y);
         let p = &x.position;
-        if !(phi.cos() * theta.cos() >= MIN_COS_TILT) {
+        // Below the floor, or NaN.
+        if (phi.cos() * theta.cos()).partial_cmp(&MIN_COS_TILT).is_none_or(|o| o == std::cmp::Ordering::Less) {
             Status::Tilt
         } else if p.z <= 0.0 {
             Status::Ground
@@ -404,7 +415,20 @@ impl Vehicle {
 }
 
 fn add(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
+    let mut out = a;
+    for (o, v) in out.iter_mut().zip(b) {
+        *o += v;
+    }
+    out
+}
+
+/// The first four values of `values` (zeros past its end).
+fn row4(values: impl Iterator<Item = f64>) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    for (o, v) in out.iter_mut().zip(values) {
+        *o = v;
+    }
+    out
 }
 
 /// N vehicles, each a scenario's closed loop, stepped together for one
@@ -432,25 +456,25 @@ fn action_rows(obj: &Bound<'_, PyAny>, n: usize, out: &mut Vec<[f64; 4]>) -> PyR
         if v.shape() != [n, 4] {
             return Err(bad_shape(v.shape()));
         }
-        out.extend(v.rows().into_iter().map(|r| [r[0] as f64, r[1] as f64, r[2] as f64, r[3] as f64]));
+        out.extend(v.rows().into_iter().map(|r| row4(r.iter().map(|&x| x as f64))));
     } else if let Ok(a) = obj.extract::<PyReadonlyArray2<'_, f64>>() {
         let v = a.as_array();
         if v.shape() != [n, 4] {
             return Err(bad_shape(v.shape()));
         }
-        out.extend(v.rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]));
+        out.extend(v.rows().into_iter().map(|r| row4(r.iter().copied())));
     } else if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f32>>() {
         let v = a.as_array();
         if n != 1 || v.len() != 4 {
             return Err(bad_shape(v.shape()));
         }
-        out.push([v[0] as f64, v[1] as f64, v[2] as f64, v[3] as f64]);
+        out.push(row4(v.iter().map(|&x| x as f64)));
     } else if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
         let v = a.as_array();
         if n != 1 || v.len() != 4 {
             return Err(bad_shape(v.shape()));
         }
-        out.push([v[0], v[1], v[2], v[3]]);
+        out.push(row4(v.iter().copied()));
     } else if let Ok(rows) = obj.extract::<Vec<[f64; 4]>>() {
         if rows.len() != n {
             return Err(bad_shape(&[rows.len(), 4]));
@@ -572,10 +596,13 @@ impl PyVecQuadrotor {
             Some(k) => k.count("num_envs", "")?,
         };
         if base.is_empty() || (base.len() != 1 && base.len() != n) {
-            return Err(value_error(format!("num_envs is {n} but {} scenarios were given: give one or num_envs", base.len())));
+            return Err(value_error(format!(
+                "num_envs is {n} but {} scenarios were given: give one or num_envs",
+                base.len()
+            )));
         }
         let vehicles = (0..n)
-            .map(|i| Vehicle::new(base.get(i).unwrap_or(&base[0]).clone(), &cfg))
+            .map(|i| Vehicle::new(base.get(i).or(base.first()).cloned().unwrap_or_default(), &cfg))
             .collect::<PyResult<Vec<_>>>()?;
         let d = cfg.obs_dim();
         Ok(Self {
@@ -650,11 +677,12 @@ impl PyVecQuadrotor {
         action: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool)> {
         let a: [f64; 4] = if let Ok(a) = action.extract::<PyReadonlyArray1<'_, f32>>() {
-            let s = a.as_slice().ok().filter(|s| s.len() == 4).ok_or_else(|| value_error("action must have shape (4,)"))?;
-            [s[0] as f64, s[1] as f64, s[2] as f64, s[3] as f64]
+            let s =
+                a.as_slice().ok().filter(|s| s.len() == 4).ok_or_else(|| value_error("action must have shape (4,)"))?;
+            row4(s.iter().map(|&v| v as f64))
         } else {
             action_rows(action, 1, &mut self.actions)?;
-            self.actions[0]
+            self.actions.first().copied().unwrap_or_default()
         };
         if a.iter().any(|v| !v.is_finite()) {
             return Err(value_error("action must be finite"));
@@ -666,8 +694,9 @@ impl PyVecQuadrotor {
             return Err(value_error("the episode has ended (or never started): call reset() first"));
         }
         let mut obs = [0f32; 18];
-        let (r, te, tr) = v.step(&a, cfg, &mut obs[..d]);
-        Ok((PyArray1::from_slice(py, &obs[..d]), r, te, tr))
+        let obs = obs.get_mut(..d).unwrap_or_default();
+        let (r, te, tr) = v.step(&a, cfg, obs);
+        Ok((PyArray1::from_slice(py, obs), r, te, tr))
     }
 
     /// One step of every vehicle for `actions` (N, 4), with Gymnasium's
@@ -682,12 +711,20 @@ impl PyVecQuadrotor {
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>)>
-    {
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+    )> {
         let n = self.vehicles.len();
         action_rows(actions, n, &mut self.actions)?;
-        let (obs, reward, terminated, truncated) =
-            (self.obs.bind(py).clone(), self.reward.bind(py).clone(), self.terminated.bind(py).clone(), self.truncated.bind(py).clone());
+        let (obs, reward, terminated, truncated) = (
+            self.obs.bind(py).clone(),
+            self.reward.bind(py).clone(),
+            self.terminated.bind(py).clone(),
+            self.truncated.bind(py).clone(),
+        );
         {
             let mut o = obs.readwrite();
             let mut r = reward.readwrite();
@@ -703,7 +740,11 @@ impl PyVecQuadrotor {
             let cfg = &self.cfg;
             let actions = &self.actions;
             let vehicles = &mut self.vehicles;
-            let one = |(((((v, a), o), r), te), tr): (((((&mut Vehicle, &[f64; 4]), &mut [f32]), &mut f64), &mut bool), &mut bool)| -> Result<(), String> {
+            let one = |(((((v, a), o), r), te), tr): (
+                ((((&mut Vehicle, &[f64; 4]), &mut [f32]), &mut f64), &mut bool),
+                &mut bool,
+            )|
+             -> Result<(), String> {
                 if v.ended {
                     v.auto_reset(cfg, o)?;
                     (*r, *te, *tr) = (0.0, false, false);
@@ -768,7 +809,7 @@ impl PyVecQuadrotor {
     /// "tilt", "ground", "out_of_bounds" or "refused" (a tick the core
     /// refused: a non-finite state or a law that cannot command).
     fn statuses(&self) -> Vec<&'static str> {
-        self.vehicles.iter().map(|v| STATUS_NAMES[v.status as usize]).collect()
+        self.vehicles.iter().map(|v| STATUS_NAMES.get(v.status as usize).copied().unwrap_or("running")).collect()
     }
 
     /// The current episode's true plant parameters of vehicle `index`, as the
@@ -792,4 +833,3 @@ impl PyVecQuadrotor {
         )
     }
 }
-
