@@ -62,19 +62,24 @@ def crazyflow(num_envs: int, steps: int) -> str:
     except Exception as e:  # not installed, or its JAX stack does not import
         return f"not available ({type(e).__name__}: {e})"
     try:
-        sim = Sim(n_worlds=num_envs, device="cpu")
-        sim.reset()
         import jax.numpy as jnp
 
+        sim = Sim(n_worlds=num_envs, device="cpu")
+        sim.reset()
         cmd = jnp.zeros((num_envs, sim.n_drones, 4))
-        sim.attitude_control(cmd)
-        sim.step(1)  # compile
-        t0 = time.perf_counter()
-        for _ in range(steps):
+        out = []
+        for per_call in (1, 100):
             sim.attitude_control(cmd)
-            sim.step(1)
-        rate = steps * num_envs / (time.perf_counter() - t0)
-        return f"{rate / 1e6:.2f} M vehicle-steps/s (Sim, attitude control, {num_envs} worlds, cpu)"
+            sim.step(per_call)  # compile
+            calls = max(1, steps // per_call)
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                sim.attitude_control(cmd)
+                sim.step(per_call)
+            sim.data.states.pos.block_until_ready()
+            rate = calls * per_call * num_envs / (time.perf_counter() - t0)
+            out.append(f"{rate / 1e6:.2f} M vehicle-steps/s with {per_call} step(s) per Python call")
+        return f"Sim, attitude control, {num_envs} worlds, cpu, {sim.freq} Hz: " + "; ".join(out)
     except Exception as e:
         return f"installed but did not run ({type(e).__name__}: {e})"
 
@@ -99,7 +104,7 @@ def main() -> None:
             print(f"vector env {n} vehicles, {mode}, {label}: {r / 1e6:.2f} M vehicle-steps/s")
     r = vector(1024, 2_000 // k, copy=False)
     print(f"vector env 1024 vehicles, default (rayon), copy=False: {r / 1e6:.2f} M vehicle-steps/s")
-    print(f"crazyflow: {crazyflow(1024, 200 // k)}")
+    print(f"crazyflow: {crazyflow(1024, 1_000 // k)}")
 
 
 if __name__ == "__main__":

@@ -31,6 +31,7 @@ __all__ = [
     "Tracking",
     "TrackingCommand",
     "TrackingGains",
+    "VecQuadrotor",
     "__version__",
     "paper_figures",
     "resolve_reference",
