@@ -13,6 +13,10 @@ import argparse
 import os
 import time
 
+# numpy's OpenBLAS thread pool spins on the second core once anything calls
+# BLAS; nothing here does linear algebra, so keep it to one thread.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import numpy as np
 import gymnasium as gym
 
@@ -20,12 +24,19 @@ import safb.gym as sg
 
 
 def best_rate(fn, steps: int, repeats: int = 3) -> float:
+    """The best wall-clock rate [steps/s] of `repeats` runs (also kept: the CPU-time rate of that run)."""
+    global last_cpu_rate
     best = 0.0
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn(steps)
-        best = max(best, steps / (time.perf_counter() - t0))
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        if steps / wall > best:
+            best, last_cpu_rate = steps / wall, steps / max(cpu, 1e-9)
     return best
+
+
+last_cpu_rate = 0.0
 
 
 def single(make, steps: int) -> float:
@@ -52,7 +63,10 @@ def vector(num_envs: int, steps: int, **kw) -> float:
         for _ in range(n):
             env.step(a)
 
-    return best_rate(run, steps) * num_envs
+    global last_cpu_rate
+    rate = best_rate(run, steps) * num_envs
+    last_cpu_rate *= num_envs
+    return rate
 
 
 def crazyflow(num_envs: int, steps: int) -> str:
@@ -89,7 +103,8 @@ def main() -> None:
     p.add_argument("--quick", action="store_true", help="fewer steps")
     args = p.parse_args()
     k = 10 if args.quick else 1
-    print(f"cores: {os.cpu_count()}")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"cores: {os.cpu_count()}, load average at start: {load:.2f}")
     r = single(lambda: sg.QuadrotorEnv(), 200_000 // k)
     print(f"single env (QuadrotorEnv, open loop): {r / 1e3:.0f} k steps/s")
     r = single(lambda: sg.QuadrotorEnv(residual=True), 200_000 // k)
@@ -101,7 +116,10 @@ def main() -> None:
         for residual in (False, True):
             r = vector(n, 2_000 // k, residual=residual, parallel_threshold=threshold)
             label = "residual" if residual else "open loop"
-            print(f"vector env {n} vehicles, {mode}, {label}: {r / 1e6:.2f} M vehicle-steps/s")
+            print(
+                f"vector env {n} vehicles, {mode}, {label}: {r / 1e6:.2f} M vehicle-steps/s "
+                f"(per CPU-second of this process: {last_cpu_rate / 1e6:.2f} M)"
+            )
     r = vector(1024, 2_000 // k, copy=False)
     print(f"vector env 1024 vehicles, default (rayon), copy=False: {r / 1e6:.2f} M vehicle-steps/s")
     print(f"crazyflow: {crazyflow(1024, 1_000 // k)}")

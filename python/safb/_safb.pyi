@@ -712,7 +712,7 @@ class VecQuadrotor:
         crash_penalty: float = 100.0,
         bounds: tuple[float, float, float] = (5.0, 5.0, 5.0),
         randomize: Mapping[str, float] | None = None,
-        parallel_threshold: int = 64,
+        parallel_threshold: int = 512,
     ) -> VecQuadrotor: ...
     @property
     def num_envs(self) -> int: ...

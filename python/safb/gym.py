@@ -71,7 +71,8 @@ reset with those seeds); later episodes are seeded from each vehicle's own
 stream in Rust.
 
 **The vector env** steps N vehicles in one Rust call with the GIL released
-(rayon from ``parallel_threshold`` vehicles up). Auto-reset follows
+(rayon from ``parallel_threshold`` vehicles up, default 512: below it the
+serial loop was faster on a shared 2-core machine). Auto-reset follows
 Gymnasium 1.x's default ``AutoresetMode.NEXT_STEP``: after a sub-env
 terminates or truncates, the next ``step`` ignores its action, resets it and
 returns the new episode's first observation with reward 0 and both flags
@@ -258,7 +259,7 @@ class QuadrotorVectorEnv(VectorEnv):
         *,
         copy: bool = True,
         render_mode: Optional[str] = None,
-        parallel_threshold: int = 64,
+        parallel_threshold: int = 512,
         **options: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:

@@ -532,10 +532,10 @@ impl PyVecQuadrotor {
         crash_penalty = 100.0,
         bounds = (5.0, 5.0, 5.0),
         randomize = None,
-        parallel_threshold = Int::Fits(64),
+        parallel_threshold = Int::Fits(512),
     ), text_signature = "(scenarios, num_envs=None, *, action='thrust', residual=False, residual_scale=0.25, \
         observe_error=True, frame_skip=1, alive_bonus=1.0, position_weight=1.0, velocity_weight=0.1, \
-        effort_weight=0.01, crash_penalty=100.0, bounds=(5.0, 5.0, 5.0), randomize=None, parallel_threshold=64)")]
+        effort_weight=0.01, crash_penalty=100.0, bounds=(5.0, 5.0, 5.0), randomize=None, parallel_threshold=512)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
