@@ -249,3 +249,19 @@ def test_bad_actions_and_scenarios():
         venv.step(np.zeros((3, 4), np.float32))
     with pytest.raises(ValueError, match="options"):
         env.reset(options={"x": 1})
+
+
+def test_make_vec_and_gymnasium_vector_wrappers():
+    # safb/Quadrotor-v0 vectorises through its vector entry point: the Rust engine, not N Python envs.
+    s = hover_scenario(duration=0.01)
+    venv = gym.make_vec("safb/Quadrotor-v0", num_envs=4, scenario=s)
+    assert isinstance(venv.unwrapped, sg.QuadrotorVectorEnv)
+    venv = gym.wrappers.vector.RecordEpisodeStatistics(venv)  # NEXT_STEP-aware episode statistics
+    venv.reset(seed=0)
+    lengths = None
+    for _ in range(12):
+        _, _, _, _, info = venv.step(np.zeros((4, 4), np.float32))
+        if "episode" in info:
+            lengths = info["episode"]["l"]
+            break
+    np.testing.assert_array_equal(lengths, [10, 10, 10, 10])

@@ -17,7 +17,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 use safb_core::{
-    AnyController, AnyReference, ClosedLoop, Input, MeasurementNoise, Reference, ReferencePoint, Scenario, MIN_COS_TILT,
+    sin_cos_f64, AnyController, AnyReference, ClosedLoop, Input, MeasurementNoise, Reference, ReferencePoint, Scenario,
+    MIN_COS_TILT,
 };
 
 use crate::convert::Int;
@@ -399,10 +400,11 @@ impl Vehicle {
     /// below, the ground, the box.
     fn check(&self, cfg: &Config) -> Status {
         let x = self.sim.state();
-        let (phi, theta) = (x.attitude.x, x.attitude.y);
+        // The core's sin/cos (the laws' own), not libm's: this runs every tick.
+        let cos_tilt = sin_cos_f64(x.attitude.x).1 * sin_cos_f64(x.attitude.y).1;
         let p = &x.position;
         // Below the floor, or NaN.
-        if (phi.cos() * theta.cos()).partial_cmp(&MIN_COS_TILT).is_none_or(|o| o == std::cmp::Ordering::Less) {
+        if cos_tilt.partial_cmp(&MIN_COS_TILT).is_none_or(|o| o == std::cmp::Ordering::Less) {
             Status::Tilt
         } else if p.z <= 0.0 {
             Status::Ground
