@@ -18,6 +18,9 @@ The tracking law (MODEL.md §6) on a reference from ``safb.reference``::
     r = safb.simulate(s)      # r.estimates (20001, 13), r.estimate_names, r.reference (20001, 3)
     r.metrics["position_rms"] # every run is scored in Rust as it goes (MODEL.md §8)
 
+Gymnasium environments (``pip install 'safb[gym]'``): ``import safb.gym`` registers
+``safb/Quadrotor-v0`` and ``safb/QuadrotorVector-v0`` (see ``safb.gym``'s docs).
+
 The studies of MODEL.md §8 (``safb study`` on the command line)::
 
     s = safb.study.scenario("S3", controller="pid")   # "tracking", "pid" or "paper"

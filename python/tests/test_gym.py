@@ -265,3 +265,16 @@ def test_make_vec_and_gymnasium_vector_wrappers():
             lengths = info["episode"]["l"]
             break
     np.testing.assert_array_equal(lengths, [10, 10, 10, 10])
+
+
+def test_without_gymnasium_the_error_names_the_extra():
+    import subprocess
+    import sys
+
+    code = "import sys; sys.modules['gymnasium'] = None\ntry:\n import safb.gym\nexcept ImportError as e:\n print(e)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert "safb[gym]" in out
+    # and the rest of safb does not need it
+    code = "import sys; sys.modules['gymnasium'] = None\nimport safb; safb.simulate(safb.Scenario.paper(2)); print('ok')"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "ok"
