@@ -57,7 +57,8 @@ core refused a tick (a non-finite state, or the law cannot command).
 seed; each key a half-width of a uniform draw): ``mass``, ``arm_length``,
 ``inertia`` (Ix, Iy, Iz each), ``rotor_inertia``, ``thrust_factor``,
 ``drag_factor`` — relative (value·(1 + f·u), f < 1, the plant only: the law
-keeps the nominal values); ``force`` [N] and ``torque`` [N·m] added to the
+keeps the nominal values; the rotor limit Ωmax stays, unless the scenario sets
+``plant.thrust_to_weight``, which then holds the maximum thrust instead); ``force`` [N] and ``torque`` [N·m] added to the
 scenario's constant disturbance per axis; ``noise`` — the noise levels scaled
 by (1 + f·u), f ≤ 1; ``attitude`` [rad], ``position`` [m], ``velocity``
 [m/s] added to the initial state. With ``randomize`` given, the seeds of the
