@@ -10,8 +10,7 @@ use core::ops::ControlFlow;
 use safb_core::{Law, Scenario};
 
 fn scenario(law: Law) -> Scenario<f64> {
-    let mut s = Scenario::<f64>::default();
-    s.duration = 0.5;
+    let mut s = Scenario::<f64> { duration: 0.5, ..Default::default() };
     s.controller.law = law;
     s
 }
