@@ -158,6 +158,17 @@ pub struct MetricsSummary {
     pub angle_max_late: f64,
 }
 
+/// √x in f64 with the crate's float math (the FPU's with `std`).
+#[inline(always)]
+fn sqrt(x: f64) -> f64 {
+    nalgebra::ComplexField::sqrt(x)
+}
+
+/// acos x in f64 with the crate's float math.
+fn acos(x: f64) -> f64 {
+    nalgebra::ComplexField::acos(x)
+}
+
 /// Accumulates a run's [`MetricsSummary`] row by row.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Metrics<T: Real> {
@@ -267,7 +278,7 @@ impl<T: Real> Metrics<T> {
             let st = [f(self.config.step_start.x), f(self.config.step_start.y), f(self.config.step_start.z)];
             let e = [p[0] - rf[0], p[1] - rf[1], p[2] - rf[2]];
             let e_sq = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
-            let e_norm = libm::sqrt(e_sq);
+            let e_norm = sqrt(e_sq);
             self.position_sq += e_sq;
             self.position_scored += 1;
             if late {
@@ -278,7 +289,7 @@ impl<T: Real> Metrics<T> {
             }
             s.position_max = s.position_max.max(e_norm);
             let step = [rf[0] - st[0], rf[1] - st[1], rf[2] - st[2]];
-            let step_norm = libm::sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
+            let step_norm = sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
             if e_norm > f(self.config.settle_band_fraction) * step_norm {
                 s.settling_time_fraction = t;
             }
@@ -305,7 +316,7 @@ impl<T: Real> Metrics<T> {
         let speeds = plant.rotor_speeds_squared(&row.input);
         let peak_sq = speeds.iter().fold(0.0f64, |m, &w| m.max(f(w)));
         let fraction = match plant.params().max_rotor_speed {
-            Some(w_max) if f(w_max) > 0.0 => libm::sqrt(peak_sq) / f(w_max),
+            Some(w_max) if f(w_max) > 0.0 => sqrt(peak_sq) / f(w_max),
             _ => f64::NAN,
         };
         // NaN (no Ωmax) sticks; f64::max would drop it.
@@ -336,15 +347,15 @@ impl<T: Real> Metrics<T> {
     /// The scores so far.
     pub fn summary(&self) -> MetricsSummary {
         let mut s = self.summary;
-        let rms = |sum: f64, n: u64| if n > 0 { libm::sqrt(sum / n as f64) } else { 0.0 };
+        let rms = |sum: f64, n: u64| if n > 0 { sqrt(sum / n as f64) } else { 0.0 };
         s.position_rms = rms(self.position_sq, self.position_scored);
         s.position_rms_late = rms(self.position_late_sq, self.position_late_scored);
         let late = self.position_late_scored;
         s.position_mean_late = if late > 0 { self.position_late_sum / late as f64 } else { 0.0 };
         let finite_ticks = self.finite_ticks;
         s.attitude_rms = rms(self.attitude_sq, finite_ticks);
-        s.attitude_max = libm::sqrt(self.attitude_max_sq);
-        s.max_tilt = libm::acos(self.min_cos_tilt.clamp(-1.0, 1.0));
+        s.attitude_max = sqrt(self.attitude_max_sq);
+        s.max_tilt = acos(self.min_cos_tilt.clamp(-1.0, 1.0));
         s.yaw_rms = rms(self.yaw_sq, finite_ticks);
         s.overshoot_percent = self.overshoot.map(|o| if o.is_finite() { 100.0 * o } else { 0.0 });
         let n = self.last_count;

@@ -5,7 +5,6 @@ use nalgebra::Vector3;
 use crate::error::Error;
 use crate::params::{Coefficients, Params};
 use crate::real::lit;
-use crate::rk4::rk4_step_from;
 use crate::state::{Input, State};
 use crate::Real;
 
@@ -149,8 +148,41 @@ impl<T: Real> Quadrotor<T> {
     /// (the closed loop shares them with the controller).
     #[inline(always)]
     pub(crate) fn step_with(&self, x: &State<T>, trig: &Trig<T>, u: &Input<T>, omega_r: T, dt: T) -> State<T> {
-        let k1 = self.derivative_with(x, trig, u, omega_r);
-        rk4_step_from(|s| self.derivative_with(&s, &Trig::of(&s.attitude), u, omega_r), *x, k1, dt)
+        self.rk4(x, trig, u, omega_r, None, dt)
+    }
+
+    /// Classical RK4 over dt with U and Ωr held, plus a constant offset
+    /// (a wrench's accelerations) when given: the operations of
+    /// [`rk4_step_from`](crate::rk4_step_from), written out so that the
+    /// stages inline into the tick (a closure handed to the generic stepper
+    /// was not always inlined, and its `State` then went through memory;
+    /// a test checks the two agree bit for bit).
+    #[inline(always)]
+    fn rk4(
+        &self,
+        x: &State<T>,
+        trig: &Trig<T>,
+        u: &Input<T>,
+        omega_r: T,
+        offset: Option<&State<T>>,
+        dt: T,
+    ) -> State<T> {
+        let f = |s: &State<T>, trig: &Trig<T>| {
+            let d = self.derivative_with(s, trig, u, omega_r);
+            match offset {
+                Some(o) => d + *o,
+                None => d,
+            }
+        };
+        let k1 = f(x, trig);
+        let half = dt * lit::<T>(0.5);
+        let x2 = *x + k1 * half;
+        let k2 = f(&x2, &Trig::of(&x2.attitude));
+        let x3 = *x + k2 * half;
+        let k3 = f(&x3, &Trig::of(&x3.attitude));
+        let x4 = *x + k3 * dt;
+        let k4 = f(&x4, &Trig::of(&x4.attitude));
+        *x + (k1 + (k2 + k3) * lit::<T>(2.0) + k4) * (dt / lit::<T>(6.0))
     }
 }
 
@@ -215,20 +247,7 @@ impl<T: Real> Quadrotor<T> {
             position: Vector3::zeros(),
             velocity: force * self.reciprocals.mass,
         };
-        // RK4 written out (as rk4_step_from): the stages inline into one body.
-        let f = |s: &State<T>| self.derivative_offset(s, &Trig::of(&s.attitude), u, omega_r, &offset);
-        let k1 = self.derivative_offset(x, trig, u, omega_r, &offset);
-        let half = dt * lit::<T>(0.5);
-        let k2 = f(&(*x + k1 * half));
-        let k3 = f(&(*x + k2 * half));
-        let k4 = f(&(*x + k3 * dt));
-        *x + (k1 + (k2 + k3) * lit::<T>(2.0) + k4) * (dt / lit::<T>(6.0))
-    }
-
-    /// ẋ = f(x, U, Ωr) + a constant offset (the wrench's accelerations).
-    #[inline(always)]
-    fn derivative_offset(&self, x: &State<T>, trig: &Trig<T>, u: &Input<T>, omega_r: T, offset: &State<T>) -> State<T> {
-        self.derivative_with(x, trig, u, omega_r) + *offset
+        self.rk4(x, trig, u, omega_r, Some(&offset), dt)
     }
 }
 

@@ -64,3 +64,25 @@ fn rk4_is_exact_for_a_cubic() {
     }
     assert!((v.y - 3.0f64.powi(3)).abs() < 1e-12, "{v}");
 }
+
+/// The model's step (RK4 written out so that it inlines into the tick) is
+/// the generic stepper applied to the model's derivative, bit for bit, with
+/// and without an external wrench.
+#[test]
+fn model_step_is_the_generic_stepper_bit_for_bit() {
+    let (quad, mut x, u, omega_r) = flight();
+    let (force, torque) = (nalgebra::Vector3::new(0.3, -0.2, 0.1), nalgebra::Vector3::new(0.005, -0.003, 0.001));
+    let p = *quad.params();
+    for _ in 0..500 {
+        let generic = rk4_step(|s: State<f64>| quad.derivative(&s, &u, omega_r), x, 1e-3);
+        assert_eq!(quad.step(&x, &u, omega_r, 1e-3), generic);
+        let offset = |s: State<f64>| {
+            let mut d = quad.derivative(&s, &u, omega_r);
+            d.rates += nalgebra::Vector3::new(torque.x / p.inertia_x, torque.y / p.inertia_y, torque.z / p.inertia_z);
+            d.velocity += force * (1.0 / p.mass);
+            d
+        };
+        assert_eq!(quad.step_with_wrench(&x, &u, omega_r, &force, &torque, 1e-3), rk4_step(offset, x, 1e-3));
+        x = generic;
+    }
+}

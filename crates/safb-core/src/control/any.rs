@@ -167,6 +167,14 @@ impl<T: Real> Controller<T> for AnyController<T> {
         }
     }
 
+    fn on_bound(&self) -> bool {
+        match self {
+            AnyController::Paper(c) => c.on_bound(),
+            AnyController::Tracking(c) => c.on_bound(),
+            AnyController::Pid(c) => c.on_bound(),
+        }
+    }
+
     fn reference_position(&self, t: T) -> Option<Vector3<T>> {
         match self {
             AnyController::Paper(c) => c.reference_position(t),

@@ -91,6 +91,12 @@ pub trait Controller<T: Real> {
     /// The flags and internal states after the last tick.
     fn diagnostics(&self) -> Diagnostics<T>;
 
+    /// Whether an estimate sits on a projection bound after the last tick
+    /// ([`Diagnostics::on_bound`], without assembling the rest).
+    fn on_bound(&self) -> bool {
+        self.diagnostics().on_bound()
+    }
+
     /// The unshaped reference position at t \[m\], for a controller that
     /// tracks one (`None` for attitude-only laws).
     fn reference_position(&self, t: T) -> Option<Vector3<T>> {

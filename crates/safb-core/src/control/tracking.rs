@@ -328,7 +328,7 @@ pub struct Tracking<T: Real, R> {
     started: bool,
     /// The unshaped reference position of the last command, and its t.
     last_target: Option<(T, Vector3<T>)>,
-    diagnostics: Diagnostics<T>,
+    last_errors: LastErrors<T>,
 }
 
 /// min and max of each lumped parameter over the corners of the box
@@ -503,7 +503,13 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             attitude_setpoint,
             started: false,
             last_target: None,
-            diagnostics: Diagnostics::default(),
+            last_errors: LastErrors {
+                e1: [T::zero(); 4],
+                e2: [T::zero(); 4],
+                horizontal: [T::zero(); 2],
+                tilt_limited: false,
+                thrust_capped: false,
+            },
         }
     }
 
@@ -654,6 +660,19 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
     }
 
     fn tick_command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<TrackingCommand<T>, Error> {
+        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([x.attitude.x, x.attitude.y]);
+        self.tick_command_with(t, x, omega_r, cos_phi * cos_theta)
+    }
+
+    /// [`tick_command`](Self::tick_command) with cos φ cos θ of `x` given.
+    #[inline(always)]
+    fn tick_command_with(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        cos_phi_cos_theta: T,
+    ) -> Result<TrackingCommand<T>, Error> {
         let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
         if !all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r]) {
             return Err(Self::measurement_error(x, omega_r));
@@ -669,8 +688,6 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         self.last_target = Some((t, target));
         let (phi, theta) = (a.x, a.y);
         let (phi_dot, theta_dot, psi_dot) = (w.x, w.y, w.z);
-        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([phi, theta]);
-        let cos_phi_cos_theta = cos_phi * cos_theta;
         let one = T::one();
 
         // Altitude: u = cφcθ U1, the vertical thrust the law asks for.
@@ -803,41 +820,28 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
                 *xi += dt * e;
             }
         }
-        let half = lit::<T>(0.5);
-        let channel_v =
-            |c1: &ChannelCommandView<T>, k_i: T, xi: T| half * (c1.e1 * c1.e1 + k_i * xi * xi + c1.e2 * c1.e2);
-        let views = [
-            ChannelCommandView { e1: cmd.roll.e1, e2: cmd.roll.e2 },
-            ChannelCommandView { e1: cmd.pitch.e1, e2: cmd.pitch.e2 },
-            ChannelCommandView { e1: cmd.yaw.e1, e2: cmd.yaw.e2 },
-            ChannelCommandView { e1: cmd.altitude.e1, e2: cmd.altitude.e2 },
-        ];
-        let xis = [self.roll.xi, self.pitch.xi, self.yaw.xi, self.altitude.xi];
-        let k_is = [self.gains.roll.k_i, self.gains.pitch.k_i, self.gains.yaw.k_i, self.gains.altitude.k_i];
-        let mut lyapunov_tracking = T::zero();
-        for ((view, &k_i), &xi) in views.iter().zip(k_is.iter()).zip(xis.iter()) {
-            lyapunov_tracking += channel_v(view, k_i, xi);
-        }
-        let [ex, ey] = cmd.horizontal_error;
-        let [xi_x, xi_y] = self.horizontal_integral;
-        let [vr, vp, vy, va] = views;
-        self.diagnostics = Diagnostics {
-            tracking_error: [vr.e1, vp.e1, vy.e1, va.e1, ex, ey],
-            sliding_surface: [vr.e2, vp.e2, vy.e2, va.e2, T::zero(), T::zero()],
-            integral: [self.roll.xi, self.pitch.xi, self.yaw.xi, self.altitude.xi, xi_x, xi_y],
-            lyapunov_tracking,
-            channels: [self.roll.status, self.pitch.status, self.yaw.status, self.altitude.status],
+        // What `diagnostics` reads, kept as it is (assembled on demand).
+        self.last_errors = LastErrors {
+            e1: [cmd.roll.e1, cmd.pitch.e1, cmd.yaw.e1, cmd.altitude.e1],
+            e2: [cmd.roll.e2, cmd.pitch.e2, cmd.yaw.e2, cmd.altitude.e2],
+            horizontal: cmd.horizontal_error,
             tilt_limited: cmd.tilt_limited,
             thrust_capped: cmd.thrust_capped,
         };
     }
 }
 
-/// e1, e2 of one channel's command.
-#[derive(Clone, Copy)]
-struct ChannelCommandView<T> {
-    e1: T,
-    e2: T,
+/// The last tick's errors and flags, from which `diagnostics` is assembled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LastErrors<T> {
+    /// e1 of roll, pitch, yaw, altitude.
+    e1: [T; 4],
+    /// e2 of roll, pitch, yaw, altitude.
+    e2: [T; 4],
+    /// x − x_d, y − y_d (low-passed).
+    horizontal: [T; 2],
+    tilt_limited: bool,
+    thrust_capped: bool,
 }
 
 impl<T: Real> Tracking<T, crate::reference::Hold<T>> {
@@ -930,6 +934,17 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
         self.tick_command(t, x, omega_r)
     }
 
+    #[inline(always)]
+    fn command_with_cos_tilt(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        cos_phi_cos_theta: T,
+    ) -> Result<TrackingCommand<T>, Error> {
+        self.tick_command_with(t, x, omega_r, cos_phi_cos_theta)
+    }
+
     fn input(cmd: &TrackingCommand<T>) -> Input<T> {
         cmd.input
     }
@@ -948,7 +963,33 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
     }
 
     fn diagnostics(&self) -> Diagnostics<T> {
-        self.diagnostics
+        let l = &self.last_errors;
+        let xi = [self.roll.xi, self.pitch.xi, self.yaw.xi, self.altitude.xi];
+        let k_i = [self.gains.roll.k_i, self.gains.pitch.k_i, self.gains.yaw.k_i, self.gains.altitude.k_i];
+        let half = lit::<T>(0.5);
+        let mut lyapunov_tracking = T::zero();
+        for (((&e1, &e2), &xi), &k_i) in l.e1.iter().zip(l.e2.iter()).zip(xi.iter()).zip(k_i.iter()) {
+            lyapunov_tracking += half * (e1 * e1 + k_i * xi * xi + e2 * e2);
+        }
+        let ([r1, p1, y1, a1], [r2, p2, y2, a2], [ex, ey]) = (l.e1, l.e2, l.horizontal);
+        let [xi_x, xi_y] = self.horizontal_integral;
+        let [xr, xp, xy, xa] = xi;
+        Diagnostics {
+            tracking_error: [r1, p1, y1, a1, ex, ey],
+            sliding_surface: [r2, p2, y2, a2, T::zero(), T::zero()],
+            integral: [xr, xp, xy, xa, xi_x, xi_y],
+            lyapunov_tracking,
+            channels: [self.roll.status, self.pitch.status, self.yaw.status, self.altitude.status],
+            tilt_limited: l.tilt_limited,
+            thrust_capped: l.thrust_capped,
+        }
+    }
+
+    fn on_bound(&self) -> bool {
+        self.roll.status.on_bound
+            | self.pitch.status.on_bound
+            | self.yaw.status.on_bound
+            | self.altitude.status.on_bound
     }
 
     fn reference_position(&self, t: T) -> Option<Vector3<T>> {

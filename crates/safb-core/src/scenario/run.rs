@@ -142,7 +142,7 @@ impl<T: Real> Scenario<T> {
         };
         let plant = *sim.plant();
         let mut score = |row: &Tick<T, C::Estimates>, controller: &C| {
-            let on_bound = controller.diagnostics().on_bound();
+            let on_bound = controller.on_bound();
             match &scoring {
                 Some(r) => {
                     let scored = Tick { reference: Some(r.target(row.time).position), ..*row };
