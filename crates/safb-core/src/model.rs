@@ -169,8 +169,9 @@ impl<T: Real> Quadrotor<T> {
     ) -> State<T> {
         let f = |s: &State<T>, trig: &Trig<T>| {
             let d = self.derivative_with(s, trig, u, omega_r);
+            // A wrench moves the rates and velocities only.
             match offset {
-                Some(o) => d + *o,
+                Some(o) => State { rates: d.rates + o.rates, velocity: d.velocity + o.velocity, ..d },
                 None => d,
             }
         };
