@@ -362,6 +362,35 @@ fn parameter_bounds<T: Real>(p: &Params<T>, u: T, ug: T) -> Result<([T; 10], [T;
     Ok((lower, upper))
 }
 
+/// One channel of the tracking law with the safeguards of MODEL.md §6.2:
+/// its control coefficient b and the parameters θ, each given as
+/// (adaptation gain γ, nominal value, lower bound, upper bound).
+fn robust_channel<T: Real, const N: usize>(
+    channel: Channel,
+    tuning: &ChannelTuning<T>,
+    dead_zone: T,
+    sigma: T,
+    (gamma_b, b_nominal, b_lower, b_upper): (T, T, T, T),
+    theta: [(T, T, T, T); N],
+) -> ChannelLaw<T, N> {
+    let pick = |f: fn(&(T, T, T, T)) -> T| SVector::<T, N>::from(theta.map(|t| f(&t)));
+    ChannelLaw::new(
+        channel,
+        tuning.channel_gains(),
+        gamma_b,
+        pick(|t| t.0),
+        Robust {
+            dead_zone,
+            sigma,
+            b_nominal,
+            theta_nominal: pick(|t| t.1),
+            b_bounds: (b_lower, b_upper),
+            theta_lower: pick(|t| t.2),
+            theta_upper: pick(|t| t.3),
+        },
+    )
+}
+
 impl<T: Real, R: Reference<T>> Tracking<T, R> {
     /// The tracking law for a vehicle with `nominal` parameters (what the
     /// controller believes; its estimates start there, the disturbance
@@ -396,65 +425,38 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         let [s_angle, s_rate, s_position, s_velocity] = gains.design_noise;
         let zone = |c1: T, s_q: T, s_qdot: T| gains.dead_zone_factor * (s_qdot * s_qdot + c1 * c1 * s_q * s_q).sqrt();
         let sigma = gains.leakage;
-        let roll = ChannelLaw::new(
+        let zero = T::zero();
+        let roll = robust_channel(
             Channel::Roll,
-            gains.roll.channel_gains(),
-            g1,
-            SVector::from([g2, g3, gd_roll]),
-            Robust {
-                dead_zone: zone(gains.roll.c1, s_angle, s_rate),
-                sigma,
-                b_nominal: p1,
-                theta_nominal: SVector::from([p2, p3, T::zero()]),
-                b_bounds: (l1, u1),
-                theta_lower: SVector::from([l2, l3, -d_roll]),
-                theta_upper: SVector::from([u2, u3, d_roll]),
-            },
+            &gains.roll,
+            zone(gains.roll.c1, s_angle, s_rate),
+            sigma,
+            (g1, p1, l1, u1),
+            [(g2, p2, l2, u2), (g3, p3, l3, u3), (gd_roll, zero, -d_roll, d_roll)],
         );
-        let pitch = ChannelLaw::new(
+        let pitch = robust_channel(
             Channel::Pitch,
-            gains.pitch.channel_gains(),
-            g4,
-            SVector::from([g5, g6, gd_pitch]),
-            Robust {
-                dead_zone: zone(gains.pitch.c1, s_angle, s_rate),
-                sigma,
-                b_nominal: p4,
-                theta_nominal: SVector::from([p5, p6, T::zero()]),
-                b_bounds: (l4, u4),
-                theta_lower: SVector::from([l5, l6, -d_pitch]),
-                theta_upper: SVector::from([u5, u6, d_pitch]),
-            },
+            &gains.pitch,
+            zone(gains.pitch.c1, s_angle, s_rate),
+            sigma,
+            (g4, p4, l4, u4),
+            [(g5, p5, l5, u5), (g6, p6, l6, u6), (gd_pitch, zero, -d_pitch, d_pitch)],
         );
-        let yaw = ChannelLaw::new(
+        let yaw = robust_channel(
             Channel::Yaw,
-            gains.yaw.channel_gains(),
-            g7,
-            Vector2::new(g8, gd_yaw),
-            Robust {
-                dead_zone: zone(gains.yaw.c1, s_angle, s_rate),
-                sigma,
-                b_nominal: p7,
-                theta_nominal: Vector2::new(p8, T::zero()),
-                b_bounds: (l7, u7),
-                theta_lower: Vector2::new(l8, -d_yaw),
-                theta_upper: Vector2::new(u8, d_yaw),
-            },
+            &gains.yaw,
+            zone(gains.yaw.c1, s_angle, s_rate),
+            sigma,
+            (g7, p7, l7, u7),
+            [(g8, p8, l8, u8), (gd_yaw, zero, -d_yaw, d_yaw)],
         );
-        let altitude = ChannelLaw::new(
+        let altitude = robust_channel(
             Channel::Altitude,
-            gains.altitude.channel_gains(),
-            g10,
-            Vector1::new(g9),
-            Robust {
-                dead_zone: zone(gains.altitude.c1, s_position, s_velocity),
-                sigma,
-                b_nominal: p10,
-                theta_nominal: Vector1::new(p9),
-                b_bounds: (l10, u10),
-                theta_lower: Vector1::new(l9),
-                theta_upper: Vector1::new(u9),
-            },
+            &gains.altitude,
+            zone(gains.altitude.c1, s_position, s_velocity),
+            sigma,
+            (g10, p10, l10, u10),
+            [(g9, p9, l9, u9)],
         );
         let max_thrust = mg * gains.thrust_to_weight;
         let (sin_tilt, cos_tilt) = gains.tilt_max.sin_and_cos();
