@@ -39,11 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })?;
         io_result?;
         file.flush()?;
-        let symbol = match fig.channel {
-            safb_core::Channel::Roll => "φ",
-            safb_core::Channel::Pitch => "θ",
-            _ => "ψ",
-        };
+        let symbol = fig.channel.symbol();
         println!(
             "| {} | {symbol}(0) = {} rad | {:.4} | {} |",
             fig.figure,

@@ -2,41 +2,7 @@
 
 use core::fmt;
 
-/// One of the four decoupled control channels of the paper (§4 of MODEL.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
-pub enum Channel {
-    /// Roll φ, actuated by U2.
-    Roll,
-    /// Pitch θ, actuated by U3.
-    Pitch,
-    /// Yaw ψ, actuated by U4.
-    Yaw,
-    /// Altitude z, actuated by U1.
-    Altitude,
-}
-
-impl Channel {
-    /// The four channels in the order roll, pitch, yaw, altitude.
-    pub const ALL: [Channel; 4] = [Channel::Roll, Channel::Pitch, Channel::Yaw, Channel::Altitude];
-
-    /// The channel's lowercase name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Channel::Roll => "roll",
-            Channel::Pitch => "pitch",
-            Channel::Yaw => "yaw",
-            Channel::Altitude => "altitude",
-        }
-    }
-}
-
-impl fmt::Display for Channel {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+use crate::Channel;
 
 /// Everything that can go wrong in safb. Values are reported as `f64`
 /// whatever the scalar type, so the error is `Copy` and not generic.

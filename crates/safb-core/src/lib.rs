@@ -14,8 +14,10 @@
 //! | [`Params`], [`Coefficients`] | physical parameters (paper Table 1) and a1…a5, b1…b3 |
 //! | [`State`], [`Input`] | the 12-state (paper order x1…x12 on request) and U1…U4 |
 //! | [`Quadrotor`] | the validated model: ẋ = f(x, U, Ωr), RK4 step, rotor map |
-//! | [`rk4_step`] | the stepper |
+//! | [`rk4_step`], [`rk4`] | the stepper |
+//! | [`trig`] | safb's own sine and cosine kernels, f32 and f64 |
 //! | [`Controller`] | the seam every law implements: command, adapt, estimates, diagnostics |
+//! | [`Channel`] | roll, pitch, yaw, altitude: each channel's name, symbol and state index |
 //! | [`AdaptiveBackstepping`] | the paper's law (MODEL.md §4): attitude and altitude to set-points |
 //! | [`Tracking`], [`TrackingGains`] | the tracking law (MODEL.md §6): position and trajectory tracking |
 //! | [`Pid`], [`PidGains`] | the PX4-style cascade (MODEL.md §7), the non-adaptive baseline |
@@ -70,14 +72,14 @@ mod noise;
 mod params;
 mod real;
 mod reference;
-mod rk4;
+pub mod rk4;
 mod rotor;
 mod scenario;
 mod sim;
 mod state;
 #[cfg(feature = "std")]
 pub mod study;
-mod trig;
+pub mod trig;
 
 /// The README's Rust examples, compiled and run as doc tests.
 #[cfg(doctest)]
@@ -85,14 +87,14 @@ mod trig;
 pub struct ReadmeDoctests;
 
 pub use control::{
-    AdaptiveBackstepping, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains, Pid,
-    PidCommand, PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
+    AdaptiveBackstepping, Channel, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains,
+    Pid, PidCommand, PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
 };
 #[cfg(feature = "std")]
 pub use control::{AnyCommand, AnyController, AnyEstimates};
 pub use csv::{write_csv_row, CSV_HEADER};
 pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
-pub use error::{Channel, Error, ErrorKind, MIN_COS_TILT};
+pub use error::{Error, ErrorKind, MIN_COS_TILT};
 pub use gaussian::NormalStream;
 pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
 pub use model::Quadrotor;
@@ -106,7 +108,7 @@ pub use reference::{
     Circle, Hold, Lissajous, Reference, ReferencePoint, Sample, Samples, ShapedSetpoint, Shaper, Shaping, Waypoint,
     Waypoints,
 };
-pub use rk4::{rk4_step, rk4_step_from};
+pub use rk4::rk4_step;
 pub use rotor::Actuation;
 #[cfg(feature = "std")]
 pub use scenario::RunOutcome;
@@ -115,4 +117,3 @@ pub use scenario::{ControllerSpec, Law, MetricsSpec, PaperFigure, PlantSpec, Ref
 pub use scenario::{FileError, MAX_SCENARIO_BYTES};
 pub use sim::{ClosedLoop, Tick};
 pub use state::{Input, State};
-pub use trig::{sin_cos_f32, sin_cos_f64};

@@ -153,7 +153,7 @@ impl<T: Real> Quadrotor<T> {
 
     /// Classical RK4 over dt with U and Ωr held, plus a constant offset
     /// (a wrench's accelerations) when given: the operations of
-    /// [`rk4_step_from`](crate::rk4_step_from), written out so that the
+    /// [`rk4_step_from`](crate::rk4::rk4_step_from), written out so that the
     /// stages inline into the tick (a closure handed to the generic stepper
     /// was not always inlined, and its `State` then went through memory;
     /// a test checks the two agree bit for bit).

@@ -9,11 +9,11 @@ use nalgebra::RealField;
 /// for `f32` and `f64` only, each with the trigonometry it computes in.
 pub trait Real: RealField + Copy + sealed::Sealed {
     /// (sin x, cos x), the one trigonometry of the model and the
-    /// controllers. `f64`: safb's own kernel [`sin_cos_f64`](crate::sin_cos_f64)
+    /// controllers. `f64`: safb's own kernel [`sin_cos_f64`](crate::trig::sin_cos_f64)
     /// on every platform (the same bits everywhere, and faster than glibc's
     /// here). `f32`: with `std` the platform's `sinf`/`cosf` (glibc's
     /// compute in double with FMA, faster on x86 than any f32 kernel tried);
-    /// without, [`sin_cos_f32`](crate::sin_cos_f32), which computes in f32
+    /// without, [`sin_cos_f32`](crate::trig::sin_cos_f32), which computes in f32
     /// only, as a single-precision FPU (Cortex-M4F) needs.
     #[inline(always)]
     fn sin_and_cos(self) -> (Self, Self) {

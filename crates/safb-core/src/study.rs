@@ -38,7 +38,7 @@ fn setpoint(x: f64, y: f64, z: f64) -> ReferenceSpec<f64> {
 fn base(law: Law, duration: f64, reference: ReferenceSpec<f64>, altitude: f64) -> Scenario<f64> {
     let mut s = Scenario::<f64> {
         params: Params::paper().with_thrust_to_weight(2.0),
-        gains: Gains { c: [0.0, 2.0, 0.0, 2.0, 0.0, 2.0, 0.0, 2.0], gamma: [0.01; 10] },
+        gains: Gains::from_vectors([0.0, 2.0, 0.0, 2.0, 0.0, 2.0, 0.0, 2.0], [0.01; 10]),
         duration,
         reference,
         ..Scenario::default()

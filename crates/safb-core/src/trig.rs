@@ -35,7 +35,7 @@
 /// (sin x, cos x) for `f64`.
 ///
 /// ```
-/// let (s, c) = safb_core::sin_cos_f64(0.5);
+/// let (s, c) = safb_core::trig::sin_cos_f64(0.5);
 /// assert!((s - 0.5f64.sin()).abs() < 3e-16 && (c - 0.5f64.cos()).abs() < 3e-16);
 /// ```
 #[inline]
@@ -47,7 +47,7 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
 /// (sin x, cos x) for `f32`.
 ///
 /// ```
-/// let (s, c) = safb_core::sin_cos_f32(0.5);
+/// let (s, c) = safb_core::trig::sin_cos_f32(0.5);
 /// assert!((s - 0.5f64.sin() as f32).abs() < 3e-7 && (c - 0.5f64.cos() as f32).abs() < 3e-7);
 /// ```
 #[inline]

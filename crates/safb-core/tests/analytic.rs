@@ -33,8 +33,9 @@ fn continuous(c: f64, q0: f64, t: f64) -> (f64, f64, f64) {
 
 fn run<T: Float>(axis: usize, c: f64, q0: f64) -> std::vec::Vec<(f64, f64)> {
     let quad = Quadrotor::<T>::paper();
-    let mut gains = Gains::<T> { c: [T::f(1.0); 8], gamma: [T::zero(); 10] };
-    gains.c[2 * axis + 1] = T::f(c);
+    let mut rate = [T::f(1.0); 8];
+    rate[2 * axis + 1] = T::f(c);
+    let gains = Gains::<T>::from_vectors(rate, [T::zero(); 10]);
     let ctrl =
         AdaptiveBackstepping::paper(Estimates::true_values(&quad), &gains, Setpoint::default(), T::f(DT)).unwrap();
     let mut x0 = State::zeros();

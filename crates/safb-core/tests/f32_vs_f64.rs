@@ -34,18 +34,18 @@ fn nine_scenarios_agree_in_f32_and_f64() {
             .unwrap()
             .run(s64.steps().unwrap(), |t| {
                 a.push(t.state.to_paper_array());
-                e64 = t.estimates.phi;
+                e64 = t.estimates.values;
             })
             .unwrap();
         s32.closed_loop()
             .unwrap()
             .run(s32.steps().unwrap(), |t| {
                 b.push(t.state.to_paper_array());
-                e32 = t.estimates.phi;
+                e32 = t.estimates.values;
             })
             .unwrap();
-        let truth64 = safb_core::Estimates::true_values(&safb_core::Quadrotor::<f64>::paper()).phi;
-        let truth32 = safb_core::Estimates::true_values(&safb_core::Quadrotor::<f32>::paper()).phi;
+        let truth64 = safb_core::Estimates::true_values(&safb_core::Quadrotor::<f64>::paper()).values;
+        let truth32 = safb_core::Estimates::true_values(&safb_core::Quadrotor::<f32>::paper()).values;
         let mut moved = 0;
         for j in 0..10 {
             let (d64, d32) = (e64[j] - truth64[j], f64::from(e32[j] - truth32[j]));

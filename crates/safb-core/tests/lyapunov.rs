@@ -116,9 +116,9 @@ fn adaptation<T: Float>(k: &Tick<T>, n: &Tick<T>, truth: &Estimates<T>, s: &Scen
     let omega_r = n.omega_r.to();
     let (d0, d1) = (drivers(k, k, omega_r), drivers(n, k, omega_r));
     let term = |j: usize| {
-        let tilde = (truth.phi[j] - k.estimates.phi[j]).to();
-        let step = (n.estimates.phi[j] - k.estimates.phi[j]).to();
-        let gamma = s.gains.gamma[j].to();
+        let tilde = (truth.values[j] - k.estimates.values[j]).to();
+        let step = (n.estimates.values[j] - k.estimates.values[j]).to();
+        let gamma = s.gains.adaptation[j].to();
         if gamma == 0.0 {
             return 0.0;
         }
@@ -126,7 +126,7 @@ fn adaptation<T: Float>(k: &Tick<T>, n: &Tick<T>, truth: &Estimates<T>, s: &Scen
         // An estimate is resolved to an ulp (its compensated sum rounds into
         // it a whole ulp at a time): V's term φ̃²/(2γ) moves by up to
         // (|φ̃| + ulp)·ulp/γ when it does.
-        let ulp = 2.0 * T::EPS * k.estimates.phi[j].to().abs();
+        let ulp = 2.0 * T::EPS * k.estimates.values[j].to().abs();
         tilde.abs() * dt * (d1[j] - d0[j]).abs() + euler + (tilde.abs() + ulp) * ulp / gamma
     };
     [term(0) + term(1) + term(2), term(3) + term(4) + term(5), term(6) + term(7), term(8) + term(9)]
@@ -140,11 +140,11 @@ fn scenarios<T: Float>() -> impl Iterator<Item = (PaperFigure, Scenario<T>)> {
         let mut s: Scenario<T> = f.scenario();
         let quad = safb_core::Quadrotor::new(s.params).unwrap();
         let mut estimates = Estimates::true_values(&quad);
-        for (j, phi) in estimates.phi.iter_mut().enumerate() {
+        for (j, phi) in estimates.values.iter_mut().enumerate() {
             *phi *= T::f(if j % 2 == 0 { 1.3 } else { 0.7 });
         }
         s.initial_estimates = Some(estimates);
-        s.gains.gamma = [T::one(); 10];
+        s.gains.adaptation = [T::one(); 10];
         (f, s)
     });
     paper.chain(mismatched)
@@ -155,7 +155,7 @@ fn lyapunov_never_rises_beyond_the_hold<T: Float>() {
         let mut sim = scenario.closed_loop().unwrap();
         let truth = Estimates::true_values(sim.plant());
         let dt = scenario.dt.to();
-        let c = scenario.gains.c.map(|c| c.to());
+        let c = scenario.gains.c_vector().map(|c| c.to());
         let rate_gain = [c[1], c[3], c[5], c[7]];
         let floor = (T::EPS * fig.initial_angle).powi(2);
         let mut previous: Option<(Tick<T>, [f64; 4])> = None;

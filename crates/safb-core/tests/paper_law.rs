@@ -48,7 +48,7 @@ fn printed_law(
 
 fn command_and_adaptation_are_the_printed_law<T: Float>() {
     let mut rng = Lcg(7);
-    let truth = Estimates::true_values(&Quadrotor::<f64>::paper()).phi;
+    let truth = Estimates::true_values(&Quadrotor::<f64>::paper()).values;
     for _ in 0..200 {
         let x: [f64; 12] = core::array::from_fn(|i| if i % 2 == 0 { rng.next(-0.5, 0.5) } else { rng.next(-2.0, 2.0) });
         let omega_r = rng.next(-50.0, 50.0);
@@ -59,13 +59,14 @@ fn command_and_adaptation_are_the_printed_law<T: Float>() {
         let dt = 1e-3;
         let (u, rates) = printed_law(&x, omega_r, &p, &c, &g, &sp);
 
-        let gains = Gains { c: c.map(T::f), gamma: g.map(T::f) };
+        let gains = Gains::from_vectors(c.map(T::f), g.map(T::f));
         let setpoint = Setpoint { roll: T::f(sp[0]), pitch: T::f(sp[1]), yaw: T::f(sp[2]), altitude: T::f(sp[3]) };
-        let mut ctrl = AdaptiveBackstepping::paper(Estimates { phi: p.map(T::f) }, &gains, setpoint, T::f(dt)).unwrap();
+        let mut ctrl =
+            AdaptiveBackstepping::paper(Estimates { values: p.map(T::f) }, &gains, setpoint, T::f(dt)).unwrap();
         let state = State::from_paper_array(x.map(T::f));
-        let before = ctrl.estimates().phi.map(|v| v.to());
+        let before = ctrl.estimates().values.map(|v| v.to());
         let got = ctrl.update(&state, T::f(omega_r)).unwrap().to_array().map(|v| v.to());
-        let after = ctrl.estimates().phi.map(|v| v.to());
+        let after = ctrl.estimates().values.map(|v| v.to());
         // Relative to the size of the terms: the law sums terms that cancel.
         let tol = 64.0 * T::EPS;
         for i in 0..4 {

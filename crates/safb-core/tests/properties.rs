@@ -96,8 +96,8 @@ proptest! {
         let truth = Estimates::true_values(&quad);
         let mut ctrl = AdaptiveBackstepping::paper(truth, &Gains::paper_pitch_yaw(), Setpoint::default(), 1e-3).unwrap();
         // Adversarial estimates: the truth scaled by anything (refused when invalid).
-        let phi: [f64; 10] = core::array::from_fn(|k| truth.phi[k] * scale[k]);
-        let _ = ctrl.set_estimates(Estimates { phi });
+        let phi: [f64; 10] = core::array::from_fn(|k| truth.values[k] * scale[k]);
+        let _ = ctrl.set_estimates(Estimates { values: phi });
         exercise(&mut ctrl, &quad, 0.0, &x, omega_r);
     }
 

@@ -36,8 +36,8 @@ fn a_partial_file_takes_the_defaults() {
 #[test]
 fn a_partial_gains_table_takes_the_default_gains() {
     let s: Scenario<f64> = serde_json::from_str(r#"{ "gains": { "c": [0, 3, 0, 3, 0, 3, 0, 1] } }"#).unwrap();
-    assert_eq!(s.gains.c, [0.0, 3.0, 0.0, 3.0, 0.0, 3.0, 0.0, 1.0]);
-    assert_eq!(s.gains.gamma, Gains::<f64>::default().gamma);
+    assert_eq!(s.gains.c_vector(), [0.0, 3.0, 0.0, 3.0, 0.0, 3.0, 0.0, 1.0]);
+    assert_eq!(s.gains.adaptation, Gains::<f64>::default().adaptation);
 }
 
 #[test]

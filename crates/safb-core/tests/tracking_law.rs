@@ -35,7 +35,7 @@ fn setpoint<T: Float>(x: f64, y: f64, z: f64) -> ShapedSetpoint<T> {
 
 /// The true values of the 13 estimates for a plant (no disturbance: d = 0).
 fn truth<T: Float>(p: &Params<T>) -> [T; 13] {
-    let phi = Estimates::true_values(&Quadrotor::new(*p).unwrap()).phi;
+    let phi = Estimates::true_values(&Quadrotor::new(*p).unwrap()).values;
     core::array::from_fn(|k| if k < 10 { phi[k] } else { T::f(0.0) })
 }
 
@@ -61,7 +61,7 @@ fn special_case_is_the_paper_law<T: Float>() {
             for (p, q) in a.state.to_paper_array().iter().zip(b.state.to_paper_array().iter()) {
                 worst = worst.max((p.to() - q.to()).abs());
             }
-            for (p, q) in a.estimates.phi.iter().zip(b.estimates.iter()) {
+            for (p, q) in a.estimates.values.iter().zip(b.estimates.iter()) {
                 worst = worst.max((p.to() - q.to()).abs() / p.to().abs().max(1.0));
             }
         }

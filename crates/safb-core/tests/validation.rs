@@ -74,8 +74,9 @@ fn invalid_gains_dt_setpoints_and_estimates<T: Float>() {
         assert_eq!(invalid_name(build(truth, &gains, Setpoint::default(), bad)), "dt");
     }
     for i in 0..8 {
-        let mut g = gains;
-        g.c[i] = T::f(-1.0);
+        let mut c = gains.c_vector();
+        c[i] = T::f(-1.0);
+        let g = Gains::from_vectors(c, gains.adaptation);
         assert_eq!(
             invalid_name(build(truth, &g, Setpoint::default(), dt)),
             ["c1", "c2", "c3", "c4", "c5", "c6", "c7", "c8"][i]
@@ -83,7 +84,7 @@ fn invalid_gains_dt_setpoints_and_estimates<T: Float>() {
     }
     for i in 0..10 {
         let mut g = gains;
-        g.gamma[i] = T::f(f64::NAN);
+        g.adaptation[i] = T::f(f64::NAN);
         assert_eq!(invalid_name(build(truth, &g, Setpoint::default(), dt)), format!("gamma{}", i + 1));
     }
     let s = Setpoint { yaw: T::f(f64::INFINITY), ..Setpoint::default() };
@@ -94,7 +95,7 @@ fn invalid_gains_dt_setpoints_and_estimates<T: Float>() {
         let candidates = if effectiveness { bad_values::<T>().to_vec() } else { bad_values::<T>()[2..].to_vec() };
         for bad in candidates {
             let mut e = truth;
-            e.phi[j] = bad;
+            e.values[j] = bad;
             assert_eq!(invalid_name(build(e, &gains, Setpoint::default(), dt)), format!("phi{}", j + 1));
             let mut ctrl = build(truth, &gains, Setpoint::default(), dt).unwrap();
             assert!(ctrl.set_estimates(e).is_err());
@@ -186,7 +187,7 @@ for_both_floats!(a_tilt_past_ninety_degrees_is_refused);
 fn an_effectiveness_estimate_driven_through_zero_is_refused<T: Float>() {
     let quad = Quadrotor::<T>::paper();
     let mut gains = Gains::<T>::paper_roll();
-    gains.gamma[0] = T::f(1e7);
+    gains.adaptation[0] = T::f(1e7);
     let ctrl =
         AdaptiveBackstepping::paper(Estimates::true_values(&quad), &gains, Setpoint::default(), T::f(1e-3)).unwrap();
     let mut x = State::zeros();
@@ -194,7 +195,7 @@ fn an_effectiveness_estimate_driven_through_zero_is_refused<T: Float>() {
     x.rates.x = T::f(1.0); // φ̇ > 0 with U2 < 0: φ̂1' = γ1 φ̇ U2 < 0
     let mut sim = ClosedLoop::new(quad, ctrl, x).unwrap();
     sim.tick().unwrap();
-    assert!(sim.controller().estimates().phi[0] < T::zero());
+    assert!(sim.controller().estimates().values[0] < T::zero());
     let frozen = sim.clone();
     match sim.tick() {
         Err(Error::InvalidEffectiveness { channel: Channel::Roll, value }) => assert!(value < 0.0),
@@ -209,7 +210,7 @@ for_both_floats!(an_effectiveness_estimate_driven_through_zero_is_refused);
 fn an_overflowing_command_is_refused() {
     let (_, mut ctrl) = paper_controller::<f64>();
     let mut e = ctrl.estimates();
-    e.phi[2] = 1e308; // φ̂3, times θ̇ ψ̇ = 100
+    e.values[2] = 1e308; // φ̂3, times θ̇ ψ̇ = 100
     ctrl.set_estimates(e).unwrap();
     let mut x = State::zeros();
     x.rates = [0.0, 10.0, 10.0].into();

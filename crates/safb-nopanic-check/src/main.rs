@@ -79,13 +79,13 @@ checked!(f32, tick_f32, command_f32, adapt_f32, step_f32, actuate_f32);
 #[no_panic]
 #[inline(never)]
 fn sin_cos_f32(x: f32) -> (f32, f32) {
-    safb_core::sin_cos_f32(x)
+    safb_core::trig::sin_cos_f32(x)
 }
 
 #[no_panic]
 #[inline(never)]
 fn sin_cos_f64(x: f64) -> (f64, f64) {
-    safb_core::sin_cos_f64(x)
+    safb_core::trig::sin_cos_f64(x)
 }
 checked!(f64, tick_f64, command_f64, adapt_f64, step_f64, actuate_f64);
 

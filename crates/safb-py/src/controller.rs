@@ -35,13 +35,13 @@ fn estimates_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Estimates<f64>>
     if let Ok(q) = obj.cast::<PyQuadrotor>() {
         return Ok(Estimates::true_values(&q.get().inner));
     }
-    Ok(Estimates { phi: vector::<10>(obj, what)? })
+    Ok(Estimates { values: vector::<10>(obj, what)? })
 }
 
 impl PyAdaptiveBackstepping {
     /// Refuses (and undoes) an adaptation that left the estimates non-finite.
     fn keep_finite(&mut self, before: AdaptiveBackstepping<f64>) -> PyResult<()> {
-        if self.inner.estimates().phi.iter().all(|v| v.is_finite()) {
+        if self.inner.estimates().values.iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
             self.inner = before;
@@ -122,13 +122,13 @@ impl PyAdaptiveBackstepping {
     /// φ̂1…φ̂10, a new float64 array; assign a 10-vector to replace them.
     #[getter]
     fn get_estimates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.inner.estimates().phi)
+        array1(py, &self.inner.estimates().values)
     }
 
     #[setter]
     fn set_estimates(&mut self, value: &Bound<'_, PyAny>) -> PyResult<()> {
         let phi = finite_vector::<10>(value, "estimates")?;
-        self.inner.set_estimates(Estimates { phi }).py()
+        self.inner.set_estimates(Estimates { values: phi }).py()
     }
 
     /// The constant set-points; assign a `Setpoint` to change them.
@@ -166,14 +166,14 @@ impl PyAdaptiveBackstepping {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = crate::convert::finite_state(x, "x")?;
         let truth = estimates_arg(truth, "truth")?;
-        crate::convert::check_finite(&truth.phi, "truth")?;
+        crate::convert::check_finite(&truth.values, "truth")?;
         Ok(array1(py, &self.inner.lyapunov(&x, &truth)))
     }
 
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
         let d = PyDict::new(py);
         d.set_item("gains", self.gains())?;
-        d.set_item("estimates", self.inner.estimates().phi.to_vec())?;
+        d.set_item("estimates", self.inner.estimates().values.to_vec())?;
         d.set_item("setpoint", self.get_setpoint())?;
         d.set_item("dt", self.inner.dt())?;
         Ok((PyTuple::empty(py), d))
@@ -191,7 +191,7 @@ impl PyAdaptiveBackstepping {
         format!(
             "AdaptiveBackstepping(gains={}, estimates={}, setpoint={}, dt={})",
             self.gains().__repr__(),
-            py_list(&self.inner.estimates().phi),
+            py_list(&self.inner.estimates().values),
             self.get_setpoint().__repr__(),
             py_float(self.inner.dt())
         )

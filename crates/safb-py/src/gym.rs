@@ -17,8 +17,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 use safb_core::{
-    sin_cos_f64, AnyController, AnyReference, ClosedLoop, Input, MeasurementNoise, Reference, ReferencePoint, Scenario,
-    MIN_COS_TILT,
+    trig::sin_cos_f64, AnyController, AnyReference, ClosedLoop, Input, MeasurementNoise, Reference, ReferencePoint,
+    Scenario, MIN_COS_TILT,
 };
 
 use crate::convert::Int;

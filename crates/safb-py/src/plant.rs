@@ -66,7 +66,7 @@ impl PyQuadrotor {
 
     /// The true values of the ten estimates φ1…φ10 for this plant (MODEL.md §4).
     fn true_estimates<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &Estimates::true_values(&self.inner).phi)
+        array1(py, &Estimates::true_values(&self.inner).values)
     }
 
     /// dx/dt in the paper's order, for state `x`, inputs `u` = U1…U4 and the

@@ -73,7 +73,7 @@ fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResul
         }
         "initial_estimates" => {
             s.initial_estimates =
-                if none { None } else { Some(Estimates { phi: vector::<10>(value, "initial_estimates")? }) }
+                if none { None } else { Some(Estimates { values: vector::<10>(value, "initial_estimates")? }) }
         }
         "duration" => s.duration = Float::from_any(value, "duration")?,
         "dt" => s.dt = Float::from_any(value, "dt")?,
@@ -268,7 +268,7 @@ impl PyScenario {
     /// φ̂_0 as given, or None for the true values of `params`.
     #[getter]
     fn initial_estimates<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.inner.initial_estimates.map(|e| array1(py, &e.phi))
+        self.inner.initial_estimates.map(|e| array1(py, &e.values))
     }
     /// T [s].
     #[getter]
@@ -334,7 +334,7 @@ impl PyScenario {
         d.set_item("gains", self.gains())?;
         d.set_item("initial_state", self.initial_state())?;
         d.set_item("setpoint", self.setpoint())?;
-        d.set_item("initial_estimates", self.inner.initial_estimates.map(|e| e.phi.to_vec()))?;
+        d.set_item("initial_estimates", self.inner.initial_estimates.map(|e| e.values.to_vec()))?;
         d.set_item("duration", self.inner.duration)?;
         d.set_item("dt", self.inner.dt)?;
         d.set_item("controller", self.controller())?;
@@ -358,7 +358,7 @@ impl PyScenario {
             self.gains().__repr__(),
             self.initial_state().__repr__(),
             self.setpoint().__repr__(),
-            s.initial_estimates.map_or("None".into(), |e| py_list(&e.phi)),
+            s.initial_estimates.map_or("None".into(), |e| py_list(&e.values)),
             py_float(s.duration),
             py_float(s.dt)
         );
@@ -427,20 +427,12 @@ impl PyPaperFigure {
     /// The excited angle's symbol: "phi", "theta" or "psi".
     #[getter]
     fn angle_name(&self) -> &'static str {
-        match self.inner.channel {
-            safb_core::Channel::Roll => "phi",
-            safb_core::Channel::Pitch => "theta",
-            _ => "psi",
-        }
+        self.inner.channel.ascii_symbol()
     }
     /// The excited angle's column in a paper-order state (x1 → 0, x3 → 2, x5 → 4).
     #[getter]
     fn state_index(&self) -> usize {
-        match self.inner.channel {
-            safb_core::Channel::Roll => 0,
-            safb_core::Channel::Pitch => 2,
-            _ => 4,
-        }
+        self.inner.channel.paper_index()
     }
     /// The initial angle [rad].
     #[getter]

@@ -290,9 +290,9 @@ pub struct PyTracking {
 /// The 13 true estimates from a `Params`/`Quadrotor` (d = 0) or a 13-vector.
 fn truth_arg(obj: &Bound<'_, PyAny>) -> PyResult<[f64; 13]> {
     let phi = if let Ok(p) = obj.cast::<PyParams>() {
-        Some(Estimates::true_values(&Quadrotor::new(p.get().inner).py()?).phi)
+        Some(Estimates::true_values(&Quadrotor::new(p.get().inner).py()?).values)
     } else if let Ok(q) = obj.cast::<PyQuadrotor>() {
-        Some(Estimates::true_values(&q.get().inner).phi)
+        Some(Estimates::true_values(&q.get().inner).values)
     } else {
         None
     };

@@ -125,7 +125,7 @@ pub fn finite_model(p: &Params<f64>) -> PyResult<()> {
             "the parameters give the model constant {name} = {v} (MODEL.md §2): every one must be finite"
         )));
     }
-    let phi = safb_core::Estimates::true_values(&q).phi;
+    let phi = safb_core::Estimates::true_values(&q).values;
     let representable = |v: &f64| *v == 0.0 || v.is_normal();
     if let Some((name, v)) = constants.iter().find(|(_, v)| !representable(v)) {
         return Err(crate::errors::SafbError::new_err(format!(
@@ -342,14 +342,10 @@ impl PyGains {
     #[new]
     #[pyo3(signature = (*, c = None, gamma = None))]
     fn new(c: Option<&Bound<'_, PyAny>>, gamma: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
-        let mut g = Gains::<f64>::default();
-        if let Some(c) = c {
-            g.c = vector::<8>(c, "c")?;
-        }
-        if let Some(gamma) = gamma {
-            g.gamma = vector::<10>(gamma, "gamma")?;
-        }
-        Self::new_checked(g)
+        let d = Gains::<f64>::default();
+        let c = c.map_or(Ok(d.c_vector()), |c| vector::<8>(c, "c"))?;
+        let gamma = gamma.map_or(Ok(d.adaptation), |g| vector::<10>(g, "gamma"))?;
+        Self::new_checked(Gains::from_vectors(c, gamma))
     }
 
     /// Figures 2–4 (roll): c2 = 2, c4 = c6 = c8 = 0.01, all γ = 0.01.
@@ -367,25 +363,25 @@ impl PyGains {
     /// c1…c8, a new float64 array of shape (8,).
     #[getter]
     fn c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.inner.c)
+        array1(py, &self.inner.c_vector())
     }
 
     /// γ1…γ10, a new float64 array of shape (10,).
     #[getter]
     fn gamma<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.inner.gamma)
+        array1(py, &self.inner.adaptation)
     }
 
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
         let d = PyDict::new(py);
-        d.set_item("c", self.inner.c.to_vec())?;
-        d.set_item("gamma", self.inner.gamma.to_vec())?;
+        d.set_item("c", self.inner.c_vector().to_vec())?;
+        d.set_item("gamma", self.inner.adaptation.to_vec())?;
         Ok(newargs(d))
     }
 
     /// `repr(self)`: the constructor call that rebuilds it.
     pub fn __repr__(&self) -> String {
-        format!("Gains(c={}, gamma={})", py_list(&self.inner.c), py_list(&self.inner.gamma))
+        format!("Gains(c={}, gamma={})", py_list(&self.inner.c_vector()), py_list(&self.inner.adaptation))
     }
 }
 

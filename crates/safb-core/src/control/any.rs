@@ -153,7 +153,7 @@ impl<T: Real> Controller<T> for AnyController<T> {
 
     fn estimates(&self) -> AnyEstimates<T> {
         match self {
-            AnyController::Paper(c) => AnyEstimates::from_slice(&c.estimates().phi),
+            AnyController::Paper(c) => AnyEstimates::from_slice(&c.estimates().values),
             AnyController::Tracking(c) => AnyEstimates::from_slice(&c.estimates()),
             AnyController::Pid(_) => AnyEstimates::from_slice(&[]),
         }

@@ -3,10 +3,11 @@
 use nalgebra::{Vector1, Vector2};
 
 use super::channel::{ChannelCommand, ChannelLaw, Desired};
-use super::gains::{Estimates, Gains, Setpoint};
-use crate::error::{positive, Channel, Error};
+use super::gains::{ByChannel, Estimates, Gains, Setpoint};
+use crate::error::{positive, Error};
 use crate::real::{all_finite, to_f64};
 use crate::state::{Input, State};
+use crate::Channel;
 use crate::Real;
 
 /// The adaptive backstepping attitude-and-altitude controller.
@@ -90,36 +91,34 @@ impl<T: Real> AdaptiveBackstepping<T> {
         setpoint.validate()?;
         estimates.validate()?;
         positive("dt", dt)?;
-        let [_, c2, _, c4, _, c6, _, c8] = gains.c;
-        let [g1, g2, g3, g4, g5, g6, g7, g8, g9, g10] = gains.gamma;
-        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = estimates.phi;
+        let (c, g, p) = (&gains.rate, ByChannel::split(gains.adaptation), ByChannel::split(estimates.values));
         Ok(Self {
             roll: ChannelLaw::paper(
                 Channel::Roll,
-                c2,
-                g1,
-                Vector2::new(g2, g3),
-                p1,
-                Vector2::new(p2, p3),
+                c.roll,
+                g.roll.0,
+                g.roll.1.into(),
+                p.roll.0,
+                p.roll.1.into(),
                 setpoint.roll,
             ),
             pitch: ChannelLaw::paper(
                 Channel::Pitch,
-                c4,
-                g4,
-                Vector2::new(g5, g6),
-                p4,
-                Vector2::new(p5, p6),
+                c.pitch,
+                g.pitch.0,
+                g.pitch.1.into(),
+                p.pitch.0,
+                p.pitch.1.into(),
                 setpoint.pitch,
             ),
-            yaw: ChannelLaw::paper(Channel::Yaw, c6, g7, Vector1::new(g8), p7, Vector1::new(p8), setpoint.yaw),
+            yaw: ChannelLaw::paper(Channel::Yaw, c.yaw, g.yaw.0, g.yaw.1.into(), p.yaw.0, p.yaw.1.into(), setpoint.yaw),
             altitude: ChannelLaw::paper(
                 Channel::Altitude,
-                c8,
-                g10,
-                Vector1::new(g9),
-                p10,
-                Vector1::new(p9),
+                c.altitude,
+                g.altitude.0,
+                g.altitude.1.into(),
+                p.altitude.0,
+                p.altitude.1.into(),
                 setpoint.altitude,
             ),
             gains: *gains,
@@ -140,30 +139,23 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// The current estimates φ̂1…φ̂10.
     pub fn estimates(&self) -> Estimates<T> {
         let (r, p, y, a) = (&self.roll, &self.pitch, &self.yaw, &self.altitude);
-        Estimates {
-            phi: [
-                r.b_hat,
-                r.theta_hat.x,
-                r.theta_hat.y,
-                p.b_hat,
-                p.theta_hat.x,
-                p.theta_hat.y,
-                y.b_hat,
-                y.theta_hat.x,
-                a.theta_hat.x,
-                a.b_hat,
-            ],
-        }
+        let values = ByChannel {
+            roll: (r.b_hat, r.theta_hat.into()),
+            pitch: (p.b_hat, p.theta_hat.into()),
+            yaw: (y.b_hat, y.theta_hat.into()),
+            altitude: (a.b_hat, a.theta_hat.into()),
+        };
+        Estimates { values: values.join() }
     }
 
     /// Replaces the estimates (validated as in [`Estimates::validate`]).
     pub fn set_estimates(&mut self, estimates: Estimates<T>) -> Result<(), Error> {
         estimates.validate()?;
-        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = estimates.phi;
-        self.roll.set_estimates(p1, Vector2::new(p2, p3));
-        self.pitch.set_estimates(p4, Vector2::new(p5, p6));
-        self.yaw.set_estimates(p7, Vector1::new(p8));
-        self.altitude.set_estimates(p10, Vector1::new(p9));
+        let p = ByChannel::split(estimates.values);
+        self.roll.set_estimates(p.roll.0, p.roll.1.into());
+        self.pitch.set_estimates(p.pitch.0, p.pitch.1.into());
+        self.yaw.set_estimates(p.yaw.0, p.yaw.1.into());
+        self.altitude.set_estimates(p.altitude.0, p.altitude.1.into());
         Ok(())
     }
 
@@ -296,12 +288,12 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// (a term with γk = 0 is constant and left out). Along the closed loop
     /// with constant set-points, V̇ = −c q̇² ≤ 0.
     pub fn lyapunov(&self, x: &State<T>, truth: &Estimates<T>) -> [T; 4] {
-        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = truth.phi;
+        let p = ByChannel::split(truth.values);
         [
-            self.roll.lyapunov(x.attitude.x, x.rates.x, p1, &Vector2::new(p2, p3)),
-            self.pitch.lyapunov(x.attitude.y, x.rates.y, p4, &Vector2::new(p5, p6)),
-            self.yaw.lyapunov(x.attitude.z, x.rates.z, p7, &Vector1::new(p8)),
-            self.altitude.lyapunov(x.position.z, x.velocity.z, p10, &Vector1::new(p9)),
+            self.roll.lyapunov(x.attitude.x, x.rates.x, p.roll.0, &p.roll.1.into()),
+            self.pitch.lyapunov(x.attitude.y, x.rates.y, p.pitch.0, &p.pitch.1.into()),
+            self.yaw.lyapunov(x.attitude.z, x.rates.z, p.yaw.0, &p.yaw.1.into()),
+            self.altitude.lyapunov(x.position.z, x.velocity.z, p.altitude.0, &p.altitude.1.into()),
         ]
     }
 }

@@ -3,9 +3,106 @@
 
 use nalgebra::SVector;
 
-use crate::error::{Channel, Error};
+use core::fmt;
+
+use crate::error::Error;
 use crate::real::{all_finite, lit, to_f64};
+use crate::state::State;
 use crate::Real;
+
+/// One of the four decoupled control channels of the paper (§4 of MODEL.md):
+/// the one place a channel's name, symbol and state index are spelled.
+///
+/// ```
+/// use safb_core::{Channel, State};
+/// let x = State::<f64>::from_paper_array([0.1, 0.0, 0.2, 0.0, 0.3, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+/// assert_eq!(Channel::Pitch.symbol(), "θ");
+/// assert_eq!(x.to_paper_array()[Channel::Pitch.paper_index()], 0.2); // x3 = θ
+/// assert_eq!(Channel::Altitude.value(&x), 1.0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum Channel {
+    /// Roll φ, actuated by U2.
+    Roll,
+    /// Pitch θ, actuated by U3.
+    Pitch,
+    /// Yaw ψ, actuated by U4.
+    Yaw,
+    /// Altitude z, actuated by U1.
+    Altitude,
+}
+
+impl Channel {
+    /// The four channels in the order roll, pitch, yaw, altitude.
+    pub const ALL: [Channel; 4] = [Channel::Roll, Channel::Pitch, Channel::Yaw, Channel::Altitude];
+
+    /// The channel's lowercase name: `"roll"`, `"pitch"`, `"yaw"`, `"altitude"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Channel::Roll => "roll",
+            Channel::Pitch => "pitch",
+            Channel::Yaw => "yaw",
+            Channel::Altitude => "altitude",
+        }
+    }
+
+    /// The regulated quantity's symbol: `"φ"`, `"θ"`, `"ψ"`, `"z"`.
+    pub const fn symbol(self) -> &'static str {
+        match self {
+            Channel::Roll => "φ",
+            Channel::Pitch => "θ",
+            Channel::Yaw => "ψ",
+            Channel::Altitude => "z",
+        }
+    }
+
+    /// The symbol spelled in ASCII, as CSV columns and Python use it:
+    /// `"phi"`, `"theta"`, `"psi"`, `"z"`.
+    pub const fn ascii_symbol(self) -> &'static str {
+        match self {
+            Channel::Roll => "phi",
+            Channel::Pitch => "theta",
+            Channel::Yaw => "psi",
+            Channel::Altitude => "z",
+        }
+    }
+
+    /// The regulated quantity's 0-based index in the paper's state order
+    /// x1…x12 ([`State::to_paper_array`]): φ = x1 → 0, θ = x3 → 2,
+    /// ψ = x5 → 4, z = x7 → 6.
+    pub const fn paper_index(self) -> usize {
+        match self {
+            Channel::Roll => 0,
+            Channel::Pitch => 2,
+            Channel::Yaw => 4,
+            Channel::Altitude => 6,
+        }
+    }
+
+    /// The regulated quantity of a state: φ, θ, ψ \[rad\] or z \[m\].
+    pub fn value<T: Real>(self, x: &State<T>) -> T {
+        let mut x = *x;
+        *self.value_mut(&mut x)
+    }
+
+    /// The regulated quantity of a state, to write.
+    pub fn value_mut<T: Real>(self, x: &mut State<T>) -> &mut T {
+        match self {
+            Channel::Roll => &mut x.attitude.x,
+            Channel::Pitch => &mut x.attitude.y,
+            Channel::Yaw => &mut x.attitude.z,
+            Channel::Altitude => &mut x.position.z,
+        }
+    }
+}
+
+impl fmt::Display for Channel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// What one channel is asked to follow: q_d and its first two derivatives.
 /// The paper's law regulates to a constant set-point (derivatives zero).
@@ -491,7 +588,7 @@ mod tests {
     use nalgebra::Vector2;
 
     use super::ChannelLaw;
-    use crate::error::Channel;
+    use crate::Channel;
 
     /// The regulator's shortcut gives the general law's bits, signed zeros
     /// included, over a grid of (q, q̇) and set-points through zero.

@@ -33,7 +33,7 @@ use crate::Real;
 #[cfg(feature = "std")]
 pub use any::{AnyCommand, AnyController, AnyEstimates};
 pub use backstepping::{AdaptiveBackstepping, Command};
-pub use channel::ChannelStatus;
+pub use channel::{Channel, ChannelStatus};
 pub use gains::{Estimates, Gains, Setpoint};
 pub use pid::{Pid, PidCommand, PidGains};
 pub use tracking::{ChannelTuning, Tracking, TrackingCommand, TrackingEstimates, TrackingGains};

@@ -455,7 +455,7 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
             yaw_moment: n.inertia_z * alpha[2],
         };
         if !input.is_finite() {
-            return Err(Error::NonFiniteCommand { channel: crate::error::Channel::Altitude });
+            return Err(Error::NonFiniteCommand { channel: crate::Channel::Altitude });
         }
         Ok(PidCommand {
             input,

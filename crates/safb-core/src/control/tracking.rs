@@ -6,14 +6,15 @@ use nalgebra::{SVector, Vector1, Vector2, Vector3};
 
 use super::channel::{ChannelCommand, ChannelGains, ChannelLaw, Desired, Robust};
 use super::filters::{CommandFilter, LowPass};
-use super::gains::{Estimates, Gains, Setpoint};
+use super::gains::{ByChannel, Estimates, Gains, Setpoint};
 use super::{Controller, Diagnostics, Saturation};
-use crate::error::{non_negative, positive, Channel, Error};
+use crate::error::{non_negative, positive, Error};
 use crate::model::Quadrotor;
 use crate::params::Params;
 use crate::real::{all_finite, lit, to_f64};
 use crate::reference::{Reference, ReferencePoint};
 use crate::state::{Input, State};
+use crate::Channel;
 use crate::Real;
 
 /// The gains of one channel (MODEL.md §6.1): c1, c2, kI, ks and ε.
@@ -335,7 +336,7 @@ pub struct Tracking<T: Real, R> {
 /// m, Ix, Iy, Iz, Jr ∈ nominal·[1 − u, 1 + u] (each φk is monotone in each
 /// physical parameter, so the corners bound it), φ9 = g·[1 − ug, 1 + ug].
 fn parameter_bounds<T: Real>(p: &Params<T>, u: T, ug: T) -> Result<([T; 10], [T; 10]), Error> {
-    let nominal = Estimates::true_values(&Quadrotor::new(*p)?).phi;
+    let nominal = Estimates::true_values(&Quadrotor::new(*p)?).values;
     let (mut lower, mut upper) = (nominal, nominal);
     for corner in 0u32..32 {
         let scale = |bit: u32| if corner & (1 << bit) != 0 { T::one() + u } else { T::one() - u };
@@ -347,7 +348,7 @@ fn parameter_bounds<T: Real>(p: &Params<T>, u: T, ug: T) -> Result<([T; 10], [T;
             rotor_inertia: p.rotor_inertia * scale(4),
             ..*p
         };
-        let phi = Estimates::true_values(&Quadrotor::new(q)?).phi;
+        let phi = Estimates::true_values(&Quadrotor::new(q)?).values;
         for ((lo, hi), v) in lower.iter_mut().zip(upper.iter_mut()).zip(phi) {
             *lo = lo.min(v);
             *hi = hi.max(v);
@@ -391,6 +392,24 @@ fn robust_channel<T: Real, const N: usize>(
     )
 }
 
+/// The paper's parameters of a channel followed by its disturbance term d.
+fn extend<T: Copy, const N: usize, const M: usize>(theta: [T; N], d: T) -> [T; M] {
+    let mut out = [d; M];
+    for (o, v) in out.iter_mut().zip(theta) {
+        *o = v;
+    }
+    out
+}
+
+/// Four per-parameter arrays as one array of 4-tuples.
+fn zip4<T: Copy, const N: usize>(a: [T; N], b: [T; N], c: [T; N], d: [T; N]) -> [(T, T, T, T); N] {
+    let mut out = a.map(|v| (v, v, v, v));
+    for (o, (((a, b), c), d)) in out.iter_mut().zip(a.into_iter().zip(b).zip(c).zip(d)) {
+        *o = (a, b, c, d);
+    }
+    out
+}
+
 impl<T: Real, R: Reference<T>> Tracking<T, R> {
     /// The tracking law for a vehicle with `nominal` parameters (what the
     /// controller believes; its estimates start there, the disturbance
@@ -400,7 +419,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         gains.validate()?;
         positive("dt", dt)?;
         let quad = Quadrotor::new(nominal)?;
-        let phi0 = Estimates::true_values(&quad).phi;
+        let phi0 = Estimates::true_values(&quad).values;
         let (lower, upper) = parameter_bounds(&nominal, gains.parameter_uncertainty, gains.gravity_uncertainty)?;
         let gamma: [T; 10] = core::array::from_fn(|k| {
             let rate = gains.adaptation_rate.get(k).copied().unwrap_or_else(T::zero);
@@ -408,10 +427,8 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             let n = if n > T::zero() { n } else { T::one() };
             rate * n * n
         });
-        let [g1, g2, g3, g4, g5, g6, g7, g8, g9, g10] = gamma;
-        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = phi0;
-        let [l1, l2, l3, l4, l5, l6, l7, l8, l9, l10] = lower;
-        let [u1, u2, u3, u4, u5, u6, u7, u8, u9, u10] = upper;
+        // Each parameter's (adaptation gain γ, nominal value, lower bound, upper bound), by channel.
+        let q = ByChannel::split(zip4(gamma, phi0, lower, upper));
         let [gd_roll, gd_pitch, gd_yaw] = gains.disturbance_gamma;
         let k = quad.coefficients();
         let mg = nominal.mass * nominal.gravity;
@@ -431,32 +448,32 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             &gains.roll,
             zone(gains.roll.c1, s_angle, s_rate),
             sigma,
-            (g1, p1, l1, u1),
-            [(g2, p2, l2, u2), (g3, p3, l3, u3), (gd_roll, zero, -d_roll, d_roll)],
+            q.roll.0,
+            extend(q.roll.1, (gd_roll, zero, -d_roll, d_roll)),
         );
         let pitch = robust_channel(
             Channel::Pitch,
             &gains.pitch,
             zone(gains.pitch.c1, s_angle, s_rate),
             sigma,
-            (g4, p4, l4, u4),
-            [(g5, p5, l5, u5), (g6, p6, l6, u6), (gd_pitch, zero, -d_pitch, d_pitch)],
+            q.pitch.0,
+            extend(q.pitch.1, (gd_pitch, zero, -d_pitch, d_pitch)),
         );
         let yaw = robust_channel(
             Channel::Yaw,
             &gains.yaw,
             zone(gains.yaw.c1, s_angle, s_rate),
             sigma,
-            (g7, p7, l7, u7),
-            [(g8, p8, l8, u8), (gd_yaw, zero, -d_yaw, d_yaw)],
+            q.yaw.0,
+            extend(q.yaw.1, (gd_yaw, zero, -d_yaw, d_yaw)),
         );
         let altitude = robust_channel(
             Channel::Altitude,
             &gains.altitude,
             zone(gains.altitude.c1, s_position, s_velocity),
             sigma,
-            (g10, p10, l10, u10),
-            [(g9, p9, l9, u9)],
+            q.altitude.0,
+            q.altitude.1,
         );
         let max_thrust = mg * gains.thrust_to_weight;
         let (sin_tilt, cos_tilt) = gains.tilt_max.sin_and_cos();
@@ -538,28 +555,26 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
     /// The current estimates φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ.
     pub fn estimates(&self) -> TrackingEstimates<T> {
         let (r, p, y, a) = (&self.roll, &self.pitch, &self.yaw, &self.altitude);
-        [
-            r.b_hat,
-            r.theta_hat.x,
-            r.theta_hat.y,
-            p.b_hat,
-            p.theta_hat.x,
-            p.theta_hat.y,
-            y.b_hat,
-            y.theta_hat.x,
-            a.theta_hat.x,
-            a.b_hat,
-            r.theta_hat.z,
-            p.theta_hat.z,
-            y.theta_hat.y,
-        ]
+        let [t2, t3, d_roll] = r.theta_hat.into();
+        let [t5, t6, d_pitch] = p.theta_hat.into();
+        let [t8, d_yaw] = y.theta_hat.into();
+        let phi = ByChannel {
+            roll: (r.b_hat, [t2, t3]),
+            pitch: (p.b_hat, [t5, t6]),
+            yaw: (y.b_hat, [t8]),
+            altitude: (a.b_hat, a.theta_hat.into()),
+        }
+        .join();
+        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = phi;
+        [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, d_roll, d_pitch, d_yaw]
     }
 
     /// Replaces the estimates (each finite; φ̂1, φ̂4, φ̂7, φ̂10 > 0), clamped
     /// into their projection bounds.
     pub fn set_estimates(&mut self, estimates: &TrackingEstimates<T>) -> Result<(), Error> {
         let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, d_roll, d_pitch, d_yaw] = *estimates;
-        Estimates { phi: [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] }.validate()?;
+        let values = [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10];
+        Estimates { values }.validate()?;
         crate::error::finite("d_phi", d_roll)?;
         crate::error::finite("d_theta", d_pitch)?;
         crate::error::finite("d_psi", d_yaw)?;
@@ -569,10 +584,11 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             let theta = theta.zip_zip_map(&r.theta_lower, &r.theta_upper, |v, lo, hi| v.max(lo).min(hi));
             law.set_estimates(b.max(lo).min(hi), theta);
         }
-        clamp(&mut self.roll, p1, SVector::from([p2, p3, d_roll]));
-        clamp(&mut self.pitch, p4, SVector::from([p5, p6, d_pitch]));
-        clamp(&mut self.yaw, p7, Vector2::new(p8, d_yaw));
-        clamp(&mut self.altitude, p10, Vector1::new(p9));
+        let p = ByChannel::split(values);
+        clamp(&mut self.roll, p.roll.0, extend(p.roll.1, d_roll).into());
+        clamp(&mut self.pitch, p.pitch.0, extend(p.pitch.1, d_pitch).into());
+        clamp(&mut self.yaw, p.yaw.0, extend(p.yaw.1, d_yaw).into());
+        clamp(&mut self.altitude, p.altitude.0, p.altitude.1.into());
         Ok(())
     }
 
@@ -863,9 +879,8 @@ impl<T: Real> Tracking<T, crate::reference::Hold<T>> {
         setpoint.validate()?;
         estimates.validate()?;
         positive("dt", dt)?;
-        let [_, c2, _, c4, _, c6, _, c8] = gains.c;
-        let [g1, g2, g3, g4, g5, g6, g7, g8, g9, g10] = gains.gamma;
-        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = estimates.phi;
+        let (c, g, p) = (&gains.rate, ByChannel::split(gains.adaptation), ByChannel::split(estimates.values));
+        let zero = T::zero();
         let tuning = |rate: T| ChannelGains {
             position: T::zero(),
             rate,
@@ -878,27 +893,32 @@ impl<T: Real> Tracking<T, crate::reference::Hold<T>> {
         }
         let roll = ChannelLaw::new(
             Channel::Roll,
-            tuning(c2),
-            g1,
-            SVector::from([g2, g3, T::zero()]),
-            off(p1, SVector::from([p2, p3, T::zero()])),
+            tuning(c.roll),
+            g.roll.0,
+            extend(g.roll.1, zero).into(),
+            off(p.roll.0, extend(p.roll.1, zero).into()),
         );
         let pitch = ChannelLaw::new(
             Channel::Pitch,
-            tuning(c4),
-            g4,
-            SVector::from([g5, g6, T::zero()]),
-            off(p4, SVector::from([p5, p6, T::zero()])),
+            tuning(c.pitch),
+            g.pitch.0,
+            extend(g.pitch.1, zero).into(),
+            off(p.pitch.0, extend(p.pitch.1, zero).into()),
         );
         let yaw = ChannelLaw::new(
             Channel::Yaw,
-            tuning(c6),
-            g7,
-            Vector2::new(g8, T::zero()),
-            off(p7, Vector2::new(p8, T::zero())),
+            tuning(c.yaw),
+            g.yaw.0,
+            extend(g.yaw.1, zero).into(),
+            off(p.yaw.0, extend(p.yaw.1, zero).into()),
         );
-        let altitude =
-            ChannelLaw::new(Channel::Altitude, tuning(c8), g10, Vector1::new(g9), off(p10, Vector1::new(p9)));
+        let altitude = ChannelLaw::new(
+            Channel::Altitude,
+            tuning(c.altitude),
+            g.altitude.0,
+            g.altitude.1.into(),
+            off(p.altitude.0, p.altitude.1.into()),
+        );
         let hold = crate::reference::Hold::new(Vector3::new(T::zero(), T::zero(), setpoint.altitude), setpoint.yaw)?;
         let nominal = Params::paper();
         let limits =

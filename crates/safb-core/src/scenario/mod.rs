@@ -16,12 +16,13 @@ use crate::disturbance::Disturbance;
 use crate::noise::NoiseLevels;
 
 use crate::control::{AdaptiveBackstepping, Estimates, Gains, Setpoint};
-use crate::error::{positive, Channel, Error};
+use crate::error::{positive, Error};
 use crate::model::Quadrotor;
 use crate::params::Params;
 use crate::real::{lit, to_f64};
 use crate::sim::ClosedLoop;
 use crate::state::State;
+use crate::Channel;
 use crate::Real;
 
 /// A closed-loop run, described: the nominal parameters, the paper law's
@@ -123,11 +124,7 @@ impl PaperFigure {
 
     /// The excited angle of a state (φ, θ or ψ).
     pub fn angle<T: Real>(&self, x: &State<T>) -> T {
-        match self.channel {
-            Channel::Roll => x.attitude.x,
-            Channel::Pitch => x.attitude.y,
-            Channel::Yaw | Channel::Altitude => x.attitude.z,
-        }
+        self.channel.value(x)
     }
 
     /// |angle| as a percentage of the initial angle.
@@ -139,20 +136,10 @@ impl PaperFigure {
     /// estimates true, γ = 0.01, 10 s at dt = 1 ms, set-points zero).
     pub fn scenario<T: Real>(&self) -> Scenario<T> {
         let mut initial_state = State::zeros();
-        let a = lit::<T>(self.initial_angle);
+        *self.channel.value_mut(&mut initial_state) = lit::<T>(self.initial_angle);
         let gains = match self.channel {
-            Channel::Roll => {
-                initial_state.attitude.x = a;
-                Gains::paper_roll()
-            }
-            Channel::Pitch => {
-                initial_state.attitude.y = a;
-                Gains::paper_pitch_yaw()
-            }
-            Channel::Yaw | Channel::Altitude => {
-                initial_state.attitude.z = a;
-                Gains::paper_pitch_yaw()
-            }
+            Channel::Roll => Gains::paper_roll(),
+            Channel::Pitch | Channel::Yaw | Channel::Altitude => Gains::paper_pitch_yaw(),
         };
         Scenario { gains, initial_state, ..Scenario::default() }
     }
@@ -227,7 +214,7 @@ impl<T: Real> Scenario<T> {
                 let reference = self.reference.build(&self.initial_state.position)?;
                 let mut c = crate::Tracking::new(self.params, self.controller.tracking, reference, self.dt)?;
                 if let Some(e) = self.initial_estimates {
-                    let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = e.phi;
+                    let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = e.values;
                     let z = T::zero();
                     c.set_estimates(&[p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, z, z, z])?;
                 }

@@ -62,7 +62,7 @@ impl<T: Real> Scenario<T> {
     pub fn metrics_config(&self) -> Result<MetricsConfig<T>, Error> {
         let m = &self.metrics;
         let plant = Quadrotor::new(self.plant.params(&self.params)?)?;
-        let phi = crate::Estimates::true_values(&plant).phi;
+        let phi = crate::Estimates::true_values(&plant).values;
         let truth = core::array::from_fn(|k| phi.get(k).copied().unwrap_or_else(T::zero));
         let config = MetricsConfig {
             settle_band_fraction: m.settle_band_fraction,
