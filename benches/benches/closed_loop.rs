@@ -34,17 +34,17 @@ fn closed_loop<T: Real>(c: &mut Criterion, name: &str) {
     let mut group = c.benchmark_group("closed_loop");
     group.bench_function(BenchmarkId::new("tick", name), |b| {
         b.iter_custom(|iters| {
-            time_cycling(iters, &passes, &fresh, |sim, _| {
+            time_cycling(iters, &passes, &fresh, |sim, ()| {
                 let _ = black_box(sim.tick());
             })
-        })
+        });
     });
     group.bench_function(BenchmarkId::new("tracking_tick", name), |b| {
         b.iter_custom(|iters| {
-            time_cycling(iters, &passes, &tracking, |sim, _| {
+            time_cycling(iters, &passes, &tracking, |sim, ()| {
                 let _ = black_box(sim.tick());
             })
-        })
+        });
     });
     let Ok(steps) = fig2.steps() else { return };
     group.bench_function(BenchmarkId::new("sim_10s", name), |b| {
@@ -52,7 +52,7 @@ fn closed_loop<T: Real>(c: &mut Criterion, name: &str) {
             let Ok(mut sim) = black_box(&fig2).closed_loop() else { return None };
             let ran = sim.run(steps, |_| ());
             Some((ran, *sim.state()))
-        })
+        });
     });
     group.finish();
 }

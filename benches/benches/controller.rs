@@ -21,7 +21,7 @@ fn paper_update<T: Real>(c: &mut Criterion, name: &str) {
             time_cycling(iters, &samples, &fresh, |ctrl, s| {
                 let _ = black_box(ctrl.update(&s.state, s.omega_r));
             })
-        })
+        });
     });
 }
 

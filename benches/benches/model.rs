@@ -20,17 +20,17 @@ fn model<T: Real>(c: &mut Criterion, name: &str) {
     let mut group = c.benchmark_group("model");
     group.bench_function(BenchmarkId::new("derivative", name), |b| {
         b.iter_custom(|iters| {
-            time_cycling(iters, &samples, &(), |_, s| {
+            time_cycling(iters, &samples, &(), |(), s| {
                 black_box(quad.derivative(&s.state, &s.input, s.omega_r));
             })
-        })
+        });
     });
     group.bench_function(BenchmarkId::new("rk4_step", name), |b| {
         b.iter_custom(|iters| {
-            time_cycling(iters, &samples, &(), |_, s| {
+            time_cycling(iters, &samples, &(), |(), s| {
                 black_box(quad.step(&s.state, &s.input, s.omega_r, black_box(dt)));
             })
-        })
+        });
     });
     group.finish();
 }

@@ -29,6 +29,7 @@ pub struct Sample<T: Real> {
 
 /// The benches' scenario: the paper's law, gains of figures 5–10 (c = 2 on
 /// every attitude channel), all three angles and the altitude off zero.
+#[must_use]
 pub fn moving_scenario<T: Real>() -> Scenario<T> {
     let lit = |x: f64| -> T { nalgebra::convert(x) };
     let mut s = Scenario::<T> {

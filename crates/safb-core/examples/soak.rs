@@ -5,6 +5,7 @@
 //! ```text
 //! cargo run --release -p safb-core --example soak [-- HOURS]
 //! ```
+#![allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // step counts from durations, f32 from f64
 
 use nalgebra::Vector3;
 use safb_core::{study, ClosedLoop, Error, Params, Quadrotor, ShapedSetpoint, Shaping, State, Tracking, TrackingGains};

@@ -72,6 +72,7 @@ impl Error {
     /// assert_eq!(e.kind(), ErrorKind::Configuration);
     /// assert_eq!(Error::NonFiniteState.kind(), ErrorKind::Tick);
     /// ```
+    #[must_use]
     pub fn kind(&self) -> ErrorKind {
         match self {
             Error::InvalidParameter { .. } => ErrorKind::Configuration,

@@ -51,6 +51,7 @@ pub struct NormalStream {
 
 impl NormalStream {
     /// The stream of `seed` (any `u64`; 0 is a good seed too).
+    #[must_use]
     pub fn new(seed: u64) -> Self {
         Self { rng: Xoshiro256PlusPlus::seed_from_u64(seed), spare: None }
     }

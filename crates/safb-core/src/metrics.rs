@@ -85,7 +85,7 @@ impl<T: Real> MetricsConfig<T> {
             finite("step_start", c)?;
         }
         if let Some(truth) = &self.truth {
-            for &c in truth.iter() {
+            for &c in truth {
                 finite("truth", c)?;
             }
         }
@@ -233,9 +233,9 @@ impl<T: Real> Metrics<T> {
         let x = &row.state;
         let u = row.input.to_array().map(to_f64);
         let mut finite = t.is_finite() && x.check_finite().is_ok() && u.iter().all(|v| v.is_finite());
-        finite &= row.estimates.as_ref().iter().all(|v| v.is_finite());
+        finite &= row.estimates.as_ref().iter().all(nalgebra::ComplexField::is_finite);
         if let Some(r) = &row.reference {
-            finite &= r.iter().all(|v| v.is_finite());
+            finite &= r.iter().all(nalgebra::ComplexField::is_finite);
         }
         if !finite {
             s.finite = false;

@@ -69,6 +69,7 @@ impl<T: Real> Quadrotor<T> {
     }
 
     /// The paper's Table 1 ([`Params::paper`]).
+    #[must_use]
     pub fn paper() -> Self {
         Self::derived(Params::paper())
     }

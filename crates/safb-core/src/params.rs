@@ -50,6 +50,7 @@ pub struct Params<T> {
 
 impl<T: Real> Params<T> {
     /// The paper's Table 1 as printed (Iz = 1.3e-3 kg·m²), no rotor limit.
+    #[must_use]
     pub fn paper() -> Self {
         Self {
             gravity: lit(9.81),
@@ -67,6 +68,7 @@ impl<T: Real> Params<T> {
 
     /// The OS4 values of the paper's ref. \[13\] (Bouabdallah & Siegwart),
     /// where Iz = 1.3e-2 kg·m²; otherwise as [`Params::paper`].
+    #[must_use]
     pub fn os4() -> Self {
         Self { inertia_z: lit(1.3e-2), ..Self::paper() }
     }
@@ -84,6 +86,7 @@ impl<T: Real> Params<T> {
     /// let p = safb_core::Params::<f64>::paper().with_thrust_to_weight(2.0);
     /// assert!((p.max_rotor_speed.unwrap() - 319.2).abs() < 0.1);
     /// ```
+    #[must_use]
     pub fn with_thrust_to_weight(self, ratio: T) -> Self {
         Self { max_rotor_speed: Some(self.hover_rotor_speed() * ratio.sqrt()), ..self }
     }

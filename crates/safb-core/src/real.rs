@@ -31,6 +31,7 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// hard-float Arm (Cortex-M4F), the FPU's `vsqrt.f32` instead of libm's
     /// software `sqrtf`.
     #[inline(always)]
+    #[must_use]
     fn fsqrt(self) -> Self {
         self.sqrt()
     }

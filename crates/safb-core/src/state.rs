@@ -48,6 +48,7 @@ impl<T: Real> Default for State<T> {
 
 impl<T: Real> State<T> {
     /// Level, at rest, at the origin.
+    #[must_use]
     pub fn zeros() -> Self {
         Self {
             attitude: Vector3::zeros(),
@@ -184,6 +185,6 @@ impl<T: Real> Input<T> {
 
     /// `true` when all four inputs are finite.
     pub fn is_finite(&self) -> bool {
-        self.to_array().iter().all(|u| u.is_finite())
+        self.to_array().iter().all(nalgebra::ComplexField::is_finite)
     }
 }

@@ -24,6 +24,7 @@ use crate::scenario::{Law, ReferenceSpec, Scenario};
 pub const CASES: [&str; 6] = ["S1", "S2", "S3", "S3b", "S4", "S5"];
 
 /// The design noise of S5: 0.5°, 0.05 rad/s, 0.01 m, 0.05 m/s.
+#[must_use]
 pub fn design_noise(seed: u64) -> NoiseLevels<f64> {
     NoiseLevels { angle: 0.5f64.to_radians(), rate: 0.05, position: 0.01, velocity: 0.05, seed }
 }
@@ -51,6 +52,7 @@ fn base(law: Law, duration: f64, reference: ReferenceSpec<f64>, altitude: f64) -
 
 /// Study `case` (`"S1"` … `"S5"`, `"S3b"`) for `law`; S5 lasts
 /// `s5_duration` seconds (600 in the full study). `None` for an unknown case.
+#[must_use]
 pub fn scenario(case: &str, law: Law, s5_duration: f64) -> Option<Scenario<f64>> {
     Some(match case {
         "S1" => {
@@ -86,6 +88,7 @@ pub fn scenario(case: &str, law: Law, s5_duration: f64) -> Option<Scenario<f64>>
 /// S6: `runs` hover scenarios of 10 s with m, Ix, Iy, Iz, Jr of the plant
 /// each uniform in ±30 % of nominal and the initial roll, pitch, yaw each
 /// uniform in ±0.3 rad, drawn from `seed` (xoshiro256++); scored from 8 s.
+#[must_use]
 pub fn monte_carlo(law: Law, runs: usize, seed: u64) -> Vec<Scenario<f64>> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     // [0, 1) from the 53 high bits.
@@ -108,11 +111,13 @@ pub fn monte_carlo(law: Law, runs: usize, seed: u64) -> Vec<Scenario<f64>> {
 
 /// S6's success: finite to the end, position error < 5 cm and every angle
 /// < 1° over 8–10 s.
+#[must_use]
 pub fn success(m: &MetricsSummary) -> bool {
     m.finite && m.position_max_late < 0.05 && m.angle_max_late < 1f64.to_radians()
 }
 
 /// The Wilson score interval's lower bound for `successes` of `n` at 95 %.
+#[must_use]
 pub fn wilson_lower(successes: usize, n: usize) -> f64 {
     if n == 0 {
         return 0.0;

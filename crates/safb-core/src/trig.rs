@@ -39,6 +39,7 @@
 /// assert!((s - 0.5f64.sin()).abs() < 3e-16 && (c - 0.5f64.cos()).abs() < 3e-16);
 /// ```
 #[inline]
+#[must_use]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     let ([s], [c]) = sin_cos_lanes_f64([x]);
     (s, c)
@@ -51,6 +52,7 @@ pub fn sin_cos_f64(x: f64) -> (f64, f64) {
 /// assert!((s - 0.5f64.sin() as f32).abs() < 3e-7 && (c - 0.5f64.cos() as f32).abs() < 3e-7);
 /// ```
 #[inline]
+#[must_use]
 pub fn sin_cos_f32(x: f32) -> (f32, f32) {
     let ([s], [c]) = sin_cos_lanes_f32([x]);
     (s, c)
@@ -91,6 +93,7 @@ macro_rules! kernel {
                 // j = round(x·2/π) by the magic-number trick: adding
                 // 1.5·2^(p−1) leaves j in the low bits of the significand.
                 const MAGIC: $float = $magic;
+                const SIGN_SHIFT: u32 = <$bits>::BITS - 1;
                 let t = x * core::$float::consts::FRAC_2_PI + MAGIC;
                 let j = t - MAGIC;
                 let quadrant = t.to_bits() & 3;
@@ -103,7 +106,6 @@ macro_rules! kernel {
                 let (sb, cb) = (sin_y.to_bits(), cos_y.to_bits());
                 let sin_bits = (sb & !swap) | (cb & swap);
                 let cos_bits = (cb & !swap) | (sb & swap);
-                const SIGN_SHIFT: u32 = <$bits>::BITS - 1;
                 let sin_sign = (quadrant >> 1) << SIGN_SHIFT;
                 let cos_sign = (((quadrant + 1) >> 1) & 1) << SIGN_SHIFT;
                 ($float::from_bits(sin_bits ^ sin_sign), $float::from_bits(cos_bits ^ cos_sign))
@@ -250,10 +252,12 @@ mod tests {
     #[test]
     fn f32_within_two_ulps_of_one() {
         let f = |x: f64| {
+            #[allow(clippy::cast_possible_truncation)] // the f32 nearest x
             let (s, c) = sin_cos_f32(x as f32);
             (f64::from(s), f64::from(c))
         };
         // Against f64's sin/cos of the same f32 argument.
+        #[allow(clippy::cast_possible_truncation)] // the f32 nearest x
         let e = worst(grid(8_192.0).map(|x| f64::from(x as f32)), f);
         assert!(e <= 2.0 * f64::from(f32::EPSILON), "worst error {e:e}");
     }

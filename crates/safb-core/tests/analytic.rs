@@ -25,7 +25,7 @@ fn continuous(c: f64, q0: f64, t: f64) -> (f64, f64, f64) {
         return (q0 * (1.0 + t) * e, -q0 * t * e, q0 * (t - 1.0) * e);
     }
     let disc = (c * c - 4.0).sqrt();
-    let (r1, r2) = ((-c + disc) / 2.0, (-c - disc) / 2.0);
+    let (r1, r2) = (f64::midpoint(-c, disc), (-c - disc) / 2.0);
     let (a, b) = (q0 * r2 / (r2 - r1), -q0 * r1 / (r2 - r1));
     let (e1, e2) = ((r1 * t).exp(), (r2 * t).exp());
     (a * e1 + b * e2, a * r1 * e1 + b * r2 * e2, a * r1 * r1 * e1 + b * r2 * r2 * e2)

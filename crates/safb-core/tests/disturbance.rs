@@ -9,7 +9,7 @@ use nalgebra::{Vector3, Vector4};
 use safb_core::{Disturbance, DisturbanceProcess, Error, Gust, MotorLag, NormalStream, Wrench};
 
 fn gust_components<T: Float>(w: &Wrench<T>) -> [f64; 6] {
-    [w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z].map(|v| v.to())
+    [w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z].map(common::Float::to)
 }
 
 fn gust_is_stationary_gauss_markov<T: Float>() {
@@ -97,7 +97,7 @@ fn step_is_zero_before_and_exact_after<T: Float>() {
     let mut p = DisturbanceProcess::new(step, dt).unwrap();
     let (mut before, mut after) = (0, 0);
     for k in 0..1_000 {
-        let t = T::f(k as f64) * dt;
+        let t = T::f(f64::from(k)) * dt;
         let w = p.next(t);
         if t < T::f(0.5) {
             assert!(w.is_zero(), "t = {t}: {w:?}");
@@ -114,7 +114,7 @@ fn step_is_zero_before_and_exact_after<T: Float>() {
     // Off: always zero.
     let mut off = DisturbanceProcess::new(Disturbance::<T>::default(), dt).unwrap();
     assert!(Disturbance::<T>::default().is_off());
-    assert!((0..10).all(|k| off.next(T::f(k as f64)).is_zero()));
+    assert!((0..10).all(|k| off.next(T::f(f64::from(k))).is_zero()));
 }
 for_both_floats!(step_is_zero_before_and_exact_after);
 
@@ -126,7 +126,7 @@ fn step_adds_to_the_gust<T: Float>() {
     let dt = T::f(0.01);
     let (mut p, mut q) = (DisturbanceProcess::new(with, dt).unwrap(), DisturbanceProcess::new(without, dt).unwrap());
     for k in 0..10 {
-        let t = T::f(k as f64) * dt;
+        let t = T::f(f64::from(k)) * dt;
         let (w, g) = (p.next(t), q.next(t));
         let expected = if t >= T::f(0.05) { g.force + force } else { g.force };
         assert_eq!(w.force, expected, "t = {t}");
@@ -135,6 +135,7 @@ fn step_adds_to_the_gust<T: Float>() {
 }
 for_both_floats!(step_adds_to_the_gust);
 
+#[allow(clippy::needless_pass_by_value)] // takes what the constructor returns
 fn invalid_name<T>(r: Result<T, Error>) -> &'static str {
     match r {
         Err(Error::InvalidParameter { name, .. }) => name,
@@ -209,7 +210,7 @@ fn motor_lag_matches_the_exponential<T: Float>() {
     for k in 1..=500 {
         let flown = lag.apply(&cmd_sq);
         let speeds = lag.speeds();
-        let t = k as f64 * dt;
+        let t = f64::from(k) * dt;
         for i in 0..4 {
             let exact = cmd[i] + (omega0[i] - cmd[i]) * (-t / tau).exp();
             assert!((speeds[i].to() - exact).abs() < tol, "k {k} rotor {i}: {} vs {exact}", speeds[i]);
@@ -228,7 +229,7 @@ fn motor_lag_without_tau_is_the_identity<T: Float>() {
     assert_eq!(lag.decay(), None);
     let mut s = NormalStream::new(1);
     for _ in 0..1_000 {
-        let w = Vector4::from([(); 4].map(|_| s.sample::<T>().abs() * T::f(1e5)));
+        let w = Vector4::from([(); 4].map(|()| s.sample::<T>().abs() * T::f(1e5)));
         let out = lag.apply(&w);
         for i in 0..4 {
             assert_eq!(out[i].to().to_bits(), w[i].to().to_bits());

@@ -51,7 +51,7 @@ fn errors<T: Float>(tick: &Tick<T>) -> [(f64, f64); 4] {
 fn lyapunov<T: Float>(tick: &Tick<T>, truth: &Estimates<T>, s: &Scenario<T>) -> [f64; 4] {
     // A controller holding the row's estimates (those U_k was computed with).
     let ctrl = AdaptiveBackstepping::paper(tick.estimates, &s.gains, s.setpoint, s.dt).unwrap();
-    ctrl.lyapunov(&tick.state, truth).map(|v| v.to())
+    ctrl.lyapunov(&tick.state, truth).map(common::Float::to)
 }
 
 /// Bounds on the unmatched acceleration of each channel over the tick from
@@ -95,7 +95,7 @@ fn drivers<T: Float>(t: &Tick<T>, held: &Tick<T>, omega_r: f64) -> [f64; 10] {
     let x = &t.state;
     let (p, q, r, zd) = (x.rates.x.to(), x.rates.y.to(), x.rates.z.to(), x.velocity.z.to());
     let cc = x.attitude.x.to().cos() * x.attitude.y.to().cos();
-    let u = held.input.to_array().map(|u| u.to());
+    let u = held.input.to_array().map(common::Float::to);
     [
         p * u[1],
         -p * q * omega_r,
@@ -155,7 +155,7 @@ fn lyapunov_never_rises_beyond_the_hold<T: Float>() {
         let mut sim = scenario.closed_loop().unwrap();
         let truth = Estimates::true_values(sim.plant());
         let dt = scenario.dt.to();
-        let c = scenario.gains.c_vector().map(|c| c.to());
+        let c = scenario.gains.c_vector().map(common::Float::to);
         let rate_gain = [c[1], c[3], c[5], c[7]];
         let floor = (T::EPS * fig.initial_angle).powi(2);
         let mut previous: Option<(Tick<T>, [f64; 4])> = None;

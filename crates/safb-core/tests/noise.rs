@@ -1,5 +1,5 @@
 //! The seeded normal stream and the measurement noise built on it.
-
+#![allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // step counts from durations, f32 from f64
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic, clippy::needless_range_loop)]
 
 mod common;
@@ -68,7 +68,8 @@ fn fixed_seed_values_are_stable<T: Float>() {
 }
 for_both_floats!(fixed_seed_values_are_stable);
 
-const GOLDEN_SEED_0: [u64; 4] = [0xbff1b9fe5de16e96, 0x3ff02edd6bb4b035, 0x3ff6d2df1cdbcf5f, 0x3fba547d702b9085];
+const GOLDEN_SEED_0: [u64; 4] =
+    [0xbff1_b9fe_5de1_6e96, 0x3ff0_2edd_6bb4_b035, 0x3ff6_d2df_1cdb_cf5f, 0x3fba_547d_702b_9085];
 
 fn same_seed_same_sequence_and_f32_is_f64_rounded<T: Float>() {
     let mut a = NormalStream::new(7);
@@ -181,6 +182,7 @@ fn twelve_draws_per_call_in_order<T: Float>() {
 }
 for_both_floats!(twelve_draws_per_call_in_order);
 
+#[allow(clippy::needless_pass_by_value)] // takes what the constructor returns
 fn invalid_name<T>(r: Result<T, Error>) -> &'static str {
     match r {
         Err(Error::InvalidParameter { name, .. }) => name,

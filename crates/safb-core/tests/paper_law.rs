@@ -11,7 +11,7 @@ use safb_core::{AdaptiveBackstepping, ClosedLoop, Estimates, Gains, Input, Paper
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
         lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
     }
 }
@@ -64,9 +64,9 @@ fn command_and_adaptation_are_the_printed_law<T: Float>() {
         let mut ctrl =
             AdaptiveBackstepping::paper(Estimates { values: p.map(T::f) }, &gains, setpoint, T::f(dt)).unwrap();
         let state = State::from_paper_array(x.map(T::f));
-        let before = ctrl.estimates().values.map(|v| v.to());
-        let got = ctrl.update(&state, T::f(omega_r)).unwrap().to_array().map(|v| v.to());
-        let after = ctrl.estimates().values.map(|v| v.to());
+        let before = ctrl.estimates().values.map(common::Float::to);
+        let got = ctrl.update(&state, T::f(omega_r)).unwrap().to_array().map(common::Float::to);
+        let after = ctrl.estimates().values.map(common::Float::to);
         // Relative to the size of the terms: the law sums terms that cancel.
         let tol = 64.0 * T::EPS;
         for i in 0..4 {
@@ -136,7 +136,7 @@ fn every_figure_regulates<T: Float>() {
         let mut last = *sim.state();
         sim.run(s.steps().unwrap(), |t| {
             last = t.state;
-            let a = t.state.attitude.map(|v| v.to());
+            let a = t.state.attitude.map(common::Float::to);
             let others = match fig.channel {
                 safb_core::Channel::Roll => a.y.abs().max(a.z.abs()),
                 safb_core::Channel::Pitch => a.x.abs().max(a.z.abs()),

@@ -74,7 +74,7 @@ fn integrators_in_clamps<T: Float>(target: Vector3<T>, steps: usize) -> (usize, 
         let row = sim.tick().unwrap();
         assert!(row.state.check_finite().is_ok());
         let d = sim.controller().diagnostics();
-        let i = d.integral.map(|v| v.to());
+        let i = d.integral.map(common::Float::to);
         for (k, limit) in g.rate_integral_limit.iter().enumerate() {
             assert!(i[k].abs() <= limit * (1.0 + tol), "rate integrator {k} = {} beyond {limit}", i[k]);
         }
@@ -160,6 +160,7 @@ fn follows_the_figure8<T: Float>() {
 }
 for_both_floats!(follows_the_figure8);
 
+#[allow(clippy::needless_pass_by_value)] // takes what the constructor returns
 fn invalid<T>(r: Result<T, Error>) -> &'static str {
     match r {
         Err(Error::InvalidParameter { name, .. }) => name,
@@ -214,10 +215,10 @@ fn integrators_stop_at_their_clamps<T: Float>() {
     let mut x = hover_start::<T>();
     x.rates = v3(-2.0, 2.0, -2.0);
     for k in 0..3000 {
-        let cmd = pid.command(T::f(k as f64 * 1e-3), &x, T::zero()).unwrap();
+        let cmd = pid.command(T::f(f64::from(k) * 1e-3), &x, T::zero()).unwrap();
         pid.adapt(&cmd, &Pid::<T, Hold<T>>::input(&cmd), &Saturation::NONE).unwrap();
     }
-    let i = pid.rate_integral().map(|v| v.to());
+    let i = pid.rate_integral().map(common::Float::to);
     assert!(close(i[0], 30.0) && close(i[1], -30.0) && close(i[2], 5.0), "{i:?}");
 }
 for_both_floats!(integrators_stop_at_their_clamps);
@@ -235,7 +236,7 @@ fn z_integrator_integrates_conditionally<T: Float>() {
     let mut pid = Pid::new(nominal, PidGains::default(), hold, T::f(1e-3)).unwrap();
     let x = State::zeros();
     for k in 0..10_000 {
-        let cmd = pid.command(T::f(k as f64 * 1e-3), &x, T::zero()).unwrap();
+        let cmd = pid.command(T::f(f64::from(k) * 1e-3), &x, T::zero()).unwrap();
         pid.adapt(&cmd, &Pid::<T, Hold<T>>::input(&cmd), &Saturation::NONE).unwrap();
     }
     let iz = pid.velocity_integral()[2].to();

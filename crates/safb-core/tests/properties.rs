@@ -12,6 +12,8 @@
 
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
 
+use std::fmt::Write as _;
+
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use safb_core::{
@@ -83,8 +85,12 @@ fn exercise<C: Controller<f64>>(ctrl: &mut C, quad: &Quadrotor<f64>, t: f64, x: 
                 Err(e) => panic!("adapt refused a finite applied input: {e:?}"),
             }
         }
-        Err(Error::NonFiniteMeasurement { .. } | Error::ThrustAxisDegenerate { .. }) => {}
-        Err(Error::NonFiniteCommand { .. } | Error::InvalidEffectiveness { .. }) => {}
+        Err(
+            Error::NonFiniteMeasurement { .. }
+            | Error::ThrustAxisDegenerate { .. }
+            | Error::NonFiniteCommand { .. }
+            | Error::InvalidEffectiveness { .. },
+        ) => {}
         Err(e) => panic!("unexpected error kind {e:?}"),
     }
 }
@@ -281,10 +287,10 @@ fn toml_document() -> impl Strategy<Value = String> {
         let mut out = String::new();
         for (s, kv) in by_section {
             if s > 0 {
-                out.push_str(&format!("[{}]\n", SECTIONS[s]));
+                let _ = writeln!(out, "[{}]", SECTIONS[s]);
             }
             for (k, v) in kv {
-                out.push_str(&format!("{} = {v}\n", KEYS[k]));
+                let _ = writeln!(out, "{} = {v}", KEYS[k]);
             }
         }
         out

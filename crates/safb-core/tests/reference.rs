@@ -1,7 +1,7 @@
 //! Reference trajectories: analytic derivatives, the shaping filter's
 //! limits and consistency, waypoint switching, sample interpolation and
 //! validation. Every check runs for f32 and f64.
-
+#![allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // step counts from durations, f32 from f64
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
 
 mod common;
@@ -20,6 +20,7 @@ fn dist<T: Float>(a: &Vector3<T>, b: &Vector3<T>) -> f64 {
     (a - b).norm().to()
 }
 
+#[allow(clippy::needless_pass_by_value)] // takes what the constructor returns
 fn invalid<T>(r: Result<T, Error>) -> (&'static str, f64, &'static str) {
     match r {
         Err(Error::InvalidParameter { name, value, requirement }) => (name, value, requirement),
@@ -212,7 +213,7 @@ fn shaper_output_is_self_consistent<T: Float>() {
         p += v * dt;
         yaw_rate += yaw_accel * dt;
         yaw += yaw_rate * dt;
-        let got = r.next(T::f(k as f64 * 2e-3), dt);
+        let got = r.next(T::f(f64::from(k) * 2e-3), dt);
         assert!(dist(&got.velocity, &v) < tol && dist(&got.position, &p) < tol, "tick {k}");
         assert!((got.yaw - yaw).to().abs() < tol && (got.yaw_rate - yaw_rate).to().abs() < tol, "tick {k}");
         (a, yaw_accel) = (got.acceleration, got.yaw_accel);
@@ -258,7 +259,7 @@ fn small_step_is_the_linear_response<T: Float>() {
     let dt = 1e-3;
     for k in 0..6000 {
         let p = f.step(Vector3::zeros(), T::one(), T::f(dt));
-        let t = k as f64 * dt;
+        let t = f64::from(k) * dt;
         let want = 1.0 - (1.0 + wn * t) * (-wn * t).exp();
         assert!((p.yaw.to() - want).abs() < 2.0 * wn * dt, "t = {t}");
     }
@@ -384,7 +385,7 @@ fn samples_interpolate_and_hold<T: Float>() {
     let tol = 8.0 * T::EPS;
     for (t, a, b, span) in [(0.5, 1.0, 3.0, 1.0), (2.0, 3.0, -2.0, 2.0)] {
         let got = r.target(T::f(t));
-        let mid = sample::<T>(t, (a + b) / 2.0);
+        let mid = sample::<T>(t, f64::midpoint(a, b));
         assert!(dist(&got.position, &mid.position) < tol, "t = {t}");
         assert!(dist(&got.velocity, &mid.velocity) < tol, "t = {t}");
         assert!(dist(&got.acceleration, &mid.acceleration) < tol, "t = {t}");
@@ -400,7 +401,7 @@ fn samples_interpolate_and_hold<T: Float>() {
         assert_eq!(r.target(T::f(t)), ReferencePoint::hold(list[2].position, list[2].yaw));
     }
     // next (cursor) = target (search), forwards, backwards, after a restart
-    let ticks: Vec<f64> = (-4..=40).map(|k| k as f64 * 0.1).collect();
+    let ticks: Vec<f64> = (-4..=40).map(|k| f64::from(k) * 0.1).collect();
     for _restart in 0..2 {
         r.start(Vector3::zeros(), T::zero());
         for &t in ticks.iter().chain(ticks.iter().rev()) {
@@ -411,12 +412,12 @@ fn samples_interpolate_and_hold<T: Float>() {
 for_both_floats!(samples_interpolate_and_hold);
 
 fn sample_validation_names_the_field<T: Float>() {
+    type Set<T> = fn(&mut Sample<T>, T);
     let good = sample::<T>(0.0, 1.0);
     assert_eq!(invalid(Samples::new([good])), ("reference.samples", 1.0, "at least two samples"));
     let (name, value, req) = invalid(Samples::new([sample::<T>(0.0, 1.0), sample(2.0, 1.0), sample(1.5, 1.0)]));
     assert_eq!((name, value, req), ("reference.samples.time", 1.5, "strictly increasing"));
     assert_eq!(invalid(Samples::new([good, good])).1, 0.0);
-    type Set<T> = fn(&mut Sample<T>, T);
     let fields: [(&str, Set<T>); 5] = [
         ("reference.samples.time", |s, v| s.time = v),
         ("reference.samples.position", |s, v| s.position.y = v),
@@ -471,7 +472,7 @@ fn any_reference_delegates<T: Float>() {
             AnyReference::Samples(r) => r.start(start, yaw),
         }
         for k in 0..60 {
-            let t = T::f(k as f64 * 0.05);
+            let t = T::f(f64::from(k) * 0.05);
             let got = any2.next(t, dt);
             assert_eq!(got, step(&mut direct, t), "{any:?} tick {k}");
             assert!(got.is_finite());

@@ -2,7 +2,7 @@
 //! divides the global error by about 2⁴ = 16. The steps are 0.1 s … 12.5 ms
 //! rather than 1 ms … 125 µs: at 1 ms the global error of this flight is
 //! already ~1e-12, too close to rounding for a clean ratio.
-
+#![allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // step counts from durations, f32 from f64
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
 
 use safb_core::{rk4_step, Input, Quadrotor, Scenario, State};

@@ -39,7 +39,7 @@ fn residual_speed_and_hover<T: Float>() {
     let p = quad.params();
     let hover = Input { thrust: p.mass * p.gravity, ..Input::default() };
     let a = quad.actuate(&hover);
-    let omega = a.speeds_squared.map(|w| w.sqrt());
+    let omega = a.speeds_squared.map(nalgebra::ComplexField::sqrt);
     let expected = p.hover_rotor_speed();
     assert!(omega.iter().all(|&o| (o - expected).abs().to() < 1e-3 * expected.to()), "{omega}");
     assert!(a.omega_r.abs().to() < 1e-3);

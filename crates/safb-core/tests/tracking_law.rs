@@ -116,7 +116,7 @@ fn lyapunov_does_not_rise<T: Float>() {
     let plant = Quadrotor::new(p).unwrap();
     let gains = TrackingGains::<T> { leakage: T::f(0.0), dead_zone_factor: T::f(0.0), ..Default::default() };
     let reference = ShapedSetpoint::new(v3(0.1, -0.1, 1.1), T::f(0.1), Shaping::default()).unwrap();
-    let k_i = [gains.roll.k_i, gains.pitch.k_i, gains.yaw.k_i, gains.altitude.k_i].map(|k| k.to());
+    let k_i = [gains.roll.k_i, gains.pitch.k_i, gains.yaw.k_i, gains.altitude.k_i].map(common::Float::to);
     let mut ctrl = Tracking::new(p, gains, reference, T::f(1e-3)).unwrap();
     let truth = truth(&p);
     let mut start = truth;
@@ -130,9 +130,9 @@ fn lyapunov_does_not_rise<T: Float>() {
     let mut previous: Option<([f64; 4], [f64; 4], [f64; 4])> = None;
     let (mut first, mut last) = ([0.0; 4], [0.0; 4]);
     for k in 0..8000 {
-        let t = T::f(k as f64 * 1e-3);
+        let t = T::f(f64::from(k) * 1e-3);
         let cmd = Controller::command(&mut ctrl, t, &x, omega_r).unwrap();
-        let v = ctrl.lyapunov(&x, &truth).map(|v| v.to());
+        let v = ctrl.lyapunov(&x, &truth).map(common::Float::to);
         let d = ctrl.diagnostics();
         let w: [f64; 4] = core::array::from_fn(|c| {
             let (e1, e2) = (d.tracking_error[c].to(), d.sliding_surface[c].to());
@@ -141,7 +141,7 @@ fn lyapunov_does_not_rise<T: Float>() {
         // The unmatched acceleration per channel, from the truth: m = b̃u + θ̃ᵀY.
         let est = ctrl.estimates();
         let err: [f64; 13] = core::array::from_fn(|i| (truth[i].to() - est[i].to()).abs());
-        let (w_, u) = (x.rates.map(|r| r.to()), cmd.input);
+        let (w_, u) = (x.rates.map(common::Float::to), cmd.input);
         let om = omega_r.to();
         let m = [
             err[0] * u.roll_force.to().abs() + err[1] * (w_.y * om).abs() + err[2] * (w_.y * w_.z).abs() + err[10],
@@ -242,7 +242,7 @@ fn saturation_freezes_adaptation<T: Float>() {
     let mut saturated_ticks = 0;
     for k in 0..12_000 {
         let xi_before = ctrl.diagnostics().integral;
-        let (_, sat, before) = manual_tick(&mut ctrl, &plant, &mut x, &mut omega_r, T::f(k as f64 * 1e-3));
+        let (_, sat, before) = manual_tick(&mut ctrl, &plant, &mut x, &mut omega_r, T::f(f64::from(k) * 1e-3));
         let after = ctrl.estimates();
         let d = ctrl.diagnostics();
         // (saturated, the channel's estimates, its ξ slot)
@@ -297,7 +297,7 @@ fn no_offset_with_a_heavier_plant<T: Float>() {
         let row = sim.tick().unwrap();
         if k >= 20_000 {
             let e = (row.state.position - v3(0.0, 0.0, 1.0)).norm().to();
-            assert!(e < 1e-3, "t = {} s: hover error {e} m", k as f64 * 1e-3);
+            assert!(e < 1e-3, "t = {} s: hover error {e} m", f64::from(k) * 1e-3);
         }
     }
 }
@@ -318,7 +318,7 @@ fn constant_wind_leaves_no_steady_error<T: Float>() {
         let e = (row.state.position - v3(0.0, 0.0, 1.0)).norm().to();
         peak = peak.max(e);
         if k >= 50_000 {
-            assert!(e < 1e-4, "t = {} s: error {e} m under constant wind", k as f64 * 1e-3);
+            assert!(e < 1e-4, "t = {} s: error {e} m under constant wind", f64::from(k) * 1e-3);
         }
     }
     assert!(peak > 0.01, "the wind must push the vehicle first (peak {peak} m)");

@@ -13,6 +13,7 @@ fn bad_values<T: Float>() -> [T; 5] {
     [T::zero(), T::f(-1.0), T::f(f64::NAN), T::f(f64::INFINITY), T::f(f64::NEG_INFINITY)]
 }
 
+#[allow(clippy::needless_pass_by_value)] // takes what the constructor returns
 fn invalid_name<T>(r: Result<T, Error>) -> &'static str {
     match r {
         Err(Error::InvalidParameter { name, .. }) => name,

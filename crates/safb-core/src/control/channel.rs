@@ -39,6 +39,7 @@ impl Channel {
     pub const ALL: [Channel; 4] = [Channel::Roll, Channel::Pitch, Channel::Yaw, Channel::Altitude];
 
     /// The channel's lowercase name: `"roll"`, `"pitch"`, `"yaw"`, `"altitude"`.
+    #[must_use]
     pub const fn name(self) -> &'static str {
         match self {
             Channel::Roll => "roll",
@@ -49,6 +50,7 @@ impl Channel {
     }
 
     /// The regulated quantity's symbol: `"φ"`, `"θ"`, `"ψ"`, `"z"`.
+    #[must_use]
     pub const fn symbol(self) -> &'static str {
         match self {
             Channel::Roll => "φ",
@@ -60,6 +62,7 @@ impl Channel {
 
     /// The symbol spelled in ASCII, as CSV columns and Python use it:
     /// `"phi"`, `"theta"`, `"psi"`, `"z"`.
+    #[must_use]
     pub const fn ascii_symbol(self) -> &'static str {
         match self {
             Channel::Roll => "phi",
@@ -72,6 +75,7 @@ impl Channel {
     /// The regulated quantity's 0-based index in the paper's state order
     /// x1…x12 ([`State::to_paper_array`]): φ = x1 → 0, θ = x3 → 2,
     /// ψ = x5 → 4, z = x7 → 6.
+    #[must_use]
     pub const fn paper_index(self) -> usize {
         match self {
             Channel::Roll => 0,

@@ -97,11 +97,13 @@ impl<T: Real> From<Gains<T>> for GainVectors<T> {
 
 impl<T: Real> Gains<T> {
     /// Figures 2–4 (roll): c2 = 2, c4 = c6 = c8 = 0.01, all γ = 0.01.
+    #[must_use]
     pub fn paper_roll() -> Self {
         Self::paper_with(lit(2.0), lit(0.01), lit(0.01))
     }
 
     /// Figures 5–10 (pitch, yaw): c2 = c4 = c6 = 2, c8 = 0.01, all γ = 0.01.
+    #[must_use]
     pub fn paper_pitch_yaw() -> Self {
         Self::paper_with(lit(2.0), lit(2.0), lit(2.0))
     }
@@ -284,7 +286,7 @@ mod tests {
 
     #[test]
     fn by_channel_join_inverts_split() {
-        let phi: [u8; 10] = core::array::from_fn(|k| k as u8 + 1);
+        let phi: [usize; 10] = core::array::from_fn(|k| k + 1);
         let c = ByChannel::split(phi);
         assert_eq!((c.roll.0, c.pitch.0, c.yaw.0, c.altitude.0), (1, 4, 7, 10)); // the b's
         assert_eq!(c.altitude.1, [9]);

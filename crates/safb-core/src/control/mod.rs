@@ -110,6 +110,7 @@ pub trait Controller<T: Real> {
 /// 1 and 3 the pitch force, every rotor the thrust and the yaw moment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[allow(clippy::struct_excessive_bools)] // one flag per channel, read one at a time
 pub struct Saturation {
     /// U1 (a rotor clipped).
     pub thrust: bool,
@@ -135,6 +136,7 @@ impl Saturation {
     }
 
     /// Whether any channel saturated.
+    #[must_use]
     pub fn any(&self) -> bool {
         self.thrust | self.roll | self.pitch | self.yaw
     }

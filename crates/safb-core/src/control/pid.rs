@@ -475,7 +475,7 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         })
     }
 
-    fn tick_adapt(&mut self, cmd: &PidCommand<T>, applied: &Input<T>, saturation: &Saturation) {
+    fn tick_adapt(&mut self, cmd: &PidCommand<T>, applied: &Input<T>, saturation: Saturation) {
         let zero = T::zero();
         let c = &cmd.input;
         let shortfall = [c.roll_force - applied.roll_force, c.pitch_force - applied.pitch_force, {
@@ -552,7 +552,7 @@ impl<T: Real, R: Reference<T>> Controller<T> for Pid<T, R> {
         if !applied.is_finite() {
             return Err(Error::NonFiniteMeasurement { name: "applied input" });
         }
-        self.tick_adapt(cmd, applied, saturation);
+        self.tick_adapt(cmd, applied, *saturation);
         Ok(())
     }
 

@@ -42,6 +42,7 @@ pub struct ChannelTuning<T> {
 
 impl<T: Real> ChannelTuning<T> {
     /// (c1, c2, kI, ks, ε).
+    #[must_use]
     pub fn new(c1: f64, c2: f64, k_i: f64, k_s: f64, epsilon: f64) -> Self {
         Self { c1: lit(c1), c2: lit(c2), k_i: lit(k_i), k_s: lit(k_s), epsilon: lit(epsilon) }
     }
@@ -572,18 +573,18 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
     /// Replaces the estimates (each finite; φ̂1, φ̂4, φ̂7, φ̂10 > 0), clamped
     /// into their projection bounds.
     pub fn set_estimates(&mut self, estimates: &TrackingEstimates<T>) -> Result<(), Error> {
-        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, d_roll, d_pitch, d_yaw] = *estimates;
-        let values = [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10];
-        Estimates { values }.validate()?;
-        crate::error::finite("d_phi", d_roll)?;
-        crate::error::finite("d_theta", d_pitch)?;
-        crate::error::finite("d_psi", d_yaw)?;
         fn clamp<T: Real, const N: usize>(law: &mut ChannelLaw<T, N>, b: T, theta: SVector<T, N>) {
             let r = law.robust;
             let (lo, hi) = r.b_bounds;
             let theta = theta.zip_zip_map(&r.theta_lower, &r.theta_upper, |v, lo, hi| v.max(lo).min(hi));
             law.set_estimates(b.max(lo).min(hi), theta);
         }
+        let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, d_roll, d_pitch, d_yaw] = *estimates;
+        let values = [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10];
+        Estimates { values }.validate()?;
+        crate::error::finite("d_phi", d_roll)?;
+        crate::error::finite("d_theta", d_pitch)?;
+        crate::error::finite("d_psi", d_yaw)?;
         let p = ByChannel::split(values);
         clamp(&mut self.roll, p.roll.0, extend(p.roll.1, d_roll).into());
         clamp(&mut self.pitch, p.pitch.0, extend(p.pitch.1, d_pitch).into());
@@ -825,7 +826,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         })
     }
 
-    fn tick_adapt(&mut self, cmd: &TrackingCommand<T>, applied: &Input<T>, saturation: &Saturation) {
+    fn tick_adapt(&mut self, cmd: &TrackingCommand<T>, applied: &Input<T>, saturation: Saturation) {
         let dt = self.dt;
         self.roll.adapt(&cmd.roll, applied.roll_force, dt, saturation.roll);
         self.pitch.adapt(&cmd.pitch, applied.pitch_force, dt, saturation.pitch);
@@ -875,6 +876,9 @@ impl<T: Real> Tracking<T, crate::reference::Hold<T>> {
         setpoint: Setpoint<T>,
         dt: T,
     ) -> Result<Self, Error> {
+        fn off<T: Real, const N: usize>(b: T, theta: SVector<T, N>) -> Robust<T, N> {
+            Robust { b_nominal: b, theta_nominal: theta, ..Robust::off() }
+        }
         gains.validate()?;
         setpoint.validate()?;
         estimates.validate()?;
@@ -888,9 +892,6 @@ impl<T: Real> Tracking<T, crate::reference::Hold<T>> {
             sliding: T::zero(),
             boundary_layer: T::one(),
         };
-        fn off<T: Real, const N: usize>(b: T, theta: SVector<T, N>) -> Robust<T, N> {
-            Robust { b_nominal: b, theta_nominal: theta, ..Robust::off() }
-        }
         let roll = ChannelLaw::new(
             Channel::Roll,
             tuning(c.roll),
@@ -976,7 +977,7 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
         if !applied.is_finite() {
             return Err(Error::NonFiniteMeasurement { name: "applied input" });
         }
-        self.tick_adapt(cmd, applied, saturation);
+        self.tick_adapt(cmd, applied, *saturation);
         Ok(())
     }
 

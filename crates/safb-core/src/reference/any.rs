@@ -50,7 +50,7 @@ macro_rules! delegate {
 
 impl<T: Real> Reference<T> for AnyReference<T> {
     fn start(&mut self, position: Vector3<T>, yaw: T) {
-        delegate!(self, r => r.start(position, yaw))
+        delegate!(self, r => r.start(position, yaw));
     }
 
     fn next(&mut self, t: T, dt: T) -> ReferencePoint<T> {

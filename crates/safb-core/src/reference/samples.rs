@@ -65,7 +65,7 @@ pub struct Sample<T: Real> {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Samples<T: Real, S: AsRef<[Sample<T>]>> {
-    samples: S,
+    points: S,
     /// The segment [i, i+1] the last t seen by `next` fell in (0 ≤ i ≤ n − 2).
     cursor: usize,
     _scalar: core::marker::PhantomData<T>,
@@ -77,17 +77,17 @@ impl<T: Real, S: AsRef<[Sample<T>]>> Samples<T, S> {
     /// `"reference.samples.velocity"`, …) and the offending value.
     pub fn new(samples: S) -> Result<Self, Error> {
         validate(samples.as_ref())?;
-        Ok(Self { samples, cursor: 0, _scalar: core::marker::PhantomData })
+        Ok(Self { points: samples, cursor: 0, _scalar: core::marker::PhantomData })
     }
 
     /// The samples.
     pub fn samples(&self) -> &[Sample<T>] {
-        self.samples.as_ref()
+        self.points.as_ref()
     }
 
     /// The reference at `t` on segment `i` (the clamping of the type's docs).
     fn at(&self, i: usize, t: T) -> ReferencePoint<T> {
-        let s = self.samples.as_ref();
+        let s = self.points.as_ref();
         let (Some(first), Some(last)) = (s.first(), s.last()) else {
             return ReferencePoint::hold(Vector3::zeros(), T::zero()); // unreachable: validated
         };
@@ -154,7 +154,7 @@ impl<T: Real, S: AsRef<[Sample<T>]>> Reference<T> for Samples<T, S> {
     }
 
     fn next(&mut self, t: T, _dt: T) -> ReferencePoint<T> {
-        let s = self.samples.as_ref();
+        let s = self.points.as_ref();
         let last_segment = s.len().saturating_sub(2);
         while self.cursor < last_segment && s.get(self.cursor + 1).is_some_and(|x| x.time <= t) {
             self.cursor += 1;
@@ -166,7 +166,7 @@ impl<T: Real, S: AsRef<[Sample<T>]>> Reference<T> for Samples<T, S> {
     }
 
     fn target(&self, t: T) -> ReferencePoint<T> {
-        let s = self.samples.as_ref();
+        let s = self.points.as_ref();
         let count = s.partition_point(|x| x.time <= t);
         self.at(count.saturating_sub(1).min(s.len().saturating_sub(2)), t)
     }

@@ -60,7 +60,7 @@ pub struct Waypoint<T: Real> {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Waypoints<T: Real, S: AsRef<[Waypoint<T>]>> {
-    waypoints: S,
+    points: S,
     shaper: Shaper<T>,
     hold_position: Vector3<T>,
     hold_yaw: T,
@@ -76,7 +76,7 @@ impl<T: Real, S: AsRef<[Waypoint<T>]>> Waypoints<T, S> {
     pub fn new(waypoints: S, shaping: Shaping<T>) -> Result<Self, Error> {
         validate(waypoints.as_ref())?;
         Ok(Self {
-            waypoints,
+            points: waypoints,
             shaper: Shaper::new(shaping)?,
             hold_position: Vector3::zeros(),
             hold_yaw: T::zero(),
@@ -86,7 +86,7 @@ impl<T: Real, S: AsRef<[Waypoint<T>]>> Waypoints<T, S> {
 
     /// The waypoints.
     pub fn waypoints(&self) -> &[Waypoint<T>] {
-        self.waypoints.as_ref()
+        self.points.as_ref()
     }
 
     /// The filter.
@@ -96,7 +96,7 @@ impl<T: Real, S: AsRef<[Waypoint<T>]>> Waypoints<T, S> {
 
     /// The set-point in force when `count` waypoints have time ≤ t.
     fn in_force(&self, count: usize) -> ReferencePoint<T> {
-        match count.checked_sub(1).and_then(|i| self.waypoints.as_ref().get(i)) {
+        match count.checked_sub(1).and_then(|i| self.points.as_ref().get(i)) {
             Some(w) => ReferencePoint::hold(w.position, w.yaw),
             None => ReferencePoint::hold(self.hold_position, self.hold_yaw),
         }
@@ -137,7 +137,7 @@ impl<T: Real, S: AsRef<[Waypoint<T>]>> Reference<T> for Waypoints<T, S> {
     }
 
     fn next(&mut self, t: T, dt: T) -> ReferencePoint<T> {
-        let w = self.waypoints.as_ref();
+        let w = self.points.as_ref();
         while w.get(self.cursor).is_some_and(|w| w.time <= t) {
             self.cursor += 1;
         }
@@ -149,6 +149,6 @@ impl<T: Real, S: AsRef<[Waypoint<T>]>> Reference<T> for Waypoints<T, S> {
     }
 
     fn target(&self, t: T) -> ReferencePoint<T> {
-        self.in_force(self.waypoints.as_ref().partition_point(|w| w.time <= t))
+        self.in_force(self.points.as_ref().partition_point(|w| w.time <= t))
     }
 }

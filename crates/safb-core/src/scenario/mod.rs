@@ -118,6 +118,7 @@ impl PaperFigure {
     ];
 
     /// The figure's entry, for 2…10.
+    #[must_use]
     pub fn get(figure: u8) -> Option<PaperFigure> {
         Self::ALL.iter().copied().find(|f| f.figure == figure)
     }
@@ -134,6 +135,7 @@ impl PaperFigure {
 
     /// The figure as a scenario: MODEL.md §5 (the paper's Table 1, all
     /// estimates true, γ = 0.01, 10 s at dt = 1 ms, set-points zero).
+    #[must_use]
     pub fn scenario<T: Real>(&self) -> Scenario<T> {
         let mut initial_state = State::zeros();
         *self.channel.value_mut(&mut initial_state) = lit::<T>(self.initial_angle);
@@ -153,6 +155,7 @@ impl<T: Real> Scenario<T> {
     /// assert_eq!(s.initial_state.attitude.y, 0.2); // θ(0) = 0.2 rad
     /// assert_eq!(s.steps(), Ok(10_000));
     /// ```
+    #[must_use]
     pub fn paper(figure: u8) -> Option<Self> {
         PaperFigure::get(figure).map(|f| f.scenario())
     }
@@ -177,6 +180,7 @@ impl<T: Real> Scenario<T> {
                 requirement: "between dt and 2^32 * dt",
             });
         }
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // n is whole, in [1, 2^32]
         Ok(n as usize)
     }
 

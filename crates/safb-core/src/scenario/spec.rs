@@ -24,6 +24,7 @@ pub enum Law {
 
 impl Law {
     /// `"paper"`, `"tracking"` or `"pid"`.
+    #[must_use]
     pub const fn name(self) -> &'static str {
         match self {
             Law::Paper => "paper",
@@ -230,6 +231,7 @@ impl<T: Real> ReferenceSpec<T> {
     pub const KINDS: [&'static str; 6] = ["setpoint", "waypoints", "circle", "figure8", "lissajous", "samples"];
 
     /// The default section of a kind (for filling a partial file section).
+    #[must_use]
     pub fn default_of(kind: &str) -> Option<Self> {
         let zero = T::zero();
         Some(match kind {

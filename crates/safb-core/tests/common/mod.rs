@@ -14,11 +14,12 @@ pub trait Float: Real + core::fmt::Debug + core::fmt::Display {
 
 impl Float for f32 {
     const EPS: f64 = f32::EPSILON as f64;
+    #[allow(clippy::cast_possible_truncation)] // the f32 nearest x
     fn f(x: f64) -> Self {
         x as f32
     }
     fn to(self) -> f64 {
-        self as f64
+        f64::from(self)
     }
 }
 
