@@ -97,7 +97,7 @@ pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
 pub use error::{Error, ErrorKind, MIN_COS_TILT};
 pub use gaussian::NormalStream;
 pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
-pub use model::Quadrotor;
+pub use model::{AttitudeTrig, Quadrotor};
 pub use motor::MotorLag;
 pub use noise::{MeasurementNoise, NoiseLevels};
 pub use params::{Coefficients, Params};

@@ -106,14 +106,14 @@ impl<T: Real> Quadrotor<T> {
     /// ```
     #[inline]
     pub fn derivative(&self, x: &State<T>, u: &Input<T>, omega_r: T) -> State<T> {
-        self.derivative_with(x, &Trig::of(&x.attitude), u, omega_r)
+        self.derivative_with(x, &AttitudeTrig::of(&x.attitude), u, omega_r)
     }
 
     /// [`derivative`](Self::derivative) with the attitude's sines and cosines given.
     #[inline(always)]
-    fn derivative_with(&self, x: &State<T>, trig: &Trig<T>, u: &Input<T>, omega_r: T) -> State<T> {
+    fn derivative_with(&self, x: &State<T>, trig: &AttitudeTrig<T>, u: &Input<T>, omega_r: T) -> State<T> {
         let Coefficients { a1, a2, a3, a4, a5, b1, b2, b3 } = self.coeffs;
-        let Trig {
+        let AttitudeTrig {
             sin_phi: s_phi,
             cos_phi: c_phi,
             sin_theta: s_theta,
@@ -142,13 +142,14 @@ impl<T: Real> Quadrotor<T> {
     /// One classical RK4 step over `dt` \[s\] with U and Ωr held (zero-order hold).
     #[inline]
     pub fn step(&self, x: &State<T>, u: &Input<T>, omega_r: T, dt: T) -> State<T> {
-        self.step_with(x, &Trig::of(&x.attitude), u, omega_r, dt)
+        self.step_with_trig(x, &AttitudeTrig::of(&x.attitude), u, omega_r, dt)
     }
 
     /// [`step`](Self::step) with the sines and cosines of x already computed
-    /// (the closed loop shares them with the controller).
+    /// (the closed loop shares them with the controller). `trig` must be
+    /// [`AttitudeTrig::of`] x's attitude.
     #[inline(always)]
-    pub(crate) fn step_with(&self, x: &State<T>, trig: &Trig<T>, u: &Input<T>, omega_r: T, dt: T) -> State<T> {
+    pub fn step_with_trig(&self, x: &State<T>, trig: &AttitudeTrig<T>, u: &Input<T>, omega_r: T, dt: T) -> State<T> {
         self.rk4(x, trig, u, omega_r, None, dt)
     }
 
@@ -156,19 +157,21 @@ impl<T: Real> Quadrotor<T> {
     /// (a wrench's accelerations) when given: the operations of
     /// [`rk4_step_from`](crate::rk4::rk4_step_from), written out so that the
     /// stages inline into the tick (a closure handed to the generic stepper
-    /// was not always inlined, and its `State` then went through memory;
-    /// a test checks the two agree bit for bit).
+    /// was not always inlined, and its `State` then went through memory).
+    /// The stages' sines and cosines come from x_k's by the angle-addition
+    /// formulas ([`AttitudeTrig::moved`]): within two ulps of computing them
+    /// afresh, which a test checks against the generic stepper.
     #[inline(always)]
     fn rk4(
         &self,
         x: &State<T>,
-        trig: &Trig<T>,
+        trig: &AttitudeTrig<T>,
         u: &Input<T>,
         omega_r: T,
         offset: Option<&State<T>>,
         dt: T,
     ) -> State<T> {
-        let f = |s: &State<T>, trig: &Trig<T>| {
+        let f = |s: &State<T>, trig: &AttitudeTrig<T>| {
             let d = self.derivative_with(s, trig, u, omega_r);
             // A wrench moves the rates and velocities only.
             match offset {
@@ -179,11 +182,11 @@ impl<T: Real> Quadrotor<T> {
         let k1 = f(x, trig);
         let half = dt * lit::<T>(0.5);
         let x2 = *x + k1 * half;
-        let k2 = f(&x2, &Trig::of(&x2.attitude));
+        let k2 = f(&x2, &trig.moved(&x.attitude, &x2.attitude));
         let x3 = *x + k2 * half;
-        let k3 = f(&x3, &Trig::of(&x3.attitude));
+        let k3 = f(&x3, &trig.moved(&x.attitude, &x3.attitude));
         let x4 = *x + k3 * dt;
-        let k4 = f(&x4, &Trig::of(&x4.attitude));
+        let k4 = f(&x4, &trig.moved(&x.attitude, &x4.attitude));
         *x + (k1 + (k2 + k3) * lit::<T>(2.0) + k4) * (dt / lit::<T>(6.0))
     }
 }
@@ -227,7 +230,7 @@ impl<T: Real> Quadrotor<T> {
         torque: &Vector3<T>,
         dt: T,
     ) -> State<T> {
-        self.step_wrench_with(x, &Trig::of(&x.attitude), u, omega_r, force, torque, dt)
+        self.step_wrench_with(x, &AttitudeTrig::of(&x.attitude), u, omega_r, force, torque, dt)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -235,7 +238,7 @@ impl<T: Real> Quadrotor<T> {
     pub(crate) fn step_wrench_with(
         &self,
         x: &State<T>,
-        trig: &Trig<T>,
+        trig: &AttitudeTrig<T>,
         u: &Input<T>,
         omega_r: T,
         force: &Vector3<T>,
@@ -253,23 +256,70 @@ impl<T: Real> Quadrotor<T> {
     }
 }
 
+/// The sines and cosines of the attitude (φ, θ, ψ), computed once for a
+/// tick: the controller's cos φ cos θ and the first RK4 stage share them
+/// ([`Controller::command_with_cos_tilt`](crate::Controller::command_with_cos_tilt),
+/// [`Quadrotor::step_with_trig`]), and the later stages carry them on.
+///
+/// ```
+/// use safb_core::{AttitudeTrig, Input, Quadrotor, State};
+/// let quad = Quadrotor::<f64>::paper();
+/// let x = State::zeros();
+/// let u = Input { thrust: 6.0, roll_force: 0.0, pitch_force: 0.0, yaw_moment: 0.0 };
+/// let trig = AttitudeTrig::of(&x.attitude);
+/// assert_eq!(quad.step_with_trig(&x, &trig, &u, 0.0, 1e-3), quad.step(&x, &u, 0.0, 1e-3));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Trig<T> {
+pub struct AttitudeTrig<T> {
+    /// sin φ.
     pub sin_phi: T,
+    /// cos φ.
     pub cos_phi: T,
+    /// sin θ.
     pub sin_theta: T,
+    /// cos θ.
     pub cos_theta: T,
+    /// sin ψ.
     pub sin_psi: T,
+    /// cos ψ.
     pub cos_psi: T,
 }
 
-impl<T: Real> Trig<T> {
-    /// Of the Euler angles (φ, θ, ψ).
+impl<T: Real> AttitudeTrig<T> {
+    /// Of the Euler angles (φ, θ, ψ) \[rad\].
     #[inline(always)]
     pub fn of(attitude: &Vector3<T>) -> Self {
         let ([sin_phi, sin_theta, sin_psi], [cos_phi, cos_theta, cos_psi]) =
             T::sin_and_cos_lanes([attitude.x, attitude.y, attitude.z]);
         Self { sin_phi, cos_phi, sin_theta, cos_theta, sin_psi, cos_psi }
+    }
+
+    /// Of `attitude`, from these of the nearby `base`: with δ = attitude −
+    /// base, sin(a + δ) = sin a cos δ + cos a sin δ and cos(a + δ) =
+    /// cos a cos δ − sin a sin δ, sin δ and cos δ by short series when
+    /// every |δ| ≤ 2⁻⁵ rad (an RK4 stage below 31 rad/s at 1 kHz); else
+    /// afresh.
+    #[inline(always)]
+    pub(crate) fn moved(&self, base: &Vector3<T>, attitude: &Vector3<T>) -> Self {
+        let d = attitude - base;
+        match T::small_sin_and_cos_lanes([d.x, d.y, d.z]) {
+            Some(([s_phi, s_theta, s_psi], [c_phi, c_theta, c_psi])) => Self {
+                sin_phi: self.sin_phi * c_phi + self.cos_phi * s_phi,
+                cos_phi: self.cos_phi * c_phi - self.sin_phi * s_phi,
+                sin_theta: self.sin_theta * c_theta + self.cos_theta * s_theta,
+                cos_theta: self.cos_theta * c_theta - self.sin_theta * s_theta,
+                sin_psi: self.sin_psi * c_psi + self.cos_psi * s_psi,
+                cos_psi: self.cos_psi * c_psi - self.sin_psi * s_psi,
+            },
+            None => Self::of_cold(attitude),
+        }
+    }
+
+    /// [`of`](Self::of), out of line: the rare stage that moved too far.
+    #[cold]
+    #[inline(never)]
+    fn of_cold(attitude: &Vector3<T>) -> Self {
+        Self::of(attitude)
     }
 }
 

@@ -25,6 +25,12 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// (branch-free, for SIMD): the sines, then the cosines.
     fn sin_and_cos_lanes<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
 
+    /// (sin δ, cos δ) of N small angles by short series, when every
+    /// |δ| ≤ 2⁻⁵ rad ([`SMALL_ANGLE`](crate::trig::SMALL_ANGLE)), else
+    /// `None`: what an RK4 stage needs to carry the sines and cosines of
+    /// the attitude one step on by the angle-addition formulas.
+    fn small_sin_and_cos_lanes<const N: usize>(delta: [Self; N]) -> Option<([Self; N], [Self; N])>;
+
     /// √x, correctly rounded: the square roots of the per-tick path (the
     /// rotor map's Ωr, the tracking law's thrust vector). The bits of
     /// `sqrt` for every non-NaN x; for `f32` with the `fpu-sqrt` feature on
@@ -42,6 +48,11 @@ impl Real for f64 {
     fn sin_and_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
         crate::trig::sin_cos_lanes_f64(x)
     }
+
+    #[inline(always)]
+    fn small_sin_and_cos_lanes<const N: usize>(delta: [f64; N]) -> Option<([f64; N], [f64; N])> {
+        crate::trig::small_sin_cos_lanes_f64(delta)
+    }
 }
 
 impl Real for f32 {
@@ -58,6 +69,11 @@ impl Real for f32 {
         }
         #[cfg(not(feature = "std"))]
         crate::trig::sin_cos_lanes_f32(x)
+    }
+
+    #[inline(always)]
+    fn small_sin_and_cos_lanes<const N: usize>(delta: [f32; N]) -> Option<([f32; N], [f32; N])> {
+        crate::trig::small_sin_cos_lanes_f32(delta)
     }
 
     #[cfg(all(feature = "fpu-sqrt", target_arch = "arm", target_abi = "eabihf"))]

@@ -5,7 +5,7 @@ use nalgebra::{Vector3, Vector4};
 use crate::control::{AdaptiveBackstepping, Controller, Saturation};
 use crate::disturbance::{Disturbance, DisturbanceProcess};
 use crate::error::Error;
-use crate::model::{Quadrotor, Trig};
+use crate::model::{AttitudeTrig, Quadrotor};
 use crate::motor::MotorLag;
 use crate::noise::{MeasurementNoise, NoiseLevels};
 use crate::real::lit;
@@ -167,7 +167,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     pub fn tick_with(&mut self, shape: impl FnOnce(Input<T>) -> Input<T>) -> Result<Tick<T, C::Estimates>, Error> {
         let t = self.time();
         // sin/cos of x_k serve the first RK4 stage.
-        let trig = Trig::of(&self.state.attitude);
+        let trig = AttitudeTrig::of(&self.state.attitude);
         let cmd = match self.environment.noise.as_mut() {
             None => {
                 let cos_tilt = trig.cos_phi * trig.cos_theta;
@@ -191,7 +191,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     #[inline]
     pub fn tick_open(&mut self, input: &Input<T>) -> Result<crate::Actuation<T>, Error> {
         let t = self.time();
-        let trig = Trig::of(&self.state.attitude);
+        let trig = AttitudeTrig::of(&self.state.attitude);
         let commanded = self.plant.rotor_speeds_squared(input);
         let (speeds_squared, delivered, omega_r, saturated, _) = self.deliver(&commanded);
         self.advance(t, &trig, &delivered, omega_r)?;
@@ -216,10 +216,10 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     /// Step (5): RK4 over dt with Ū and Ωr held (and the disturbance of
     /// t), refusing a non-finite result; then k advances.
     #[inline(always)]
-    fn advance(&mut self, t: T, trig: &Trig<T>, input: &Input<T>, omega_r: T) -> Result<(), Error> {
+    fn advance(&mut self, t: T, trig: &AttitudeTrig<T>, input: &Input<T>, omega_r: T) -> Result<(), Error> {
         let dt = self.controller.dt();
         let next = match self.environment.disturbance.as_mut() {
-            None => self.plant.step_with(&self.state, trig, input, omega_r, dt),
+            None => self.plant.step_with_trig(&self.state, trig, input, omega_r, dt),
             Some(disturbance) => {
                 let w = disturbance.next(t);
                 self.plant.step_wrench_with(&self.state, trig, input, omega_r, &w.force, &w.torque, dt)

@@ -222,9 +222,87 @@ kernel! {
     cos: [4.166_664_6e-2, -1.388_731_6e-3, 2.443_315_7e-5],
 }
 
+/// The largest step |δ| \[rad\] the small-angle series take: 2⁻⁵. An RK4
+/// stage at 1 kHz moves an angle by at most dt·|rate|, so below 31 rad/s
+/// every stage of the model's step takes them.
+pub const SMALL_ANGLE: f64 = 0.031_25;
+
+/// (sin δ, cos δ) for |δ| ≤ 2⁻⁵ by truncated Taylor series whose first
+/// dropped term is under a tenth of an ulp of the result, all lanes or
+/// none (`None` when a lane is larger, or NaN).
+macro_rules! small_kernel {
+    ($(#[$doc:meta])* $name:ident, $float:ident, sin: [$($s:expr),+], cos: [$($c:expr),+] $(,)?) => {
+        $(#[$doc])*
+        #[inline(always)]
+        pub(crate) fn $name<const N: usize>(delta: [$float; N]) -> Option<([$float; N], [$float; N])> {
+            #[allow(clippy::cast_possible_truncation)] // 2^-5, exact in either float
+            const BOUND: $float = SMALL_ANGLE as $float;
+            if !delta.iter().fold(true, |ok, d| ok & (d.abs() <= BOUND)) {
+                return None;
+            }
+            let mut sin = [0.0; N];
+            let mut cos = [0.0; N];
+            for ((s, c), &d) in sin.iter_mut().zip(cos.iter_mut()).zip(delta.iter()) {
+                let z = d * d;
+                let z2 = z * z;
+                *s = d + d * z * poly!(z, z2; $($s),+);
+                *c = (1.0 - 0.5 * z) + z2 * poly!(z, z2; $($c),+);
+            }
+            Some((sin, cos))
+        }
+    };
+}
+
+small_kernel! {
+    /// Small-angle (sin, cos), `f64`: sin to δ⁷, cos to δ⁶ (dropped:
+    /// δ⁹/9! and δ⁸/8!, under 2.5·10⁻¹⁷ at 2⁻⁵).
+    small_sin_cos_lanes_f64, f64,
+    sin: [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0],
+    cos: [1.0 / 24.0, -1.0 / 720.0],
+}
+
+small_kernel! {
+    /// Small-angle (sin, cos), `f32`: sin to δ³, cos to δ⁴ (dropped:
+    /// δ⁵/5! and δ⁶/6!, under 10⁻⁸ at 2⁻⁵).
+    small_sin_cos_lanes_f32, f32,
+    sin: [-1.0 / 6.0],
+    cos: [1.0 / 24.0],
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{sin_cos_f32, sin_cos_f64, sin_cos_lanes_f32, sin_cos_lanes_f64};
+    use super::{
+        sin_cos_f32, sin_cos_f64, sin_cos_lanes_f32, sin_cos_lanes_f64, small_sin_cos_lanes_f32,
+        small_sin_cos_lanes_f64, SMALL_ANGLE,
+    };
+
+    /// The small-angle series against f64's sin/cos over [−2⁻⁵, 2⁻⁵]:
+    /// within an ulp of the result (f64), within 2⁻²³ (f32); refused
+    /// beyond the bound and for NaN.
+    #[test]
+    fn small_angle_series_within_an_ulp() {
+        let n = 200_000;
+        for i in -n..=n {
+            let d = SMALL_ANGLE * f64::from(i) / f64::from(n);
+            let r64 = small_sin_cos_lanes_f64([d]);
+            assert!(r64.is_some(), "{d} refused");
+            let Some(([s], [c])) = r64 else { continue };
+            assert!((s - d.sin()).abs() <= f64::EPSILON * d.abs(), "sin {d}");
+            assert!((c - d.cos()).abs() <= f64::EPSILON / 2.0, "cos {d}");
+            #[allow(clippy::cast_possible_truncation)] // the f32 nearest d
+            let d32 = d as f32;
+            let r32 = small_sin_cos_lanes_f32([d32]);
+            assert!(r32.is_some(), "{d32} refused");
+            let Some(([s], [c])) = r32 else { continue };
+            let exact = f64::from(d32);
+            assert!((f64::from(s) - exact.sin()).abs() <= f64::from(f32::EPSILON) * exact.abs(), "sin {d32}");
+            assert!((f64::from(c) - exact.cos()).abs() <= f64::from(f32::EPSILON) / 2.0, "cos {d32}");
+        }
+        let beyond = SMALL_ANGLE * (1.0 + f64::EPSILON);
+        assert!(small_sin_cos_lanes_f64([0.0, beyond]).is_none());
+        assert!(small_sin_cos_lanes_f64([0.0, f64::NAN]).is_none());
+        assert!(small_sin_cos_lanes_f32([0.0, f32::NAN]).is_none());
+    }
 
     /// The largest |error| of `f` against f64's sin/cos over `xs`.
     fn worst(xs: impl Iterator<Item = f64>, f: impl Fn(f64) -> (f64, f64)) -> f64 {

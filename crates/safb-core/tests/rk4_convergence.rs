@@ -65,24 +65,37 @@ fn rk4_is_exact_for_a_cubic() {
     assert!((v.y - 3.0f64.powi(3)).abs() < 1e-12, "{v}");
 }
 
-/// The model's step (RK4 written out so that it inlines into the tick) is
-/// the generic stepper applied to the model's derivative, bit for bit, with
-/// and without an external wrench.
+/// The model's step (RK4 written out so that it inlines into the tick, the
+/// stages' sines and cosines carried from x_k's by the angle-addition
+/// formulas) is the generic stepper applied to the model's derivative
+/// (sines and cosines afresh at every stage), with and without an external
+/// wrench: to a few ulps of each component, along 500 steps of a flight,
+/// and from states spinning past the small-angle bound (31 rad/s), where
+/// the stages compute them afresh.
 #[test]
-fn model_step_is_the_generic_stepper_bit_for_bit() {
+fn model_step_is_the_generic_stepper() {
+    let close = |a: State<f64>, b: State<f64>| {
+        let (a, b) = (a.to_paper_array(), b.to_paper_array());
+        a.iter().zip(b.iter()).all(|(x, y)| (x - y).abs() <= 8.0 * f64::EPSILON * x.abs().max(1e-3))
+    };
     let (quad, mut x, u, omega_r) = flight();
     let (force, torque) = (nalgebra::Vector3::new(0.3, -0.2, 0.1), nalgebra::Vector3::new(0.005, -0.003, 0.001));
     let p = *quad.params();
     for _ in 0..500 {
         let generic = rk4_step(|s: State<f64>| quad.derivative(&s, &u, omega_r), x, 1e-3);
-        assert_eq!(quad.step(&x, &u, omega_r, 1e-3), generic);
+        assert!(close(quad.step(&x, &u, omega_r, 1e-3), generic), "{x:?}");
         let offset = |s: State<f64>| {
             let mut d = quad.derivative(&s, &u, omega_r);
             d.rates += nalgebra::Vector3::new(torque.x / p.inertia_x, torque.y / p.inertia_y, torque.z / p.inertia_z);
             d.velocity += force * (1.0 / p.mass);
             d
         };
-        assert_eq!(quad.step_with_wrench(&x, &u, omega_r, &force, &torque, 1e-3), rk4_step(offset, x, 1e-3));
+        assert!(close(quad.step_with_wrench(&x, &u, omega_r, &force, &torque, 1e-3), rk4_step(offset, x, 1e-3)));
         x = generic;
+    }
+    for rates in [[40.0, 0.0, 0.0], [0.0, -35.0, 1.0], [2.0, 1.0, 80.0]] {
+        let fast = State { rates: rates.into(), ..x };
+        let generic = rk4_step(|s: State<f64>| quad.derivative(&s, &u, omega_r), fast, 1e-3);
+        assert!(close(quad.step(&fast, &u, omega_r, 1e-3), generic), "{rates:?}");
     }
 }

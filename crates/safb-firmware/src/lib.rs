@@ -18,8 +18,8 @@
 
 use nalgebra::Vector4;
 use safb_core::{
-    AdaptiveBackstepping, Controller, Error, Estimates, Gains, Input, Lissajous, Params, Quadrotor, Saturation,
-    Setpoint, State, Tracking, TrackingGains,
+    AdaptiveBackstepping, AttitudeTrig, Controller, Error, Estimates, Gains, Input, Lissajous, Params, Quadrotor, Real,
+    Saturation, Setpoint, State, Tracking, TrackingGains,
 };
 
 /// The control period [s] (1 kHz).
@@ -90,7 +90,15 @@ impl<C: Controller<f32>> Autopilot<C> {
     /// command, mix, adapt. Returns the motor commands.
     #[inline(always)]
     pub fn control(&mut self, sensed: &State<f32>) -> Result<Mix, Error> {
-        let cmd = self.controller.command(self.time(), sensed, self.omega_r)?;
+        let ([_, _], [cos_phi, cos_theta]) = f32::sin_and_cos_lanes([sensed.attitude.x, sensed.attitude.y]);
+        self.control_with(sensed, cos_phi * cos_theta)
+    }
+
+    /// [`control`](Self::control) with cos φ · cos θ of the sensed attitude
+    /// already computed (the whole tick shares it with the plant's step).
+    #[inline(always)]
+    pub fn control_with(&mut self, sensed: &State<f32>, cos_tilt: f32) -> Result<Mix, Error> {
+        let cmd = self.controller.command_with_cos_tilt(self.time(), sensed, self.omega_r, cos_tilt)?;
         let m = mix(&self.plant, &C::input(&cmd));
         self.controller.adapt(&cmd, &m.applied, &m.saturation)?;
         self.omega_r = m.omega_r;
@@ -103,8 +111,9 @@ impl<C: Controller<f32>> Autopilot<C> {
     #[inline(always)]
     pub fn tick(&mut self) -> Result<(), Error> {
         let sensed = self.state; // 1. sensors
-        let m = self.control(&sensed)?; // 2.–3. controller, mixer, adaptation
-        self.state = self.plant.step(&sensed, &m.applied, m.omega_r, DT); // 4. motors → plant
+        let trig = AttitudeTrig::of(&sensed.attitude); // once, for the law and the plant
+        let m = self.control_with(&sensed, trig.cos_phi * trig.cos_theta)?; // 2.–3. controller, mixer, adaptation
+        self.state = self.plant.step_with_trig(&sensed, &trig, &m.applied, m.omega_r, DT); // 4. motors → plant
         Ok(())
     }
 
@@ -130,17 +139,24 @@ impl<C: Controller<f32>> Autopilot<C> {
             // Opaque, so that the optimiser does not unswitch the loop into two
             // copies of the law (≈ 3 instructions a tick).
             let hold = core::hint::black_box(fixed);
-            // 1. sensors
-            let sensed = match hold {
-                None => self.state,
-                Some(x) => *x,
+            // 1. sensors, and the attitude's sines and cosines: all three for
+            // the law and the plant, or cos φ cos θ for the law alone.
+            let (sensed, trig, cos_tilt) = match hold {
+                None => {
+                    let trig = AttitudeTrig::of(&self.state.attitude);
+                    (self.state, Some(trig), trig.cos_phi * trig.cos_theta)
+                }
+                Some(x) => {
+                    let ([_, _], [cos_phi, cos_theta]) = f32::sin_and_cos_lanes([x.attitude.x, x.attitude.y]);
+                    (*x, None, cos_phi * cos_theta)
+                }
             };
             // 2.–3. controller, mixer, adaptation
-            let m = self.control(&sensed)?;
+            let m = self.control_with(&sensed, cos_tilt)?;
             // 4. motors → plant
-            match hold {
-                None => self.state = self.plant.step(&sensed, &m.applied, m.omega_r, DT),
-                Some(_) => {
+            match trig {
+                Some(trig) => self.state = self.plant.step_with_trig(&sensed, &trig, &m.applied, m.omega_r, DT),
+                None => {
                     core::hint::black_box(m.speeds_squared);
                 }
             }

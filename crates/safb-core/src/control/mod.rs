@@ -62,9 +62,10 @@ pub trait Controller<T: Real> {
     fn command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<Self::Command, Error>;
 
     /// [`command`](Self::command) given cos φ · cos θ of `x` already
-    /// computed (the closed loop shares its trigonometry with the first RK4
-    /// stage). Only a performance hook: the default ignores it.
-    #[doc(hidden)]
+    /// computed ([`AttitudeTrig`](crate::AttitudeTrig)): the closed loop
+    /// shares its trigonometry with the first RK4 stage, and flight code
+    /// may share its own. The law trusts the value; the same bits as
+    /// `command` when it is cos φ · cos θ of `x`. The default ignores it.
     #[inline(always)]
     fn command_with_cos_tilt(
         &mut self,
