@@ -4,17 +4,20 @@
     python3 benches/compare.py [--rounds 3] [--old] [--json PATH]
 
 Builds benches/c/tick.c (gcc -std=c11 -O3, f64 and f32; with --old also the
-first version, benches/c/tick_old.c) and the criterion bench `closed_loop`,
-then, round after round, times each pair back to back: the C's `sim_10s` (figure
-2, 10 000 ticks from a fresh closed loop) beside criterion's
+first version, benches/c/tick_old.c, as it was) and the criterion bench
+`closed_loop`, then, round after round, times each pair back to back: the C's
+`sim_10s` (figure 2, 10 000 ticks from a fresh closed loop) beside criterion's
 `closed_loop/sim_10s/{f32,f64}`, and the C's moving-trajectory `tick` beside
 `closed_loop/tick/{f32,f64}`. Both sides use the same harness shape: 1 s
-warm-up, 50 samples in about 3 s, the median. Pairs alternate which side goes
-first, so that a burst of another tenant's load hits both sides over the
-rounds. It prints, per bench, the median over the rounds of each side's ns per
-tick and the median of the rounds' ratios safb / C (< 1: safb faster), with the
-load average before and after, and writes the figures as JSON (--json; default
-$CARGO_TARGET_DIR/bench-compare.json) for benches/guard.py.
+warm-up, 50 samples in about 3 s, their median. Pairs alternate which side goes
+first from round to round.
+
+It prints, per bench, each side's ns per tick as the best of the rounds (the
+round least hit by other tenants' load; on this 2-core machine a busy sibling
+moves a figure by up to 1.5x), the ratio safb / C of those bests (< 1: safb
+faster; what benches/guard.py checks), and the median of the rounds'
+back-to-back ratios as a cross-check, with the load average at each round.
+Every sample goes to the JSON (--json; default $CARGO_TARGET_DIR/bench-compare.json).
 
 One round takes about 40 s (80 s with --old). Run nothing else heavy
 meanwhile; on the shared machine take at least 3 rounds.
@@ -133,10 +136,13 @@ def measure(rounds: int, old: bool) -> dict:
         shutil.rmtree(home, ignore_errors=True)
     figures = {}
     for key, s in samples.items():
-        row = {"safb_ns": statistics.median(s["safb"])}
+        # Best of the rounds (each a median of 50 samples): the round least hit by other tenants.
+        row = {"safb_ns": min(s["safb"]), "safb_median_ns": statistics.median(s["safb"])}
         for v in variants:
-            row[f"{v}_ns"] = statistics.median(s[v])
-            row[f"ratio_{v}"] = statistics.median(a / b for a, b in zip(s["safb"], s[v]))
+            row[f"{v}_ns"] = min(s[v])
+            row[f"{v}_median_ns"] = statistics.median(s[v])
+            row[f"ratio_{v}"] = min(s["safb"]) / min(s[v])
+            row[f"ratio_{v}_paired_median"] = statistics.median(a / b for a, b in zip(s["safb"], s[v]))
         row["samples"] = s
         figures[key] = row
     return {
@@ -151,23 +157,25 @@ def measure(rounds: int, old: bool) -> dict:
 
 def table(result: dict) -> str:
     old = any("c_old_ns" in row for row in result["figures"].values())
-    head = "| bench | C ns/tick | safb ns/tick | safb / C |"
-    rule = "|---|---|---|---|"
+    head = "| bench | C ns/tick | safb ns/tick | safb / C | (paired) |"
+    rule = "|---|---|---|---|---|"
     if old:
-        head += " old C (tick_old.c) ns/tick | safb / old C |"
-        rule += "---|---|"
+        head += " old C (tick_old.c) ns/tick | safb / old C | C / old C |"
+        rule += "---|---|---|"
     lines = [head, rule]
     for key, row in result["figures"].items():
         bench, real = key.split("/")
-        name = f"`{'figure 2, sim_10s' if bench == 'sim_10s' else 'moving, tick'}` {real}"
-        line = f"| {name} | {row['c_ns']:.1f} | {row['safb_ns']:.1f} | {row['ratio_c']:.3f} |"
+        name = f"{'figure 2, `sim_10s`' if bench == 'sim_10s' else 'moving, `tick`'} {real}"
+        line = (f"| {name} | {row['c_ns']:.1f} | {row['safb_ns']:.1f} | **{row['ratio_c']:.3f}** "
+                f"| {row['ratio_c_paired_median']:.3f} |")
         if old:
-            line += f" {row['c_old_ns']:.1f} | {row['ratio_c_old']:.3f} |"
+            line += f" {row['c_old_ns']:.1f} | {row['ratio_c_old']:.3f} | {row['c_ns'] / row['c_old_ns']:.3f} |"
         lines.append(line)
     lines.append("")
-    lines.append(f"{result['rounds']} rounds, {result['started']} – {result['finished']}; medians over the rounds "
-                 f"(ratio: the median of the rounds' ratios); load average (1, 5, 15 min) at the start of each round "
-                 f"and at the end: {' | '.join(result['load_average'])}")
+    lines.append(f"{result['rounds']} rounds, {result['started']} – {result['finished']}. ns/tick: the best of the "
+                 f"rounds (each a median of 50 samples); safb / C: the ratio of the bests; (paired): the median of "
+                 f"the rounds' back-to-back ratios. Load average (1, 5, 15 min) at the start of each round and at "
+                 f"the end: {' | '.join(result['load_average'])}")
     return "\n".join(lines)
 
 
