@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The bench-regression guard: safb's ticks as ratios to the C bar, against committed figures.
 
-    python3 benches/guard.py [--check]            measure (benches/compare.py, 3 rounds) and compare
+    python3 benches/guard.py [--check]            measure (benches/compare.py, 5 rounds) and compare
     python3 benches/guard.py --from FILE          compare a measurement compare.py already wrote
     python3 benches/guard.py --update [--from FILE]  rewrite benches/baseline.json from a measurement
 
@@ -73,7 +73,7 @@ def main() -> int:
     mode.add_argument("--update", action="store_true", help="rewrite the baseline from the measurement")
     ap.add_argument("--from", dest="from_file", type=pathlib.Path, help="a compare.py JSON instead of measuring")
     ap.add_argument("--baseline", type=pathlib.Path, default=BASELINE, help=f"default {BASELINE.relative_to(HERE.parent)}")
-    ap.add_argument("--rounds", type=int, default=3, help="rounds when measuring (default 3)")
+    ap.add_argument("--rounds", type=int, default=5, help="rounds when measuring (default 5: each side needs one quiet round)")
     ap.add_argument("--tolerance", type=float, default=0.10, help="allowed worsening of a ratio (default 0.10)")
     args = ap.parse_args()
 
