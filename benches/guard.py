@@ -46,8 +46,10 @@ def measurement(args) -> dict:
     import compare  # noqa: E402  (benches/compare.py, beside this file)
 
     result = compare.measure(args.rounds, old=False)
+    path = compare.target_dir() / "bench-compare.json"
+    path.write_text(json.dumps(result, indent=1) + "\n")
     print(compare.table(result))
-    print()
+    print(f"\n(measurement written to {path}: --from it to re-check or --update without re-measuring)\n")
     return result
 
 
