@@ -73,7 +73,8 @@ def build_criterion() -> pathlib.Path:
     res = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True)
     for line in res.stdout.splitlines():
         msg = json.loads(line)
-        if msg.get("reason") == "compiler-artifact" and msg.get("executable") and msg["target"]["name"] == "closed_loop":
+        artifact = msg.get("reason") == "compiler-artifact" and msg.get("executable")
+        if artifact and msg["target"]["name"] == "closed_loop":
             return pathlib.Path(msg["executable"])
     sys.exit("compare.py: cargo built no closed_loop bench executable")
 
@@ -102,8 +103,8 @@ def run_criterion(exe: pathlib.Path, home: pathlib.Path, bench: str, real: str) 
 
 def measure(rounds: int, old: bool) -> dict:
     tdir = target_dir()
-    print(f"building (gcc: {subprocess.run(['gcc', '--version'], capture_output=True, text=True).stdout.splitlines()[0]}) ...",
-          flush=True)
+    gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+    print(f"building (gcc: {gcc}) ...", flush=True)
     cexes = build_c(tdir / "safb-c", old)
     crit = build_criterion()
     variants = ["c"] + (["c_old"] if old else [])

@@ -74,8 +74,9 @@ def main() -> int:
     mode.add_argument("--check", action="store_true", help="compare with the baseline (the default)")
     mode.add_argument("--update", action="store_true", help="rewrite the baseline from the measurement")
     ap.add_argument("--from", dest="from_file", type=pathlib.Path, help="a compare.py JSON instead of measuring")
-    ap.add_argument("--baseline", type=pathlib.Path, default=BASELINE, help=f"default {BASELINE.relative_to(HERE.parent)}")
-    ap.add_argument("--rounds", type=int, default=5, help="rounds when measuring (default 5: each side needs one quiet round)")
+    ap.add_argument("--baseline", type=pathlib.Path, default=BASELINE, help="default benches/baseline.json")
+    ap.add_argument("--rounds", type=int, default=5,
+                    help="rounds when measuring (default 5: each side needs one quiet round)")
     ap.add_argument("--tolerance", type=float, default=0.10, help="allowed worsening of a ratio (default 0.10)")
     args = ap.parse_args()
 

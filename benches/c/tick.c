@@ -11,14 +11,16 @@
  * pair into one sincos call), no intrinsics, no hand vectorisation, no
  * flags beyond -std=c11 -O3 (baseline x86-64, as cargo).
  *
- * The stage functions are `static inline`. tick_old.c, the first version,
- * is this file without that word: gcc then kept `derivative` out of line
- * (four calls a tick), so each RK4 stage went through memory: its scalar
- * stores of k were reloaded by the vectorised axpy and the final sum
- * (store-forwarding stalls), every live value was spilled around the
- * calls, and cos φ·cos θ of the law could not be shared with the first
- * stage's sincos (two extra cos calls a tick). Same arithmetic, same
- * trajectory bit for bit; figure 2 126 -> 93 ns a tick (f64), 111 -> 71 (f32).
+ * The stage functions are `static inline`, and each bench has its own timing
+ * function. tick_old.c, the first version, had neither: gcc then kept
+ * `derivative` out of line (four calls a tick), so each RK4 stage went
+ * through memory: its scalar stores of k were reloaded by the vectorised
+ * axpy and the final sum (store-forwarding stalls), every live value was
+ * spilled around the calls, and cos φ·cos θ of the law could not be shared
+ * with the first stage's sincos (two extra cos calls a tick). Same
+ * arithmetic, same trajectory bit for bit; the figure-2 loop alone, best of
+ * 300 runs, 123 -> 93 ns a tick (f64), 109 -> 71 (f32). BENCHMARKS.md,
+ * "The C bar", has the profile.
  *
  *   gcc -std=c11 -O3 -DREAL=double benches/c/tick.c -o tick_f64 -lm
  *   ./tick_f64                     all five benches, as benches/c/run.sh prints them
