@@ -8,6 +8,8 @@
 //!
 //! (the state in safb's field order: attitude, rates, position, velocity).
 
+use std::fmt::Write as _;
+
 use safb_benches::{moving_closed_loop, TRAJECTORY_TICKS};
 use safb_core::{ClosedLoop, Error, Real, Scenario};
 
@@ -18,12 +20,12 @@ fn line<T: Real>(what: &str, name: &str, sim: &ClosedLoop<T>) -> String {
         values.extend([v.x, v.y, v.z]);
     }
     values.push(sim.omega_r());
-    values.extend(sim.controller().estimates().phi);
+    values.extend(sim.controller().estimates().values);
     let mut out = format!("final/{what}/{name} {}", sim.tick_index());
     for v in values {
         // Shortest round-trip decimal of the value, widened to f64 exactly.
         let v: f64 = nalgebra::try_convert(v).unwrap_or(f64::NAN);
-        out.push_str(&format!(" {v:e}"));
+        let _ = write!(out, " {v:e}");
     }
     out
 }
