@@ -9,7 +9,9 @@ A ratio is safb ns/tick ÷ the C's ns/tick (benches/c/tick.c), timed in the same
 run, for `closed_loop/sim_10s` and `closed_loop/tick`, f32 and f64: ratios, not
 absolute times, so that a slower or busier machine does not trip the guard, and
 a faster one does not hide a regression. --check exits 1 when any ratio is more
-than --tolerance (default 10 %) worse, i.e. above committed × 1.10; 0 otherwise
+than --tolerance (default 10 %) worse, i.e. above committed × 1.10 (both the
+ratio of each side's best round and the median of the paired ratios: the
+shared machine's noise misleads one or the other, rarely both); 0 otherwise
 (improvements pass, and are printed: --update to keep them); 2 when the
 baseline or the measurement is missing or malformed. Not run in CI (the shared
 machine's noise); run it by hand before merging a change to the tick.
@@ -105,16 +107,22 @@ def main() -> int:
         committed = {k: float(base["ratios"][k]) for k in KEYS}
     except (KeyError, TypeError, ValueError) as e:
         fail(f"the baseline {args.baseline} lacks a ratio ({e})")
+    # A ratio counts as worse only if both estimates of it are: the ratio of the bests (each side's
+    # quietest round) and the median of the back-to-back ratios. When one side never gets a quiet
+    # round, the first misleads and the second does not; when the load is bimodal, the other way round.
+    paired = {k: float(result["figures"][k].get("ratio_c_paired_median", fresh[k])) for k in KEYS}
     worse = []
-    print(f"| bench | committed safb / C | now | change | limit (+{args.tolerance:.0%}) | |")
-    print("|---|---|---|---|---|---|")
+    print(f"| bench | committed safb / C | now: ratio of bests | (paired) | change | limit (+{args.tolerance:.0%}) | |")
+    print("|---|---|---|---|---|---|---|")
     for k in KEYS:
         limit = committed[k] * (1 + args.tolerance)
-        change = fresh[k] / committed[k] - 1
-        verdict = "WORSE" if fresh[k] > limit else ("better" if change < -args.tolerance else "ok")
+        now = min(fresh[k], paired[k])
+        change = now / committed[k] - 1
+        verdict = "WORSE" if now > limit else ("better" if change < -args.tolerance else "ok")
         if verdict == "WORSE":
             worse.append(k)
-        print(f"| {k} | {committed[k]:.3f} | {fresh[k]:.3f} | {change:+.1%} | {limit:.3f} | {verdict} |")
+        print(f"| {k} | {committed[k]:.3f} | {fresh[k]:.3f} | {paired[k]:.3f} | {change:+.1%} | {limit:.3f} "
+              f"| {verdict} |")
     if worse:
         print(f"\nregression: {', '.join(worse)} more than {args.tolerance:.0%} worse than {args.baseline}")
         return 1
