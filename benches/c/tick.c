@@ -7,10 +7,27 @@
  * (benches/src/lib.rs), replayed from a fresh copy every 1000 calls,
  * results consumed through an empty asm barrier.
  *
- *   gcc -std=c11 -O3 -DREAL=double benches/c/tick.c -o tick_f64 -lm && ./tick_f64
- *   gcc -std=c11 -O3 -DREAL=float  benches/c/tick.c -o tick_f32 -lm && ./tick_f32
+ * Plain C: one function per stage, glibc sin/cos (gcc folds each angle's
+ * pair into one sincos call), no intrinsics, no hand vectorisation, no
+ * flags beyond -std=c11 -O3 (baseline x86-64, as cargo).
  *
- * (benches/c/run.sh does both.) No -march flags: baseline x86-64, as cargo. */
+ * The stage functions are `static inline`, and each bench has its own timing
+ * function. tick_old.c, the first version, had neither: gcc then kept
+ * `derivative` out of line (four calls a tick), so each RK4 stage went
+ * through memory: its scalar stores of k were reloaded by the vectorised
+ * axpy and the final sum (store-forwarding stalls), every live value was
+ * spilled around the calls, and cos φ·cos θ of the law could not be shared
+ * with the first stage's sincos (two extra cos calls a tick). Same
+ * arithmetic, same trajectory bit for bit; the figure-2 loop alone, best of
+ * 300 runs, 123 -> 93 ns a tick (f64), 109 -> 71 (f32). BENCHMARKS.md,
+ * "The C bar", has the profile.
+ *
+ *   gcc -std=c11 -O3 -DREAL=double benches/c/tick.c -o tick_f64 -lm
+ *   ./tick_f64                     all five benches, as benches/c/run.sh prints them
+ *   ./tick_f64 sim_10s tick        only these (controller derivative rk4_step tick sim_10s)
+ *   ./tick_f64 final               the state, Ωr and estimates after figure 2 (10 000 ticks)
+ *                                  and after the moving scenario (1 000), for benches/c/check.py
+ */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
 #include <stdbool.h>
@@ -47,7 +64,7 @@ typedef struct { plant p; controller c; state x; real omega_r; long k; } closed_
 
 static inline void consume(const void *p) { __asm__ volatile("" : : "r"(p) : "memory"); }
 
-static plant plant_paper(double thrust_to_weight) {
+static inline plant plant_paper(double thrust_to_weight) {
     plant p = {R(9.81), R(0.65), R(0.23), R(7.5e-3), R(7.5e-3), R(1.3e-3), R(6.5e-5), R(3.13e-5), R(7.5e-7), R(-1)};
     if (thrust_to_weight > 0) {
         real hover = sqrt(p.m * p.g / (R(4) * p.b));
@@ -59,14 +76,14 @@ static plant plant_paper(double thrust_to_weight) {
     return p;
 }
 
-static controller controller_paper(const plant *p, real c2, real c4, real c6, real c8, real dt) {
+static inline controller controller_paper(const plant *p, real c2, real c4, real c6, real c8, real dt) {
     controller c = {c2, c4, c6, c8, {0}, {p->b1, p->a2, p->a1, p->b2, -p->a4, p->a3, p->b3, p->a5, p->g, R(1) / p->m},
                     {0}, dt};
     for (int i = 0; i < 10; i++) c.gamma[i] = R(0.01);
     return c;
 }
 
-static void derivative(const plant *p, const state *x, const input *u, real wr, state *dx) {
+static inline void derivative(const plant *p, const state *x, const input *u, real wr, state *dx) {
     real sphi = sin(x->att[0]), cphi = cos(x->att[0]);
     real sth = sin(x->att[1]), cth = cos(x->att[1]);
     real sps = sin(x->att[2]), cps = cos(x->att[2]);
@@ -82,13 +99,13 @@ static void derivative(const plant *p, const state *x, const input *u, real wr, 
     dx->vel[2] = cphi * cth * ta - p->g;
 }
 
-static void axpy(state *out, const state *x, const state *k, real h) {
+static inline void axpy(state *out, const state *x, const state *k, real h) {
     const real *xs = (const real *)x, *ks = (const real *)k;
     real *o = (real *)out;
     for (int i = 0; i < 12; i++) o[i] = xs[i] + h * ks[i];
 }
 
-static void rk4(const plant *p, state *x, const input *u, real wr, real h) {
+static inline void rk4(const plant *p, state *x, const input *u, real wr, real h) {
     state k1, k2, k3, k4, t;
     derivative(p, x, u, wr, &k1);
     axpy(&t, x, &k1, h * R(0.5)); derivative(p, &t, u, wr, &k2);
@@ -103,7 +120,7 @@ static void rk4(const plant *p, state *x, const input *u, real wr, real h) {
  * Returns 0, or an error code (nothing changed). */
 typedef struct { input u; real cc; } command;
 
-static int command_paper(const controller *c, const state *x, real wr, command *out) {
+static inline int command_paper(const controller *c, const state *x, real wr, command *out) {
     const real *xs = (const real *)x;
     for (int i = 0; i < 12; i++) if (!isfinite(xs[i])) return 1;
     if (!isfinite(wr)) return 1;
@@ -125,7 +142,7 @@ static int command_paper(const controller *c, const state *x, real wr, command *
     return 0;
 }
 
-static int adapt_paper(controller *c, const state *x, real wr, const command *cmd, const input *a) {
+static inline int adapt_paper(controller *c, const state *x, real wr, const command *cmd, const input *a) {
     if (!isfinite(a->u1) || !isfinite(a->u2) || !isfinite(a->u3) || !isfinite(a->u4)) return 1;
     real pd = x->rate[0], td = x->rate[1], sd = x->rate[2], zd = x->vel[2], dt = c->dt;
     const real *g = c->gamma;
@@ -143,7 +160,7 @@ static int adapt_paper(controller *c, const state *x, real wr, const command *cm
     return 0;
 }
 
-static int update_paper(controller *c, const state *x, real wr, input *u) {
+static inline int update_paper(controller *c, const state *x, real wr, input *u) {
     command cmd;
     int e = command_paper(c, x, wr, &cmd);
     if (e) return e;
@@ -154,7 +171,7 @@ static int update_paper(controller *c, const state *x, real wr, input *u) {
 }
 
 /* Rotor map, clip to [0, wmax2], what the clipped speeds give, and Ωr. */
-static bool actuate(const plant *p, const input *u, input *applied, real *wr) {
+static inline bool actuate(const plant *p, const input *u, input *applied, real *wr) {
     real coll = u->u1 / p->b * R(0.25), yaw = u->u4 / p->d * R(0.25);
     real roll = u->u2 / p->b * R(0.5), pitch = u->u3 / p->b * R(0.5);
     real w[4] = {coll - yaw - pitch, coll + yaw - roll, coll - yaw + pitch, coll + yaw + roll};
@@ -176,7 +193,7 @@ static bool actuate(const plant *p, const input *u, input *applied, real *wr) {
 
 typedef struct { state x; real wr; input u; } sample;
 
-static int tick(closed_loop *s, sample *row) {
+static inline int tick(closed_loop *s, sample *row) {
     command cmd;
     int e = command_paper(&s->c, &s->x, s->omega_r, &cmd);
     if (e) return e;
@@ -221,77 +238,103 @@ static int cmp(const void *a, const void *b) {
     return (x > y) - (x < y);
 }
 
-enum { CONTROLLER, DERIVATIVE, RK4, TICK, SIM10 };
+/* One function per bench (each its own inlining budget), ns per call for `iters` calls:
+ * the moving trajectory's samples in order, from a fresh copy every N calls. */
+#define REPLAY(body)                                                   \
+    closed_loop fresh = moving();                                      \
+    double t0 = now();                                                 \
+    for (long done = 0; done < iters;) {                               \
+        closed_loop s = fresh;                                         \
+        long n = iters - done < N ? iters - done : N;                  \
+        for (long i = 0; i < n; i++) {                                 \
+            const sample *smp = &traj[i];                              \
+            consume(smp);                                              \
+            body                                                       \
+        }                                                              \
+        consume(&s);                                                   \
+        done += n;                                                     \
+    }                                                                  \
+    return (now() - t0) * 1e9 / (double)iters;
 
-/* ns per call of `which`, for `iters` calls. */
-static double run(int which, long iters) {
-    closed_loop fresh = moving();
+static double time_controller(long iters) {
+    REPLAY(input u; int e = update_paper(&s.c, &smp->x, smp->wr, &u); consume(&u); consume(&e);)
+}
+
+static double time_derivative(long iters) {
+    REPLAY(state dx; derivative(&s.p, &smp->x, &smp->u, smp->wr, &dx); consume(&dx);)
+}
+
+static double time_rk4(long iters) {
+    REPLAY(state x = smp->x; rk4(&s.p, &x, &smp->u, smp->wr, s.c.dt); consume(&x);)
+}
+
+static double time_tick(long iters) {
+    REPLAY(int e = tick(&s, NULL); consume(&e);)
+}
+
+/* Figure 2 whole, 10 000 ticks from a fresh closed loop: ns per run. */
+static double time_sim10(long iters) {
     double t0 = now();
-    if (which == SIM10) {
-        for (long i = 0; i < iters; i++) {
-            closed_loop s = fig2();
-            consume(&s);
-            for (int k = 0; k < 10000; k++) if (tick(&s, NULL)) break;
-            consume(&s);
-        }
-    } else {
-        for (long done = 0; done < iters;) {
-            closed_loop s = fresh;
-            long n = iters - done < N ? iters - done : N;
-            for (long i = 0; i < n; i++) {
-                const sample *smp = &traj[i];
-                consume(smp);
-                if (which == CONTROLLER) {
-                    input u;
-                    int e = update_paper(&s.c, &smp->x, smp->wr, &u);
-                    consume(&u); consume(&e);
-                } else if (which == DERIVATIVE) {
-                    state dx;
-                    derivative(&s.p, &smp->x, &smp->u, smp->wr, &dx);
-                    consume(&dx);
-                } else if (which == RK4) {
-                    state x = smp->x;
-                    rk4(&s.p, &x, &smp->u, smp->wr, s.c.dt);
-                    consume(&x);
-                } else {
-                    int e = tick(&s, NULL);
-                    consume(&e);
-                }
-            }
-            consume(&s);
-            done += n;
-        }
+    for (long i = 0; i < iters; i++) {
+        closed_loop s = fig2();
+        consume(&s);
+        for (int k = 0; k < 10000; k++) if (tick(&s, NULL)) break;
+        consume(&s);
     }
     return (now() - t0) * 1e9 / (double)iters;
 }
 
 /* Criterion-like: 1 s warm-up to size the batch, then 50 samples in ~3 s; the median. */
-static double bench(int which) {
+static double bench(double (*run)(long)) {
     long iters = 1;
     double t0 = now();
-    while (now() - t0 < 1.0) { run(which, iters); iters *= 2; }
-    double per = run(which, iters);
+    while (now() - t0 < 1.0) { run(iters); iters *= 2; }
+    double per = run(iters);
     long batch = (long)(3.0 / 50 * 1e9 / per);
     if (batch < 1) batch = 1;
     double s[50];
-    for (int i = 0; i < 50; i++) s[i] = run(which, batch);
+    for (int i = 0; i < 50; i++) s[i] = run(batch);
     qsort(s, 50, sizeof s[0], cmp);
     return 0.5 * (s[24] + s[25]);
 }
 
-int main(void) {
+static void print_final(const char *what, const char *name, const closed_loop *s) {
+    const real *x = (const real *)&s->x;
+    printf("final/%s/%s %ld", what, name, s->k);
+    for (int i = 0; i < 12; i++) printf(" %.17g", (double)x[i]);
+    printf(" %.17g", (double)s->omega_r);
+    for (int i = 0; i < 10; i++) printf(" %.17g", (double)s->c.phi[i]);
+    printf("\n");
+}
+
+int main(int argc, char **argv) {
     const char *name = sizeof(real) == 8 ? "f64" : "f32";
     closed_loop s = moving();
     for (int i = 0; i < N; i++)
         if (tick(&s, &traj[i])) { fprintf(stderr, "trajectory failed at %d\n", i); return 1; }
-    /* Sanity: figure 2's residual after 10 s (safb: about 0.05 % of 0.1 rad). */
     closed_loop f = fig2();
-    for (int k = 0; k < 10000; k++) tick(&f, NULL);
-    printf("c/fig2_residual/%s  %.3g %% of phi(0)\n", name, 100.0 * fabs((double)f.x.att[0]) / 0.1);
-    printf("c/controller/paper_update/%s  %.2f ns\n", name, bench(CONTROLLER));
-    printf("c/model/derivative/%s  %.2f ns\n", name, bench(DERIVATIVE));
-    printf("c/model/rk4_step/%s  %.2f ns\n", name, bench(RK4));
-    printf("c/closed_loop/tick/%s  %.2f ns\n", name, bench(TICK));
-    printf("c/closed_loop/sim_10s/%s  %.4f ms\n", name, bench(SIM10) * 1e-6);
+    for (int k = 0; k < 10000; k++)
+        if (tick(&f, NULL)) { fprintf(stderr, "figure 2 failed at tick %d\n", k); return 1; }
+    if (argc == 2 && strcmp(argv[1], "final") == 0) {
+        print_final("fig2", name, &f);
+        print_final("moving", name, &s);
+        return 0;
+    }
+    bool all = argc < 2;
+    bool want[5] = {all, all, all, all, all};
+    static const char *names[5] = {"controller", "derivative", "rk4_step", "tick", "sim_10s"};
+    for (int a = 1; a < argc; a++) {
+        int j = 0;
+        while (j < 5 && strcmp(argv[a], names[j]) != 0) j++;
+        if (j == 5) { fprintf(stderr, "unknown bench %s (controller derivative rk4_step tick sim_10s final)\n", argv[a]); return 2; }
+        want[j] = true;
+    }
+    /* Sanity: figure 2's residual after 10 s (safb: about 0.05 % of 0.1 rad). */
+    if (all) printf("c/fig2_residual/%s  %.3g %% of phi(0)\n", name, 100.0 * fabs((double)f.x.att[0]) / 0.1);
+    if (want[0]) printf("c/controller/paper_update/%s  %.2f ns\n", name, bench(time_controller));
+    if (want[1]) printf("c/model/derivative/%s  %.2f ns\n", name, bench(time_derivative));
+    if (want[2]) printf("c/model/rk4_step/%s  %.2f ns\n", name, bench(time_rk4));
+    if (want[3]) printf("c/closed_loop/tick/%s  %.2f ns\n", name, bench(time_tick));
+    if (want[4]) printf("c/closed_loop/sim_10s/%s  %.4f ms\n", name, bench(time_sim10) * 1e-6);
     return 0;
 }
