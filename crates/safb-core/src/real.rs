@@ -60,12 +60,10 @@ impl Real for f32 {
     fn sin_and_cos_lanes<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
         #[cfg(feature = "std")]
         {
-            let mut sin = [0.0; N];
-            let mut cos = [0.0; N];
-            for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
-                (*s, *c) = v.sin_cos();
-            }
-            (sin, cos)
+            #[allow(clippy::cast_possible_truncation)] // the f32 nearest
+            let narrow = |v: f64| v as f32;
+            let (sin, cos) = crate::trig::sin_cos_lanes_f64(x.map(f64::from));
+            (sin.map(narrow), cos.map(narrow))
         }
         #[cfg(not(feature = "std"))]
         crate::trig::sin_cos_lanes_f32(x)

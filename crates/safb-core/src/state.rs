@@ -95,7 +95,7 @@ impl<T: Real> State<T> {
     /// bad one in the paper's notation (`"x1"` … `"x12"`).
     pub fn check_finite(&self) -> Result<(), Error> {
         const NAMES: [&str; 12] = ["x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8", "x9", "x10", "x11", "x12"];
-        for (x, name) in self.to_paper_array().into_iter().zip(NAMES) {
+        for (x, &name) in self.to_paper_array().into_iter().zip(NAMES.iter()) {
             if !x.is_finite() {
                 return Err(Error::NonFiniteMeasurement { name });
             }

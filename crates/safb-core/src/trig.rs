@@ -80,6 +80,7 @@ macro_rules! kernel {
         tiny: $tiny:expr,
         floor: $floor:expr,
         magic: $magic:expr,
+        rem_tau: $rem_tau:ident,
         pio2: [$p1:expr, $p2:expr, $p3:expr],
         sin: [$($s:expr),+ $(,)?],
         cos: [$($c:expr),+ $(,)?] $(,)?
@@ -87,8 +88,8 @@ macro_rules! kernel {
         $(#[$doc])*
         #[inline(always)]
         pub(crate) fn $lanes<const N: usize>(x: [$float; N]) -> ([$float; N], [$float; N]) {
-            /// One lane, |x| ≤ range.
-            #[inline(always)]
+            /// One lane, |x| ≤ range (out of line: one copy, whatever N).
+            #[inline(never)]
             fn lane(x: $float) -> ($float, $float) {
                 // j = round(x·2/π) by the magic-number trick: adding
                 // 1.5·2^(p−1) leaves j in the low bits of the significand.
@@ -133,9 +134,10 @@ macro_rules! kernel {
                 (if tiny { y } else { sin_y }, cos_y)
             }
 
-            /// An array with a lane out of range: whole turns off each lane
-            /// first (`%` is an exact fmod), NaN for the non-finite.
-            #[cold]
+            /// An array with a lane beyond π/4: reduced by π/2 (`lane`), and
+            /// beyond the range whole turns off first (an exact fmod), NaN
+            /// for the non-finite. Out of line: one copy of the reduction
+            /// for every call site (a yaw beyond 45° comes here).
             #[inline(never)]
             fn outside<const N: usize>(x: [$float; N]) -> ([$float; N], [$float; N]) {
                 let mut sin = [$float::NAN; N];
@@ -144,7 +146,7 @@ macro_rules! kernel {
                     if v.abs() <= $range {
                         (*s, *c) = lane(v);
                     } else if v.is_finite() {
-                        (*s, *c) = lane(v % core::$float::consts::TAU);
+                        (*s, *c) = lane($rem_tau(v));
                     }
                 }
                 (sin, cos)
@@ -154,8 +156,8 @@ macro_rules! kernel {
             let mut cos = [0.0; N];
             // Predictable branches, one for the whole array: every lane 0 or
             // within [floor, π/4] (an attitude's usual case: no reduction, no
-            // subnormal), every lane in range, or the cold path. NaN fails
-            // every test.
+            // subnormal), every lane within π/4, or the reduction out of
+            // line. NaN fails every test.
             let direct = |a: $float| (a <= core::$float::consts::FRAC_PI_4) & ((a >= $floor) | (a == 0.0));
             if x.iter().fold(true, |ok, v| ok & direct(v.abs())) {
                 for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
@@ -167,10 +169,6 @@ macro_rules! kernel {
                 // reduction either (j = 0 makes `lane` exactly this).
                 for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
                     (*s, *c) = near_zero(v);
-                }
-            } else if x.iter().fold(true, |ok, v| ok & (v.abs() <= $range)) {
-                for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
-                    (*s, *c) = lane(v);
                 }
             } else {
                 return outside(x);
@@ -189,6 +187,7 @@ kernel! {
     // y ≥ 2^-250: y⁴ ≥ 2^-1000, normal.
     floor: 5.527_147_875_260_445e-76,
     magic: 6_755_399_441_055_744.0, // 1.5·2^52
+    rem_tau: rem_tau_f64,
     pio2: [1.570_796_326_734_125_6, 6.077_100_506_303_966e-11, 2.022_266_248_711_166_5e-21],
     sin: [
         -1.666_666_666_666_663e-1,
@@ -217,10 +216,48 @@ kernel! {
     // y ≥ 2^-30: y⁴ ≥ 2^-120, normal.
     floor: 9.313_226e-10,
     magic: 12_582_912.0, // 1.5·2^23
+    rem_tau: rem_tau_f32,
     pio2: [1.570_312_5, 4.837_513e-4, 7.549_79e-8],
     sin: [-1.666_665_5e-1, 8.332_161e-3, -1.951_529_6e-4],
     cos: [4.166_664_6e-2, -1.388_731_6e-3, 2.443_315_7e-5],
 }
+
+/// x mod τ (τ the float nearest 2π), exactly: the bits of `x % TAU`, by
+/// binary long division of the significands, for |x| ≥ τ. With no `fmod`
+/// call, whose software routine is larger than the whole controller on a
+/// Cortex-M4F.
+macro_rules! rem_tau {
+    ($name:ident, $float:ident, $bits:ident) => {
+        #[cold]
+        #[inline(never)]
+        fn $name(x: $float) -> $float {
+            const FRACTION_BITS: u32 = $float::MANTISSA_DIGITS - 1;
+            const IMPLICIT: $bits = 1 << FRACTION_BITS;
+            const TAU: $float = core::$float::consts::TAU;
+            let significand = |bits: $bits| (bits & (IMPLICIT - 1)) | IMPLICIT;
+            let (xb, tb) = (x.abs().to_bits(), TAU.to_bits());
+            let divisor = significand(tb);
+            // |x| = m·2^e, τ = divisor·2^e_τ with e ≥ e_τ: the remainder of
+            // m·2^(e − e_τ) by divisor, one bit at a time.
+            let mut r = significand(xb);
+            if r >= divisor {
+                r -= divisor;
+            }
+            for _ in 0..(xb >> FRACTION_BITS).saturating_sub(tb >> FRACTION_BITS) {
+                r <<= 1;
+                if r >= divisor {
+                    r -= divisor;
+                }
+            }
+            // r < divisor < 2^(FRACTION_BITS + 1): exact as a float, and so is
+            // its product with τ/divisor, a power of two.
+            (r as $float * (TAU / divisor as $float)).copysign(x)
+        }
+    };
+}
+
+rem_tau!(rem_tau_f64, f64, u64);
+rem_tau!(rem_tau_f32, f32, u32);
 
 /// The largest step |δ| \[rad\] the small-angle series take: 2⁻⁵. An RK4
 /// stage at 1 kHz moves an angle by at most dt·|rate|, so below 31 rad/s
@@ -229,9 +266,16 @@ pub const SMALL_ANGLE: f64 = 0.031_25;
 
 /// (sin δ, cos δ) for |δ| ≤ 2⁻⁵ by truncated Taylor series whose first
 /// dropped term is under a tenth of an ulp of the result, all lanes or
-/// none (`None` when a lane is larger, or NaN).
+/// none (`None` when a lane is larger, or NaN). Below `tiny`, sin δ = δ
+/// and cos δ = 1 correctly rounded, and on x86 the series run on 0
+/// instead, so that δ⁴ never goes subnormal (a microcode assist of a
+/// hundred cycles there, as in the kernel above; the Cortex-M4F's FPU
+/// takes subnormals at full speed).
 macro_rules! small_kernel {
-    ($(#[$doc:meta])* $name:ident, $float:ident, sin: [$($s:expr),+], cos: [$($c:expr),+] $(,)?) => {
+    (
+        $(#[$doc:meta])* $name:ident, $float:ident, tiny: $tiny:expr,
+        sin: [$($s:expr),+], cos: [$($c:expr),+] $(,)?
+    ) => {
         $(#[$doc])*
         #[inline(always)]
         pub(crate) fn $name<const N: usize>(delta: [$float; N]) -> Option<([$float; N], [$float; N])> {
@@ -243,9 +287,14 @@ macro_rules! small_kernel {
             let mut sin = [0.0; N];
             let mut cos = [0.0; N];
             for ((s, c), &d) in sin.iter_mut().zip(cos.iter_mut()).zip(delta.iter()) {
-                let z = d * d;
+                // The same bits either way (below `tiny` the series round to
+                // δ and 1): the select only spares x86 its subnormal assists.
+                let tiny = cfg!(any(target_arch = "x86", target_arch = "x86_64")) && d.abs() < $tiny;
+                let y = if tiny { 0.0 } else { d };
+                let z = y * y;
                 let z2 = z * z;
-                *s = d + d * z * poly!(z, z2; $($s),+);
+                let sin_y = y + y * z * poly!(z, z2; $($s),+);
+                *s = if tiny { d } else { sin_y };
                 *c = (1.0 - 0.5 * z) + z2 * poly!(z, z2; $($c),+);
             }
             Some((sin, cos))
@@ -256,7 +305,7 @@ macro_rules! small_kernel {
 small_kernel! {
     /// Small-angle (sin, cos), `f64`: sin to δ⁷, cos to δ⁶ (dropped:
     /// δ⁹/9! and δ⁸/8!, under 2.5·10⁻¹⁷ at 2⁻⁵).
-    small_sin_cos_lanes_f64, f64,
+    small_sin_cos_lanes_f64, f64, tiny: 7.450_580_596_923_828e-9, // 2^-27
     sin: [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0],
     cos: [1.0 / 24.0, -1.0 / 720.0],
 }
@@ -264,7 +313,7 @@ small_kernel! {
 small_kernel! {
     /// Small-angle (sin, cos), `f32`: sin to δ³, cos to δ⁴ (dropped:
     /// δ⁵/5! and δ⁶/6!, under 10⁻⁸ at 2⁻⁵).
-    small_sin_cos_lanes_f32, f32,
+    small_sin_cos_lanes_f32, f32, tiny: 1.220_703_1e-4, // 2^-13
     sin: [-1.0 / 6.0],
     cos: [1.0 / 24.0],
 }
@@ -275,6 +324,26 @@ mod tests {
         sin_cos_f32, sin_cos_f64, sin_cos_lanes_f32, sin_cos_lanes_f64, small_sin_cos_lanes_f32,
         small_sin_cos_lanes_f64, SMALL_ANGLE,
     };
+
+    /// The long division gives `%`'s bits, f32 and f64, from τ to the
+    /// largest finite, both signs.
+    #[test]
+    fn rem_tau_is_fmod() {
+        let mut x = core::f64::consts::TAU;
+        while x.is_finite() {
+            for v in [x, x * 1.000_123_7, -x * 1.618_034].into_iter().filter(|v| v.is_finite()) {
+                assert_eq!(super::rem_tau_f64(v).to_bits(), (v % core::f64::consts::TAU).to_bits(), "{v}");
+                #[allow(clippy::cast_possible_truncation)] // the f32 nearest v
+                let w = v as f32;
+                if w.is_finite() && w.abs() >= core::f32::consts::TAU {
+                    assert_eq!(super::rem_tau_f32(w).to_bits(), (w % core::f32::consts::TAU).to_bits(), "{w}");
+                }
+            }
+            x *= 1.37;
+        }
+        assert_eq!(super::rem_tau_f64(f64::MAX).to_bits(), (f64::MAX % core::f64::consts::TAU).to_bits());
+        assert_eq!(super::rem_tau_f32(f32::MAX).to_bits(), (f32::MAX % core::f32::consts::TAU).to_bits());
+    }
 
     /// The small-angle series against f64's sin/cos over [−2⁻⁵, 2⁻⁵]:
     /// within an ulp of the result (f64), within 2⁻²³ (f32); refused
