@@ -11,8 +11,8 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// (sin x, cos x), the one trigonometry of the model and the
     /// controllers. `f64`: safb's own kernel [`sin_cos_f64`](crate::trig::sin_cos_f64)
     /// on every platform (the same bits everywhere, and faster than glibc's
-    /// here). `f32`: with `std` the platform's `sinf`/`cosf` (glibc's
-    /// compute in double with FMA, faster on x86 than any f32 kernel tried);
+    /// here). `f32`: with `std` that f64 kernel, rounded to f32 (one call
+    /// for all lanes, where the platform's `sinf`/`cosf` took two a lane);
     /// without, [`sin_cos_f32`](crate::trig::sin_cos_f32), which computes in f32
     /// only, as a single-precision FPU (Cortex-M4F) needs.
     #[inline(always)]
