@@ -88,8 +88,10 @@ macro_rules! kernel {
         $(#[$doc])*
         #[inline(always)]
         pub(crate) fn $lanes<const N: usize>(x: [$float; N]) -> ([$float; N], [$float; N]) {
-            /// One lane, |x| ≤ range (out of line: one copy, whatever N).
-            #[inline(never)]
+            /// One lane, |x| ≤ range: out of line (one copy, whatever N)
+            /// where flash is small, inlined into `outside` on x86.
+            #[cfg_attr(any(target_arch = "x86", target_arch = "x86_64"), inline(always))]
+            #[cfg_attr(not(any(target_arch = "x86", target_arch = "x86_64")), inline(never))]
             fn lane(x: $float) -> ($float, $float) {
                 // j = round(x·2/π) by the magic-number trick: adding
                 // 1.5·2^(p−1) leaves j in the low bits of the significand.
@@ -138,6 +140,7 @@ macro_rules! kernel {
             /// beyond the range whole turns off first (an exact fmod), NaN
             /// for the non-finite. Out of line: one copy of the reduction
             /// for every call site (a yaw beyond 45° comes here).
+            #[cold]
             #[inline(never)]
             fn outside<const N: usize>(x: [$float; N]) -> ([$float; N], [$float; N]) {
                 let mut sin = [$float::NAN; N];
