@@ -232,7 +232,7 @@ impl<T: Real> Metrics<T> {
         let t = to_f64(row.time);
         let x = &row.state;
         let u = row.input.to_array().map(to_f64);
-        let mut finite = t.is_finite() && x.check_finite().is_ok() && u.iter().all(|v| v.is_finite());
+        let mut finite = t.is_finite() && x.is_finite() && u.iter().all(|v| v.is_finite());
         finite &= row.estimates.as_ref().iter().all(nalgebra::ComplexField::is_finite);
         if let Some(r) = &row.reference {
             finite &= r.iter().all(nalgebra::ComplexField::is_finite);
@@ -263,8 +263,7 @@ impl<T: Real> Metrics<T> {
         self.attitude_max_sq = self.attitude_max_sq.max(tilt_sq);
         self.yaw_sq += psi * psi;
         s.yaw_max = s.yaw_max.max(psi.abs());
-        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([x.attitude.x, x.attitude.y]);
-        self.min_cos_tilt = self.min_cos_tilt.min(f(cos_phi * cos_theta));
+        self.min_cos_tilt = self.min_cos_tilt.min(f(row.cos_tilt));
         s.min_altitude = s.min_altitude.min(f(x.position.z));
         let late = t >= f(self.config.late_from);
         if late {

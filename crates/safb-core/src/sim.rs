@@ -39,6 +39,10 @@ pub struct Tick<T: Real, E = Estimates<T>> {
     pub estimates: E,
     /// `true` when the rotors clipped the command.
     pub saturated: bool,
+    /// cos φ_k · cos θ_k of x_k, the vertical share of the thrust axis
+    /// (from the tick's own trigonometry, so that a consumer need not
+    /// compute it again).
+    pub cos_tilt: T,
     /// The unshaped reference position at t_k \[m\], for a controller that
     /// tracks one ([`Controller::reference_position`]).
     pub reference: Option<Vector3<T>>,
@@ -177,7 +181,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         };
         let commanded = self.plant.rotor_speeds_squared(&shape(C::input(&cmd)));
         let (_, input, omega_r, saturated, saturation) = self.deliver(&commanded);
-        let row = self.row(t, input, saturated); // before the adaptation: φ̂_k
+        let row = self.row(t, input, saturated, trig.cos_phi * trig.cos_theta); // before the adaptation: φ̂_k
         self.controller.adapt(&cmd, &input, &saturation)?;
         self.advance(t, &trig, &input, omega_r)?;
         Ok(row)
@@ -236,7 +240,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
 
     /// The row of tick k: x_k, Ωr_k, the current estimates and what the rotors deliver.
     #[inline(always)]
-    fn row(&self, time: T, input: Input<T>, saturated: bool) -> Tick<T, C::Estimates> {
+    fn row(&self, time: T, input: Input<T>, saturated: bool, cos_tilt: T) -> Tick<T, C::Estimates> {
         Tick {
             k: self.k,
             time,
@@ -245,6 +249,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
             input,
             estimates: self.controller.estimates(),
             saturated,
+            cos_tilt,
             reference: self.controller.reference_position(time),
         }
     }
@@ -274,7 +279,8 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         let mut controller = self.controller.clone();
         let cmd = controller.command(t, &self.state, self.omega_r)?;
         let actuation = self.plant.actuate(&C::input(&cmd));
-        Ok(self.row(t, actuation.input, actuation.saturated))
+        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([self.state.attitude.x, self.state.attitude.y]);
+        Ok(self.row(t, actuation.input, actuation.saturated, cos_phi * cos_theta))
     }
 
     /// [`run`](Self::run), collected: `steps + 1` rows.

@@ -30,6 +30,7 @@ fn row<T: Float>(k: usize, t: f64, position: Vector3<T>, reference: Vector3<T>, 
         input,
         estimates: [T::zero(); 2],
         saturated: false,
+        cos_tilt: T::one(),
         reference: Some(reference),
     }
 }
