@@ -165,6 +165,7 @@ fn rotor_fraction_tilt_and_estimates<T: Float>() {
     let mut m = Metrics::new(config).unwrap();
     let mut r = row(0, 0.0, v3(0.0, 0.0, 1.0), v3(0.0, 0.0, 1.0), hover());
     r.state.attitude = v3(0.3, 0.4, 0.1);
+    r.cos_tilt = T::f(0.3f64.cos() * 0.4f64.cos());
     r.estimates = [T::f(2.5), T::f(7.0)];
     m.record(&r, &quad, false);
     let s = m.summary();
@@ -178,6 +179,22 @@ fn rotor_fraction_tilt_and_estimates<T: Float>() {
     assert_eq!(s.estimate_excursion_index, Some(0));
 }
 for_both_floats!(rotor_fraction_tilt_and_estimates);
+
+/// A closed loop's rows carry cos φ cos θ of their own state.
+fn rows_carry_their_cos_tilt<T: Float>() {
+    let mut scenario = safb_core::Scenario::<T>::paper(4).unwrap();
+    scenario.initial_state.attitude.y = T::f(-0.2);
+    let mut sim = scenario.closed_loop().unwrap();
+    for _ in 0..200 {
+        let row = sim.tick().unwrap();
+        let (phi, theta) = (row.state.attitude.x.to(), row.state.attitude.y.to());
+        assert!(close(row.cos_tilt.to(), phi.cos() * theta.cos(), 4.0 * T::EPS), "{}", row.cos_tilt.to());
+    }
+    let last = sim.peek().unwrap();
+    let (phi, theta) = (last.state.attitude.x.to(), last.state.attitude.y.to());
+    assert!(close(last.cos_tilt.to(), phi.cos() * theta.cos(), 4.0 * T::EPS));
+}
+for_both_floats!(rows_carry_their_cos_tilt);
 
 fn a_non_finite_row_marks_the_run<T: Float>() {
     let quad = plant::<T>();
