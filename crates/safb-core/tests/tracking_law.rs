@@ -347,6 +347,23 @@ fn seeded_noise_is_reproducible<T: Float>() {
 }
 for_both_floats!(seeded_noise_is_reproducible);
 
+/// `Scenario::tracking_loop` (static dispatch) runs the closed loop that
+/// `Scenario::simulation` (through `AnyController`) runs, bit for bit,
+/// noise and wind included.
+fn tracking_loop_is_the_simulation<T: Float>() {
+    let mut s = safb_core::Scenario::<T> { controller: safb_core::ControllerSpec::default(), ..Default::default() };
+    s.controller.law = safb_core::Law::Tracking;
+    s.noise = NoiseLevels { angle: T::f(0.01), rate: T::f(0.05), position: T::f(0.01), velocity: T::f(0.05), seed: 3 };
+    s.disturbance =
+        safb_core::Disturbance { force: v3(0.3, 0.0, 0.0), torque: v3(0.005, 0.0, 0.0), ..Default::default() };
+    let (mut any, mut fixed) = (s.simulation().unwrap(), s.tracking_loop().unwrap());
+    for _ in 0..2000 {
+        let (a, b) = (any.tick().unwrap(), fixed.tick().unwrap());
+        assert_eq!((a.state, a.input, a.estimates.as_ref()), (b.state, b.input, &b.estimates[..]));
+    }
+}
+for_both_floats!(tracking_loop_is_the_simulation);
+
 /// A configuration error names its field.
 #[test]
 fn bad_gains_are_refused_by_name() {

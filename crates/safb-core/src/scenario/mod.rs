@@ -194,6 +194,32 @@ impl<T: Real> Scenario<T> {
         self.environment(ClosedLoop::new(plant, controller, self.initial_state)?)
     }
 
+    /// The closed loop of [`simulation`](Self::simulation) for the tracking
+    /// law whatever [`controller`](Self::controller) names, statically
+    /// dispatched: no [`AnyController`](crate::AnyController) match a tick
+    /// (`std`).
+    #[cfg(feature = "std")]
+    pub fn tracking_loop(&self) -> Result<ClosedLoop<T, crate::Tracking<T, crate::AnyReference<T>>>, Error> {
+        self.steps()?;
+        let plant = Quadrotor::new(self.plant.params(&self.params)?)?;
+        self.environment(ClosedLoop::new(plant, self.tracking_law()?, self.initial_state)?)
+    }
+
+    /// The tracking law of the scenario: `[controller.tracking]` gains,
+    /// `[reference]`, and `initial_estimates` (if given) as φ̂1…φ̂10, the
+    /// d̂ at 0.
+    #[cfg(feature = "std")]
+    fn tracking_law(&self) -> Result<crate::Tracking<T, crate::AnyReference<T>>, Error> {
+        let reference = self.reference.build(&self.initial_state.position)?;
+        let mut c = crate::Tracking::new(self.params, self.controller.tracking, reference, self.dt)?;
+        if let Some(e) = self.initial_estimates {
+            let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = e.values;
+            let z = T::zero();
+            c.set_estimates(&[p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, z, z, z])?;
+        }
+        Ok(c)
+    }
+
     /// The scenario's disturbance, noise and motor lag on a closed loop.
     fn environment<C: crate::Controller<T>>(&self, sim: ClosedLoop<T, C>) -> Result<ClosedLoop<T, C>, Error> {
         sim.with_disturbance(self.disturbance)?.with_noise(self.noise)?.with_motor_lag(self.plant.motor_time_constant)
@@ -214,16 +240,7 @@ impl<T: Real> Scenario<T> {
                 let estimates = self.initial_estimates.unwrap_or_else(|| Estimates::true_values(&nominal));
                 AdaptiveBackstepping::paper(estimates, &self.gains, self.setpoint, self.dt)?.into()
             }
-            Law::Tracking => {
-                let reference = self.reference.build(&self.initial_state.position)?;
-                let mut c = crate::Tracking::new(self.params, self.controller.tracking, reference, self.dt)?;
-                if let Some(e) = self.initial_estimates {
-                    let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = e.values;
-                    let z = T::zero();
-                    c.set_estimates(&[p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, z, z, z])?;
-                }
-                c.into()
-            }
+            Law::Tracking => self.tracking_law()?.into(),
             Law::Pid => {
                 let reference = self.reference.build(&self.initial_state.position)?;
                 crate::Pid::new(self.params, self.controller.pid, reference, self.dt)?.into()
