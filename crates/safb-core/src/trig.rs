@@ -173,6 +173,13 @@ macro_rules! kernel {
                 for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
                     (*s, *c) = near_zero(v);
                 }
+            } else if cfg!(any(target_arch = "x86", target_arch = "x86_64"))
+                && x.iter().fold(true, |ok, v| ok & (v.abs() <= $range))
+            {
+                // On x86 the reduction inlines too (flash is no concern there).
+                for ((s, c), &v) in sin.iter_mut().zip(cos.iter_mut()).zip(x.iter()) {
+                    (*s, *c) = lane(v);
+                }
             } else {
                 return outside(x);
             }
