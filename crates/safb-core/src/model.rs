@@ -157,7 +157,7 @@ impl<T: Real> Quadrotor<T> {
     /// (a wrench's accelerations) when given: the operations of
     /// [`rk4_step_from`](crate::rk4::rk4_step_from), written out so that the
     /// stages inline into the tick (a closure handed to the generic stepper
-    /// was not always inlined, and its `State` then went through memory).
+    /// is not reliably inlined, and its `State` then goes through memory).
     /// The stages' sines and cosines come from x_k's by the angle-addition
     /// formulas ([`AttitudeTrig::moved`]): within two ulps of computing them
     /// afresh, which a test checks against the generic stepper.

@@ -131,7 +131,7 @@ impl<C: Controller<f32>> Autopilot<C> {
     /// The one loop behind [`run`](Self::run) and
     /// [`run_controller`](Self::run_controller). One call site of the law's
     /// `command` and `adapt`, so that the optimiser inlines them as it would
-    /// in an autopilot's single control task: with two call sites it kept
+    /// in an autopilot's single control task: with two call sites LLVM keeps
     /// the tracking law's out of line, ≈ 900 instructions a tick dearer.
     #[inline(never)]
     fn drive(&mut self, ticks: u32, fixed: Option<&State<f32>>) -> Result<(), Error> {
