@@ -396,7 +396,9 @@ def paper_figures() -> list[PaperFigure]:
 
 @final
 class SimulationResult:
-    """One run's recorded rows (R = N + 1 with every tick recorded)."""
+    """One run's recorded rows, time-major: row r of every array is tick ``k[r]``
+    (R = N + 1 with every tick recorded). The arrays are read-only; results
+    compare by value and pickle."""
 
     def __new__(
         cls,
@@ -461,13 +463,19 @@ class SimulationResult:
     def final_state(self) -> State: ...
     def to_csv(self, path: _PathLike | None = None) -> str | None:
         """t,x1…x12,U1…U4[,ref_x,ref_y,ref_z],<estimate names>: to `path`, or returned when `path` is None."""
+    def to_dict(self) -> dict[str, Any]:
+        """The constructor's keywords: ``SimulationResult(**r.to_dict()) == r``."""
     def __len__(self) -> int: ...
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
 @final
 class BatchResult:
-    """M runs stacked: `t`, `k` (R,); `x` (M, R, 12); `u` (M, R, 4);
-    `estimates` (M, R, 10); `omega_r`, `saturated` (M, R)."""
+    """M runs stacked, run-major then time-major: `t`, `k` (R,) shared;
+    `x` (M, R, 12); `u` (M, R, 4); `estimates` (M, R, E); `omega_r`,
+    `saturated` (M, R); ``x[i, r]`` is run i at tick ``k[r]``. ``batch[i]`` is
+    run i as a SimulationResult, ``batch[i:j]`` those runs as a BatchResult.
+    The arrays are read-only; results compare by value and pickle."""
 
     def __new__(
         cls,
@@ -505,9 +513,15 @@ class BatchResult:
     @property
     def reference(self) -> _F64 | None:
         """(M, R, 3) for the tracking law, None for the paper law."""
+    def to_dict(self) -> dict[str, Any]:
+        """The constructor's keywords: ``BatchResult(**b.to_dict()) == b``."""
     def __len__(self) -> int: ...
-    def __getitem__(self, i: int, /) -> SimulationResult: ...
+    @overload
+    def __getitem__(self, key: int, /) -> SimulationResult: ...
+    @overload
+    def __getitem__(self, key: slice, /) -> BatchResult: ...
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
 def simulate(
     scenario: Scenario,

@@ -45,7 +45,7 @@ impl PyAdaptiveBackstepping {
             Ok(())
         } else {
             self.inner = before;
-            Err(crate::errors::SafbError::new_err("the adaptation overflowed: the estimates would not be finite (the errors or the inputs too large); the law is left as it was"))
+            Err(crate::errors::safb_error("the adaptation overflowed: the estimates would not be finite (the errors or the inputs too large); the law is left as it was"))
         }
     }
 }

@@ -1,12 +1,21 @@
-//! The one place where errors become Python exceptions.
+//! The one place where errors become Python exceptions: every exception
+//! the extension raises is made by a function of this module.
 //!
 //! - [`safb_core::Error`] (a refused parameter, a non-finite measurement, a
-//!   degenerate thrust axis…) and configuration-file errors become
-//!   `safb.SafbError`, a subclass of `ValueError`, with the core's message.
+//!   degenerate thrust axis…), configuration-file errors and results the
+//!   floats cannot hold become `safb.SafbError`, a subclass of
+//!   `ValueError`, with the core's message ([`core_error`],
+//!   [`config_error`], [`safb_error`]).
 //! - Wrong shapes and non-finite arguments are `ValueError`; wrong types and
 //!   dtypes are `TypeError` (see [`crate::convert`]).
+//! - A recording too large for memory is `MemoryError`, a file that cannot
+//!   be read or written `OSError`, a run index out of range `IndexError`,
+//!   an interrupted run `KeyboardInterrupt` (or what the signal handler
+//!   raised), a thread pool that cannot start `RuntimeError`.
 
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{
+    PyIndexError, PyKeyboardInterrupt, PyMemoryError, PyOSError, PyRuntimeError, PyTypeError, PyValueError,
+};
 use pyo3::{create_exception, PyErr};
 
 create_exception!(
@@ -27,6 +36,13 @@ pub fn config_error(message: impl Into<String>) -> PyErr {
     SafbError::new_err(message.into())
 }
 
+/// `SafbError(message)`: a value safb refuses that is not one of the
+/// core's errors (a model constant or a result that leaves the floats, a
+/// run that stopped).
+pub fn safb_error(message: impl Into<String>) -> PyErr {
+    SafbError::new_err(message.into())
+}
+
 /// `ValueError(message)`.
 pub fn value_error(message: impl Into<String>) -> PyErr {
     PyValueError::new_err(message.into())
@@ -35,6 +51,32 @@ pub fn value_error(message: impl Into<String>) -> PyErr {
 /// `TypeError(message)`.
 pub fn type_error(message: impl Into<String>) -> PyErr {
     PyTypeError::new_err(message.into())
+}
+
+/// `IndexError(message)`.
+pub fn index_error(message: impl Into<String>) -> PyErr {
+    PyIndexError::new_err(message.into())
+}
+
+/// `MemoryError(message)`.
+pub fn memory_error(message: impl Into<String>) -> PyErr {
+    PyMemoryError::new_err(message.into())
+}
+
+/// `OSError("{path}: {error}")`.
+pub fn os_error(path: &std::path::Path, error: impl std::fmt::Display) -> PyErr {
+    PyOSError::new_err(format!("{}: {error}", path.display()))
+}
+
+/// `RuntimeError(message)`.
+pub fn runtime_error(message: impl Into<String>) -> PyErr {
+    PyRuntimeError::new_err(message.into())
+}
+
+/// What the signal handler raised while a run was going on, else
+/// `KeyboardInterrupt`.
+pub fn interrupted(raised: Option<PyErr>) -> PyErr {
+    raised.unwrap_or_else(|| PyKeyboardInterrupt::new_err(()))
 }
 
 /// `Result<T, safb_core::Error>` → `PyResult<T>`.

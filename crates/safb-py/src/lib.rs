@@ -6,14 +6,14 @@
 //!
 //! | module | what |
 //! |---|---|
-//! | [`errors`] | `safb.SafbError` and the one conversion from `safb_core::Error` |
+//! | [`errors`] | every exception the extension raises: `safb.SafbError`, the conversion from `safb_core::Error` |
 //! | [`convert`] | float64 vectors, matrices, states and inputs from Python |
 //! | [`types`] | `Params`, `Gains`, `Setpoint`, `State` |
 //! | [`plant`] | `Quadrotor`, `Actuation` |
 //! | [`controller`] | `AdaptiveBackstepping`, `Command` |
 //! | [`tracking`] | `Tracking`, `TrackingCommand`, `TrackingGains`, references |
 //! | [`scenario`] | `Scenario` (files through the core), `PaperFigure`, `paper_figures` |
-//! | [`sim`] | `simulate`, `simulate_batch`, `SimulationResult`, `BatchResult` |
+//! | [`sim`] | `simulate`, `simulate_batch`, `SimulationResult`, `BatchResult`, a module per job |
 //! | [`metrics`] | a run's scores (`MetricsSummary`) as a dict and back |
 //! | [`gym`] | `VecQuadrotor`, the engine of `safb.gym` (Gymnasium environments) |
 //! | [`study`] | MODEL.md §8's studies: `study_scenario`, `study_monte_carlo`, `study_success`, `wilson_lower` |

@@ -15,7 +15,7 @@ fn finite_out(values: &[f64], what: &str) -> PyResult<()> {
     if values.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(crate::errors::SafbError::new_err(format!("{what} is not finite (the arguments too large for float64)")))
+        Err(crate::errors::safb_error(format!("{what} is not finite (the arguments too large for float64)")))
     }
 }
 
@@ -85,7 +85,7 @@ impl PyQuadrotor {
         let omega_r = finite_scalar(omega_r.into(), "omega_r")?;
         let dx = self.inner.derivative(&x, &u, omega_r).to_paper_array();
         if dx.iter().any(|v| !v.is_finite()) {
-            return Err(crate::errors::SafbError::new_err(
+            return Err(crate::errors::safb_error(
                 "the derivative is not finite (the inputs or the state too large for float64)",
             ));
         }

@@ -209,8 +209,7 @@ impl PyScenario {
     /// A scenario from a `.toml` or `.json` file (`OSError` when it cannot be read).
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        std::fs::metadata(&path)
-            .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", path.display())))?;
+        std::fs::metadata(&path).map_err(|e| crate::errors::os_error(&path, e))?;
         let inner = Scenario::load(&path).map_err(file_error)?;
         Self::new_checked(inner).map_err(|e| config_error(format!("{}: {e}", path.display())))
     }

@@ -51,7 +51,7 @@ impl PyTrackingGains {
         overlay(&mut value, to_json(fields, "")?, "")?;
         let gains: TrackingGains<f64> =
             serde_json::from_value(value).map_err(|e| type_error(format!("TrackingGains: {e}")))?;
-        gains.validate().map_err(|e| crate::errors::SafbError::new_err(format!("tracking_gains: {e}")))?;
+        gains.validate().map_err(|e| crate::errors::safb_error(format!("tracking_gains: {e}")))?;
         Ok(gains)
     }
 
@@ -349,7 +349,7 @@ impl PyTracking {
             Ok(())
         } else {
             self.inner = before;
-            Err(crate::errors::SafbError::new_err("the adaptation overflowed: the estimates would not be finite (the errors or the inputs too large); the law is left as it was"))
+            Err(crate::errors::safb_error("the adaptation overflowed: the estimates would not be finite (the errors or the inputs too large); the law is left as it was"))
         }
     }
 }

@@ -121,19 +121,19 @@ pub fn finite_model(p: &Params<f64>) -> PyResult<()> {
         ("b3", k.b3),
     ];
     if let Some((name, v)) = constants.iter().find(|(_, v)| !v.is_finite()) {
-        return Err(crate::errors::SafbError::new_err(format!(
+        return Err(crate::errors::safb_error(format!(
             "the parameters give the model constant {name} = {v} (MODEL.md §2): every one must be finite"
         )));
     }
     let phi = safb_core::Estimates::true_values(&q).values;
     let representable = |v: &f64| *v == 0.0 || v.is_normal();
     if let Some((name, v)) = constants.iter().find(|(_, v)| !representable(v)) {
-        return Err(crate::errors::SafbError::new_err(format!(
+        return Err(crate::errors::safb_error(format!(
             "the parameters give the model constant {name} = {v:e} (MODEL.md §2), below the normal floats"
         )));
     }
     if let Some(i) = phi.iter().position(|v| !representable(v)) {
-        return Err(crate::errors::SafbError::new_err(format!(
+        return Err(crate::errors::safb_error(format!(
             "the parameters give the true estimate phi{} = {:e}: every one must be a finite, normal float",
             i + 1,
             phi.get(i).copied().unwrap_or(f64::NAN)

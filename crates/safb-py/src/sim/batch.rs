@@ -1,0 +1,304 @@
+//! `simulate_batch`: M runs in parallel on rayon, their arguments
+//! broadcast to M, the calling thread watching for interrupts.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray3};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use safb_core::{MetricsSummary, Scenario, State};
+
+use super::buffers::Buffers;
+use super::layout::{check_recording, Columns, Layout};
+use super::results::PyBatchResult;
+use super::run::{record_run, run_error, Run, Stopped};
+use super::sink::SliceSink;
+use super::{DEFAULT_MAX_VALUES, NR, NU, NX};
+use crate::convert::{matrix, Int};
+use crate::errors::{config_error, interrupted, runtime_error, type_error, value_error, CoreResultExt};
+use crate::scenario::PyScenario;
+use crate::types::{py_float, PyParams};
+
+/// How many batch threads per core `threads=` may ask for.
+const THREADS_PER_CORE: usize = 4;
+
+/// Runs M scenarios in parallel in Rust (rayon, GIL released) and stacks
+/// their recorded rows.
+///
+/// The M runs are one scenario with M `initial_states` and/or M `params`,
+/// or a sequence of M scenarios (or one, broadcast). They must share dt,
+/// duration and the law (a batch of one law has one estimate width);
+/// mixing laws is refused. Every run is scored (`metrics`, one dict per
+/// run).
+///
+/// Parameters
+/// ----------
+/// scenarios : Scenario or sequence of Scenario
+///     One scenario (broadcast to M runs) or M of them.
+/// initial_states : array_like of shape (M, 12), optional
+///     Each run's x_0 in the paper's order, replacing the scenario's.
+/// params : sequence of Params, optional
+///     Each run's parameters, replacing the scenario's.
+/// every : int, default 1
+///     Record ticks 0, every, 2·every, … and always the final tick N.
+/// threads : int, optional
+///     The worker threads, at most 4 × the cores; None uses every core.
+/// record : bool, default True
+///     False keeps no rows (every array has 0 rows), only the scores: a
+///     Monte Carlo's path.
+/// max_values : int, default 200000000
+///     The most values the recording may hold; a larger one is refused
+///     before it is allocated.
+///
+/// Returns
+/// -------
+/// BatchResult
+///     The runs stacked, run-major then time-major: `x[i, r]` is run i at
+///     tick `k[r]`; `t` and `k` (R,) are shared.
+///
+/// Raises
+/// ------
+/// SafbError
+///     A run's tick failed (the message names the run).
+/// ValueError
+///     Lengths that disagree, runs that differ in dt, duration or law, an
+///     empty batch, `threads` out of range, or a recording over
+///     `max_values` values.
+/// TypeError
+///     `scenarios` or `params` of the wrong type.
+/// MemoryError
+///     The recording does not fit in memory.
+/// KeyboardInterrupt
+///     Ctrl-C: every run stops within milliseconds.
+#[pyfunction]
+#[pyo3(
+    signature = (scenarios, *, initial_states = None, params = None, every = Int::Fits(1), threads = None, record = true, max_values = Int::Fits(DEFAULT_MAX_VALUES)),
+    text_signature = "(scenarios, *, initial_states=None, params=None, every=1, threads=None, record=True, max_values=200000000)"
+)]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_batch(
+    py: Python<'_>,
+    scenarios: &Bound<'_, PyAny>,
+    initial_states: Option<&Bound<'_, PyAny>>,
+    params: Option<&Bound<'_, PyAny>>,
+    every: Int,
+    threads: Option<Int>,
+    record: bool,
+    max_values: Int,
+) -> PyResult<PyBatchResult> {
+    let runs = batch_scenarios(scenarios, initial_states, params)?;
+    let first = runs.first().ok_or_else(|| value_error("simulate_batch needs at least one run"))?;
+    let steps = first.steps().py()?;
+    let dt = first.dt;
+    let law = first.controller.law;
+    let mut sims = Vec::with_capacity(runs.len());
+    for (i, s) in runs.iter().enumerate() {
+        sims.push(Run::new(s).map_err(|e| config_error(format!("run {i}: {e}")))?);
+        if s.steps().py()? != steps || s.dt != dt {
+            return Err(value_error(format!(
+                "run {i} has dt = {} and {} ticks, run 0 has dt = {} and {steps}: runs must share dt and duration to stack",
+                py_float(s.dt),
+                s.steps().unwrap_or(0),
+                py_float(dt)
+            )));
+        }
+        if s.controller.law != law {
+            return Err(value_error(format!(
+                "run {i} flies the {} law, run 0 the {} law: a batch stacks runs of one law \
+                 (their estimates differ in number); run them in two batches",
+                s.controller.law.name(),
+                law.name()
+            )));
+        }
+    }
+    let columns = sims.first().map(Columns::of).ok_or_else(|| value_error("no run"))?;
+    let pool = match threads {
+        None => None,
+        Some(n) => {
+            let n = n.count("threads", " (or None for all cores)")?;
+            let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+            let cap = THREADS_PER_CORE * cores;
+            if n > cap {
+                return Err(value_error(format!(
+                    "threads is {n}: at most {cap} ({THREADS_PER_CORE} × the {cores} cores), or None for all cores"
+                )));
+            }
+            Some(rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| runtime_error(e.to_string()))?)
+        }
+    };
+    let layout = Layout::new(steps, &every)?;
+    // Without recording, every block has 0 rows: only the scores are kept.
+    let r = if record { layout.rows } else { 0 };
+    let m = runs.len();
+    let (ne, nr) = (columns.ne(), columns.nr());
+    check_recording(m, r, &columns, &max_values)?;
+    let mut b = Buffers::zeroed(m, r, &columns)?;
+    let outcome = {
+        let Buffers { t, x, u, estimates, reference, omega_r, saturated } = &mut b;
+        // One sink per run over its rows of the (M, R, ·) blocks; `t` is
+        // shared, so only run 0 writes it. An empty block (no reference,
+        // no estimates, nothing recorded) gives each run an empty slice.
+        let mut t0 = Some(t.as_mut_slice());
+        let sinks: Vec<((&Scenario<f64>, Run), SliceSink<'_>)> = runs
+            .iter()
+            .zip(sims)
+            .zip(per_run(x, m, r * NX))
+            .zip(per_run(u, m, r * NU))
+            .zip(per_run(estimates, m, r * ne))
+            .zip(per_run(reference, m, r * nr))
+            .zip(per_run(omega_r, m, r))
+            .zip(per_run(saturated, m, r))
+            .map(|((((((s, x), u), e), rf), w), sat)| {
+                (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, rf, w, sat, &columns))
+            })
+            .collect();
+        let cancel = AtomicBool::new(false);
+        let cancel = &cancel;
+        let work = move || {
+            let results: Vec<Result<MetricsSummary, Stopped>> = sinks
+                .into_par_iter()
+                .map(|((scenario, s), mut sink)| {
+                    let mut stop = || cancel.load(Ordering::Relaxed);
+                    if stop() {
+                        return Err(Stopped::Interrupted);
+                    }
+                    record_run(scenario, s, layout, &mut sink, &mut stop)
+                })
+                .collect();
+            results
+        };
+        // The runs go on on the pool while this thread, the caller's, checks
+        // for signals every few milliseconds (only the main thread can) and
+        // tells the runs to stop through `cancel`.
+        py.detach(|| {
+            std::thread::scope(|scope| {
+                let (done, finished) = std::sync::mpsc::channel::<()>();
+                let worker = scope.spawn(move || {
+                    let results = match &pool {
+                        Some(pool) => pool.install(work),
+                        None => work(),
+                    };
+                    let _ = done.send(());
+                    results
+                });
+                let mut raised: Option<PyErr> = None;
+                while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
+                    finished.recv_timeout(Duration::from_millis(5))
+                {
+                    if raised.is_none() {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            raised = Some(e);
+                            cancel.store(true, Ordering::Relaxed);
+                        }
+                    }
+                }
+                (worker.join(), raised)
+            })
+        })
+    };
+    let (results, raised) = outcome;
+    let results = results.map_err(|_| runtime_error("a batch worker failed"))?;
+    let mut metrics = Vec::with_capacity(results.len());
+    let mut was_interrupted = false;
+    for (i, res) in results.into_iter().enumerate() {
+        match res {
+            Ok(m) => metrics.push(m),
+            Err(Stopped::Interrupted) => was_interrupted = true,
+            Err(Stopped::Failed(e)) if !was_interrupted && raised.is_none() => {
+                return Err(run_error(&format!("run {i}: "), &e))
+            }
+            Err(Stopped::Failed(_)) => was_interrupted = true,
+        }
+    }
+    if was_interrupted || raised.is_some() {
+        return Err(interrupted(raised));
+    }
+    let shape_error = |e: numpy::ndarray::ShapeError| value_error(e.to_string());
+    let block3 = |width: usize, values: Vec<f64>| -> PyResult<Bound<'_, PyArray3<f64>>> {
+        Ok(Array3::from_shape_vec((m, r, width), values).map_err(shape_error)?.into_pyarray(py))
+    };
+    let reference = if columns.reference { Some(block3(NR, b.reference)?) } else { None };
+    let ticks = if record { layout.ticks() } else { Vec::new() };
+    PyBatchResult::checked(
+        b.t.into_pyarray(py),
+        ticks.into_pyarray(py),
+        block3(NX, b.x)?,
+        block3(NU, b.u)?,
+        block3(ne, b.estimates)?,
+        Array2::from_shape_vec((m, r), b.omega_r).map_err(shape_error)?.into_pyarray(py),
+        Array2::from_shape_vec((m, r), b.saturated).map_err(shape_error)?.into_pyarray(py),
+        columns.names,
+        reference,
+        metrics.into_iter().map(Some).collect(),
+    )
+}
+
+/// `block` cut into `m` runs of `width` values each (`m` empty slices
+/// when `width` is 0: nothing of this block is recorded).
+fn per_run<T>(block: &mut [T], m: usize, width: usize) -> Vec<&mut [T]> {
+    if width == 0 {
+        (0..m).map(|_| Default::default()).collect()
+    } else {
+        block.chunks_exact_mut(width).collect()
+    }
+}
+
+/// The M scenarios of a batch: `scenarios` broadcast to the length of
+/// `initial_states` and `params`, each laid over its run.
+fn batch_scenarios(
+    scenarios: &Bound<'_, PyAny>,
+    initial_states: Option<&Bound<'_, PyAny>>,
+    params: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<Scenario<f64>>> {
+    let base: Vec<Scenario<f64>> = if let Ok(s) = scenarios.cast::<PyScenario>() {
+        vec![s.get().inner.clone()]
+    } else {
+        let list: Vec<PyScenario> = scenarios
+            .extract()
+            .map_err(|_| type_error("scenarios must be a Scenario or a sequence of Scenario objects".to_string()))?;
+        list.into_iter().map(|s| s.inner).collect()
+    };
+    let states: Option<Vec<[f64; 12]>> = initial_states.map(|x| matrix::<12>(x, "initial_states")).transpose()?;
+    let params: Option<Vec<PyParams>> = params
+        .map(|p| p.extract().map_err(|_| type_error("params must be a sequence of Params objects")))
+        .transpose()?;
+    let empty = [
+        ("scenarios", Some(base.len())),
+        ("initial_states", states.as_ref().map(Vec::len)),
+        ("params", params.as_ref().map(Vec::len)),
+    ];
+    if let Some((name, _)) = empty.iter().find(|(_, n)| *n == Some(0)) {
+        return Err(value_error(format!("simulate_batch needs at least one run: {name} is empty")));
+    }
+    let mut lengths = vec![("scenarios", base.len())];
+    if let Some(s) = &states {
+        lengths.push(("initial_states", s.len()));
+    }
+    if let Some(p) = &params {
+        lengths.push(("params", p.len()));
+    }
+    let m = lengths.iter().map(|&(_, n)| n).max().unwrap_or(0);
+    for &(name, n) in &lengths {
+        if n != m && !(name == "scenarios" && n == 1) {
+            let all: Vec<String> = lengths.iter().map(|(k, n)| format!("{k}: {n}")).collect();
+            return Err(value_error(format!(
+                "batch lengths disagree ({}): give M of each, or one scenario",
+                all.join(", ")
+            )));
+        }
+    }
+    (0..m)
+        .map(|i| {
+            let mut s = base.get(i).or(base.first()).cloned().ok_or_else(|| value_error("no scenario"))?;
+            if let Some(x) = states.as_ref().and_then(|v| v.get(i)) {
+                s.initial_state = State::from_paper_array(*x);
+            }
+            if let Some(p) = params.as_ref().and_then(|v| v.get(i)) {
+                s.params = p.inner;
+            }
+            Ok(s)
+        })
+        .collect()
+}

@@ -1,0 +1,40 @@
+//! A run's rows as CSV text, in the core's row format.
+
+use numpy::ndarray::{Array2, ArrayView1, ArrayView2};
+
+use super::{NR, NU, NX};
+
+/// The CSV text of a run's rows: the core's row format
+/// ([`safb_core::write_csv_row`]); the header `t,x1…x12,U1…U4`, the
+/// reference's columns if any, then the estimates' names.
+pub(super) fn csv(
+    t: ArrayView1<'_, f64>,
+    x: ArrayView2<'_, f64>,
+    u: ArrayView2<'_, f64>,
+    reference: Option<ArrayView2<'_, f64>>,
+    e: ArrayView2<'_, f64>,
+    names: &[String],
+) -> String {
+    let nr = if reference.is_some() { NR } else { 0 };
+    let mut s = String::with_capacity((t.len() + 1) * (1 + NX + NU + nr + names.len()) * 22);
+    s.push('t');
+    (1..=NX).for_each(|i| s.push_str(&format!(",x{i}")));
+    (1..=NU).for_each(|i| s.push_str(&format!(",U{i}")));
+    if reference.is_some() {
+        s.push_str(",ref_x,ref_y,ref_z");
+    }
+    names.iter().for_each(|n| {
+        s.push(',');
+        s.push_str(n);
+    });
+    s.push('\n');
+    let empty = Array2::<f64>::zeros((0, 0));
+    let rf = reference.unwrap_or_else(|| empty.view());
+    let mut rf_rows = rf.rows().into_iter();
+    for (((t, x), u), e) in t.iter().zip(x.rows()).zip(u.rows()).zip(e.rows()) {
+        let r = if nr > 0 { rf_rows.next() } else { None };
+        let values = x.iter().chain(u.iter()).chain(r.into_iter().flatten()).chain(e.iter()).copied();
+        let _ = safb_core::write_csv_row(&mut s, *t, values);
+    }
+    s
+}

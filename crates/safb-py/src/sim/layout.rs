@@ -1,0 +1,93 @@
+//! What a run records: the columns besides x and U, the recorded ticks,
+//! and the cap on a recording's size.
+
+use pyo3::prelude::*;
+use safb_core::Controller;
+
+use super::run::Run;
+use super::{NR, NU, NX};
+use crate::convert::Int;
+use crate::errors::value_error;
+
+/// What a run records besides x, u: the estimates' names (their width)
+/// and whether the law tracks a reference (then `reference` is recorded).
+#[derive(Clone)]
+pub(super) struct Columns {
+    pub(super) names: Vec<String>,
+    pub(super) reference: bool,
+}
+
+impl Columns {
+    pub(super) fn of(run: &Run) -> Self {
+        fn of<C: Controller<f64>>(c: &C) -> Columns {
+            Columns {
+                names: c.estimate_names().iter().map(|n| n.to_string()).collect(),
+                reference: c.reference_position(0.0).is_some(),
+            }
+        }
+        match run {
+            Run::Paper(sim) => of(sim.controller()),
+            Run::Any(sim) => of(sim.controller()),
+        }
+    }
+
+    /// The estimates' width.
+    pub(super) fn ne(&self) -> usize {
+        self.names.len()
+    }
+
+    /// The reference's width (0 when none is recorded).
+    pub(super) fn nr(&self) -> usize {
+        if self.reference {
+            NR
+        } else {
+            0
+        }
+    }
+}
+
+/// Which ticks a run records.
+#[derive(Clone, Copy)]
+pub(super) struct Layout {
+    pub(super) steps: usize,
+    pub(super) every: usize,
+    pub(super) rows: usize,
+}
+
+impl Layout {
+    pub(super) fn new(steps: usize, every: &Int) -> PyResult<Self> {
+        let every = every.count("every", "")?;
+        let rows = steps / every + 1 + usize::from(steps % every != 0);
+        Ok(Self { steps, every, rows })
+    }
+
+    pub(super) fn records(&self, k: usize) -> bool {
+        k % self.every == 0 || k == self.steps
+    }
+
+    /// The recorded tick indices.
+    pub(super) fn ticks(&self) -> Vec<i64> {
+        let mut k: Vec<i64> = (0..=self.steps).step_by(self.every).map(|k| k as i64).collect();
+        if self.steps % self.every != 0 {
+            k.push(self.steps as i64);
+        }
+        k
+    }
+}
+
+/// Refuses, before anything is allocated, a recording of `runs × rows`
+/// rows over `max_values` values (every recorded number, flag included).
+pub(super) fn check_recording(runs: usize, rows: usize, columns: &Columns, max_values: &Int) -> PyResult<()> {
+    let cap = max_values.count("max_values", "")?;
+    let width = NX + NU + columns.ne() + columns.nr() + 2;
+    let values = (runs as u128) * (rows as u128) * (width as u128) + rows as u128;
+    if values > cap as u128 {
+        let gb = values as f64 * 8.0 / 1e9;
+        return Err(value_error(format!(
+            "the recording would hold {values} values ({runs} run(s) × {rows} rows × {width}, about {gb:.1} GB), \
+             over max_values = {cap}: record fewer ticks (every=...), fewer runs (or record=False), \
+             or pass a larger max_values"
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,192 @@
+//! A scenario's closed loop run through the core, its rows into a sink:
+//! the one function `simulate` and `simulate_batch` share, stopped by an
+//! interrupt, its failures explained.
+
+use std::ops::ControlFlow;
+
+use pyo3::prelude::*;
+use safb_core::{AnyController, ClosedLoop, Controller, Error, Law, MetricsSummary, Scenario};
+
+use super::layout::Layout;
+use super::sink::SliceSink;
+use super::CHECK_EVERY;
+use crate::errors::{core_error, safb_error};
+use crate::types::py_float;
+
+/// Where a run stopped, for the error message.
+pub(super) struct RunError {
+    /// The core's error (or the scores' overflow), as text.
+    pub(super) error: String,
+    /// A tick failed (the rows before it can be kept), not the configuration.
+    pub(super) truncatable: bool,
+    /// The tick that failed, k.
+    pub(super) tick: usize,
+    /// The control period [s].
+    dt: f64,
+    /// The scores up to the failing tick (None: the run never started).
+    pub(super) metrics: Option<MetricsSummary>,
+}
+
+impl RunError {
+    /// "the run stopped at tick k (t = … s): why".
+    pub(super) fn message(&self) -> String {
+        format!("the run stopped at tick {} (t = {} s): {}", self.tick, py_float(self.time()), self.error)
+    }
+    /// k·dt [s], when the failing tick began.
+    pub(super) fn time(&self) -> f64 {
+        self.tick as f64 * self.dt
+    }
+}
+
+/// Why a run did not finish.
+pub(super) enum Stopped {
+    /// A tick (or the configuration) failed.
+    Failed(Box<RunError>),
+    /// The caller's `stop` said so (an interrupt).
+    Interrupted,
+}
+
+/// A scenario's closed loop, ready to run: the paper law as the core's
+/// `Scenario::closed_loop` builds it (statically dispatched, no
+/// `AnyController` match per tick), any other law through
+/// `Scenario::simulation`. For the paper law the two are the same loop.
+/// One value per run, moved once: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
+pub(super) enum Run {
+    /// The paper law, statically dispatched.
+    Paper(ClosedLoop<f64>),
+    /// Any other law.
+    Any(ClosedLoop<f64, AnyController<f64>>),
+}
+
+impl Run {
+    pub(super) fn new(scenario: &Scenario<f64>) -> Result<Self, Error> {
+        Ok(match scenario.controller.law {
+            Law::Paper => Run::Paper(scenario.closed_loop()?),
+            _ => Run::Any(scenario.simulation()?),
+        })
+    }
+}
+
+/// Runs one scenario's closed loop through the core's `Scenario::run_loop`
+/// (every tick scored), writing the recorded rows into `sink`, and returns
+/// the run's scores. `simulate` and `simulate_batch` share this one
+/// function, so the core's loop is instantiated once per law in the extension.
+/// Every [`CHECK_EVERY`] ticks it asks `stop` whether to give up (an
+/// interrupt), and then returns [`Stopped::Interrupted`] at once.
+pub(super) fn record_run(
+    scenario: &Scenario<f64>,
+    run: Run,
+    layout: Layout,
+    sink: &mut SliceSink<'_>,
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<MetricsSummary, Stopped> {
+    match run {
+        Run::Paper(sim) => record(scenario, sim, layout, sink, stop),
+        Run::Any(sim) => record(scenario, sim, layout, sink, stop),
+    }
+}
+
+fn record<C: Controller<f64> + Clone>(
+    scenario: &Scenario<f64>,
+    sim: ClosedLoop<f64, C>,
+    layout: Layout,
+    sink: &mut SliceSink<'_>,
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<MetricsSummary, Stopped> {
+    let dt = sim.controller().dt();
+    let mut next_tick = 0usize;
+    let flow = scenario
+        .run_loop_until(sim, |tick| {
+            next_tick = tick.k + 1;
+            if layout.records(tick.k) {
+                sink.push(tick);
+            }
+            if tick.k % CHECK_EVERY == CHECK_EVERY - 1 && stop() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .map_err(|error| {
+            Stopped::Failed(Box::new(RunError {
+                error: error.to_string(),
+                truncatable: false,
+                tick: 0,
+                dt,
+                metrics: None,
+            }))
+        })?;
+    match flow {
+        ControlFlow::Break(()) => Err(Stopped::Interrupted),
+        ControlFlow::Continue(outcome) => match outcome.stopped {
+            Some(error) => Err(Stopped::Failed(Box::new(RunError {
+                error: error.to_string(),
+                truncatable: true,
+                tick: next_tick,
+                dt,
+                metrics: overflowed(&outcome.metrics).is_none().then_some(outcome.metrics),
+            }))),
+            None => match overflowed(&outcome.metrics) {
+                None => Ok(outcome.metrics),
+                Some((name, v)) => Err(Stopped::Failed(Box::new(RunError {
+                    error: format!(
+                        "its score {name} = {v} overflowed float64 (the state grew too large to score); \
+                         the rows are finite (on_error=\"truncate\" keeps them, without scores)"
+                    ),
+                    truncatable: true,
+                    tick: next_tick.saturating_sub(1),
+                    dt,
+                    metrics: None,
+                }))),
+            },
+        },
+    }
+}
+
+/// The first of a run's scores that is not finite, if any:
+/// `peak_rotor_fraction` aside, NaN by definition without a rotor limit.
+/// A plant driven to ~1e154 and beyond stays finite but its squared
+/// errors do not.
+fn overflowed(m: &MetricsSummary) -> Option<(&'static str, f64)> {
+    let [ox, oy, oz] = m.overshoot_percent;
+    let [lx, ly, lz] = m.last_window_mean;
+    [
+        ("position_rms", m.position_rms),
+        ("position_rms_late", m.position_rms_late),
+        ("position_max", m.position_max),
+        ("attitude_rms", m.attitude_rms),
+        ("attitude_max", m.attitude_max),
+        ("yaw_rms", m.yaw_rms),
+        ("yaw_max", m.yaw_max),
+        ("settling_time_fraction", m.settling_time_fraction),
+        ("settling_time_band", m.settling_time_band),
+        ("overshoot_percent", ox),
+        ("overshoot_percent", oy),
+        ("overshoot_percent", oz),
+        ("last_window_mean", lx),
+        ("last_window_mean", ly),
+        ("last_window_mean", lz),
+        ("effort", m.effort),
+        ("attitude_effort", m.attitude_effort),
+        ("saturated_fraction", m.saturated_fraction),
+        ("max_tilt", m.max_tilt),
+        ("min_altitude", m.min_altitude),
+        ("estimate_excursion", m.estimate_excursion),
+        ("position_max_late", m.position_max_late),
+        ("position_mean_late", m.position_mean_late),
+        ("angle_max_late", m.angle_max_late),
+    ]
+    .into_iter()
+    .find(|(_, v)| !v.is_finite())
+}
+
+/// A scenario's closed loop, any law (validated when the scenario was built).
+pub(super) fn closed_loop(scenario: &Scenario<f64>) -> PyResult<Run> {
+    Run::new(scenario).map_err(core_error)
+}
+
+/// A failed run's `SafbError`, `prefix` before the message (`"run 3: "` in a batch).
+pub(super) fn run_error(prefix: &str, e: &RunError) -> PyErr {
+    safb_error(format!("{prefix}{}", e.message()))
+}
