@@ -57,9 +57,9 @@ from safb._safb import (
 from safb import reference
 
 #: The paper's state order, x1…x12, as names.
-STATE_NAMES = ("phi", "phi_dot", "theta", "theta_dot", "psi", "psi_dot", "z", "z_dot", "x", "x_dot", "y", "y_dot")
+STATE_NAMES: tuple[str, ...] = ("phi", "phi_dot", "theta", "theta_dot", "psi", "psi_dot", "z", "z_dot", "x", "x_dot", "y", "y_dot")
 #: The inputs U1…U4, as names.
-INPUT_NAMES = ("thrust", "roll_force", "pitch_force", "yaw_moment")
+INPUT_NAMES: tuple[str, ...] = ("thrust", "roll_force", "pitch_force", "yaw_moment")
 
 __all__ = [
     "Actuation",

@@ -46,6 +46,10 @@ import safb
 from safb._files import atomic_write, check_out_dir, same_file, write_text
 
 _SYMBOL = {"phi": "φ", "theta": "θ", "psi": "ψ"}
+#: A state's column in the paper's order, by name (``safb.STATE_NAMES``).
+_COLUMN = {name: i for i, name in enumerate(safb.STATE_NAMES)}
+#: The attitude's names, with the channel each angle is.
+_ATTITUDE = (("phi", "roll"), ("theta", "pitch"), ("psi", "yaw"))
 _PLOT_HINT = "matplotlib is not installed: install it with `pip install 'safb[plot]'` (from a clone: `pip install '.[plot]'`)"
 
 
@@ -164,8 +168,8 @@ def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, t
     plant = safb.Quadrotor(scenario.plant_params)
     f, axes = plt.subplots(3, 2, figsize=(11.0, 10.0), dpi=100)
     (ax_pos, ax_top), (ax_att, ax_rot), (ax_est, ax_dist) = axes
-    for i, (col, name) in enumerate(((8, "x"), (10, "y"), (6, "z"))):
-        ax_pos.plot(t, x[:, col], lw=1.4, color=f"C{i}", label=name)
+    for i, name in enumerate(("x", "y", "z")):
+        ax_pos.plot(t, x[:, _COLUMN[name]], lw=1.4, color=f"C{i}", label=name)
         if ref is not None:
             ax_pos.plot(t, ref[:, i], lw=1.0, ls="--", color=f"C{i}", label=f"{name} reference")
     if not tracking:
@@ -173,7 +177,7 @@ def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, t
     ax_pos.set_xlabel("time t [s]")
     ax_pos.set_ylabel("position [m]")
     ax_pos.legend(fontsize=7, ncol=2)
-    ax_top.plot(x[:, 8], x[:, 10], lw=1.4, label="flown")
+    ax_top.plot(x[:, _COLUMN["x"]], x[:, _COLUMN["y"]], lw=1.4, label="flown")
     if ref is not None:
         ax_top.plot(ref[:, 0], ref[:, 1], lw=1.0, ls="--", color="k", label="reference")
     ax_top.set_xlabel("x [m]")
@@ -182,8 +186,8 @@ def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, t
     ax_top.set_title("top view")
     ax_top.legend(fontsize=7)
     setpoints = (scenario.setpoint.roll, scenario.setpoint.pitch, scenario.setpoint.yaw)
-    for i, (col, name) in enumerate(((0, "φ roll"), (2, "θ pitch"), (4, "ψ yaw"))):
-        ax_att.plot(t, x[:, col], lw=1.4, color=f"C{i}", label=name)
+    for i, (angle, channel) in enumerate(_ATTITUDE):
+        ax_att.plot(t, x[:, _COLUMN[angle]], lw=1.4, color=f"C{i}", label=f"{_SYMBOL[angle]} {channel}")
         if not tracking:
             ax_att.axhline(setpoints[i], color=f"C{i}", lw=0.8, ls=":")
     ax_att.set_xlabel("time t [s]")
@@ -254,7 +258,8 @@ def simulate_file(config: Path, csv: Optional[Path], plot: Optional[str], every:
     print(f"final attitude (φ, θ, ψ) [rad]: {np.array2string(final.attitude, precision=6)}")
     print(f"final position (x, y, z) [m]:   {np.array2string(final.position, precision=6)}")
     if result.reference is not None:
-        error = np.linalg.norm(result.x[:, [8, 10, 6]] - result.reference, axis=1)
+        position = [_COLUMN[name] for name in ("x", "y", "z")]
+        error = np.linalg.norm(result.x[:, position] - result.reference, axis=1)
         print(f"position error to the reference [m]: final {error[-1]:.6f}, max {error.max():.6f}")
     print(f"rows with clipped rotors: {int(result.saturated.sum())}")
     print(metrics_summary(result.metrics, result.estimate_names, scenario.metrics["late_from"]))

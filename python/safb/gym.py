@@ -73,7 +73,7 @@ stream in Rust.
 
 **The vector env** steps N vehicles in one Rust call with the GIL released
 (rayon from ``parallel_threshold`` vehicles up, default 512: below it the
-serial loop was faster on a shared 2-core machine). Auto-reset follows
+serial loop is faster on a shared 2-core machine). Auto-reset follows
 Gymnasium 1.x's default ``AutoresetMode.NEXT_STEP``: after a sub-env
 terminates or truncates, the next ``step`` ignores its action, resets it and
 returns the new episode's first observation with reward 0 and both flags

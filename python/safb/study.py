@@ -41,9 +41,13 @@ from safb._safb import study_cases, study_monte_carlo, study_scenario, study_suc
 __all__ = [
     "CASES",
     "CONTROLLERS",
+    "DESCRIPTIONS",
+    "HOPELESS_LATE_RMS",
     "monte_carlo",
+    "monte_carlo_table",
     "run",
     "scenario",
+    "single_table",
     "study_metrics",
     "success",
     "wilson_lower",
@@ -69,6 +73,8 @@ DESCRIPTIONS: Dict[str, str] = {
     "velocity 0.05 m/s), seeded; 600 s (60 s with --quick)",
     "S6": "Monte Carlo: m, Ix, Iy, Iz, Jr ±30 %, initial roll, pitch, yaw ±0.3 rad, hover, 10 s",
 }
+#: The position's columns (x, y, z) in a paper-order state.
+_POSITION = [safb.STATE_NAMES.index(name) for name in ("x", "y", "z")]
 #: The cases that are steps (their overshoot means something).
 _STEPS = ("S3", "S3b")
 #: The cases whose path is drawn from above too.
@@ -91,7 +97,7 @@ _REQUIRED = (
     "finite",
 )
 
-PathLike = Union[str, "os.PathLike[str]"]
+_PathLike = Union[str, "os.PathLike[str]"]
 
 
 def study_metrics(metrics: Mapping[str, Any], *, estimate_names: Sequence[str] = ()) -> Dict[str, Any]:
@@ -222,7 +228,7 @@ def _write_csv(path: Path, results: Mapping[str, Optional[safb.SimulationResult]
 
 def _position_error(r: safb.SimulationResult, reference: np.ndarray) -> np.ndarray:
     ref = r.reference if r.reference is not None else reference[: len(r)]
-    return np.linalg.norm(r.x[:, [8, 10, 6]] - ref, axis=1)
+    return np.linalg.norm(r.x[:, _POSITION] - ref, axis=1)
 
 
 def _plot(plt: Any, case: str, results: Mapping[str, Optional[safb.SimulationResult]], reference: np.ndarray, path: Path) -> None:
@@ -242,7 +248,7 @@ def _plot(plt: Any, case: str, results: Mapping[str, Optional[safb.SimulationRes
         ax2 = axes[0, 1]
         for i, (controller, r) in enumerate(results.items()):
             if r is not None:
-                ax2.plot(r.x[:, 8], r.x[:, 10], lw=1.1, color=f"C{i}", label=controller)
+                ax2.plot(r.x[:, _POSITION[0]], r.x[:, _POSITION[1]], lw=1.1, color=f"C{i}", label=controller)
         ax2.plot(reference[:, 0], reference[:, 1], lw=1.0, ls="--", color="k", label="reference")
         ax2.set_xlabel("x [m]")
         ax2.set_ylabel("y [m]")
@@ -392,7 +398,7 @@ def _monte_carlo(controller: str, runs: int, seed: int, chunks: int, progress: _
 
 def run(
     *,
-    out: PathLike = "study",
+    out: _PathLike = "study",
     quick: bool = False,
     progress: bool = True,
     plots: bool = True,

@@ -134,11 +134,21 @@ import numpy as np
 
 import safb
 
-__all__ = ["EXTRA_HINT", "METRIC_COLUMNS", "load_sweep", "main", "plan_size", "sweep", "sweep_to_file"]
+__all__ = [
+    "EXTRA_HINT",
+    "METRIC_COLUMNS",
+    "add_arguments",
+    "load_sweep",
+    "main",
+    "plan_size",
+    "run_args",
+    "sweep",
+    "sweep_to_file",
+]
 
 EXTRA_HINT = 'safb sweeps need the dask extra: pip install "safb[dask]" (from a clone: pip install ".[dask]")'
 
-PathLike = Union[str, "os.PathLike[str]"]
+_PathLike = Union[str, "os.PathLike[str]"]
 
 #: The metric columns, in order, and their kinds ("f" float, "i" int, "b" bool, "s" str).
 METRIC_COLUMNS: Tuple[Tuple[str, str], ...] = (
@@ -857,7 +867,7 @@ def _format(path: Path) -> str:
 
 def sweep_to_file(
     scenario: safb.Scenario,
-    out: PathLike,
+    out: _PathLike,
     *,
     grid: Optional[Mapping[str, Sequence[Any]]] = None,
     samples: Optional[Mapping[str, Any]] = None,
@@ -936,7 +946,7 @@ def _toml_loads(text: str) -> Dict[str, Any]:
 _SWEEP_KEYS = {"scenario", "grid", "samples", "seed", "seeds", "chunk"}
 
 
-def load_sweep(path: PathLike) -> Dict[str, Any]:
+def load_sweep(path: _PathLike) -> Dict[str, Any]:
     """A SWEEP.toml (see the module) as the keywords of ``sweep``: scenario, grid,
     samples, n_samples, seeds, seed, chunk. Unknown keys are refused by name."""
     path = Path(path)

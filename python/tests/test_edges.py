@@ -1,4 +1,4 @@
-"""The issue's edges of the Python face: a step that leaves the floats,
+"""Edges of the Python face: a step that leaves the floats,
 Ctrl-C in a long run, files never left half written, resource caps,
 small silent-wrong cases, and a failed run's rows kept on request."""
 
