@@ -13,7 +13,7 @@ Prints, in one run on this machine:
     python benches/python/bench.py            # everything (about a minute)
     python benches/python/bench.py --quick    # M up to 1 000, fewer repeats
 
-Targets (issue 4): simulate <= 2 ms, update <= 1 us, 1 000 runs <= 1 s
+Targets: simulate <= 2 ms, update <= 1 us, 1 000 runs <= 1 s
 (>= 10 M ticks/s), parallel efficiency >= 90 % from 1 to 2 threads, memory
 growing only with what is recorded.
 """
@@ -270,7 +270,7 @@ def main() -> None:
         ctrl = fresh.__copy__()
         upd = ctrl.update
         for x, w in zip(states, omegas):
-            upd(x, w)
+            upd(x, omega_r=w)
 
     def empty_loop():
         f = fresh.__copy__()
@@ -280,7 +280,7 @@ def main() -> None:
 
     t_upd = median_time(updates, repeats=reps * 2) / len(states)
     t_loop = median_time(empty_loop, repeats=reps * 2) / len(states)
-    print("\n## AdaptiveBackstepping.update(x, omega_r), x a float64 numpy 12-vector (median per call)")
+    print("\n## AdaptiveBackstepping.update(x, omega_r=w), x a float64 numpy 12-vector (median per call)")
     print(f"  update                           {t_upd * 1e9:9.1f} ns   (target <= 1000 ns; the Python "
           f"for-loop itself {t_loop * 1e9:.0f} ns)")
 

@@ -230,6 +230,7 @@ class Quadrotor:
     def actuate(self, u: _VectorLike) -> Actuation:
         """Command → squared speeds → clip → what the plant really gets."""
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
 @final
 class Command:
@@ -253,9 +254,9 @@ class AdaptiveBackstepping:
         setpoint: Setpoint | None = None,
         dt: float = 1e-3,
     ) -> AdaptiveBackstepping: ...
-    def update(self, x: _StateLike, omega_r: float = 0.0) -> _F64:
+    def update(self, x: _StateLike, *, omega_r: float = 0.0) -> _F64:
         """U_k from x_k and Ωr_k, then the estimates advanced with U_k; U1…U4."""
-    def command(self, x: _StateLike, omega_r: float = 0.0) -> Command:
+    def command(self, x: _StateLike, *, omega_r: float = 0.0) -> Command:
         """U_k, changing nothing."""
     def adapt(self, command: Command, applied: _VectorLike | None = None) -> None:
         """Advance the estimates with the inputs the plant really got."""
@@ -277,6 +278,7 @@ class AdaptiveBackstepping:
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
     def __copy__(self) -> AdaptiveBackstepping: ...
     def __deepcopy__(self, memo: Any) -> AdaptiveBackstepping: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
 @final
 class Scenario:
@@ -390,6 +392,7 @@ class PaperFigure:
     def residual_percent(self, x: _StateLike) -> float:
         """|excited angle| as a percentage of the initial angle."""
     def __getnewargs__(self) -> tuple[int]: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
 def paper_figures() -> list[PaperFigure]:
     """The paper's figures 2–10, in order."""
@@ -679,7 +682,7 @@ class Tracking:
         dt: float = 1e-3,
         initial_position: _VectorLike | None = None,
     ) -> Tracking: ...
-    def command(self, t: float, x: _StateLike, omega_r: float = 0.0) -> TrackingCommand:
+    def command(self, t: float, x: _StateLike, *, omega_r: float = 0.0) -> TrackingCommand:
         """U_k at t; advances the filters and reference (not the estimates)."""
     def adapt(
         self,
@@ -688,7 +691,7 @@ class Tracking:
         saturation: Actuation | bool | Mapping[str, bool] | None = None,
     ) -> None:
         """Advances the estimates with what the plant got and which channels saturated."""
-    def update(self, t: float, x: _StateLike, omega_r: float = 0.0) -> _F64:
+    def update(self, t: float, x: _StateLike, *, omega_r: float = 0.0) -> _F64:
         """command + adapt with U_k, no saturation; returns U1…U4."""
     @property
     def estimates(self) -> _F64:

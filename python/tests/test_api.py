@@ -95,7 +95,7 @@ def test_row_semantics_equal_a_users_own_loop(fig2):
         np.testing.assert_array_equal(r.x[k], x)
         np.testing.assert_array_equal(r.estimates[k], ctrl.estimates)
         assert r.omega_r[k] == omega_r
-        cmd = ctrl.command(x, omega_r)
+        cmd = ctrl.command(x, omega_r=omega_r)
         applied = quad.actuate(cmd.input)
         np.testing.assert_array_equal(r.u[k], applied.input)
         if k == len(r) - 1:
@@ -108,8 +108,8 @@ def test_row_semantics_equal_a_users_own_loop(fig2):
 def test_update_is_command_then_adapt(x_roll):
     a = safb.AdaptiveBackstepping(gains=safb.Gains.paper_roll())
     b = copy.deepcopy(a)
-    u = a.update(x_roll, 3.0)
-    cmd = b.command(x_roll, 3.0)
+    u = a.update(x_roll, omega_r=3.0)
+    cmd = b.command(x_roll, omega_r=3.0)
     b.adapt(cmd)
     np.testing.assert_array_equal(u, cmd.input)
     np.testing.assert_array_equal(a.estimates, b.estimates)
@@ -119,7 +119,7 @@ def test_update_is_command_then_adapt(x_roll):
     np.testing.assert_array_equal(c.update(safb.State(attitude=[0.1, 0, 0])), u)
     # lists are accepted too
     d = safb.AdaptiveBackstepping(gains=safb.Gains.paper_roll())
-    np.testing.assert_array_equal(d.update(list(x_roll), 3.0), u)
+    np.testing.assert_array_equal(d.update(list(x_roll), omega_r=3.0), u)
 
 
 def test_controller_estimates_lyapunov_and_setpoint(x_roll):
@@ -217,7 +217,7 @@ def test_batch_equals_single_runs():
 def test_pickle_round_trips(protocol, fig2, x_roll):
     ctrl = safb.AdaptiveBackstepping(gains=safb.Gains.paper_roll())
     for _ in range(3):
-        ctrl.update(x_roll, 1.0)
+        ctrl.update(x_roll, omega_r=1.0)
     values = [
         safb.Params(mass=0.7, max_rotor_speed=300.0),
         safb.Gains.paper_roll(),
@@ -236,10 +236,10 @@ def test_pickle_round_trips(protocol, fig2, x_roll):
     assert (c2.gains, c2.setpoint, c2.dt) == (ctrl.gains, ctrl.setpoint, ctrl.dt)
     # An unpickled controller is the same controller: U and the adapted
     # estimates agree bit for bit (f64 adapts with plain sums: no hidden carry).
-    np.testing.assert_array_equal(c2.update(x_roll, 1.0), ctrl.update(x_roll, 1.0))
+    np.testing.assert_array_equal(c2.update(x_roll, omega_r=1.0), ctrl.update(x_roll, omega_r=1.0))
     np.testing.assert_array_equal(c2.estimates, ctrl.estimates)
     c3 = copy.deepcopy(ctrl)  # a copy keeps everything
-    np.testing.assert_array_equal(c3.update(x_roll, 1.0), ctrl.update(x_roll, 1.0))
+    np.testing.assert_array_equal(c3.update(x_roll, omega_r=1.0), ctrl.update(x_roll, omega_r=1.0))
     np.testing.assert_array_equal(c3.estimates, ctrl.estimates)
     r = safb.simulate(fig2, every=100)
     r2 = pickle.loads(pickle.dumps(r, protocol=protocol))

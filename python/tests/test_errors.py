@@ -111,7 +111,7 @@ def test_bad_state_vectors(x, exc, msg):
 def test_bad_scalars_and_inputs():
     ctrl = safb.AdaptiveBackstepping()
     with pytest.raises(ValueError, match="omega_r"):
-        ctrl.update(np.zeros(12), float("nan"))
+        ctrl.update(np.zeros(12), omega_r=float("nan"))
     with pytest.raises(ValueError, match="thrust axis"):
         ctrl.update(np.array([np.pi, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]))  # upside down
     quad = safb.Quadrotor()

@@ -146,12 +146,12 @@ def test_adaptive_backstepping(dt, x, omega_r, applied):
     law = outcome(lambda: safb.AdaptiveBackstepping(dt=dt))
     if law is None:
         return
-    cmd = outcome(lambda: law.command(x, omega_r))
+    cmd = outcome(lambda: law.command(x, omega_r=omega_r))
     if cmd is not None:
         outcome(lambda: law.adapt(cmd, applied))
         outcome(lambda: law.adapt(cmd))
         assert_finite(law.estimates)
-    outcome(lambda: law.update(x, omega_r))
+    outcome(lambda: law.update(x, omega_r=omega_r))
     assert_finite(law.estimates)
 
 
@@ -164,11 +164,11 @@ def test_tracking(dt, t, x, omega_r, applied, saturation, reference):
     law = outcome(lambda: safb.Tracking(dt=dt, reference=reference))
     if law is None:
         return
-    cmd = outcome(lambda: law.command(t, x, omega_r))
+    cmd = outcome(lambda: law.command(t, x, omega_r=omega_r))
     if cmd is not None:
         outcome(lambda: law.adapt(cmd, applied, saturation))
         assert_finite(law.estimates)
-    outcome(lambda: law.update(t, x, omega_r))
+    outcome(lambda: law.update(t, x, omega_r=omega_r))
     outcome(lambda: law.reference_position(t))
     assert_finite(law.estimates)
 

@@ -230,7 +230,7 @@ def tick_by_tick(s: safb.Scenario, steps: int):
     for k in range(steps):
         t = k * s.dt
         estimates = ctrl.estimates
-        cmd = ctrl.command(t, x, omega_r)
+        cmd = ctrl.command(t, x, omega_r=omega_r)
         act = quad.actuate(cmd.input)
         ctrl.adapt(cmd, act.input, saturation=act)
         rows.append((x, act.input, estimates, ctrl.reference_position(t), act.saturated))

@@ -3,6 +3,7 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
+use pyo3::IntoPyObjectExt;
 use safb_core::{AdaptiveBackstepping, Command, Estimates, Quadrotor};
 
 use crate::convert::{array1, finite_vector, input, state, vector, Float};
@@ -15,12 +16,31 @@ use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint};
 /// four decoupled channels, ten estimates φ̂1…φ̂10 adapted by forward Euler
 /// at the control period `dt`.
 ///
-/// `estimates` default to the true values of `params` (default: the paper's
-/// Table 1); `gains` default to `Gains()`.
-///
 /// Copies and pickles keep everything: gains, estimates, set-points and dt
 /// (in f64 the core adapts with plain sums, so there is no hidden rounding
-/// carry to lose).
+/// carry to lose); `==` compares those.
+///
+/// Parameters
+/// ----------
+/// gains : Gains, optional
+///     The gains (default `Gains()`).
+/// params : Params, optional
+///     The parameters whose true values start the estimates (default: the
+///     paper's Table 1). Not with `estimates`.
+/// estimates : Params, Quadrotor or array_like of shape (10,), optional
+///     φ̂1…φ̂10 at the start, or the parameters or plant whose true values
+///     they are. Not with `params`.
+/// setpoint : Setpoint, optional
+///     The constant set-points (default all zero).
+/// dt : float, default 1e-3
+///     The control period, seconds, > 0.
+///
+/// Raises
+/// ------
+/// SafbError
+///     A gain, set-point, estimate or dt outside its domain.
+/// TypeError
+///     Both `estimates` and `params`, or a value of the wrong type.
 #[pyclass(name = "AdaptiveBackstepping", module = "safb")]
 pub struct PyAdaptiveBackstepping {
     inner: AdaptiveBackstepping<f64>,
@@ -81,10 +101,28 @@ impl PyAdaptiveBackstepping {
         Ok(Self { inner: AdaptiveBackstepping::paper(estimates, &gains, setpoint, dt).py()? })
     }
 
-    /// One tick without a mixer: U_k from the state `x` (paper order or a
-    /// `safb.State`) and the residual rotor speed `omega_r` [rad/s], then
-    /// the estimates advanced with U_k. Returns U1…U4.
-    #[pyo3(signature = (x, omega_r = Float(0.0)), text_signature = "($self, x, omega_r=0.0)")]
+    /// One tick without a mixer: U_k from the state, then the estimates
+    /// advanced with U_k.
+    ///
+    /// Parameters
+    /// ----------
+    /// x : State or array_like of shape (12,)
+    ///     x_k in the paper's order.
+    /// omega_r : float, default 0.0, keyword-only
+    ///     Ωr_k, the residual rotor speed, rad/s.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray of shape (4,)
+    ///     U1…U4.
+    ///
+    /// Raises
+    /// ------
+    /// SafbError
+    ///     A state the law cannot command (non-finite, upside down), or an
+    ///     adaptation that would leave the estimates non-finite (the law is
+    ///     left as it was).
+    #[pyo3(signature = (x, *, omega_r = Float(0.0)), text_signature = "($self, x, *, omega_r=0.0)")]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
@@ -100,14 +138,43 @@ impl PyAdaptiveBackstepping {
 
     /// U_k from the state and Ωr, changing nothing; pass the result (and
     /// what the rotors really gave) to `adapt`.
-    #[pyo3(signature = (x, omega_r = Float(0.0)), text_signature = "($self, x, omega_r=0.0)")]
+    ///
+    /// Parameters
+    /// ----------
+    /// x : State or array_like of shape (12,)
+    ///     x_k in the paper's order.
+    /// omega_r : float, default 0.0, keyword-only
+    ///     Ωr_k, the residual rotor speed, rad/s.
+    ///
+    /// Returns
+    /// -------
+    /// Command
+    ///
+    /// Raises
+    /// ------
+    /// SafbError
+    ///     A state the law cannot command.
+    #[pyo3(signature = (x, *, omega_r = Float(0.0)), text_signature = "($self, x, *, omega_r=0.0)")]
     fn command(&self, x: &Bound<'_, PyAny>, omega_r: Float) -> PyResult<PyCommand> {
         let x = state(x, "x")?;
         Ok(PyCommand { inner: self.inner.command(&x, omega_r.0).py()? })
     }
 
-    /// Advances the estimates by one period with the errors of `command` and
-    /// the inputs `applied` that the plant really got (default: the command's).
+    /// Advances the estimates by one period with the errors of a command
+    /// and the inputs the plant really got.
+    ///
+    /// Parameters
+    /// ----------
+    /// command : Command
+    ///     What `command` returned this tick.
+    /// applied : array_like of shape (4,), optional
+    ///     U1…U4 as delivered (default: the command's).
+    ///
+    /// Raises
+    /// ------
+    /// SafbError
+    ///     An adaptation that would leave the estimates non-finite (the law
+    ///     is left as it was).
     #[pyo3(signature = (command, applied = None))]
     fn adapt(&mut self, command: &PyCommand, applied: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let applied = match applied {
@@ -154,9 +221,18 @@ impl PyAdaptiveBackstepping {
         self.inner.dt()
     }
 
-    /// Each channel's Lyapunov value V (roll, pitch, yaw, altitude) at the
-    /// state `x`, against the true estimates `truth` (a `Params`, a
-    /// `Quadrotor` or a 10-vector φ1…φ10).
+    /// Each channel's Lyapunov value V (roll, pitch, yaw, altitude).
+    ///
+    /// Parameters
+    /// ----------
+    /// x : State or array_like of shape (12,)
+    ///     The state, paper order.
+    /// truth : Params, Quadrotor or array_like of shape (10,), keyword-only
+    ///     The true estimates φ1…φ10, or what gives them.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray of shape (4,)
     #[pyo3(signature = (x, *, truth))]
     fn lyapunov<'py>(
         &self,
@@ -181,6 +257,18 @@ impl PyAdaptiveBackstepping {
 
     fn __copy__(&self) -> Self {
         Self { inner: self.inner }
+    }
+
+    /// Equal when what pickling keeps is: gains, estimates, set-points, dt.
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let py = other.py();
+        let Ok(other) = other.cast::<Self>() else { return Ok(py.NotImplemented()) };
+        let (a, b) = (&self.inner, &other.try_borrow()?.inner);
+        let same = a.gains() == b.gains()
+            && a.estimates() == b.estimates()
+            && a.setpoint() == b.setpoint()
+            && a.dt() == b.dt();
+        same.into_py_any(py)
     }
 
     fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {

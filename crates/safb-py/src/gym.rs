@@ -437,6 +437,39 @@ fn row4(values: impl Iterator<Item = f64>) -> [f64; 4] {
 /// (N, 4) action array with the GIL released (on rayon from
 /// `parallel_threshold` vehicles up). The engine of `safb.gym`; see its
 /// docs for the observation, action, reward and termination.
+///
+/// Parameters
+/// ----------
+/// scenarios : Scenario or sequence of Scenario
+///     One scenario for every vehicle, or one per vehicle.
+/// num_envs : int, optional
+///     N (default: the number of scenarios).
+/// action : {"thrust", "rotor_speeds"}, default "thrust"
+///     What an action in [-1, 1]⁴ maps to.
+/// residual : bool, default False
+///     Whether the scenario's law flies and the action adds to its command.
+/// residual_scale : float, default 0.25
+///     The residual action's scale (≥ 0).
+/// observe_error : bool, default True
+///     Whether the observation has the tracking error (18 values, else 12).
+/// frame_skip : int, default 1
+///     Ticks per env step.
+/// alive_bonus, position_weight, velocity_weight, effort_weight, crash_penalty : float
+///     The reward's weights (defaults 1, 1, 0.1, 0.01, 100; all but the
+///     first ≥ 0).
+/// bounds : tuple of 3 floats, default (5.0, 5.0, 5.0)
+///     The box's half-widths bx, by and height bz, metres.
+/// randomize : dict, optional
+///     Half-widths of the per-episode uniform draws (see `safb.gym`).
+/// parallel_threshold : int, default 512
+///     From how many vehicles a step runs on rayon.
+///
+/// Raises
+/// ------
+/// ValueError
+///     A value out of its range, or scenarios that do not match num_envs.
+/// TypeError
+///     A value of the wrong type.
 #[pyclass(name = "VecQuadrotor", module = "safb")]
 pub struct PyVecQuadrotor {
     vehicles: Vec<Vehicle>,
@@ -670,9 +703,10 @@ impl PyVecQuadrotor {
         Ok(PyArray1::from_vec(py, obs))
     }
 
-    /// One step of vehicle 0 (the single env, no auto-reset): returns
-    /// (observation, reward, terminated, truncated), the observation a new
-    /// float32 array. Refused after the episode ended (call reset).
+    /// One step of vehicle 0 (the single env, no auto-reset) for `action`
+    /// (4,): returns (observation, reward, terminated, truncated), the
+    /// observation a new float32 array. Refused after the episode ended
+    /// (call reset).
     fn step_one<'py>(
         &mut self,
         py: Python<'py>,

@@ -19,11 +19,23 @@ fn finite_out(values: &[f64], what: &str) -> PyResult<()> {
     }
 }
 
-/// The validated quadrotor model (MODEL.md §2). All arrays float64; states
-/// in the paper's order x1…x12 (a `safb.State` is accepted too), inputs
-/// U1…U4. Non-finite arguments are refused with `ValueError`.
-#[pyclass(name = "Quadrotor", module = "safb", frozen, from_py_object)]
-#[derive(Clone)]
+/// The validated quadrotor model (MODEL.md §2): ẋ = f(x, U, Ωr), its RK4
+/// step and the rotor map. All arrays float64; states in the paper's
+/// order x1…x12 (a `safb.State` is accepted too), inputs U1…U4.
+/// Non-finite arguments are refused with `ValueError`. Frozen, compared
+/// by value, picklable.
+///
+/// Parameters
+/// ----------
+/// params : Params, optional
+///     The physical parameters (default: the paper's Table 1).
+///
+/// Raises
+/// ------
+/// SafbError
+///     Parameters the model refuses.
+#[pyclass(name = "Quadrotor", module = "safb", frozen, eq, from_py_object)]
+#[derive(Clone, PartialEq)]
 pub struct PyQuadrotor {
     /// The core model.
     pub inner: Quadrotor<f64>,
@@ -69,9 +81,25 @@ impl PyQuadrotor {
         array1(py, &Estimates::true_values(&self.inner).values)
     }
 
-    /// dx/dt in the paper's order, for state `x`, inputs `u` = U1…U4 and the
-    /// residual rotor speed `omega_r` [rad/s]. A derivative that is not
-    /// finite (inputs too large for float64) raises `SafbError`.
+    /// dx/dt in the paper's order.
+    ///
+    /// Parameters
+    /// ----------
+    /// x : State or array_like of shape (12,)
+    ///     The state, paper order.
+    /// u : array_like of shape (4,)
+    ///     U1…U4.
+    /// omega_r : float, default 0.0, keyword-only
+    ///     Ωr, the residual rotor speed, rad/s.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray of shape (12,)
+    ///
+    /// Raises
+    /// ------
+    /// SafbError
+    ///     A derivative that is not finite (inputs too large for float64).
     #[pyo3(signature = (x, u, *, omega_r = Float(0.0)), text_signature = "($self, x, u, *, omega_r=0.0)")]
     fn derivative<'py>(
         &self,
@@ -92,9 +120,30 @@ impl PyQuadrotor {
         Ok(array1(py, &dx))
     }
 
-    /// One classical RK4 step over `dt` [s] with `u` and `omega_r` held;
-    /// returns the next state in the paper's order. A step whose result
-    /// leaves the floats (an input too large) raises `SafbError`.
+    /// One classical RK4 step with the inputs held.
+    ///
+    /// Parameters
+    /// ----------
+    /// x : State or array_like of shape (12,)
+    ///     The state, paper order.
+    /// u : array_like of shape (4,)
+    ///     U1…U4, held over the step.
+    /// omega_r : float, default 0.0, keyword-only
+    ///     Ωr, rad/s, held over the step.
+    /// dt : float, default 1e-3, keyword-only
+    ///     The step, seconds, > 0.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray of shape (12,)
+    ///     The next state, paper order.
+    ///
+    /// Raises
+    /// ------
+    /// SafbError
+    ///     A step whose result leaves the floats (an input too large).
+    /// ValueError
+    ///     A dt that is not finite and > 0.
     #[pyo3(signature = (x, u, *, omega_r = Float(0.0), dt = Float(1e-3)), text_signature = "($self, x, u, *, omega_r=0.0, dt=1e-3)")]
     fn step<'py>(
         &self,
@@ -115,7 +164,8 @@ impl PyQuadrotor {
         Ok(array1(py, &next.to_paper_array()))
     }
 
-    /// The squared rotor speeds Ω1²…Ω4² that give `u` exactly (unclipped).
+    /// The squared rotor speeds Ω1²…Ω4² that give `u` = U1…U4 exactly
+    /// (unclipped), rad²/s², shape (4,).
     fn rotor_speeds_squared<'py>(&self, py: Python<'py>, u: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let u = input(u, "u")?;
         let w = self.inner.rotor_speeds_squared(&u);
@@ -123,7 +173,8 @@ impl PyQuadrotor {
         Ok(array1(py, w.as_slice()))
     }
 
-    /// Squared speeds clipped to [0, Ωmax²]: `(clipped, saturated)`.
+    /// The squared rotor speeds `speeds_squared` (4,) clipped to
+    /// [0, Ωmax²]: `(clipped, saturated)`, saturated True when any was.
     fn clip_speeds_squared<'py>(
         &self,
         py: Python<'py>,
@@ -134,8 +185,8 @@ impl PyQuadrotor {
         Ok((array1(py, clipped.as_slice()), saturated))
     }
 
-    /// The inputs U1…U4 and Ωr produced by non-negative squared speeds:
-    /// `(u, omega_r)`.
+    /// The inputs U1…U4 and Ωr produced by non-negative squared speeds
+    /// `speeds_squared` (4,): `(u, omega_r)`.
     fn rotor_output<'py>(
         &self,
         py: Python<'py>,
@@ -151,7 +202,8 @@ impl PyQuadrotor {
         Ok((array1(py, &u.to_array()), omega_r))
     }
 
-    /// Command → squared speeds → clip → what the plant really gets.
+    /// Command `u` (U1…U4) → squared speeds → clip → what the plant really
+    /// gets, an `Actuation`.
     fn actuate(&self, u: &Bound<'_, PyAny>) -> PyResult<PyActuation> {
         let u = input(u, "u")?;
         finite_out(self.inner.rotor_speeds_squared(&u).as_slice(), "the squared rotor speeds")?;

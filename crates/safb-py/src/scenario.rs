@@ -17,12 +17,57 @@ use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint, PyState};
 const FIELDS: &str = "params, gains, initial_state, setpoint, initial_estimates, duration, dt, controller, \
                       tracking_gains, pid_gains, reference, plant, disturbance, noise, metrics";
 
-/// Everything a closed-loop run needs: parameters (with the rotor limit
-/// `params.max_rotor_speed`), gains, initial state, set-points, initial
-/// estimates (None: the true values of `params`), duration [s] and dt [s];
-/// the law (`controller`), its tracking gains and reference, the true
-/// vehicle (`plant`), a disturbance and measurement noise.
-/// Validated on construction.
+/// Everything a closed-loop run needs; validated on construction (the
+/// whole closed loop of its law is built once), frozen, compared by
+/// value, picklable. Every keyword is optional; a section given as a dict
+/// is laid over its default and may be partial, in the scenario file's
+/// layout.
+///
+/// Parameters
+/// ----------
+/// params : Params, optional
+///     The nominal parameters: what the controller believes, and the plant
+///     unless `plant` overrides (`params.max_rotor_speed` is the rotor
+///     limit). Default: the paper's Table 1.
+/// gains : Gains, optional
+///     The paper law's gains (default `Gains()`).
+/// initial_state : State or array_like of shape (12,), optional
+///     x_0 (default: level, at rest, at the origin).
+/// setpoint : Setpoint, optional
+///     The paper law's constant set-points (default all zero).
+/// initial_estimates : array_like of shape (10,), optional
+///     φ̂_0 (default: the true values of `params`).
+/// duration : float, default 10.0
+///     T, seconds.
+/// dt : float, default 1e-3
+///     The control period and RK4 step, seconds.
+/// controller : {"paper", "tracking", "pid"}, optional
+///     The law (default "paper").
+/// tracking_gains : TrackingGains or dict, optional
+///     The tracking law's gains (MODEL.md §6.4).
+/// pid_gains : dict, optional
+///     The PID's gains (MODEL.md §7).
+/// reference : safb.reference object or dict, optional
+///     What the tracking law and the PID follow (default: hold the
+///     initial position).
+/// plant : dict, optional
+///     The true vehicle where it differs from `params`: mass, arm_length,
+///     inertia_x/y/z, rotor_inertia, thrust_factor, drag_factor,
+///     thrust_to_weight (> 1), motor_time_constant.
+/// disturbance : dict, optional
+///     External force and torque: force, torque, start_time, gust.
+/// noise : dict, optional
+///     Measurement noise: angle, rate, position, velocity, seed.
+/// metrics : dict, optional
+///     How runs are scored: settle_band_fraction, settle_band,
+///     last_window, late_from.
+///
+/// Raises
+/// ------
+/// SafbError
+///     A value the core refuses (the message names it).
+/// TypeError
+///     An unknown keyword or field, or a value of the wrong type.
 #[pyclass(name = "Scenario", module = "safb", frozen, eq, from_py_object)]
 #[derive(Clone, PartialEq)]
 pub struct PyScenario {
@@ -183,7 +228,21 @@ impl PyScenario {
         Self::new_checked(s)
     }
 
-    /// The scenario of the paper's figure 2…10 (MODEL.md §5).
+    /// The scenario of one of the paper's figures (MODEL.md §5).
+    ///
+    /// Parameters
+    /// ----------
+    /// figure : int
+    ///     2…10.
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     Another figure number.
     #[staticmethod]
     fn paper(figure: Int) -> PyResult<Self> {
         figure
@@ -194,19 +253,22 @@ impl PyScenario {
             .ok_or_else(|| value_error(format!("the paper has figures 2 to 10, not {figure}")))
     }
 
-    /// A scenario from TOML text (unknown keys are refused by dotted path, every key optional).
+    /// A scenario from TOML `text` (every key optional, unknown keys
+    /// refused by dotted path); `SafbError` for a bad file.
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
         Scenario::from_toml(text).map_err(file_error).and_then(Self::new_checked)
     }
 
-    /// A scenario from JSON text (unknown keys are refused by dotted path, every key optional).
+    /// A scenario from JSON `text` (every key optional, unknown keys
+    /// refused by dotted path); `SafbError` for a bad file.
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
         Scenario::from_json(text).map_err(file_error).and_then(Self::new_checked)
     }
 
-    /// A scenario from a `.toml` or `.json` file (`OSError` when it cannot be read).
+    /// A scenario from a `.toml` or `.json` file at `path`: `OSError` when
+    /// it cannot be read, `SafbError` for a bad file.
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
         std::fs::metadata(&path).map_err(|e| crate::errors::os_error(&path, e))?;
@@ -224,7 +286,21 @@ impl PyScenario {
         self.inner.to_json().map_err(|e| value_error(e.0))
     }
 
-    /// A copy with the given fields replaced (same keywords as the constructor).
+    /// A copy with the given fields replaced.
+    ///
+    /// Parameters
+    /// ----------
+    /// **changes
+    ///     The constructor's keywords; None restores a section's default.
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
+    ///
+    /// Raises
+    /// ------
+    /// SafbError, TypeError
+    ///     As the constructor.
     #[pyo3(signature = (**changes))]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut s = self.inner.clone();
@@ -394,9 +470,20 @@ impl PyScenario {
 // The paper's figures
 
 /// One of the paper's figures 2–10: the excited channel, its initial angle
-/// and the paper's claimed residual (MODEL.md §5).
-#[pyclass(name = "PaperFigure", module = "safb", frozen, from_py_object)]
-#[derive(Clone)]
+/// and the paper's claimed residual (MODEL.md §5). Frozen, compared by
+/// value, picklable.
+///
+/// Parameters
+/// ----------
+/// figure : int
+///     2…10.
+///
+/// Raises
+/// ------
+/// ValueError
+///     Another figure number.
+#[pyclass(name = "PaperFigure", module = "safb", frozen, eq, from_py_object)]
+#[derive(Clone, PartialEq)]
 pub struct PyPaperFigure {
     inner: PaperFigure,
 }
@@ -423,7 +510,8 @@ impl PyPaperFigure {
     fn channel(&self) -> &'static str {
         self.inner.channel.name()
     }
-    /// The excited angle's symbol: "phi", "theta" or "psi".
+    /// The excited angle's symbol: "phi", "theta" or "psi" (its name in
+    /// `safb.STATE_NAMES`).
     #[getter]
     fn angle_name(&self) -> &'static str {
         self.inner.channel.ascii_symbol()
@@ -449,7 +537,8 @@ impl PyPaperFigure {
         PyScenario { inner: self.inner.scenario() }
     }
 
-    /// |excited angle of `x`| as a percentage of the initial angle.
+    /// |excited angle of the state `x`| (a `State` or paper-order
+    /// 12-vector) as a percentage of the initial angle.
     fn residual_percent(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
         Ok(self.inner.residual_percent(&crate::convert::finite_state(x, "x")?))
     }
@@ -471,6 +560,10 @@ impl PyPaperFigure {
 }
 
 /// The paper's figures 2–10, in order.
+///
+/// Returns
+/// -------
+/// list of PaperFigure
 #[pyfunction]
 pub fn paper_figures() -> Vec<PyPaperFigure> {
     PaperFigure::ALL.iter().map(|&inner| PyPaperFigure { inner }).collect()

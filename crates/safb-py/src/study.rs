@@ -12,16 +12,36 @@ use crate::errors::{type_error, value_error};
 use crate::scenario::{law, PyScenario};
 use crate::sim::PyBatchResult;
 
-/// The single-run studies, in order: ("S1", "S2", "S3", "S3b", "S4", "S5").
+/// The single-run studies' names, in order: S1, S2, S3, S3b, S4, S5.
+///
+/// Returns
+/// -------
+/// list of str
 #[pyfunction]
 pub fn study_cases() -> Vec<&'static str> {
     study::CASES.to_vec()
 }
 
-/// Study `case` (one of `study_cases()`) flown by `controller` ("tracking",
-/// "pid" or "paper"; the paper's law with c = 2 in every channel), at
-/// dt = 1 ms, rotors at thrust-to-weight 2, from hover at (0, 0, 1) m;
-/// S5 lasts `s5_duration` seconds (600 in the full study).
+/// A single-run study's scenario: at dt = 1 ms, rotors at
+/// thrust-to-weight 2, from hover at (0, 0, 1) m.
+///
+/// Parameters
+/// ----------
+/// case : str
+///     One of `study_cases()`.
+/// controller : {"tracking", "pid", "paper"}, keyword-only
+///     The law (the paper's with c = 2 in every channel).
+/// s5_duration : float, default 600.0, keyword-only
+///     How long S5 lasts, seconds (600 in the full study).
+///
+/// Returns
+/// -------
+/// Scenario
+///
+/// Raises
+/// ------
+/// ValueError
+///     An unknown case or controller.
 #[pyfunction]
 #[pyo3(
     signature = (case, *, controller, s5_duration = Float(600.0)),
@@ -35,9 +55,27 @@ pub fn study_scenario(case: &str, controller: &Bound<'_, PyAny>, s5_duration: Fl
     PyScenario::new_checked(s)
 }
 
-/// S6: `runs` hover scenarios of 10 s for `controller`, m, Ix, Iy, Iz, Jr
-/// each uniform in ±30 % of nominal and the initial roll, pitch, yaw each
-/// uniform in ±0.3 rad, drawn from `seed`; scored from 8 s.
+/// S6's scenarios: hover for 10 s, m, Ix, Iy, Iz, Jr each uniform in
+/// ±30 % of nominal and the initial roll, pitch, yaw each uniform in
+/// ±0.3 rad; scored from 8 s.
+///
+/// Parameters
+/// ----------
+/// controller : {"tracking", "pid", "paper"}
+///     The law.
+/// runs : int, default 1000
+///     How many scenarios.
+/// seed : int, default 6
+///     The draws' seed.
+///
+/// Returns
+/// -------
+/// list of Scenario
+///
+/// Raises
+/// ------
+/// ValueError
+///     An unknown controller, or runs below 1.
 #[pyfunction]
 #[pyo3(signature = (*, controller, runs = Int::Fits(1000), seed = 6), text_signature = "(*, controller, runs=1000, seed=6)")]
 pub fn study_monte_carlo(controller: &Bound<'_, PyAny>, runs: Int, seed: u64) -> PyResult<Vec<PyScenario>> {
@@ -49,8 +87,22 @@ pub fn study_monte_carlo(controller: &Bound<'_, PyAny>, runs: Int, seed: u64) ->
 }
 
 /// S6's success: finite to the end, position error < 5 cm and every angle
-/// < 1° over 8–10 s. Given one run's metrics dict: a bool; given a
-/// `BatchResult` or a sequence of metrics dicts: a list of bools.
+/// < 1° over 8–10 s.
+///
+/// Parameters
+/// ----------
+/// metrics : dict, BatchResult or sequence of dict
+///     One run's metrics dict, or a batch's (or a sequence of them).
+///
+/// Returns
+/// -------
+/// bool or list of bool
+///     One flag per run (a bool for one dict).
+///
+/// Raises
+/// ------
+/// TypeError, ValueError
+///     Not a metrics dict (or a sequence of them), or a missing key.
 #[pyfunction]
 pub fn study_success(py: Python<'_>, metrics: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
     use pyo3::IntoPyObjectExt;
@@ -73,7 +125,23 @@ pub fn study_success(py: Python<'_>, metrics: &Bound<'_, PyAny>) -> PyResult<Py<
     flags.into_py_any(py)
 }
 
-/// The Wilson score interval's lower bound at 95 % for `successes` of `n`.
+/// The Wilson score interval's lower bound at 95 %.
+///
+/// Parameters
+/// ----------
+/// successes : int
+///     How many runs succeeded, 0…n.
+/// n : int
+///     How many runs, ≥ 1.
+///
+/// Returns
+/// -------
+/// float
+///
+/// Raises
+/// ------
+/// ValueError
+///     Counts out of range.
 #[pyfunction]
 #[pyo3(signature = (successes, n))]
 pub fn wilson_lower(successes: Int, n: Int) -> PyResult<f64> {

@@ -25,7 +25,25 @@ use crate::types::{py_float, PyParams};
 /// file's `[controller.tracking]` section (`roll={"c1": 12.0, ...}`,
 /// `tilt_max=0.5`, …), every one optional; a channel's dict may be
 /// partial. Read a field as an attribute (`gains.roll["c1"]`,
-/// `gains.tilt_max`) or all with `to_dict()`.
+/// `gains.tilt_max`) or all with `to_dict()`. Frozen, compared by value,
+/// picklable.
+///
+/// Parameters
+/// ----------
+/// **fields
+///     roll, pitch, yaw, altitude, horizontal (dicts of c1, c2, k_i, k_s,
+///     epsilon); adaptation_rate (10), disturbance_gamma (3),
+///     design_noise (4); leakage, dead_zone_factor, parameter_uncertainty,
+///     gravity_uncertainty, disturbance_fraction, tilt_max,
+///     thrust_to_weight, thrust_cap, thrust_floor, feedback_cutoff,
+///     command_filter_omega, command_filter_zeta.
+///
+/// Raises
+/// ------
+/// TypeError
+///     An unknown field or a value of the wrong type.
+/// SafbError
+///     A gain outside its domain.
 #[pyclass(name = "TrackingGains", module = "safb", frozen, eq, from_py_object)]
 #[derive(Clone, PartialEq)]
 pub struct PyTrackingGains {
@@ -79,7 +97,16 @@ impl PyTrackingGains {
         self.dict(py)
     }
 
-    /// A copy with the given fields replaced (a channel's dict may be partial).
+    /// A copy with the given fields replaced.
+    ///
+    /// Parameters
+    /// ----------
+    /// **changes
+    ///     The constructor's keywords; a channel's dict may be partial.
+    ///
+    /// Returns
+    /// -------
+    /// TrackingGains
     #[pyo3(signature = (**changes))]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         Ok(Self {
@@ -248,10 +275,28 @@ pub fn reference_object<'py>(py: Python<'py>, spec: &ReferenceSpec<f64>) -> PyRe
     py.import("safb.reference")?.call_method1("from_dict", (d,))
 }
 
-/// A reference (`safb.reference` object or dict) as the core reads it:
-/// validated as the core would build it for a vehicle starting at
-/// `initial_position` (the error names the field), returned as the
-/// complete `[reference]` section (every default filled in).
+/// A reference as the core reads it: validated as the core would build it
+/// for a vehicle starting at `initial_position`, every default filled in.
+///
+/// Parameters
+/// ----------
+/// reference : safb.reference object or dict
+///     A `safb.reference` object, or a dict in the scenario file's
+///     `reference` layout with its `kind`.
+/// initial_position : array_like of shape (3,), optional
+///     Where the vehicle starts, metres (default the origin).
+///
+/// Returns
+/// -------
+/// dict
+///     The complete `reference` section.
+///
+/// Raises
+/// ------
+/// SafbError
+///     A reference the core refuses (the message names the field).
+/// TypeError, ValueError
+///     An unknown kind or field, or a value of the wrong type.
 #[pyfunction]
 #[pyo3(signature = (reference, *, initial_position = None))]
 pub fn resolve_reference<'py>(
@@ -275,12 +320,29 @@ pub fn resolve_reference<'py>(
 /// trajectory tracking with integral action, a boundary-layer sliding term
 /// and robust, projected adaptation of 13 estimates φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ.
 ///
-/// `params` are the nominal parameters the law believes (default: the
-/// paper's Table 1; the estimates start at their true values, d̂ at 0);
-/// `gains` a `TrackingGains` (or dict); `reference` a `safb.reference`
-/// object or dict (default: hold `initial_position`); `dt` the control
-/// period [s]. Copies keep everything; pickling is refused (the law's
-/// filters and integral states are not restorable from its arguments).
+/// Copies keep everything; pickling is refused (the law's filters and
+/// integral states are not restorable from its arguments).
+///
+/// Parameters
+/// ----------
+/// params : Params, optional
+///     The nominal parameters the law believes (default: the paper's
+///     Table 1); the estimates start at their true values, d̂ at 0.
+/// gains : TrackingGains or dict, optional
+///     The gains (default MODEL.md §6.4's).
+/// reference : safb.reference object or dict, optional
+///     What to follow (default: hold `initial_position`).
+/// dt : float, default 1e-3
+///     The control period, seconds.
+/// initial_position : array_like of shape (3,), optional
+///     Where the vehicle starts, metres (default the origin).
+///
+/// Raises
+/// ------
+/// SafbError
+///     Parameters, gains, a reference or dt the core refuses.
+/// TypeError
+///     A value of the wrong type.
 #[pyclass(name = "Tracking", module = "safb")]
 pub struct PyTracking {
     inner: Tracking<f64, AnyReference<f64>>,
@@ -386,20 +448,54 @@ impl PyTracking {
         Ok(Self { inner: Tracking::new(params, gains, built, dt).py()?, spec })
     }
 
-    /// U_k at time `t` [s] from the (measured) state `x` and Ωr [rad/s].
-    /// Advances the law's filters and reference by one tick (not its
-    /// estimates): call it once per tick, then `adapt`.
-    #[pyo3(signature = (t, x, omega_r = Float(0.0)), text_signature = "($self, t, x, omega_r=0.0)")]
+    /// U_k from the (measured) state. Advances the law's filters and
+    /// reference by one tick (not its estimates): call it once per tick,
+    /// then `adapt`.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float
+    ///     t_k, seconds.
+    /// x : State or array_like of shape (12,)
+    ///     x_k in the paper's order.
+    /// omega_r : float, default 0.0, keyword-only
+    ///     Ωr_k, the residual rotor speed, rad/s.
+    ///
+    /// Returns
+    /// -------
+    /// TrackingCommand
+    ///
+    /// Raises
+    /// ------
+    /// SafbError
+    ///     A state the law cannot command.
+    /// ValueError
+    ///     A time that is not finite.
+    #[pyo3(signature = (t, x, *, omega_r = Float(0.0)), text_signature = "($self, t, x, *, omega_r=0.0)")]
     fn command(&mut self, t: Float, x: &Bound<'_, PyAny>, omega_r: Float) -> PyResult<PyTrackingCommand> {
         let t = finite_scalar(t.0, "t")?;
         let x = crate::convert::state(x, "x")?;
         Ok(PyTrackingCommand { inner: self.inner.command(t, &x, omega_r.0).py()? })
     }
 
-    /// Advances the estimates and integral states with the inputs `applied`
-    /// the plant really got (default: the command's) and which channels
-    /// saturated (`saturation`: None, a bool, an `Actuation`, or a dict of
-    /// thrust/roll/pitch/yaw bools).
+    /// Advances the estimates and integral states with what the plant
+    /// really got.
+    ///
+    /// Parameters
+    /// ----------
+    /// command : TrackingCommand
+    ///     What `command` returned this tick.
+    /// applied : array_like of shape (4,), optional
+    ///     U1…U4 as delivered (default: the command's).
+    /// saturation : None, bool, Actuation or dict, optional
+    ///     Which channels saturated: None (none), a bool (all or none), an
+    ///     `Actuation`, or a dict of thrust/roll/pitch/yaw bools.
+    ///
+    /// Raises
+    /// ------
+    /// SafbError
+    ///     An adaptation that would leave the estimates non-finite (the law
+    ///     is left as it was).
     #[pyo3(signature = (command, applied = None, saturation = None))]
     fn adapt(
         &mut self,
@@ -418,8 +514,22 @@ impl PyTracking {
     }
 
     /// One tick without a mixer: `command` then `adapt` with U_k itself, no
-    /// saturation. Returns U1…U4.
-    #[pyo3(signature = (t, x, omega_r = Float(0.0)), text_signature = "($self, t, x, omega_r=0.0)")]
+    /// saturation.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float
+    ///     t_k, seconds.
+    /// x : State or array_like of shape (12,)
+    ///     x_k in the paper's order.
+    /// omega_r : float, default 0.0, keyword-only
+    ///     Ωr_k, rad/s.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray of shape (4,)
+    ///     U1…U4.
+    #[pyo3(signature = (t, x, *, omega_r = Float(0.0)), text_signature = "($self, t, x, *, omega_r=0.0)")]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
@@ -481,16 +591,25 @@ impl PyTracking {
         Ok(dict)
     }
 
-    /// The unshaped reference position at `t` [s].
+    /// The unshaped reference position at time `t` (seconds), metres, shape (3,).
     fn reference_position<'py>(&self, py: Python<'py>, t: Float) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let t = finite_scalar(t.0, "t")?;
         let p = self.inner.reference_position(t).unwrap_or_default();
         Ok(array1(py, p.as_slice()))
     }
 
-    /// Each channel's V of MODEL.md §6.1 (roll, pitch, yaw, altitude) at
-    /// the state `x`, against the true estimates `truth` (a `Params` or
-    /// `Quadrotor`, d = 0, or 13 values).
+    /// Each channel's V of MODEL.md §6.1 (roll, pitch, yaw, altitude).
+    ///
+    /// Parameters
+    /// ----------
+    /// x : State or array_like of shape (12,)
+    ///     The state, paper order.
+    /// truth : Params, Quadrotor or array_like of shape (13,), keyword-only
+    ///     The true estimates (from a `Params` or `Quadrotor`, d = 0).
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray of shape (4,)
     #[pyo3(signature = (x, *, truth))]
     fn lyapunov<'py>(
         &self,

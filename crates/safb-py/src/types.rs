@@ -41,10 +41,38 @@ fn newargs<'py>(kwargs: Bound<'py, PyDict>) -> (Bound<'py, PyTuple>, Bound<'py, 
 // --------------------------------------------------------------------------------------------
 // Params
 
-/// The physical parameters of a plus-configuration quadrotor (SI units).
+/// The physical parameters of a plus-configuration quadrotor (SI units),
+/// validated on construction; frozen, compared by value, picklable.
 ///
-/// Every keyword defaults to the paper's Table 1 (`Params.paper()`);
-/// `max_rotor_speed=None` means no rotor limit.
+/// Every keyword defaults to the paper's Table 1 (`Params.paper()`, the
+/// core's `Params::default()`).
+///
+/// Parameters
+/// ----------
+/// gravity : float, default 9.81
+///     g, the gravitational acceleration, m/s².
+/// mass : float, default 0.65
+///     m, kg.
+/// arm_length : float, default 0.23
+///     L, from a rotor to the centre of mass, m.
+/// inertia_x, inertia_y, inertia_z : float, default 7.5e-3, 7.5e-3, 1.3e-3
+///     Ix, Iy, Iz, the moments of inertia, kg·m².
+/// rotor_inertia : float, default 6.5e-5
+///     Jr, a rotor's moment of inertia, kg·m².
+/// thrust_factor : float, default 3.13e-5
+///     b, N·s²: a rotor at speed Ω gives thrust b·Ω².
+/// drag_factor : float, default 7.5e-7
+///     d, N·m·s²: a rotor at speed Ω gives drag moment d·Ω².
+/// max_rotor_speed : float, optional
+///     Ωmax, rad/s, above the hover speed; None for no rotor limit.
+///
+/// Raises
+/// ------
+/// SafbError
+///     A value outside its domain (each finite and > 0), or one whose model
+///     constants leave the floats.
+/// TypeError
+///     A value that is not a float (a bool included).
 #[pyclass(name = "Params", module = "safb", frozen, eq, from_py_object)]
 #[derive(Clone, PartialEq)]
 pub struct PyParams {
@@ -52,45 +80,39 @@ pub struct PyParams {
     pub inner: Params<f64>,
 }
 
-const PARAM_NAMES: [&str; 9] = [
-    "gravity",
-    "mass",
-    "arm_length",
-    "inertia_x",
-    "inertia_y",
-    "inertia_z",
-    "rotor_inertia",
-    "thrust_factor",
-    "drag_factor",
+/// A field of `Params` (every one but `max_rotor_speed`), by name.
+type ParamField = for<'a> fn(&'a mut Params<f64>) -> &'a mut f64;
+
+/// The fields of `Params` but `max_rotor_speed`, in the constructor's
+/// order: `to_dict`, `replace` and `__repr__` go through this table.
+const PARAM_FIELDS: [(&str, ParamField); 9] = [
+    ("gravity", |p| &mut p.gravity),
+    ("mass", |p| &mut p.mass),
+    ("arm_length", |p| &mut p.arm_length),
+    ("inertia_x", |p| &mut p.inertia_x),
+    ("inertia_y", |p| &mut p.inertia_y),
+    ("inertia_z", |p| &mut p.inertia_z),
+    ("rotor_inertia", |p| &mut p.rotor_inertia),
+    ("thrust_factor", |p| &mut p.thrust_factor),
+    ("drag_factor", |p| &mut p.drag_factor),
 ];
 
-fn param_values(p: &Params<f64>) -> [f64; 9] {
-    [
-        p.gravity,
-        p.mass,
-        p.arm_length,
-        p.inertia_x,
-        p.inertia_y,
-        p.inertia_z,
-        p.rotor_inertia,
-        p.thrust_factor,
-        p.drag_factor,
-    ]
+/// Each field of `PARAM_FIELDS` with its value in `p`.
+fn param_values(p: &Params<f64>) -> impl Iterator<Item = (&'static str, f64)> {
+    let mut p = *p;
+    PARAM_FIELDS.map(|(name, field)| (name, *field(&mut p))).into_iter()
 }
 
 fn param_mut<'a>(p: &'a mut Params<f64>, name: &str) -> Option<&'a mut f64> {
-    Some(match name {
-        "gravity" => &mut p.gravity,
-        "mass" => &mut p.mass,
-        "arm_length" => &mut p.arm_length,
-        "inertia_x" => &mut p.inertia_x,
-        "inertia_y" => &mut p.inertia_y,
-        "inertia_z" => &mut p.inertia_z,
-        "rotor_inertia" => &mut p.rotor_inertia,
-        "thrust_factor" => &mut p.thrust_factor,
-        "drag_factor" => &mut p.drag_factor,
-        _ => return None,
-    })
+    PARAM_FIELDS.iter().find(|(n, _)| *n == name).map(|(_, field)| field(p))
+}
+
+/// The constructor's defaults: the core's (`Params::default()`, the
+/// paper's Table 1, no rotor limit). The `text_signature` below and the
+/// stub spell them for `help()` and type checkers; a test holds both to
+/// these values.
+fn default_params() -> Params<f64> {
+    Params::default()
 }
 
 impl PyParams {
@@ -148,15 +170,15 @@ impl PyParams {
     #[pyo3(
         signature = (
             *,
-            gravity = Float(9.81),
-            mass = Float(0.65),
-            arm_length = Float(0.23),
-            inertia_x = Float(7.5e-3),
-            inertia_y = Float(7.5e-3),
-            inertia_z = Float(1.3e-3),
-            rotor_inertia = Float(6.5e-5),
-            thrust_factor = Float(3.13e-5),
-            drag_factor = Float(7.5e-7),
+            gravity = Float(default_params().gravity),
+            mass = Float(default_params().mass),
+            arm_length = Float(default_params().arm_length),
+            inertia_x = Float(default_params().inertia_x),
+            inertia_y = Float(default_params().inertia_y),
+            inertia_z = Float(default_params().inertia_z),
+            rotor_inertia = Float(default_params().rotor_inertia),
+            thrust_factor = Float(default_params().thrust_factor),
+            drag_factor = Float(default_params().drag_factor),
             max_rotor_speed = None,
         ),
         text_signature = "(*, gravity=9.81, mass=0.65, arm_length=0.23, inertia_x=7.5e-3, inertia_y=7.5e-3, \
@@ -204,6 +226,22 @@ impl PyParams {
 
     /// A copy with `max_rotor_speed` set for a thrust-to-weight ratio
     /// (4 b Ωmax² = ratio · m g); MODEL.md's default where a limit is needed is 2.
+    ///
+    /// Parameters
+    /// ----------
+    /// ratio : float
+    ///     The thrust-to-weight ratio, finite and > 1.
+    ///
+    /// Returns
+    /// -------
+    /// Params
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     A ratio that is not finite and > 0.
+    /// SafbError
+    ///     A ratio of 1 or less (the vehicle could not hover).
     fn with_thrust_to_weight(&self, ratio: Float) -> PyResult<Self> {
         let ratio = ratio.0;
         if !(ratio.is_finite() && ratio > 0.0) {
@@ -212,7 +250,23 @@ impl PyParams {
         Self::new_checked(self.inner.with_thrust_to_weight(ratio))
     }
 
-    /// A copy with the given fields replaced (same keywords as the constructor).
+    /// A copy with the given fields replaced.
+    ///
+    /// Parameters
+    /// ----------
+    /// **changes : float or None
+    ///     The constructor's keywords (`mass=0.8`, `max_rotor_speed=None`, …).
+    ///
+    /// Returns
+    /// -------
+    /// Params
+    ///
+    /// Raises
+    /// ------
+    /// TypeError
+    ///     An unknown field, or a value that is not a float.
+    /// SafbError
+    ///     A value outside its domain.
     #[pyo3(signature = (**changes))]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut p = self.inner;
@@ -227,7 +281,7 @@ impl PyParams {
                 } else {
                     return Err(type_error(format!(
                         "Params has no field {name:?}; fields: {}, max_rotor_speed",
-                        PARAM_NAMES.join(", ")
+                        PARAM_FIELDS.map(|(n, _)| n).join(", ")
                     )));
                 }
             }
@@ -292,10 +346,11 @@ impl PyParams {
         self.inner.max_rotor_speed
     }
 
-    /// The fields as a dict (the constructor's keywords).
+    /// The fields as a dict of the constructor's keywords:
+    /// `Params(**p.to_dict()) == p`.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, value) in PARAM_NAMES.iter().zip(param_values(&self.inner)) {
+        for (name, value) in param_values(&self.inner) {
             d.set_item(name, value)?;
         }
         d.set_item("max_rotor_speed", self.inner.max_rotor_speed)?;
@@ -308,8 +363,7 @@ impl PyParams {
 
     /// `repr(self)`: the constructor call that rebuilds it.
     pub fn __repr__(&self) -> String {
-        let mut parts: Vec<String> =
-            PARAM_NAMES.iter().zip(param_values(&self.inner)).map(|(n, v)| format!("{n}={}", py_float(v))).collect();
+        let mut parts: Vec<String> = param_values(&self.inner).map(|(n, v)| format!("{n}={}", py_float(v))).collect();
         parts.push(format!("max_rotor_speed={}", self.inner.max_rotor_speed.map_or("None".into(), py_float)));
         format!("Params({})", parts.join(", "))
     }
@@ -318,10 +372,25 @@ impl PyParams {
 // --------------------------------------------------------------------------------------------
 // Gains
 
-/// The gains of the paper's law: rate gains c1…c8 and adaptation gains γ1…γ10.
+/// The gains of the paper's law: rate gains c1…c8 and adaptation gains
+/// γ1…γ10; validated on construction, frozen, compared by value, picklable.
 ///
 /// `c[0]` is c1 … `c[7]` is c8; the paper's law uses c2 (roll), c4 (pitch),
-/// c6 (yaw), c8 (altitude). Defaults: `Gains.paper_pitch_yaw()`.
+/// c6 (yaw), c8 (altitude).
+///
+/// Parameters
+/// ----------
+/// c : array_like of shape (8,), optional
+///     c1…c8 (default: `Gains.paper_pitch_yaw()`'s).
+/// gamma : array_like of shape (10,), optional
+///     γ1…γ10, each ≥ 0 (default: all 0.01).
+///
+/// Raises
+/// ------
+/// SafbError
+///     A gain outside its domain.
+/// ValueError, TypeError
+///     An array of the wrong shape or dtype.
 #[pyclass(name = "Gains", module = "safb", frozen, eq, from_py_object)]
 #[derive(Clone, PartialEq)]
 pub struct PyGains {
@@ -388,7 +457,20 @@ impl PyGains {
 // --------------------------------------------------------------------------------------------
 // Setpoint
 
-/// Constant set-points φ_d, θ_d, ψ_d [rad] and z_d [m] (default all zero).
+/// Constant set-points of the paper's law; frozen, compared by value,
+/// picklable.
+///
+/// Parameters
+/// ----------
+/// roll, pitch, yaw : float, default 0.0
+///     φ_d, θ_d, ψ_d, radians.
+/// altitude : float, default 0.0
+///     z_d, metres (z up).
+///
+/// Raises
+/// ------
+/// SafbError
+///     A set-point that is not finite.
 #[pyclass(name = "Setpoint", module = "safb", frozen, eq, from_py_object)]
 #[derive(Clone, PartialEq)]
 pub struct PySetpoint {
@@ -458,7 +540,26 @@ impl PySetpoint {
 
 /// The vehicle's state (inertial frame, z up), by name; `State.from_paper`
 /// and `to_paper()` give the paper's order x1…x12 =
-/// (φ, φ̇, θ, θ̇, ψ, ψ̇, z, ż, x, ẋ, y, ẏ). `numpy.asarray(state)` is `to_paper()`.
+/// (φ, φ̇, θ, θ̇, ψ, ψ̇, z, ż, x, ẋ, y, ẏ). `numpy.asarray(state)` is
+/// `to_paper()`. Frozen, compared by value, picklable.
+///
+/// Parameters
+/// ----------
+/// attitude : array_like of shape (3,), optional
+///     (φ, θ, ψ), radians (default zeros).
+/// rates : array_like of shape (3,), optional
+///     (φ̇, θ̇, ψ̇), rad/s (default zeros).
+/// position : array_like of shape (3,), optional
+///     (x, y, z), metres (default zeros).
+/// velocity : array_like of shape (3,), optional
+///     (ẋ, ẏ, ż), m/s (default zeros).
+///
+/// Raises
+/// ------
+/// ValueError
+///     A vector of the wrong length, or a value that is not finite.
+/// TypeError
+///     A value that is not a float.
 #[pyclass(name = "State", module = "safb", frozen, eq, from_py_object)]
 #[derive(Clone, PartialEq)]
 pub struct PyState {
@@ -499,7 +600,21 @@ impl PyState {
         Ok(Self { inner: State::from_paper_array(paper) })
     }
 
-    /// From the paper's 12-vector x1…x12.
+    /// A state from the paper's 12-vector.
+    ///
+    /// Parameters
+    /// ----------
+    /// x : array_like of shape (12,)
+    ///     x1…x12 in the paper's order.
+    ///
+    /// Returns
+    /// -------
+    /// State
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     A vector of the wrong length, or a value that is not finite.
     #[staticmethod]
     fn from_paper(x: &Bound<'_, PyAny>) -> PyResult<Self> {
         Self::new_checked(State::from_paper_array(vector::<12>(x, "x")?))
