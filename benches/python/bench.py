@@ -61,7 +61,14 @@ TRUE_PHI = [B1, A2, A1, B2, -A4, A3, B3, A5, G, 1.0 / M]
 
 def derivative(x, u1, u2, u3, u4, wr):
     phi, phd, th, thd, ps, psd = x[0], x[1], x[2], x[3], x[4], x[5]
-    sphi, cphi, sth, cth, sps, cps = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th), math.sin(ps), math.cos(ps)
+    sphi, cphi, sth, cth, sps, cps = (
+        math.sin(phi),
+        math.cos(phi),
+        math.sin(th),
+        math.cos(th),
+        math.sin(ps),
+        math.cos(ps),
+    )
     ta = u1 / M
     return [
         phd,
@@ -101,7 +108,12 @@ def pure_python_fig2(c=(2.0, 0.01, 0.01, 0.01), gamma=0.01, steps=STEPS, dt=DT, 
             ci = 0.0 if (not math.isfinite(wi) or wi < 0.0) else (wmax2 if wmax2 is not None and wi > wmax2 else wi)
             sat |= ci != wi
             w[i] = ci
-        a1, a2, a3, a4 = B * (w[0] + w[1] + w[2] + w[3]), B * (w[3] - w[1]), B * (w[2] - w[0]), D * (w[1] + w[3] - w[0] - w[2])
+        a1, a2, a3, a4 = (
+            B * (w[0] + w[1] + w[2] + w[3]),
+            B * (w[3] - w[1]),
+            B * (w[2] - w[0]),
+            D * (w[1] + w[3] - w[0] - w[2]),
+        )
         new_wr = math.sqrt(w[1]) + math.sqrt(w[3]) - math.sqrt(w[0]) - math.sqrt(w[2])
         rec_t.append(k * dt)
         rec_x.append(list(x))
@@ -163,7 +175,12 @@ def solve_ivp_fig2(rtol=1e-9, atol=1e-12):
             u2 = (f[1] * thd * wr - f[2] * thd * psd + u2p0) / f[0]
             u3 = (f[4] * phd * wr - f[5] * phd * psd + u3p0) / f[3]
             roll, pitch = u2 / B * 0.5, u3 / B * 0.5
-            w = [max(coll - yaw - pitch, 0.0), max(coll + yaw - roll, 0.0), max(coll - yaw + pitch, 0.0), max(coll + yaw + roll, 0.0)]
+            w = [
+                max(coll - yaw - pitch, 0.0),
+                max(coll + yaw - roll, 0.0),
+                max(coll - yaw + pitch, 0.0),
+                max(coll + yaw + roll, 0.0),
+            ]
             wr = math.sqrt(w[1]) + math.sqrt(w[3]) - math.sqrt(w[0]) - math.sqrt(w[2])
         dx = derivative(x, u1, u2, u3, u4p, wr)
         df = [
@@ -241,8 +258,10 @@ def main() -> None:
         return
 
     reps = 5 if args.quick else 20
-    print(f"safb {safb.__version__}, numpy {np.__version__}, Python {platform.python_version()}, "
-          f"{platform.machine()}, {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}")
+    print(
+        f"safb {safb.__version__}, numpy {np.__version__}, Python {platform.python_version()}, "
+        f"{platform.machine()}, {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}"
+    )
 
     # 1. simulate, figure 2, all arrays recorded -------------------------------------------
     scenario = safb.Scenario.paper(FIG)
@@ -256,10 +275,14 @@ def main() -> None:
     dev_ivp = abs(float(sol.y[0, -1]) - float(res.x[-1, 0])) / 0.1
     print("\n## simulate, figure 2: 10 s at 1 kHz, every array recorded (median per call)")
     print(f"  safb.simulate                    {t_sim * 1e3:9.3f} ms   (target <= 2 ms)")
-    print(f"  pure-Python loop, same algorithm {t_py * 1e3:9.3f} ms   = {t_py / t_sim:7.1f} x safb"
-          f"   (max |x - safb| = {dev_py:.1e})")
-    print(f"  scipy solve_ivp RK45, continuous {t_ivp * 1e3:9.3f} ms   = {t_ivp / t_sim:7.1f} x safb"
-          f"   (rtol 1e-9; {sol.nfev} evaluations; |phi(10) - safb| = {dev_ivp:.1e} of phi(0))")
+    print(
+        f"  pure-Python loop, same algorithm {t_py * 1e3:9.3f} ms   = {t_py / t_sim:7.1f} x safb"
+        f"   (max |x - safb| = {dev_py:.1e})"
+    )
+    print(
+        f"  scipy solve_ivp RK45, continuous {t_ivp * 1e3:9.3f} ms   = {t_ivp / t_sim:7.1f} x safb"
+        f"   (rtol 1e-9; {sol.nfev} evaluations; |phi(10) - safb| = {dev_ivp:.1e} of phi(0))"
+    )
 
     # 2. one controller update from Python ----------------------------------------------------
     states = [np.ascontiguousarray(row) for row in safb.simulate(safb.Scenario.paper(5)).x[:1000]]
@@ -274,15 +297,17 @@ def main() -> None:
 
     def empty_loop():
         f = fresh.__copy__()
-        for x, w in zip(states, omegas):
+        for _x, _w in zip(states, omegas):
             pass
         return f
 
     t_upd = median_time(updates, repeats=reps * 2) / len(states)
     t_loop = median_time(empty_loop, repeats=reps * 2) / len(states)
     print("\n## AdaptiveBackstepping.update(x, omega_r=w), x a float64 numpy 12-vector (median per call)")
-    print(f"  update                           {t_upd * 1e9:9.1f} ns   (target <= 1000 ns; the Python "
-          f"for-loop itself {t_loop * 1e9:.0f} ns)")
+    print(
+        f"  update                           {t_upd * 1e9:9.1f} ns   (target <= 1000 ns; the Python "
+        f"for-loop itself {t_loop * 1e9:.0f} ns)"
+    )
 
     # 3. batch ----------------------------------------------------------------------------------
     ms = [1, 10, 100, 1000] if args.quick else [1, 10, 100, 1000, 10_000]
@@ -292,14 +317,18 @@ def main() -> None:
     for m in ms:
         r = batch(m, repeats=1 if m >= 10_000 else (2 if args.quick else 3))
         rows[m] = r
-        print(f"  {m:6d}  {r['wall_s']:9.4f}  {r['ticks_per_s'] / 1e6:6.2f} M   {r['recorded_mb']:12.1f}"
-              f"  {r['rss_growth_mb']:12.1f}")
+        print(
+            f"  {m:6d}  {r['wall_s']:9.4f}  {r['ticks_per_s'] / 1e6:6.2f} M   {r['recorded_mb']:12.1f}"
+            f"  {r['rss_growth_mb']:12.1f}"
+        )
     if len(ms) >= 2:
         slope = (rows[ms[-1]]["wall_s"] - rows[ms[-2]]["wall_s"]) / (ms[-1] - ms[-2])
         print(f"  marginal cost per run (M {ms[-2]} -> {ms[-1]}): {slope * 1e3:.3f} ms")
     r = batch(1000, every=10_000, repeats=1)
-    print(f"  M = 1000, only the final tick recorded: {r['wall_s']:.4f} s, recorded {r['recorded_mb']:.2f} MB,"
-          f" peak RSS growth {r['rss_growth_mb']:.1f} MB")
+    print(
+        f"  M = 1000, only the final tick recorded: {r['wall_s']:.4f} s, recorded {r['recorded_mb']:.2f} MB,"
+        f" peak RSS growth {r['rss_growth_mb']:.1f} MB"
+    )
 
     print("\n## thread scaling, M = 1000, every 10th tick (best of 3)")
     t1 = batch(1000, threads=1, repeats=3)

@@ -17,8 +17,8 @@ import time
 # BLAS; nothing here does linear algebra, so keep it to one thread.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import numpy as np
 import gymnasium as gym
+import numpy as np
 
 import safb.gym as sg
 

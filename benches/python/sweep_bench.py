@@ -28,8 +28,6 @@ import subprocess
 import sys
 import time
 
-import numpy as np
-
 import safb
 
 CODE_RSS = """
@@ -53,8 +51,11 @@ print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, wall)
 
 def monte_carlo(n: int) -> dict:
     """n runs: the plant's mass and the initial roll drawn uniformly."""
-    return dict(samples={"plant.mass": ("uniform", 0.55, 0.75), "initial_state.attitude[0]": ("uniform", -0.2, 0.2)},
-                n_samples=n, seed=1)
+    return dict(
+        samples={"plant.mass": ("uniform", 0.55, 0.75), "initial_state.attitude[0]": ("uniform", -0.2, 0.2)},
+        n_samples=n,
+        seed=1,
+    )
 
 
 def bare(base: safb.Scenario, n: int, chunk: int) -> float:
@@ -80,8 +81,12 @@ def swept(base: safb.Scenario, n: int, chunk: int, executor=None) -> float:
 
 def rss(runs: int, duration: float, mode: str) -> tuple:
     out = f"/tmp/safb-sweep-bench-{os.getpid()}.parquet"
-    proc = subprocess.run([sys.executable, "-c", CODE_RSS, str(runs), str(duration), mode, out], capture_output=True,
-                          text=True, check=True)
+    proc = subprocess.run(
+        [sys.executable, "-c", CODE_RSS, str(runs), str(duration), mode, out],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     if os.path.exists(out):
         os.unlink(out)
     kb, wall = proc.stdout.split()
@@ -93,18 +98,32 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--runs", type=int, help="runs of the throughput comparisons (default 10 000; 2 000 with --quick)")
     ap.add_argument("--chunk", type=int, default=1000)
-    ap.add_argument("--rss", nargs="*", metavar="RUNS:DURATION:MODE",
-                    help="memory measurements, MODE file (sweep_to_file, parquet) or frame (safb.sweep); default "
-                    "100000:10:file 1000000:0.05:file 1000000:0.05:frame (--quick: 10000:10:file 10000:10:frame)")
+    ap.add_argument(
+        "--rss",
+        nargs="*",
+        metavar="RUNS:DURATION:MODE",
+        help="memory measurements, MODE file (sweep_to_file, parquet) or frame (safb.sweep); default "
+        "100000:10:file 1000000:0.05:file 1000000:0.05:frame (--quick: 10000:10:file 10000:10:frame)",
+    )
     ap.add_argument("--no-dask", action="store_true")
     ap.add_argument("--repeat", type=int, default=3, help="rounds of (bare, local, Dask); the best of each is compared")
     a = ap.parse_args()
     n = a.runs or (2000 if a.quick else 10_000)
-    specs = a.rss if a.rss is not None else (
-        ["10000:10:file", "10000:10:frame"] if a.quick else ["100000:10:file", "1000000:0.05:file", "1000000:0.05:frame"])
+    specs = (
+        a.rss
+        if a.rss is not None
+        else (
+            ["10000:10:file", "10000:10:frame"]
+            if a.quick
+            else ["100000:10:file", "1000000:0.05:file", "1000000:0.05:frame"]
+        )
+    )
     base = safb.Scenario(controller="paper", duration=10.0)
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    print(f"safb {safb.__version__}, {cores} cores, load {os.getloadavg()[0]:.2f}; {n} runs of 10 s (paper law; Monte Carlo over the mass and the initial roll), chunk {a.chunk}")
+    print(
+        f"safb {safb.__version__}, {cores} cores, load {os.getloadavg()[0]:.2f}; {n} runs of 10 s "
+        f"(paper law; Monte Carlo over the mass and the initial roll), chunk {a.chunk}"
+    )
 
     # The machine may be shared: the measurements alternate (bare, local, Dask) for
     # --repeat rounds, every figure is printed, the best of each is compared.
@@ -116,7 +135,10 @@ def main() -> None:
         t = time.perf_counter()
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
-        print(f"dask    2-worker LocalCluster (processes, 1 thread each) started in {time.perf_counter() - t:.1f} s (not counted)")
+        print(
+            "dask    2-worker LocalCluster (processes, 1 thread each) started in "
+            f"{time.perf_counter() - t:.1f} s (not counted)"
+        )
         swept(base, min(n, 200), a.chunk, client)  # warm up the workers
     best = {"bare": 0.0, "local": 0.0, "dask": 0.0}
     try:
@@ -126,15 +148,21 @@ def main() -> None:
                 got["dask"] = swept(base, n, a.chunk, client)
             for k, v in got.items():
                 best[k] = max(best[k], v)
-            print(f"round {r + 1}: " + ", ".join(f"{k} {v / 1e6:.2f}" for k, v in got.items()) + " M ticks/s "
-                  f"(load {os.getloadavg()[0]:.2f})", flush=True)
+            print(
+                f"round {r + 1}: " + ", ".join(f"{k} {v / 1e6:.2f}" for k, v in got.items()) + " M ticks/s "
+                f"(load {os.getloadavg()[0]:.2f})",
+                flush=True,
+            )
     finally:
         if client is not None:
             client.close()
             cluster.close()
     b, s, d = best["bare"], best["local"], best["dask"]
     print(f"local   bare simulate_batch(record=False): {b / 1e6:6.2f} M ticks/s (best of {a.repeat})")
-    print(f"local   safb.sweep (metrics only):         {s / 1e6:6.2f} M ticks/s  ({100 * s / b:.1f} % of bare; target >= 12)")
+    print(
+        f"local   safb.sweep (metrics only):         {s / 1e6:6.2f} M ticks/s  "
+        f"({100 * s / b:.1f} % of bare; target >= 12)"
+    )
     if client is not None:
         print(f"dask    safb.sweep on the LocalCluster:    {d / 1e6:6.2f} M ticks/s")
         print(f"dask / local: {d / s:.3f} (target >= 0.85)")
@@ -147,8 +175,11 @@ def main() -> None:
         mb, wall = rss(runs, dur, mode)
         ticks = runs * (round(dur / 1e-3) + 1)
         what = "sweep_to_file (parquet)" if mode == "file" else "safb.sweep -> DataFrame"
-        print(f"memory  {what:24s} {runs:>8d} runs of {dur:g} s: peak RSS {mb:7.1f} MB (+{mb - mb0:.1f}), "
-              f"{wall:.1f} s ({ticks / wall / 1e6:.2f} M ticks/s)", flush=True)
+        print(
+            f"memory  {what:24s} {runs:>8d} runs of {dur:g} s: peak RSS {mb:7.1f} MB (+{mb - mb0:.1f}), "
+            f"{wall:.1f} s ({ticks / wall / 1e6:.2f} M ticks/s)",
+            flush=True,
+        )
     base_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"(this process, with the cluster and {n}-run frames: peak RSS {base_mb:.0f} MB)")
 

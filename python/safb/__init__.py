@@ -31,6 +31,7 @@ Parameter sweeps and Monte Carlo, locally or on Dask (``pip install "safb[dask]"
     df = safb.sweep(s, grid={"plant.mass": [0.6, 0.8]}, samples={"noise.angle": ("uniform", 0, 0.01)}, n_samples=50)
 """
 
+from safb import reference
 from safb._safb import (
     Actuation,
     AdaptiveBackstepping,
@@ -54,10 +55,22 @@ from safb._safb import (
     simulate,
     simulate_batch,
 )
-from safb import reference
 
 #: The paper's state order, x1…x12, as names.
-STATE_NAMES: tuple[str, ...] = ("phi", "phi_dot", "theta", "theta_dot", "psi", "psi_dot", "z", "z_dot", "x", "x_dot", "y", "y_dot")
+STATE_NAMES: tuple[str, ...] = (
+    "phi",
+    "phi_dot",
+    "theta",
+    "theta_dot",
+    "psi",
+    "psi_dot",
+    "z",
+    "z_dot",
+    "x",
+    "x_dot",
+    "y",
+    "y_dot",
+)
 #: The inputs U1…U4, as names.
 INPUT_NAMES: tuple[str, ...] = ("thrust", "roll_force", "pitch_force", "yaw_moment")
 
@@ -91,6 +104,5 @@ __all__ = [
 ]
 
 # After the names above: safb.study uses them.
-from safb import study  # noqa: E402
 # safb.sweep is a callable module: safb.sweep(scenario, grid=...) (needs the dask extra to run).
-from safb import sweep  # noqa: E402
+from safb import study, sweep  # noqa: E402

@@ -8,7 +8,8 @@ roll force [N], pitch force [N], yaw moment [N·m]); estimates φ̂1…φ̂10.
 from __future__ import annotations
 
 import os
-from typing import Any, Literal, Mapping, Sequence, Union, final, overload
+from collections.abc import Mapping, Sequence
+from typing import Any, Literal, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -46,7 +47,7 @@ __all__ = [
 
 _F64 = npt.NDArray[np.float64]
 #: A float64 array (any strides) or a sequence of floats of the stated length.
-_VectorLike = Union[npt.NDArray[np.float64], Sequence[float]]
+_VectorLike = npt.NDArray[np.float64] | Sequence[float]
 #: A `State`, or a 12-vector in the paper's order.
 _StateLike = Union["State", _VectorLike]
 _PathLike = Union[str, "os.PathLike[str]"]
@@ -377,10 +378,10 @@ class PaperFigure:
     def figure(self) -> int: ...
     @property
     def channel(self) -> str:
-        """"roll", "pitch" or "yaw"."""
+        """ "roll", "pitch" or "yaw"."""
     @property
     def angle_name(self) -> str:
-        """"phi", "theta" or "psi"."""
+        """ "phi", "theta" or "psi"."""
     @property
     def state_index(self) -> int:
         """The excited angle's column in a paper-order state (0, 2 or 4)."""
@@ -771,9 +772,7 @@ class VecQuadrotor:
         """Starts vehicle 0's episode; its observation."""
     def step_one(self, action: Any) -> tuple[_F32, float, bool, bool]:
         """One step of vehicle 0, no auto-reset: (obs, reward, terminated, truncated)."""
-    def step(
-        self, actions: Any
-    ) -> tuple[_F32, _F64, npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+    def step(self, actions: Any) -> tuple[_F32, _F64, npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
         """One step of all N with NEXT_STEP auto-reset; the same four buffers every call."""
     def states(self) -> _F64:
         """True states (N, 12), paper order."""
@@ -781,6 +780,6 @@ class VecQuadrotor:
     def targets(self) -> _F64:
         """Unshaped reference positions (N, 3) [m]."""
     def statuses(self) -> list[str]:
-        """"running", "tilt", "ground", "out_of_bounds" or "refused" per vehicle."""
+        """ "running", "tilt", "ground", "out_of_bounds" or "refused" per vehicle."""
     def plant_params(self, index: int) -> Params:
         """The episode's true plant parameters of vehicle `index`."""

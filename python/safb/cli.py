@@ -37,8 +37,9 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -50,10 +51,12 @@ _SYMBOL = {"phi": "φ", "theta": "θ", "psi": "ψ"}
 _COLUMN = {name: i for i, name in enumerate(safb.STATE_NAMES)}
 #: The attitude's names, with the channel each angle is.
 _ATTITUDE = (("phi", "roll"), ("theta", "pitch"), ("psi", "yaw"))
-_PLOT_HINT = "matplotlib is not installed: install it with `pip install 'safb[plot]'` (from a clone: `pip install '.[plot]'`)"
+_PLOT_HINT = (
+    "matplotlib is not installed: install it with `pip install 'safb[plot]'` (from a clone: `pip install '.[plot]'`)"
+)
 
 
-def _pyplot(interactive: bool = False) -> Optional[Any]:
+def _pyplot(interactive: bool = False) -> Any | None:
     """matplotlib.pyplot (on the Agg backend unless `interactive`), or None when matplotlib is missing."""
     try:
         import matplotlib
@@ -158,7 +161,7 @@ def reproduce(out: Path) -> int:
     return 0
 
 
-def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, title: str, path: Optional[Path]) -> None:
+def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, title: str, path: Path | None) -> None:
     """Position against the reference (x, y, z against t, and y against x),
     attitude, rotor speeds with their limit Ωmax, and the estimates over
     their true values; saved to `path`, or shown when `path` is None."""
@@ -234,11 +237,13 @@ def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, t
     plt.close(f)
 
 
-def simulate_file(config: Path, csv: Optional[Path], plot: Optional[str], every: int) -> int:
+def simulate_file(config: Path, csv: Path | None, plot: str | None, every: int) -> int:
     outputs = [("--csv", csv), ("--plot", Path(plot) if plot else None)]
     for option, path in outputs:
         if path is not None and same_file(path, config):
-            raise ValueError(f"{option} {path} is the scenario file itself: it would be overwritten; choose another name")
+            raise ValueError(
+                f"{option} {path} is the scenario file itself: it would be overwritten; choose another name"
+            )
     if csv is not None and plot and same_file(csv, Path(plot)):
         raise ValueError(f"--csv and --plot both name {csv}: choose two files")
     plt = None
@@ -250,7 +255,9 @@ def simulate_file(config: Path, csv: Optional[Path], plot: Optional[str], every:
     scenario = safb.Scenario.load(config)
     result = safb.simulate(scenario, every=every)
     final = result.final_state
-    print(f"{config}: {scenario.steps} ticks of {_num(scenario.dt)} s ({_num(scenario.duration)} s), {len(result)} rows")
+    print(
+        f"{config}: {scenario.steps} ticks of {_num(scenario.dt)} s ({_num(scenario.duration)} s), {len(result)} rows"
+    )
     if scenario.controller == "tracking":
         print(f"law: tracking, reference: {scenario.reference!r}")
     else:
@@ -308,7 +315,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"safb {safb.__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     rep = sub.add_parser("reproduce", help="run the paper's figures 2-10 and write CSVs, PNGs and summary.md")
-    rep.add_argument("--out", type=Path, default=Path("figures"), metavar="DIR", help="output directory (default: figures)")
+    rep.add_argument(
+        "--out", type=Path, default=Path("figures"), metavar="DIR", help="output directory (default: figures)"
+    )
     sim = sub.add_parser("simulate", help="run a scenario file (TOML or JSON)")
     sim.add_argument("config", type=Path, metavar="CONFIG", help="scenario file, .toml or .json")
     sim.add_argument("--csv", type=Path, metavar="FILE", help="write the rows in the reproduction CSV format")
@@ -345,7 +354,7 @@ def _terminate(signum: int, frame: Any) -> None:
     raise SystemExit(128 + signum)
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         previous = signal.signal(signal.SIGTERM, _terminate)

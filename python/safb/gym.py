@@ -58,8 +58,8 @@ seed; each key a half-width of a uniform draw): ``mass``, ``arm_length``,
 ``inertia`` (Ix, Iy, Iz each), ``rotor_inertia``, ``thrust_factor``,
 ``drag_factor`` — relative (value·(1 + f·u), f < 1, the plant only: the law
 keeps the nominal values; the rotor limit Ωmax stays, unless the scenario sets
-``plant.thrust_to_weight``, which then holds the maximum thrust instead); ``force`` [N] and ``torque`` [N·m] added to the
-scenario's constant disturbance per axis; ``noise`` — the noise levels scaled
+``plant.thrust_to_weight``, which then holds the maximum thrust instead); ``force`` [N] and
+``torque`` [N·m] added to the scenario's constant disturbance per axis; ``noise`` — the noise levels scaled
 by (1 + f·u), f ≤ 1; ``attitude`` [rad], ``position`` [m], ``velocity``
 [m/s] added to the initial state. With ``randomize`` given, the seeds of the
 scenario's noise and gust are drawn per episode too; without it the scenario
@@ -87,7 +87,8 @@ title) with matplotlib (``pip install 'safb[plot]'``).
 
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence, Union
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -123,7 +124,7 @@ def _spaces(obs_dim: int) -> tuple[spaces.Box, spaces.Box]:
     return observation, action
 
 
-def _check_options(options: Optional[dict]) -> None:
+def _check_options(options: dict | None) -> None:
     if options:
         raise ValueError(f"reset options are not supported; got {sorted(options)}")
 
@@ -136,8 +137,8 @@ class _TopView:
             import matplotlib
 
             matplotlib.use("Agg", force=False)
-            from matplotlib.figure import Figure
             from matplotlib.backends.backend_agg import FigureCanvasAgg
+            from matplotlib.figure import Figure
         except ImportError as e:
             raise ImportError("render_mode='rgb_array' needs matplotlib: pip install 'safb[plot]'") from e
         self.fig = Figure(figsize=(4, 4), dpi=80)
@@ -181,7 +182,7 @@ class QuadrotorEnv(gymnasium.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
-    def __init__(self, scenario: Optional[Scenario] = None, render_mode: Optional[str] = None, **options: Any) -> None:
+    def __init__(self, scenario: Scenario | None = None, render_mode: str | None = None, **options: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode is {render_mode!r}: it must be None or 'rgb_array'")
         if "parallel_threshold" in options or "num_envs" in options:
@@ -191,7 +192,7 @@ class QuadrotorEnv(gymnasium.Env):
         self.observation_space, self.action_space = _spaces(self._core.obs_dim)
         self.render_mode = render_mode
         self._bounds = options.get("bounds", (5.0, 5.0, 5.0))
-        self._view: Optional[_TopView] = None
+        self._view: _TopView | None = None
         self._trail: list = []
         self._step = self._core.step_one
 
@@ -210,7 +211,7 @@ class QuadrotorEnv(gymnasium.Env):
         """The time one step advances [s]."""
         return self._core.step_dt
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None) -> tuple[np.ndarray, dict]:
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         _check_options(options)
         obs = self._core.reset_one(_episode_seed(self.np_random))
@@ -226,7 +227,7 @@ class QuadrotorEnv(gymnasium.Env):
             return obs, reward, terminated, truncated, {"termination": self._core.statuses()[0]}
         return obs, reward, terminated, truncated, {}
 
-    def render(self) -> Optional[np.ndarray]:
+    def render(self) -> np.ndarray | None:
         if self.render_mode is None:
             gymnasium.logger.warn("render() called without a render_mode; make the env with render_mode='rgb_array'")
             return None
@@ -256,10 +257,10 @@ class QuadrotorVectorEnv(VectorEnv):
     def __init__(
         self,
         num_envs: int = 1,
-        scenario: Union[Scenario, Sequence[Scenario], None] = None,
+        scenario: Scenario | Sequence[Scenario] | None = None,
         *,
         copy: bool = True,
-        render_mode: Optional[str] = None,
+        render_mode: str | None = None,
         parallel_threshold: int = 512,
         **options: Any,
     ) -> None:
@@ -275,7 +276,7 @@ class QuadrotorVectorEnv(VectorEnv):
         self.render_mode = render_mode
         self.copy = copy
         self._bounds = options.get("bounds", (5.0, 5.0, 5.0))
-        self._view: Optional[_TopView] = None
+        self._view: _TopView | None = None
 
     @property
     def core(self) -> VecQuadrotor:
@@ -287,16 +288,16 @@ class QuadrotorVectorEnv(VectorEnv):
         """The true states (N, 12), float64, paper order."""
         return self._core.states()
 
-    def reset(
-        self, *, seed: Union[int, Sequence[int], None] = None, options: Optional[dict] = None
-    ) -> tuple[np.ndarray, dict]:
+    def reset(self, *, seed: int | Sequence[int] | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         _check_options(options)
         if seed is None or isinstance(seed, (int, np.integer)):
             super().reset(seed=None if seed is None else int(seed))
             if seed is None:
                 seeds = [_episode_seed(self.np_random) for _ in range(self.num_envs)]
             else:
-                seeds = [_episode_seed(gymnasium.utils.seeding.np_random(int(seed) + i)[0]) for i in range(self.num_envs)]
+                seeds = [
+                    _episode_seed(gymnasium.utils.seeding.np_random(int(seed) + i)[0]) for i in range(self.num_envs)
+                ]
         else:
             seed = list(seed)
             if len(seed) != self.num_envs:
@@ -310,7 +311,7 @@ class QuadrotorVectorEnv(VectorEnv):
             return obs.copy(), reward.copy(), terminated.copy(), truncated.copy(), {}
         return obs, reward, terminated, truncated, {}
 
-    def render(self) -> Optional[tuple]:
+    def render(self) -> tuple | None:
         if self.render_mode is None:
             return None
         if self._view is None:
@@ -323,5 +324,7 @@ class QuadrotorVectorEnv(VectorEnv):
         self._view = None
 
 
-gymnasium.register(id="safb/Quadrotor-v0", entry_point="safb.gym:QuadrotorEnv", vector_entry_point="safb.gym:QuadrotorVectorEnv")
+gymnasium.register(
+    id="safb/Quadrotor-v0", entry_point="safb.gym:QuadrotorEnv", vector_entry_point="safb.gym:QuadrotorVectorEnv"
+)
 gymnasium.register(id="safb/QuadrotorVector-v0", vector_entry_point="safb.gym:QuadrotorVectorEnv")

@@ -17,7 +17,8 @@ paper law's attitude/altitude set-points are ``safb.Setpoint``.
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, ClassVar, Dict, Optional, Sequence, Tuple, Type
+from collections.abc import Sequence
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from safb import _safb
 __all__ = ["Circle", "Figure8", "Lissajous", "Reference", "Samples", "Setpoint", "Waypoints", "from_dict"]
 
 
-def _vec(value: Any, n: int) -> Optional[Tuple[float, ...]]:
+def _vec(value: Any, n: int) -> tuple[float, ...] | None:
     if value is None:
         return None
     return tuple(float(v) for v in value)
@@ -39,12 +40,12 @@ class Reference:
 
     kind: ClassVar[str] = ""
 
-    def _fields(self) -> Dict[str, Any]:
+    def _fields(self) -> dict[str, Any]:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
-    def to_dict(self) -> Dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """The ``[reference]`` section: ``kind`` and the given fields."""
-        d: Dict[str, Any] = {"kind": self.kind}
+        d: dict[str, Any] = {"kind": self.kind}
         d.update({k: v for k, v in self._fields().items() if v is not None})
         return d
 
@@ -56,7 +57,7 @@ class Reference:
             if getattr(self, k) is None and v is not None:
                 object.__setattr__(self, k, v)
 
-    def _from_resolved(self, d: Dict[str, Any]) -> Dict[str, Any]:
+    def _from_resolved(self, d: dict[str, Any]) -> dict[str, Any]:
         return {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items() if k != "kind"}
 
     def __post_init__(self) -> None:
@@ -82,9 +83,9 @@ class Setpoint(Reference):
     ``max_accel``, ``yaw_omega_n``; None: the core's defaults)."""
 
     kind: ClassVar[str] = "setpoint"
-    position: Optional[Sequence[float]] = None
-    yaw: Optional[float] = None
-    shaping: Optional[Dict[str, float]] = None
+    position: Sequence[float] | None = None
+    yaw: float | None = None
+    shaping: dict[str, float] | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "position", _vec(self.position, 3))
@@ -99,7 +100,7 @@ class Waypoints(Reference):
 
     kind: ClassVar[str] = "waypoints"
     points: Sequence[Any] = ()
-    shaping: Optional[Dict[str, float]] = None
+    shaping: dict[str, float] | None = None
 
     def __post_init__(self) -> None:
         pts = []
@@ -112,8 +113,8 @@ class Waypoints(Reference):
         object.__setattr__(self, "points", tuple(pts))
         self._resolve()
 
-    def to_dict(self) -> Dict[str, Any]:
-        d: Dict[str, Any] = {
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {
             "kind": self.kind,
             "points": [{"time": t, "position": list(p), "yaw": y} for t, p, y in self.points],
         }
@@ -121,7 +122,7 @@ class Waypoints(Reference):
             d["shaping"] = self.shaping
         return d
 
-    def _from_resolved(self, d: Dict[str, Any]) -> Dict[str, Any]:
+    def _from_resolved(self, d: dict[str, Any]) -> dict[str, Any]:
         return {"shaping": d.get("shaping")}
 
 
@@ -131,10 +132,10 @@ class Circle(Reference):
     the altitude), `radius` r [m], `omega` ω [rad/s] (sign: direction), `yaw` [rad]."""
 
     kind: ClassVar[str] = "circle"
-    centre: Optional[Sequence[float]] = None
-    radius: Optional[float] = None
-    omega: Optional[float] = None
-    yaw: Optional[float] = None
+    centre: Sequence[float] | None = None
+    radius: float | None = None
+    omega: float | None = None
+    yaw: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "centre", _vec(self.centre, 3))
@@ -146,9 +147,9 @@ class Figure8(Reference):
     """x = A sin ωt, y = (A/2) sin 2ωt, z = `altitude`: `amplitude` A [m], `omega` ω [rad/s]."""
 
     kind: ClassVar[str] = "figure8"
-    amplitude: Optional[float] = None
-    omega: Optional[float] = None
-    altitude: Optional[float] = None
+    amplitude: float | None = None
+    omega: float | None = None
+    altitude: float | None = None
 
 
 @dataclasses.dataclass(frozen=True, eq=False, repr=False)
@@ -158,11 +159,11 @@ class Lissajous(Reference):
     `phase` (δx, δy) [rad], `yaw` [rad]."""
 
     kind: ClassVar[str] = "lissajous"
-    centre: Optional[Sequence[float]] = None
-    amplitude: Optional[Sequence[float]] = None
-    omega: Optional[Sequence[float]] = None
-    phase: Optional[Sequence[float]] = None
-    yaw: Optional[float] = None
+    centre: Sequence[float] | None = None
+    amplitude: Sequence[float] | None = None
+    omega: Sequence[float] | None = None
+    phase: Sequence[float] | None = None
+    yaw: float | None = None
 
     def __post_init__(self) -> None:
         for name, n in (("centre", 3), ("amplitude", 2), ("omega", 2), ("phase", 2)):
@@ -170,7 +171,7 @@ class Lissajous(Reference):
         self._resolve()
 
 
-def _array(name: str, value: Any, shape: Tuple[int, ...]) -> np.ndarray:
+def _array(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
     a = np.asarray(value, dtype=np.float64)
     if a.shape != shape:
         want = "(" + ", ".join(str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
@@ -206,12 +207,18 @@ class Samples(Reference):
             object.__setattr__(self, name, np.zeros(shape) if v is None else _array(name, v, shape))
         self._resolve()
 
-    def to_dict(self) -> Dict[str, Any]:
-        rows = zip(self.t.tolist(), self.position.tolist(), self.velocity.tolist(), self.acceleration.tolist(), self.yaw.tolist())
+    def to_dict(self) -> dict[str, Any]:
+        rows = zip(
+            self.t.tolist(),
+            self.position.tolist(),
+            self.velocity.tolist(),
+            self.acceleration.tolist(),
+            self.yaw.tolist(),
+        )
         samples = [{"time": t, "position": p, "velocity": v, "acceleration": a, "yaw": y} for t, p, v, a, y in rows]
         return {"kind": self.kind, "samples": samples}
 
-    def _from_resolved(self, d: Dict[str, Any]) -> Dict[str, Any]:
+    def _from_resolved(self, d: dict[str, Any]) -> dict[str, Any]:
         return {}
 
     def __repr__(self) -> str:
@@ -219,10 +226,10 @@ class Samples(Reference):
         return f"reference.Samples({args})"
 
 
-_KINDS: Dict[str, Type[Reference]] = {c.kind: c for c in (Setpoint, Waypoints, Circle, Figure8, Lissajous, Samples)}
+_KINDS: dict[str, type[Reference]] = {c.kind: c for c in (Setpoint, Waypoints, Circle, Figure8, Lissajous, Samples)}
 
 
-def from_dict(d: Dict[str, Any]) -> Reference:
+def from_dict(d: dict[str, Any]) -> Reference:
     """The reference of a ``[reference]`` section (a dict with ``kind``)."""
     d = dict(d)
     kind = d.pop("kind", "setpoint")
@@ -239,5 +246,7 @@ def from_dict(d: Dict[str, Any]) -> Reference:
             yaw=[r["yaw"] for r in s],
         )
     if cls is Waypoints:
-        return Waypoints(points=[(p["time"], p["position"], p["yaw"]) for p in d.get("points", [])], shaping=d.get("shaping"))
+        return Waypoints(
+            points=[(p["time"], p["position"], p["yaw"]) for p in d.get("points", [])], shaping=d.get("shaping")
+        )
     return cls(**d)

@@ -28,9 +28,10 @@ import os
 import platform
 import sys
 import time
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Union
 
 import numpy as np
 
@@ -54,16 +55,16 @@ __all__ = [
 ]
 
 #: The single-run studies, in order (the core's ``study::CASES``).
-CASES: Tuple[str, ...] = tuple(study_cases())
+CASES: tuple[str, ...] = tuple(study_cases())
 #: The laws every study is flown by.
-CONTROLLERS: Tuple[str, ...] = ("tracking", "pid", "paper")
+CONTROLLERS: tuple[str, ...] = ("tracking", "pid", "paper")
 #: The core's study scenarios and success test, under short names.
 scenario = study_scenario
 monte_carlo = study_monte_carlo
 success = study_success
 
 #: What each case is (MODEL.md §8), for the tables and figures.
-DESCRIPTIONS: Dict[str, str] = {
+DESCRIPTIONS: dict[str, str] = {
     "S1": "hover at (0, 0, 1) m for 20 s, the plant 30 % heavier than the controller believes",
     "S2": "figure-8, A = 1 m, ω = 1/√2 rad/s (1 m/s peak), z = 1 m, 30 s",
     "S3": "step to (2, 0, 3) m at t = 0, 15 s",
@@ -100,7 +101,7 @@ _REQUIRED = (
 _PathLike = Union[str, "os.PathLike[str]"]
 
 
-def study_metrics(metrics: Mapping[str, Any], *, estimate_names: Sequence[str] = ()) -> Dict[str, Any]:
+def study_metrics(metrics: Mapping[str, Any], *, estimate_names: Sequence[str] = ()) -> dict[str, Any]:
     """A run's metrics dict (``SimulationResult.metrics``, SI units, rad) as
     study.json's record: lengths in metres, angles in degrees, times in
     seconds; non-finite values become None (JSON has no NaN)."""
@@ -110,7 +111,7 @@ def study_metrics(metrics: Mapping[str, Any], *, estimate_names: Sequence[str] =
     deg = math.degrees
     index = m["estimate_excursion_index"]
     name = estimate_names[index] if index is not None and index < len(estimate_names) else None
-    out: Dict[str, Any] = {
+    out: dict[str, Any] = {
         "rms_m": m["position_rms"],
         "max_m": m["position_max"],
         "rms_late_m": m["position_rms_late"],
@@ -152,14 +153,14 @@ def _json_value(v: Any) -> Any:
     return v
 
 
-def _stopped_metrics(message: str) -> Dict[str, Any]:
+def _stopped_metrics(message: str) -> dict[str, Any]:
     """The record of a run the core stopped (no scores): the required names, None."""
-    out: Dict[str, Any] = {k: None for k in _REQUIRED}
+    out: dict[str, Any] = {k: None for k in _REQUIRED}
     out.update(finite=False, bound_hit=False, stopped=message)
     return out
 
 
-def _hopeless(m: Mapping[str, Any]) -> Optional[str]:
+def _hopeless(m: Mapping[str, Any]) -> str | None:
     if not m.get("finite", False):
         return "hopeless: " + str(m.get("stopped", "not finite"))
     late = m.get("rms_late_m")
@@ -209,7 +210,7 @@ _atomic = atomic_write
 _write_text = write_text
 
 
-def _write_csv(path: Path, results: Mapping[str, Optional[safb.SimulationResult]], reference: np.ndarray) -> None:
+def _write_csv(path: Path, results: Mapping[str, safb.SimulationResult | None], reference: np.ndarray) -> None:
     columns = ["controller", "t", *safb.STATE_NAMES, "ref_x", "ref_y", "ref_z", "U1", "U2", "U3", "U4"]
 
     def write(p: Path) -> None:
@@ -231,7 +232,9 @@ def _position_error(r: safb.SimulationResult, reference: np.ndarray) -> np.ndarr
     return np.linalg.norm(r.x[:, _POSITION] - ref, axis=1)
 
 
-def _plot(plt: Any, case: str, results: Mapping[str, Optional[safb.SimulationResult]], reference: np.ndarray, path: Path) -> None:
+def _plot(
+    plt: Any, case: str, results: Mapping[str, safb.SimulationResult | None], reference: np.ndarray, path: Path
+) -> None:
     top = case in _TOP_VIEW
     f, axes = plt.subplots(1, 2 if top else 1, figsize=(12.0 if top else 8.0, 4.6), dpi=100, squeeze=False)
     ax = axes[0, 0]
@@ -266,7 +269,7 @@ def _plot(plt: Any, case: str, results: Mapping[str, Optional[safb.SimulationRes
 # Tables
 
 
-def _fmt(v: Optional[float], digits: int = 2) -> str:
+def _fmt(v: float | None, digits: int = 2) -> str:
     if v is None:
         return "—"
     if isinstance(v, bool):
@@ -278,7 +281,7 @@ def _fmt(v: Optional[float], digits: int = 2) -> str:
     return f"{v:.{digits}f}"
 
 
-def _cm(v: Optional[float]) -> Optional[float]:
+def _cm(v: float | None) -> float | None:
     return None if v is None else 100.0 * v
 
 
@@ -301,7 +304,8 @@ def single_table(records: Sequence[Mapping[str, Any]]) -> str:
         exc = "—" if name is None else f"{_fmt(excursion, 4)} ({name})"
         lines.append(
             f"| {rec['scenario']} | {rec['controller']} | {_fmt(_cm(m['rms_m']))} | {_fmt(_cm(m['max_m']))} | "
-            f"{_fmt(_cm(m.get('rms_late_m')))} | {_fmt(_cm(m['mean_last_x_m']), 3)}, {_fmt(_cm(m['mean_last_z_m']), 3)} | "
+            f"{_fmt(_cm(m.get('rms_late_m')))} | "
+            f"{_fmt(_cm(m['mean_last_x_m']), 3)}, {_fmt(_cm(m['mean_last_z_m']), 3)} | "
             f"{overshoot} | {_fmt(m['settle_5cm_s'])} | {_fmt(m['min_z_m'], 3)} | {_fmt(m['max_tilt_deg'], 1)} | "
             f"{_fmt(m['effort_att'], 3)} | {exc} | {_fmt(m.get('bound_hits'))} | {_fmt(m['finite'])} | "
             f"{rec.get('note') or ''} |"
@@ -312,7 +316,8 @@ def single_table(records: Sequence[Mapping[str, Any]]) -> str:
 def monte_carlo_table(records: Sequence[Mapping[str, Any]]) -> str:
     """The S6 table (Markdown) from study.json's records."""
     lines = [
-        "| controller | runs | successes | success rate | Wilson lower 95 % | median error 8–10 s [cm] | wall time [s] | note |",
+        "| controller | runs | successes | success rate | Wilson lower 95 % | median error 8–10 s [cm] | "
+        "wall time [s] | note |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for rec in records:
@@ -327,7 +332,7 @@ def monte_carlo_table(records: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def _machine() -> Dict[str, Any]:
+def _machine() -> dict[str, Any]:
     try:
         cores = len(os.sched_getaffinity(0))  # what `nproc` prints
     except AttributeError:  # not Linux
@@ -354,7 +359,7 @@ def _machine() -> Dict[str, Any]:
 # The study
 
 
-def _single(case: str, controller: str, s5_duration: float) -> Tuple[Optional[safb.SimulationResult], Dict[str, Any]]:
+def _single(case: str, controller: str, s5_duration: float) -> tuple[safb.SimulationResult | None, dict[str, Any]]:
     s = study_scenario(case, controller=controller, s5_duration=s5_duration)
     every = 10 if case == "S5" else 1
     try:
@@ -364,11 +369,11 @@ def _single(case: str, controller: str, s5_duration: float) -> Tuple[Optional[sa
     return r, study_metrics(r.metrics, estimate_names=r.estimate_names)
 
 
-def _monte_carlo(controller: str, runs: int, seed: int, chunks: int, progress: _Progress) -> Dict[str, Any]:
+def _monte_carlo(controller: str, runs: int, seed: int, chunks: int, progress: _Progress) -> dict[str, Any]:
     scenarios = study_monte_carlo(controller=controller, runs=runs, seed=seed)
     size = max(1, -(-runs // chunks))
-    flags: List[bool] = []
-    late: List[float] = []
+    flags: list[bool] = []
+    late: list[float] = []
     start = time.perf_counter()
     stopped = None
     for i in range(0, runs, size):
@@ -383,8 +388,15 @@ def _monte_carlo(controller: str, runs: int, seed: int, chunks: int, progress: _
     wall = time.perf_counter() - start
     if stopped is not None:
         progress.step(f"S6 {controller}: stopped", n=chunks)
-        return {"runs": runs, "successes": None, "success_rate": None, "success_lower95": None,
-                "median_err_8_10_m": None, "wall_time_s": wall, "stopped": stopped}
+        return {
+            "runs": runs,
+            "successes": None,
+            "success_rate": None,
+            "success_lower95": None,
+            "median_err_8_10_m": None,
+            "wall_time_s": wall,
+            "stopped": stopped,
+        }
     k = sum(flags)
     return {
         "runs": runs,
@@ -403,7 +415,7 @@ def run(
     progress: bool = True,
     plots: bool = True,
     seed: int = 6,
-) -> List[Dict[str, Any]]:
+) -> list[dict[str, Any]]:
     """Runs MODEL.md §8's studies S1–S6 and S3b for the tracking law, the
     PID and the paper's law and writes ``out``'s files (see the module);
     returns study.json's records. ``quick``: S5 lasts 60 s (600 in full)
@@ -429,7 +441,7 @@ def run(
     # S1–S5, S3b: every (case, law) run on its own core (the GIL is released), S5 first.
     jobs = [(case, c) for case in CASES for c in CONTROLLERS]
     order = sorted(jobs, key=lambda j: j[0] != "S5")
-    done: Dict[Tuple[str, str], Tuple[Optional[safb.SimulationResult], Dict[str, Any]]] = {}
+    done: dict[tuple[str, str], tuple[safb.SimulationResult | None, dict[str, Any]]] = {}
     workers = machine["nproc"]
     with ThreadPoolExecutor(max_workers=max(1, min(workers, len(order)))) as pool:
         futures = {job: pool.submit(_single, job[0], job[1], s5_duration) for job in order}
@@ -439,11 +451,11 @@ def run(
     singles_time = time.perf_counter() - started
 
     # S6 through the batch path, in chunks so the bar moves.
-    mc: Dict[str, Dict[str, Any]] = {}
+    mc: dict[str, dict[str, Any]] = {}
     for c in CONTROLLERS:
         mc[c] = _monte_carlo(c, mc_runs, seed, chunks, progress_bar)
 
-    records: List[Dict[str, Any]] = []
+    records: list[dict[str, Any]] = []
     for case in CASES:
         results = {c: done[(case, c)][0] for c in CONTROLLERS}
         reference = next((r.reference for r in results.values() if r is not None and r.reference is not None), None)
@@ -463,14 +475,18 @@ def run(
             note = "hopeless: " + m["stopped"]
         elif m["successes"] == 0:
             note = "hopeless: no run succeeded"
-        records.append({"scenario": "S6", "controller": c, "metrics": {k: _json_value(v) for k, v in m.items()}, "note": note})
+        records.append(
+            {"scenario": "S6", "controller": c, "metrics": {k: _json_value(v) for k, v in m.items()}, "note": note}
+        )
     progress_bar.close()
     total = time.perf_counter() - started
 
     tables = single_table(records) + "\n\n" + monte_carlo_table(records)
     command = "safb study" + (" --quick" if quick else "") + f" --out {out}"
     mc_times = ", ".join(f"{c} {mc[c]['wall_time_s']:.2f} s" for c in CONTROLLERS)
-    text = _study_md(command, machine, quick, s5_duration, mc_runs, total, singles_time, mc_times, tables, plt is not None)
+    text = _study_md(
+        command, machine, quick, s5_duration, mc_runs, total, singles_time, mc_times, tables, plt is not None
+    )
     # The summaries last: study.json, then STUDY.md.
     _write_text(out / "study.json", json.dumps(records, indent=1, allow_nan=False) + "\n")
     _write_text(out / "STUDY.md", text)
@@ -494,10 +510,12 @@ def _study_md(
 ) -> str:
     cases = "\n".join(f"- **{c}**: {DESCRIPTIONS[c]}" for c in (*CASES, "S6"))
     load = "" if machine.get("load") is None else f", 1-minute load average {machine['load']:.2f} at the start"
+    pngs = ", `S1.png` … (position error against time, all controllers; the top view for S2 and S3b)" if plotted else ""
     return f"""# safb: the studies of MODEL.md §8
 
-`{command}` ({'quick: ' if quick else ''}S5 {s5_duration:g} s, {mc_runs} Monte Carlo runs per law), on
-{machine['nproc']} cores (`nproc`), {machine['cpu']}, {machine['date']}, Python {machine['python']}, safb {machine['safb']}{load}.
+`{command}` ({"quick: " if quick else ""}S5 {s5_duration:g} s, {mc_runs} Monte Carlo runs per law), on
+{machine["nproc"]} cores (`nproc`), {machine["cpu"]}, {machine["date"]}, \
+Python {machine["python"]}, safb {machine["safb"]}{load}.
 Wall time {total:.1f} s: the single runs {singles_time:.1f} s (one per core at a time), the Monte
 Carlo through `simulate_batch(record=False)` (rayon, nothing recorded): {mc_times}.
 
@@ -516,10 +534,12 @@ How to read it: lengths in cm (the JSON has metres), angles in degrees, times in
 the steps only (S3, S3b; in % of the step per axis, negative when never reached). The attitude
 effort is ∫(U2² + U3² + U4²) dt [N²·s]. The estimate excursion is max |φ̂k/φk − 1| over the
 estimates with a nonzero true value, and which one (the PID has none). A row is "hopeless"
-when the run did not stay finite or its error after 10 s stayed above {100 * HOPELESS_LATE_RMS:g} cm; an S6 row when
+when the run did not stay finite or its error after 10 s stayed above \
+{100 * HOPELESS_LATE_RMS:g} cm; an S6 row when
 no run succeeded. S6's success: finite, position error < 5 cm and every angle < 1° over
 8–10 s; the Wilson bound is the 95 % score interval's lower end.
 
 Files: `S1.csv` … `S5.csv`, `S3b.csv` (per controller: t, the state in the paper's order, the
-reference position, the applied U; S5 every 10th tick){', `S1.png` … (position error against time, all controllers; the top view for S2 and S3b)' if plotted else ''}, and `study.json` (every score, in metres, degrees and seconds).
+reference position, the applied U; S5 every 10th tick){pngs}, and `study.json` (every score, in metres, \
+degrees and seconds).
 """

@@ -119,16 +119,17 @@ sweep file) names a scenario file.
 
 from __future__ import annotations
 
-import json
 import itertools
+import json
 import math
 import os
 import re
 import sys
 import time
 import types
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Union
 
 import numpy as np
 
@@ -151,7 +152,7 @@ EXTRA_HINT = 'safb sweeps need the dask extra: pip install "safb[dask]" (from a 
 _PathLike = Union[str, "os.PathLike[str]"]
 
 #: The metric columns, in order, and their kinds ("f" float, "i" int, "b" bool, "s" str).
-METRIC_COLUMNS: Tuple[Tuple[str, str], ...] = (
+METRIC_COLUMNS: tuple[tuple[str, str], ...] = (
     ("rms_m", "f"),
     ("max_m", "f"),
     ("rms_late_m", "f"),
@@ -219,7 +220,7 @@ def _need(module: str) -> Any:
 # Scenario sections and axis paths
 
 
-def _sections(s: safb.Scenario) -> Dict[str, Any]:
+def _sections(s: safb.Scenario) -> dict[str, Any]:
     """The scenario as plain data: the keywords safb.Scenario takes."""
     g = s.gains
     st = s.initial_state
@@ -262,11 +263,11 @@ def _build(section: str, value: Any) -> Any:
     return value
 
 
-def _parse(name: Any) -> Tuple[Any, ...]:
+def _parse(name: Any) -> tuple[Any, ...]:
     """An axis name as its path: ("plant", "mass"), ("initial_state", "attitude", 0), ..."""
     if not isinstance(name, str) or not name:
         raise ValueError(f"axis {name!r}: an axis is a dotted path such as 'plant.mass' (see safb.sweep)")
-    path: List[Any] = []
+    path: list[Any] = []
     for part in name.split("."):
         m = _TOKEN.fullmatch(part)
         if m is None:
@@ -285,7 +286,7 @@ def _parse(name: Any) -> Tuple[Any, ...]:
     return tuple(path)
 
 
-def _check_path(name: str, path: Tuple[Any, ...], sections: Mapping[str, Any]) -> None:
+def _check_path(name: str, path: tuple[Any, ...], sections: Mapping[str, Any]) -> None:
     """The path must lead to an existing field of the base scenario."""
     node: Any = sections
     where = ""
@@ -303,7 +304,9 @@ def _check_path(name: str, path: Tuple[Any, ...], sections: Mapping[str, Any]) -
                 raise ValueError(f"axis {name!r}: {where} is {what}, it has no field {key!r}")
             if key not in node:
                 known = ", ".join(sorted(str(k) for k in node))
-                raise ValueError(f"axis {name!r}: unknown field {key!r} in {where or 'the scenario'} (expected one of: {known})")
+                raise ValueError(
+                    f"axis {name!r}: unknown field {key!r} in {where or 'the scenario'} (expected one of: {known})"
+                )
             where = f"{where}.{key}" if where else key
         node = node[key]
         if last:
@@ -352,15 +355,20 @@ def _shallow(v: Any) -> Any:
     return dict(v) if isinstance(v, dict) else list(v) if isinstance(v, list) else v
 
 
-def _dist(name: str, spec: Any) -> Tuple[str, float, float, Optional[float], Optional[float]]:
+def _dist(name: str, spec: Any) -> tuple[str, float, float, float | None, float | None]:
     """A sample distribution as (kind, a, b, low, high): uniform (low, high) or normal (mean, std)."""
     if isinstance(spec, (tuple, list)) and len(spec) == 3 and isinstance(spec[0], str):
-        spec = {"dist": spec[0], ("low" if spec[0] == "uniform" else "mean"): spec[1],
-                ("high" if spec[0] == "uniform" else "std"): spec[2]}
+        spec = {
+            "dist": spec[0],
+            ("low" if spec[0] == "uniform" else "mean"): spec[1],
+            ("high" if spec[0] == "uniform" else "std"): spec[2],
+        }
     if not isinstance(spec, Mapping):
-        raise ValueError(f"samples axis {name!r}: a distribution is a dict such as "
-                         "{'dist': 'uniform', 'low': 0, 'high': 1} or {'dist': 'normal', 'mean': 0, 'std': 1}, "
-                         f"got {spec!r}")
+        raise ValueError(
+            f"samples axis {name!r}: a distribution is a dict such as "
+            "{'dist': 'uniform', 'low': 0, 'high': 1} or {'dist': 'normal', 'mean': 0, 'std': 1}, "
+            f"got {spec!r}"
+        )
     kind = spec.get("dist")
     allowed = {"uniform": {"dist", "low", "high"}, "normal": {"dist", "mean", "std", "low", "high"}}
     if kind not in allowed:
@@ -369,7 +377,7 @@ def _dist(name: str, spec: Any) -> Tuple[str, float, float, Optional[float], Opt
     if extra:
         raise ValueError(f"samples axis {name!r}: unknown key(s) {sorted(extra)} for a {kind} distribution")
 
-    def num(key: str, required: bool) -> Optional[float]:
+    def num(key: str, required: bool) -> float | None:
         v = spec.get(key)
         if v is None:
             if required:
@@ -395,7 +403,7 @@ def _dist(name: str, spec: Any) -> Tuple[str, float, float, Optional[float], Opt
     return ("normal", mean, std, lo, hi)
 
 
-def _draw(dist: Tuple[str, float, float, Optional[float], Optional[float]], w1: int, w2: int) -> float:
+def _draw(dist: tuple[str, float, float, float | None, float | None], w1: int, w2: int) -> float:
     kind, a, b, lo, hi = dist
     if kind == "uniform":
         return a + (b - a) * ((w1 >> 11) * _U53)
@@ -419,9 +427,9 @@ class _Plan:
     def __init__(
         self,
         scenario: safb.Scenario,
-        grid: Optional[Mapping[str, Sequence[Any]]],
-        samples: Optional[Mapping[str, Any]],
-        n_samples: Optional[int],
+        grid: Mapping[str, Sequence[Any]] | None,
+        samples: Mapping[str, Any] | None,
+        n_samples: int | None,
         seeds: int,
         seed: int,
     ) -> None:
@@ -435,7 +443,9 @@ class _Plan:
         samples = dict(samples or {})
         if samples and n_samples is None:
             raise ValueError("samples need n_samples (how many draws per grid point)")
-        if n_samples is not None and (isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 1):
+        if n_samples is not None and (
+            isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 1
+        ):
             raise ValueError(f"n_samples must be a positive integer, got {n_samples!r}")
         both = set(grid) & set(samples)
         if both:
@@ -444,7 +454,7 @@ class _Plan:
         self.base = _sections(scenario)
         self.grid_names = list(grid)
         self.grid_paths = []
-        self.grid_values: List[List[Any]] = []
+        self.grid_values: list[list[Any]] = []
         for name in self.grid_names:
             path = _parse(name)
             _check_path(name, path, self.base)
@@ -486,43 +496,48 @@ class _Plan:
         if self.size:
             self._try("run 0", self.changes(0)[1])
 
-    def _try(self, what: str, changes: List[Tuple[Tuple[Any, ...], Any]]) -> None:
+    def _try(self, what: str, changes: list[tuple[tuple[Any, ...], Any]]) -> None:
         try:
             self.build(changes)
         except (ValueError, TypeError, KeyError, OverflowError) as e:
             raise ValueError(f"{what}: {e}") from e
 
-    def changes_many(self, start: int, stop: int) -> List[Tuple[List[Any], List[Tuple[Tuple[Any, ...], Any]], int]]:
+    def changes_many(self, start: int, stop: int) -> list[tuple[list[Any], list[tuple[tuple[Any, ...], Any]], int]]:
         """Runs start..stop: each one's axis values (grid, then samples), its changes to the
         base and its seed (the draws vectorised over the runs, element by element the same)."""
         runs = np.arange(start, stop, dtype=np.uint64)
         w = _words(self.seed, runs, 1 + 2 * len(self.sample_dists))
         points = np.arange(start, stop, dtype=np.int64) // (self.n_samples * self.seeds)
         idx = np.unravel_index(points, self.grid_shape) if self.grid_shape else ()
-        columns: List[List[Any]] = [[vals[int(k)] for k in ks] for vals, ks in zip(self.grid_values, idx)]
+        columns: list[list[Any]] = [[vals[int(k)] for k in ks] for vals, ks in zip(self.grid_values, idx)]
         for j, dist in enumerate(self.sample_dists):
             kind, a, b, lo, hi = dist
             if kind == "uniform":
                 columns.append((a + (b - a) * ((w[:, 1 + 2 * j] >> np.uint64(11)).astype(np.float64) * _U53)).tolist())
             else:
-                columns.append([_draw(dist, int(w1), int(w2)) for w1, w2 in zip(w[:, 1 + 2 * j].tolist(), w[:, 2 + 2 * j].tolist())])
+                columns.append(
+                    [
+                        _draw(dist, int(w1), int(w2))
+                        for w1, w2 in zip(w[:, 1 + 2 * j].tolist(), w[:, 2 + 2 * j].tolist())
+                    ]
+                )
         paths = self.grid_paths + self.sample_paths
         out = []
         for r, run_seed in enumerate(w[:, 0].tolist()):
             values = [col[r] for col in columns]
-            changes: List[Tuple[Tuple[Any, ...], Any]] = []
+            changes: list[tuple[tuple[Any, ...], Any]] = []
             if not self.seed_axis:
                 changes.append((("noise", "seed"), run_seed))
             changes.extend(zip(paths, values))
             out.append((values, changes, run_seed))
         return out
 
-    def changes(self, i: int) -> Tuple[List[Any], List[Tuple[Tuple[Any, ...], Any]], int]:
+    def changes(self, i: int) -> tuple[list[Any], list[tuple[tuple[Any, ...], Any]], int]:
         """Run i's axis values, its changes to the base and its seed."""
         return self.changes_many(i, i + 1)[0]
 
-    def build(self, changes: List[Tuple[Tuple[Any, ...], Any]]) -> safb.Scenario:
-        sec: Dict[str, Any] = {}
+    def build(self, changes: list[tuple[tuple[Any, ...], Any]]) -> safb.Scenario:
+        sec: dict[str, Any] = {}
         for path, v in changes:
             head = path[0]
             if len(path) == 1:
@@ -538,14 +553,14 @@ class _Plan:
         return self.scenario.replace(**{k: _build(k, v) for k, v in sec.items()})
 
     @property
-    def axis_names(self) -> List[str]:
+    def axis_names(self) -> list[str]:
         return self.grid_names + self.sample_names
 
 
 def plan_size(
     *,
-    grid: Optional[Mapping[str, Sequence[Any]]] = None,
-    n_samples: Optional[int] = None,
+    grid: Mapping[str, Sequence[Any]] | None = None,
+    n_samples: int | None = None,
     seeds: int = 1,
 ) -> int:
     """How many runs a sweep has: the product of the grid's axes × n_samples × seeds."""
@@ -558,7 +573,7 @@ def plan_size(
 
 _DEG = 180.0 / math.pi  # math.degrees' factor
 # metric column -> (the core's name, element of a 3-vector or None, scale)
-_FLOATS: Dict[str, Tuple[str, Optional[int], float]] = {
+_FLOATS: dict[str, tuple[str, int | None, float]] = {
     "rms_m": ("position_rms", None, 1.0),
     "max_m": ("position_max", None, 1.0),
     "rms_late_m": ("position_rms_late", None, 1.0),
@@ -588,11 +603,11 @@ _FLOATS: Dict[str, Tuple[str, Optional[int], float]] = {
 _INTS = {"saturated_ticks": "saturated_ticks", "bound_hits": "bound_hits", "ticks": "ticks"}
 
 
-def _metric_columns(ms: Sequence[Optional[Mapping[str, Any]]], names: Sequence[Sequence[str]]) -> Dict[str, Any]:
+def _metric_columns(ms: Sequence[Mapping[str, Any] | None], names: Sequence[Sequence[str]]) -> dict[str, Any]:
     """The runs' metrics dicts (None: refused) as the frame's columns, vectorised;
     the same values as ``safb.study.study_metrics`` (non-finite: NaN)."""
-    ok = np.array([m is not None for m in ms], dtype=bool)
-    cols: Dict[str, Any] = {}
+    np.array([m is not None for m in ms], dtype=bool)
+    cols: dict[str, Any] = {}
     for col, (key, k, scale) in _FLOATS.items():
         if k is None:
             v = np.array([m[key] if m is not None else math.nan for m in ms], dtype=np.float64)
@@ -604,7 +619,7 @@ def _metric_columns(ms: Sequence[Optional[Mapping[str, Any]]], names: Sequence[S
         cols[col] = v
     for col, key in _INTS.items():
         cols[col] = np.array([m[key] if m is not None else 0 for m in ms], dtype=np.int64)
-    est: List[Optional[str]] = []
+    est: list[str | None] = []
     for m, n in zip(ms, names):
         i = None if m is None else m["estimate_excursion_index"]
         est.append(n[i] if i is not None and i < len(n) else None)
@@ -615,8 +630,8 @@ def _metric_columns(ms: Sequence[Optional[Mapping[str, Any]]], names: Sequence[S
 
 
 def _run_chunk(
-    plan: _Plan, start: int, stop: int, keep: Sequence[int] = (), threads: Optional[int] = None
-) -> Tuple[int, Dict[str, Any], Dict[int, Any]]:
+    plan: _Plan, start: int, stop: int, keep: Sequence[int] = (), threads: int | None = None
+) -> tuple[int, dict[str, Any], dict[int, Any]]:
     """Runs start..stop of the plan, metrics only: (start, columns, {run: SimulationResult} for `keep`)."""
     if threads == -1:  # on a Dask worker: as many threads as the worker has
         try:
@@ -626,12 +641,12 @@ def _run_chunk(
         except Exception:  # pragma: no cover - not on a worker
             threads = None
     runs = range(start, stop)
-    axis_values: List[List[Any]] = []
-    seeds: List[int] = []
-    scenarios: List[Optional[safb.Scenario]] = []
-    metrics: List[Optional[Mapping[str, Any]]] = [None] * len(runs)
-    est_names: List[Sequence[str]] = [()] * len(runs)
-    errors: List[Optional[str]] = [None] * len(runs)
+    axis_values: list[list[Any]] = []
+    seeds: list[int] = []
+    scenarios: list[safb.Scenario | None] = []
+    metrics: list[Mapping[str, Any] | None] = [None] * len(runs)
+    est_names: list[Sequence[str]] = [()] * len(runs)
+    errors: list[str | None] = [None] * len(runs)
     for j, (values, changes, run_seed) in enumerate(plan.changes_many(start, stop)):
         axis_values.append(values)
         seeds.append(run_seed)
@@ -641,7 +656,7 @@ def _run_chunk(
             scenarios.append(None)
             errors[j] = f"refused: {e}"
     # Stack the runs that share law, dt and duration.
-    groups: Dict[Tuple[str, float, float], List[int]] = {}
+    groups: dict[tuple[str, float, float], list[int]] = {}
     for j, s in enumerate(scenarios):
         if s is not None:
             groups.setdefault((s.controller, s.dt, s.duration), []).append(j)
@@ -659,13 +674,13 @@ def _run_chunk(
                     metrics[j], est_names[j] = r.metrics[0], r.estimate_names
                 except safb.SafbError as e:
                     errors[j] = re.sub(r"^run 0: ", "", str(e))  # the batch of one's index, not the sweep's
-    columns: Dict[str, Any] = {"run": np.arange(start, stop, dtype=np.int64)}
+    columns: dict[str, Any] = {"run": np.arange(start, stop, dtype=np.int64)}
     for k, name in enumerate(plan.axis_names):
         columns[name] = [v[k] for v in axis_values]
     columns["seed"] = np.array(seeds, dtype=np.uint64)
     columns["error"] = errors
     columns.update(_metric_columns(metrics, est_names))
-    trajectories: Dict[int, Any] = {}
+    trajectories: dict[int, Any] = {}
     for i in keep:
         s = scenarios[i - start] if start <= i < stop else None
         if s is not None:
@@ -680,12 +695,12 @@ def _run_chunk(
 # Executors
 
 
-def _chunks(size: int, chunk: int) -> List[Tuple[int, int]]:
+def _chunks(size: int, chunk: int) -> list[tuple[int, int]]:
     return [(a, min(a + chunk, size)) for a in range(0, size, chunk)]
 
 
 class _Bar:
-    def __init__(self, total: int, enabled: Optional[bool], desc: str) -> None:
+    def __init__(self, total: int, enabled: bool | None, desc: str) -> None:
         if enabled is None:
             enabled = sys.stderr.isatty()
         self.bar = None
@@ -708,17 +723,17 @@ def _stream(
     executor: Any,
     chunk: int,
     keep: Sequence[int],
-    threads: Optional[int],
-    progress: Optional[bool],
-) -> Iterator[Tuple[Dict[str, Any], Dict[int, Any]]]:
+    threads: int | None,
+    progress: bool | None,
+) -> Iterator[tuple[dict[str, Any], dict[int, Any]]]:
     """The chunks' columns in run order, a bounded number in flight."""
     spans = _chunks(plan.size, chunk)
     keep_of = {span: [i for i in keep if span[0] <= i < span[1]] for span in spans}
     bar = _Bar(plan.size, progress, "sweep" if executor is None else "sweep (dask)")
-    pending: Dict[int, Tuple[Dict[str, Any], Dict[int, Any]]] = {}
+    pending: dict[int, tuple[dict[str, Any], dict[int, Any]]] = {}
     next_start = 0
 
-    def ready() -> Iterator[Tuple[Dict[str, Any], Dict[int, Any]]]:
+    def ready() -> Iterator[tuple[dict[str, Any], dict[int, Any]]]:
         nonlocal next_start
         while next_start in pending:
             cols, traj = pending.pop(next_start)
@@ -751,7 +766,9 @@ def _stream(
             distributed = _need("distributed")
             client = executor
             if not isinstance(client, distributed.Client):
-                raise TypeError(f"executor must be None (local) or a dask.distributed.Client, got {type(client).__name__}")
+                raise TypeError(
+                    f"executor must be None (local) or a dask.distributed.Client, got {type(client).__name__}"
+                )
             nthreads = sum(client.nthreads().values()) or 1
             window = max(2, 2 * nthreads)
             plan_f = client.scatter(plan, broadcast=True, hash=False)
@@ -759,7 +776,9 @@ def _stream(
             futures = []
             task_threads = -1 if threads is None else threads
             for span in itertools.islice(todo, window):
-                futures.append(client.submit(_run_chunk, plan_f, span[0], span[1], keep_of[span], task_threads, pure=False))
+                futures.append(
+                    client.submit(_run_chunk, plan_f, span[0], span[1], keep_of[span], task_threads, pure=False)
+                )
             ac = distributed.as_completed(futures)
             try:
                 for f in ac:
@@ -769,7 +788,9 @@ def _stream(
                     pending[start] = (cols, traj)
                     nxt = next(todo, None)
                     if nxt is not None:
-                        ac.add(client.submit(_run_chunk, plan_f, nxt[0], nxt[1], keep_of[nxt], task_threads, pure=False))
+                        ac.add(
+                            client.submit(_run_chunk, plan_f, nxt[0], nxt[1], keep_of[nxt], task_threads, pure=False)
+                        )
                     yield from ready()
             except BaseException:
                 outstanding = [f for f in ac.futures] if hasattr(ac, "futures") else []
@@ -781,12 +802,12 @@ def _stream(
         bar.close()
 
 
-def _frame(plan: _Plan, cols_list: List[Dict[str, Any]]) -> Any:
+def _frame(plan: _Plan, cols_list: list[dict[str, Any]]) -> Any:
     pd = _need("pandas")
     names = ["run", *plan.axis_names, "seed", "error", *(n for n, _ in METRIC_COLUMNS)]
     if not cols_list:
         return pd.DataFrame({n: [] for n in names}).astype({"error": "string", "max_est_excursion_estimate": "string"})
-    out: Dict[str, Any] = {}
+    out: dict[str, Any] = {}
     for n in names:
         parts = [c[n] for c in cols_list]
         if isinstance(parts[0], np.ndarray):
@@ -800,14 +821,14 @@ def _frame(plan: _Plan, cols_list: List[Dict[str, Any]]) -> Any:
 
 def _setup(
     scenario: safb.Scenario,
-    grid: Optional[Mapping[str, Sequence[Any]]],
-    samples: Optional[Mapping[str, Any]],
-    n_samples: Optional[int],
+    grid: Mapping[str, Sequence[Any]] | None,
+    samples: Mapping[str, Any] | None,
+    n_samples: int | None,
     seeds: int,
     seed: int,
     chunk: int,
-    keep_trajectories: Optional[Sequence[int]],
-) -> Tuple[_Plan, List[int]]:
+    keep_trajectories: Sequence[int] | None,
+) -> tuple[_Plan, list[int]]:
     _need("pandas")
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
@@ -822,16 +843,16 @@ def _setup(
 def sweep(
     scenario: safb.Scenario,
     *,
-    grid: Optional[Mapping[str, Sequence[Any]]] = None,
-    samples: Optional[Mapping[str, Any]] = None,
-    n_samples: Optional[int] = None,
+    grid: Mapping[str, Sequence[Any]] | None = None,
+    samples: Mapping[str, Any] | None = None,
+    n_samples: int | None = None,
     seeds: int = 1,
     seed: int = 0,
     executor: Any = None,
     chunk: int = 1000,
-    threads: Optional[int] = None,
-    keep_trajectories: Optional[Sequence[int]] = None,
-    progress: Optional[bool] = None,
+    threads: int | None = None,
+    keep_trajectories: Sequence[int] | None = None,
+    progress: bool | None = None,
 ) -> Any:
     """Runs a sweep (see the module) and returns a pandas DataFrame, one row per run in
     run order; with ``keep_trajectories`` (run indices), ``(frame, {run: SimulationResult})``.
@@ -841,8 +862,8 @@ def sweep(
     the worker's). ``progress``: a tqdm bar on stderr (default: when stderr is a terminal)."""
     plan, keep = _setup(scenario, grid, samples, n_samples, seeds, seed, chunk, keep_trajectories)
     pd = _need("pandas")
-    frames: List[Any] = []  # each chunk as a frame at once: numpy columns, not Python lists
-    trajectories: Dict[int, Any] = {}
+    frames: list[Any] = []  # each chunk as a frame at once: numpy columns, not Python lists
+    trajectories: dict[int, Any] = {}
     for cols, traj in _stream(plan, executor=executor, chunk=int(chunk), keep=keep, threads=threads, progress=progress):
         frames.append(_frame(plan, [cols]))
         trajectories.update(traj)
@@ -869,15 +890,15 @@ def sweep_to_file(
     scenario: safb.Scenario,
     out: _PathLike,
     *,
-    grid: Optional[Mapping[str, Sequence[Any]]] = None,
-    samples: Optional[Mapping[str, Any]] = None,
-    n_samples: Optional[int] = None,
+    grid: Mapping[str, Sequence[Any]] | None = None,
+    samples: Mapping[str, Any] | None = None,
+    n_samples: int | None = None,
     seeds: int = 1,
     seed: int = 0,
     executor: Any = None,
     chunk: int = 1000,
-    threads: Optional[int] = None,
-    progress: Optional[bool] = None,
+    threads: int | None = None,
+    progress: bool | None = None,
 ) -> int:
     """As ``sweep``, the rows written chunk by chunk to ``out`` (.parquet through pyarrow,
     or .csv) under a temporary name, renamed when complete; returns the number of rows.
@@ -896,7 +917,9 @@ def sweep_to_file(
     schema: Any = None
     try:
         with open(tmp, "wb") as fh:
-            for cols, _ in _stream(plan, executor=executor, chunk=int(chunk), keep=(), threads=threads, progress=progress):
+            for cols, _ in _stream(
+                plan, executor=executor, chunk=int(chunk), keep=(), threads=threads, progress=progress
+            ):
                 frame = _frame(plan, [cols])
                 if kind == "csv":
                     fh.write(frame.to_csv(index=False, header=rows == 0).encode("utf-8"))
@@ -935,7 +958,7 @@ def _schema(pa: Any, schema: Any) -> Any:
 # SWEEP.toml and the command line
 
 
-def _toml_loads(text: str) -> Dict[str, Any]:
+def _toml_loads(text: str) -> dict[str, Any]:
     try:
         import tomllib  # type: ignore[import-not-found]
     except ImportError:  # Python < 3.11
@@ -946,7 +969,7 @@ def _toml_loads(text: str) -> Dict[str, Any]:
 _SWEEP_KEYS = {"scenario", "grid", "samples", "seed", "seeds", "chunk"}
 
 
-def load_sweep(path: _PathLike) -> Dict[str, Any]:
+def load_sweep(path: _PathLike) -> dict[str, Any]:
     """A SWEEP.toml (see the module) as the keywords of ``sweep``: scenario, grid,
     samples, n_samples, seeds, seed, chunk. Unknown keys are refused by name."""
     path = Path(path)
@@ -984,11 +1007,17 @@ def load_sweep(path: _PathLike) -> Dict[str, Any]:
 
 def add_arguments(parser: Any) -> Any:
     """The arguments of ``safb sweep`` on an argparse parser (or subparser)."""
-    parser.add_argument("config", type=Path, metavar="SWEEP.toml", help="the sweep: [scenario], [grid], [samples], seed, chunk")
+    parser.add_argument(
+        "config", type=Path, metavar="SWEEP.toml", help="the sweep: [scenario], [grid], [samples], seed, chunk"
+    )
     parser.add_argument("--out", type=Path, required=True, metavar="FILE", help="the runs' table: .parquet or .csv")
-    parser.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (e.g. tcp://host:8786); default: local")
+    parser.add_argument(
+        "--scheduler", metavar="ADDRESS", help="a Dask scheduler (e.g. tcp://host:8786); default: local"
+    )
     parser.add_argument("--chunk", type=int, metavar="N", help="runs per task (default: the file's chunk, else 1000)")
-    parser.add_argument("--threads", type=int, metavar="N", help="threads per batch (default: every core, or the worker's)")
+    parser.add_argument(
+        "--threads", type=int, metavar="N", help="threads per batch (default: every core, or the worker's)"
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     return parser
 
@@ -1027,11 +1056,13 @@ def run_args(args: Any) -> int:
     return 0
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """``safb sweep SWEEP.toml --out runs.parquet [--scheduler ADDRESS]``."""
     import argparse
 
-    parser = argparse.ArgumentParser(prog="safb sweep", description="Run a parameter sweep (safb.sweep) and write its runs.")
+    parser = argparse.ArgumentParser(
+        prog="safb sweep", description="Run a parameter sweep (safb.sweep) and write its runs."
+    )
     add_arguments(parser)
     return run_args(parser.parse_args(argv))
 

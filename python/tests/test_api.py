@@ -70,7 +70,13 @@ def test_simulate_shapes_and_dtypes(fig2):
     r = safb.simulate(fig2)
     n = fig2.steps
     assert len(r) == n + 1
-    for name, shape in [("t", (n + 1,)), ("x", (n + 1, 12)), ("u", (n + 1, 4)), ("estimates", (n + 1, 10)), ("omega_r", (n + 1,))]:
+    for name, shape in [
+        ("t", (n + 1,)),
+        ("x", (n + 1, 12)),
+        ("u", (n + 1, 4)),
+        ("estimates", (n + 1, 10)),
+        ("omega_r", (n + 1,)),
+    ]:
         a = getattr(r, name)
         assert isinstance(a, np.ndarray) and a.dtype == np.float64 and a.shape == shape, name
     assert r.saturated.dtype == np.bool_ and r.saturated.shape == (n + 1,)
@@ -254,7 +260,13 @@ def test_pickle_round_trips(protocol, fig2, x_roll):
 
 def test_reprs_show_what_they_hold(fig2):
     ns = vars(safb)
-    for v in (safb.Params(mass=0.7), safb.Gains.paper_roll(), safb.Setpoint(yaw=0.3), safb.State(attitude=[0.1, 0, 0]), fig2):
+    for v in (
+        safb.Params(mass=0.7),
+        safb.Gains.paper_roll(),
+        safb.Setpoint(yaw=0.3),
+        safb.State(attitude=[0.1, 0, 0]),
+        fig2,
+    ):
         assert eval(repr(v), ns) == v, repr(v)  # noqa: S307 - the repr is the constructor call
     assert "mass=0.7" in repr(safb.Params(mass=0.7))
     r = safb.simulate(fig2)
@@ -271,7 +283,9 @@ def test_to_csv_format(fig2, tmp_path):
     r = safb.simulate(fig2)
     text = r.to_csv()
     lines = text.splitlines()
-    header = ["t"] + [f"x{i}" for i in range(1, 13)] + [f"U{i}" for i in range(1, 5)] + [f"phi{i}" for i in range(1, 11)]
+    header = (
+        ["t"] + [f"x{i}" for i in range(1, 13)] + [f"U{i}" for i in range(1, 5)] + [f"phi{i}" for i in range(1, 11)]
+    )
     assert lines[0] == ",".join(header)
     assert len(lines) == fig2.steps + 2
     assert lines[1].startswith("0.0,0.1,0.0,")

@@ -110,6 +110,10 @@ def test_runs_outside_the_repo(tmp_path):
     env = {**os.environ, "PYTHONPATH": ""}
     out = subprocess.run(
         [sys.executable, "-c", "import safb, pathlib; print(pathlib.Path(safb.__file__).parent)"],
-        cwd=tmp_path, capture_output=True, text=True, check=True, env=env,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
     )
     assert Path(out.stdout.strip()).joinpath("py.typed").is_file()

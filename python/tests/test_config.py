@@ -66,7 +66,7 @@ def test_unknown_keys_are_named():
     with pytest.raises(ValueError, match=r"unknown key `params\.mas`.*expected one of: .*gravity.*mass"):
         safb.Scenario.from_toml("[params]\nmas = 0.7\n")
     with pytest.raises(ValueError, match=r"unknown keys `durration`.*; `gains\.k`"):
-        safb.Scenario.from_toml('durration = 5.0\n[gains]\nk = [1.0]\n')
+        safb.Scenario.from_toml("durration = 5.0\n[gains]\nk = [1.0]\n")
     with pytest.raises(ValueError, match=r"`initial_state\.angles`"):
         safb.Scenario.from_json(json.dumps({"initial_state": {"angles": [0.1, 0, 0]}}))
     with pytest.raises(ValueError, match=r"`rotor_limit`"):

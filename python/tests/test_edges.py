@@ -9,7 +9,6 @@ import subprocess
 import sys
 import textwrap
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -40,7 +39,9 @@ def test_derivative_that_overflows_is_refused():
 _INTERRUPTED = {
     "simulate": "safb.simulate(safb.Scenario(duration=1e4), every=1000)",
     "simulate_tracking": "safb.simulate(safb.Scenario(duration=1e4, controller='tracking'), every=1000)",
-    "simulate_batch": "safb.simulate_batch(safb.Scenario(duration=1e3), initial_states=np.zeros((64, 12)), record=False)",
+    "simulate_batch": (
+        "safb.simulate_batch(safb.Scenario(duration=1e3), initial_states=np.zeros((64, 12)), record=False)"
+    ),
     "simulate_batch_one_thread": (
         "safb.simulate_batch(safb.Scenario(duration=1e3), initial_states=np.zeros((64, 12)), every=1000, threads=1)"
     ),
@@ -150,7 +151,10 @@ def test_recording_cap_refuses_before_allocating():
     with pytest.raises(ValueError, match="max_values = 1000"):
         safb.simulate(safb.Scenario(duration=1.0), max_values=1000)
     assert len(safb.simulate(safb.Scenario(duration=1.0), every=100, max_values=1000)) == 11
-    assert len(safb.simulate_batch(safb.Scenario(), initial_states=np.zeros((10_000, 12)), record=False, every=10**6)) == 10_000
+    assert (
+        len(safb.simulate_batch(safb.Scenario(), initial_states=np.zeros((10_000, 12)), record=False, every=10**6))
+        == 10_000
+    )
     with pytest.raises(ValueError, match="max_values is 0"):
         safb.simulate(safb.Scenario(duration=1.0), max_values=0)
 

@@ -7,9 +7,10 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
 import safb  # noqa: E402
 import safb.gym as sg  # noqa: E402
-from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 
 def hover_scenario(**kw):
@@ -81,9 +82,14 @@ def test_seeding_reproduces_episodes_exactly():
 @pytest.mark.parametrize("law", ["tracking", "paper", "pid"])
 def test_residual_zero_action_is_the_plain_law(law):
     ref = safb.reference.Figure8() if law != "paper" else None
-    s = hover_scenario(controller=law, reference=ref, duration=0.5,
-                       noise={"angle": 0.005, "rate": 0.02, "position": 0.0, "velocity": 0.0, "seed": 9},
-                       disturbance={"force": [0.1, 0.0, 0.0]}, plant={"thrust_to_weight": 2.0})
+    s = hover_scenario(
+        controller=law,
+        reference=ref,
+        duration=0.5,
+        noise={"angle": 0.005, "rate": 0.02, "position": 0.0, "velocity": 0.0, "seed": 9},
+        disturbance={"force": [0.1, 0.0, 0.0]},
+        plant={"thrust_to_weight": 2.0},
+    )
     plain = safb.simulate(s)
     # (with a rotor limit of its own: the env gives a scenario without one thrust-to-weight 2)
     env = sg.QuadrotorEnv(s, residual=True, bounds=(50.0, 50.0, 50.0))
@@ -140,9 +146,7 @@ def test_vector_env_matches_single_envs():
     assert venv.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
     assert venv.observation_space == gym.vector.utils.batch_space(venv.single_observation_space, n)
     assert venv.action_space == gym.vector.utils.batch_space(venv.single_action_space, n)
-    sync = gym.vector.SyncVectorEnv(
-        [lambda: sg.QuadrotorEnv(s, randomize=RANDOMIZE, residual=True) for _ in range(n)]
-    )
+    sync = gym.vector.SyncVectorEnv([lambda: sg.QuadrotorEnv(s, randomize=RANDOMIZE, residual=True) for _ in range(n)])
     ov, _ = venv.reset(seed=5)
     os_, _ = sync.reset(seed=5)
     assert venv.observation_space.contains(ov)
@@ -275,6 +279,8 @@ def test_without_gymnasium_the_error_names_the_extra():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert "safb[gym]" in out
     # and the rest of safb does not need it
-    code = "import sys; sys.modules['gymnasium'] = None\nimport safb; safb.simulate(safb.Scenario.paper(2)); print('ok')"
+    code = (
+        "import sys; sys.modules['gymnasium'] = None\nimport safb; safb.simulate(safb.Scenario.paper(2)); print('ok')"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "ok"

@@ -121,7 +121,18 @@ def true_estimates(p: dict) -> np.ndarray:
     """MODEL.md §4's table, from the parameters (independent of safb)."""
     Ix, Iy, Iz, Jr, L = p["inertia_x"], p["inertia_y"], p["inertia_z"], p["rotor_inertia"], p["arm_length"]
     return np.array(
-        [L / Ix, Jr / Ix, (Iy - Iz) / Ix, L / Iy, -Jr / Iy, (Iz - Ix) / Iy, 1 / Iz, (Ix - Iy) / Iz, p["gravity"], 1 / p["mass"]]
+        [
+            L / Ix,
+            Jr / Ix,
+            (Iy - Iz) / Ix,
+            L / Iy,
+            -Jr / Iy,
+            (Iz - Ix) / Iy,
+            1 / Iz,
+            (Ix - Iy) / Iz,
+            p["gravity"],
+            1 / p["mass"],
+        ]
     )
 
 

@@ -132,25 +132,62 @@ def test_every_batch_and_pickle_keep_the_scores():
     assert again.metrics == full
     assert pickle.loads(pickle.dumps(b)).metrics == [full, full]
     # built by hand: no scores unless given
-    bare = safb.SimulationResult(t=r.t, k=r.k, x=r.x, u=r.u, estimates=r.estimates, omega_r=r.omega_r,
-                                 saturated=r.saturated, estimate_names=r.estimate_names)
+    bare = safb.SimulationResult(
+        t=r.t,
+        k=r.k,
+        x=r.x,
+        u=r.u,
+        estimates=r.estimates,
+        omega_r=r.omega_r,
+        saturated=r.saturated,
+        estimate_names=r.estimate_names,
+    )
     assert bare.metrics == {}
     m = r.metrics
     m["position_rms"] = "x"
     with pytest.raises(TypeError, match="position_rms"):
-        safb.SimulationResult(t=r.t, k=r.k, x=r.x, u=r.u, estimates=r.estimates, omega_r=r.omega_r,
-                              saturated=r.saturated, estimate_names=r.estimate_names, metrics=m)
+        safb.SimulationResult(
+            t=r.t,
+            k=r.k,
+            x=r.x,
+            u=r.u,
+            estimates=r.estimates,
+            omega_r=r.omega_r,
+            saturated=r.saturated,
+            estimate_names=r.estimate_names,
+            metrics=m,
+        )
     with pytest.raises(ValueError, match="unknown metric"):
-        safb.SimulationResult(t=r.t, k=r.k, x=r.x, u=r.u, estimates=r.estimates, omega_r=r.omega_r,
-                              saturated=r.saturated, estimate_names=r.estimate_names, metrics={**full, "rms": 1.0})
+        safb.SimulationResult(
+            t=r.t,
+            k=r.k,
+            x=r.x,
+            u=r.u,
+            estimates=r.estimates,
+            omega_r=r.omega_r,
+            saturated=r.saturated,
+            estimate_names=r.estimate_names,
+            metrics={**full, "rms": 1.0},
+        )
     with pytest.raises(ValueError, match="one per run"):
-        safb.BatchResult(t=b.t, k=b.k, x=b.x, u=b.u, estimates=b.estimates, omega_r=b.omega_r,
-                         saturated=b.saturated, estimate_names=b.estimate_names, reference=b.reference, metrics=[full])
+        safb.BatchResult(
+            t=b.t,
+            k=b.k,
+            x=b.x,
+            u=b.u,
+            estimates=b.estimates,
+            omega_r=b.omega_r,
+            saturated=b.saturated,
+            estimate_names=b.estimate_names,
+            reference=b.reference,
+            metrics=[full],
+        )
 
 
 def test_pid_law_and_sections():
-    s = safb.Scenario(controller="pid", duration=2.0, pid_gains={"rate_p": [20.0, 20.0, 10.0]},
-                      metrics={"late_from": 1.0})
+    s = safb.Scenario(
+        controller="pid", duration=2.0, pid_gains={"rate_p": [20.0, 20.0, 10.0]}, metrics={"late_from": 1.0}
+    )
     assert s.controller == "pid" and s.pid_gains["rate_p"] == [20.0, 20.0, 10.0]
     assert s.metrics["late_from"] == 1.0
     assert pickle.loads(pickle.dumps(s)) == s and "pid_gains=" in repr(s) and "metrics=" in repr(s)

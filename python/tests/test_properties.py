@@ -17,7 +17,6 @@ import math
 import os
 
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -38,8 +37,27 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 #: The metrics a run may report as NaN by definition: no rotor limit, no peak fraction.
 NAN_BY_DEFINITION = {"peak_rotor_fraction"}
 
-EDGES = [0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308, 1e-300, 1e300, -1e300, 1.7976931348623157e308,
-         -1.7976931348623157e308, math.nan, math.inf, -math.inf, 1.0, -1.0, 1e-3, 0.65, 10.0, 1e6]
+EDGES = [
+    0.0,
+    -0.0,
+    5e-324,
+    -5e-324,
+    2.2250738585072014e-308,
+    1e-300,
+    1e300,
+    -1e300,
+    1.7976931348623157e308,
+    -1.7976931348623157e308,
+    math.nan,
+    math.inf,
+    -math.inf,
+    1.0,
+    -1.0,
+    1e-3,
+    0.65,
+    10.0,
+    1e6,
+]
 
 #: Any float, weighted towards the edges.
 edgy = st.one_of(st.sampled_from(EDGES), st.floats(allow_nan=True, allow_infinity=True, allow_subnormal=True))
@@ -104,9 +122,26 @@ def outcome(call):
 # Construction
 
 
-@given(fields=st.dictionaries(st.sampled_from(["gravity", "mass", "arm_length", "inertia_x", "inertia_y", "inertia_z",
-                                               "rotor_inertia", "thrust_factor", "drag_factor", "max_rotor_speed"]),
-                              scalar, max_size=4))
+@given(
+    fields=st.dictionaries(
+        st.sampled_from(
+            [
+                "gravity",
+                "mass",
+                "arm_length",
+                "inertia_x",
+                "inertia_y",
+                "inertia_z",
+                "rotor_inertia",
+                "thrust_factor",
+                "drag_factor",
+                "max_rotor_speed",
+            ]
+        ),
+        scalar,
+        max_size=4,
+    )
+)
 def test_params(fields):
     p = outcome(lambda: safb.Params(**fields))
     if p is not None:
@@ -114,20 +149,28 @@ def test_params(fields):
         outcome(lambda: p.with_thrust_to_weight(2.0))
 
 
-@given(duration=mostly(st.sampled_from([0.05, 0.2, 0.5]), scalar), dt=mostly(st.sampled_from([1e-3, 1e-2, 2e-3]), scalar),
-       attitude=mostly(st.lists(st.floats(-1.6, 1.6), min_size=3, max_size=3), vec(3)),
-       rates=mostly(st.lists(st.floats(-50, 50), min_size=3, max_size=3), vec(3)),
-       setpoint=st.lists(mostly(st.floats(-1.0, 1.0), tame), min_size=4, max_size=4),
-       controller=st.sampled_from(["paper", "tracking", "pid", "nope", None]),
-       mass=mostly(st.floats(0.1, 5.0), scalar),
-       every=mostly(st.integers(1, 50), st.one_of(st.integers(-2, 0), st.integers(-(10**30), 10**30))),
-       on_error=st.sampled_from(["raise", "truncate"]))
+@given(
+    duration=mostly(st.sampled_from([0.05, 0.2, 0.5]), scalar),
+    dt=mostly(st.sampled_from([1e-3, 1e-2, 2e-3]), scalar),
+    attitude=mostly(st.lists(st.floats(-1.6, 1.6), min_size=3, max_size=3), vec(3)),
+    rates=mostly(st.lists(st.floats(-50, 50), min_size=3, max_size=3), vec(3)),
+    setpoint=st.lists(mostly(st.floats(-1.0, 1.0), tame), min_size=4, max_size=4),
+    controller=st.sampled_from(["paper", "tracking", "pid", "nope", None]),
+    mass=mostly(st.floats(0.1, 5.0), scalar),
+    every=mostly(st.integers(1, 50), st.one_of(st.integers(-2, 0), st.integers(-(10**30), 10**30))),
+    on_error=st.sampled_from(["raise", "truncate"]),
+)
 def test_scenario_and_simulate(duration, dt, attitude, rates, setpoint, controller, mass, every, on_error):
     def build():
         roll, pitch, yaw, altitude = setpoint
-        return safb.Scenario(duration=duration, dt=dt, initial_state=safb.State(attitude=attitude, rates=rates),
-                             setpoint=safb.Setpoint(roll=roll, pitch=pitch, yaw=yaw, altitude=altitude),
-                             controller=controller, plant={"mass": mass})
+        return safb.Scenario(
+            duration=duration,
+            dt=dt,
+            initial_state=safb.State(attitude=attitude, rates=rates),
+            setpoint=safb.Setpoint(roll=roll, pitch=pitch, yaw=yaw, altitude=altitude),
+            controller=controller,
+            plant={"mass": mass},
+        )
 
     s = outcome(build)
     event("scenario built" if s is not None else "scenario refused")
@@ -155,11 +198,23 @@ def test_adaptive_backstepping(dt, x, omega_r, applied):
     assert_finite(law.estimates)
 
 
-@given(dt=st.one_of(st.just(1e-3), scalar), t=st.one_of(st.just(0.0), scalar), x=vec(12),
-       omega_r=st.one_of(st.just(0.0), scalar), applied=vec(4),
-       saturation=st.one_of(st.none(), st.booleans(), st.dictionaries(st.sampled_from(["thrust", "roll", "pitch", "yaw", "x"]),
-                                                                     st.one_of(st.booleans(), scalar), max_size=3)),
-       reference=st.sampled_from([None, "hover", "figure8", {"kind": "circle", "radius": 1.0}, {"kind": "circle", "radius": math.nan}]))
+@given(
+    dt=st.one_of(st.just(1e-3), scalar),
+    t=st.one_of(st.just(0.0), scalar),
+    x=vec(12),
+    omega_r=st.one_of(st.just(0.0), scalar),
+    applied=vec(4),
+    saturation=st.one_of(
+        st.none(),
+        st.booleans(),
+        st.dictionaries(
+            st.sampled_from(["thrust", "roll", "pitch", "yaw", "x"]), st.one_of(st.booleans(), scalar), max_size=3
+        ),
+    ),
+    reference=st.sampled_from(
+        [None, "hover", "figure8", {"kind": "circle", "radius": 1.0}, {"kind": "circle", "radius": math.nan}]
+    ),
+)
 def test_tracking(dt, t, x, omega_r, applied, saturation, reference):
     law = outcome(lambda: safb.Tracking(dt=dt, reference=reference))
     if law is None:
@@ -177,9 +232,14 @@ def test_tracking(dt, t, x, omega_r, applied, saturation, reference):
 # The plant
 
 
-@given(x=vec(12), u=vec(4, st.one_of(st.floats(0.0, 20.0), st.floats(-1.0, 1.0), edgy)),
-       omega_r=st.one_of(st.just(0.0), scalar), dt=st.one_of(st.just(1e-3), scalar),
-       rows=st.lists(st.lists(tame, min_size=4, max_size=4), max_size=3), limit=st.booleans())
+@given(
+    x=vec(12),
+    u=vec(4, st.one_of(st.floats(0.0, 20.0), st.floats(-1.0, 1.0), edgy)),
+    omega_r=st.one_of(st.just(0.0), scalar),
+    dt=st.one_of(st.just(1e-3), scalar),
+    rows=st.lists(st.lists(tame, min_size=4, max_size=4), max_size=3),
+    limit=st.booleans(),
+)
 def test_quadrotor(x, u, omega_r, dt, rows, limit):
     q = safb.Quadrotor(safb.Params.paper().with_thrust_to_weight(2.0) if limit else None)
     outcome(lambda: q.step(x, u, omega_r=omega_r, dt=dt))
@@ -271,11 +331,13 @@ def to_toml(doc):
     return "\n".join(out) + "\n"
 
 
-@given(tracking=st.booleans(),
-       changes=st.lists(st.tuples(st.sampled_from(PATHS), json_value), max_size=4),
-       drops=st.lists(st.sampled_from(sorted(BASE)), max_size=3),
-       extra=st.dictionaries(st.text(min_size=1, max_size=5), json_value, max_size=1),
-       as_toml=st.booleans())
+@given(
+    tracking=st.booleans(),
+    changes=st.lists(st.tuples(st.sampled_from(PATHS), json_value), max_size=4),
+    drops=st.lists(st.sampled_from(sorted(BASE)), max_size=3),
+    extra=st.dictionaries(st.text(min_size=1, max_size=5), json_value, max_size=1),
+    as_toml=st.booleans(),
+)
 def test_scenario_documents(tracking, changes, drops, extra, as_toml):
     doc = json.loads(json.dumps(BASE_TRACKING if tracking else BASE))
     for path, value in changes:

@@ -6,14 +6,24 @@ import json
 import math
 
 import pytest
-
 from test_cli import PNG_MAGIC, run_safb
 
 import safb
 
 REQUIRED = [
-    "rms_m", "max_m", "mean_last_z_m", "mean_last_x_m", "overshoot_x_pct", "overshoot_z_pct", "settle_5cm_s",
-    "min_z_m", "max_tilt_deg", "effort_att", "max_est_excursion", "bound_hit", "finite",
+    "rms_m",
+    "max_m",
+    "mean_last_z_m",
+    "mean_last_x_m",
+    "overshoot_x_pct",
+    "overshoot_z_pct",
+    "settle_5cm_s",
+    "min_z_m",
+    "max_tilt_deg",
+    "effort_att",
+    "max_est_excursion",
+    "bound_hit",
+    "finite",
 ]
 S6 = ["runs", "success_rate", "success_lower95", "median_err_8_10_m"]
 CASES = ["S1", "S2", "S3", "S3b", "S4", "S5"]
@@ -51,7 +61,15 @@ def test_study_quick(tmp_path):
         with (out / f"{case}.csv").open() as fh:
             rows = csv.reader(fh)
             header = next(rows)
-            assert header[:2] == ["controller", "t"] and header[-7:] == ["ref_x", "ref_y", "ref_z", "U1", "U2", "U3", "U4"]
+            assert header[:2] == ["controller", "t"] and header[-7:] == [
+                "ref_x",
+                "ref_y",
+                "ref_z",
+                "U1",
+                "U2",
+                "U3",
+                "U4",
+            ]
             assert len(header) == 2 + 12 + 3 + 4
             controllers = {row[0] for row in rows}
         assert controllers == {"tracking", "pid", "paper"}

@@ -3,7 +3,6 @@ executor, local = Dask, validation before anything runs, files written whole or
 not at all, and the extra's ImportError."""
 
 import math
-import os
 import signal
 import subprocess
 import sys
@@ -86,8 +85,9 @@ def test_same_seed_same_rows_in_any_chunking():
 
 
 def test_seeds_repeat_each_point_with_its_own_seed():
-    df = safb.sweep(BASE.replace(noise=dict(BASE.noise, angle=0.01)), grid={"plant.mass": [0.6, 0.7]}, seeds=4,
-                    progress=False)
+    df = safb.sweep(
+        BASE.replace(noise=dict(BASE.noise, angle=0.01)), grid={"plant.mass": [0.6, 0.7]}, seeds=4, progress=False
+    )
     assert list(df["plant.mass"]) == [0.6] * 4 + [0.7] * 4
     assert df.seed.nunique() == 8 and df.rms_m.nunique() == 8
     # noise.seed as an axis wins over the derived seed
@@ -97,9 +97,12 @@ def test_seeds_repeat_each_point_with_its_own_seed():
 
 def test_the_sampler():
     plan = sweep_module._Plan(
-        BASE, None,
+        BASE,
+        None,
         {"plant.mass": ("uniform", 0.5, 0.9), "noise.angle": {"dist": "normal", "mean": 0.01, "std": 0.002}},
-        4000, 1, 5,
+        4000,
+        1,
+        5,
     )
     draws = np.array([plan.changes(i)[0] for i in range(plan.size)])
     mass, angle = draws[:, 0], draws[:, 1]
@@ -108,11 +111,18 @@ def test_the_sampler():
     assert abs(angle.mean() - 0.01) < 2e-4 and abs(angle.std() - 0.002) < 1e-4
     assert abs(np.corrcoef(mass, angle)[0, 1]) < 0.05
     # run i's draw depends on (seed, i) only
-    again = sweep_module._Plan(BASE, {"controller": ["pid"]}, {"plant.mass": ("uniform", 0.5, 0.9),
-                               "noise.angle": ("normal", 0.01, 0.002)}, 4000, 1, 5)
+    again = sweep_module._Plan(
+        BASE,
+        {"controller": ["pid"]},
+        {"plant.mass": ("uniform", 0.5, 0.9), "noise.angle": ("normal", 0.01, 0.002)},
+        4000,
+        1,
+        5,
+    )
     assert again.changes(1234)[0][1:] == list(draws[1234])
-    clipped = sweep_module._Plan(BASE, None, {"plant.mass": {"dist": "normal", "mean": 0.65, "std": 1.0, "low": 0.3}},
-                                 500, 1, 1)
+    clipped = sweep_module._Plan(
+        BASE, None, {"plant.mass": {"dist": "normal", "mean": 0.65, "std": 1.0, "low": 0.3}}, 500, 1, 1
+    )
     assert min(clipped.changes(i)[0][0] for i in range(500)) == 0.3
 
 
@@ -146,8 +156,9 @@ def test_a_bad_axis_is_refused_before_anything_runs(monkeypatch, kw, named):
 
 
 def test_a_sampled_value_outside_the_domain_is_a_row_with_its_error():
-    df = safb.sweep(BASE, samples={"plant.mass": {"dist": "normal", "mean": 0.1, "std": 0.2}}, n_samples=20, seed=3,
-                    progress=False)
+    df = safb.sweep(
+        BASE, samples={"plant.mass": {"dist": "normal", "mean": 0.1, "std": 0.2}}, n_samples=20, seed=3, progress=False
+    )
     bad = df["plant.mass"] <= 0
     assert bad.any() and (~bad).any()
     assert df.error[bad].str.contains("plant.mass").all() and df.error[~bad].isna().all()
@@ -158,7 +169,9 @@ def test_a_run_the_core_stops_does_not_stop_its_chunk():
     s = safb.Scenario(controller="paper", duration=0.5)
     df = safb.sweep(s, grid={"initial_state.attitude[0]": [0.1, 3.0, 0.2]}, chunk=3, progress=False)
     assert list(df.finite) == [True, False, True]
-    assert df.error[0] is pd.NA and df.error[2] is pd.NA and "stopped" in df.error[1] and not df.error[1].startswith("run")
+    assert (
+        df.error[0] is pd.NA and df.error[2] is pd.NA and "stopped" in df.error[1] and not df.error[1].startswith("run")
+    )
     assert df.rms_m[[0, 2]].notna().all() and math.isnan(df.rms_m[1])
     alone = safb.sweep(s, grid={"initial_state.attitude[0]": [0.2]}, progress=False)
     assert alone.rms_m[0] == df.rms_m[2]
@@ -176,7 +189,9 @@ def test_trajectories_only_when_asked():
 @pytest.fixture(scope="module")
 def client():
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
         with distributed.Client(cluster) as c:
             yield c
 
@@ -192,8 +207,9 @@ def test_local_and_dask_give_identical_frames(client):
 
 def test_dask_file_and_interrupt(client, tmp_path, monkeypatch):
     out = tmp_path / "runs.parquet"
-    n = sweep_to_file(BASE, out, grid=GRID, samples=SAMPLES, n_samples=3, seed=11, chunk=2, executor=client,
-                      progress=False)
+    n = sweep_to_file(
+        BASE, out, grid=GRID, samples=SAMPLES, n_samples=3, seed=11, chunk=2, executor=client, progress=False
+    )
     assert n == 18
     pd.testing.assert_frame_equal(pd.read_parquet(out), small(), check_dtype=False)
 
@@ -207,8 +223,9 @@ def test_dask_file_and_interrupt(client, tmp_path, monkeypatch):
     monkeypatch.setattr(sweep_module._Bar, "update", interrupt)
     out2 = tmp_path / "cut.parquet"
     with pytest.raises(KeyboardInterrupt):
-        sweep_to_file(BASE, out2, grid=GRID, samples=SAMPLES, n_samples=30, seed=11, chunk=2, executor=client,
-                      progress=False)
+        sweep_to_file(
+            BASE, out2, grid=GRID, samples=SAMPLES, n_samples=30, seed=11, chunk=2, executor=client, progress=False
+        )
     assert calls and list(tmp_path.iterdir()) == [out]
     deadline = time.time() + 10
     while client.processing() and any(client.processing().values()) and time.time() < deadline:
@@ -245,7 +262,9 @@ def test_an_interrupted_file_leaves_nothing(tmp_path, monkeypatch):
     for ext in ("parquet", "csv"):
         seen.clear()
         with pytest.raises(KeyboardInterrupt):
-            sweep_to_file(BASE, tmp_path / f"runs.{ext}", grid=GRID, samples=SAMPLES, n_samples=3, chunk=2, progress=False)
+            sweep_to_file(
+                BASE, tmp_path / f"runs.{ext}", grid=GRID, samples=SAMPLES, n_samples=3, chunk=2, progress=False
+            )
     assert list(tmp_path.iterdir()) == []
 
 
@@ -294,11 +313,19 @@ def test_cli_writes_the_sweep(tmp_path):
 
 def test_ctrl_c_leaves_no_output_file(tmp_path):
     cfg = tmp_path / "sweep.toml"
-    cfg.write_text("chunk = 20\n[scenario]\nduration = 0.5\n[grid]\n\"plant.mass\" = ["
-                   + ", ".join(str(0.5 + 0.0001 * i) for i in range(4000)) + "]\n")
+    cfg.write_text(
+        'chunk = 20\n[scenario]\nduration = 0.5\n[grid]\n"plant.mass" = ['
+        + ", ".join(str(0.5 + 0.0001 * i) for i in range(4000))
+        + "]\n"
+    )
     code = "import sys; from safb.sweep import main; sys.exit(main(sys.argv[1:]))"
-    proc = subprocess.Popen([sys.executable, "-c", code, str(cfg), "--out", "runs.parquet", "--no-progress"],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, str(cfg), "--out", "runs.parquet", "--no-progress"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.time() + 60
         while not [p for p in tmp_path.iterdir() if p.name.startswith(".runs.parquet.tmp")]:

@@ -223,7 +223,11 @@ def tick_by_tick(s: safb.Scenario, steps: int):
     the plant's rotor map (`Quadrotor.actuate`) and its RK4 step."""
     quad = safb.Quadrotor(s.plant_params)
     ctrl = safb.Tracking(
-        params=s.params, gains=s.tracking_gains, reference=s.reference, dt=s.dt, initial_position=s.initial_state.position
+        params=s.params,
+        gains=s.tracking_gains,
+        reference=s.reference,
+        dt=s.dt,
+        initial_position=s.initial_state.position,
     )
     x, omega_r = s.initial_state.to_paper(), 0.0
     rows = []
@@ -282,7 +286,9 @@ def test_tracking_controller_api():
     x_low = x.copy()
     x_low[6] = -0.5
     assert ctrl.lyapunov(x_low, truth=safb.Params())[3] > 0
-    np.testing.assert_array_equal(ctrl.lyapunov(x, truth=np.concatenate([safb.Quadrotor().true_estimates(), [0, 0, 0]])), v)
+    np.testing.assert_array_equal(
+        ctrl.lyapunov(x, truth=np.concatenate([safb.Quadrotor().true_estimates(), [0, 0, 0]])), v
+    )
     np.testing.assert_array_equal(ctrl.reference_position(5.0), [0, 0, 1])
     c2 = copy.deepcopy(ctrl)
     np.testing.assert_array_equal(c2.update(0.001, x), ctrl.update(0.001, x))
@@ -377,7 +383,9 @@ def test_cli_simulates_the_contract(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "law: tracking" in proc.stdout and "position error to the reference" in proc.stdout
     header = (tmp_path / "run.csv").read_text().splitlines()[0]
-    assert header.endswith(",U4,ref_x,ref_y,ref_z,phi1,phi2,phi3,phi4,phi5,phi6,phi7,phi8,phi9,phi10,d_phi,d_theta,d_psi")
+    assert header.endswith(
+        ",U4,ref_x,ref_y,ref_z,phi1,phi2,phi3,phi4,phi5,phi6,phi7,phi8,phi9,phi10,d_phi,d_theta,d_psi"
+    )
     assert (tmp_path / "run.png").stat().st_size > 10_000
 
 
