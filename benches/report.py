@@ -1,5 +1,7 @@
 """Prints the criterion medians of the last `cargo bench` run as a Markdown table.
 
+Usage::
+
     python3 benches/report.py [TARGET_DIR]     # default: $CARGO_TARGET_DIR or ./target
 """
 
@@ -13,8 +15,14 @@ rows = []
 for est in sorted(root.glob("*/*/*/new/estimates.json")):
     bench = json.loads((est.parent / "benchmark.json").read_text())
     m = json.loads(est.read_text())["median"]
-    rows.append((bench["full_id"], m["point_estimate"], m["confidence_interval"]["lower_bound"],
-                 m["confidence_interval"]["upper_bound"]))
+    rows.append(
+        (
+            bench["full_id"],
+            m["point_estimate"],
+            m["confidence_interval"]["lower_bound"],
+            m["confidence_interval"]["upper_bound"],
+        )
+    )
 
 
 def fmt(ns: float) -> str:
