@@ -60,11 +60,11 @@ fn estimates_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Estimates<f64>>
 
 impl PyAdaptiveBackstepping {
     /// Refuses (and undoes) an adaptation that left the estimates non-finite.
-    fn keep_finite(&mut self, before: AdaptiveBackstepping<f64>) -> PyResult<()> {
+    fn keep_finite(&mut self, before: &AdaptiveBackstepping<f64>) -> PyResult<()> {
         if self.inner.estimates().values.iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
-            self.inner = before;
+            self.inner = *before;
             Err(crate::errors::safb_error("the adaptation overflowed: the estimates would not be finite (the errors or the inputs too large); the law is left as it was"))
         }
     }
@@ -132,7 +132,7 @@ impl PyAdaptiveBackstepping {
         let x = state(x, "x")?;
         let before = self.inner;
         let u = self.inner.update(&x, omega_r.0).py()?;
-        self.keep_finite(before)?;
+        self.keep_finite(&before)?;
         Ok(array1(py, &u.to_array()))
     }
 
@@ -183,7 +183,7 @@ impl PyAdaptiveBackstepping {
         };
         let before = self.inner;
         self.inner.adapt(&command.inner, &applied).py()?;
-        self.keep_finite(before)
+        self.keep_finite(&before)
     }
 
     /// φ̂1…φ̂10, a new float64 array; assign a 10-vector to replace them.

@@ -27,6 +27,7 @@ pub enum Int {
 
 impl Int {
     /// The value, when it fits in 64 bits.
+    #[must_use]
     pub fn value(&self) -> Option<i64> {
         match self {
             Int::Fits(v) => Some(*v),
@@ -110,7 +111,7 @@ impl From<Float> for f64 {
 
 /// The type of `obj`, for messages.
 fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into())
+    obj.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())
 }
 
 /// A non-array argument of the wrong shape or dtype, explained.
@@ -169,13 +170,11 @@ fn refuse_sequence(obj: &Bound<'_, PyAny>, what: &str, shape: &str, e: NotFloats
 
 /// A 1-D float64 array's values (copied; any strides).
 fn array1_values(arr: &Bound<'_, PyArray1<f64>>) -> PyResult<Vec<f64>> {
-    match arr.to_vec() {
-        Ok(v) => Ok(v),
-        Err(_) => {
-            let ro = arr.try_readonly().map_err(|e| value_error(e.to_string()))?;
-            Ok(ro.as_array().iter().copied().collect())
-        }
+    if let Ok(v) = arr.to_vec() {
+        return Ok(v);
     }
+    let ro = arr.try_readonly().map_err(|e| value_error(e.to_string()))?;
+    Ok(ro.as_array().iter().copied().collect())
 }
 
 /// A vector of exactly `N` floats (not checked for finiteness).
@@ -276,6 +275,7 @@ pub fn input(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Input<f64>> {
 
 /// A new 1-D float64 array.
 #[inline]
+#[must_use]
 pub fn array1<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, values)
 }

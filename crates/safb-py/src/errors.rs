@@ -27,6 +27,7 @@ create_exception!(
 );
 
 /// A core error as a Python exception.
+#[must_use]
 pub fn core_error(e: safb_core::Error) -> PyErr {
     SafbError::new_err(e.to_string())
 }

@@ -321,12 +321,15 @@ impl Vehicle {
             Some(n) => n.measure(&x),
             None => x,
         };
+        // The observation is float32, as Gymnasium's Box declares it.
+        #[allow(clippy::cast_possible_truncation)]
         for (o, v) in obs.iter_mut().zip(measured.to_paper_array()) {
             *o = v as f32;
         }
         if cfg.observe_error {
             let ep = measured.position - target.position;
             let ev = measured.velocity - target.velocity;
+            #[allow(clippy::cast_possible_truncation)]
             for (o, v) in obs.iter_mut().skip(12).zip([ep.x, ep.y, ep.z, ev.x, ev.y, ev.z]) {
                 *o = v as f32;
             }
@@ -491,7 +494,7 @@ fn action_rows(obj: &Bound<'_, PyAny>, n: usize, out: &mut Vec<[f64; 4]>) -> PyR
         if v.shape() != [n, 4] {
             return Err(bad_shape(v.shape()));
         }
-        out.extend(v.rows().into_iter().map(|r| row4(r.iter().map(|&x| x as f64))));
+        out.extend(v.rows().into_iter().map(|r| row4(r.iter().map(|&x| f64::from(x)))));
     } else if let Ok(a) = obj.extract::<PyReadonlyArray2<'_, f64>>() {
         let v = a.as_array();
         if v.shape() != [n, 4] {
@@ -503,7 +506,7 @@ fn action_rows(obj: &Bound<'_, PyAny>, n: usize, out: &mut Vec<[f64; 4]>) -> PyR
         if n != 1 || v.len() != 4 {
             return Err(bad_shape(v.shape()));
         }
-        out.push(row4(v.iter().map(|&x| x as f64)));
+        out.push(row4(v.iter().map(|&x| f64::from(x))));
     } else if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
         let v = a.as_array();
         if n != 1 || v.len() != 4 {
@@ -715,7 +718,7 @@ impl PyVecQuadrotor {
         let a: [f64; 4] = if let Ok(a) = action.extract::<PyReadonlyArray1<'_, f32>>() {
             let s =
                 a.as_slice().ok().filter(|s| s.len() == 4).ok_or_else(|| value_error("action must have shape (4,)"))?;
-            row4(s.iter().map(|&v| v as f64))
+            row4(s.iter().map(|&v| f64::from(v)))
         } else {
             action_rows(action, 1, &mut self.actions)?;
             self.actions.first().copied().unwrap_or_default()

@@ -18,6 +18,11 @@
 //! | [`gym`] | `VecQuadrotor`, the engine of `safb.gym` (Gymnasium environments) |
 //! | [`study`] | MODEL.md §8's studies: `study_scenario`, `study_monte_carlo`, `study_success`, `wilson_lower` |
 
+// pyo3 extracts a Python function's arguments as owned values (`Int`,
+// `Float`, `Vec`, `PyRef`), which the function then only reads; ndarray
+// views are passed by value too.
+#![allow(clippy::needless_pass_by_value)]
+
 pub mod controller;
 pub mod convert;
 pub mod errors;

@@ -77,16 +77,16 @@ pub fn to_dict<'py>(py: Python<'py>, m: &MetricsSummary) -> PyResult<Bound<'py, 
 /// as the core's summary. `TypeError` for a non-dict or a wrong value
 /// type, `ValueError` for a missing or unknown key.
 pub fn from_dict(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<MetricsSummary> {
+    fn get<'py, T: for<'a> FromPyObject<'a, 'py>>(d: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<T> {
+        let v = d.get_item(key)?.ok_or_else(|| value_error(format!("{what}: missing metric {key:?}")))?;
+        v.extract::<T>().map_err(|_| type_error(format!("{what}: metric {key:?} has the wrong type")))
+    }
     let d = obj.cast::<PyDict>().map_err(|_| type_error(format!("{what} must be a dict of a run's metrics")))?;
     for key in d.keys() {
         let k: String = key.extract().map_err(|_| type_error(format!("{what}: keys must be str")))?;
         if !NAMES.contains(&k.as_str()) {
             return Err(value_error(format!("{what}: unknown metric {k:?}; metrics: {}", NAMES.join(", "))));
         }
-    }
-    fn get<'py, T: for<'a> FromPyObject<'a, 'py>>(d: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<T> {
-        let v = d.get_item(key)?.ok_or_else(|| value_error(format!("{what}: missing metric {key:?}")))?;
-        v.extract::<T>().map_err(|_| type_error(format!("{what}: metric {key:?} has the wrong type")))
     }
     let m = MetricsSummary {
         ticks: get(d, "ticks", what)?,

@@ -1,6 +1,7 @@
 //! A run described (`Scenario`) and the paper's nine (`PaperFigure`).
 //! Scenario files (TOML, JSON) are the core's (`Scenario::from_toml`, …).
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use numpy::PyArray1;
@@ -99,7 +100,7 @@ fn extract_as<T: Clone + for<'a, 'py> FromPyObject<'a, 'py>>(
     class: &str,
 ) -> PyResult<T> {
     value.extract::<T>().map_err(|_| {
-        let got = value.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+        let got = value.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string());
         type_error(format!("{field} must be a safb.{class}, got {got}"))
     })
 }
@@ -438,28 +439,28 @@ impl PyScenario {
             py_float(s.dt)
         );
         if s.controller.law != d.controller.law {
-            text += &format!(", controller='{}'", self.controller());
+            let _ = write!(text, ", controller='{}'", self.controller());
         }
         if s.controller.tracking != d.controller.tracking {
-            text += &format!(", tracking_gains={}", self.tracking_gains().__repr__(py)?);
+            let _ = write!(text, ", tracking_gains={}", self.tracking_gains().__repr__(py)?);
         }
         if s.reference != d.reference {
-            text += &format!(", reference={}", self.reference(py)?.repr()?);
+            let _ = write!(text, ", reference={}", self.reference(py)?.repr()?);
         }
         if s.plant != d.plant {
-            text += &format!(", plant={}", self.plant(py)?.repr()?);
+            let _ = write!(text, ", plant={}", self.plant(py)?.repr()?);
         }
         if s.disturbance != d.disturbance {
-            text += &format!(", disturbance={}", self.disturbance(py)?.repr()?);
+            let _ = write!(text, ", disturbance={}", self.disturbance(py)?.repr()?);
         }
         if s.noise != d.noise {
-            text += &format!(", noise={}", self.noise(py)?.repr()?);
+            let _ = write!(text, ", noise={}", self.noise(py)?.repr()?);
         }
         if s.controller.pid != d.controller.pid {
-            text += &format!(", pid_gains={}", self.pid_gains(py)?.repr()?);
+            let _ = write!(text, ", pid_gains={}", self.pid_gains(py)?.repr()?);
         }
         if s.metrics != d.metrics {
-            text += &format!(", metrics={}", self.metrics(py)?.repr()?);
+            let _ = write!(text, ", metrics={}", self.metrics(py)?.repr()?);
         }
         text.push(')');
         Ok(text)
@@ -564,6 +565,7 @@ impl PyPaperFigure {
 /// Returns
 /// -------
 /// list of PaperFigure
+#[must_use]
 #[pyfunction]
 pub fn paper_figures() -> Vec<PyPaperFigure> {
     PaperFigure::ALL.iter().map(|&inner| PyPaperFigure { inner }).collect()

@@ -17,6 +17,7 @@ use crate::sim::PyBatchResult;
 /// Returns
 /// -------
 /// list of str
+#[must_use]
 #[pyfunction]
 pub fn study_cases() -> Vec<&'static str> {
     study::CASES.to_vec()

@@ -653,6 +653,7 @@ impl PyTracking {
         self.__copy__()
     }
 
+    #[allow(clippy::unused_self)] // a method, so that pickle finds it
     fn __reduce__(&self) -> PyResult<()> {
         Err(type_error("a Tracking controller cannot be pickled (its filter and integral states are not restorable); copy.deepcopy works"))
     }

@@ -13,6 +13,7 @@ use crate::convert::{array1, finite_vector, vector, Float};
 use crate::errors::{type_error, CoreResultExt};
 
 /// A float as Python's `repr` writes it (`6.5e-05`, `1e+16`, `0.65`).
+#[must_use]
 pub fn py_float(v: f64) -> String {
     let s = format!("{v:?}");
     match s.split_once('e') {
@@ -28,13 +29,14 @@ pub fn py_float(v: f64) -> String {
 }
 
 /// `[a, b, c]` with Python float reprs.
+#[must_use]
 pub fn py_list(values: &[f64]) -> String {
     let items: Vec<String> = values.iter().map(|&v| py_float(v)).collect();
     format!("[{}]", items.join(", "))
 }
 
 /// `((), kwargs)`, what `__getnewargs_ex__` returns.
-fn newargs<'py>(kwargs: Bound<'py, PyDict>) -> (Bound<'py, PyTuple>, Bound<'py, PyDict>) {
+fn newargs(kwargs: Bound<'_, PyDict>) -> (Bound<'_, PyTuple>, Bound<'_, PyDict>) {
     (PyTuple::empty(kwargs.py()), kwargs)
 }
 
@@ -362,6 +364,7 @@ impl PyParams {
     }
 
     /// `repr(self)`: the constructor call that rebuilds it.
+    #[must_use]
     pub fn __repr__(&self) -> String {
         let mut parts: Vec<String> = param_values(&self.inner).map(|(n, v)| format!("{n}={}", py_float(v))).collect();
         parts.push(format!("max_rotor_speed={}", self.inner.max_rotor_speed.map_or("None".into(), py_float)));
@@ -449,6 +452,7 @@ impl PyGains {
     }
 
     /// `repr(self)`: the constructor call that rebuilds it.
+    #[must_use]
     pub fn __repr__(&self) -> String {
         format!("Gains(c={}, gamma={})", py_list(&self.inner.c_vector()), py_list(&self.inner.adaptation))
     }
@@ -523,6 +527,7 @@ impl PySetpoint {
     }
 
     /// `repr(self)`: the constructor call that rebuilds it.
+    #[must_use]
     pub fn __repr__(&self) -> String {
         let s = &self.inner;
         format!(
@@ -682,6 +687,7 @@ impl PyState {
     }
 
     /// `repr(self)`: the constructor call that rebuilds it.
+    #[must_use]
     pub fn __repr__(&self) -> String {
         let s = &self.inner;
         format!(

@@ -13,7 +13,7 @@ use safb_core::{MetricsSummary, Scenario, State};
 use super::buffers::Buffers;
 use super::layout::{check_recording, Columns, Layout};
 use super::results::PyBatchResult;
-use super::run::{record_run, run_error, Run, Stopped};
+use super::run::{check_signals, record_run, run_error, Run, Stopped};
 use super::sink::SliceSink;
 use super::{DEFAULT_MAX_VALUES, NR, NU, NX};
 use crate::convert::{matrix, Int};
@@ -118,7 +118,7 @@ pub fn simulate_batch(
         None => None,
         Some(n) => {
             let n = n.count("threads", " (or None for all cores)")?;
-            let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+            let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
             let cap = THREADS_PER_CORE * cores;
             if n > cap {
                 return Err(value_error(format!(
@@ -188,7 +188,7 @@ pub fn simulate_batch(
                     finished.recv_timeout(Duration::from_millis(5))
                 {
                     if raised.is_none() {
-                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        if let Err(e) = check_signals() {
                             raised = Some(e);
                             cancel.store(true, Ordering::Relaxed);
                         }
@@ -205,11 +205,11 @@ pub fn simulate_batch(
     for (i, res) in results.into_iter().enumerate() {
         match res {
             Ok(m) => metrics.push(m),
-            Err(Stopped::Interrupted) => was_interrupted = true,
             Err(Stopped::Failed(e)) if !was_interrupted && raised.is_none() => {
                 return Err(run_error(&format!("run {i}: "), &e))
             }
-            Err(Stopped::Failed(_)) => was_interrupted = true,
+            // Interrupted, or failed after an interrupt (the interrupt is what the caller sees).
+            Err(Stopped::Interrupted | Stopped::Failed(_)) => was_interrupted = true,
         }
     }
     if was_interrupted || raised.is_some() {

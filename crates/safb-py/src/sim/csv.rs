@@ -1,5 +1,7 @@
 //! A run's rows as CSV text, in the core's row format.
 
+use std::fmt::Write as _;
+
 use numpy::ndarray::{Array2, ArrayView1, ArrayView2};
 
 use super::{NR, NU, NX};
@@ -18,15 +20,19 @@ pub(super) fn csv(
     let nr = if reference.is_some() { NR } else { 0 };
     let mut s = String::with_capacity((t.len() + 1) * (1 + NX + NU + nr + names.len()) * 22);
     s.push('t');
-    (1..=NX).for_each(|i| s.push_str(&format!(",x{i}")));
-    (1..=NU).for_each(|i| s.push_str(&format!(",U{i}")));
+    for i in 1..=NX {
+        let _ = write!(s, ",x{i}");
+    }
+    for i in 1..=NU {
+        let _ = write!(s, ",U{i}");
+    }
     if reference.is_some() {
         s.push_str(",ref_x,ref_y,ref_z");
     }
-    names.iter().for_each(|n| {
+    for n in names {
         s.push(',');
         s.push_str(n);
-    });
+    }
     s.push('\n');
     let empty = Array2::<f64>::zeros((0, 0));
     let rf = reference.unwrap_or_else(|| empty.view());

@@ -21,7 +21,7 @@ impl Columns {
     pub(super) fn of(run: &Run) -> Self {
         fn of<C: Controller<f64>>(c: &C) -> Columns {
             Columns {
-                names: c.estimate_names().iter().map(|n| n.to_string()).collect(),
+                names: c.estimate_names().iter().map(ToString::to_string).collect(),
                 reference: c.reference_position(0.0).is_some(),
             }
         }
@@ -67,9 +67,11 @@ impl Layout {
 
     /// The recorded tick indices.
     pub(super) fn ticks(&self) -> Vec<i64> {
-        let mut k: Vec<i64> = (0..=self.steps).step_by(self.every).map(|k| k as i64).collect();
+        // A tick index fits in i64: a run's N is far below 2^63.
+        let tick = |k: usize| i64::try_from(k).unwrap_or(i64::MAX);
+        let mut k: Vec<i64> = (0..=self.steps).step_by(self.every).map(tick).collect();
         if self.steps % self.every != 0 {
-            k.push(self.steps as i64);
+            k.push(tick(self.steps));
         }
         k
     }

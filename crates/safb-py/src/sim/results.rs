@@ -8,6 +8,7 @@
 //! `BatchResult`'s indexing all go through `FIELDS` and the attributes.
 //! The arrays are held read-only: a result is a value.
 
+use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 
@@ -151,7 +152,7 @@ fn shapes(obj: &Bound<'_, PyAny>, fields: &[&str]) -> PyResult<String> {
     for &name in fields {
         if let Ok(a) = obj.getattr(name)?.cast::<PyUntypedArray>() {
             if a.ndim() >= 2 {
-                text += &format!(", {name}: {}", a.getattr("shape")?.repr()?);
+                let _ = write!(text, ", {name}: {}", a.getattr("shape")?.repr()?);
             }
         }
     }
@@ -164,7 +165,7 @@ fn metrics_arg(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<Me
     match obj {
         None => Ok(None),
         Some(o) if o.is_none() => Ok(None),
-        Some(o) if o.cast::<PyDict>().is_ok_and(|d| d.is_empty()) => Ok(None),
+        Some(o) if o.cast::<PyDict>().is_ok_and(PyDictMethods::is_empty) => Ok(None),
         Some(o) => crate::metrics::from_dict(o, what).map(Some),
     }
 }
@@ -180,7 +181,7 @@ fn metrics_dict<'py>(py: Python<'py>, m: Option<&MetricsSummary>) -> PyResult<Bo
 /// The estimate names of a result: given (a sequence of str), else the
 /// paper law's ten.
 fn names_arg(names: Option<Vec<String>>) -> Vec<String> {
-    names.unwrap_or_else(|| Estimates::<f64>::NAMES.iter().map(|n| n.to_string()).collect())
+    names.unwrap_or_else(|| Estimates::<f64>::NAMES.iter().map(ToString::to_string).collect())
 }
 
 /// A result's `stopped=` argument: None, or a dict of `tick`, `t`, `error`.
@@ -488,8 +489,7 @@ impl PySimulationResult {
             _ => "empty".into(),
         };
         let final_attitude = this.final_state(py).map(|s| py_list(s.inner.attitude.as_slice())).unwrap_or_default();
-        let clipped =
-            this.saturated.bind(py).try_readonly().map(|s| s.as_array().iter().filter(|&&v| v).count()).unwrap_or(0);
+        let clipped = this.saturated.bind(py).try_readonly().map_or(0, |s| s.as_array().iter().filter(|&&v| v).count());
         let stopped = match &this.stopped {
             Some(s) => format!(", stopped at tick {}", s.tick),
             None => String::new(),
@@ -596,7 +596,7 @@ impl Runs {
             return Ok(Runs::Many(runs));
         }
         if !key.is_instance_of::<PyInt>() && !key.hasattr("__index__")? {
-            let got = key.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+            let got = key.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string());
             return Err(type_error(format!("BatchResult indices must be integers or slices, not {got}")));
         }
         let out_of_range = || index_error(format!("run {key} out of range for {m} runs"));

@@ -190,3 +190,10 @@ pub(super) fn closed_loop(scenario: &Scenario<f64>) -> PyResult<Run> {
 pub(super) fn run_error(prefix: &str, e: &RunError) -> PyErr {
     safb_error(format!("{prefix}{}", e.message()))
 }
+
+/// Runs Python's signal handlers from a thread that released the GIL,
+/// attaching for the moment: the handler's exception, if any.
+#[allow(clippy::redundant_closure_for_method_calls)] // `attach` takes a closure generic over the lifetime
+pub(super) fn check_signals() -> PyResult<()> {
+    Python::attach(|py| py.check_signals())
+}

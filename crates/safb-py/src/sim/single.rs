@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use super::buffers::Buffers;
 use super::layout::{check_recording, Columns, Layout};
 use super::results::{PySimulationResult, RunStop};
-use super::run::{closed_loop, record_run, run_error, Stopped};
+use super::run::{check_signals, closed_loop, record_run, run_error, Stopped};
 use super::sink::SliceSink;
 use super::{DEFAULT_MAX_VALUES, NR, NU, NX};
 use crate::convert::Int;
@@ -87,7 +87,7 @@ pub fn simulate(
         let mut raised: Option<PyErr> = None;
         let outcome = py.detach(|| {
             // Back on the interpreter for a moment, every few milliseconds.
-            let mut stop = || match Python::attach(|py| py.check_signals()) {
+            let mut stop = || match check_signals() {
                 Ok(()) => false,
                 Err(e) => {
                     raised = Some(e);
