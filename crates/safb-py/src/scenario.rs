@@ -14,9 +14,25 @@ use crate::errors::{config_error, type_error, value_error, CoreResultExt};
 use crate::tracking::{reference_object, reference_spec, PyTrackingGains};
 use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint, PyState};
 
-/// The keywords of `Scenario(...)` and `Scenario.replace(...)`.
-const FIELDS: &str = "params, gains, initial_state, setpoint, initial_estimates, duration, dt, controller, \
-                      tracking_gains, pid_gains, reference, plant, disturbance, noise, metrics";
+/// The keywords of `Scenario(...)` and `Scenario.replace(...)`, in order,
+/// each also an attribute: pickling goes through this list.
+const FIELDS: [&str; 15] = [
+    "params",
+    "gains",
+    "initial_state",
+    "setpoint",
+    "initial_estimates",
+    "duration",
+    "dt",
+    "controller",
+    "tracking_gains",
+    "pid_gains",
+    "reference",
+    "plant",
+    "disturbance",
+    "noise",
+    "metrics",
+];
 
 /// Everything a closed-loop run needs; validated on construction (the
 /// whole closed loop of its law is built once), frozen, compared by
@@ -140,7 +156,7 @@ fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResul
         "noise" => {
             s.noise = if none { NoiseLevels::default() } else { section(value, &NoiseLevels::default(), "noise")? }
         }
-        _ => return Err(type_error(format!("Scenario has no field {name:?}; fields: {FIELDS}"))),
+        _ => return Err(type_error(format!("Scenario has no field {name:?}; fields: {}", FIELDS.join(", ")))),
     }
     Ok(())
 }
@@ -404,24 +420,12 @@ impl PyScenario {
         self.steps()
     }
 
-    fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
-        let d = PyDict::new(py);
-        d.set_item("params", self.params())?;
-        d.set_item("gains", self.gains())?;
-        d.set_item("initial_state", self.initial_state())?;
-        d.set_item("setpoint", self.setpoint())?;
-        d.set_item("initial_estimates", self.inner.initial_estimates.map(|e| e.values.to_vec()))?;
-        d.set_item("duration", self.inner.duration)?;
-        d.set_item("dt", self.inner.dt)?;
-        d.set_item("controller", self.controller())?;
-        d.set_item("tracking_gains", self.tracking_gains())?;
-        d.set_item("reference", self.reference(py)?)?;
-        d.set_item("plant", self.plant(py)?)?;
-        d.set_item("disturbance", self.disturbance(py)?)?;
-        d.set_item("noise", self.noise(py)?)?;
-        d.set_item("pid_gains", self.pid_gains(py)?)?;
-        d.set_item("metrics", self.metrics(py)?)?;
-        Ok((PyTuple::empty(py), d))
+    fn __getnewargs_ex__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        let d = PyDict::new(slf.py());
+        for name in FIELDS {
+            d.set_item(name, slf.getattr(name)?)?;
+        }
+        Ok((PyTuple::empty(slf.py()), d))
     }
 
     /// The constructor call; the sections beyond the paper's only when they differ from the default.

@@ -149,36 +149,7 @@ fn record<C: Controller<f64> + Clone>(
 /// A plant driven to ~1e154 and beyond stays finite but its squared
 /// errors do not.
 fn overflowed(m: &MetricsSummary) -> Option<(&'static str, f64)> {
-    let [ox, oy, oz] = m.overshoot_percent;
-    let [lx, ly, lz] = m.last_window_mean;
-    [
-        ("position_rms", m.position_rms),
-        ("position_rms_late", m.position_rms_late),
-        ("position_max", m.position_max),
-        ("attitude_rms", m.attitude_rms),
-        ("attitude_max", m.attitude_max),
-        ("yaw_rms", m.yaw_rms),
-        ("yaw_max", m.yaw_max),
-        ("settling_time_fraction", m.settling_time_fraction),
-        ("settling_time_band", m.settling_time_band),
-        ("overshoot_percent", ox),
-        ("overshoot_percent", oy),
-        ("overshoot_percent", oz),
-        ("last_window_mean", lx),
-        ("last_window_mean", ly),
-        ("last_window_mean", lz),
-        ("effort", m.effort),
-        ("attitude_effort", m.attitude_effort),
-        ("saturated_fraction", m.saturated_fraction),
-        ("max_tilt", m.max_tilt),
-        ("min_altitude", m.min_altitude),
-        ("estimate_excursion", m.estimate_excursion),
-        ("position_max_late", m.position_max_late),
-        ("position_mean_late", m.position_mean_late),
-        ("angle_max_late", m.angle_max_late),
-    ]
-    .into_iter()
-    .find(|(_, v)| !v.is_finite())
+    crate::metrics::scores(m).into_iter().find(|(_, v)| !v.is_finite())
 }
 
 /// A scenario's closed loop, any law (validated when the scenario was built).
