@@ -28,6 +28,9 @@ def test_result_arrays_are_read_only(batch):
             assert not a.flags.writeable, f"{type(result).__name__}.{name} is writeable"
         with pytest.raises(ValueError, match="read-only"):
             result.x[0, 0] = 1.0
+        # Nor can the flag be turned back on: the run's own arrays are frozen.
+        with pytest.raises(ValueError):
+            result.x.flags.writeable = True
     # The constructor holds read-only views: the caller's arrays stay writeable.
     fields = r.to_dict()
     mine = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in fields.items()}

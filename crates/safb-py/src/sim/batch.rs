@@ -12,7 +12,7 @@ use safb_core::{MetricsSummary, Scenario, State};
 
 use super::buffers::Buffers;
 use super::layout::{check_recording, Columns, Layout};
-use super::results::PyBatchResult;
+use super::results::{Arrays, PyBatchResult};
 use super::run::{check_signals, record_run, run_error, Run, Stopped};
 use super::sink::SliceSink;
 use super::{DEFAULT_MAX_VALUES, NR, NU, NX};
@@ -232,6 +232,7 @@ pub fn simulate_batch(
         columns.names,
         reference,
         metrics.into_iter().map(Some).collect(),
+        Arrays::Fresh,
     )
 }
 

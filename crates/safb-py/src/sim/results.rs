@@ -55,12 +55,25 @@ pub(super) struct RunStop {
 // --------------------------------------------------------------------------------------------
 // What both classes share
 
-/// `array` held read-only: a view of it with the writeable flag off (an
-/// array given to a constructor stays writeable for its owner).
-fn read_only<T: Element, D: Dimension>(array: Bound<'_, PyArray<T, D>>) -> PyResult<Py<PyArray<T, D>>> {
-    let view = array.call_method0("view")?;
-    view.getattr("flags")?.setattr("writeable", false)?;
-    Ok(view.cast_into::<PyArray<T, D>>()?.unbind())
+/// Whose arrays a result is made of.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum Arrays {
+    /// Made by the run for this result: frozen themselves, so that their
+    /// writeable flag cannot be turned back on.
+    Fresh,
+    /// The caller's (the constructors'): held through read-only views,
+    /// the caller's arrays left writeable.
+    Given,
+}
+
+/// `array` held read-only (see [`Arrays`]).
+fn read_only<T: Element, D: Dimension>(array: Bound<'_, PyArray<T, D>>, arrays: Arrays) -> PyResult<Py<PyArray<T, D>>> {
+    let held = match arrays {
+        Arrays::Fresh => array.into_any(),
+        Arrays::Given => array.call_method0("view")?,
+    };
+    held.getattr("flags")?.setattr("writeable", false)?;
+    Ok(held.cast_into::<PyArray<T, D>>()?.unbind())
 }
 
 fn borrow_error(e: numpy::BorrowError) -> PyErr {
@@ -288,7 +301,7 @@ result_class! {
 }
 
 impl PySimulationResult {
-    /// Checks the shapes and wraps, every array held read-only.
+    /// Checks the shapes and wraps, every array held read-only (see [`Arrays`]).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn checked(
         t: Bound<'_, PyArray1<f64>>,
@@ -302,6 +315,7 @@ impl PySimulationResult {
         reference: Option<Bound<'_, PyArray2<f64>>>,
         metrics: Option<MetricsSummary>,
         stopped: Option<RunStop>,
+        arrays: Arrays,
     ) -> PyResult<Self> {
         let r = t.len();
         expect_shape("k", k.shape(), &[r])?;
@@ -314,15 +328,15 @@ impl PySimulationResult {
             expect_shape("reference", rf.shape(), &[r, NR])?;
         }
         Ok(Self {
-            t: read_only(t)?,
-            k: read_only(k)?,
-            x: read_only(x)?,
-            u: read_only(u)?,
-            estimates: read_only(estimates)?,
-            omega_r: read_only(omega_r)?,
-            saturated: read_only(saturated)?,
+            t: read_only(t, arrays)?,
+            k: read_only(k, arrays)?,
+            x: read_only(x, arrays)?,
+            u: read_only(u, arrays)?,
+            estimates: read_only(estimates, arrays)?,
+            omega_r: read_only(omega_r, arrays)?,
+            saturated: read_only(saturated, arrays)?,
             estimate_names,
-            reference: reference.map(read_only).transpose()?,
+            reference: reference.map(|r| read_only(r, arrays)).transpose()?,
             metrics,
             stopped,
         })
@@ -350,7 +364,7 @@ impl PySimulationResult {
         let metrics = metrics_arg(metrics.as_ref(), "metrics")?;
         let stopped = stopped_arg(stopped.as_ref())?;
         let names = names_arg(estimate_names);
-        Self::checked(t, k, x, u, estimates, omega_r, saturated, names, reference, metrics, stopped)
+        Self::checked(t, k, x, u, estimates, omega_r, saturated, names, reference, metrics, stopped, Arrays::Given)
     }
 
     /// None for a run that reached its end; for one kept with
@@ -627,7 +641,10 @@ impl Runs {
         };
         let axis = PyDict::new(py);
         axis.set_item("axis", 0)?;
-        value.call_method("take", (index,), Some(&axis))
+        // A copy no one else holds: frozen, as a run's own arrays are.
+        let rows = value.call_method("take", (index,), Some(&axis))?;
+        rows.getattr("flags")?.setattr("writeable", false)?;
+        Ok(rows)
     }
 }
 
@@ -635,7 +652,7 @@ impl PyBatchResult {
     /// The fields every run shares: kept whole by `batch[...]`.
     const SHARED: [&'static str; 3] = ["t", "k", "estimate_names"];
 
-    /// Checks the shapes and wraps, every array held read-only.
+    /// Checks the shapes and wraps, every array held read-only (see [`Arrays`]).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn checked(
         t: Bound<'_, PyArray1<f64>>,
@@ -648,6 +665,7 @@ impl PyBatchResult {
         estimate_names: Vec<String>,
         reference: Option<Bound<'_, PyArray3<f64>>>,
         metrics: Vec<Option<MetricsSummary>>,
+        arrays: Arrays,
     ) -> PyResult<Self> {
         let r = t.len();
         let m = x.shape().first().copied().unwrap_or(0);
@@ -664,15 +682,15 @@ impl PyBatchResult {
             return Err(value_error(format!("metrics must have {m} dicts (one per run), got {}", metrics.len())));
         }
         Ok(Self {
-            t: read_only(t)?,
-            k: read_only(k)?,
-            x: read_only(x)?,
-            u: read_only(u)?,
-            estimates: read_only(estimates)?,
-            omega_r: read_only(omega_r)?,
-            saturated: read_only(saturated)?,
+            t: read_only(t, arrays)?,
+            k: read_only(k, arrays)?,
+            x: read_only(x, arrays)?,
+            u: read_only(u, arrays)?,
+            estimates: read_only(estimates, arrays)?,
+            omega_r: read_only(omega_r, arrays)?,
+            saturated: read_only(saturated, arrays)?,
             estimate_names,
-            reference: reference.map(read_only).transpose()?,
+            reference: reference.map(|r| read_only(r, arrays)).transpose()?,
             metrics,
         })
     }
@@ -710,7 +728,7 @@ impl PyBatchResult {
                 .collect::<PyResult<Vec<_>>>()?,
         };
         let names = names_arg(estimate_names);
-        Self::checked(t, k, x, u, estimates, omega_r, saturated, names, reference, metrics)
+        Self::checked(t, k, x, u, estimates, omega_r, saturated, names, reference, metrics, Arrays::Given)
     }
 
     /// Each run's scores, a list of M new dicts (as `SimulationResult.metrics`).

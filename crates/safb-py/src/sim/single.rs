@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 
 use super::buffers::Buffers;
 use super::layout::{check_recording, Columns, Layout};
-use super::results::{PySimulationResult, RunStop};
+use super::results::{Arrays, PySimulationResult, RunStop};
 use super::run::{check_signals, closed_loop, record_run, run_error, Stopped};
 use super::sink::SliceSink;
 use super::{DEFAULT_MAX_VALUES, NR, NU, NX};
@@ -123,5 +123,6 @@ pub fn simulate(
         reference,
         metrics,
         stopped,
+        Arrays::Fresh,
     )
 }
