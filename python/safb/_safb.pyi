@@ -383,6 +383,9 @@ class PaperFigure:
     def angle_name(self) -> str:
         """ "phi", "theta" or "psi"."""
     @property
+    def symbol(self) -> str:
+        """ "φ", "θ" or "ψ"."""
+    @property
     def state_index(self) -> int:
         """The excited angle's column in a paper-order state (0, 2 or 4)."""
     @property

@@ -46,11 +46,11 @@ import numpy as np
 import safb
 from safb._files import atomic_write, check_out_dir, same_file, write_text
 
-_SYMBOL = {"phi": "φ", "theta": "θ", "psi": "ψ"}
 #: A state's column in the paper's order, by name (``safb.STATE_NAMES``).
 _COLUMN = {name: i for i, name in enumerate(safb.STATE_NAMES)}
-#: The attitude's names, with the channel each angle is.
-_ATTITUDE = (("phi", "roll"), ("theta", "pitch"), ("psi", "yaw"))
+#: The attitude's angles, the channels the paper's figures excite (the core's spelling):
+#: name -> (symbol, channel), in the state's order.
+_ATTITUDE = {f.angle_name: (f.symbol, f.channel) for f in sorted(safb.paper_figures(), key=lambda f: f.state_index)}
 _PLOT_HINT = (
     "matplotlib is not installed: install it with `pip install 'safb[plot]'` (from a clone: `pip install '.[plot]'`)"
 )
@@ -87,7 +87,7 @@ def gains_label(gains: safb.Gains) -> str:
 
 def plot_figure(plt: Any, fig: safb.PaperFigure, result: safb.SimulationResult, path: Path) -> None:
     """The excited angle against time, like the paper's figure."""
-    symbol = _SYMBOL[fig.angle_name]
+    symbol = fig.symbol
     scenario = fig.scenario()
     f, ax = plt.subplots(figsize=(7.0, 4.2), dpi=110)
     ax.plot(result.t, result.x[:, fig.state_index], color="C0", lw=1.8, label=f"{symbol}(t)")
@@ -122,7 +122,7 @@ def summary_table(rows: Sequence[tuple]) -> str:
         "|---|---|---|---|",
     ]
     for fig, residual in rows:
-        symbol = _SYMBOL[fig.angle_name]
+        symbol = fig.symbol
         lines.append(
             f"| {fig.figure} | {symbol}(0) = {fig.initial_angle!r} rad | {residual:.4f} | "
             f"{_num(fig.claimed_residual_percent)} |"
@@ -189,8 +189,8 @@ def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, t
     ax_top.set_title("top view")
     ax_top.legend(fontsize=7)
     setpoints = (scenario.setpoint.roll, scenario.setpoint.pitch, scenario.setpoint.yaw)
-    for i, (angle, channel) in enumerate(_ATTITUDE):
-        ax_att.plot(t, x[:, _COLUMN[angle]], lw=1.4, color=f"C{i}", label=f"{_SYMBOL[angle]} {channel}")
+    for i, (angle, (symbol, channel)) in enumerate(_ATTITUDE.items()):
+        ax_att.plot(t, x[:, _COLUMN[angle]], lw=1.4, color=f"C{i}", label=f"{symbol} {channel}")
         if not tracking:
             ax_att.axhline(setpoints[i], color=f"C{i}", lw=0.8, ls=":")
     ax_att.set_xlabel("time t [s]")

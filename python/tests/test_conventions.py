@@ -218,3 +218,4 @@ def test_controller_equality_follows_its_state():
 def test_paper_figures_name_their_angle_as_the_state_order_does():
     for fig in safb.paper_figures():
         assert safb.STATE_NAMES[fig.state_index] == fig.angle_name
+    assert {f.angle_name: f.symbol for f in safb.paper_figures()} == {"phi": "φ", "theta": "θ", "psi": "ψ"}

@@ -521,6 +521,11 @@ impl PyPaperFigure {
     fn angle_name(&self) -> &'static str {
         self.inner.channel.ascii_symbol()
     }
+    /// The excited angle's symbol as printed: "φ", "θ" or "ψ".
+    #[getter]
+    fn symbol(&self) -> &'static str {
+        self.inner.channel.symbol()
+    }
     /// The excited angle's column in a paper-order state (x1 → 0, x3 → 2, x5 → 4).
     #[getter]
     fn state_index(&self) -> usize {
