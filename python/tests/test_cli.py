@@ -17,17 +17,23 @@ HEADER = ["t"] + [f"x{i}" for i in range(1, 13)] + [f"U{i}" for i in range(1, 5)
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
+def _console_script():
+    """The `safb` script installed beside this interpreter, else the one on PATH."""
+    beside = Path(sys.executable).with_name("safb")
+    return str(beside) if beside.is_file() else shutil.which("safb")
+
+
 def run_safb(*args, cwd, env=None):
-    """The installed console script if on PATH, else `python -m safb`."""
-    exe = shutil.which("safb")
+    """This interpreter's installed console script, else `python -m safb`."""
+    exe = _console_script()
     cmd = [exe, *args] if exe else [sys.executable, "-m", "safb", *args]
     return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env, check=False)
 
 
 def test_console_script_and_module_agree(tmp_path):
     commands = [[sys.executable, "-m", "safb", "--version"]]
-    if shutil.which("safb"):
-        commands.append([shutil.which("safb"), "--version"])
+    if _console_script():
+        commands.append([_console_script(), "--version"])
     for cmd in commands:
         out = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, check=True)
         assert out.stdout.strip() == f"safb {safb.__version__}"
