@@ -57,12 +57,12 @@ pub(super) struct Layout {
 impl Layout {
     pub(super) fn new(steps: usize, every: &Int) -> PyResult<Self> {
         let every = every.count("every", "")?;
-        let rows = steps / every + 1 + usize::from(steps % every != 0);
+        let rows = steps / every + 1 + usize::from(!steps.is_multiple_of(every));
         Ok(Self { steps, every, rows })
     }
 
     pub(super) fn records(&self, k: usize) -> bool {
-        k % self.every == 0 || k == self.steps
+        k.is_multiple_of(self.every) || k == self.steps
     }
 
     /// The recorded tick indices.
@@ -70,7 +70,7 @@ impl Layout {
         // A tick index fits in i64: a run's N is far below 2^63.
         let tick = |k: usize| i64::try_from(k).unwrap_or(i64::MAX);
         let mut k: Vec<i64> = (0..=self.steps).step_by(self.every).map(tick).collect();
-        if self.steps % self.every != 0 {
+        if !self.steps.is_multiple_of(self.every) {
             k.push(tick(self.steps));
         }
         k
