@@ -95,8 +95,14 @@ def run_criterion(exe: pathlib.Path, home: pathlib.Path, bench: str, real: str) 
     """ns per tick of criterion's closed_loop/`bench`/`real`: the median of its samples."""
     bench_id = f"closed_loop/{bench}/{real}"
     env = dict(os.environ, CRITERION_HOME=str(home))
-    subprocess.run([str(exe), "--bench", "--exact", bench_id], cwd=ROOT, env=env, check=True,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run(
+        [str(exe), "--bench", "--exact", bench_id],
+        cwd=ROOT,
+        env=env,
+        check=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     est = json.loads((home / "closed_loop" / bench / real / "new" / "estimates.json").read_text())
     return est["median"]["point_estimate"] / TICKS[bench]
 
@@ -167,16 +173,20 @@ def table(result: dict) -> str:
     for key, row in result["figures"].items():
         bench, real = key.split("/")
         name = f"{'figure 2, `sim_10s`' if bench == 'sim_10s' else 'moving, `tick`'} {real}"
-        line = (f"| {name} | {row['c_ns']:.1f} | {row['safb_ns']:.1f} | **{row['ratio_c']:.3f}** "
-                f"| {row['ratio_c_paired_median']:.3f} |")
+        line = (
+            f"| {name} | {row['c_ns']:.1f} | {row['safb_ns']:.1f} | **{row['ratio_c']:.3f}** "
+            f"| {row['ratio_c_paired_median']:.3f} |"
+        )
         if old:
             line += f" {row['c_old_ns']:.1f} | {row['ratio_c_old']:.3f} | {row['c_ns'] / row['c_old_ns']:.3f} |"
         lines.append(line)
     lines.append("")
-    lines.append(f"{result['rounds']} rounds, {result['started']} – {result['finished']}. ns/tick: the best of the "
-                 f"rounds (each a median of 50 samples); safb / C: the ratio of the bests; (paired): the median of "
-                 f"the rounds' back-to-back ratios. Load average (1, 5, 15 min) at the start of each round and at "
-                 f"the end: {' | '.join(result['load_average'])}")
+    lines.append(
+        f"{result['rounds']} rounds, {result['started']} – {result['finished']}. ns/tick: the best of the "
+        f"rounds (each a median of 50 samples); safb / C: the ratio of the bests; (paired): the median of "
+        f"the rounds' back-to-back ratios. Load average (1, 5, 15 min) at the start of each round and at "
+        f"the end: {' | '.join(result['load_average'])}"
+    )
     return "\n".join(lines)
 
 

@@ -64,8 +64,9 @@ def ratios(result: dict, what: str) -> dict:
 
 def git_head() -> str:
     try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True, text=True,
-                              check=True).stdout.strip()
+        return subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True, text=True, check=True
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "?"
 
@@ -77,8 +78,9 @@ def main() -> int:
     mode.add_argument("--update", action="store_true", help="rewrite the baseline from the measurement")
     ap.add_argument("--from", dest="from_file", type=pathlib.Path, help="a compare.py JSON instead of measuring")
     ap.add_argument("--baseline", type=pathlib.Path, default=BASELINE, help="default benches/baseline.json")
-    ap.add_argument("--rounds", type=int, default=5,
-                    help="rounds when measuring (default 5: each side needs one quiet round)")
+    ap.add_argument(
+        "--rounds", type=int, default=5, help="rounds when measuring (default 5: each side needs one quiet round)"
+    )
     ap.add_argument("--tolerance", type=float, default=0.10, help="allowed worsening of a ratio (default 0.10)")
     args = ap.parse_args()
 
@@ -90,11 +92,17 @@ def main() -> int:
         baseline = {
             "about": "safb ns/tick / C ns/tick (benches/c/tick.c), same run; written by benches/guard.py --update",
             "ratios": {k: round(fresh[k], 4) for k in KEYS},
-            "ns_per_tick": {k: {"safb": round(figures[k]["safb_ns"], 2), "c": round(figures[k]["c_ns"], 2)}
-                            for k in KEYS},
-            "measured": {"started": result.get("started"), "finished": result.get("finished"),
-                         "rounds": result.get("rounds"), "load_average": result.get("load_average"),
-                         "commit": git_head(), "written": time.strftime("%Y-%m-%d %H:%M:%S %Z")},
+            "ns_per_tick": {
+                k: {"safb": round(figures[k]["safb_ns"], 2), "c": round(figures[k]["c_ns"], 2)} for k in KEYS
+            },
+            "measured": {
+                "started": result.get("started"),
+                "finished": result.get("finished"),
+                "rounds": result.get("rounds"),
+                "load_average": result.get("load_average"),
+                "commit": git_head(),
+                "written": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+            },
         }
         args.baseline.write_text(json.dumps(baseline, indent=1, ensure_ascii=False) + "\n")
         print(f"wrote {args.baseline}")
@@ -121,8 +129,9 @@ def main() -> int:
         verdict = "WORSE" if now > limit else ("better" if change < -args.tolerance else "ok")
         if verdict == "WORSE":
             worse.append(k)
-        print(f"| {k} | {committed[k]:.3f} | {fresh[k]:.3f} | {paired[k]:.3f} | {change:+.1%} | {limit:.3f} "
-              f"| {verdict} |")
+        print(
+            f"| {k} | {committed[k]:.3f} | {fresh[k]:.3f} | {paired[k]:.3f} | {change:+.1%} | {limit:.3f} | {verdict} |"
+        )
     if worse:
         print(f"\nregression: {', '.join(worse)} more than {args.tolerance:.0%} worse than {args.baseline}")
         return 1

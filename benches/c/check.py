@@ -58,11 +58,24 @@ def main() -> int:
             build(HERE / "tick.c", bindir)
         c = {}
         for real in ("double", "float"):
-            c.update(parse(subprocess.run([str(bindir / f"tick_{real}"), "final"], check=True,
-                                          capture_output=True, text=True).stdout))
+            c.update(
+                parse(
+                    subprocess.run(
+                        [str(bindir / f"tick_{real}"), "final"], check=True, capture_output=True, text=True
+                    ).stdout
+                )
+            )
     env = dict(os.environ)
-    rust = parse(subprocess.run(["cargo", "run", "--release", "-q", "-p", "safb-benches", "--bin", "final_state"],
-                                cwd=ROOT, env=env, check=True, capture_output=True, text=True).stdout)
+    rust = parse(
+        subprocess.run(
+            ["cargo", "run", "--release", "-q", "-p", "safb-benches", "--bin", "final_state"],
+            cwd=ROOT,
+            env=env,
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout
+    )
     ok = True
     print("| run | ticks | max abs(C − safb) | where | tolerance | |")
     print("|---|---|---|---|---|---|")
