@@ -27,6 +27,7 @@ impl Columns {
         }
         match run {
             Run::Paper(sim) => of(sim.controller()),
+            Run::Tracking(sim) => of(sim.controller()),
             Run::Any(sim) => of(sim.controller()),
         }
     }

@@ -5,7 +5,7 @@
 use std::ops::ControlFlow;
 
 use pyo3::prelude::*;
-use safb_core::{AnyController, ClosedLoop, Controller, Error, Law, MetricsSummary, Scenario};
+use safb_core::{AnyController, AnyReference, ClosedLoop, Controller, Error, Law, MetricsSummary, Scenario, Tracking};
 
 use super::layout::Layout;
 use super::sink::SliceSink;
@@ -47,14 +47,17 @@ pub(super) enum Stopped {
 }
 
 /// A scenario's closed loop, ready to run: the paper law as the core's
-/// `Scenario::closed_loop` builds it (statically dispatched, no
+/// `Scenario::closed_loop` builds it and the tracking law as
+/// `Scenario::tracking_loop` does (statically dispatched, no
 /// `AnyController` match per tick), any other law through
-/// `Scenario::simulation`. For the paper law the two are the same loop.
+/// `Scenario::simulation`. For those two laws the loops are the same.
 /// One value per run, moved once: the variants' sizes do not matter.
 #[allow(clippy::large_enum_variant)]
 pub(super) enum Run {
     /// The paper law, statically dispatched.
     Paper(ClosedLoop<f64>),
+    /// The tracking law, statically dispatched.
+    Tracking(ClosedLoop<f64, Tracking<f64, AnyReference<f64>>>),
     /// Any other law.
     Any(ClosedLoop<f64, AnyController<f64>>),
 }
@@ -63,7 +66,8 @@ impl Run {
     pub(super) fn new(scenario: &Scenario<f64>) -> Result<Self, Error> {
         Ok(match scenario.controller.law {
             Law::Paper => Run::Paper(scenario.closed_loop()?),
-            _ => Run::Any(scenario.simulation()?),
+            Law::Tracking => Run::Tracking(scenario.tracking_loop()?),
+            Law::Pid => Run::Any(scenario.simulation()?),
         })
     }
 }
@@ -83,6 +87,7 @@ pub(super) fn record_run(
 ) -> Result<MetricsSummary, Stopped> {
     match run {
         Run::Paper(sim) => record(scenario, sim, layout, sink, stop),
+        Run::Tracking(sim) => record(scenario, sim, layout, sink, stop),
         Run::Any(sim) => record(scenario, sim, layout, sink, stop),
     }
 }
