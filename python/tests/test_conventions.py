@@ -96,10 +96,13 @@ def _has_constructor(cls):
 
 @pytest.mark.parametrize(("name", "obj"), list(_public_callables()), ids=lambda v: v if isinstance(v, str) else "")
 def test_unknown_keywords_are_refused(name, obj):
+    # The message names the keyword, or says the callable takes none; a
+    # class made only by the library (a command, an actuation) refuses to
+    # be made at all.
+    refusal = "not_a_keyword|takes no keyword arguments"
     if isinstance(obj, type) and not _has_constructor(obj):
-        pytest.skip(f"{name} has no constructor")
-    # The message names the keyword, or says the callable takes none.
-    with pytest.raises(TypeError, match="not_a_keyword|takes no keyword arguments"):
+        refusal = "cannot create"
+    with pytest.raises(TypeError, match=refusal):
         obj(not_a_keyword=1)
 
 
