@@ -189,6 +189,13 @@ pub struct Metrics<T: Real> {
     last_count: u64,
     /// The previous row's time and Σ U², Σ U2..U4².
     previous: Option<(f64, f64, f64)>,
+    /// The largest squared rotor speed seen, Ωmax (0 before the first row),
+    /// and whether a row's plant had no rotor limit (the fraction is then NaN).
+    peak_speed_sq: f64,
+    rotor_limit: f64,
+    unlimited: bool,
+    /// 1 / (each estimate's true value), 0 where it is 0 (not scored).
+    truth_inverse: [f64; 13],
 }
 
 impl<T: Real> Metrics<T> {
@@ -213,6 +220,12 @@ impl<T: Real> Metrics<T> {
             last_sum: [0.0; 3],
             last_count: 0,
             previous: None,
+            peak_speed_sq: 0.0,
+            rotor_limit: 0.0,
+            unlimited: false,
+            truth_inverse: config
+                .truth
+                .map_or([0.0; 13], |truth| truth.map(|v| if to_f64(v) == 0.0 { 0.0 } else { 1.0 / to_f64(v) })),
         })
     }
 
@@ -312,25 +325,21 @@ impl<T: Real> Metrics<T> {
         if row.saturated {
             s.saturated_ticks += 1;
         }
+        // The peak Ω/Ωmax is √(max Ω²)/Ωmax (monotone: the same bits as the
+        // max of the per-row fractions), taken in `summary`.
         let speeds = plant.rotor_speeds_squared(&row.input);
-        let peak_sq = speeds.iter().fold(0.0f64, |m, &w| m.max(f(w)));
-        let fraction = match plant.params().max_rotor_speed {
-            Some(w_max) if f(w_max) > 0.0 => sqrt(peak_sq) / f(w_max),
-            _ => f64::NAN,
-        };
-        // NaN (no Ωmax) sticks; f64::max would drop it.
-        if fraction.is_nan() || s.peak_rotor_fraction.is_nan() {
-            s.peak_rotor_fraction = f64::NAN;
-        } else {
-            s.peak_rotor_fraction = s.peak_rotor_fraction.max(fraction);
+        self.peak_speed_sq = speeds.iter().fold(self.peak_speed_sq, |m, &w| m.max(f(w)));
+        // No Ωmax on one row makes the fraction NaN for good.
+        match plant.params().max_rotor_speed {
+            Some(w_max) if f(w_max) > 0.0 => self.rotor_limit = f(w_max),
+            _ => self.unlimited = true,
         }
 
-        // Estimates.
-        if let Some(truth) = &self.config.truth {
-            for (k, (&est, &tru)) in row.estimates.as_ref().iter().zip(truth.iter()).enumerate() {
-                let tru = f(tru);
-                if tru != 0.0 {
-                    let excursion = (f(est) / tru - 1.0).abs();
+        // Estimates: |φ̂/φ − 1|, by the reciprocal taken once.
+        if self.config.truth.is_some() {
+            for (k, (&est, &inverse)) in row.estimates.as_ref().iter().zip(self.truth_inverse.iter()).enumerate() {
+                if inverse != 0.0 {
+                    let excursion = (f(est) * inverse - 1.0).abs();
                     if excursion > s.estimate_excursion || s.estimate_excursion_index.is_none() {
                         s.estimate_excursion = excursion;
                         s.estimate_excursion_index = Some(k);
@@ -360,6 +369,11 @@ impl<T: Real> Metrics<T> {
         let n = self.last_count;
         s.last_window_mean = self.last_sum.map(|v| if n > 0 { v / n as f64 } else { 0.0 });
         s.saturated_fraction = if s.ticks > 0 { s.saturated_ticks as f64 / s.ticks as f64 } else { 0.0 };
+        if self.unlimited {
+            s.peak_rotor_fraction = f64::NAN;
+        } else if self.rotor_limit > 0.0 {
+            s.peak_rotor_fraction = sqrt(self.peak_speed_sq) / self.rotor_limit;
+        }
         if !s.min_altitude.is_finite() {
             s.min_altitude = 0.0;
         }
