@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
-from typing import Any, Literal, Union, final, overload
+from typing import Any, ClassVar, Literal, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -284,6 +284,9 @@ class AdaptiveBackstepping:
 @final
 class Scenario:
     """A closed-loop run described; validated on construction."""
+
+    FIELDS: ClassVar[tuple[str, ...]]
+    """The scenario's fields, its keywords in order."""
 
     def __new__(
         cls,

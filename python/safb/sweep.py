@@ -188,20 +188,7 @@ METRIC_COLUMNS: tuple[tuple[str, str], ...] = (
 
 # The sections of a scenario (keywords of safb.Scenario), as plain data.
 _SCALARS = ("controller", "duration", "dt")
-_SECTIONS = (
-    "params",
-    "gains",
-    "initial_state",
-    "setpoint",
-    "initial_estimates",
-    "tracking_gains",
-    "pid_gains",
-    "reference",
-    "plant",
-    "disturbance",
-    "noise",
-    "metrics",
-)
+_SECTIONS = tuple(name for name in safb.Scenario.FIELDS if name not in _SCALARS)
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
 _INDEX = re.compile(r"\[(\d+)\]")
 

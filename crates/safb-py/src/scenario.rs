@@ -180,6 +180,14 @@ impl PyScenario {
 
 #[pymethods]
 impl PyScenario {
+    /// The scenario's fields, its keywords in order: the one list that
+    /// pickling, ``replace``, error messages and :mod:`safb.sweep` use.
+    #[classattr]
+    #[pyo3(name = "FIELDS")]
+    fn fields_attr(py: Python<'_>) -> PyResult<Py<pyo3::types::PyTuple>> {
+        Ok(pyo3::types::PyTuple::new(py, FIELDS)?.unbind())
+    }
+
     #[new]
     #[pyo3(
         signature = (
