@@ -157,6 +157,14 @@ pub struct Coefficients<T> {
 }
 
 impl<T: Real> Coefficients<T> {
+    /// The names a1…a5, b1…b3 go by.
+    pub const NAMES: [&'static str; 8] = ["a1", "a2", "a3", "a4", "a5", "b1", "b2", "b3"];
+
+    /// a1…a5, b1…b3 in that order (the order of [`NAMES`](Self::NAMES)).
+    pub fn to_array(&self) -> [T; 8] {
+        [self.a1, self.a2, self.a3, self.a4, self.a5, self.b1, self.b2, self.b3]
+    }
+
     /// Derives a1…a5, b1…b3 from the parameters (no validation: see
     /// [`Params::validate`]).
     pub fn from_params(p: &Params<T>) -> Self {

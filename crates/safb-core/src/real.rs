@@ -31,6 +31,9 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// the attitude one step on by the angle-addition formulas.
     fn small_sin_and_cos_lanes<const N: usize>(delta: [Self; N]) -> Option<([Self; N], [Self; N])>;
 
+    /// Whether x is 0 or a normal float (not subnormal, infinite or NaN).
+    fn is_zero_or_normal(self) -> bool;
+
     /// √x, correctly rounded: the square roots of the per-tick path (the
     /// rotor map's Ωr, the tracking law's thrust vector). The bits of
     /// `sqrt` for every non-NaN x; for `f32` with the `fpu-sqrt` feature on
@@ -53,6 +56,10 @@ impl Real for f64 {
     fn small_sin_and_cos_lanes<const N: usize>(delta: [f64; N]) -> Option<([f64; N], [f64; N])> {
         crate::trig::small_sin_cos_lanes_f64(delta)
     }
+
+    fn is_zero_or_normal(self) -> bool {
+        self == 0.0 || self.is_normal()
+    }
 }
 
 impl Real for f32 {
@@ -72,6 +79,10 @@ impl Real for f32 {
     #[inline(always)]
     fn small_sin_and_cos_lanes<const N: usize>(delta: [f32; N]) -> Option<([f32; N], [f32; N])> {
         crate::trig::small_sin_cos_lanes_f32(delta)
+    }
+
+    fn is_zero_or_normal(self) -> bool {
+        self == 0.0 || self.is_normal()
     }
 
     #[cfg(all(feature = "fpu-sqrt", target_arch = "arm", target_abi = "eabihf"))]

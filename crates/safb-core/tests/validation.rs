@@ -233,3 +233,15 @@ fn errors_display_what_is_wrong() {
     assert!(e.to_string().contains("pitch"));
     let _: &dyn core::error::Error = &e;
 }
+
+/// Parameters each valid whose model constants or true estimates leave the
+/// normal floats are refused, naming the constant or the estimate.
+fn derived_constants_must_be_normal<T: Float>() {
+    let huge = T::f(if T::EPS > 1e-10 { 1e38 } else { 1e308 });
+    let arm = Params { arm_length: huge, ..Params::paper() };
+    assert_eq!(invalid_name(Quadrotor::new(arm)), "b1");
+    let heavy = Params { mass: huge, ..Params::paper() };
+    assert_eq!(invalid_name(Quadrotor::new(heavy)), "phi10");
+    assert!(Quadrotor::new(Params::<T>::paper()).is_ok());
+}
+for_both_floats!(derived_constants_must_be_normal);

@@ -61,16 +61,7 @@ impl PyQuadrotor {
     fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let k = self.inner.coefficients();
         let d = PyDict::new(py);
-        for (name, v) in [
-            ("a1", k.a1),
-            ("a2", k.a2),
-            ("a3", k.a3),
-            ("a4", k.a4),
-            ("a5", k.a5),
-            ("b1", k.b1),
-            ("b2", k.b2),
-            ("b3", k.b3),
-        ] {
+        for (name, v) in safb_core::Coefficients::<f64>::NAMES.into_iter().zip(k.to_array()) {
             d.set_item(name, v)?;
         }
         Ok(d)

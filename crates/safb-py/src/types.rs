@@ -127,43 +127,10 @@ impl PyParams {
 }
 
 /// Refuses parameters each finite but whose model constants (a1…a5,
-/// b1…b3, MODEL.md §2) or true estimates φ1…φ10 overflow — e.g. an arm of
-/// 1e308 m, b1 = L/Ix = inf — or underflow to subnormals (a mass of
-/// 1e308 kg, φ10 = 1/m ≈ 1e-308, whose ratios then overflow), so no method
-/// returns a non-finite value.
+/// b1…b3) or true estimates leave the normal floats: the core's
+/// `Quadrotor::new` says which.
 pub fn finite_model(p: &Params<f64>) -> PyResult<()> {
-    let q = safb_core::Quadrotor::new(*p).py()?;
-    let k = q.coefficients();
-    let constants = [
-        ("a1", k.a1),
-        ("a2", k.a2),
-        ("a3", k.a3),
-        ("a4", k.a4),
-        ("a5", k.a5),
-        ("b1", k.b1),
-        ("b2", k.b2),
-        ("b3", k.b3),
-    ];
-    if let Some((name, v)) = constants.iter().find(|(_, v)| !v.is_finite()) {
-        return Err(crate::errors::safb_error(format!(
-            "the parameters give the model constant {name} = {v} (MODEL.md §2): every one must be finite"
-        )));
-    }
-    let phi = safb_core::Estimates::true_values(&q).values;
-    let representable = |v: &f64| *v == 0.0 || v.is_normal();
-    if let Some((name, v)) = constants.iter().find(|(_, v)| !representable(v)) {
-        return Err(crate::errors::safb_error(format!(
-            "the parameters give the model constant {name} = {v:e} (MODEL.md §2), below the normal floats"
-        )));
-    }
-    if let Some(i) = phi.iter().position(|v| !representable(v)) {
-        return Err(crate::errors::safb_error(format!(
-            "the parameters give the true estimate phi{} = {:e}: every one must be a finite, normal float",
-            i + 1,
-            phi.get(i).copied().unwrap_or(f64::NAN)
-        )));
-    }
-    Ok(())
+    safb_core::Quadrotor::new(*p).py().map(|_| ())
 }
 
 #[pymethods]
