@@ -310,6 +310,20 @@ impl<T: Real> AttitudeTrig<T> {
         Self { sin_phi, cos_phi, sin_theta, cos_theta, sin_psi, cos_psi }
     }
 
+    /// cos φ · cos θ, the vertical share of the thrust axis.
+    #[inline(always)]
+    pub fn cos_tilt(&self) -> T {
+        self.cos_phi * self.cos_theta
+    }
+
+    /// cos φ · cos θ of an attitude, from the sines and cosines of φ and θ
+    /// alone (what a law needs when no tick shares its trigonometry).
+    #[inline(always)]
+    pub fn cos_tilt_of(attitude: &Vector3<T>) -> T {
+        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([attitude.x, attitude.y]);
+        cos_phi * cos_theta
+    }
+
     /// Of `attitude`, from these of the nearby `base`: with δ = attitude −
     /// base, sin(a + δ) = sin a cos δ + cos a sin δ and cos(a + δ) =
     /// cos a cos δ − sin a sin δ, sin δ and cos δ by short series when

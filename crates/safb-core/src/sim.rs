@@ -172,16 +172,14 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         let t = self.time();
         // sin/cos of x_k serve the first RK4 stage.
         let trig = AttitudeTrig::of(&self.state.attitude);
+        let cos_tilt = trig.cos_tilt();
         let cmd = match self.environment.noise.as_mut() {
-            None => {
-                let cos_tilt = trig.cos_phi * trig.cos_theta;
-                self.controller.command_with_cos_tilt(t, &self.state, self.omega_r, cos_tilt)?
-            }
+            None => self.controller.command_with_cos_tilt(t, &self.state, self.omega_r, cos_tilt)?,
             Some(noise) => self.controller.command(t, &noise.measure(&self.state), self.omega_r)?,
         };
         let commanded = self.plant.rotor_speeds_squared(&shape(C::input(&cmd)));
         let (_, input, omega_r, saturated, saturation) = self.deliver(&commanded);
-        let row = self.row(t, input, saturated, trig.cos_phi * trig.cos_theta); // before the adaptation: φ̂_k
+        let row = self.row(t, input, saturated, cos_tilt); // before the adaptation: φ̂_k
         self.controller.adapt(&cmd, &input, &saturation)?;
         self.advance(t, &trig, &input, omega_r)?;
         Ok(row)
@@ -279,8 +277,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         let mut controller = self.controller.clone();
         let cmd = controller.command(t, &self.state, self.omega_r)?;
         let actuation = self.plant.actuate(&C::input(&cmd));
-        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([self.state.attitude.x, self.state.attitude.y]);
-        Ok(self.row(t, actuation.input, actuation.saturated, cos_phi * cos_theta))
+        Ok(self.row(t, actuation.input, actuation.saturated, AttitudeTrig::cos_tilt_of(&self.state.attitude)))
     }
 
     /// [`run`](Self::run), collected: `steps + 1` rows.

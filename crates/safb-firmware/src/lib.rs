@@ -18,7 +18,7 @@
 
 use nalgebra::Vector4;
 use safb_core::{
-    AdaptiveBackstepping, AttitudeTrig, Controller, Error, Estimates, Gains, Input, Lissajous, Params, Quadrotor, Real,
+    AdaptiveBackstepping, AttitudeTrig, Controller, Error, Estimates, Gains, Input, Lissajous, Params, Quadrotor,
     Saturation, Setpoint, State, Tracking, TrackingGains,
 };
 
@@ -90,8 +90,7 @@ impl<C: Controller<f32>> Autopilot<C> {
     /// command, mix, adapt. Returns the motor commands.
     #[inline(always)]
     pub fn control(&mut self, sensed: &State<f32>) -> Result<Mix, Error> {
-        let ([_, _], [cos_phi, cos_theta]) = f32::sin_and_cos_lanes([sensed.attitude.x, sensed.attitude.y]);
-        self.control_with(sensed, cos_phi * cos_theta)
+        self.control_with(sensed, AttitudeTrig::cos_tilt_of(&sensed.attitude))
     }
 
     /// [`control`](Self::control) with cos φ · cos θ of the sensed attitude
@@ -112,7 +111,7 @@ impl<C: Controller<f32>> Autopilot<C> {
     pub fn tick(&mut self) -> Result<(), Error> {
         let sensed = self.state; // 1. sensors
         let trig = AttitudeTrig::of(&sensed.attitude); // once, for the law and the plant
-        let m = self.control_with(&sensed, trig.cos_phi * trig.cos_theta)?; // 2.–3. controller, mixer, adaptation
+        let m = self.control_with(&sensed, trig.cos_tilt())?; // 2.–3. controller, mixer, adaptation
         self.state = self.plant.step_with_trig(&sensed, &trig, &m.applied, m.omega_r, DT); // 4. motors → plant
         Ok(())
     }
@@ -144,12 +143,9 @@ impl<C: Controller<f32>> Autopilot<C> {
             let (sensed, trig, cos_tilt) = match hold {
                 None => {
                     let trig = AttitudeTrig::of(&self.state.attitude);
-                    (self.state, Some(trig), trig.cos_phi * trig.cos_theta)
+                    (self.state, Some(trig), trig.cos_tilt())
                 }
-                Some(x) => {
-                    let ([_, _], [cos_phi, cos_theta]) = f32::sin_and_cos_lanes([x.attitude.x, x.attitude.y]);
-                    (*x, None, cos_phi * cos_theta)
-                }
+                Some(x) => (*x, None, AttitudeTrig::cos_tilt_of(&x.attitude)),
             };
             // 2.–3. controller, mixer, adaptation
             let m = self.control_with(&sensed, cos_tilt)?;

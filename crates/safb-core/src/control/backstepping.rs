@@ -184,8 +184,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// Changes nothing; see [`adapt`](Self::adapt).
     #[inline(always)]
     pub fn command(&self, x: &State<T>, omega_r: T) -> Result<Command<T>, Error> {
-        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([x.attitude.x, x.attitude.y]);
-        self.command_with(x, omega_r, cos_phi * cos_theta)
+        self.command_with(x, omega_r, crate::AttitudeTrig::cos_tilt_of(&x.attitude))
     }
 
     /// [`command`](Self::command) with cos φ · cos θ of x_k already computed

@@ -679,8 +679,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
     }
 
     fn tick_command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<TrackingCommand<T>, Error> {
-        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([x.attitude.x, x.attitude.y]);
-        self.tick_command_with(t, x, omega_r, cos_phi * cos_theta)
+        self.tick_command_with(t, x, omega_r, crate::AttitudeTrig::cos_tilt_of(&x.attitude))
     }
 
     /// [`tick_command`](Self::tick_command) with cos φ cos θ of `x` given.
