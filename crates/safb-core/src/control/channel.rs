@@ -264,28 +264,29 @@ pub struct ChannelStatus {
     pub in_dead_zone: bool,
 }
 
-/// `inc`, zeroed when `value` sits on a bound and `inc` would take it out.
-#[inline(always)]
-fn project<T: Real>(value: T, inc: T, (lower, upper): (T, T)) -> T {
-    if (value >= upper && inc > T::zero()) || (value <= lower && inc < T::zero()) {
-        T::zero()
-    } else {
-        inc
-    }
-}
-
 /// `value` clamped into its bounds (the carry dropped when it moved);
 /// whether it sits on one.
+///
+/// This is MODEL.md §6.2's projection for an Euler step: from an estimate
+/// inside its bounds, zeroing a rate that would take it out of a bound it
+/// sits on and then clamping gives the same value as clamping alone (the
+/// zeroed step would have been clamped back to that bound), so the zeroing
+/// is not done separately.
 #[inline(always)]
 fn clamp_into<T: Real>(value: &mut T, carry: &mut T, (lower, upper): (T, T)) -> bool {
-    if *value > upper {
-        *value = upper;
-        *carry = T::zero();
-    } else if *value < lower {
-        *value = lower;
+    let v = *value;
+    let clamped = if v > upper {
+        upper
+    } else if v < lower {
+        lower
+    } else {
+        v
+    };
+    if compensated::<T>() && clamped != v {
         *carry = T::zero();
     }
-    *value >= upper || *value <= lower
+    *value = clamped;
+    (clamped >= upper) | (clamped <= lower)
 }
 
 /// The rounding carried by the compensated (Kahan) sums of the estimates.
@@ -514,15 +515,12 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             }
             return;
         }
-        let r = self.robust;
+        let r = &self.robust;
         let in_dead_zone = cmd.e2.abs() < r.dead_zone;
         let step = if in_dead_zone { T::zero() } else { dt * cmd.e2 };
+        // Leakage σ(θ̂ − θ̂₀), inside the dead zone too (σ = 0: no leakage, the same sums).
         let leak = dt * r.sigma;
-        let mut inc = self.gamma_b * u_applied * step;
-        if r.sigma > T::zero() {
-            inc -= leak * (self.b_hat - r.b_nominal);
-        }
-        let inc = project(self.b_hat, inc, r.b_bounds);
+        let inc = self.gamma_b * u_applied * step - leak * (self.b_hat - r.b_nominal);
         accumulate(&mut self.b_hat, &mut self.carry.b_hat, inc);
         let mut on_bound = clamp_into(&mut self.b_hat, &mut self.carry.b_hat, r.b_bounds);
         for ((theta, carry), (&gamma, &y), (&nominal, (&lower, &upper))) in itertools3(
@@ -530,11 +528,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             self.gamma.iter().zip(cmd.regressor.iter()),
             r.theta_nominal.iter().zip(r.theta_lower.iter().zip(r.theta_upper.iter())),
         ) {
-            let mut inc = gamma * y * step;
-            if r.sigma > T::zero() {
-                inc -= leak * (*theta - nominal);
-            }
-            let inc = project(*theta, inc, (lower, upper));
+            let inc = gamma * y * step - leak * (*theta - nominal);
             accumulate(theta, carry, inc);
             on_bound |= clamp_into(theta, carry, (lower, upper));
         }

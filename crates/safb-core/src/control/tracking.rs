@@ -321,6 +321,9 @@ pub struct Tracking<T: Real, R> {
     feedback_started: bool,
     roll_filter: CommandFilter<T>,
     pitch_filter: CommandFilter<T>,
+    /// ψ_d of the last command and its (sin, cos): a constant yaw is not
+    /// recomputed every tick.
+    yaw_trig: (T, (T, T)),
     limits: Limits<T>,
     /// The references the channels followed at the last command.
     desired: [Desired<T>; 4],
@@ -517,6 +520,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             feedback_started: false,
             roll_filter: CommandFilter::at_rest(T::zero()),
             pitch_filter: CommandFilter::at_rest(T::zero()),
+            yaw_trig: (lit(f64::NAN), (T::zero(), T::one())),
             limits,
             desired: [zero; 4],
             position_loop,
@@ -751,7 +755,10 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
                 f_y *= scale;
                 tilt_limited = true;
             }
-            let (sin_psi, cos_psi) = r.yaw.sin_and_cos();
+            if r.yaw != self.yaw_trig.0 {
+                self.yaw_trig = (r.yaw, r.yaw.sin_and_cos());
+            }
+            let (sin_psi, cos_psi) = self.yaw_trig.1;
             let norm = (f_x * f_x + f_y * f_y + fz * fz).fsqrt();
             let theta_d = (f_x * cos_psi + f_y * sin_psi).atan2(fz);
             let phi_d = ((f_x * sin_psi - f_y * cos_psi) / norm).max(-one).min(one).asin();
