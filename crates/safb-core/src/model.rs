@@ -29,8 +29,9 @@ pub struct Quadrotor<T: Real> {
     reciprocals: Reciprocals<T>,
 }
 
-/// Reciprocals of the parameters the tick divides by, so that its critical
-/// path multiplies instead (a division is 3–4 times a multiplication's latency).
+/// What the tick derives from the parameters, once: the reciprocals of
+/// those it divides by, so that its critical path multiplies instead (a
+/// division is 3–4 times a multiplication's latency), and the rotor limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Reciprocals<T> {
     /// 1/m.
@@ -39,6 +40,9 @@ pub(crate) struct Reciprocals<T> {
     pub quarter_thrust_factor: T,
     pub half_thrust_factor: T,
     pub quarter_drag_factor: T,
+    /// Ωmax² [rad²/s²], or the largest finite value without a limit (or
+    /// when Ωmax² overflows): the clip's upper bound, which +∞ fails.
+    pub speed_squared_limit: T,
 }
 
 impl<T: Real> Reciprocals<T> {
@@ -50,6 +54,13 @@ impl<T: Real> Reciprocals<T> {
             quarter_thrust_factor: one / (four * p.thrust_factor),
             half_thrust_factor: one / (two * p.thrust_factor),
             quarter_drag_factor: one / (four * p.drag_factor),
+            speed_squared_limit: {
+                let largest = T::max_value().unwrap_or_else(T::one);
+                match p.max_rotor_speed.map(|m| m * m) {
+                    Some(limit) if limit <= largest => limit,
+                    _ => largest,
+                }
+            },
         }
     }
 }

@@ -118,3 +118,27 @@ pub(crate) fn all_finite<T: Real, const N: usize>(values: [T; N]) -> bool {
 pub(crate) fn to_f64<T: Real>(x: T) -> f64 {
     x.to_subset().unwrap_or(f64::NAN)
 }
+
+/// max(x, floor) as one comparison (a NaN `x` stays NaN). Without std,
+/// `f32::max` is a call to libm's `fmaxf` on targets without a float
+/// max instruction (Cortex-M4F among them).
+#[inline(always)]
+pub(crate) fn at_least<T: Real>(x: T, floor: T) -> T {
+    if x < floor {
+        floor
+    } else {
+        x
+    }
+}
+
+/// x clamped to [lower, upper] by comparisons (a NaN `x` stays NaN; see [`at_least`]).
+#[inline(always)]
+pub(crate) fn clamped<T: Real>(x: T, lower: T, upper: T) -> T {
+    if x > upper {
+        upper
+    } else if x < lower {
+        lower
+    } else {
+        x
+    }
+}

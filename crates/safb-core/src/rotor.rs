@@ -51,19 +51,21 @@ impl<T: Real> Quadrotor<T> {
     /// Returns the clipped speeds and whether anything was clipped.
     #[inline]
     pub fn clip_speeds_squared(&self, w: &Vector4<T>) -> (Vector4<T>, bool) {
-        let upper = self.params().max_rotor_speed.map(|m| m * m);
         let mut saturated = false;
+        // Without a limit, the largest finite value: only +∞ fails `wi <= hi`.
+        let hi = self.reciprocals().speed_squared_limit;
+        let largest = T::max_value().unwrap_or_else(T::one);
         let clipped = w.map(|wi| {
-            let c = if !wi.is_finite() || wi < T::zero() {
-                T::zero()
+            if wi >= T::zero() && wi <= hi {
+                return wi;
+            }
+            saturated = true;
+            // Above the limit but finite, or negative, ±∞ or NaN (which fails every comparison).
+            if wi > hi && wi <= largest {
+                hi
             } else {
-                match upper {
-                    Some(hi) if wi > hi => hi,
-                    _ => wi,
-                }
-            };
-            saturated |= c != wi;
-            c
+                T::zero()
+            }
         });
         (clipped, saturated)
     }

@@ -342,8 +342,8 @@ impl<T: Real> super::Controller<T> for AdaptiveBackstepping<T> {
     }
 
     fn diagnostics(&self) -> super::Diagnostics<T> {
-        let chans = [&self.roll.status, &self.pitch.status, &self.yaw.status, &self.altitude.status];
+        let chans = [self.roll.status(), self.pitch.status(), self.yaw.status(), self.altitude.status()];
         let xi = [self.roll.xi, self.pitch.xi, self.yaw.xi, self.altitude.xi, T::zero(), T::zero()];
-        super::Diagnostics { integral: xi, channels: chans.map(|c| *c), ..Default::default() }
+        super::Diagnostics { integral: xi, channels: chans, ..Default::default() }
     }
 }

@@ -6,7 +6,7 @@ use nalgebra::SVector;
 use core::fmt;
 
 use crate::error::Error;
-use crate::real::{all_finite, lit, to_f64};
+use crate::real::{all_finite, clamped, lit, to_f64};
 use crate::state::State;
 use crate::Real;
 
@@ -138,8 +138,8 @@ pub(crate) struct ChannelGains<T> {
     pub integral: T,
     /// ks: boundary-layer sliding gain (0 in the paper's law).
     pub sliding: T,
-    /// ε: boundary-layer width (> 0).
-    pub boundary_layer: T,
+    /// 1/ε, the inverse of the boundary-layer width ε (> 0).
+    pub boundary_layer_inverse: T,
 }
 
 /// The part of a channel's computation that its adaptation reuses: the
@@ -189,8 +189,9 @@ pub(crate) struct ChannelLaw<T: Real, const N: usize> {
     /// Whether any safeguard is on (derived from `robust` at construction):
     /// without, the adaptation takes the paper's plain gradient path.
     guarded: bool,
-    /// What the last adaptation step did.
-    pub status: ChannelStatus,
+    /// What the last adaptation step did (`on_bound` is not kept: see
+    /// [`status`](Self::status)).
+    last_step: ChannelStatus,
     reference: Desired<T>,
     /// The paper's regulator: c1 = kI = ks = 0 and q̇_d = q̈_d = 0. Then
     /// α = α' = +0, e2 = q̇ and v = (0 − e1) − c2 q̇: the general law's bits
@@ -264,29 +265,17 @@ pub struct ChannelStatus {
     pub in_dead_zone: bool,
 }
 
-/// `value` clamped into its bounds (the carry dropped when it moved);
-/// whether it sits on one.
+/// `value` clamped into its bounds.
 ///
 /// This is MODEL.md §6.2's projection for an Euler step: from an estimate
 /// inside its bounds, zeroing a rate that would take it out of a bound it
 /// sits on and then clamping gives the same value as clamping alone (the
 /// zeroed step would have been clamped back to that bound), so the zeroing
-/// is not done separately.
+/// is not done separately. A compensated sum's carry (less than half an ulp)
+/// is kept through a clamp: the next step's clamp absorbs it.
 #[inline(always)]
-fn clamp_into<T: Real>(value: &mut T, carry: &mut T, (lower, upper): (T, T)) -> bool {
-    let v = *value;
-    let clamped = if v > upper {
-        upper
-    } else if v < lower {
-        lower
-    } else {
-        v
-    };
-    if compensated::<T>() && clamped != v {
-        *carry = T::zero();
-    }
-    *value = clamped;
-    (clamped >= upper) | (clamped <= lower)
+fn clamp_into<T: Real>(value: &mut T, (lower, upper): (T, T)) {
+    *value = clamped(*value, lower, upper);
 }
 
 /// The rounding carried by the compensated (Kahan) sums of the estimates.
@@ -356,7 +345,13 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         let zero = T::zero();
         let mut law = Self {
             channel,
-            gains: ChannelGains { position: zero, rate, integral: zero, sliding: zero, boundary_layer: T::one() },
+            gains: ChannelGains {
+                position: zero,
+                rate,
+                integral: zero,
+                sliding: zero,
+                boundary_layer_inverse: T::one(),
+            },
             gamma_b,
             gamma,
             b_hat,
@@ -365,7 +360,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             carry: Carry::zero(),
             robust: Robust::off(),
             guarded: false,
-            status: ChannelStatus::default(),
+            last_step: ChannelStatus::default(),
             reference: Desired::constant(setpoint),
             regulator: false,
         };
@@ -392,12 +387,27 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             carry: Carry::zero(),
             guarded: robust.is_on(),
             robust,
-            status: ChannelStatus::default(),
+            last_step: ChannelStatus::default(),
             reference: Desired::constant(T::zero()),
             regulator: false,
         };
         law.set_reference(Desired::constant(T::zero()));
         law
+    }
+
+    /// What the last adaptation step did, and whether an estimate sits on
+    /// one of its bounds now (read from the estimates, not kept per tick).
+    pub fn status(&self) -> ChannelStatus {
+        let r = &self.robust;
+        let on = |v: T, (lower, upper): (T, T)| (v >= upper) | (v <= lower);
+        let on_bound = self.guarded
+            && (on(self.b_hat, r.b_bounds)
+                || self
+                    .theta_hat
+                    .iter()
+                    .zip(r.theta_lower.iter().zip(r.theta_upper.iter()))
+                    .any(|(&v, (&lower, &upper))| on(v, (lower, upper))));
+        ChannelStatus { on_bound, ..self.last_step }
     }
 
     /// The reference q_d, q̇_d, q̈_d.
@@ -478,7 +488,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         let alpha_dot = r.accel - g.position * (q_dot - r.rate) - g.integral * e1;
         let mut v = alpha_dot - e1 - g.rate * e2;
         if g.sliding > T::zero() {
-            v -= g.sliding * saturate(e2 / g.boundary_layer);
+            v -= g.sliding * saturate(e2 * g.boundary_layer_inverse);
         }
         let u = (v - self.theta_hat.dot(&regressor)) / (self.b_hat * input_gain);
         ChannelCommand { u, e1, e2, regressor }
@@ -495,7 +505,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     #[inline(always)]
     pub fn adapt(&mut self, cmd: &ChannelCommand<T, N>, u_applied: T, dt: T, frozen: bool) {
         if frozen {
-            self.status = ChannelStatus { frozen: true, on_bound: self.status.on_bound, in_dead_zone: false };
+            self.last_step = ChannelStatus { frozen: true, on_bound: false, in_dead_zone: false };
             return;
         }
         if !self.guarded {
@@ -522,7 +532,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         let leak = dt * r.sigma;
         let inc = self.gamma_b * u_applied * step - leak * (self.b_hat - r.b_nominal);
         accumulate(&mut self.b_hat, &mut self.carry.b_hat, inc);
-        let mut on_bound = clamp_into(&mut self.b_hat, &mut self.carry.b_hat, r.b_bounds);
+        clamp_into(&mut self.b_hat, r.b_bounds);
         for ((theta, carry), (&gamma, &y), (&nominal, (&lower, &upper))) in itertools3(
             self.theta_hat.iter_mut().zip(self.carry.theta_hat.iter_mut()),
             self.gamma.iter().zip(cmd.regressor.iter()),
@@ -530,12 +540,12 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         ) {
             let inc = gamma * y * step - leak * (*theta - nominal);
             accumulate(theta, carry, inc);
-            on_bound |= clamp_into(theta, carry, (lower, upper));
+            clamp_into(theta, (lower, upper));
         }
         if self.gains.integral > T::zero() {
             accumulate(&mut self.xi, &mut self.carry.xi, dt * cmd.e1);
         }
-        self.status = ChannelStatus { frozen: false, on_bound, in_dead_zone };
+        self.last_step = ChannelStatus { frozen: false, on_bound: false, in_dead_zone };
     }
 
     /// V = ½e1² + ½kI ξ² + ½e2² + Σ θ̃²/(2γ) + b̃²/(2γb), with θ̃ = θ − θ̂
@@ -578,7 +588,7 @@ fn itertools3<A: Iterator, B: Iterator, C: Iterator>(
 /// sat(s) = s clamped to [−1, 1].
 #[inline]
 fn saturate<T: Real>(s: T) -> T {
-    s.clamp(-T::one(), T::one())
+    clamped(s, -T::one(), T::one())
 }
 
 #[cfg(test)]

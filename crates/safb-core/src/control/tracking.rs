@@ -11,7 +11,7 @@ use super::{Controller, Diagnostics, Saturation};
 use crate::error::{non_negative, positive, Error};
 use crate::model::Quadrotor;
 use crate::params::Params;
-use crate::real::{all_finite, lit, to_f64};
+use crate::real::{all_finite, at_least, clamped, lit, to_f64};
 use crate::reference::{Reference, ReferencePoint};
 use crate::state::{Input, State};
 use crate::Channel;
@@ -63,7 +63,7 @@ impl<T: Real> ChannelTuning<T> {
             rate: self.c2,
             integral: self.k_i,
             sliding: self.k_s,
-            boundary_layer: self.epsilon,
+            boundary_layer_inverse: T::one() / self.epsilon,
         }
     }
 }
@@ -745,7 +745,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             horizontal_error = [ex, ey];
             // Thrust vector with the mass estimate m̂ = 1/φ̂10 (φ̂10 > 0 by projection).
             let mass = one / self.altitude.b_hat;
-            let fz = altitude.u.max(self.limits.thrust_floor);
+            let fz = at_least(altitude.u, self.limits.thrust_floor);
             let (mut f_x, mut f_y) = (mass * ax, mass * ay);
             let horizontal = (f_x * f_x + f_y * f_y).fsqrt();
             let allowed = fz * self.limits.tan_tilt;
@@ -761,7 +761,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             let (sin_psi, cos_psi) = self.yaw_trig.1;
             let norm = (f_x * f_x + f_y * f_y + fz * fz).fsqrt();
             let theta_d = (f_x * cos_psi + f_y * sin_psi).atan2(fz);
-            let phi_d = ((f_x * sin_psi - f_y * cos_psi) / norm).max(-one).min(one).asin();
+            let phi_d = clamped((f_x * sin_psi - f_y * cos_psi) / norm, -one, one).asin();
             (phi_d, theta_d, fz)
         } else {
             let [roll, pitch] = self.attitude_setpoint;
@@ -798,7 +798,8 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         );
         let yaw = self.yaw.law_to(&yaw_desired, a.z, psi_dot, Vector2::new(phi_dot * theta_dot, one), one);
 
-        let axis = if self.position_loop { cos_phi_cos_theta.max(self.limits.cos_tilt) } else { cos_phi_cos_theta };
+        let axis =
+            if self.position_loop { at_least(cos_phi_cos_theta, self.limits.cos_tilt) } else { cos_phi_cos_theta };
         let mut thrust = vertical / axis;
         let mut thrust_capped = false;
         if self.position_loop && thrust > self.limits.thrust_cap {
@@ -896,7 +897,7 @@ impl<T: Real> Tracking<T, crate::reference::Hold<T>> {
             rate,
             integral: T::zero(),
             sliding: T::zero(),
-            boundary_layer: T::one(),
+            boundary_layer_inverse: T::one(),
         };
         let roll = ChannelLaw::new(
             Channel::Roll,
@@ -1008,17 +1009,17 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
             sliding_surface: [r2, p2, y2, a2, T::zero(), T::zero()],
             integral: [xr, xp, xy, xa, xi_x, xi_y],
             lyapunov_tracking,
-            channels: [self.roll.status, self.pitch.status, self.yaw.status, self.altitude.status],
+            channels: [self.roll.status(), self.pitch.status(), self.yaw.status(), self.altitude.status()],
             tilt_limited: l.tilt_limited,
             thrust_capped: l.thrust_capped,
         }
     }
 
     fn on_bound(&self) -> bool {
-        self.roll.status.on_bound
-            | self.pitch.status.on_bound
-            | self.yaw.status.on_bound
-            | self.altitude.status.on_bound
+        self.roll.status().on_bound
+            | self.pitch.status().on_bound
+            | self.yaw.status().on_bound
+            | self.altitude.status().on_bound
     }
 
     fn reference_position(&self, t: T) -> Option<Vector3<T>> {
