@@ -399,7 +399,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// one of its bounds now (read from the estimates, not kept per tick).
     pub fn status(&self) -> ChannelStatus {
         let r = &self.robust;
-        let on = |v: T, (lower, upper): (T, T)| (v >= upper) | (v <= lower);
+        let on = |v: T, (lower, upper): (T, T)| v >= upper || v <= lower;
         let on_bound = self.guarded
             && (on(self.b_hat, r.b_bounds)
                 || self
