@@ -60,6 +60,7 @@ compile_error!("safb-core needs one of the features `std` or `libm` for its floa
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod atan;
 mod control;
 mod csv;
 mod disturbance;

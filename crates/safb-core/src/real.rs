@@ -34,6 +34,21 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// Whether x is 0 or a normal float (not subnormal, infinite or NaN).
     fn is_zero_or_normal(self) -> bool;
 
+    /// The pitch and roll that point the body's z axis along a thrust
+    /// vector with components `forward`, `lateral`, `vertical` (> 0) in the
+    /// yaw frame: θ = atan2(forward, vertical), φ = asin(lateral/|F|).
+    ///
+    /// libm's `atan2` and `asin`; in f32, safb's two-lane
+    /// [`atan2_lanes_f32`](crate::atan::atan2_lanes_f32) with
+    /// φ = atan2(lateral, √(forward² + vertical²)): one division for both
+    /// angles, which measured faster than `atan2f` then `asinf` on x86.
+    #[inline(always)]
+    #[must_use]
+    fn tilt_of_thrust(forward: Self, lateral: Self, vertical: Self) -> (Self, Self) {
+        let norm = (forward * forward + lateral * lateral + vertical * vertical).fsqrt();
+        (forward.atan2(vertical), clamped(lateral / norm, -Self::one(), Self::one()).asin())
+    }
+
     /// √x, correctly rounded: the square roots of the per-tick path (the
     /// rotor map's Ωr, the tracking law's thrust vector). The bits of
     /// `sqrt` for every non-NaN x; for `f32` with the `fpu-sqrt` feature on
@@ -83,6 +98,15 @@ impl Real for f32 {
 
     fn is_zero_or_normal(self) -> bool {
         self == 0.0 || self.is_normal()
+    }
+
+    #[inline(always)]
+    fn tilt_of_thrust(forward: f32, lateral: f32, vertical: f32) -> (f32, f32) {
+        let [theta, phi] = crate::atan::atan2_lanes_f32(
+            [forward, lateral],
+            [vertical, (forward * forward + vertical * vertical).fsqrt()],
+        );
+        (theta, phi)
     }
 
     #[cfg(all(feature = "fpu-sqrt", target_arch = "arm", target_abi = "eabihf"))]

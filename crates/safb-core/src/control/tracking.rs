@@ -11,7 +11,7 @@ use super::{Controller, Diagnostics, Saturation};
 use crate::error::{non_negative, positive, Error};
 use crate::model::Quadrotor;
 use crate::params::Params;
-use crate::real::{all_finite, at_least, clamped, lit, to_f64};
+use crate::real::{all_finite, at_least, lit, to_f64};
 use crate::reference::{Reference, ReferencePoint};
 use crate::state::{Input, State};
 use crate::Channel;
@@ -277,6 +277,7 @@ pub struct TrackingCommand<T: Real> {
 ///
 /// ```text
 /// θ_d = atan2(Fx cψd + Fy sψd, Fz)      φ_d = asin((Fx sψd − Fy cψd) / |F|)
+///                                        (as atan2(Fx sψd − Fy cψd, √((Fx cψd + Fy sψd)² + Fz²)))
 /// U1  = Fz / max(cφ cθ, cos tilt_max),  capped at thrust_cap × the maximum thrust
 /// ```
 ///
@@ -747,10 +748,11 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             let mass = one / self.altitude.b_hat;
             let fz = at_least(altitude.u, self.limits.thrust_floor);
             let (mut f_x, mut f_y) = (mass * ax, mass * ay);
-            let horizontal = (f_x * f_x + f_y * f_y).fsqrt();
+            // The cone, compared squared: the square root only when it cuts.
+            let horizontal_squared = f_x * f_x + f_y * f_y;
             let allowed = fz * self.limits.tan_tilt;
-            if horizontal > allowed {
-                let scale = allowed / horizontal;
+            if horizontal_squared > allowed * allowed {
+                let scale = allowed / horizontal_squared.fsqrt();
                 f_x *= scale;
                 f_y *= scale;
                 tilt_limited = true;
@@ -759,9 +761,9 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
                 self.yaw_trig = (r.yaw, r.yaw.sin_and_cos());
             }
             let (sin_psi, cos_psi) = self.yaw_trig.1;
-            let norm = (f_x * f_x + f_y * f_y + fz * fz).fsqrt();
-            let theta_d = (f_x * cos_psi + f_y * sin_psi).atan2(fz);
-            let phi_d = clamped((f_x * sin_psi - f_y * cos_psi) / norm, -one, one).asin();
+            let forward = f_x * cos_psi + f_y * sin_psi;
+            let lateral = f_x * sin_psi - f_y * cos_psi;
+            let (theta_d, phi_d) = T::tilt_of_thrust(forward, lateral, fz);
             (phi_d, theta_d, fz)
         } else {
             let [roll, pitch] = self.attitude_setpoint;
