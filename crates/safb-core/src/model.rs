@@ -40,6 +40,8 @@ pub(crate) struct Reciprocals<T> {
     pub quarter_thrust_factor: T,
     pub half_thrust_factor: T,
     pub quarter_drag_factor: T,
+    /// 1/Ix, 1/Iy, 1/Iz: a body torque's angular accelerations.
+    pub inertia: Vector3<T>,
     /// Ωmax² [rad²/s²], or the largest finite value without a limit (or
     /// when Ωmax² overflows): the clip's upper bound, which +∞ fails.
     pub speed_squared_limit: T,
@@ -54,6 +56,7 @@ impl<T: Real> Reciprocals<T> {
             quarter_thrust_factor: one / (four * p.thrust_factor),
             half_thrust_factor: one / (two * p.thrust_factor),
             quarter_drag_factor: one / (four * p.drag_factor),
+            inertia: Vector3::new(one / p.inertia_x, one / p.inertia_y, one / p.inertia_z),
             speed_squared_limit: {
                 let largest = T::max_value().unwrap_or_else(T::one);
                 match p.max_rotor_speed.map(|m| m * m) {
@@ -272,10 +275,9 @@ impl<T: Real> Quadrotor<T> {
         torque: &Vector3<T>,
         dt: T,
     ) -> State<T> {
-        let p = &self.params;
         let offset = State {
             attitude: Vector3::zeros(),
-            rates: Vector3::new(torque.x / p.inertia_x, torque.y / p.inertia_y, torque.z / p.inertia_z),
+            rates: torque.component_mul(&self.reciprocals.inertia),
             position: Vector3::zeros(),
             velocity: force * self.reciprocals.mass,
         };
