@@ -337,13 +337,20 @@ impl<T: Real> Metrics<T> {
 
         // Estimates: |φ̂/φ − 1|, by the reciprocal taken once.
         if self.config.truth.is_some() {
+            // The row's largest first (in registers), then one comparison with the run's.
+            let mut row_max: Option<(f64, usize)> = None;
             for (k, (&est, &inverse)) in row.estimates.as_ref().iter().zip(self.truth_inverse.iter()).enumerate() {
                 if inverse != 0.0 {
                     let excursion = (f(est) * inverse - 1.0).abs();
-                    if excursion > s.estimate_excursion || s.estimate_excursion_index.is_none() {
-                        s.estimate_excursion = excursion;
-                        s.estimate_excursion_index = Some(k);
+                    if row_max.is_none_or(|(largest, _)| excursion > largest) {
+                        row_max = Some((excursion, k));
                     }
+                }
+            }
+            if let Some((excursion, k)) = row_max {
+                if excursion > s.estimate_excursion || s.estimate_excursion_index.is_none() {
+                    s.estimate_excursion = excursion;
+                    s.estimate_excursion_index = Some(k);
                 }
             }
         }
