@@ -264,7 +264,7 @@ impl<T: Real> Quadrotor<T> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    #[inline(never)]
+    #[inline(always)]
     pub(crate) fn step_wrench_with(
         &self,
         x: &State<T>,

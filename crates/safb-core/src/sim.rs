@@ -220,13 +220,37 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     #[inline(always)]
     fn advance(&mut self, t: T, trig: &AttitudeTrig<T>, input: &Input<T>, omega_r: T) -> Result<(), Error> {
         let dt = self.controller.dt();
-        let next = match self.environment.disturbance.as_mut() {
+        let next = match self.environment.disturbance {
             None => self.plant.step_with_trig(&self.state, trig, input, omega_r, dt),
-            Some(disturbance) => {
-                let w = disturbance.next(t);
-                self.plant.step_wrench_with(&self.state, trig, input, omega_r, &w.force, &w.torque, dt)
-            }
+            Some(_) => return self.advance_disturbed(t, trig, input, omega_r),
         };
+        if !next.is_finite() {
+            return Err(Error::NonFiniteState);
+        }
+        self.state = next;
+        self.omega_r = omega_r;
+        self.k += 1;
+        Ok(())
+    }
+
+    /// [`advance`](Self::advance) under a disturbance, out of line with the
+    /// wrench's RK4 inlined in it: two RK4s inlined in one tick made the
+    /// plain tick slower, and returning the state across the call cost a
+    /// copy through memory.
+    #[inline(never)]
+    fn advance_disturbed(&mut self, t: T, trig: &AttitudeTrig<T>, input: &Input<T>, omega_r: T) -> Result<(), Error> {
+        let dt = self.controller.dt();
+        let Some(disturbance) = self.environment.disturbance.as_mut() else {
+            return self.accept(self.plant.step_with_trig(&self.state, trig, input, omega_r, dt), omega_r);
+        };
+        let w = disturbance.next(t);
+        let next = self.plant.step_wrench_with(&self.state, trig, input, omega_r, &w.force, &w.torque, dt);
+        self.accept(next, omega_r)
+    }
+
+    /// x_{k+1} = `next` unless it left the floats; then k advances.
+    #[inline(always)]
+    fn accept(&mut self, next: State<T>, omega_r: T) -> Result<(), Error> {
         if !next.is_finite() {
             return Err(Error::NonFiniteState);
         }
