@@ -224,13 +224,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
             None => self.plant.step_with_trig(&self.state, trig, input, omega_r, dt),
             Some(_) => return self.advance_disturbed(t, trig, input, omega_r),
         };
-        if !next.is_finite() {
-            return Err(Error::NonFiniteState);
-        }
-        self.state = next;
-        self.omega_r = omega_r;
-        self.k += 1;
-        Ok(())
+        self.accept(next, omega_r)
     }
 
     /// [`advance`](Self::advance) under a disturbance, out of line with the
