@@ -38,10 +38,11 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// vector with components `forward`, `lateral`, `vertical` (> 0) in the
     /// yaw frame: θ = atan2(forward, vertical), φ = asin(lateral/|F|).
     ///
-    /// libm's `atan2` and `asin`; in f32, safb's two-lane
-    /// [`atan2_lanes_f32`](crate::atan::atan2_lanes_f32) with
-    /// φ = atan2(lateral, √(forward² + vertical²)): one division for both
-    /// angles, which measured faster than `atan2f` then `asinf` on x86.
+    /// libm's `atan2` and `asin`; in f32, safb's
+    /// [`tilt_of_thrust_f32`](crate::atan::tilt_of_thrust_f32), whose
+    /// short path for a thrust within 22.5° of vertical keeps the tracking
+    /// tick's chain short: the two ratios divide side by side, and φ's
+    /// polynomial starts before the square root is done.
     #[inline(always)]
     #[must_use]
     fn tilt_of_thrust(forward: Self, lateral: Self, vertical: Self) -> (Self, Self) {
@@ -102,11 +103,7 @@ impl Real for f32 {
 
     #[inline(always)]
     fn tilt_of_thrust(forward: f32, lateral: f32, vertical: f32) -> (f32, f32) {
-        let [theta, phi] = crate::atan::atan2_lanes_f32(
-            [forward, lateral],
-            [vertical, (forward * forward + vertical * vertical).fsqrt()],
-        );
-        (theta, phi)
+        crate::atan::tilt_of_thrust_f32(forward, lateral, vertical)
     }
 
     #[cfg(all(feature = "fpu-sqrt", target_arch = "arm", target_abi = "eabihf"))]

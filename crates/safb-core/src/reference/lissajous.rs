@@ -110,15 +110,20 @@ impl<T: Real> Lissajous<T> {
 impl<T: Real> Reference<T> for Lissajous<T> {
     fn start(&mut self, _position: Vector3<T>, _yaw: T) {}
 
+    #[inline(always)]
     fn next(&mut self, t: T, _dt: T) -> ReferencePoint<T> {
         self.target(t)
     }
 
+    #[inline(always)]
     fn next_with_target(&mut self, t: T, dt: T) -> (ReferencePoint<T>, Vector3<T>) {
         let point = self.next(t, dt);
         (point, point.position)
     }
 
+    // Inlined into the tracking tick: returned through memory, the point's
+    // fields were reloaded before their stores retired (8 ns of the f32 tick).
+    #[inline(always)]
     fn target(&self, t: T) -> ReferencePoint<T> {
         let (a, w, d) = (&self.amplitude, &self.omega, &self.phase);
         let ([sx, sy], [cx, cy]) = T::sin_and_cos_lanes([w.x * t + d.x, w.y * t + d.y]);
