@@ -36,19 +36,26 @@ pub trait Real: RealField + Copy + sealed::Sealed {
 
     /// The pitch and roll that point the body's z axis along a thrust
     /// vector with components `forward`, `lateral`, `vertical` (> 0) in the
-    /// yaw frame: θ = atan2(forward, vertical), φ = asin(lateral/|F|).
+    /// yaw frame: θ = atan2(forward, vertical), φ = asin(lateral/|F|),
+    /// within 2 ulp of libm's f64.
     ///
-    /// libm's `atan2` and `asin`; in f32, safb's
-    /// [`tilt_of_thrust_f32`](crate::atan::tilt_of_thrust_f32), whose
-    /// short path for a thrust within 22.5° of vertical keeps the tracking
-    /// tick's chain short: the two ratios divide side by side, and φ's
-    /// polynomial starts before the square root is done.
-    #[inline(always)]
+    /// Computed by safb itself: when both angles are within 22.5° of
+    /// level, as in flight, by a short path whose two divisions run side
+    /// by side and whose polynomials do not wait for the square root (the
+    /// tracking tick's critical path); otherwise by safb's
+    /// [`atan2_lanes_f32`](crate::atan::atan2_lanes_f32) in f32 and libm's
+    /// `atan2` and `asin` in f64.
+    ///
+    /// ```
+    /// use safb_core::Real;
+    /// let (theta, phi) = f64::tilt_of_thrust(0.5, -0.3, 6.0);
+    /// assert!((theta - 0.5f64.atan2(6.0)).abs() < 1e-16);
+    /// assert!((phi - (-0.3f64 / (0.25f64 + 0.09 + 36.0).sqrt()).asin()).abs() < 1e-16);
+    /// let (theta, phi) = f32::tilt_of_thrust(0.5, -0.3, 6.0);
+    /// assert!((theta - 0.5f32.atan2(6.0)).abs() < 1e-7 && (phi - phi.clamp(-0.05, -0.04)).abs() < 1e-9);
+    /// ```
     #[must_use]
-    fn tilt_of_thrust(forward: Self, lateral: Self, vertical: Self) -> (Self, Self) {
-        let norm = (forward * forward + lateral * lateral + vertical * vertical).fsqrt();
-        (forward.atan2(vertical), clamped(lateral / norm, -Self::one(), Self::one()).asin())
-    }
+    fn tilt_of_thrust(forward: Self, lateral: Self, vertical: Self) -> (Self, Self);
 
     /// √x, correctly rounded: the square roots of the per-tick path (the
     /// rotor map's Ωr, the tracking law's thrust vector). The bits of
@@ -63,6 +70,13 @@ pub trait Real: RealField + Copy + sealed::Sealed {
 }
 
 impl Real for f64 {
+    #[inline(always)]
+    fn tilt_of_thrust(forward: f64, lateral: f64, vertical: f64) -> (f64, f64) {
+        use crate::atan::{atan_reduced_f64, tilt_general_f64, tilt_of_thrust};
+        let bounds = (8.673_617_379_884_035e-19, (f64::MIN_POSITIVE, f64::MAX)); // 2⁻⁶⁰
+        tilt_of_thrust((forward, lateral, vertical), bounds, atan_reduced_f64, tilt_general_f64)
+    }
+
     #[inline(always)]
     fn sin_and_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
         crate::trig::sin_cos_lanes_f64(x)
@@ -103,7 +117,9 @@ impl Real for f32 {
 
     #[inline(always)]
     fn tilt_of_thrust(forward: f32, lateral: f32, vertical: f32) -> (f32, f32) {
-        crate::atan::tilt_of_thrust_f32(forward, lateral, vertical)
+        use crate::atan::{atan_reduced_f32, tilt_general_f32, tilt_of_thrust};
+        let bounds = (9.313_226e-10, (f32::MIN_POSITIVE, f32::MAX)); // 2⁻³⁰
+        tilt_of_thrust((forward, lateral, vertical), bounds, atan_reduced_f32, tilt_general_f32)
     }
 
     #[cfg(all(feature = "fpu-sqrt", target_arch = "arm", target_abi = "eabihf"))]
