@@ -25,6 +25,14 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// (branch-free, for SIMD): the sines, then the cosines.
     fn sin_and_cos_lanes<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
 
+    /// [`sin_and_cos_lanes`](Self::sin_and_cos_lanes) of a reference's
+    /// phases ωt + δ, which grow with time and take the kernel's reduction
+    /// by π/2: safb's own kernel of the float, [`sin_cos_f64`](crate::trig::sin_cos_f64)
+    /// or [`sin_cos_f32`](crate::trig::sin_cos_f32) (in f32 the reduction
+    /// and the shorter polynomials in f32 lanes measured faster here than
+    /// the f64 kernel, 6 ns of a tracking tick on x86).
+    fn sin_and_cos_of_phases<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
+
     /// (sin δ, cos δ) of N small angles by short series, when every
     /// |δ| ≤ 2⁻⁵ rad ([`SMALL_ANGLE`](crate::trig::SMALL_ANGLE)), else
     /// `None`: what an RK4 stage needs to carry the sines and cosines of
@@ -83,6 +91,11 @@ impl Real for f64 {
     }
 
     #[inline(always)]
+    fn sin_and_cos_of_phases<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        crate::trig::sin_cos_lanes_f64(x)
+    }
+
+    #[inline(always)]
     fn small_sin_and_cos_lanes<const N: usize>(delta: [f64; N]) -> Option<([f64; N], [f64; N])> {
         crate::trig::small_sin_cos_lanes_f64(delta)
     }
@@ -103,6 +116,11 @@ impl Real for f32 {
             (sin.map(narrow), cos.map(narrow))
         }
         #[cfg(not(feature = "std"))]
+        crate::trig::sin_cos_lanes_f32(x)
+    }
+
+    #[inline(always)]
+    fn sin_and_cos_of_phases<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
         crate::trig::sin_cos_lanes_f32(x)
     }
 

@@ -19,9 +19,10 @@
 //!    pairs of coefficients: half the dependent multiply-adds of Horner's
 //!    rule, for a closed loop whose tick is latency-bound.
 //!
-//! Below the floor (2⁻²⁵⁰ in f64, 2⁻³⁰ in f32) y⁴ would be subnormal, which
-//! costs a microcode assist of ~100 cycles on x86: such lanes take the
-//! general path, where sin y = y and cos y = 1 below a "tiny" bound.
+//! Below the floor (2⁻²⁴⁰ in f64, 2⁻²⁶ in f32) y⁴ times the smallest
+//! coefficient would be subnormal, which costs a microcode assist of ~100
+//! cycles on x86: such lanes take the general path, where sin y = y and
+//! cos y = 1 below a "tiny" bound (the same bits the polynomials give).
 //!
 //! The results are the same bits on every platform (IEEE arithmetic, no
 //! libm call, no fused multiply-add), so a run reproduces exactly on glibc,
@@ -194,8 +195,8 @@ kernel! {
     // |j| ≤ 41 722 < 2^16 and P1 has 33 significant bits: j·P1 is exact.
     range: 65_536.0,
     tiny: 7.450_580_596_923_828e-9, // 2^-27
-    // y ≥ 2^-250: y⁴ ≥ 2^-1000, normal.
-    floor: 5.527_147_875_260_445e-76,
+    // y ≥ 2^-240: y⁴·c ≥ 2^-960·2^-29 for the smallest coefficient, normal.
+    floor: 5.659_799_424_266_695e-73,
     magic: 6_755_399_441_055_744.0, // 1.5·2^52
     rem_tau: rem_tau_f64,
     pio2: [1.570_796_326_734_125_6, 6.077_100_506_303_966e-11, 2.022_266_248_711_166_5e-21],
@@ -223,8 +224,8 @@ kernel! {
     // |j| ≤ 5 216 < 2^13 and P1 has 8 significant bits: j·P1 is exact.
     range: 8_192.0,
     tiny: 1.220_703_1e-4, // 2^-13
-    // y ≥ 2^-30: y⁴ ≥ 2^-120, normal.
-    floor: 9.313_226e-10,
+    // y ≥ 2^-26: y⁴·c ≥ 2^-104·2^-16 for the smallest coefficient, normal.
+    floor: 1.490_116_1e-8,
     magic: 12_582_912.0, // 1.5·2^23
     rem_tau: rem_tau_f32,
     pio2: [1.570_312_5, 4.837_513e-4, 7.549_79e-8],
@@ -461,6 +462,31 @@ mod tests {
         for x in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
             let (s, c) = sin_cos_f32(x);
             assert!(s.is_nan() && c.is_nan());
+        }
+    }
+
+    /// From the floor up, the polynomials give the bits the tiny-angle
+    /// branch gives (y and 1 below `tiny`): which branch a lane takes
+    /// depends on its neighbours, its result must not.
+    #[test]
+    fn branches_agree_above_the_floor() {
+        let mut y = 5.659_799_424_266_695e-73; // 2^-240, the f64 floor
+        while y < 1e-3 {
+            for v in [y, -y] {
+                let (direct, general) = (sin_cos_lanes_f64([v, 0.0]), sin_cos_lanes_f64([v, 1e-300]));
+                assert_eq!(direct.0[0].to_bits(), general.0[0].to_bits(), "sin {v}");
+                assert_eq!(direct.1[0].to_bits(), general.1[0].to_bits(), "cos {v}");
+            }
+            y *= 1.113;
+        }
+        let mut y = 1.490_116_1e-8f32; // 2^-26, the f32 floor
+        while y < 1e-2 {
+            for v in [y, -y] {
+                let (direct, general) = (sin_cos_lanes_f32([v, 0.0]), sin_cos_lanes_f32([v, 1e-30]));
+                assert_eq!(direct.0[0].to_bits(), general.0[0].to_bits(), "sin {v}");
+                assert_eq!(direct.1[0].to_bits(), general.1[0].to_bits(), "cos {v}");
+            }
+            y *= 1.113;
         }
     }
 
