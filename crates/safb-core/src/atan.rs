@@ -2,7 +2,7 @@
 //! fixed-size array of lanes, as [`trig`](crate::trig) does the sine and
 //! cosine; and the tracking law's two attitude set-points (MODEL.md §6.3),
 //! which sit on its tick's critical path
-//! ([`Real::tilt_of_thrust`](crate::Real::tilt_of_thrust)).
+//! ([`Real::tilt_of_thrust`]).
 //!
 //! Per lane, with `lo = min(|x|, |y|)`, `hi = max(|x|, |y|)`:
 //!
@@ -138,7 +138,7 @@ pub(crate) fn tilt_general_f64(forward: f64, lateral: f64, vertical: f64) -> (f6
 /// ```
 ///
 /// (φ = asin(lateral/|F|), the same angle), for
-/// [`Real::tilt_of_thrust`](crate::Real::tilt_of_thrust), which passes
+/// [`Real::tilt_of_thrust`], which passes
 /// its float's `floor`, the range of its normal floats, its polynomial and
 /// its general path. Both angles within 22.5° of level with vertical > 0
 /// (a flying vehicle's case) take a short path that keeps the tick's chain
