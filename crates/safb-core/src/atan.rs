@@ -120,14 +120,15 @@ pub(crate) fn tilt_general_f32(forward: f32, lateral: f32, vertical: f32) -> (f3
     (theta, phi)
 }
 
-/// [`tilt_of_thrust`] for any input in f64: libm's `atan2`, and `asin` of
-/// lateral/|F| with |F| = `hypot`(forward, lateral, vertical).
+/// [`tilt_of_thrust`] for any input in f64: libm's `atan2` of forward,
+/// vertical and of lateral, `hypot`(forward, vertical), as the f32 path
+/// (neither underflows nor overflows).
 #[cold]
 #[inline(never)]
 pub(crate) fn tilt_general_f64(forward: f64, lateral: f64, vertical: f64) -> (f64, f64) {
     use nalgebra::{ComplexField, RealField};
-    let norm = ComplexField::hypot(ComplexField::hypot(forward, vertical), lateral);
-    (RealField::atan2(forward, vertical), ComplexField::asin(crate::real::clamped(lateral / norm, -1.0, 1.0)))
+    let norm = ComplexField::hypot(forward, vertical);
+    (RealField::atan2(forward, vertical), RealField::atan2(lateral, norm))
 }
 
 /// The pitch and roll that point the body's z axis along a thrust vector
@@ -137,10 +138,9 @@ pub(crate) fn tilt_general_f64(forward: f64, lateral: f64, vertical: f64) -> (f6
 /// θ = atan2(forward, vertical)      φ = atan2(lateral, √(forward² + vertical²))
 /// ```
 ///
-/// (φ = asin(lateral/|F|), the same angle), for
-/// [`Real::tilt_of_thrust`], which passes
-/// its float's `floor`, the range of its normal floats, its polynomial and
-/// its general path. Both angles within 22.5° of level with vertical > 0
+/// (φ = asin(lateral/|F|), the same angle), for [`Real::tilt_of_thrust`],
+/// which passes its float's `floor`, the range of its normal floats, its
+/// polynomial and its general path. Both angles within 22.5° of level with vertical > 0
 /// (a flying vehicle's case) take a short path that keeps the tick's chain
 /// short: θ's ratio and φ's ratio divide side by side, and φ's r² is
 /// lateral²/(forward² + vertical²), divided while the square root runs, so
@@ -253,6 +253,8 @@ mod tests {
             let t = f32::tilt_of_thrust(f as f32, l as f32, v as f32);
             assert!(t.0.is_nan());
         }
+        assert_eq!(f64::tilt_of_thrust(0.0, 0.0, 0.0), (0.0, 0.0));
+        assert_eq!(f32::tilt_of_thrust(0.0, 0.0, 0.0), (0.0, 0.0));
         assert!(f64::tilt_of_thrust(0.0, f64::NAN, 1.0).1.is_nan());
         assert!(f32::tilt_of_thrust(0.0, f32::NAN, 1.0).1.is_nan());
     }

@@ -52,7 +52,7 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// by side and whose polynomials do not wait for the square root (the
     /// tracking tick's critical path); otherwise by safb's
     /// [`atan2_lanes_f32`](crate::atan::atan2_lanes_f32) in f32 and libm's
-    /// `atan2` and `asin` in f64.
+    /// `atan2` in f64.
     ///
     /// ```
     /// use safb_core::Real;
