@@ -31,7 +31,10 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// or [`sin_cos_f32`](crate::trig::sin_cos_f32) (in f32 the reduction
     /// and the shorter polynomials in f32 lanes measured faster here than
     /// the f64 kernel, 6 ns of a tracking tick on x86).
-    fn sin_and_cos_of_phases<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
+    #[inline(always)]
+    fn sin_and_cos_of_phases<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]) {
+        Self::sin_and_cos_lanes(x)
+    }
 
     /// (sin δ, cos δ) of N small angles by short series, when every
     /// |δ| ≤ 2⁻⁵ rad ([`SMALL_ANGLE`](crate::trig::SMALL_ANGLE)), else
@@ -60,7 +63,8 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// assert!((theta - 0.5f64.atan2(6.0)).abs() < 1e-16);
     /// assert!((phi - (-0.3f64 / (0.25f64 + 0.09 + 36.0).sqrt()).asin()).abs() < 1e-16);
     /// let (theta, phi) = f32::tilt_of_thrust(0.5, -0.3, 6.0);
-    /// assert!((theta - 0.5f32.atan2(6.0)).abs() < 1e-7 && (phi - phi.clamp(-0.05, -0.04)).abs() < 1e-9);
+    /// assert!((theta - 0.5f32.atan2(6.0)).abs() < 1e-7);
+    /// assert!((f64::from(phi) - (-0.3f64 / (0.25f64 + 0.09 + 36.0).sqrt()).asin()).abs() < 1e-8);
     /// ```
     #[must_use]
     fn tilt_of_thrust(forward: Self, lateral: Self, vertical: Self) -> (Self, Self);
@@ -87,11 +91,6 @@ impl Real for f64 {
 
     #[inline(always)]
     fn sin_and_cos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-        crate::trig::sin_cos_lanes_f64(x)
-    }
-
-    #[inline(always)]
-    fn sin_and_cos_of_phases<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
         crate::trig::sin_cos_lanes_f64(x)
     }
 

@@ -470,24 +470,22 @@ mod tests {
     /// depends on its neighbours, its result must not.
     #[test]
     fn branches_agree_above_the_floor() {
-        let mut y = 5.659_799_424_266_695e-73; // 2^-240, the f64 floor
-        while y < 1e-3 {
-            for v in [y, -y] {
-                let (direct, general) = (sin_cos_lanes_f64([v, 0.0]), sin_cos_lanes_f64([v, 1e-300]));
-                assert_eq!(direct.0[0].to_bits(), general.0[0].to_bits(), "sin {v}");
-                assert_eq!(direct.1[0].to_bits(), general.1[0].to_bits(), "cos {v}");
-            }
-            y *= 1.113;
+        // (kernel, its floor, a neighbour below the floor, up to where)
+        macro_rules! agree {
+            ($lanes:ident, $floor:expr, $below:expr, $to:expr) => {
+                let mut y = $floor;
+                while y < $to {
+                    for v in [y, -y] {
+                        let (direct, general) = ($lanes([v, 0.0]), $lanes([v, $below]));
+                        assert_eq!(direct.0[0].to_bits(), general.0[0].to_bits(), "sin {v}");
+                        assert_eq!(direct.1[0].to_bits(), general.1[0].to_bits(), "cos {v}");
+                    }
+                    y *= 1.113;
+                }
+            };
         }
-        let mut y = 1.490_116_1e-8f32; // 2^-26, the f32 floor
-        while y < 1e-2 {
-            for v in [y, -y] {
-                let (direct, general) = (sin_cos_lanes_f32([v, 0.0]), sin_cos_lanes_f32([v, 1e-30]));
-                assert_eq!(direct.0[0].to_bits(), general.0[0].to_bits(), "sin {v}");
-                assert_eq!(direct.1[0].to_bits(), general.1[0].to_bits(), "cos {v}");
-            }
-            y *= 1.113;
-        }
+        agree!(sin_cos_lanes_f64, 5.659_799_424_266_695e-73, 1e-300, 1e-3); // 2^-240
+        agree!(sin_cos_lanes_f32, 1.490_116_1e-8f32, 1e-30, 1e-2); // 2^-26
     }
 
     /// A lane's result does not depend on its neighbours, in range or not.
