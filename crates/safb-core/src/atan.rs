@@ -51,9 +51,7 @@ pub fn atan2_lanes_f32<const N: usize>(y: [f32; N], x: [f32; N]) -> [f32; N] {
         // hi = 0: lo is 0 too, or NaN, and r is lo.
         let r = if hi == 0.0 { lo } else { num / den };
         let z = if r.abs() < TINY { 0.0 } else { r * r };
-        let p01 = -0.333_329_73 + 0.199_784_9 * z;
-        let p23 = -0.138_851_05 + 0.080_754_16 * z;
-        let mut a = r + r * (z * (p01 + z * z * p23));
+        let mut a = atan_reduced_f32(r, z);
         if far {
             a += FRAC_PI_4;
         }
@@ -73,9 +71,9 @@ pub fn atan2_lanes_f32<const N: usize>(y: [f32; N], x: [f32; N]) -> [f32; N] {
 /// comparison inside the polynomials' range.
 const TAN_PI_8_SQUARED: f64 = 0.171_57;
 
-/// atan r = r + r·z·P(z) in f32 for |r| ≤ tan(π/8), given z = r²: the
-/// polynomial of [`atan2_lanes_f32`], with r·z formed beside P so that the
-/// chain from z is four operations.
+/// atan r = r + r·z·P(z) in f32 for |r| ≤ tan(π/8), given z = r² (the
+/// polynomial of [`atan2_lanes_f32`] and of the tilt's short path), with
+/// r·z formed beside P so that the chain from z is four operations.
 #[inline(always)]
 pub(crate) fn atan_reduced_f32(r: f32, z: f32) -> f32 {
     let p01 = -0.333_329_73 + 0.199_784_9 * z;
@@ -140,9 +138,9 @@ pub(crate) fn tilt_general_f64(forward: f64, lateral: f64, vertical: f64) -> (f6
 ///
 /// (φ = asin(lateral/|F|), the same angle), for [`Real::tilt_of_thrust`],
 /// which passes its float's `floor`, the range of its normal floats, its
-/// polynomial and its general path. Both angles within 22.5° of level with vertical > 0
-/// (a flying vehicle's case) take a short path that keeps the tick's chain
-/// short: θ's ratio and φ's ratio divide side by side, and φ's r² is
+/// polynomial and its general path. Both angles within 22.5° of level with
+/// vertical > 0 (a flying vehicle's case) take a short path that keeps the
+/// tick's chain short: θ's ratio and φ's ratio divide side by side, and φ's r² is
 /// lateral²/(forward² + vertical²), divided while the square root runs, so
 /// that the polynomial does not wait for it. Any other input, NaN and ±∞
 /// among them, goes to `general`.
