@@ -184,13 +184,18 @@ impl<T: Real> Quadrotor<T> {
     }
 
     /// Classical RK4 over dt with U and Ωr held, plus a constant offset
-    /// (a wrench's accelerations) when given: the operations of
-    /// [`rk4_step_from`](crate::rk4::rk4_step_from), written out so that the
+    /// (a wrench's accelerations) when given, written out so that the
     /// stages inline into the tick (a closure handed to the generic stepper
     /// is not reliably inlined, and its `State` then goes through memory).
+    ///
+    /// In increments Δi = H·f(x_i), H = dt/2 (the same stages as
+    /// [`rk4_step`](crate::rk4_step), rounded otherwise, which a test
+    /// bounds): x2 = x + Δ1, x3 = x + Δ2, x4 = x + 2Δ3 and x_{k+1} = x +
+    /// (Δ1 + 2(Δ2 + Δ3) + Δ4)/3. The model's constants are scaled by H once
+    /// ([`Stage`]), so a stage's rates take three multiplications and an
+    /// addition from the last stage's, the chain that paces the tick.
     /// The stages' sines and cosines come from x_k's by the angle-addition
-    /// formulas ([`AttitudeTrig::moved`]): within two ulps of computing them
-    /// afresh, which a test checks against the generic stepper.
+    /// formulas, moved by the increments themselves ([`AttitudeTrig::moved_by`]).
     #[inline(always)]
     fn rk4(
         &self,
@@ -201,23 +206,90 @@ impl<T: Real> Quadrotor<T> {
         offset: Option<&State<T>>,
         dt: T,
     ) -> State<T> {
-        let f = |s: &State<T>, trig: &AttitudeTrig<T>| {
-            let d = self.derivative_with(s, trig, u, omega_r);
-            // A wrench moves the rates and velocities only.
-            match offset {
-                Some(o) => State { rates: d.rates + o.rates, velocity: d.velocity + o.velocity, ..d },
-                None => d,
-            }
-        };
-        let k1 = f(x, trig);
-        let half = dt * lit::<T>(0.5);
-        let x2 = *x + k1 * half;
-        let k2 = f(&x2, &trig.moved(&x.attitude, &x2.attitude));
-        let x3 = *x + k2 * half;
-        let k3 = f(&x3, &trig.moved(&x.attitude, &x3.attitude));
-        let x4 = *x + k3 * dt;
-        let k4 = f(&x4, &trig.moved(&x.attitude, &x4.attitude));
-        *x + (k1 + (k2 + k3) * lit::<T>(2.0) + k4) * (dt / lit::<T>(6.0))
+        let stage = Stage::of(self, u, omega_r, offset, dt * lit::<T>(0.5));
+        let d1 = stage.increment(x, trig);
+        let d2 = stage.increment(&(*x + d1), &trig.moved_by(&x.attitude, &d1.attitude));
+        let d3 = stage.increment(&(*x + d2), &trig.moved_by(&x.attitude, &d2.attitude));
+        let d3_twice = d3 + d3;
+        let d4 = stage.increment(&(*x + d3_twice), &trig.moved_by(&x.attitude, &d3_twice.attitude));
+        *x + (d1 + (d2 + d3) * lit::<T>(2.0) + d4) * (T::one() / lit::<T>(3.0))
+    }
+}
+
+/// One RK4 tick's H·f, H = dt/2, with U, Ωr and any wrench held: the
+/// model's constants multiplied by H once, so that a stage's increment
+/// H·f(x_i) costs what f(x_i) does.
+struct Stage<T> {
+    /// H.
+    h: T,
+    /// H·a1 … H·a5.
+    a: [T; 5],
+    /// H·(b1 U2, b2 U3, b3 U4), plus H·τ/I under a wrench.
+    torque: Vector3<T>,
+    /// H·U1/m.
+    thrust: T,
+    /// H·g.
+    gravity: T,
+    /// H·F/m under a wrench.
+    force: Option<Vector3<T>>,
+    /// Ωr.
+    omega_r: T,
+}
+
+impl<T: Real> Stage<T> {
+    #[inline(always)]
+    fn of(quad: &Quadrotor<T>, u: &Input<T>, omega_r: T, offset: Option<&State<T>>, h: T) -> Self {
+        let Coefficients { a1, a2, a3, a4, a5, b1, b2, b3 } = quad.coeffs;
+        let input = Vector3::new(b1 * u.roll_force, b2 * u.pitch_force, b3 * u.yaw_moment);
+        Self {
+            h,
+            a: [h * a1, h * a2, h * a3, h * a4, h * a5],
+            torque: match offset {
+                Some(o) => (input + o.rates) * h,
+                None => input * h,
+            },
+            thrust: h * (u.thrust * quad.reciprocals.mass),
+            gravity: h * quad.params.gravity,
+            force: offset.map(|o| o.velocity * h),
+            omega_r,
+        }
+    }
+
+    /// H·f(x) (the `State` layout of [`Quadrotor::derivative`]), given
+    /// x's sines and cosines.
+    #[inline(always)]
+    fn increment(&self, x: &State<T>, trig: &AttitudeTrig<T>) -> State<T> {
+        let [a1, a2, a3, a4, a5] = self.a;
+        let AttitudeTrig {
+            sin_phi: s_phi,
+            cos_phi: c_phi,
+            sin_theta: s_theta,
+            cos_theta: c_theta,
+            sin_psi: s_psi,
+            cos_psi: c_psi,
+        } = *trig;
+        let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
+        let (w, t) = (self.omega_r, self.torque);
+        // The rate products off the input terms: the two sides meet in one addition.
+        let rates = Vector3::new(
+            a1 * theta_dot * psi_dot + (t.x - a2 * theta_dot * w),
+            a3 * phi_dot * psi_dot + (t.y + a4 * phi_dot * w),
+            a5 * phi_dot * theta_dot + t.z,
+        );
+        let velocity = Vector3::new(
+            (c_phi * s_theta * c_psi + s_phi * s_psi) * self.thrust,
+            (c_phi * s_theta * s_psi - s_phi * c_psi) * self.thrust,
+            c_phi * c_theta * self.thrust - self.gravity,
+        );
+        State {
+            attitude: x.rates * self.h,
+            rates,
+            position: x.velocity * self.h,
+            velocity: match self.force {
+                Some(f) => velocity + f,
+                None => velocity,
+            },
+        }
     }
 }
 
@@ -337,14 +409,13 @@ impl<T: Real> AttitudeTrig<T> {
         cos_phi * cos_theta
     }
 
-    /// Of `attitude`, from these of the nearby `base`: with δ = attitude −
-    /// base, sin(a + δ) = sin a cos δ + cos a sin δ and cos(a + δ) =
-    /// cos a cos δ − sin a sin δ, sin δ and cos δ by short series when
-    /// every |δ| ≤ 2⁻⁵ rad (an RK4 stage below 31 rad/s at 1 kHz); else
-    /// afresh.
+    /// Of `base + delta`, from these of `base`: sin(a + δ) = sin a cos δ
+    /// + cos a sin δ and cos(a + δ) = cos a cos δ − sin a sin δ, sin δ and
+    /// cos δ by short series when every |δ| ≤ 2⁻⁵ rad (an RK4 stage below
+    /// 31 rad/s at 1 kHz); else afresh.
     #[inline(always)]
-    pub(crate) fn moved(&self, base: &Vector3<T>, attitude: &Vector3<T>) -> Self {
-        let d = attitude - base;
+    pub(crate) fn moved_by(&self, base: &Vector3<T>, delta: &Vector3<T>) -> Self {
+        let d = delta;
         match T::small_sin_and_cos_lanes([d.x, d.y, d.z]) {
             Some(([s_phi, s_theta, s_psi], [c_phi, c_theta, c_psi])) => Self {
                 sin_phi: self.sin_phi * c_phi + self.cos_phi * s_phi,
@@ -354,7 +425,7 @@ impl<T: Real> AttitudeTrig<T> {
                 sin_psi: self.sin_psi * c_psi + self.cos_psi * s_psi,
                 cos_psi: self.cos_psi * c_psi - self.sin_psi * s_psi,
             },
-            None => Self::of_cold(attitude),
+            None => Self::of_cold(&(base + delta)),
         }
     }
 

@@ -47,13 +47,6 @@ fn halving_the_step_divides_the_error_by_sixteen() {
 }
 
 #[test]
-fn the_model_step_is_rk4_of_the_model_derivative() {
-    let (quad, x, u, omega_r) = flight();
-    let by_hand = rk4_step(|s| quad.derivative(&s, &u, omega_r), x, 1e-3);
-    assert_eq!(quad.step(&x, &u, omega_r, 1e-3), by_hand);
-}
-
-#[test]
 fn rk4_is_exact_for_a_cubic() {
     // ẋ = 3t² written autonomously as (t, x)' = (1, 3t²): RK4 is exact for
     // polynomials of degree ≤ 4 in t.
@@ -65,9 +58,10 @@ fn rk4_is_exact_for_a_cubic() {
     assert!((v.y - 3.0f64.powi(3)).abs() < 1e-12, "{v}");
 }
 
-/// The model's step (RK4 written out so that it inlines into the tick, the
-/// stages' sines and cosines carried from x_k's by the angle-addition
-/// formulas) is the generic stepper applied to the model's derivative
+/// The model's step (RK4 written out so that it inlines into the tick, in
+/// increments H·f with the constants scaled once, the stages' sines and
+/// cosines carried from x_k's by the angle-addition formulas) is the
+/// generic stepper applied to the model's derivative
 /// (sines and cosines afresh at every stage), with and without an external
 /// wrench: to a few ulps of each component, along 500 steps of a flight,
 /// and from states spinning past the small-angle bound (31 rad/s), where
