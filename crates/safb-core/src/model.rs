@@ -409,10 +409,10 @@ impl<T: Real> AttitudeTrig<T> {
         cos_phi * cos_theta
     }
 
-    /// Of `base + delta`, from these of `base`: sin(a + δ) = sin a cos δ
-    /// + cos a sin δ and cos(a + δ) = cos a cos δ − sin a sin δ, sin δ and
-    /// cos δ by short series when every |δ| ≤ 2⁻⁵ rad (an RK4 stage below
-    /// 31 rad/s at 1 kHz); else afresh.
+    /// Of `base + delta`, from these of `base` by the angle-addition
+    /// formulas, sin(a + δ) = sin a cos δ + cos a sin δ and cos(a + δ) =
+    /// cos a cos δ − sin a sin δ, with sin δ and cos δ by short series when
+    /// every |δ| ≤ 2⁻⁵ rad (an RK4 stage below 31 rad/s at 1 kHz); else afresh.
     #[inline(always)]
     pub(crate) fn moved_by(&self, base: &Vector3<T>, delta: &Vector3<T>) -> Self {
         let d = delta;
