@@ -9,12 +9,12 @@ use nalgebra::RealField;
 /// for `f32` and `f64` only, each with the trigonometry it computes in.
 pub trait Real: RealField + Copy + sealed::Sealed {
     /// (sin x, cos x), the one trigonometry of the model and the
-    /// controllers. `f64`: safb's own kernel [`sin_cos_f64`](crate::trig::sin_cos_f64)
-    /// on every platform (the same bits everywhere, and faster than glibc's
-    /// here). `f32`: with `std` that f64 kernel, rounded to f32 (one call
-    /// for all lanes, where the platform's `sinf`/`cosf` took two a lane);
-    /// without, [`sin_cos_f32`](crate::trig::sin_cos_f32), which computes in f32
-    /// only, as a single-precision FPU (Cortex-M4F) needs.
+    /// controllers: safb's own kernel of the float,
+    /// [`sin_cos_f64`](crate::trig::sin_cos_f64) or
+    /// [`sin_cos_f32`](crate::trig::sin_cos_f32), on every platform and with
+    /// or without `std` (the same bits everywhere, and faster than glibc's
+    /// here). The f32 kernel computes in f32 only, as a single-precision FPU
+    /// (Cortex-M4F) needs.
     #[inline(always)]
     fn sin_and_cos(self) -> (Self, Self) {
         let ([s], [c]) = Self::sin_and_cos_lanes([self]);
@@ -24,17 +24,6 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// [`sin_and_cos`](Self::sin_and_cos) of each of N angles, lane by lane
     /// (branch-free, for SIMD): the sines, then the cosines.
     fn sin_and_cos_lanes<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
-
-    /// [`sin_and_cos_lanes`](Self::sin_and_cos_lanes) of a reference's
-    /// phases ωt + δ, which grow with time and take the kernel's reduction
-    /// by π/2: safb's own kernel of the float, [`sin_cos_f64`](crate::trig::sin_cos_f64)
-    /// or [`sin_cos_f32`](crate::trig::sin_cos_f32) (in f32 the reduction
-    /// and the shorter polynomials in f32 lanes measured faster here than
-    /// the f64 kernel, 6 ns of a tracking tick on x86).
-    #[inline(always)]
-    fn sin_and_cos_of_phases<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]) {
-        Self::sin_and_cos_lanes(x)
-    }
 
     /// (sin δ, cos δ) of N small angles by short series, when every
     /// |δ| ≤ 2⁻⁵ rad ([`SMALL_ANGLE`](crate::trig::SMALL_ANGLE)), else
@@ -107,19 +96,6 @@ impl Real for f64 {
 impl Real for f32 {
     #[inline(always)]
     fn sin_and_cos_lanes<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
-        #[cfg(feature = "std")]
-        {
-            #[allow(clippy::cast_possible_truncation)] // the f32 nearest
-            let narrow = |v: f64| v as f32;
-            let (sin, cos) = crate::trig::sin_cos_lanes_f64(x.map(f64::from));
-            (sin.map(narrow), cos.map(narrow))
-        }
-        #[cfg(not(feature = "std"))]
-        crate::trig::sin_cos_lanes_f32(x)
-    }
-
-    #[inline(always)]
-    fn sin_and_cos_of_phases<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
         crate::trig::sin_cos_lanes_f32(x)
     }
 

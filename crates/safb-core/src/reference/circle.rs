@@ -87,7 +87,7 @@ impl<T: Real> Reference<T> for Circle<T> {
 
     fn target(&self, t: T) -> ReferencePoint<T> {
         let (r, w) = (self.radius, self.omega);
-        let ([s], [c]) = T::sin_and_cos_of_phases([w * t]);
+        let ([s], [c]) = T::sin_and_cos_lanes([w * t]);
         let z = T::zero();
         ReferencePoint {
             position: Vector3::new(self.centre.x + r * c, self.centre.y + r * s, self.centre.z),

@@ -126,7 +126,7 @@ impl<T: Real> Reference<T> for Lissajous<T> {
     #[inline(always)]
     fn target(&self, t: T) -> ReferencePoint<T> {
         let (a, w, d) = (&self.amplitude, &self.omega, &self.phase);
-        let ([sx, sy], [cx, cy]) = T::sin_and_cos_of_phases([w.x * t + d.x, w.y * t + d.y]);
+        let ([sx, sy], [cx, cy]) = T::sin_and_cos_lanes([w.x * t + d.x, w.y * t + d.y]);
         let z = T::zero();
         ReferencePoint {
             position: Vector3::new(self.centre.x + a.x * sx, self.centre.y + a.y * sy, self.centre.z),
