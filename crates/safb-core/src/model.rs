@@ -134,39 +134,11 @@ impl<T: Real> Quadrotor<T> {
     /// ÿ = (cφ sθ sψ − sφ cψ) U1/m      θ̈ = a3 φ̇ ψ̇ + a4 φ̇ Ωr + b2 U3
     /// z̈ = −g + cφ cθ U1/m              ψ̈ = a5 φ̇ θ̇ + b3 U4
     /// ```
+    ///
+    /// (in the form the RK4 stages compute it, [`Stage`] with H = 1).
     #[inline]
     pub fn derivative(&self, x: &State<T>, u: &Input<T>, omega_r: T) -> State<T> {
-        self.derivative_with(x, &AttitudeTrig::of(&x.attitude), u, omega_r)
-    }
-
-    /// [`derivative`](Self::derivative) with the attitude's sines and cosines given.
-    #[inline(always)]
-    fn derivative_with(&self, x: &State<T>, trig: &AttitudeTrig<T>, u: &Input<T>, omega_r: T) -> State<T> {
-        let Coefficients { a1, a2, a3, a4, a5, b1, b2, b3 } = self.coeffs;
-        let AttitudeTrig {
-            sin_phi: s_phi,
-            cos_phi: c_phi,
-            sin_theta: s_theta,
-            cos_theta: c_theta,
-            sin_psi: s_psi,
-            cos_psi: c_psi,
-        } = *trig;
-        let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
-        let thrust_accel = u.thrust * self.reciprocals.mass;
-        State {
-            attitude: x.rates,
-            rates: Vector3::new(
-                a1 * theta_dot * psi_dot - a2 * theta_dot * omega_r + b1 * u.roll_force,
-                a3 * phi_dot * psi_dot + a4 * phi_dot * omega_r + b2 * u.pitch_force,
-                a5 * phi_dot * theta_dot + b3 * u.yaw_moment,
-            ),
-            position: x.velocity,
-            velocity: Vector3::new(
-                (c_phi * s_theta * c_psi + s_phi * s_psi) * thrust_accel,
-                (c_phi * s_theta * s_psi - s_phi * c_psi) * thrust_accel,
-                c_phi * c_theta * thrust_accel - self.params.gravity,
-            ),
-        }
+        Stage::of(self, u, omega_r, None, T::one()).increment(x, &AttitudeTrig::of(&x.attitude))
     }
 
     /// One classical RK4 step over `dt` \[s\] with U and Ωr held (zero-order hold).
