@@ -117,4 +117,4 @@ pub use scenario::{ControllerSpec, Law, MetricsSpec, PaperFigure, PlantSpec, Ref
 #[cfg(feature = "files")]
 pub use scenario::{FileError, MAX_SCENARIO_BYTES};
 pub use sim::{ClosedLoop, Tick};
-pub use state::{Input, State};
+pub use state::{Finite, Input, State};

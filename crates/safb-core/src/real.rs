@@ -135,12 +135,14 @@ pub(crate) fn lit<T: Real>(x: f64) -> T {
 }
 
 /// Whether every value is finite, branch-free and in float arithmetic:
-/// v·0 is ±0 for a finite v and NaN for ±∞ or NaN, and one NaN makes the
-/// sum NaN. The same answer as `is_finite` on each, in a few SIMD
-/// instructions instead of integer tests value by value.
+/// v − v is 0 for a finite v and NaN for ±∞ or NaN. The same answer as
+/// `is_finite` on each, in packed subtractions and comparisons instead of
+/// integer tests value by value (and, unlike a sum of v·0, with no chain
+/// of dependent additions).
 #[inline(always)]
+#[allow(clippy::eq_op)] // v − v is the test
 pub(crate) fn all_finite<T: Real, const N: usize>(values: [T; N]) -> bool {
-    values.iter().fold(T::zero(), |sum, &v| sum + v * T::zero()) == T::zero()
+    values.iter().fold(true, |ok, &v| ok & (v - v == T::zero()))
 }
 
 /// A value as `f64`, for error reports (`NaN` if it has no `f64` image).

@@ -9,7 +9,7 @@ use crate::model::{AttitudeTrig, Quadrotor};
 use crate::motor::MotorLag;
 use crate::noise::{MeasurementNoise, NoiseLevels};
 use crate::real::lit;
-use crate::state::{Input, State};
+use crate::state::{Finite, Input, State};
 use crate::{Estimates, Real};
 
 /// What one tick k saw and did: the row of a recorded run.
@@ -174,7 +174,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         let trig = AttitudeTrig::of(&self.state.attitude);
         let cos_tilt = trig.cos_tilt();
         let cmd = match self.environment.noise.as_mut() {
-            None => self.controller.command_with_cos_tilt(t, &self.state, self.omega_r, cos_tilt)?,
+            None => self.controller.command_finite(t, Finite::of_closed_loop(&self.state, self.omega_r), cos_tilt)?,
             Some(noise) => self.controller.command(t, &noise.measure(&self.state), self.omega_r)?,
         };
         let commanded = self.plant.rotor_speeds_squared(&shape(C::input(&cmd)));

@@ -104,6 +104,55 @@ impl<T: Real> State<T> {
     }
 }
 
+/// A measurement known to be finite: a [`State`] and Ωr that
+/// [`Finite::check`] checked, or that the closed loop made (it checks every
+/// state it integrates, and its Ωr comes from clipped rotor speeds). What
+/// [`Controller::command_finite`](crate::Controller::command_finite) takes,
+/// so that a law need not check them a second time.
+///
+/// ```
+/// use safb_core::{Error, Finite, State};
+/// let x = State::<f64>::zeros();
+/// assert!(Finite::check(&x, 0.0).is_ok());
+/// let bad = State { rates: nalgebra::Vector3::new(0.0, f64::NAN, 0.0), ..x };
+/// assert_eq!(Finite::check(&bad, 0.0).err(), Some(Error::NonFiniteMeasurement { name: "x4" }));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Finite<'a, T: Real> {
+    state: &'a State<T>,
+    omega_r: T,
+}
+
+impl<'a, T: Real> Finite<'a, T> {
+    /// `state` and Ωr \[rad/s\] if every value is finite, else the error
+    /// naming the first that is not.
+    pub fn check(state: &'a State<T>, omega_r: T) -> Result<Self, Error> {
+        state.check_finite()?;
+        if !omega_r.is_finite() {
+            return Err(Error::NonFiniteMeasurement { name: "omega_r" });
+        }
+        Ok(Self { state, omega_r })
+    }
+
+    /// The closed loop's own state and Ωr, finite by construction.
+    #[inline(always)]
+    pub(crate) fn of_closed_loop(state: &'a State<T>, omega_r: T) -> Self {
+        Self { state, omega_r }
+    }
+
+    /// The state.
+    #[inline(always)]
+    pub fn state(&self) -> &'a State<T> {
+        self.state
+    }
+
+    /// Ωr \[rad/s\].
+    #[inline(always)]
+    pub fn omega_r(&self) -> T {
+        self.omega_r
+    }
+}
+
 impl<T: Real> Add for State<T> {
     type Output = Self;
     fn add(self, o: Self) -> Self {

@@ -82,6 +82,39 @@ fn command_and_adaptation_are_the_printed_law<T: Float>() {
 }
 for_both_floats!(command_and_adaptation_are_the_printed_law);
 
+/// A measurement known finite skips the law's check of it and nothing
+/// else: the same commands bit for bit, and the same errors from the other
+/// guards (here a thrust axis past horizontal); a non-finite measurement
+/// cannot be made `Finite`.
+fn command_finite_is_command_with_cos_tilt<T: Float>() {
+    use safb_core::{Controller, Error, Finite};
+    let mut rng = Lcg(11);
+    let mut tilted = 0;
+    let truth = Estimates::true_values(&Quadrotor::<f64>::paper()).values;
+    let gains = Gains::from_vectors([2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0].map(T::f), [0.01; 10].map(T::f));
+    for case in 0..300 {
+        let x: [f64; 12] = core::array::from_fn(|i| if i % 2 == 0 { rng.next(-2.0, 2.0) } else { rng.next(-3.0, 3.0) });
+        let omega_r = T::f(rng.next(-50.0, 50.0));
+        let p = truth.map(|v| T::f(v * rng.next(0.5, 1.5)));
+        let mut law =
+            AdaptiveBackstepping::paper(Estimates { values: p }, &gains, Setpoint::default(), T::f(1e-3)).unwrap();
+        let state = State::from_paper_array(x.map(T::f));
+        let cos_tilt = safb_core::AttitudeTrig::of(&state.attitude).cos_tilt();
+        let checked = law.command_with_cos_tilt(T::f(0.0), &state, omega_r, cos_tilt);
+        let finite = law.command_finite(T::f(0.0), Finite::check(&state, omega_r).unwrap(), cos_tilt);
+        tilted += usize::from(checked.is_err());
+        assert_eq!(checked.map(|c| c.input), finite.map(|c| c.input), "case {case}: {x:?}");
+    }
+    assert!(tilted > 10, "some cases must tilt past horizontal ({tilted})");
+    let bad = State { velocity: nalgebra::Vector3::new(T::f(0.0), T::f(f64::INFINITY), T::f(0.0)), ..State::zeros() };
+    assert_eq!(Finite::check(&bad, T::f(0.0)).err(), Some(Error::NonFiniteMeasurement { name: "x12" }));
+    assert_eq!(
+        Finite::check(&State::zeros(), T::f(f64::NAN)).err(),
+        Some(Error::NonFiniteMeasurement { name: "omega_r" })
+    );
+}
+for_both_floats!(command_finite_is_command_with_cos_tilt);
+
 /// The closed loop does, in this order: read x_k and Ωr_k, command U_k,
 /// actuate (clip), adapt on Ū_k, RK4 with Ū_k and the new Ωr held. Its rows
 /// carry x_k, Ū_k and the estimates before the tick's adaptation.

@@ -130,6 +130,13 @@ impl<T: Real> Controller<T> for AnyController<T> {
         }
     }
 
+    fn command_finite(&mut self, t: T, x: crate::Finite<'_, T>, cos_phi_cos_theta: T) -> Result<AnyCommand<T>, Error> {
+        match self {
+            AnyController::Paper(c) => Ok(AnyCommand::Paper(c.command_finite(t, x, cos_phi_cos_theta)?)),
+            other => other.command(t, x.state(), x.omega_r()),
+        }
+    }
+
     fn input(cmd: &AnyCommand<T>) -> Input<T> {
         match cmd {
             AnyCommand::Paper(c) => c.input,

@@ -195,6 +195,19 @@ impl<T: Real> AdaptiveBackstepping<T> {
     /// [`diagnose`](Self::diagnose) name the first guard that failed.
     #[inline(always)]
     pub(crate) fn command_with(&self, x: &State<T>, omega_r: T, cos_phi_cos_theta: T) -> Result<Command<T>, Error> {
+        self.command_checking(x, omega_r, cos_phi_cos_theta, true)
+    }
+
+    /// [`command_with`](Self::command_with), checking the measurement only
+    /// when `check_measurement` (a [`Finite`](crate::Finite) one is known good).
+    #[inline(always)]
+    fn command_checking(
+        &self,
+        x: &State<T>,
+        omega_r: T,
+        cos_phi_cos_theta: T,
+        check_measurement: bool,
+    ) -> Result<Command<T>, Error> {
         let (phi, theta, psi) = (x.attitude.x, x.attitude.y, x.attitude.z);
         let (phi_dot, theta_dot, psi_dot) = (x.rates.x, x.rates.y, x.rates.z);
         let one = T::one();
@@ -204,7 +217,9 @@ impl<T: Real> AdaptiveBackstepping<T> {
         let altitude = self.altitude.law(x.position.z, x.velocity.z, Vector1::new(-one), cos_phi_cos_theta);
         let u = [roll.u, pitch.u, yaw.u, altitude.u];
         let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
-        let ok = all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r])
+        let measured =
+            !check_measurement || all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r]);
+        let ok = measured
             & crate::error::tilt_ok(cos_phi_cos_theta)
             & self.roll.usable(roll.u)
             & self.pitch.usable(pitch.u)
@@ -324,6 +339,11 @@ impl<T: Real> super::Controller<T> for AdaptiveBackstepping<T> {
         cos_phi_cos_theta: T,
     ) -> Result<Command<T>, Error> {
         self.command_with(x, omega_r, cos_phi_cos_theta)
+    }
+
+    #[inline(always)]
+    fn command_finite(&mut self, _t: T, x: crate::Finite<'_, T>, cos_phi_cos_theta: T) -> Result<Command<T>, Error> {
+        self.command_checking(x.state(), x.omega_r(), cos_phi_cos_theta, false)
     }
 
     fn input(cmd: &Command<T>) -> Input<T> {

@@ -27,7 +27,7 @@ mod tracking;
 use nalgebra::{Vector3, Vector4};
 
 use crate::error::Error;
-use crate::state::{Input, State};
+use crate::state::{Finite, Input, State};
 use crate::Real;
 
 #[cfg(feature = "std")]
@@ -76,6 +76,15 @@ pub trait Controller<T: Real> {
     ) -> Result<Self::Command, Error> {
         let _ = cos_phi_cos_theta;
         self.command(t, x, omega_r)
+    }
+
+    /// [`command_with_cos_tilt`](Self::command_with_cos_tilt) of a
+    /// measurement known finite, which the law need not check again: what
+    /// the closed loop calls with its own state. The same result; the
+    /// default is `command_with_cos_tilt`.
+    #[inline(always)]
+    fn command_finite(&mut self, t: T, x: Finite<'_, T>, cos_phi_cos_theta: T) -> Result<Self::Command, Error> {
+        self.command_with_cos_tilt(t, x.state(), x.omega_r(), cos_phi_cos_theta)
     }
 
     /// The inputs U1…U4 a command asks for.
