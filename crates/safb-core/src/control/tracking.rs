@@ -684,10 +684,12 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
     }
 
     fn tick_command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<TrackingCommand<T>, Error> {
-        self.tick_command_with(t, x, omega_r, crate::AttitudeTrig::cos_tilt_of(&x.attitude))
+        self.tick_command_with(t, x, omega_r, crate::AttitudeTrig::cos_tilt_of(&x.attitude), true)
     }
 
-    /// [`tick_command`](Self::tick_command) with cos φ cos θ of `x` given.
+    /// [`tick_command`](Self::tick_command) with cos φ cos θ of `x` given,
+    /// checking the measurement only when `check_measurement` (a
+    /// [`Finite`](crate::Finite) one is known good).
     #[inline(always)]
     fn tick_command_with(
         &mut self,
@@ -695,9 +697,10 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         x: &State<T>,
         omega_r: T,
         cos_phi_cos_theta: T,
+        check_measurement: bool,
     ) -> Result<TrackingCommand<T>, Error> {
         let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
-        if !all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r]) {
+        if check_measurement && !all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r]) {
             return Err(Self::measurement_error(x, omega_r));
         }
         let dt = self.dt;
@@ -974,7 +977,17 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
         omega_r: T,
         cos_phi_cos_theta: T,
     ) -> Result<TrackingCommand<T>, Error> {
-        self.tick_command_with(t, x, omega_r, cos_phi_cos_theta)
+        self.tick_command_with(t, x, omega_r, cos_phi_cos_theta, true)
+    }
+
+    #[inline(always)]
+    fn command_finite(
+        &mut self,
+        t: T,
+        x: crate::Finite<'_, T>,
+        cos_phi_cos_theta: T,
+    ) -> Result<TrackingCommand<T>, Error> {
+        self.tick_command_with(t, x.state(), x.omega_r(), cos_phi_cos_theta, false)
     }
 
     fn input(cmd: &TrackingCommand<T>) -> Input<T> {
