@@ -135,7 +135,7 @@ impl<T: Real> Quadrotor<T> {
     /// z̈ = −g + cφ cθ U1/m              ψ̈ = a5 φ̇ θ̇ + b3 U4
     /// ```
     ///
-    /// (in the form the RK4 stages compute it, [`Stage`] with H = 1).
+    /// (in the form the RK4 stages compute it, with H = 1).
     #[inline]
     pub fn derivative(&self, x: &State<T>, u: &Input<T>, omega_r: T) -> State<T> {
         Stage::of(self, u, omega_r, None, T::one()).increment(x, &AttitudeTrig::of(&x.attitude))
