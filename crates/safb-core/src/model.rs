@@ -387,8 +387,7 @@ impl<T: Real> AttitudeTrig<T> {
     /// every |δ| ≤ 2⁻⁵ rad (an RK4 stage below 31 rad/s at 1 kHz); else afresh.
     #[inline(always)]
     pub(crate) fn moved_by(&self, base: &Vector3<T>, delta: &Vector3<T>) -> Self {
-        let d = delta;
-        match T::small_sin_and_cos_lanes([d.x, d.y, d.z]) {
+        match T::small_sin_and_cos_lanes([delta.x, delta.y, delta.z]) {
             Some(([s_phi, s_theta, s_psi], [c_phi, c_theta, c_psi])) => Self {
                 sin_phi: self.sin_phi * c_phi + self.cos_phi * s_phi,
                 cos_phi: self.cos_phi * c_phi - self.sin_phi * s_phi,

@@ -246,10 +246,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
     #[inline(never)]
     fn diagnose(&self, x: &State<T>, omega_r: T, cos_phi_cos_theta: T, u: [T; 4]) -> Error {
         let first_failure = || -> Result<(), Error> {
-            x.check_finite()?;
-            if !omega_r.is_finite() {
-                return Err(Error::NonFiniteMeasurement { name: "omega_r" });
-            }
+            crate::Finite::check(x, omega_r)?;
             if !crate::error::tilt_ok(cos_phi_cos_theta) {
                 return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: to_f64(cos_phi_cos_theta) });
             }

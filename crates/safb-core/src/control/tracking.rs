@@ -662,11 +662,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
     /// The first non-finite measurement, if any.
     #[cold]
     fn measurement_error(x: &State<T>, omega_r: T) -> Error {
-        match x.check_finite() {
-            Err(e) => e,
-            Ok(()) if !omega_r.is_finite() => Error::NonFiniteMeasurement { name: "omega_r" },
-            Ok(()) => Error::NonFiniteMeasurement { name: "state" },
-        }
+        crate::Finite::check(x, omega_r).err().unwrap_or(Error::NonFiniteMeasurement { name: "state" })
     }
 
     /// The first unusable channel command, in the order roll, pitch, yaw, altitude.
