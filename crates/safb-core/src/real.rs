@@ -172,11 +172,10 @@ pub(crate) fn at_least<T: Real>(x: T, floor: T) -> T {
 /// x clamped to [lower, upper] by comparisons (a NaN `x` stays NaN; see [`at_least`]).
 #[inline(always)]
 pub(crate) fn clamped<T: Real>(x: T, lower: T, upper: T) -> T {
-    if x > upper {
+    let raised = if lower > x { lower } else { x };
+    if upper < raised {
         upper
-    } else if x < lower {
-        lower
     } else {
-        x
+        raised
     }
 }
