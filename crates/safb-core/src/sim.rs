@@ -169,6 +169,22 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     /// the rotors really deliver. `tick()` is `tick_with(|u| u)`.
     #[inline]
     pub fn tick_with(&mut self, shape: impl FnOnce(Input<T>) -> Input<T>) -> Result<Tick<T, C::Estimates>, Error> {
+        self.tick_inlined(shape)
+    }
+
+    /// [`run`](Self::run)'s tick: the row goes straight to `record`, so a
+    /// sink that ignores it (`run(n, |_| ())`) never has it built. Out of
+    /// line like [`tick`](Self::tick): a loop with the tick inlined ran slower.
+    #[inline(never)]
+    fn tick_recorded(&mut self, record: &mut impl FnMut(&Tick<T, C::Estimates>)) -> Result<(), Error> {
+        let row = self.tick_inlined(|u| u)?;
+        record(&row);
+        Ok(())
+    }
+
+    /// The body of [`tick_with`](Self::tick_with), for its callers to inline.
+    #[inline(always)]
+    fn tick_inlined(&mut self, shape: impl FnOnce(Input<T>) -> Input<T>) -> Result<Tick<T, C::Estimates>, Error> {
         let t = self.time();
         // sin/cos of x_k serve the first RK4 stage.
         let trig = AttitudeTrig::of(&self.state.attitude);
@@ -278,7 +294,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         C: Clone,
     {
         for _ in 0..steps {
-            record(&self.tick()?);
+            self.tick_recorded(&mut record)?;
         }
         record(&self.peek()?);
         Ok(())

@@ -232,8 +232,8 @@ impl<T: Real> Input<T> {
         Vector4::from(self.to_array())
     }
 
-    /// `true` when all four inputs are finite.
+    /// `true` when all four inputs are finite (branch-free).
     pub fn is_finite(&self) -> bool {
-        self.to_array().iter().all(nalgebra::ComplexField::is_finite)
+        crate::real::all_finite(self.to_array())
     }
 }
