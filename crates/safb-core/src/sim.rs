@@ -167,14 +167,17 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     /// `shape(U_k)` before step (3): what a residual policy adds to the law
     /// goes through the same rotor map and clip, and the law adapts on what
     /// the rotors really deliver. `tick()` is `tick_with(|u| u)`.
-    #[inline]
+    ///
+    /// Out of line: inlined into a caller's loop, the tick ran slower
+    /// (criterion's f32 tick 75 → 85 ns, its tracking tick 137 → 160).
+    #[inline(never)]
     pub fn tick_with(&mut self, shape: impl FnOnce(Input<T>) -> Input<T>) -> Result<Tick<T, C::Estimates>, Error> {
         self.tick_inlined(shape)
     }
 
     /// [`run`](Self::run)'s tick: the row goes straight to `record`, so a
     /// sink that ignores it (`run(n, |_| ())`) never has it built. Out of
-    /// line like [`tick`](Self::tick): a loop with the tick inlined ran slower.
+    /// line, as [`tick_with`](Self::tick_with) is.
     #[inline(never)]
     fn tick_recorded(&mut self, record: &mut impl FnMut(&Tick<T, C::Estimates>)) -> Result<(), Error> {
         let row = self.tick_inlined(|u| u)?;
