@@ -169,7 +169,8 @@ pub(crate) fn at_least<T: Real>(x: T, floor: T) -> T {
     }
 }
 
-/// x clamped to [lower, upper] by comparisons (a NaN `x` stays NaN; see [`at_least`]).
+/// x clamped to [lower, upper]: raised to `lower`, then cut to `upper`, one
+/// comparison each (x86's `maxsd` and `minsd`; a NaN `x` stays NaN; see [`at_least`]).
 #[inline(always)]
 pub(crate) fn clamped<T: Real>(x: T, lower: T, upper: T) -> T {
     let raised = if lower > x { lower } else { x };
