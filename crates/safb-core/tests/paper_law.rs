@@ -157,6 +157,30 @@ fn the_tick_follows_model_section_4_1<T: Float>() {
 }
 for_both_floats!(the_tick_follows_model_section_4_1);
 
+/// `run` hands each row as `tick` returns it, then `peek`'s, bit for bit,
+/// and leaves the same closed loop: on figure 2 and under a wind (whose
+/// plant step is the out-of-line one).
+fn run_hands_the_rows_tick_returns<T: Float>() {
+    let plain = PaperFigure::ALL[0].scenario::<T>().closed_loop().unwrap();
+    let wind = safb_core::Disturbance {
+        force: nalgebra::Vector3::new(T::f(0.3), T::f(-0.1), T::f(0.0)),
+        torque: nalgebra::Vector3::new(T::f(0.005), T::f(0.0), T::f(-0.002)),
+        ..safb_core::Disturbance::default()
+    };
+    let windy = plain.clone().with_disturbance(wind).unwrap();
+    for start in [plain, windy] {
+        let (mut by_run, mut by_tick) = (start.clone(), start);
+        let mut rows = Vec::new();
+        by_run.run(700, |row| rows.push(*row)).unwrap();
+        let mut ticks: Vec<_> = (0..700).map(|_| by_tick.tick().unwrap()).collect();
+        ticks.push(by_tick.peek().unwrap());
+        assert_eq!(rows, ticks);
+        assert_eq!(by_run.state(), by_tick.state());
+        assert_eq!(by_run.tick_index(), 700);
+    }
+}
+for_both_floats!(run_hands_the_rows_tick_returns);
+
 /// The paper's claim: every figure ends with the excited angle under 1 % of
 /// its initial value, and MODEL.md §5's reading of the law gives the same
 /// ~0.05 % for all nine (both poles at −1 s⁻¹: q(10)/q0 = 11·e⁻¹⁰ = 0.0499 %,
