@@ -134,6 +134,14 @@ impl<'a, T: Real> Finite<'a, T> {
         Ok(Self { state, omega_r })
     }
 
+    /// Whether every value of `state` and Ωr is finite: [`check`](Self::check)'s
+    /// test, branch-free (one fold of 13 values), for a law's hot path.
+    #[inline(always)]
+    pub(crate) fn holds(state: &State<T>, omega_r: T) -> bool {
+        let (a, w, p, v) = (&state.attitude, &state.rates, &state.position, &state.velocity);
+        crate::real::all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r])
+    }
+
     /// The closed loop's own state and Ωr, finite by construction.
     #[inline(always)]
     pub(crate) fn of_closed_loop(state: &'a State<T>, omega_r: T) -> Self {

@@ -5,7 +5,7 @@ use nalgebra::{Vector1, Vector2};
 use super::channel::{ChannelCommand, ChannelLaw, Desired};
 use super::gains::{ByChannel, Estimates, Gains, Setpoint};
 use crate::error::{positive, Error};
-use crate::real::{all_finite, to_f64};
+use crate::real::to_f64;
 use crate::state::{Input, State};
 use crate::Channel;
 use crate::Real;
@@ -216,9 +216,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
         let yaw = self.yaw.law(psi, psi_dot, Vector1::new(phi_dot * theta_dot), one);
         let altitude = self.altitude.law(x.position.z, x.velocity.z, Vector1::new(-one), cos_phi_cos_theta);
         let u = [roll.u, pitch.u, yaw.u, altitude.u];
-        let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
-        let measured =
-            !check_measurement || all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r]);
+        let measured = !check_measurement || crate::Finite::holds(x, omega_r);
         let ok = measured
             & crate::error::tilt_ok(cos_phi_cos_theta)
             & self.roll.usable(roll.u)

@@ -7,7 +7,7 @@ use super::filters::LowPass;
 use super::{ChannelStatus, Controller, Diagnostics, Saturation};
 use crate::error::{non_negative, positive, Error};
 use crate::params::Params;
-use crate::real::{all_finite, lit, to_f64};
+use crate::real::{lit, to_f64};
 use crate::reference::{Reference, ReferencePoint};
 use crate::state::{Input, State};
 use crate::Real;
@@ -325,11 +325,10 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
 
     fn tick_command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<PidCommand<T>, Error> {
         let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
-        if !all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r]) {
-            return Err(match x.check_finite() {
-                Err(e) => e,
-                Ok(()) => Error::NonFiniteMeasurement { name: "omega_r" },
-            });
+        if !crate::Finite::holds(x, omega_r) {
+            return Err(crate::Finite::check(x, omega_r)
+                .err()
+                .unwrap_or(Error::NonFiniteMeasurement { name: "omega_r" }));
         }
         let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([a.x, a.y]);
         if !crate::error::tilt_ok(cos_phi * cos_theta) {

@@ -696,7 +696,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         check_measurement: bool,
     ) -> Result<TrackingCommand<T>, Error> {
         let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
-        if check_measurement && !all_finite([a.x, a.y, a.z, w.x, w.y, w.z, p.x, p.y, p.z, v.x, v.y, v.z, omega_r]) {
+        if check_measurement && !crate::Finite::holds(x, omega_r) {
             return Err(Self::measurement_error(x, omega_r));
         }
         let dt = self.dt;
