@@ -8,6 +8,9 @@ use crate::real::lit;
 use crate::state::{Input, State};
 use crate::Real;
 
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod lanes;
+
 /// A validated quadrotor: its [`Params`] and the derived [`Coefficients`].
 ///
 /// The only way to build one is [`Quadrotor::new`] (or the presets), so
@@ -179,19 +182,19 @@ impl<T: Real> Quadrotor<T> {
         dt: T,
     ) -> State<T> {
         let stage = Stage::of(self, u, omega_r, offset, dt * lit::<T>(0.5));
-        let d1 = stage.increment(x, trig);
-        let d2 = stage.increment(&(*x + d1), &trig.moved_by(&x.attitude, &d1.attitude));
-        let d3 = stage.increment(&(*x + d2), &trig.moved_by(&x.attitude, &d2.attitude));
-        let d3_twice = d3 + d3;
-        let d4 = stage.increment(&(*x + d3_twice), &trig.moved_by(&x.attitude, &d3_twice.attitude));
-        *x + (d1 + (d2 + d3) * lit::<T>(2.0) + d4) * (T::one() / lit::<T>(3.0))
+        if offset.is_none() {
+            if let Some(next) = T::rk4_in_lanes(&stage, x, trig) {
+                return next;
+            }
+        }
+        stage.rk4(x, trig)
     }
 }
 
 /// One RK4 tick's H·f, H = dt/2, with U, Ωr and any wrench held: the
 /// model's constants multiplied by H once, so that a stage's increment
 /// H·f(x_i) costs what f(x_i) does.
-struct Stage<T> {
+pub(crate) struct Stage<T> {
     /// H.
     h: T,
     /// H·a1 … H·a5.
@@ -225,6 +228,18 @@ impl<T: Real> Stage<T> {
             force: offset.map(|o| o.velocity * h),
             omega_r,
         }
+    }
+
+    /// RK4 over dt = 2H from x, whose sines and cosines are `trig`, by the
+    /// generic scalar code ([`Quadrotor::rk4`] describes the scheme).
+    #[inline(always)]
+    pub(crate) fn rk4(&self, x: &State<T>, trig: &AttitudeTrig<T>) -> State<T> {
+        let d1 = self.increment(x, trig);
+        let d2 = self.increment(&(*x + d1), &trig.moved_by(&x.attitude, &d1.attitude));
+        let d3 = self.increment(&(*x + d2), &trig.moved_by(&x.attitude, &d2.attitude));
+        let d3_twice = d3 + d3;
+        let d4 = self.increment(&(*x + d3_twice), &trig.moved_by(&x.attitude, &d3_twice.attitude));
+        *x + (d1 + (d2 + d3) * lit::<T>(2.0) + d4) * (T::one() / lit::<T>(3.0))
     }
 
     /// H·f(x) (the `State` layout of [`Quadrotor::derivative`]), given

@@ -122,9 +122,37 @@ impl Real for f32 {
     }
 }
 
-mod sealed {
-    pub trait Sealed {}
-    impl Sealed for f32 {}
+pub(crate) mod sealed {
+    use crate::model::Stage;
+    use crate::{AttitudeTrig, Real, State};
+
+    /// Implemented for `f32` and `f64` only; it also carries what the
+    /// crate specialises per float, out of the public API (reachable
+    /// through [`Real`], but its argument, a `Stage`, cannot be made
+    /// outside the crate).
+    #[allow(private_interfaces)]
+    pub trait Sealed: Sized {
+        /// The model's RK4 step without a wrench on SIMD lanes, when the
+        /// float and target have such a path (`None`: the generic one).
+        #[inline(always)]
+        fn rk4_in_lanes(_stage: &Stage<Self>, _x: &State<Self>, _trig: &AttitudeTrig<Self>) -> Option<State<Self>>
+        where
+            Self: Real,
+        {
+            None
+        }
+    }
+
+    #[allow(private_interfaces)]
+    impl Sealed for f32 {
+        /// SSE, part of the x86_64 baseline ([`crate::model`]'s `lanes`).
+        #[cfg(target_arch = "x86_64")]
+        #[inline(always)]
+        fn rk4_in_lanes(stage: &Stage<f32>, x: &State<f32>, trig: &AttitudeTrig<f32>) -> Option<State<f32>> {
+            Some(crate::model::lanes::rk4(stage, x, trig))
+        }
+    }
+
     impl Sealed for f64 {}
 }
 

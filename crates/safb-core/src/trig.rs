@@ -275,6 +275,10 @@ rem_tau!(rem_tau_f32, f32, u32);
 /// every stage of the model's step takes them.
 pub const SMALL_ANGLE: f64 = 0.031_25;
 
+/// Below this |δ| (2⁻¹³) the f32 series give sin δ = δ and cos δ = 1,
+/// correctly rounded.
+pub(crate) const SMALL_TINY_F32: f32 = 1.220_703_1e-4;
+
 /// (sin δ, cos δ) for |δ| ≤ 2⁻⁵ by truncated Taylor series whose first
 /// dropped term is under a tenth of an ulp of the result, all lanes or
 /// none (`None` when a lane is larger, or NaN). Below `tiny`, sin δ = δ
@@ -324,7 +328,7 @@ small_kernel! {
 small_kernel! {
     /// Small-angle (sin, cos), `f32`: sin to δ³, cos to δ⁴ (dropped:
     /// δ⁵/5! and δ⁶/6!, under 10⁻⁸ at 2⁻⁵).
-    small_sin_cos_lanes_f32, f32, tiny: 1.220_703_1e-4, // 2^-13
+    small_sin_cos_lanes_f32, f32, tiny: SMALL_TINY_F32,
     sin: [-1.0 / 6.0],
     cos: [1.0 / 24.0],
 }
