@@ -182,12 +182,10 @@ impl<T: Real> Quadrotor<T> {
         dt: T,
     ) -> State<T> {
         let stage = Stage::of(self, u, omega_r, offset, dt * lit::<T>(0.5));
-        if offset.is_none() {
-            if let Some(next) = T::rk4_in_lanes(&stage, x, trig) {
-                return next;
-            }
+        match T::rk4_in_lanes(&stage, x, trig) {
+            Some(next) => next,
+            None => stage.rk4(x, trig),
         }
-        stage.rk4(x, trig)
     }
 }
 

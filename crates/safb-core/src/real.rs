@@ -132,7 +132,7 @@ pub(crate) mod sealed {
     /// outside the crate).
     #[allow(private_interfaces)]
     pub trait Sealed: Sized {
-        /// The model's RK4 step without a wrench on SIMD lanes, when the
+        /// The model's RK4 step on SIMD lanes, when the
         /// float and target have such a path (`None`: the generic one).
         #[inline(always)]
         fn rk4_in_lanes(_stage: &Stage<Self>, _x: &State<Self>, _trig: &AttitudeTrig<Self>) -> Option<State<Self>>

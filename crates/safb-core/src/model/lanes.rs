@@ -64,6 +64,8 @@ struct Lanes {
     thrust: m128,
     /// (0, 0, H·g, 0).
     gravity: m128,
+    /// H·F/m under a wrench.
+    force: Option<m128>,
 }
 
 impl Lanes {
@@ -80,6 +82,7 @@ impl Lanes {
             torque: lanes(t.x, t.y, t.z, 0.0),
             thrust: set_splat_m128(stage.thrust),
             gravity: lanes(0.0, 0.0, stage.gravity, 0.0),
+            force: stage.force.map(|f| lanes(f.x, f.y, f.z, 0.0)),
         }
     }
 
@@ -103,6 +106,10 @@ impl Lanes {
         let flip = lanes(0.0, -0.0, 0.0, 0.0);
         let axis = cos_phi * pitch * yaw + ((sin_phi * yaw_swapped) ^ flip);
         let velocity = axis * self.thrust - self.gravity;
+        let velocity = match self.force {
+            Some(f) => velocity + f,
+            None => velocity,
+        };
         Increment([r * self.h, rates, v * self.h, velocity])
     }
 }
@@ -249,7 +256,14 @@ mod tests {
             };
             let omega_r = value(&mut rng, 500.0);
             let dt = if case % 2 == 0 { 1e-3 } else { 2e-3 };
-            let stage = Stage::of(&quad, &u, omega_r, None, dt * 0.5);
+            // A wrench's accelerations in a third of the cases.
+            let wrench = (case % 3 == 0).then(|| State {
+                attitude: Vector3::zeros(),
+                rates: vector(&mut rng, 5.0),
+                position: Vector3::zeros(),
+                velocity: vector(&mut rng, 5.0),
+            });
+            let stage = Stage::of(&quad, &u, omega_r, wrench.as_ref(), dt * 0.5);
             let trig = AttitudeTrig::of(&x.attitude);
             let generic = stage.rk4(&x, &trig);
             match in_lanes(&stage, &x, &trig) {
