@@ -171,6 +171,8 @@ impl<T: Real> Quadrotor<T> {
     /// addition from the last stage's, the chain that paces the tick.
     /// The stages' sines and cosines come from x_k's by the angle-addition
     /// formulas, moved by the increments themselves ([`AttitudeTrig::moved_by`]).
+    /// In f32 on x86_64 the step runs on SSE lanes (`model/lanes.rs`), with
+    /// the same bits.
     #[inline(always)]
     fn rk4(
         &self,

@@ -9,7 +9,8 @@
 //! its three 16-byte quarters: the next tick's first loads then forward
 //! from this tick's stores (a load that spans two stores waits for both to
 //! reach the cache, on the tick's critical path). Figure 2's tick in f32
-//! went from 68.5 to 61.5 ns on the probe of BENCHMARKS.md.
+//! went from 68.5 to 61.9 ns on the probe of BENCHMARKS.md (the C bar's
+//! fourth-session paragraph).
 //!
 //! Lane 3 of the rates is kept 0, and with it lane 3 of each stage's
 //! angle increment: so lane 3 of the carried sines stays 0 and of the
@@ -71,8 +72,7 @@ struct Lanes {
 impl Lanes {
     #[inline(always)]
     fn of(stage: &Stage<f32>) -> Self {
-        let [_, a2, _, a4, _] = stage.a;
-        let [a1, _, a3, _, a5] = stage.a;
+        let [a1, a2, a3, a4, a5] = stage.a;
         let t = stage.torque;
         Self {
             h: set_splat_m128(stage.h),
