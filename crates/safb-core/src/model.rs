@@ -184,10 +184,7 @@ impl<T: Real> Quadrotor<T> {
         dt: T,
     ) -> State<T> {
         let stage = Stage::of(self, u, omega_r, offset, dt * lit::<T>(0.5));
-        match T::rk4_in_lanes(&stage, x, trig) {
-            Some(next) => next,
-            None => stage.rk4(x, trig),
-        }
+        T::model_step(&stage, x, trig)
     }
 }
 

@@ -132,24 +132,25 @@ pub(crate) mod sealed {
     /// outside the crate).
     #[allow(private_interfaces)]
     pub trait Sealed: Sized {
-        /// The model's RK4 step on SIMD lanes, when the
-        /// float and target have such a path (`None`: the generic one).
+        /// The model's RK4 step from a [`Stage`]: the generic code, or a
+        /// float's own path on SIMD lanes where the target has one.
         #[inline(always)]
-        fn rk4_in_lanes(_stage: &Stage<Self>, _x: &State<Self>, _trig: &AttitudeTrig<Self>) -> Option<State<Self>>
+        fn model_step(stage: &Stage<Self>, x: &State<Self>, trig: &AttitudeTrig<Self>) -> State<Self>
         where
             Self: Real,
         {
-            None
+            stage.rk4(x, trig)
         }
     }
 
     #[allow(private_interfaces)]
     impl Sealed for f32 {
-        /// SSE, part of the x86_64 baseline ([`crate::model`]'s `lanes`).
+        /// On SSE lanes, part of the x86_64 baseline ([`crate::model`]'s
+        /// `lanes`), with the generic code's bits.
         #[cfg(target_arch = "x86_64")]
         #[inline(always)]
-        fn rk4_in_lanes(stage: &Stage<f32>, x: &State<f32>, trig: &AttitudeTrig<f32>) -> Option<State<f32>> {
-            Some(crate::model::lanes::rk4(stage, x, trig))
+        fn model_step(stage: &Stage<f32>, x: &State<f32>, trig: &AttitudeTrig<f32>) -> State<f32> {
+            crate::model::lanes::rk4(stage, x, trig)
         }
     }
 
