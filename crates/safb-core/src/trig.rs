@@ -279,6 +279,11 @@ pub const SMALL_ANGLE: f64 = 0.031_25;
 /// correctly rounded.
 pub(crate) const SMALL_TINY_F32: f32 = 1.220_703_1e-4;
 
+/// The f32 series' one coefficient each: sin δ = δ + δ³·(−1/6), cos δ =
+/// (1 − δ²/2) + δ⁴·(1/24) (also `model/lanes.rs`'s).
+pub(crate) const SMALL_SIN_F32: f32 = -1.0 / 6.0;
+pub(crate) const SMALL_COS_F32: f32 = 1.0 / 24.0;
+
 /// (sin δ, cos δ) for |δ| ≤ 2⁻⁵ by truncated Taylor series whose first
 /// dropped term is under a tenth of an ulp of the result, all lanes or
 /// none (`None` when a lane is larger, or NaN). Below `tiny`, sin δ = δ
@@ -329,8 +334,8 @@ small_kernel! {
     /// Small-angle (sin, cos), `f32`: sin to δ³, cos to δ⁴ (dropped:
     /// δ⁵/5! and δ⁶/6!, under 10⁻⁸ at 2⁻⁵).
     small_sin_cos_lanes_f32, f32, tiny: SMALL_TINY_F32,
-    sin: [-1.0 / 6.0],
-    cos: [1.0 / 24.0],
+    sin: [SMALL_SIN_F32],
+    cos: [SMALL_COS_F32],
 }
 
 #[cfg(test)]

@@ -132,14 +132,14 @@ fn moved_by(sin: m128, cos: m128, delta: m128) -> Option<(m128, m128)> {
     let y = bitandnot_m128(tiny, delta);
     let z = y * y;
     let z2 = z * z;
-    let sin_y = y + y * z * set_splat_m128(-1.0 / 6.0);
+    let sin_y = y + y * z * set_splat_m128(crate::trig::SMALL_SIN_F32);
     let s = (tiny & delta) | bitandnot_m128(tiny, sin_y);
-    let c = (set_splat_m128(1.0) - set_splat_m128(0.5) * z) + z2 * set_splat_m128(1.0 / 24.0);
+    let c = (set_splat_m128(1.0) - set_splat_m128(0.5) * z) + z2 * set_splat_m128(crate::trig::SMALL_COS_F32);
     Some((sin * c + cos * s, cos * c - sin * s))
 }
 
 /// [`Stage::rk4`]: in lanes, or when a stage moves an angle beyond 2⁻⁵ or
-/// the state is not finite, by the generic code out of line (with no
+/// by a non-finite amount, by the generic code out of line (with no
 /// second path to merge with, LLVM keeps the lanes' three 16-byte stores).
 #[inline(always)]
 pub(crate) fn rk4(stage: &Stage<f32>, x: &State<f32>, trig: &AttitudeTrig<f32>) -> State<f32> {
@@ -165,8 +165,7 @@ fn in_lanes(stage: &Stage<f32>, x: &State<f32>, trig: &AttitudeTrig<f32>) -> Opt
     let cos = lanes(trig.cos_phi, trig.cos_theta, trig.cos_psi, 1.0);
     // The state's 48 bytes as three quarters: φ θ ψ φ̇ | θ̇ ψ̇ x y | z ẋ ẏ ż.
     let (a, r, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
-    let quarters = [lanes(a.x, a.y, a.z, r.x), lanes(r.y, r.z, p.x, p.y), lanes(p.z, v.x, v.y, v.z)];
-    let [q0, q1, q2] = quarters;
+    let [q0, q1, q2] = [lanes(a.x, a.y, a.z, r.x), lanes(r.y, r.z, p.x, p.y), lanes(p.z, v.x, v.y, v.z)];
     let attitude = q0;
     let rates = shuffle::<0b01_00_11_11>(q0, q1); // φ̇ φ̇ θ̇ ψ̇
     let rates = shuffle::<0b11_11_10_00>(rates, rates) & m128::from_bits([!0, !0, !0, 0]); // φ̇ θ̇ ψ̇ 0
