@@ -16,7 +16,7 @@ import safb
         ({"inertia_x": 0.0}, "inertia_x"),
         ({"inertia_y": -7.5e-3}, "inertia_y"),
         ({"inertia_z": float("inf")}, "inertia_z"),
-        ({"rotor_inertia": 0.0}, "rotor_inertia"),
+        ({"rotor_inertia": -1e-6}, "rotor_inertia"),
         ({"thrust_factor": -1.0}, "thrust_factor"),
         ({"max_rotor_speed": 0.0}, "max_rotor_speed"),
         ({"gravity": 0.0}, "gravity"),

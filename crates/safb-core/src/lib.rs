@@ -60,6 +60,7 @@ compile_error!("safb-core needs one of the features `std` or `libm` for its floa
 #[cfg(feature = "std")]
 extern crate std;
 
+mod airframe;
 pub mod atan;
 mod control;
 mod csv;
@@ -87,6 +88,7 @@ pub mod trig;
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 
+pub use airframe::{Airframe, Rotor};
 pub use control::{
     AdaptiveBackstepping, Channel, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains,
     Pid, PidCommand, PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,

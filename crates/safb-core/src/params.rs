@@ -1,6 +1,6 @@
 //! Physical parameters of the quadrotor (MODEL.md §3, the paper's Table 1).
 
-use crate::error::{invertible, positive, Error};
+use crate::error::{invertible, non_negative, positive, Error};
 use crate::real::lit;
 use crate::Real;
 
@@ -91,9 +91,9 @@ impl<T: Real> Params<T> {
         Self { max_rotor_speed: Some(self.hover_rotor_speed() * ratio.sqrt()), ..self }
     }
 
-    /// Checks every field: each physical quantity finite and > 0 (and, for
-    /// the mass, the inertias, b and d, which the model divides by, with a
-    /// finite reciprocal), and Ωmax, where given, finite and > 0. The error
+    /// Checks every field: each physical quantity finite and > 0 (Jr ≥ 0: a
+    /// rotor inertia may be neglected; the mass, the inertias, b and d,
+    /// which the model divides by, with a finite reciprocal), and Ωmax, where given, finite and > 0. The error
     /// names the first bad field.
     pub fn validate(&self) -> Result<(), Error> {
         positive("gravity", self.gravity)?;
@@ -102,7 +102,7 @@ impl<T: Real> Params<T> {
         invertible("inertia_x", self.inertia_x)?;
         invertible("inertia_y", self.inertia_y)?;
         invertible("inertia_z", self.inertia_z)?;
-        positive("rotor_inertia", self.rotor_inertia)?;
+        non_negative("rotor_inertia", self.rotor_inertia)?;
         invertible("thrust_factor", self.thrust_factor)?;
         invertible("drag_factor", self.drag_factor)?;
         if let Some(w) = self.max_rotor_speed {
