@@ -9,6 +9,20 @@ use crate::model::AttitudeTrig;
 use crate::real::lit;
 use crate::Real;
 
+/// How a law relates its measured rates to the Euler angles it steers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum AttitudeKinematics {
+    /// The paper's small-rate model (MODEL.md §2): body rates taken equal
+    /// to Euler-angle rates, W = I, the gyroscopic term as §2 prints it.
+    #[default]
+    SmallRate,
+    /// The rigid body (MODEL.md §9.1, §9.3): η̇ = W(η)·ω, the attitude
+    /// channels on body axes, the gyroscopic term as §9.1.
+    BodyRates,
+}
+
 /// W(η) and W(η)⁻¹ at one attitude η = (φ, θ, ψ):
 ///
 /// ```text

@@ -75,6 +75,7 @@ mod noise;
 mod params;
 mod real;
 mod reference;
+mod rigid_loop;
 pub mod rk4;
 mod rotor;
 mod scenario;
@@ -100,7 +101,7 @@ pub use csv::{write_csv_row, CSV_HEADER};
 pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
 pub use error::{Error, ErrorKind, MIN_COS_TILT};
 pub use gaussian::NormalStream;
-pub use kinematics::{euler_of_quaternion, quaternion_of_euler, EulerKinematics};
+pub use kinematics::{euler_of_quaternion, quaternion_of_euler, AttitudeKinematics, EulerKinematics};
 pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
 pub use model::{AttitudeTrig, Quadrotor};
 pub use motor::MotorLag;
@@ -113,12 +114,16 @@ pub use reference::{
     Circle, Hold, Lissajous, Reference, ReferencePoint, Sample, Samples, ShapedSetpoint, Shaper, Shaping, Waypoint,
     Waypoints,
 };
+pub use rigid_loop::{ParameterSchedule, RigidBodyLoop};
 pub use rk4::rk4_step;
 pub use rotor::Actuation;
 #[cfg(feature = "std")]
 pub use scenario::RunOutcome;
-pub use scenario::{ControllerSpec, Law, MetricsSpec, PaperFigure, PlantSpec, ReferenceSpec, Scenario};
+pub use scenario::{
+    AirframePreset, AirframeSpec, ControllerSpec, GainRule, Law, MetricsSpec, PaperFigure, PlantModel, PlantSpec,
+    ReferenceSpec, RotorSpec, Scenario,
+};
 #[cfg(feature = "files")]
 pub use scenario::{FileError, MAX_SCENARIO_BYTES};
-pub use sim::{ClosedLoop, Tick};
+pub use sim::{ClosedLoop, Simulation, Tick};
 pub use state::{Finite, Input, State};

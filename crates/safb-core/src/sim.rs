@@ -328,3 +328,45 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         Ok(rows)
     }
 }
+
+/// What a scenario runs, tick by tick: the closed loop on the paper's
+/// plant ([`ClosedLoop`]) or on a rigid body ([`RigidBodyLoop`](crate::RigidBodyLoop)).
+pub trait Simulation<T: Real> {
+    /// The law that flies.
+    type Controller: Controller<T>;
+
+    /// One tick, its row.
+    fn tick(&mut self) -> Result<Tick<T, <Self::Controller as Controller<T>>::Estimates>, Error>;
+
+    /// The row the next tick would record, without applying anything.
+    fn peek(&self) -> Result<Tick<T, <Self::Controller as Controller<T>>::Estimates>, Error>;
+
+    /// The controller.
+    fn controller(&self) -> &Self::Controller;
+
+    /// The paper-model vehicle whose rotor map and Ωmax the metrics read
+    /// a row's rotor speeds through (on a rigid body, its nominal
+    /// airframe's [`Params`](crate::Params) on a plus frame: the rotor
+    /// fraction is then that of the equivalent plus frame).
+    fn rotor_map(&self) -> Quadrotor<T>;
+}
+
+impl<T: Real, C: Controller<T> + Clone> Simulation<T> for ClosedLoop<T, C> {
+    type Controller = C;
+
+    fn tick(&mut self) -> Result<Tick<T, C::Estimates>, Error> {
+        ClosedLoop::tick(self)
+    }
+
+    fn peek(&self) -> Result<Tick<T, C::Estimates>, Error> {
+        ClosedLoop::peek(self)
+    }
+
+    fn controller(&self) -> &C {
+        ClosedLoop::controller(self)
+    }
+
+    fn rotor_map(&self) -> Quadrotor<T> {
+        *self.plant()
+    }
+}

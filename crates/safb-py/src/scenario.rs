@@ -7,7 +7,10 @@ use std::path::PathBuf;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use safb_core::{Disturbance, Estimates, FileError, Law, NoiseLevels, PaperFigure, PlantSpec, Scenario};
+use safb_core::{
+    AirframeSpec, Disturbance, Estimates, FileError, GainRule, Law, NoiseLevels, PaperFigure, PlantModel, PlantSpec,
+    Scenario,
+};
 
 use crate::convert::{array1, section, section_dict, state, vector, Float, Int};
 use crate::errors::{config_error, type_error, value_error, CoreResultExt};
@@ -16,7 +19,7 @@ use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint, PyState};
 
 /// The keywords of `Scenario(...)` and `Scenario.replace(...)`, in order,
 /// each also an attribute: pickling goes through this list.
-const FIELDS: [&str; 15] = [
+const FIELDS: [&str; 17] = [
     "params",
     "gains",
     "initial_state",
@@ -32,6 +35,8 @@ const FIELDS: [&str; 15] = [
     "disturbance",
     "noise",
     "metrics",
+    "airframe",
+    "gain_rule",
 ];
 
 /// Everything a closed-loop run needs; validated on construction (the
@@ -109,6 +114,18 @@ pub(crate) fn law(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
     }
 }
 
+/// `"auto"`, `"given"` or `"airframe"`.
+fn gain_rule(obj: &Bound<'_, PyAny>) -> PyResult<GainRule> {
+    let name: String =
+        obj.extract().map_err(|_| type_error("gain_rule must be a str: \"auto\", \"given\" or \"airframe\""))?;
+    match name.as_str() {
+        "auto" => Ok(GainRule::Auto),
+        "given" => Ok(GainRule::Given),
+        "airframe" => Ok(GainRule::Airframe),
+        _ => Err(value_error(format!("gain_rule is {name:?}: it must be \"auto\", \"given\" or \"airframe\""))),
+    }
+}
+
 /// `value` as the pyclass `T`, else a `TypeError` naming the field and the class.
 fn extract_as<T: Clone + for<'a, 'py> FromPyObject<'a, 'py>>(
     value: &Bound<'_, PyAny>,
@@ -156,6 +173,11 @@ fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResul
         "noise" => {
             s.noise = if none { NoiseLevels::default() } else { section(value, &NoiseLevels::default(), "noise")? }
         }
+        "airframe" => {
+            s.airframe =
+                if none { AirframeSpec::default() } else { section(value, &AirframeSpec::default(), "airframe")? }
+        }
+        "gain_rule" => s.controller.gain_rule = if none { GainRule::Auto } else { gain_rule(value)? },
         _ => return Err(type_error(format!("Scenario has no field {name:?}; fields: {}", FIELDS.join(", ")))),
     }
     Ok(())
@@ -165,7 +187,10 @@ impl PyScenario {
     /// Validates (the whole closed loop of its law is built once, and the
     /// reference even when the paper law ignores it) and wraps.
     pub fn new_checked(inner: Scenario<f64>) -> PyResult<Self> {
-        inner.simulation().py()?;
+        match inner.plant.model {
+            PlantModel::Paper => drop(inner.simulation().py()?),
+            PlantModel::RigidBody => drop(inner.rigid_body_loop().py()?),
+        }
         inner.reference.build(&inner.initial_state.position).py()?;
         crate::types::finite_model(&inner.params)?;
         crate::types::finite_model(&inner.plant.params(&inner.params).py()?)?;
@@ -405,6 +430,24 @@ impl PyScenario {
     fn disturbance<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         section_dict(py, &self.inner.disturbance)
     }
+    /// The nominal airframe of a `plant={"model": "rigid_body"}` scenario
+    /// (the `[airframe]` section, MODEL.md §9.2; a dict: `preset` and the
+    /// fields laid over it).
+    #[getter]
+    fn airframe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        section_dict(py, &self.inner.airframe)
+    }
+    /// Where the tracking and PID gains come from: `"auto"` (as given on the
+    /// paper plant, MODEL.md §9.4's rule of the airframe on a rigid body
+    /// for gains left at their defaults), `"given"` or `"airframe"`.
+    #[getter]
+    fn gain_rule(&self) -> &'static str {
+        match self.inner.controller.gain_rule {
+            GainRule::Given => "given",
+            GainRule::Airframe => "airframe",
+            _ => "auto",
+        }
+    }
     /// The measurement noise (a dict).
     #[getter]
     fn noise<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -473,6 +516,12 @@ impl PyScenario {
         }
         if s.metrics != d.metrics {
             let _ = write!(text, ", metrics={}", self.metrics(py)?.repr()?);
+        }
+        if s.airframe != d.airframe {
+            let _ = write!(text, ", airframe={}", self.airframe(py)?.repr()?);
+        }
+        if s.controller.gain_rule != d.controller.gain_rule {
+            let _ = write!(text, ", gain_rule='{}'", self.gain_rule());
         }
         text.push(')');
         Ok(text)

@@ -494,6 +494,27 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         ChannelCommand { u, e1, e2, regressor }
     }
 
+    /// The gains (c1, c2, kI, ks, 1/ε).
+    #[inline(always)]
+    pub fn gains(&self) -> &ChannelGains<T> {
+        &self.gains
+    }
+
+    /// The second backstepping step with the first done outside (the
+    /// body-rate law of MODEL.md §9.3, where e1 is per Euler angle and e2
+    /// per body axis): v = `feedforward` − c2 e2 − ks sat(e2/ε),
+    /// u = (v − θ̂ᵀY) / b̂, with `feedforward` = ω̇_d − (Wᵀe1)_axis.
+    #[inline(always)]
+    pub fn law_from_errors(&self, e1: T, e2: T, feedforward: T, regressor: SVector<T, N>) -> ChannelCommand<T, N> {
+        let g = &self.gains;
+        let mut v = feedforward - g.rate * e2;
+        if g.sliding > T::zero() {
+            v -= g.sliding * saturate(e2 * g.boundary_layer_inverse);
+        }
+        let u = (v - self.theta_hat.dot(&regressor)) / self.b_hat;
+        ChannelCommand { u, e1, e2, regressor }
+    }
+
     /// Forward-Euler step of the estimates and ξ over `dt`, driven by the
     /// command's errors and regressor and by the g·u the plant really got
     /// (compensated sums in f32, see [`Carry`]); ξ only with integral action.
@@ -597,6 +618,35 @@ mod tests {
 
     use super::ChannelLaw;
     use crate::Channel;
+
+    /// The second step alone, given e1, e2 = q̇ − α and α' − e1 (what the
+    /// body-rate law hands it with W = I), is §6.1's law on one channel.
+    #[test]
+    fn law_from_errors_with_w_identity_is_the_channel_law() {
+        use super::{ChannelGains, Desired, Robust};
+        use nalgebra::Vector3;
+        let gains =
+            ChannelGains { position: 10.0, rate: 12.0, integral: 20.0, sliding: 1.0, boundary_layer_inverse: 5.0 };
+        let mut law = ChannelLaw::new(Channel::Roll, gains, 0.1, Vector3::new(0.1, 0.2, 0.3), Robust::off());
+        law.b_hat = 30.0;
+        law.theta_hat = Vector3::new(0.01, -0.5, 2.0);
+        law.xi = -0.03;
+        for (q, q_dot, value, rate, accel) in
+            [(0.3, -1.2, 0.1, 0.4, -2.0), (-0.02, 0.05, 0.0, 0.0, 0.0), (1.1, 3.0, -0.4, -0.7, 9.0)]
+        {
+            let r = Desired { value, rate, accel };
+            let y = Vector3::new(q_dot * 0.7, -q, 1.0);
+            let reference = law.law_to(&r, q, q_dot, y, 1.0);
+            // α and α' as §6.1 writes them, computed here.
+            let e1 = q - value;
+            let alpha = rate - 10.0 * e1 - 20.0 * law.xi;
+            let alpha_dot = accel - 10.0 * (q_dot - rate) - 20.0 * e1;
+            let split = law.law_from_errors(e1, q_dot - alpha, alpha_dot - e1, y);
+            assert!((split.u - reference.u).abs() <= 1e-13 * reference.u.abs().max(1.0), "{split:?} vs {reference:?}");
+            assert_eq!(split.e1, reference.e1);
+            assert!((split.e2 - reference.e2).abs() < 1e-14);
+        }
+    }
 
     /// The regulator's shortcut gives the general law's bits, signed zeros
     /// included, over a grid of (q, q̇) and set-points through zero.

@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 use super::filters::LowPass;
 use super::{ChannelStatus, Controller, Diagnostics, Saturation};
 use crate::error::{non_negative, positive, Error};
+use crate::kinematics::{AttitudeKinematics, EulerKinematics};
 use crate::params::Params;
 use crate::real::{lit, to_f64};
 use crate::reference::{Reference, ReferencePoint};
@@ -254,6 +255,8 @@ pub struct Pid<T: Real, R> {
     /// The unshaped reference position of the last command, and its t.
     last_target: Option<(T, Vector3<T>)>,
     diagnostics: Diagnostics<T>,
+    /// Small-rate (the paper's plant) or body-rate (a rigid body) measurement.
+    kinematics: AttitudeKinematics,
 }
 
 /// x wrapped to (−π, π].
@@ -295,7 +298,19 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
             started: false,
             last_target: None,
             diagnostics: Diagnostics::default(),
+            kinematics: AttitudeKinematics::SmallRate,
         })
+    }
+
+    /// The cascade on `kinematics`: [`AttitudeKinematics::SmallRate`]
+    /// (the default: the measured rates are the body rates, as on the
+    /// paper's plant) or [`AttitudeKinematics::BodyRates`] (a rigid body:
+    /// the 12-state's Euler-angle rates become body rates ω = W(η)⁻¹ η̇ and
+    /// the attitude P's Euler-rate demand a body-rate demand, MODEL.md §9.3).
+    #[must_use]
+    pub fn with_kinematics(mut self, kinematics: AttitudeKinematics) -> Self {
+        self.kinematics = kinematics;
+        self
     }
 
     /// The gains.
@@ -324,7 +339,7 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
     }
 
     fn tick_command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<PidCommand<T>, Error> {
-        let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
+        let (a, p, v) = (&x.attitude, &x.position, &x.velocity);
         if !crate::Finite::holds(x, omega_r) {
             return Err(crate::Finite::check(x, omega_r)
                 .err()
@@ -334,6 +349,17 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         if !crate::error::tilt_ok(cos_phi * cos_theta) {
             return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: crate::real::to_f64(cos_phi * cos_theta) });
         }
+        // The gyro's body rates ω: the Euler-angle rates themselves on the
+        // paper's plant, ω = W(η)⁻¹ η̇ on a rigid body (MODEL.md §9.3).
+        let body = match self.kinematics {
+            AttitudeKinematics::SmallRate => None,
+            AttitudeKinematics::BodyRates => Some(EulerKinematics::of(a)?),
+        };
+        let measured_rates = match &body {
+            Some(k) => k.body_rates(&x.rates),
+            None => x.rates,
+        };
+        let w = &measured_rates;
         let dt = self.dt;
         if !self.started {
             self.reference.start(x.position, x.attitude.z);
@@ -424,10 +450,20 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         // Attitude P → limited body-rate set-points.
         let e_att = [phi_d - a.x, theta_d - a.y, wrap_angle(r.yaw - a.z)];
         let [lr, lp_, ly] = g.rate_limit;
+        let euler_rate_sp = Vector3::new(
+            g.attitude_p[0] * e_att[0],
+            g.attitude_p[1] * e_att[1],
+            g.attitude_p[2] * e_att[2] + r.yaw_rate,
+        );
+        // On a rigid body the Euler-rate demand becomes a body-rate demand through W⁻¹.
+        let body_rate_sp = match &body {
+            Some(k) => k.body_rates(&euler_rate_sp),
+            None => euler_rate_sp,
+        };
         let rate_sp = [
-            symmetric_clamp(g.attitude_p[0] * e_att[0], lr),
-            symmetric_clamp(g.attitude_p[1] * e_att[1], lp_),
-            symmetric_clamp(g.attitude_p[2] * e_att[2] + r.yaw_rate, ly),
+            symmetric_clamp(body_rate_sp.x, lr),
+            symmetric_clamp(body_rate_sp.y, lp_),
+            symmetric_clamp(body_rate_sp.z, ly),
         ];
 
         // Rate PID; D on the derivative of the low-passed measured rate.

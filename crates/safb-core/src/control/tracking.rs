@@ -9,6 +9,7 @@ use super::filters::{CommandFilter, LowPass};
 use super::gains::{ByChannel, Estimates, Gains, Setpoint};
 use super::{Controller, Diagnostics, Saturation};
 use crate::error::{non_negative, positive, Error};
+use crate::kinematics::{AttitudeKinematics, EulerKinematics};
 use crate::model::Quadrotor;
 use crate::params::Params;
 use crate::real::{all_finite, at_least, lit, to_f64};
@@ -335,6 +336,8 @@ pub struct Tracking<T: Real, R> {
     /// The unshaped reference position of the last command, and its t.
     last_target: Option<(T, Vector3<T>)>,
     last_errors: LastErrors<T>,
+    /// Small-rate (W = I, MODEL.md §6.1) or body-rate (§9.3) attitude channels.
+    kinematics: AttitudeKinematics,
 }
 
 /// min and max of each lumped parameter over the corners of the box
@@ -535,7 +538,25 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
                 tilt_limited: false,
                 thrust_capped: false,
             },
+            kinematics: AttitudeKinematics::SmallRate,
         }
+    }
+
+    /// The law with its attitude channels on `kinematics`:
+    /// [`AttitudeKinematics::SmallRate`] (the default, MODEL.md §6.1, for
+    /// the paper's plant) or [`AttitudeKinematics::BodyRates`] (§9.3, for
+    /// a rigid body whose gyro measures ω). The measurement stays the
+    /// paper's 12-state, its rates the Euler-angle rates η̇, converted
+    /// exactly (ω = W(η)⁻¹ η̇).
+    #[must_use]
+    pub fn with_kinematics(mut self, kinematics: AttitudeKinematics) -> Self {
+        self.kinematics = kinematics;
+        self
+    }
+
+    /// The attitude kinematics the law runs on.
+    pub fn kinematics(&self) -> AttitudeKinematics {
+        self.kinematics
     }
 
     /// The gains.
@@ -783,21 +804,29 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             (Desired::constant(phi_raw), Desired::constant(theta_raw))
         };
         let yaw_desired = Desired { value: r.yaw, rate: r.yaw_rate, accel: r.yaw_accel };
-        let roll = self.roll.law_to(
-            &roll_desired,
-            phi,
-            phi_dot,
-            SVector::from([-theta_dot * omega_r, theta_dot * psi_dot, one]),
-            one,
-        );
-        let pitch = self.pitch.law_to(
-            &pitch_desired,
-            theta,
-            theta_dot,
-            SVector::from([-phi_dot * omega_r, phi_dot * psi_dot, one]),
-            one,
-        );
-        let yaw = self.yaw.law_to(&yaw_desired, a.z, psi_dot, Vector2::new(phi_dot * theta_dot, one), one);
+        let (roll, pitch, yaw) = match self.kinematics {
+            AttitudeKinematics::SmallRate => (
+                self.roll.law_to(
+                    &roll_desired,
+                    phi,
+                    phi_dot,
+                    SVector::from([-theta_dot * omega_r, theta_dot * psi_dot, one]),
+                    one,
+                ),
+                self.pitch.law_to(
+                    &pitch_desired,
+                    theta,
+                    theta_dot,
+                    SVector::from([-phi_dot * omega_r, phi_dot * psi_dot, one]),
+                    one,
+                ),
+                self.yaw.law_to(&yaw_desired, a.z, psi_dot, Vector2::new(phi_dot * theta_dot, one), one),
+            ),
+            AttitudeKinematics::BodyRates => {
+                let kinematics = EulerKinematics::of(a)?;
+                self.body_axes(&kinematics, [&roll_desired, &pitch_desired, &yaw_desired], a, w, omega_r)
+            }
+        };
 
         let axis =
             if self.position_loop { at_least(cos_phi_cos_theta, self.limits.cos_tilt) } else { cos_phi_cos_theta };
@@ -832,6 +861,59 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             yaw,
             altitude,
         })
+    }
+
+    /// The attitude channels on body axes (MODEL.md §9.3): e1, ξ, C1, KI per
+    /// Euler angle, e2, C2, ks, ε and the estimates per body axis,
+    ///
+    /// ```text
+    /// α  = η̇_d − C1 e1 − KI ξ           α' = η̈_d − C1 (W ω − η̇_d) − KI e1
+    /// ω_d = W⁻¹ α     ω̇_d = Ẇ⁻¹ α + W⁻¹ α'     e2 = ω − ω_d
+    /// v  = ω̇_d − Wᵀ e1 − C2 e2 − ks sat(e2/ε)    u = (v − θ̂ᵀY) / b̂
+    /// ```
+    ///
+    /// with u per N of U2, U3 (τx/L, τy/L) and U4, b̂ = φ̂1, φ̂4, φ̂7 and the
+    /// regressors of §9.3 (x: [ωy Ωr, ωy ωz, 1], y: [ωx Ωr, ωx ωz, 1] against
+    /// φ5 = −Jr/Iy, z: [ωx ωy, 1]). The yaw error is wrapped into [−π, π].
+    #[inline(always)]
+    fn body_axes(
+        &self,
+        k: &EulerKinematics<T>,
+        [roll_d, pitch_d, yaw_d]: [&Desired<T>; 3],
+        eta: &Vector3<T>,
+        eta_dot: &Vector3<T>,
+        omega_r: T,
+    ) -> (ChannelCommand<T, 3>, ChannelCommand<T, 3>, ChannelCommand<T, 2>) {
+        let (gr, gp, gy) = (self.roll.gains(), self.pitch.gains(), self.yaw.gains());
+        let c1 = Vector3::new(gr.position, gp.position, gy.position);
+        let k_i = Vector3::new(gr.integral, gp.integral, gy.integral);
+        let xi = Vector3::new(self.roll.xi, self.pitch.xi, self.yaw.xi);
+        let e1 = Vector3::new(eta.x - roll_d.value, eta.y - pitch_d.value, wrap_angle(eta.z - yaw_d.value));
+        let eta_dot_d = Vector3::new(roll_d.rate, pitch_d.rate, yaw_d.rate);
+        let eta_ddot_d = Vector3::new(roll_d.accel, pitch_d.accel, yaw_d.accel);
+        let alpha = eta_dot_d - c1.component_mul(&e1) - k_i.component_mul(&xi);
+        let alpha_dot = eta_ddot_d - c1.component_mul(&(eta_dot - eta_dot_d)) - k_i.component_mul(&e1);
+        let to_body = k.body_rates_matrix();
+        let omega = to_body * eta_dot;
+        let omega_d = to_body * alpha;
+        let omega_d_dot = k.body_rates_matrix_rate(eta_dot) * alpha + to_body * alpha_dot;
+        let e2 = omega - omega_d;
+        let feedforward = omega_d_dot - k.euler_rates_matrix().tr_mul(&e1);
+        let one = T::one();
+        let roll = self.roll.law_from_errors(
+            e1.x,
+            e2.x,
+            feedforward.x,
+            SVector::from([omega.y * omega_r, omega.y * omega.z, one]),
+        );
+        let pitch = self.pitch.law_from_errors(
+            e1.y,
+            e2.y,
+            feedforward.y,
+            SVector::from([omega.x * omega_r, omega.x * omega.z, one]),
+        );
+        let yaw = self.yaw.law_from_errors(e1.z, e2.z, feedforward.z, Vector2::new(omega.x * omega.y, one));
+        (roll, pitch, yaw)
     }
 
     fn tick_adapt(&mut self, cmd: &TrackingCommand<T>, applied: &Input<T>, saturation: Saturation) {
@@ -1038,5 +1120,16 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
             Some((at, position)) if at == t => Some(position),
             _ => Some(self.reference.target(t).position),
         }
+    }
+}
+
+/// x wrapped into [−π, π].
+#[inline(always)]
+fn wrap_angle<T: Real>(x: T) -> T {
+    let (pi, two_pi) = (T::pi(), T::two_pi());
+    if x > pi || x < -pi {
+        x - two_pi * ((x + pi) / two_pi).floor()
+    } else {
+        x
     }
 }

@@ -1,16 +1,18 @@
 //! A scenario (everything a closed-loop run needs) and the paper's nine.
 
+mod airframe_spec;
 #[cfg(feature = "files")]
 mod file;
 mod run;
 mod spec;
 
+pub use airframe_spec::{AirframePreset, AirframeSpec, PlantModel, RotorSpec};
 #[cfg(feature = "files")]
 pub use file::{FileError, MAX_SCENARIO_BYTES};
 pub use run::MetricsSpec;
 #[cfg(feature = "std")]
 pub use run::RunOutcome;
-pub use spec::{ControllerSpec, Law, PlantSpec, ReferenceSpec};
+pub use spec::{ControllerSpec, GainRule, Law, PlantSpec, ReferenceSpec};
 
 use crate::disturbance::Disturbance;
 use crate::noise::NoiseLevels;
@@ -59,8 +61,12 @@ pub struct Scenario<T: Real> {
     pub controller: ControllerSpec<T>,
     /// What the tracking law follows (default: hold the initial position).
     pub reference: ReferenceSpec<T>,
-    /// The true vehicle where it differs from `params` (default: the same).
+    /// The true vehicle where it differs from `params` (default: the same),
+    /// and which plant model flies (default: the paper's).
     pub plant: PlantSpec<T>,
+    /// The nominal airframe of a `rigid_body` plant (default: the paper's
+    /// vehicle of `params` on its plus frame).
+    pub airframe: AirframeSpec<T>,
     /// External force and torque (default: none).
     pub disturbance: Disturbance<T>,
     /// Measurement noise (default: none).
@@ -82,6 +88,7 @@ impl<T: Real> Default for Scenario<T> {
             controller: ControllerSpec::default(),
             reference: ReferenceSpec::default(),
             plant: PlantSpec::default(),
+            airframe: AirframeSpec::default(),
             disturbance: Disturbance::default(),
             noise: NoiseLevels::default(),
             metrics: MetricsSpec::default(),
@@ -187,6 +194,7 @@ impl<T: Real> Scenario<T> {
     /// Validates everything and builds the closed loop at tick 0.
     pub fn closed_loop(&self) -> Result<ClosedLoop<T>, Error> {
         self.steps()?;
+        self.paper_plant()?;
         let nominal = Quadrotor::new(self.params)?;
         let plant = Quadrotor::new(self.plant.params(&self.params)?)?;
         let estimates = self.initial_estimates.unwrap_or_else(|| Estimates::true_values(&nominal));
@@ -201,6 +209,7 @@ impl<T: Real> Scenario<T> {
     #[cfg(feature = "std")]
     pub fn tracking_loop(&self) -> Result<ClosedLoop<T, crate::Tracking<T, crate::AnyReference<T>>>, Error> {
         self.steps()?;
+        self.paper_plant()?;
         let plant = Quadrotor::new(self.plant.params(&self.params)?)?;
         self.environment(ClosedLoop::new(plant, self.tracking_law()?, self.initial_state)?)
     }
@@ -211,7 +220,9 @@ impl<T: Real> Scenario<T> {
     #[cfg(feature = "std")]
     fn tracking_law(&self) -> Result<crate::Tracking<T, crate::AnyReference<T>>, Error> {
         let reference = self.reference.build(&self.initial_state.position)?;
-        let mut c = crate::Tracking::new(self.params, self.controller.tracking, reference, self.dt)?;
+        let (tracking, _) = self.gains_resolved()?;
+        let mut c =
+            crate::Tracking::new(self.law_params()?, tracking, reference, self.dt)?.with_kinematics(self.kinematics());
         if let Some(e) = self.initial_estimates {
             let [p1, p2, p3, p4, p5, p6, p7, p8, p9, p10] = e.values;
             let z = T::zero();
@@ -233,6 +244,7 @@ impl<T: Real> Scenario<T> {
     pub fn simulation(&self) -> Result<ClosedLoop<T, crate::AnyController<T>>, Error> {
         use crate::AnyController;
         self.steps()?;
+        self.paper_plant()?;
         let plant = Quadrotor::new(self.plant.params(&self.params)?)?;
         let controller: AnyController<T> = match self.controller.law {
             Law::Paper => {
@@ -241,11 +253,114 @@ impl<T: Real> Scenario<T> {
                 AdaptiveBackstepping::paper(estimates, &self.gains, self.setpoint, self.dt)?.into()
             }
             Law::Tracking => self.tracking_law()?.into(),
-            Law::Pid => {
-                let reference = self.reference.build(&self.initial_state.position)?;
-                crate::Pid::new(self.params, self.controller.pid, reference, self.dt)?.into()
-            }
+            Law::Pid => self.pid_law()?.into(),
         };
         self.environment(ClosedLoop::new(plant, controller, self.initial_state)?)
+    }
+
+    /// The PID of the scenario: its gains (MODEL.md §7, or §9.4's rule on
+    /// a rigid body) and `[reference]`.
+    #[cfg(feature = "std")]
+    fn pid_law(&self) -> Result<crate::Pid<T, crate::AnyReference<T>>, Error> {
+        let reference = self.reference.build(&self.initial_state.position)?;
+        let (_, pid) = self.gains_resolved()?;
+        Ok(crate::Pid::new(self.law_params()?, pid, reference, self.dt)?.with_kinematics(self.kinematics()))
+    }
+
+    /// The paper plant's loops refuse a `rigid_body` scenario (it runs
+    /// through [`rigid_body_loop`](Self::rigid_body_loop)).
+    fn paper_plant(&self) -> Result<(), Error> {
+        match self.plant.model {
+            PlantModel::Paper => Ok(()),
+            PlantModel::RigidBody => Err(Error::InvalidParameter {
+                name: "plant.model",
+                value: f64::NAN,
+                requirement:
+                    "\"paper\" for the paper plant's closed loop (a rigid_body scenario runs through rigid_body_loop)",
+            }),
+        }
+    }
+
+    /// The laws' kinematics: small-rate on the paper's plant, body rates on a rigid body.
+    fn kinematics(&self) -> crate::AttitudeKinematics {
+        match self.plant.model {
+            PlantModel::Paper => crate::AttitudeKinematics::SmallRate,
+            PlantModel::RigidBody => crate::AttitudeKinematics::BodyRates,
+        }
+    }
+
+    /// The nominal airframe, what the controller believes: `[airframe]`
+    /// (the paper preset is the vehicle of `params` on its plus frame).
+    pub fn nominal_airframe(&self) -> Result<crate::Airframe<T>, Error> {
+        self.airframe.airframe(&self.params)
+    }
+
+    /// The true airframe: `[plant]` laid over the nominal one.
+    pub fn true_airframe(&self) -> Result<crate::Airframe<T>, Error> {
+        self.plant.airframe(&self.nominal_airframe()?)
+    }
+
+    /// The parameters the laws believe: `params` on the paper's plant, the
+    /// nominal airframe's ([`Airframe::params`](crate::Airframe::params)) on a rigid body.
+    pub fn law_params(&self) -> Result<Params<T>, Error> {
+        match self.plant.model {
+            PlantModel::Paper => Ok(self.params),
+            PlantModel::RigidBody => Ok(self.nominal_airframe()?.params()),
+        }
+    }
+
+    /// The tracking law's and the PID's gains, by `[controller] gain_rule`.
+    pub fn gains_resolved(&self) -> Result<(crate::TrackingGains<T>, crate::PidGains<T>), Error> {
+        let needs_airframe =
+            self.controller.gain_rule == GainRule::Airframe || self.plant.model == PlantModel::RigidBody;
+        if needs_airframe {
+            self.controller.resolved(self.plant.model, &self.nominal_airframe()?)
+        } else {
+            Ok((self.controller.tracking, self.controller.pid))
+        }
+    }
+
+    /// The closed loop on the rigid body of MODEL.md §9.1, the law that
+    /// [`controller`](Self::controller) names on the nominal airframe, the
+    /// true airframe (scheduled), the disturbance and noise of the
+    /// scenario (`std`). The initial state's Euler-angle rates become body
+    /// rates exactly; the rotors start at the true vehicle's hover speed.
+    #[cfg(feature = "std")]
+    pub fn rigid_body_loop(&self) -> Result<crate::RigidBodyLoop<T, crate::AnyController<T>>, Error> {
+        use crate::AnyController;
+        self.steps()?;
+        let controller: AnyController<T> = match self.controller.law {
+            Law::Paper => {
+                let nominal = Quadrotor::new(self.law_params()?)?;
+                let estimates = self.initial_estimates.unwrap_or_else(|| Estimates::true_values(&nominal));
+                AdaptiveBackstepping::paper(estimates, &self.gains, self.setpoint, self.dt)?.into()
+            }
+            Law::Tracking => self.tracking_law()?.into(),
+            Law::Pid => self.pid_law()?.into(),
+        };
+        self.rigid_loop_of(controller)
+    }
+
+    /// [`rigid_body_loop`](Self::rigid_body_loop) for the tracking law,
+    /// statically dispatched (`std`).
+    #[cfg(feature = "std")]
+    pub fn rigid_tracking_loop(
+        &self,
+    ) -> Result<crate::RigidBodyLoop<T, crate::Tracking<T, crate::AnyReference<T>>>, Error> {
+        self.steps()?;
+        self.rigid_loop_of(self.tracking_law()?)
+    }
+
+    #[cfg(feature = "std")]
+    fn rigid_loop_of<C: crate::Controller<T>>(&self, controller: C) -> Result<crate::RigidBodyLoop<T, C>, Error> {
+        let nominal = self.nominal_airframe()?;
+        let truth = self.true_airframe()?;
+        let plant = crate::RigidBody::new(truth)?;
+        let hover = nalgebra::Vector4::repeat(plant.hover_speed());
+        let initial = crate::RigidBodyState::from_state(&self.initial_state, hover)?;
+        crate::RigidBodyLoop::new(&nominal, truth, controller, initial)?
+            .with_disturbance(self.disturbance)?
+            .with_noise(self.noise)?
+            .with_schedule(self.plant.schedule)
     }
 }

@@ -15,7 +15,7 @@ use crate::Real;
 
 use super::Scenario;
 #[cfg(feature = "std")]
-use crate::sim::ClosedLoop;
+use crate::sim::Simulation;
 #[cfg(feature = "std")]
 use core::ops::ControlFlow;
 
@@ -61,8 +61,11 @@ impl<T: Real> Scenario<T> {
     /// the estimates' excursion).
     pub fn metrics_config(&self) -> Result<MetricsConfig<T>, Error> {
         let m = &self.metrics;
-        let plant = Quadrotor::new(self.plant.params(&self.params)?)?;
-        let phi = crate::Estimates::true_values(&plant).values;
+        let truth = match self.plant.model {
+            super::PlantModel::Paper => self.plant.params(&self.params)?,
+            super::PlantModel::RigidBody => self.true_airframe()?.params(),
+        };
+        let phi = crate::Estimates::true_values(&Quadrotor::new(truth)?).values;
         let truth = core::array::from_fn(|k| phi.get(k).copied().unwrap_or_else(T::zero));
         let config = MetricsConfig {
             settle_band_fraction: m.settle_band_fraction,
@@ -77,27 +80,23 @@ impl<T: Real> Scenario<T> {
         Ok(config)
     }
 
-    /// Runs the scenario's `simulation` (`std`) to the end, handing each of
-    /// the N + 1 rows to `record` and scoring it: [`run_loop`](Self::run_loop)
-    /// on [`simulation`](Self::simulation).
+    /// Runs the scenario (`std`) to the end, handing each of the N + 1 rows
+    /// to `record` and scoring it: [`run_loop`](Self::run_loop) on
+    /// [`simulation`](Self::simulation), or on
+    /// [`rigid_body_loop`](Self::rigid_body_loop) for a `rigid_body` plant.
     #[cfg(feature = "std")]
     pub fn run(&self, record: impl FnMut(&Tick<T, AnyEstimates<T>>)) -> Result<RunOutcome, Error> {
-        self.run_loop(self.simulation()?, record)
+        match self.plant.model {
+            super::PlantModel::Paper => self.run_loop(self.simulation()?, record),
+            super::PlantModel::RigidBody => self.run_loop(self.rigid_body_loop()?, record),
+        }
     }
 
-    /// Runs `sim` (this scenario's closed loop, built by
-    /// [`closed_loop`](Self::closed_loop) or [`simulation`](Self::simulation))
-    /// for the scenario's N ticks, handing each of the N + 1 rows to
-    /// `record` and scoring it. Position errors are taken against the
-    /// unshaped reference; a law that tracks none (the paper's) is scored
-    /// against the scenario's [`reference`](Self::reference) all the same
-    /// (its rows keep `reference: None`). A configuration error is an `Err`;
-    /// a tick error stops the run and is reported in [`RunOutcome::stopped`].
     #[cfg(feature = "std")]
-    pub fn run_loop<C: Controller<T> + Clone>(
+    pub fn run_loop<S: Simulation<T>>(
         &self,
-        sim: ClosedLoop<T, C>,
-        mut record: impl FnMut(&Tick<T, C::Estimates>),
+        sim: S,
+        mut record: impl FnMut(&Tick<T, <S::Controller as Controller<T>>::Estimates>),
     ) -> Result<RunOutcome, Error> {
         let whole = self.run_loop_until(sim, |row| {
             record(row);
@@ -129,10 +128,10 @@ impl<T: Real> Scenario<T> {
     /// # Ok::<(), safb_core::Error>(())
     /// ```
     #[cfg(feature = "std")]
-    pub fn run_loop_until<C: Controller<T> + Clone, B>(
+    pub fn run_loop_until<S: Simulation<T>, B>(
         &self,
-        mut sim: ClosedLoop<T, C>,
-        mut record: impl FnMut(&Tick<T, C::Estimates>) -> ControlFlow<B>,
+        mut sim: S,
+        mut record: impl FnMut(&Tick<T, <S::Controller as Controller<T>>::Estimates>) -> ControlFlow<B>,
     ) -> Result<ControlFlow<B, RunOutcome>, Error> {
         let steps = self.steps()?;
         let mut metrics = Metrics::new(self.metrics_config()?)?;
@@ -140,8 +139,8 @@ impl<T: Real> Scenario<T> {
             None => Some(self.reference.build(&self.initial_state.position)?),
             Some(_) => None,
         };
-        let plant = *sim.plant();
-        let mut score = |row: &Tick<T, C::Estimates>, controller: &C| {
+        let plant = sim.rotor_map();
+        let mut score = |row: &Tick<T, <S::Controller as Controller<T>>::Estimates>, controller: &S::Controller| {
             let on_bound = controller.on_bound();
             match &scoring {
                 Some(r) => {

@@ -49,11 +49,59 @@ pub struct ControllerSpec<T> {
     pub tracking: TrackingGains<T>,
     /// The PID's gains and limits (default: MODEL.md §7).
     pub pid: PidGains<T>,
+    /// Where the tracking law's and the PID's gains come from (default:
+    /// [`GainRule::Auto`]).
+    pub gain_rule: GainRule,
 }
 
 impl<T: Real> Default for ControllerSpec<T> {
     fn default() -> Self {
-        Self { law: Law::Paper, tracking: TrackingGains::default(), pid: PidGains::default() }
+        Self {
+            law: Law::Paper,
+            tracking: TrackingGains::default(),
+            pid: PidGains::default(),
+            gain_rule: GainRule::Auto,
+        }
+    }
+}
+
+/// Where a scenario's tracking and PID gains come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum GainRule {
+    /// The `tracking` and `pid` fields on the paper's plant; on a rigid
+    /// body, MODEL.md §9.4's rule of the nominal airframe for each of them
+    /// left at its default (gains given are used as given).
+    #[default]
+    Auto,
+    /// The `tracking` and `pid` fields, always.
+    Given,
+    /// §9.4's rule of the nominal airframe, always (on the paper plant too).
+    Airframe,
+}
+
+impl<T: Real> ControllerSpec<T> {
+    /// The tracking law's and the PID's gains for a scenario on `model`
+    /// whose nominal vehicle is `airframe`.
+    pub fn resolved(
+        &self,
+        model: crate::PlantModel,
+        airframe: &crate::Airframe<T>,
+    ) -> Result<(TrackingGains<T>, PidGains<T>), Error> {
+        let derive = match self.gain_rule {
+            GainRule::Given => (false, false),
+            GainRule::Airframe => (true, true),
+            GainRule::Auto => match model {
+                crate::PlantModel::Paper => (false, false),
+                crate::PlantModel::RigidBody => {
+                    (self.tracking == TrackingGains::default(), self.pid == PidGains::default())
+                }
+            },
+        };
+        let tracking = if derive.0 { TrackingGains::for_airframe(airframe)? } else { self.tracking };
+        let pid = if derive.1 { PidGains::for_airframe(airframe)? } else { self.pid };
+        Ok((tracking, pid))
     }
 }
 
@@ -86,8 +134,13 @@ pub struct PlantSpec<T> {
     /// weight (> 1; at or below 1 the vehicle cannot hover). None: the
     /// nominal `params.max_rotor_speed`.
     pub thrust_to_weight: Option<T>,
-    /// τ of first-order motor lag \[s\] (0: none).
+    /// τ of first-order motor lag \[s\] (0: none; on a rigid body, 0
+    /// keeps the airframe's own τ_m).
     pub motor_time_constant: T,
+    /// Which plant (default: the paper's, MODEL.md §2).
+    pub model: crate::PlantModel,
+    /// How the true vehicle changes in flight (rigid body only; default: not at all).
+    pub schedule: crate::ParameterSchedule<T>,
 }
 
 impl<T: Real> Default for PlantSpec<T> {
@@ -103,11 +156,67 @@ impl<T: Real> Default for PlantSpec<T> {
             drag_factor: None,
             thrust_to_weight: None,
             motor_time_constant: T::zero(),
+            model: crate::PlantModel::Paper,
+            schedule: crate::ParameterSchedule::none(),
         }
     }
 }
 
 impl<T: Real> PlantSpec<T> {
+    /// The true airframe of a rigid-body scenario: `nominal` with this
+    /// section's fields laid over it (m, Ix, Iy, Iz, Jr, k_f as
+    /// `thrust_factor`, k_m as `drag_factor`; `arm_length` scales every
+    /// rotor's position; `thrust_to_weight` sets Ωmax against the nominal
+    /// weight; a `motor_time_constant` > 0 replaces the airframe's τ_m),
+    /// validated.
+    pub fn airframe(&self, nominal: &crate::Airframe<T>) -> Result<crate::Airframe<T>, Error> {
+        let pick = |name: &'static str, value: Option<T>, default: T| -> Result<T, Error> {
+            match value {
+                Some(v) => invertible(name, v),
+                None => Ok(default),
+            }
+        };
+        let n = nominal;
+        let mut a = crate::Airframe {
+            mass: pick("plant.mass", self.mass, n.mass)?,
+            inertia: nalgebra::Vector3::new(
+                pick("plant.inertia_x", self.inertia_x, n.inertia.x)?,
+                pick("plant.inertia_y", self.inertia_y, n.inertia.y)?,
+                pick("plant.inertia_z", self.inertia_z, n.inertia.z)?,
+            ),
+            rotor_inertia: match self.rotor_inertia {
+                Some(v) => crate::error::non_negative("plant.rotor_inertia", v)?,
+                None => n.rotor_inertia,
+            },
+            thrust_coefficient: pick("plant.thrust_factor", self.thrust_factor, n.thrust_coefficient)?,
+            moment_coefficient: pick("plant.drag_factor", self.drag_factor, n.moment_coefficient)?,
+            ..*n
+        };
+        if let Some(arm) = self.arm_length {
+            let scale = invertible("plant.arm_length", arm)? / invertible("airframe arm", n.roll_lever())?;
+            for rotor in &mut a.rotors {
+                rotor.position *= scale;
+            }
+        }
+        if let Some(ratio) = self.thrust_to_weight {
+            if !(ratio.is_finite() && ratio > T::one()) {
+                return Err(Error::InvalidParameter {
+                    name: "plant.thrust_to_weight",
+                    value: to_f64(ratio),
+                    requirement: "finite and > 1 (at or below 1 the vehicle cannot hover)",
+                });
+            }
+            a.max_rotor_speed = (ratio * n.mass * n.gravity / (lit::<T>(4.0) * a.thrust_coefficient)).sqrt();
+        }
+        crate::error::non_negative("plant.motor_time_constant", self.motor_time_constant)?;
+        if self.motor_time_constant > T::zero() {
+            a.motor_time_constant = self.motor_time_constant;
+        }
+        self.schedule.validate()?;
+        a.validate()?;
+        Ok(a)
+    }
+
     /// The true vehicle's parameters: `nominal` with this section's fields
     /// laid over it, validated; the error names the field (`"plant.mass"`).
     pub fn params(&self, nominal: &Params<T>) -> Result<Params<T>, Error> {

@@ -29,6 +29,8 @@ impl Columns {
             Run::Paper(sim) => of(sim.controller()),
             Run::Tracking(sim) => of(sim.controller()),
             Run::Any(sim) => of(sim.controller()),
+            Run::RigidTracking(sim) => of(sim.controller()),
+            Run::RigidAny(sim) => of(sim.controller()),
         }
     }
 

@@ -5,7 +5,10 @@
 use std::ops::ControlFlow;
 
 use pyo3::prelude::*;
-use safb_core::{AnyController, AnyReference, ClosedLoop, Controller, Error, Law, MetricsSummary, Scenario, Tracking};
+use safb_core::{
+    AnyController, AnyReference, ClosedLoop, Controller, Error, Law, MetricsSummary, PlantModel, RigidBodyLoop,
+    Scenario, Simulation, Tracking,
+};
 
 use super::layout::Layout;
 use super::sink::SliceSink;
@@ -60,14 +63,20 @@ pub(super) enum Run {
     Tracking(ClosedLoop<f64, Tracking<f64, AnyReference<f64>>>),
     /// Any other law.
     Any(ClosedLoop<f64, AnyController<f64>>),
+    /// The tracking law on a rigid body (MODEL.md §9), statically dispatched.
+    RigidTracking(RigidBodyLoop<f64, Tracking<f64, AnyReference<f64>>>),
+    /// Any other law on a rigid body.
+    RigidAny(RigidBodyLoop<f64, AnyController<f64>>),
 }
 
 impl Run {
     pub(super) fn new(scenario: &Scenario<f64>) -> Result<Self, Error> {
-        Ok(match scenario.controller.law {
-            Law::Paper => Run::Paper(scenario.closed_loop()?),
-            Law::Tracking => Run::Tracking(scenario.tracking_loop()?),
-            Law::Pid => Run::Any(scenario.simulation()?),
+        Ok(match (scenario.plant.model, scenario.controller.law) {
+            (PlantModel::Paper, Law::Paper) => Run::Paper(scenario.closed_loop()?),
+            (PlantModel::Paper, Law::Tracking) => Run::Tracking(scenario.tracking_loop()?),
+            (PlantModel::Paper, Law::Pid) => Run::Any(scenario.simulation()?),
+            (PlantModel::RigidBody, Law::Tracking) => Run::RigidTracking(scenario.rigid_tracking_loop()?),
+            (PlantModel::RigidBody, _) => Run::RigidAny(scenario.rigid_body_loop()?),
         })
     }
 }
@@ -89,17 +98,19 @@ pub(super) fn record_run(
         Run::Paper(sim) => record(scenario, sim, layout, sink, stop),
         Run::Tracking(sim) => record(scenario, sim, layout, sink, stop),
         Run::Any(sim) => record(scenario, sim, layout, sink, stop),
+        Run::RigidTracking(sim) => record(scenario, sim, layout, sink, stop),
+        Run::RigidAny(sim) => record(scenario, sim, layout, sink, stop),
     }
 }
 
-fn record<C: Controller<f64> + Clone>(
+fn record<S: Simulation<f64>>(
     scenario: &Scenario<f64>,
-    sim: ClosedLoop<f64, C>,
+    sim: S,
     layout: Layout,
     sink: &mut SliceSink<'_>,
     stop: &mut dyn FnMut() -> bool,
 ) -> Result<MetricsSummary, Stopped> {
-    let dt = sim.controller().dt();
+    let dt = Simulation::controller(&sim).dt();
     let mut next_tick = 0usize;
     let flow = scenario
         .run_loop_until(sim, |tick| {
