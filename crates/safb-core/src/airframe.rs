@@ -4,11 +4,16 @@
 //! An [`Airframe`] is data, as [`Params`] is; the rigid-body plant and the
 //! mixer validate it once.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix4, Vector3, Vector4};
 
+use crate::error::{finite, invertible, non_negative, positive};
 use crate::params::Params;
-use crate::real::lit;
-use crate::Real;
+use crate::real::{lit, to_f64};
+use crate::{Error, Real};
+
+/// The largest condition number (2-norm) of the allocation matrix an
+/// airframe may have ([`Airframe::validate`]).
+pub const MAX_ALLOCATION_CONDITION: f64 = 1e6;
 
 /// One rotor: where it sits on the body and which way its reaction torque
 /// turns the body.
@@ -191,6 +196,164 @@ impl<T: Real> Airframe<T> {
         }
     }
 
+    /// Checks the airframe once, for the plant and the mixer: every field
+    /// finite; m, Ix, Iy, Iz, k_f, k_m > 0 with finite reciprocals; g > 0;
+    /// Jr, τ_m and every drag coefficient ≥ 0; each spin exactly ±1; no
+    /// rotor at the centre (r_i,x² + r_i,y² > 0); 0 ≤ Ωmin < Ωmax;
+    /// 4 k_f Ωmax² > m g; the allocation matrix ([`Airframe::allocation`])
+    /// invertible with a 2-norm condition number at most
+    /// [`MAX_ALLOCATION_CONDITION`]; and hover possible, every rotor's
+    /// share of m g with no torque, m g·(A⁻¹e1)_i, strictly between Ω²min
+    /// and Ω²max.
+    ///
+    /// The error names the field: `"mass"`, `"thrust_coefficient"`,
+    /// `"max_rotor_speed"`, `"parasitic_drag"`, `"rotor.spin"`,
+    /// `"rotor.position"` (a rotor at the centre or not finite), `"rotors"`
+    /// (a singular or ill-conditioned geometry, or one that cannot hover
+    /// level: the value is the condition number or the rotor's thrust
+    /// share).
+    ///
+    /// ```
+    /// use safb_core::Airframe;
+    /// assert!(Airframe::<f64>::quadx_1kg().validate().is_ok());
+    /// let mut a = Airframe::<f64>::crazyflie();
+    /// a.max_rotor_speed = 1000.0; // 4 k_f Ωmax² = 0.092 N < m g = 0.294 N
+    /// let e = a.validate().unwrap_err();
+    /// assert!(matches!(e, safb_core::Error::InvalidParameter { name: "max_rotor_speed", .. }));
+    /// ```
+    pub fn validate(&self) -> Result<(), Error> {
+        self.checked_allocation().map(|_| ())
+    }
+
+    /// Everything [`Airframe::validate`] checks; on success the allocation
+    /// matrix A and its inverse.
+    pub(crate) fn checked_allocation(&self) -> Result<(Matrix4<T>, Matrix4<T>), Error> {
+        positive("gravity", self.gravity)?;
+        invertible("mass", self.mass)?;
+        invertible("inertia", self.inertia.x)?;
+        invertible("inertia", self.inertia.y)?;
+        invertible("inertia", self.inertia.z)?;
+        non_negative("rotor_inertia", self.rotor_inertia)?;
+        for rotor in &self.rotors {
+            for x in rotor.position.iter() {
+                finite("rotor.position", *x)?;
+            }
+            if rotor.spin != T::one() && rotor.spin != -T::one() {
+                return Err(Error::InvalidParameter {
+                    name: "rotor.spin",
+                    value: to_f64(rotor.spin),
+                    requirement: "exactly +1 or -1",
+                });
+            }
+            let (x, y) = (rotor.position.x, rotor.position.y);
+            if x * x + y * y <= T::zero() {
+                return Err(Error::InvalidParameter {
+                    name: "rotor.position",
+                    value: to_f64((x * x + y * y).sqrt()),
+                    requirement: "off the centre: a rotor on the z axis makes no roll or pitch torque",
+                });
+            }
+        }
+        invertible("thrust_coefficient", self.thrust_coefficient)?;
+        invertible("moment_coefficient", self.moment_coefficient)?;
+        non_negative("min_rotor_speed", self.min_rotor_speed)?;
+        positive("max_rotor_speed", self.max_rotor_speed)?;
+        if self.min_rotor_speed >= self.max_rotor_speed {
+            return Err(Error::InvalidParameter {
+                name: "min_rotor_speed",
+                value: to_f64(self.min_rotor_speed),
+                requirement: "below max_rotor_speed",
+            });
+        }
+        let weight = self.mass * self.gravity;
+        let max_squared = self.max_rotor_speed * self.max_rotor_speed;
+        let min_squared = self.min_rotor_speed * self.min_rotor_speed;
+        // 4 k_f Ωmax² > m g, or the vehicle cannot hover (false for an overflow to ∞ too).
+        let max_thrust = lit::<T>(4.0) * self.thrust_coefficient * max_squared;
+        if !(max_thrust.is_finite() && max_thrust > weight) {
+            return Err(Error::InvalidParameter {
+                name: "max_rotor_speed",
+                value: to_f64(self.max_rotor_speed),
+                requirement: "above the hover speed sqrt(m g / 4 k_f), with 4 k_f max_rotor_speed^2 finite: at or below it the vehicle cannot hover",
+            });
+        }
+        non_negative("motor_time_constant", self.motor_time_constant)?;
+        non_negative("rotor_drag", self.rotor_drag)?;
+        non_negative("induced_drag", self.induced_drag)?;
+        non_negative("translational_lift", self.translational_lift)?;
+        non_negative("flapping", self.flapping)?;
+        for c in self.parasitic_drag.iter() {
+            non_negative("parasitic_drag", *c)?;
+        }
+
+        let allocation = self.allocation();
+        let condition = condition_number(&allocation);
+        let inverse = match allocation.try_inverse() {
+            Some(inverse)
+                if condition <= lit(MAX_ALLOCATION_CONDITION)
+                    && inverse.iter().all(nalgebra::ComplexField::is_finite) =>
+            {
+                inverse
+            }
+            _ => {
+                return Err(Error::InvalidParameter {
+                    name: "rotors",
+                    value: to_f64(condition),
+                    requirement: "a geometry whose allocation matrix is invertible with condition number <= 1e6 (this one is singular or ill-conditioned: rotors on one line, or spins that cancel no yaw)",
+                });
+            }
+        };
+        // Every field is finite here, and A⁻¹ too: the comparisons below see no NaN.
+        // Hover: each rotor's share of the weight with no torque, m g (A⁻¹e1)_i, in (Ω²min, Ω²max).
+        let hover = inverse * Vector4::new(weight, T::zero(), T::zero(), T::zero());
+        for share in hover.iter() {
+            if *share <= T::zero() {
+                return Err(Error::InvalidParameter {
+                    name: "rotors",
+                    value: to_f64(*share),
+                    requirement: "around the centre of mass: hovering with no torque needs every rotor's thrust > 0",
+                });
+            }
+            if *share >= max_squared {
+                return Err(Error::InvalidParameter {
+                    name: "max_rotor_speed",
+                    value: to_f64(self.max_rotor_speed),
+                    requirement: "above every rotor's hover speed: a rotor would have to exceed it to hover level",
+                });
+            }
+            if *share <= min_squared {
+                return Err(Error::InvalidParameter {
+                    name: "min_rotor_speed",
+                    value: to_f64(self.min_rotor_speed),
+                    requirement:
+                        "below every rotor's hover speed: the rotors at min_rotor_speed would lift more than the weight",
+                });
+            }
+        }
+        Ok((allocation, inverse))
+    }
+
+    /// The allocation matrix A, the wrench w = (T, τx, τy, τz) = A·(Ω1², …, Ω4²)
+    /// (MODEL.md §9.2): column i is (k_f, k_f r_i,y, −k_f r_i,x, s_i k_m),
+    /// from τ = Σ r_i × (k_f Ω_i² e3) + Σ s_i k_m Ω_i² e3. Not validated:
+    /// see [`Airframe::validate`] and [`Mixer`](crate::Mixer).
+    ///
+    /// ```
+    /// use safb_core::Airframe;
+    /// let a = Airframe::<f64>::paper().allocation();
+    /// let (b, l) = (3.13e-5, 0.23);
+    /// assert_eq!(a.row(0).sum(), 4.0 * b);          // U1 = b ΣΩ²
+    /// assert!((a.m24 - b * l).abs() < 1e-18);       // τx = b L (Ω4² − Ω2²)
+    /// assert!((a.m22 + b * l).abs() < 1e-18);
+    /// ```
+    #[must_use]
+    pub fn allocation(&self) -> Matrix4<T> {
+        let (k_f, k_m) = (self.thrust_coefficient, self.moment_coefficient);
+        let column = |r: &Rotor<T>| Vector4::new(k_f, k_f * r.position.y, -k_f * r.position.x, r.spin * k_m);
+        let [r1, r2, r3, r4] = &self.rotors;
+        Matrix4::from_columns(&[column(r1), column(r2), column(r3), column(r4)])
+    }
+
     /// The presets' names.
     pub const PRESETS: [&'static str; 3] = ["paper", "crazyflie", "quadx_1kg"];
 
@@ -236,5 +399,20 @@ impl<T: Real> Airframe<T> {
             drag_factor: self.moment_coefficient,
             max_rotor_speed: Some(self.max_rotor_speed),
         }
+    }
+}
+
+/// σmax/σmin of a 4 × 4 matrix in the 2-norm (∞ when singular, or when the
+/// SVD does not converge).
+fn condition_number<T: Real>(a: &Matrix4<T>) -> T {
+    let infinite = T::one() / T::zero();
+    let Some(svd) = nalgebra::SVD::try_new_unordered(*a, false, false, T::default_epsilon(), 1000) else {
+        return infinite;
+    };
+    let (largest, smallest) = (svd.singular_values.max(), svd.singular_values.min());
+    if smallest > T::zero() {
+        largest / smallest
+    } else {
+        infinite
     }
 }

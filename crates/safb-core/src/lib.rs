@@ -68,6 +68,7 @@ mod disturbance;
 mod error;
 mod gaussian;
 mod metrics;
+mod mixer;
 mod model;
 mod motor;
 mod noise;
@@ -88,7 +89,7 @@ pub mod trig;
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 
-pub use airframe::{Airframe, Rotor};
+pub use airframe::{Airframe, Rotor, MAX_ALLOCATION_CONDITION};
 pub use control::{
     AdaptiveBackstepping, Channel, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains,
     Pid, PidCommand, PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
@@ -100,6 +101,7 @@ pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
 pub use error::{Error, ErrorKind, MIN_COS_TILT};
 pub use gaussian::NormalStream;
 pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
+pub use mixer::{Mix, Mixer};
 pub use model::{AttitudeTrig, Quadrotor};
 pub use motor::MotorLag;
 pub use noise::{MeasurementNoise, NoiseLevels};
