@@ -69,6 +69,7 @@ mod error;
 mod gaussian;
 mod kinematics;
 mod metrics;
+mod mixer;
 mod model;
 mod motor;
 mod noise;
@@ -90,7 +91,7 @@ pub mod trig;
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 
-pub use airframe::{Airframe, Rotor};
+pub use airframe::{Airframe, Rotor, MAX_ALLOCATION_CONDITION};
 pub use control::{
     AdaptiveBackstepping, Channel, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains,
     Pid, PidCommand, PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
@@ -103,6 +104,7 @@ pub use error::{Error, ErrorKind, MIN_COS_TILT};
 pub use gaussian::NormalStream;
 pub use kinematics::{euler_of_quaternion, quaternion_of_euler, AttitudeKinematics, EulerKinematics};
 pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
+pub use mixer::{Mix, Mixer};
 pub use model::{AttitudeTrig, Quadrotor};
 pub use motor::MotorLag;
 pub use noise::{MeasurementNoise, NoiseLevels};
