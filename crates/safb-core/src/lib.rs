@@ -75,6 +75,7 @@ mod noise;
 mod params;
 mod real;
 mod reference;
+mod rigid_body;
 pub mod rk4;
 mod rotor;
 mod scenario;
@@ -113,6 +114,7 @@ pub use reference::{
     Circle, Hold, Lissajous, Reference, ReferencePoint, Sample, Samples, ShapedSetpoint, Shaper, Shaping, Waypoint,
     Waypoints,
 };
+pub use rigid_body::{Environment, RigidBody, RigidBodyState};
 pub use rk4::rk4_step;
 pub use rotor::Actuation;
 #[cfg(feature = "std")]
