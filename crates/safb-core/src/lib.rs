@@ -76,6 +76,7 @@ mod noise;
 mod params;
 mod real;
 mod reference;
+mod rigid_body;
 mod rigid_loop;
 pub mod rk4;
 mod rotor;
@@ -116,6 +117,7 @@ pub use reference::{
     Circle, Hold, Lissajous, Reference, ReferencePoint, Sample, Samples, ShapedSetpoint, Shaper, Shaping, Waypoint,
     Waypoints,
 };
+pub use rigid_body::{Environment, RigidBody, RigidBodyState};
 pub use rigid_loop::{ParameterSchedule, RigidBodyLoop};
 pub use rk4::rk4_step;
 pub use rotor::Actuation;
