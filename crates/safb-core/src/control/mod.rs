@@ -15,6 +15,7 @@
 //! `command` computes U from the measured state, `adapt` advances the
 //! estimates with the U the plant really got.
 
+mod airframe_gains;
 #[cfg(feature = "std")]
 mod any;
 mod backstepping;

@@ -1,0 +1,286 @@
+//! Defaults from the airframe (MODEL.md §9.4): the tracking law's and the
+//! baseline's gains as one documented rule of an [`Airframe`]'s inertia,
+//! lever arms, thrust limit and motor time constant.
+//!
+//! # The rule
+//!
+//! ```text
+//! T/W      = 4 k_f Ωmax² / (m g)                       thrust cap 0.9 of the maximum
+//! tilt_max = min(35°, acos(1.5 / (0.9 T/W)))           the cap still holds 1.5 × the weight
+//! α        = 2 k_f Ωmax² min(|r_y|/Ix, |r_x|/Iy)       full-range angular acceleration, weaker axis
+//! ω_att    = min(0.72/τ_m, 25 rad/s, √(2α/tilt_max)/2.5)      (τ_m = 0: no motor term)
+//! s        = ω_att / 10
+//! ω_out    = min(0.25 ω_att, 3 rad/s)
+//! a        = min(1, (0.72/τ_m) / 10)                   altitude (τ_m = 0: a = 1)
+//! ```
+//!
+//! Why each term:
+//!
+//! - **Motor lag bounds the attitude bandwidth.** A first-order motor of
+//!   time constant τ_m adds 0.72 rad of phase lag at 0.72/τ_m; the
+//!   attitude loop stays below it (and below 25 rad/s, where §6.4's command
+//!   filter sits on a vehicle without lag).
+//! - **The authority term keeps the command filter's first kick inside
+//!   what the rotors can give.** A tilt step through a command filter of
+//!   ωn = 2.5 ω_att asks at once for an angular acceleration of about
+//!   ωn²·tilt_max; ω_att ≤ √(2α/tilt_max)/2.5 keeps that at most 2α.
+//!   (α is 2 k_f Ωmax² times the lever over the inertia, one side's
+//!   rotors at Ωmax against the other's at rest on an X frame; taken on
+//!   both body axes, the weaker one rules.)
+//! - **The outer loop sits a fixed ratio below**, at a quarter of the
+//!   attitude bandwidth and at most 3 rad/s.
+//! - **The altitude channel** acts through the thrust directly, not
+//!   through the attitude loop, so the outer ratio does not apply to it:
+//!   it keeps §6.4's gains (poles near 2 rad/s) unless the motors are
+//!   slower than 0.72/τ_m = 10 rad/s (the Crazyflie's 72 ms), and is
+//!   time-scaled by a below that.
+//!
+//! On the paper's vehicle (T/W 2, τ_m 0) α ≈ 195.5 rad/s², the cone is
+//! acos(1.5/1.8) ≈ 33.56° and ω_att ≈ 10.34 rad/s: s ≈ 1.034, §6.4's
+//! attitude gains within 3.4 % (6.8 % on kI). The rule's outputs are
+//! continuous in the airframe, and a slower motor or more inertia never
+//! gives a faster attitude loop.
+//!
+//! An airframe is refused, by the field's name, where the rule has no
+//! meaning: a non-finite or non-positive g, m, Ix, Iy, k_f or Ωmax, a
+//! negative τ_m, no rotor off a body axis (`"rotors"`), or T/W ≤ 5/3
+//! (`"thrust_to_weight"`): at 0.9 of the maximum thrust such a vehicle
+//! cannot hold 1.5 × its weight even level, and acos(1.5/(0.9 T/W)) is
+//! undefined.
+
+use super::pid::PidGains;
+use super::tracking::{ChannelTuning, TrackingGains};
+use crate::airframe::Airframe;
+use crate::error::{non_negative, positive, Error};
+use crate::real::{lit, to_f64};
+use crate::Real;
+
+/// U1 ≤ this × the maximum thrust.
+const THRUST_CAP: f64 = 0.9;
+/// The weight, as a multiple of the nominal, the capped thrust still holds at the cone's edge.
+const HELD_WEIGHT: f64 = 1.5;
+/// The cone's ceiling \[deg\].
+const TILT_CEILING_DEG: f64 = 35.0;
+/// ω_att ≤ this / τ_m \[rad\].
+const MOTOR_PHASE: f64 = 0.72;
+/// ω_att ≤ this \[rad/s\].
+const ATTITUDE_CEILING: f64 = 25.0;
+/// The command filter's ωn over ω_att.
+const FILTER_RATIO: f64 = 2.5;
+/// ω_att at which §6.4's attitude gains hold (s = 1) \[rad/s\].
+const REFERENCE_ATTITUDE: f64 = 10.0;
+/// ω_out over ω_att.
+const OUTER_RATIO: f64 = 0.25;
+/// ω_out ≤ this \[rad/s\].
+const OUTER_CEILING: f64 = 3.0;
+/// The horizontal kI over ω_out².
+const OUTER_INTEGRAL: f64 = 0.16;
+/// The baseline's tilt ceiling \[deg\] (PX4's, §7).
+const PID_TILT_CEILING_DEG: f64 = 45.0;
+
+/// Every intermediate value of the rule.
+#[derive(Debug, Clone, Copy)]
+struct Bandwidths<T> {
+    /// T/W.
+    thrust_to_weight: T,
+    /// The tracking law's cone \[rad\].
+    tilt_max: T,
+    /// ω_att \[rad/s\].
+    attitude: T,
+    /// s = ω_att / 10.
+    scale: T,
+    /// ω_out \[rad/s\].
+    outer: T,
+    /// ω_out / 2.5, the outer loop's ratio to the reference vehicle's.
+    outer_scale: T,
+    /// a, the altitude channel's scale.
+    altitude_scale: T,
+}
+
+fn bandwidths<T: Real>(airframe: &Airframe<T>) -> Result<Bandwidths<T>, Error> {
+    let one = T::one();
+    let g = positive("gravity", airframe.gravity)?;
+    let m = positive("mass", airframe.mass)?;
+    let ix = positive("inertia.x", airframe.inertia.x)?;
+    let iy = positive("inertia.y", airframe.inertia.y)?;
+    let kf = positive("thrust_coefficient", airframe.thrust_coefficient)?;
+    let w_max = positive("max_rotor_speed", airframe.max_rotor_speed)?;
+    let tau = non_negative("motor_time_constant", airframe.motor_time_constant)?;
+    let (roll_lever, pitch_lever) = (airframe.roll_lever(), airframe.pitch_lever());
+    let lever = roll_lever.min(pitch_lever);
+    if !(lever.is_finite() && lever > T::zero()) {
+        return Err(Error::InvalidParameter {
+            name: "rotors",
+            value: to_f64(lever),
+            requirement: "a roll and a pitch lever, finite and > 0 (rotors off both body axes)",
+        });
+    }
+
+    let rotor_thrust = kf * w_max * w_max;
+    let thrust_to_weight = lit::<T>(4.0) * rotor_thrust / (m * g);
+    let held = lit::<T>(HELD_WEIGHT) / (lit::<T>(THRUST_CAP) * thrust_to_weight);
+    if !(thrust_to_weight.is_finite() && held < one) {
+        return Err(Error::InvalidParameter {
+            name: "thrust_to_weight",
+            value: to_f64(thrust_to_weight),
+            requirement: "finite and > 5/3: at 0.9 of the maximum thrust the cone must still hold 1.5 x the weight (MODEL.md 9.4)",
+        });
+    }
+    let tilt_max = lit::<T>(TILT_CEILING_DEG.to_radians()).min(held.acos());
+
+    let authority = lit::<T>(2.0) * rotor_thrust * (roll_lever / ix).min(pitch_lever / iy);
+    let by_authority = (lit::<T>(2.0) * authority / tilt_max).sqrt() / lit::<T>(FILTER_RATIO);
+    let (inertia, value) = if roll_lever / ix <= pitch_lever / iy { ("inertia.x", ix) } else { ("inertia.y", iy) };
+    usable(inertia, value, by_authority)?;
+    let mut attitude = lit::<T>(ATTITUDE_CEILING).min(by_authority);
+    let mut altitude_scale = one;
+    if tau > T::zero() {
+        let motor = usable("motor_time_constant", tau, lit::<T>(MOTOR_PHASE) / tau)?;
+        attitude = attitude.min(motor);
+        altitude_scale = altitude_scale.min(motor / lit::<T>(REFERENCE_ATTITUDE));
+    }
+    let scale = attitude / lit::<T>(REFERENCE_ATTITUDE);
+    let outer = (lit::<T>(OUTER_RATIO) * attitude).min(lit(OUTER_CEILING));
+    let outer_scale = outer / lit::<T>(OUTER_RATIO * REFERENCE_ATTITUDE);
+    Ok(Bandwidths { thrust_to_weight, tilt_max, attitude, scale, outer, outer_scale, altitude_scale })
+}
+
+/// A bandwidth ω \[rad/s\] the gains can be built from: > 0 with ω³ a
+/// normal float or +∞ (so kI ∝ ω² and the closed loop's c2·kI ∝ ω³ do not
+/// underflow to 0), else the named airframe field that made it so.
+fn usable<T: Real>(name: &'static str, value: T, omega: T) -> Result<T, Error> {
+    let cube = omega * omega * omega;
+    if cube > T::zero() && (cube.is_zero_or_normal() || !cube.is_finite()) {
+        Ok(omega)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value: to_f64(value),
+            requirement: "small enough that the attitude bandwidth it allows has a normal cube in rad^3/s^3",
+        })
+    }
+}
+
+/// A channel's tuning time-scaled by `s`: c1, c2 (1/s) and ks × s, kI
+/// (1/s²) × s², ε as given.
+fn time_scaled<T: Real>(tuning: ChannelTuning<T>, s: T) -> ChannelTuning<T> {
+    ChannelTuning { c1: tuning.c1 * s, c2: tuning.c2 * s, k_i: tuning.k_i * s * s, k_s: tuning.k_s * s, ..tuning }
+}
+
+impl<T: Real> TrackingGains<T> {
+    /// The tracking law's defaults for an airframe (MODEL.md §9.4): the
+    /// [module's rule](self) for ω_att, ω_out and the altitude scale a, then
+    ///
+    /// ```text
+    /// roll, pitch   c1 10s, c2 12s, kI 20s², ks 1.0s      (§6.4 time-scaled by s)
+    /// yaw           c1 4s,  c2 5s,  kI 4s²,  ks 0.5s
+    /// altitude      c1 2a,  c2 2a,  kI 1a²,  ks 0.2a
+    /// x, y          c1 = c2 = ω_out, kI 0.16 ω_out²
+    /// command filters ωn = 2.5 ω_att, ζ = 1
+    /// tilt_max from the rule, thrust_to_weight the airframe's, thrust_cap 0.9
+    /// ```
+    ///
+    /// ks is scaled by s, not s²: with ε left at §6.4's the sliding term's
+    /// slope inside the boundary layer, ks/ε, adds to c2 and keeps its ratio
+    /// to it. Everything else — ε, the adaptation rates, the dead zones,
+    /// the leakage, the bounds, the feedback low-pass and the thrust floor —
+    /// is [`TrackingGains::default`]'s. The yaw channel's authority
+    /// (k_m) does not enter: yaw set-points are shaped, and the mixer gives
+    /// way on yaw first, so a yaw demand beyond it saturates yaw alone.
+    ///
+    /// The result passes [`TrackingGains::validate`]; an airframe the rule
+    /// cannot serve is refused by name (see the [module](self)).
+    ///
+    /// ```
+    /// use safb_core::{Airframe, TrackingGains};
+    /// let g = TrackingGains::<f64>::for_airframe(&Airframe::paper())?;
+    /// assert!((g.roll.c1 - 10.34).abs() < 0.01); // §6.4's 10, within 3.4 %
+    /// assert!((g.tilt_max.to_degrees() - 33.56).abs() < 0.01);
+    /// let cf = TrackingGains::<f64>::for_airframe(&Airframe::crazyflie())?;
+    /// assert!((cf.roll.c1 - 10.0).abs() < 1e-9); // 0.72 / 72 ms
+    /// # Ok::<(), safb_core::Error>(())
+    /// ```
+    pub fn for_airframe(airframe: &Airframe<T>) -> Result<Self, Error> {
+        let b = bandwidths(airframe)?;
+        let d = Self::default();
+        let horizontal = ChannelTuning {
+            c1: b.outer,
+            c2: b.outer,
+            k_i: lit::<T>(OUTER_INTEGRAL) * b.outer * b.outer,
+            ..d.horizontal
+        };
+        let gains = Self {
+            roll: time_scaled(d.roll, b.scale),
+            pitch: time_scaled(d.pitch, b.scale),
+            yaw: time_scaled(d.yaw, b.scale),
+            altitude: time_scaled(d.altitude, b.altitude_scale),
+            horizontal,
+            tilt_max: b.tilt_max,
+            thrust_to_weight: b.thrust_to_weight,
+            thrust_cap: lit(THRUST_CAP),
+            command_filter_omega: lit::<T>(FILTER_RATIO) * b.attitude,
+            command_filter_zeta: T::one(),
+            ..d
+        };
+        gains.validate()?;
+        Ok(gains)
+    }
+}
+
+impl<T: Real> PidGains<T> {
+    /// The baseline's defaults for an airframe (MODEL.md §9.4), so that the
+    /// comparison with [`TrackingGains::for_airframe`] stays fair: §7's
+    /// gains ([`PidGains::default`]) time-scaled by the same ratios of the
+    /// [module's rule](self) — s = ω_att/10 for the attitude and rate
+    /// loops, o = ω_out/2.5 for the x, y position and velocity loops, the
+    /// altitude scale a for z — each gain and limit by its time dimension:
+    ///
+    /// ```text
+    /// attitude P, rate P, rate limits            × s     (1/s, rad/s)
+    /// rate I, rate integrator limits             × s²    (1/s², rad/s²)
+    /// position P, velocity P  (x, y | z)         × o | a
+    /// velocity I              (x, y | z)         × o² | a²
+    /// tilt_max   = min(45°, acos(√2 / (T/W)))    (§7's 45° at T/W 2: the full thrust holds √2 × the weight at the limit)
+    /// thrust_max = T/W
+    /// ```
+    ///
+    /// The D terms (dimensionless as the cascade applies them), the
+    /// derivative low-passes, the speed limits, the z-integrator clamp and
+    /// the thrust floor are §7's. On the paper's vehicle s = o ≈ 1.034 and
+    /// a = 1: §7's values within 3.4 % (6.8 % on the I gains). The result
+    /// passes [`PidGains::validate`]; the airframe is refused as by
+    /// [`TrackingGains::for_airframe`].
+    ///
+    /// ```
+    /// use safb_core::{Airframe, PidGains};
+    /// let g = PidGains::<f64>::for_airframe(&Airframe::paper())?;
+    /// assert!((g.rate_p[0] / 25.0 - 1.034).abs() < 1e-3);
+    /// assert!((g.tilt_max.to_degrees() - 45.0).abs() < 1e-9);
+    /// assert!((g.thrust_max - 2.0).abs() < 1e-12);
+    /// # Ok::<(), safb_core::Error>(())
+    /// ```
+    pub fn for_airframe(airframe: &Airframe<T>) -> Result<Self, Error> {
+        let b = bandwidths(airframe)?;
+        let d = Self::default();
+        let (s, o, a) = (b.scale, b.outer_scale, b.altitude_scale);
+        let by = |[x, y, z]: [T; 3], [kx, ky, kz]: [T; 3]| [x * kx, y * ky, z * kz];
+        let (attitude, outer) = ([s; 3], [o, o, a]);
+        let square = |[x, y, z]: [T; 3]| [x * x, y * y, z * z];
+        let tilt = lit::<T>(2.0).sqrt() / b.thrust_to_weight;
+        let gains = Self {
+            position_p: by(d.position_p, outer),
+            velocity_p: by(d.velocity_p, outer),
+            velocity_i: by(d.velocity_i, square(outer)),
+            tilt_max: lit::<T>(PID_TILT_CEILING_DEG.to_radians()).min(tilt.acos()),
+            thrust_max: b.thrust_to_weight,
+            attitude_p: by(d.attitude_p, attitude),
+            rate_limit: by(d.rate_limit, attitude),
+            rate_p: by(d.rate_p, attitude),
+            rate_i: by(d.rate_i, square(attitude)),
+            rate_integral_limit: by(d.rate_integral_limit, square(attitude)),
+            ..d
+        };
+        gains.validate()?;
+        Ok(gains)
+    }
+}
