@@ -242,6 +242,29 @@ fn crazyflie_is_motor_limited<T: Float>() {
 }
 for_both_floats!(crazyflie_is_motor_limited);
 
+/// The weaker body axis rules the authority: a shorter pitch lever or a
+/// larger Iy halves α to 34 rad/s², and ω_att falls by √2.
+fn the_weaker_axis_rules<T: Float>() {
+    let q = Airframe::<T>::quadx_1kg();
+    let mut short = q;
+    for r in &mut short.rotors {
+        r.position.x *= T::f(0.5);
+    }
+    let long_iy = Airframe { inertia: nalgebra::Vector3::new(q.inertia.x, T::f(0.05), q.inertia.z), ..q };
+    let r = rule(Constants { pitch_lever: 0.085, ..QUADX });
+    close("alpha", r.authority, 34.0, 1e-14);
+    close("omega_att", r.attitude, 5.968_384 / 2f64.sqrt(), 1e-6);
+    check_tracking(&TrackingGains::<T>::for_airframe(&short).unwrap(), &r);
+    check_pid(&PidGains::<T>::for_airframe(&short).unwrap(), &r);
+    let r = rule(Constants { iy: 0.05, ..QUADX });
+    close("alpha", r.authority, 34.0, 1e-14);
+    check_tracking(&TrackingGains::<T>::for_airframe(&long_iy).unwrap(), &r);
+    // And the roll axis, the other way round.
+    let long_ix = Airframe { inertia: nalgebra::Vector3::new(T::f(0.05), q.inertia.y, q.inertia.z), ..q };
+    check_tracking(&TrackingGains::<T>::for_airframe(&long_ix).unwrap(), &rule(Constants { ix: 0.05, ..QUADX }));
+}
+for_both_floats!(the_weaker_axis_rules);
+
 /// A slow motor slows the altitude channel too: τ_m 0.1 s gives a = 0.72.
 fn a_slow_motor_slows_altitude<T: Float>() {
     let airframe = Airframe::<T> { motor_time_constant: T::f(0.1), ..Airframe::quadx_1kg() };
