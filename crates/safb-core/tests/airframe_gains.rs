@@ -304,6 +304,8 @@ fn slower_motors_and_more_inertia_never_speed_up<T: Float>() {
         }
         (last, last_alt) = (c1, alt);
     }
+    // Over the range where the motor binds the loop does slow down: at 0.2 s, 0.72/0.2 = 3.6 rad/s.
+    close("c1 at τ_m 0.2 s", last, 3.6, tol::<T>());
     let mut last = f64::INFINITY;
     for k in -40..=40 {
         let factor = 10f64.powf(f64::from(k) / 20.0); // 0.01 … 100 × the inertia
