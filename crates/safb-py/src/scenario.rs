@@ -445,7 +445,7 @@ impl PyScenario {
         match self.inner.controller.gain_rule {
             GainRule::Given => "given",
             GainRule::Airframe => "airframe",
-            _ => "auto",
+            GainRule::Auto => "auto",
         }
     }
     /// The measurement noise (a dict).

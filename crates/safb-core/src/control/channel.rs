@@ -625,7 +625,7 @@ mod tests {
     fn law_from_errors_with_w_identity_is_the_channel_law() {
         use super::{ChannelGains, Desired, Robust};
         use nalgebra::Vector3;
-        let gains =
+        let gains: ChannelGains<f64> =
             ChannelGains { position: 10.0, rate: 12.0, integral: 20.0, sliding: 1.0, boundary_layer_inverse: 5.0 };
         let mut law = ChannelLaw::new(Channel::Roll, gains, 0.1, Vector3::new(0.1, 0.2, 0.3), Robust::off());
         law.b_hat = 30.0;

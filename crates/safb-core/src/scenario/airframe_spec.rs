@@ -80,7 +80,7 @@ impl AirframePreset {
 /// assert_eq!((a.mass, a.max_rotor_speed), (0.035, 2500.0));
 /// # Ok::<(), safb_core::Error>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",
@@ -121,8 +121,31 @@ pub struct AirframeSpec<T> {
     pub parasitic_drag: Option<[T; 3]>,
 }
 
+impl<T> Default for AirframeSpec<T> {
+    fn default() -> Self {
+        Self {
+            preset: AirframePreset::Paper,
+            gravity: None,
+            mass: None,
+            inertia: None,
+            rotor_inertia: None,
+            rotor: None,
+            thrust_coefficient: None,
+            moment_coefficient: None,
+            min_rotor_speed: None,
+            max_rotor_speed: None,
+            motor_time_constant: None,
+            rotor_drag: None,
+            induced_drag: None,
+            translational_lift: None,
+            flapping: None,
+            parasitic_drag: None,
+        }
+    }
+}
+
 /// One `[[airframe.rotor]]` table.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",

@@ -92,6 +92,15 @@ impl<T: Real> Scenario<T> {
         }
     }
 
+    /// Runs `sim` (this scenario's closed loop, built by
+    /// [`closed_loop`](Self::closed_loop), [`simulation`](Self::simulation)
+    /// or [`rigid_body_loop`](Self::rigid_body_loop))
+    /// for the scenario's N ticks, handing each of the N + 1 rows to
+    /// `record` and scoring it. Position errors are taken against the
+    /// unshaped reference; a law that tracks none (the paper's) is scored
+    /// against the scenario's [`reference`](Self::reference) all the same
+    /// (its rows keep `reference: None`). A configuration error is an `Err`;
+    /// a tick error stops the run and is reported in [`RunOutcome::stopped`].
     #[cfg(feature = "std")]
     pub fn run_loop<S: Simulation<T>>(
         &self,
