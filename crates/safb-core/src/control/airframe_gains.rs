@@ -1,52 +1,7 @@
 //! Defaults from the airframe (MODEL.md §9.4): the tracking law's and the
-//! baseline's gains as one documented rule of an [`Airframe`]'s inertia,
-//! lever arms, thrust limit and motor time constant.
-//!
-//! # The rule
-//!
-//! ```text
-//! T/W      = 4 k_f Ωmax² / (m g)                       thrust cap 0.9 of the maximum
-//! tilt_max = min(35°, acos(1.5 / (0.9 T/W)))           the cap still holds 1.5 × the weight
-//! α        = 2 k_f Ωmax² min(|r_y|/Ix, |r_x|/Iy)       full-range angular acceleration, weaker axis
-//! ω_att    = min(0.72/τ_m, 25 rad/s, √(2α/tilt_max)/2.5)      (τ_m = 0: no motor term)
-//! s        = ω_att / 10
-//! ω_out    = min(0.25 ω_att, 3 rad/s)
-//! a        = min(1, (0.72/τ_m) / 10)                   altitude (τ_m = 0: a = 1)
-//! ```
-//!
-//! Why each term:
-//!
-//! - **Motor lag bounds the attitude bandwidth.** A first-order motor of
-//!   time constant τ_m adds 0.72 rad of phase lag at 0.72/τ_m; the
-//!   attitude loop stays below it (and below 25 rad/s, where §6.4's command
-//!   filter sits on a vehicle without lag).
-//! - **The authority term keeps the command filter's first kick inside
-//!   what the rotors can give.** A tilt step through a command filter of
-//!   ωn = 2.5 ω_att asks at once for an angular acceleration of about
-//!   ωn²·tilt_max; ω_att ≤ √(2α/tilt_max)/2.5 keeps that at most 2α.
-//!   (α is 2 k_f Ωmax² times the lever over the inertia, one side's
-//!   rotors at Ωmax against the other's at rest on an X frame; taken on
-//!   both body axes, the weaker one rules.)
-//! - **The outer loop sits a fixed ratio below**, at a quarter of the
-//!   attitude bandwidth and at most 3 rad/s.
-//! - **The altitude channel** acts through the thrust directly, not
-//!   through the attitude loop, so the outer ratio does not apply to it:
-//!   it keeps §6.4's gains (poles near 2 rad/s) unless the motors are
-//!   slower than 0.72/τ_m = 10 rad/s (the Crazyflie's 72 ms), and is
-//!   time-scaled by a below that.
-//!
-//! On the paper's vehicle (T/W 2, τ_m 0) α ≈ 195.5 rad/s², the cone is
-//! acos(1.5/1.8) ≈ 33.56° and ω_att ≈ 10.34 rad/s: s ≈ 1.034, §6.4's
-//! attitude gains within 3.4 % (6.8 % on kI). The rule's outputs are
-//! continuous in the airframe, and a slower motor or more inertia never
-//! gives a faster attitude loop.
-//!
-//! An airframe is refused, by the field's name, where the rule has no
-//! meaning: a non-finite or non-positive g, m, Ix, Iy, k_f or Ωmax, a
-//! negative τ_m, no rotor off a body axis (`"rotors"`), or T/W ≤ 5/3
-//! (`"thrust_to_weight"`): at 0.9 of the maximum thrust such a vehicle
-//! cannot hold 1.5 × its weight even level, and acos(1.5/(0.9 T/W)) is
-//! undefined.
+//! baseline's gains as one documented rule of an airframe's inertia, lever
+//! arms, thrust limit and motor time constant
+//! ([`TrackingGains::for_airframe`], [`PidGains::for_airframe`]).
 
 use super::pid::PidGains;
 use super::tracking::{ChannelTuning, TrackingGains};
@@ -168,28 +123,83 @@ fn time_scaled<T: Real>(tuning: ChannelTuning<T>, s: T) -> ChannelTuning<T> {
 }
 
 impl<T: Real> TrackingGains<T> {
-    /// The tracking law's defaults for an airframe (MODEL.md §9.4): the
-    /// [module's rule](self) for ω_att, ω_out and the altitude scale a, then
+    /// The tracking law's defaults for an airframe (MODEL.md §9.4): §6.4's
+    /// gains, flown on the paper's vehicle without motor lag, carried to
+    /// another vehicle by one rule of its inertia, lever arms, thrust limit
+    /// and motor time constant.
+    ///
+    /// # The rule
     ///
     /// ```text
+    /// T/W      = 4 k_f Ωmax² / (m g)                         thrust cap 0.9 of the maximum
+    /// tilt_max = min(35°, acos(1.5 / (0.9 T/W)))             the cap still holds 1.5 × the weight
+    /// α        = 2 k_f Ωmax² min(|r_y|/Ix, |r_x|/Iy)         full-range angular acceleration, weaker axis
+    /// ω_att    = min(0.72/τ_m, 25 rad/s, √(2α/tilt_max)/2.5)  (τ_m = 0: no motor term)
+    /// s        = ω_att / 10
+    /// ω_out    = min(0.25 ω_att, 3 rad/s)
+    /// a        = min(1, (0.72/τ_m) / 10)                     (τ_m = 0: a = 1)
+    ///
     /// roll, pitch   c1 10s, c2 12s, kI 20s², ks 1.0s      (§6.4 time-scaled by s)
     /// yaw           c1 4s,  c2 5s,  kI 4s²,  ks 0.5s
     /// altitude      c1 2a,  c2 2a,  kI 1a²,  ks 0.2a
     /// x, y          c1 = c2 = ω_out, kI 0.16 ω_out²
     /// command filters ωn = 2.5 ω_att, ζ = 1
-    /// tilt_max from the rule, thrust_to_weight the airframe's, thrust_cap 0.9
+    /// tilt_max as above, thrust_to_weight the airframe's, thrust_cap 0.9
     /// ```
     ///
-    /// ks is scaled by s, not s²: with ε left at §6.4's the sliding term's
-    /// slope inside the boundary layer, ks/ε, adds to c2 and keeps its ratio
-    /// to it. Everything else — ε, the adaptation rates, the dead zones,
-    /// the leakage, the bounds, the feedback low-pass and the thrust floor —
-    /// is [`TrackingGains::default`]'s. The yaw channel's authority
-    /// (k_m) does not enter: yaw set-points are shaped, and the mixer gives
-    /// way on yaw first, so a yaw demand beyond it saturates yaw alone.
+    /// (r_x, r_y: the largest |x|, |y| of a rotor hub,
+    /// [`Airframe::pitch_lever`], [`Airframe::roll_lever`].)
     ///
-    /// The result passes [`TrackingGains::validate`]; an airframe the rule
-    /// cannot serve is refused by name (see the [module](self)).
+    /// # Why
+    ///
+    /// - **Motor lag bounds the attitude bandwidth.** A first-order motor
+    ///   lags by atan(0.72) ≈ 36° at 0.72/τ_m; the attitude loop stays
+    ///   below that, and below 25 rad/s, where the command filter's noise
+    ///   gain ωn² (MODEL.md §6.3) is 6 × §6.4's.
+    /// - **The authority term keeps the command filter's first kick inside
+    ///   what the rotors can give.** A tilt step through the filter asks at
+    ///   once for about ωn²·tilt_max; with ωn = 2.5 ω_att the term keeps
+    ///   that at most 2α. α is 2 k_f Ωmax² times the lever over the
+    ///   inertia (one side's rotors at Ωmax against the other's at rest on
+    ///   an X frame), on both body axes, the weaker ruling.
+    /// - **The outer loop sits a fixed ratio below**: a quarter of the
+    ///   attitude bandwidth, at most 3 rad/s.
+    /// - **The altitude channel** acts through the thrust, not through the
+    ///   attitude loop, so the outer ratio does not apply to it: it keeps
+    ///   §6.4's gains (poles near 2 rad/s) unless the motors are slower than
+    ///   0.72/τ_m = 10 rad/s (the Crazyflie's 72 ms), and is time-scaled by
+    ///   a below that.
+    /// - ks is scaled by s, not s²: ε stays §6.4's, and the sliding term's
+    ///   slope inside the boundary layer, ks/ε, adds to c2 and keeps its
+    ///   ratio to it.
+    /// - The yaw authority (k_m) does not enter: yaw set-points are shaped
+    ///   and the mixer gives way on yaw first, so a yaw demand beyond it
+    ///   saturates yaw alone.
+    ///
+    /// Everything else — ε, the adaptation rates, the dead zones, the
+    /// leakage, the bounds, the feedback low-pass, the thrust floor — is
+    /// [`TrackingGains::default`]'s. The outputs are continuous in the
+    /// airframe, and a slower motor or more inertia never gives a faster
+    /// attitude loop. On the paper's vehicle (T/W 2, τ_m 0) α ≈ 195.5
+    /// rad/s², the cone is acos(1.5/1.8) ≈ 33.56° and ω_att ≈ 10.34 rad/s:
+    /// s ≈ 1.034, §6.4's attitude gains within 3.4 % (6.8 % on kI). Flown
+    /// there on §8's studies against [`TrackingGains::default`], the faster
+    /// outer loop (2.58 rad/s) halves the S2 figure-8's RMS error (4.8 →
+    /// 2.3 cm) and cuts S4's (wind) from 2.8 to 0.9 cm, at 45 % more
+    /// attitude effort under S5's noise; S1 is unchanged and S6 keeps
+    /// 100 of 100.
+    ///
+    /// # Refused
+    ///
+    /// By the field's name, where the rule has no meaning: a non-finite or
+    /// non-positive `gravity`, `mass`, `inertia.x`, `inertia.y`,
+    /// `thrust_coefficient` or `max_rotor_speed`; a negative or non-finite
+    /// `motor_time_constant`; no rotor off one of the body axes
+    /// (`"rotors"`); T/W ≤ 5/3 (`"thrust_to_weight"`: at 0.9 of the maximum
+    /// thrust such a vehicle cannot hold 1.5 × its weight even level, and
+    /// acos(1.5/(0.9 T/W)) is undefined); an inertia or a motor time
+    /// constant so large that the gains would underflow to 0. The result
+    /// passes [`TrackingGains::validate`].
     ///
     /// ```
     /// use safb_core::{Airframe, TrackingGains};
@@ -230,8 +240,8 @@ impl<T: Real> TrackingGains<T> {
 impl<T: Real> PidGains<T> {
     /// The baseline's defaults for an airframe (MODEL.md §9.4), so that the
     /// comparison with [`TrackingGains::for_airframe`] stays fair: §7's
-    /// gains ([`PidGains::default`]) time-scaled by the same ratios of the
-    /// [module's rule](self) — s = ω_att/10 for the attitude and rate
+    /// gains ([`PidGains::default`]) time-scaled by the same ratios of its
+    /// rule — s = ω_att/10 for the attitude and rate
     /// loops, o = ω_out/2.5 for the x, y position and velocity loops, the
     /// altitude scale a for z — each gain and limit by its time dimension:
     ///
@@ -248,8 +258,8 @@ impl<T: Real> PidGains<T> {
     /// derivative low-passes, the speed limits, the z-integrator clamp and
     /// the thrust floor are §7's. On the paper's vehicle s = o ≈ 1.034 and
     /// a = 1: §7's values within 3.4 % (6.8 % on the I gains). The result
-    /// passes [`PidGains::validate`]; the airframe is refused as by
-    /// [`TrackingGains::for_airframe`].
+    /// passes [`PidGains::validate`]; an airframe is refused as by
+    /// [`TrackingGains::for_airframe`], with the same error.
     ///
     /// ```
     /// use safb_core::{Airframe, PidGains};
