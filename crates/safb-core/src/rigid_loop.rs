@@ -109,6 +109,26 @@ impl<T: Real> ParameterSchedule<T> {
     }
 }
 
+impl<T: Real> ParameterSchedule<T> {
+    /// The paper plant's parameters at t: `base` with m, Ix, Iy, Iz, b and d
+    /// scaled as [`apply`](Self::apply) scales the airframe's (Ωmax kept).
+    pub fn apply_params(&self, base: &crate::Params<T>, t: T) -> crate::Params<T> {
+        let f = self.fraction(t);
+        let one = T::one();
+        let scale = |factor: T| one + (factor - one) * f;
+        let inertia = scale(self.inertia);
+        crate::Params {
+            mass: base.mass * scale(self.mass),
+            inertia_x: base.inertia_x * inertia,
+            inertia_y: base.inertia_y * inertia,
+            inertia_z: base.inertia_z * inertia,
+            thrust_factor: base.thrust_factor * scale(self.thrust_coefficient),
+            drag_factor: base.drag_factor * scale(self.moment_coefficient),
+            ..*base
+        }
+    }
+}
+
 impl<T: Real> Default for ParameterSchedule<T> {
     fn default() -> Self {
         Self::none()

@@ -78,6 +78,8 @@ struct Environment<T: Real> {
     noise: Option<MeasurementNoise<T>>,
     disturbance: Option<DisturbanceProcess<T>>,
     motors: Option<MotorLag<T>>,
+    /// A change of the true vehicle in flight, and the parameters it starts from.
+    schedule: Option<(crate::ParameterSchedule<T>, crate::Params<T>)>,
 }
 
 impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
@@ -85,7 +87,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     /// before the first tick. The plant is stepped at the controller's dt.
     pub fn new(plant: Quadrotor<T>, controller: C, initial: State<T>) -> Result<Self, Error> {
         initial.check_finite()?;
-        let environment = Environment { noise: None, disturbance: None, motors: None };
+        let environment = Environment { noise: None, disturbance: None, motors: None, schedule: None };
         Ok(Self { plant, controller, state: initial, omega_r: T::zero(), k: 0, environment })
     }
 
@@ -116,6 +118,30 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
             None
         };
         Ok(self)
+    }
+
+    /// With the true vehicle changing in flight (MODEL.md §8 S7, S8): m,
+    /// the inertias, b and d of the plant scaled by `schedule`, Ωmax kept.
+    /// A schedule with every factor 1: none.
+    pub fn with_schedule(mut self, schedule: crate::ParameterSchedule<T>) -> Result<Self, Error> {
+        schedule.validate()?;
+        let base = *self.plant.params();
+        Quadrotor::new(schedule.apply_params(&base, schedule.start + schedule.duration))?;
+        self.environment.schedule = if schedule.is_off() { None } else { Some((schedule, base)) };
+        Ok(self)
+    }
+
+    /// The scheduled plant at t, out of line: only a scheduled loop calls it.
+    #[cold]
+    #[inline(never)]
+    fn reschedule(&mut self, t: T) -> Result<(), Error> {
+        if let Some((schedule, base)) = &self.environment.schedule {
+            let dt = self.controller.dt();
+            if t >= schedule.start && schedule.fraction(t - dt) < T::one() {
+                self.plant = Quadrotor::new(schedule.apply_params(base, t))?;
+            }
+        }
+        Ok(())
     }
 
     /// The plant.
@@ -189,6 +215,9 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     #[inline(always)]
     fn tick_inlined(&mut self, shape: impl FnOnce(Input<T>) -> Input<T>) -> Result<Tick<T, C::Estimates>, Error> {
         let t = self.time();
+        if self.environment.schedule.is_some() {
+            self.reschedule(t)?;
+        }
         // sin/cos of x_k serve the first RK4 stage.
         let trig = AttitudeTrig::of(&self.state.attitude);
         let cos_tilt = trig.cos_tilt();

@@ -1,9 +1,13 @@
-//! The studies of MODEL.md §8 (`std`): the scenarios S1–S6, for any law,
-//! and how a Monte Carlo run counts as a success.
+//! The studies of MODEL.md §8 (`std`): the scenarios S1–S8, for any law,
+//! on the paper's plant or on a rigid-body airframe (§9), and how a Monte
+//! Carlo run counts as a success.
 //!
-//! Each at dt = 1 ms, rotors limited at T/W 2 of the nominal vehicle,
-//! starting at rest in hover at (0, 0, 1), position errors against the
-//! unshaped reference. The paper's law flies them with c = 2 in every
+//! Each at dt = 1 ms, starting at rest in hover at (0, 0, 1), position
+//! errors against the unshaped reference. On the paper's plant the rotors
+//! are limited at T/W 2 of the nominal vehicle; on an airframe the thrust
+//! limit, the motor lag and the default gains (§9.4) are the airframe's,
+//! and S4's wind force and torque are scaled to the vehicle (see
+//! [`scenario_on`]). The paper's law flies them with c = 2 in every
 //! channel (it holds attitude and altitude only).
 
 use std::vec::Vec;
@@ -18,10 +22,11 @@ use crate::metrics::MetricsSummary;
 use crate::noise::NoiseLevels;
 use crate::params::Params;
 use crate::reference::Shaping;
-use crate::scenario::{Law, ReferenceSpec, Scenario};
+use crate::rigid_loop::ParameterSchedule;
+use crate::scenario::{AirframePreset, Law, PlantModel, ReferenceSpec, Scenario};
 
 /// The single-run studies, in order.
-pub const CASES: [&str; 6] = ["S1", "S2", "S3", "S3b", "S4", "S5"];
+pub const CASES: [&str; 8] = ["S1", "S2", "S3", "S3b", "S4", "S5", "S7", "S8"];
 
 /// The design noise of S5: 0.5°, 0.05 rad/s, 0.01 m, 0.05 m/s.
 #[must_use]
@@ -50,10 +55,48 @@ fn base(law: Law, duration: f64, reference: ReferenceSpec<f64>, altitude: f64) -
     s
 }
 
-/// Study `case` (`"S1"` … `"S5"`, `"S3b"`) for `law`; S5 lasts
-/// `s5_duration` seconds (600 in the full study). `None` for an unknown case.
+/// Study `case` (`"S1"` … `"S8"`, `"S3b"`) for `law` on the paper's
+/// plant; S5 lasts `s5_duration` seconds (600 in the full study). `None`
+/// for an unknown case.
 #[must_use]
 pub fn scenario(case: &str, law: Law, s5_duration: f64) -> Option<Scenario<f64>> {
+    scenario_on(case, law, s5_duration, None)
+}
+
+/// The paper vehicle's weight and weight × arm, against which S4's wind
+/// (0.3 N, 0.005 N·m) is scaled to another airframe.
+const PAPER_WEIGHT: f64 = 0.65 * 9.81;
+const PAPER_ARM: f64 = 0.23;
+
+/// Study `case` on the rigid body of `airframe` (`None`: the paper's
+/// plant). On an airframe the vehicle is the preset's: S1's and S7's
+/// masses are of its mass, S4's force is 0.3 N × its weight over the
+/// paper vehicle's and its torque 0.005 N·m × its weight·arm over the
+/// paper vehicle's (0.3 N is more than a Crazyflie weighs).
+#[must_use]
+pub fn scenario_on(case: &str, law: Law, s5_duration: f64, airframe: Option<AirframePreset>) -> Option<Scenario<f64>> {
+    let mut s = paper_plant_case(case, law, s5_duration)?;
+    if let Some(preset) = airframe {
+        s.plant.model = PlantModel::RigidBody;
+        s.airframe.preset = preset;
+        let nominal = s.nominal_airframe().ok()?;
+        let weight = nominal.mass * nominal.gravity;
+        match case {
+            "S1" => s.plant.mass = Some(1.3 * nominal.mass),
+            "S4" => {
+                s.disturbance.force *= weight / PAPER_WEIGHT;
+                s.disturbance.torque *= weight * nominal.roll_lever() / (PAPER_WEIGHT * PAPER_ARM);
+            }
+            _ => {}
+        }
+        // The paper plant's rotor limit (T/W 2 of `params`) is not the airframe's.
+        s.plant.thrust_to_weight = None;
+    }
+    Some(s)
+}
+
+/// The §8 scenarios on the paper's plant.
+fn paper_plant_case(case: &str, law: Law, s5_duration: f64) -> Option<Scenario<f64>> {
     Some(match case {
         "S1" => {
             let mut s = base(law, 20.0, setpoint(0.0, 0.0, 1.0), 1.0);
@@ -81,6 +124,31 @@ pub fn scenario(case: &str, law: Law, s5_duration: f64) -> Option<Scenario<f64>>
             s.noise = design_noise(5);
             s
         }
+        "S7" => {
+            // Payload pick-up at 10 s: scored over 10–30 s, and the last time
+            // the error was beyond 2 cm.
+            let mut s = base(law, 30.0, setpoint(0.0, 0.0, 1.0), 1.0);
+            s.plant.schedule = ParameterSchedule { start: 10.0, mass: 1.3, inertia: 1.15, ..ParameterSchedule::none() };
+            s.metrics.late_from = 10.0;
+            s.metrics.settle_band = 0.02;
+            s
+        }
+        "S8" => {
+            // Battery sag: b (and d) fall linearly to 0.8 over the 60 s
+            // figure-8; the late scores are over the last 10 s.
+            let figure8 =
+                ReferenceSpec::Figure8 { amplitude: 1.0, omega: core::f64::consts::FRAC_1_SQRT_2, altitude: 1.0 };
+            let mut s = base(law, 60.0, figure8, 1.0);
+            s.plant.schedule = ParameterSchedule {
+                start: 0.0,
+                duration: 60.0,
+                thrust_coefficient: 0.8,
+                moment_coefficient: 0.8,
+                ..ParameterSchedule::none()
+            };
+            s.metrics.late_from = 50.0;
+            s
+        }
         _ => return None,
     })
 }
@@ -90,13 +158,28 @@ pub fn scenario(case: &str, law: Law, s5_duration: f64) -> Option<Scenario<f64>>
 /// uniform in ±0.3 rad, drawn from `seed` (xoshiro256++); scored from 8 s.
 #[must_use]
 pub fn monte_carlo(law: Law, runs: usize, seed: u64) -> Vec<Scenario<f64>> {
+    monte_carlo_on(law, runs, seed, None)
+}
+
+/// S6 on the rigid body of `airframe` (`None`: the paper's plant), its
+/// physical parameters drawn as [`monte_carlo`] draws the paper vehicle's.
+#[must_use]
+pub fn monte_carlo_on(law: Law, runs: usize, seed: u64, airframe: Option<AirframePreset>) -> Vec<Scenario<f64>> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     // [0, 1) from the 53 high bits.
     let mut uniform = |lo: f64, hi: f64| lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64);
     (0..runs)
         .map(|_| {
             let mut s = base(law, 10.0, setpoint(0.0, 0.0, 1.0), 1.0);
-            let p = s.params;
+            let mut p = s.params;
+            if let Some(preset) = airframe {
+                s.plant.model = PlantModel::RigidBody;
+                s.airframe.preset = preset;
+                s.plant.thrust_to_weight = None;
+                if let Ok(a) = s.nominal_airframe() {
+                    p = a.params();
+                }
+            }
             s.plant.mass = Some(p.mass * uniform(0.7, 1.3));
             s.plant.inertia_x = Some(p.inertia_x * uniform(0.7, 1.3));
             s.plant.inertia_y = Some(p.inertia_y * uniform(0.7, 1.3));

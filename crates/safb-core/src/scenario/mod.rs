@@ -233,7 +233,10 @@ impl<T: Real> Scenario<T> {
 
     /// The scenario's disturbance, noise and motor lag on a closed loop.
     fn environment<C: crate::Controller<T>>(&self, sim: ClosedLoop<T, C>) -> Result<ClosedLoop<T, C>, Error> {
-        sim.with_disturbance(self.disturbance)?.with_noise(self.noise)?.with_motor_lag(self.plant.motor_time_constant)
+        sim.with_disturbance(self.disturbance)?
+            .with_noise(self.noise)?
+            .with_motor_lag(self.plant.motor_time_constant)?
+            .with_schedule(self.plant.schedule)
     }
 
     /// The closed loop of the law [`controller`](Self::controller) names,
