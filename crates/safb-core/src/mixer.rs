@@ -203,7 +203,11 @@ impl<T: Real> Mixer<T> {
     /// So roll and pitch keep their ratio and are scaled down only when no
     /// collective thrust fits them; then the thrust moves only as far as
     /// they need (where k < 1, to the one thrust that fits the most of
-    /// them); the yaw torque is cut first. The result is continuous in w.
+    /// them); the yaw torque is cut first. Roll and pitch are fitted
+    /// without the yaw, as PX4 does: on a frame whose opposite rotors
+    /// mirror each other (every preset) the yaw cannot make room for them,
+    /// the k of step 1 is the most of them any Ω² gives and the result is
+    /// continuous in w; on a lopsided frame the yaw might have made room.
     /// Unlike PX4's airmode-off mixer the thrust may rise as well as fall
     /// for roll and pitch, and yaw gets no margin above Ω²max.
     ///
