@@ -376,3 +376,97 @@ fn min_of<T: Real>(a: T, b: T) -> T {
         a
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+
+    use super::*;
+
+    /// A lopsided frame, so that c = A⁻¹e1 differs rotor to rotor.
+    fn lopsided() -> Mixer<f64> {
+        let mut a = Airframe::<f64>::quadx_1kg();
+        let rotor = |x: f64, y: f64, spin: f64| crate::Rotor { position: Vector3::new(x, y, 0.0), spin };
+        a.rotors =
+            [rotor(0.20, 0.15, 1.0), rotor(0.17, -0.19, -1.0), rotor(-0.15, -0.17, 1.0), rotor(-0.18, 0.13, -1.0)];
+        a.min_rotor_speed = 150.0;
+        Mixer::new(&a).unwrap()
+    }
+
+    struct Uniform(u64);
+    impl Uniform {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn vector(&mut self, scale: f64) -> Vector4<f64> {
+            Vector4::from([0; 4].map(|_| scale * (2.0 * self.next() - 1.0)))
+        }
+    }
+
+    /// The thrusts t with t c + b + f d in range, computed directly: [max_i, min_i].
+    fn interval(m: &Mixer<f64>, b: &Vector4<f64>, d: &Vector4<f64>, f: f64) -> (f64, f64) {
+        let (lo, hi) = m.speed_squared_limits();
+        let p = b + d * f;
+        let lower = (0..4).map(|i| (lo - p[i]) / m.collective[i]).fold(f64::NEG_INFINITY, f64::max);
+        let upper = (0..4).map(|i| (hi - p[i]) / m.collective[i]).fold(f64::INFINITY, f64::min);
+        (lower, upper)
+    }
+
+    /// `largest_fraction` against bisection on the direct feasibility test,
+    /// and `thrust_range` against the union of the intervals over a fine
+    /// grid of f, for random bases and directions on a lopsided frame.
+    #[test]
+    fn fraction_and_thrust_range_against_brute_force() {
+        let m = lopsided();
+        let (_, hi) = m.speed_squared_limits();
+        let mut rng = Uniform(3);
+        let mut cut = 0;
+        for _ in 0..300 {
+            let base = m.collective * 8.0 + rng.vector(0.3 * hi);
+            let scale = rng.next() * 2.0 * hi;
+            let direction = rng.vector(scale);
+            let (l0, u0) = interval(&m, &base, &direction, 0.0);
+            if l0 > u0 {
+                continue; // the base fits at no thrust
+            }
+            let feasible = |f: f64| {
+                let (l, u) = interval(&m, &base, &direction, f);
+                l <= u
+            };
+            let most = if feasible(1.0) {
+                1.0
+            } else {
+                let (mut a, mut b) = (0.0, 1.0);
+                for _ in 0..60 {
+                    let mid = 0.5 * (a + b);
+                    if feasible(mid) {
+                        a = mid;
+                    } else {
+                        b = mid;
+                    }
+                }
+                cut += 1;
+                a
+            };
+            let got = m.largest_fraction(&base, &direction);
+            assert!((got - most).abs() <= 1e-9, "{got} vs {most}");
+
+            let n = 5_000;
+            let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
+            for k in 0..=n {
+                let (l, u) = interval(&m, &base, &direction, most * f64::from(k) / f64::from(n));
+                lowest = lowest.min(l);
+                highest = highest.max(u);
+            }
+            let (l, u) = m.thrust_range(&base, &direction);
+            // The grid misses an extreme by at most a slope times half a step.
+            let slack = 1e-9 + direction.amax() / m.collective.min() * most / f64::from(n);
+            assert!(l <= lowest + 1e-9 && l >= lowest - slack, "{l} vs {lowest}");
+            assert!(u >= highest - 1e-9 && u <= highest + slack, "{u} vs {highest}");
+        }
+        assert!(cut > 30, "{cut}");
+    }
+}
