@@ -13,6 +13,7 @@
 //! |---|---|
 //! | [`Params`], [`Coefficients`] | physical parameters (paper Table 1) and a1…a5, b1…b3 |
 //! | [`State`], [`Input`] | the 12-state (paper order x1…x12 on request) and U1…U4 |
+//! | [`Airframe`], [`Mixer`] | a real airframe (MODEL.md §9.2): rotor geometry, validation, allocation matrix and the desaturating mixer |
 //! | [`Quadrotor`] | the validated model: ẋ = f(x, U, Ωr), RK4 step, rotor map |
 //! | [`rk4_step`], [`rk4`] | the stepper |
 //! | [`trig`] | safb's own sine and cosine kernels, f32 and f64 |

@@ -4,7 +4,7 @@
 //! against closed forms, the bounds on 100 000 random wrenches, the plus
 //! frame's rotor rule, and every refusal named.
 
-#![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
 
 mod common;
 use common::Float;
@@ -288,7 +288,8 @@ fn random_wrenches_stay_in_bounds<T: Float>() {
         let range = m.allocation().map(|a| a.to().abs()) * Vector4::repeat(hi - lo);
         let slack = Mixer::<T>::relative_tolerance().to();
         for _ in 0..25_000 {
-            let scale = [0.3, 1.0, 3.0, 30.0][(rng.next() * 4.0) as usize];
+            let scale = [0.3, 1.0, 3.0, 30.0]
+                [usize::from(rng.next() > 0.25) + usize::from(rng.next() > 0.5) + usize::from(rng.next() > 0.75)];
             let w = [
                 rng.between(-0.2, 1.2) * max_thrust,
                 rng.between(-scale, scale) * authority.x,
@@ -306,7 +307,7 @@ fn random_wrenches_stay_in_bounds<T: Float>() {
                 .into_iter()
                 .enumerate()
             {
-                assert_eq!(flagged, !((got[j] - w[j]).abs() <= slack * range[j]), "axis {j} flag");
+                assert_eq!(flagged, (got[j] - w[j]).abs() > slack * range[j], "axis {j} flag");
             }
             // Roll and pitch: one fraction k in [0, 1] for both.
             let k = (if w.y.abs() > w.z.abs() { got.y / w.y } else { got.z / w.z }).clamp(0.0, 1.0);
