@@ -208,8 +208,9 @@ impl<T: Real> Mixer<T> {
     /// mirror each other (every preset) the yaw cannot make room for them,
     /// the k of step 1 is the most of them any Ω² gives and the result is
     /// continuous in w; on a lopsided frame the yaw might have made room.
-    /// Unlike PX4's airmode-off mixer the thrust may rise as well as fall
-    /// for roll and pitch, and yaw gets no margin above Ω²max.
+    /// Unlike PX4's default mixer the thrust may rise as well as fall for
+    /// roll and pitch (PX4's air-mode), and it is never lowered to make
+    /// room for yaw (PX4's `MC_REDUCE_THRUST` off).
     ///
     /// Axis j is flagged in [`Mix::saturation`] when the delivered
     /// (A·Ω²)_j differs from w_j by more than
@@ -251,11 +252,11 @@ impl<T: Real> Mixer<T> {
         let zero = T::zero();
         let roll_pitch = self.inverse * Vector4::new(zero, wrench.y, wrench.z, zero);
         let yaw = self.inverse * Vector4::new(zero, zero, zero, wrench.w);
-        let base = roll_pitch * self.largest_fraction(&Vector4::zeros(), &roll_pitch);
+        let base = scaled(&roll_pitch, self.largest_fraction(&Vector4::zeros(), &roll_pitch));
         let (lowest, highest) = self.thrust_range(&base, &yaw);
         let thrust = clamped(wrench.x, lowest, highest);
         let level = base + self.collective * thrust;
-        level + yaw * self.yaw_fraction(&level, &yaw)
+        level + scaled(&yaw, self.yaw_fraction(&level, &yaw))
     }
 
     fn in_range(&self, w: T) -> bool {
@@ -346,6 +347,16 @@ impl<T: Real> Mixer<T> {
             }
         }
         at_least(fraction, zero)
+    }
+}
+
+/// f·v, and 0 for f = 0 even where v overflowed to ±∞ (an axis cut
+/// entirely leaves no NaN behind).
+fn scaled<T: Real>(v: &Vector4<T>, f: T) -> Vector4<T> {
+    if f > T::zero() {
+        v * f
+    } else {
+        Vector4::zeros()
     }
 }
 

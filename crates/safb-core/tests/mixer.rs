@@ -333,7 +333,8 @@ fn random_wrenches_stay_in_bounds<T: Float>() {
 }
 for_both_floats!(random_wrenches_stay_in_bounds);
 
-/// Non-finite wrenches give rotors in range and flags, no panic.
+/// Non-finite wrenches give rotors in range and flags, no panic; an
+/// infinite torque does not cost the thrust.
 fn non_finite_wrenches<T: Float>() {
     let m = mixer(&Airframe::<T>::quadx_1kg());
     let (lo, hi) = limits(&m);
@@ -344,6 +345,10 @@ fn non_finite_wrenches<T: Float>() {
             let mix = m.mix(&v4(w));
             assert!(mix.speeds_squared.iter().all(|s| s.to() >= lo && s.to() <= hi), "{bad} on {axis}: {mix:?}");
             assert!(mix.saturation.any());
+            // An axis that overflowed is dropped; the thrust is kept.
+            if axis > 0 && bad.is_infinite() {
+                assert!((mix.wrench.x.to() - 9.81).abs() < 1e-4, "{mix:?}");
+            }
         }
     }
 }
