@@ -203,9 +203,14 @@ impl<T: Real> Mixer<T> {
     /// So roll and pitch keep their ratio and are scaled down only when no
     /// collective thrust fits them; then the thrust moves only as far as
     /// they need (where k < 1, to the one thrust that fits the most of
-    /// them); the yaw torque is cut first. The result is continuous in w.
-    /// Unlike PX4's airmode-off mixer the thrust may rise as well as fall
-    /// for roll and pitch, and yaw gets no margin above Ω²max.
+    /// them); the yaw torque is cut first. Roll and pitch are fitted
+    /// without the yaw, as PX4 does: on a frame whose opposite rotors
+    /// mirror each other (every preset) the yaw cannot make room for them,
+    /// the k of step 1 is the most of them any Ω² gives and the result is
+    /// continuous in w; on a lopsided frame the yaw might have made room.
+    /// Unlike PX4's default mixer the thrust may rise as well as fall for
+    /// roll and pitch (PX4's air-mode), and it is never lowered to make
+    /// room for yaw (PX4's `MC_REDUCE_THRUST` off).
     ///
     /// Axis j is flagged in [`Mix::saturation`] when the delivered
     /// (A·Ω²)_j differs from w_j by more than
@@ -247,11 +252,11 @@ impl<T: Real> Mixer<T> {
         let zero = T::zero();
         let roll_pitch = self.inverse * Vector4::new(zero, wrench.y, wrench.z, zero);
         let yaw = self.inverse * Vector4::new(zero, zero, zero, wrench.w);
-        let base = roll_pitch * self.largest_fraction(&Vector4::zeros(), &roll_pitch);
+        let base = scaled(&roll_pitch, self.largest_fraction(&Vector4::zeros(), &roll_pitch));
         let (lowest, highest) = self.thrust_range(&base, &yaw);
         let thrust = clamped(wrench.x, lowest, highest);
         let level = base + self.collective * thrust;
-        level + yaw * self.yaw_fraction(&level, &yaw)
+        level + scaled(&yaw, self.yaw_fraction(&level, &yaw))
     }
 
     fn in_range(&self, w: T) -> bool {
@@ -345,6 +350,16 @@ impl<T: Real> Mixer<T> {
     }
 }
 
+/// f·v, and 0 for f = 0 even where v overflowed to ±∞ (an axis cut
+/// entirely leaves no NaN behind).
+fn scaled<T: Real>(v: &Vector4<T>, f: T) -> Vector4<T> {
+    if f > T::zero() {
+        v * f
+    } else {
+        Vector4::zeros()
+    }
+}
+
 /// −∞, the identity of [`max_of`].
 fn f_min<T: Real>() -> T {
     -T::one() / T::zero()
@@ -370,5 +385,99 @@ fn min_of<T: Real>(a: T, b: T) -> T {
         b
     } else {
         a
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+
+    use super::*;
+
+    /// A lopsided frame, so that c = A⁻¹e1 differs rotor to rotor.
+    fn lopsided() -> Mixer<f64> {
+        let mut a = Airframe::<f64>::quadx_1kg();
+        let rotor = |x: f64, y: f64, spin: f64| crate::Rotor { position: Vector3::new(x, y, 0.0), spin };
+        a.rotors =
+            [rotor(0.20, 0.15, 1.0), rotor(0.17, -0.19, -1.0), rotor(-0.15, -0.17, 1.0), rotor(-0.18, 0.13, -1.0)];
+        a.min_rotor_speed = 150.0;
+        Mixer::new(&a).unwrap()
+    }
+
+    struct Uniform(u64);
+    impl Uniform {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn vector(&mut self, scale: f64) -> Vector4<f64> {
+            Vector4::from([0; 4].map(|_| scale * (2.0 * self.next() - 1.0)))
+        }
+    }
+
+    /// The thrusts t with t c + b + f d in range, computed directly: [max_i, min_i].
+    fn interval(m: &Mixer<f64>, b: &Vector4<f64>, d: &Vector4<f64>, f: f64) -> (f64, f64) {
+        let (lo, hi) = m.speed_squared_limits();
+        let p = b + d * f;
+        let lower = (0..4).map(|i| (lo - p[i]) / m.collective[i]).fold(f64::NEG_INFINITY, f64::max);
+        let upper = (0..4).map(|i| (hi - p[i]) / m.collective[i]).fold(f64::INFINITY, f64::min);
+        (lower, upper)
+    }
+
+    /// `largest_fraction` against bisection on the direct feasibility test,
+    /// and `thrust_range` against the union of the intervals over a fine
+    /// grid of f, for random bases and directions on a lopsided frame.
+    #[test]
+    fn fraction_and_thrust_range_against_brute_force() {
+        let m = lopsided();
+        let (_, hi) = m.speed_squared_limits();
+        let mut rng = Uniform(3);
+        let mut cut = 0;
+        for _ in 0..300 {
+            let base = m.collective * 8.0 + rng.vector(0.3 * hi);
+            let scale = rng.next() * 2.0 * hi;
+            let direction = rng.vector(scale);
+            let (l0, u0) = interval(&m, &base, &direction, 0.0);
+            if l0 > u0 {
+                continue; // the base fits at no thrust
+            }
+            let feasible = |f: f64| {
+                let (l, u) = interval(&m, &base, &direction, f);
+                l <= u
+            };
+            let most = if feasible(1.0) {
+                1.0
+            } else {
+                let (mut a, mut b) = (0.0, 1.0);
+                for _ in 0..60 {
+                    let mid = 0.5 * (a + b);
+                    if feasible(mid) {
+                        a = mid;
+                    } else {
+                        b = mid;
+                    }
+                }
+                cut += 1;
+                a
+            };
+            let got = m.largest_fraction(&base, &direction);
+            assert!((got - most).abs() <= 1e-9, "{got} vs {most}");
+
+            let n = 5_000;
+            let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
+            for k in 0..=n {
+                let (l, u) = interval(&m, &base, &direction, most * f64::from(k) / f64::from(n));
+                lowest = lowest.min(l);
+                highest = highest.max(u);
+            }
+            let (l, u) = m.thrust_range(&base, &direction);
+            // The grid misses an extreme by at most a slope times half a step.
+            let slack = 1e-9 + direction.amax() / m.collective.min() * most / f64::from(n);
+            assert!(l <= lowest + 1e-9 && l >= lowest - slack, "{l} vs {lowest}");
+            assert!(u >= highest - 1e-9 && u <= highest + slack, "{u} vs {highest}");
+        }
+        assert!(cut > 30, "{cut}");
     }
 }
