@@ -186,6 +186,8 @@ pub(crate) struct ChannelLaw<T: Real, const N: usize> {
     pub carry: Carry<T, N>,
     /// The safeguards of MODEL.md §6.2 (all off in the paper's law).
     pub robust: Robust<T, N>,
+    /// e2 through the dead zone's low-pass ([`Robust::zone_filter`]).
+    pub e2_filtered: T,
     /// Whether any safeguard is on (derived from `robust` at construction):
     /// without, the adaptation takes the paper's plain gradient path.
     guarded: bool,
@@ -225,6 +227,15 @@ pub(crate) struct Robust<T: Real, const N: usize> {
     pub theta_lower: SVector<T, N>,
     /// The upper bounds of θ̂.
     pub theta_upper: SVector<T, N>,
+    /// dt/τ_f: the dead zone tests a first-order low-pass of e2 of time
+    /// constant τ_f instead of e2 itself (0: e2 itself). Averaged, e2's
+    /// noise is √(dt/2τ_f) of its own, so the zone can be that much
+    /// narrower and the errors it leaves that much smaller.
+    pub zone_filter: T,
+    /// Whether the leakage acts outside the dead zone too (`false`: only
+    /// inside it, so that a parameter error is carried by the estimates
+    /// rather than pulled back to nominal while the error is large).
+    pub leak_outside_zone: bool,
 }
 
 impl<T: Real, const N: usize> Robust<T, N> {
@@ -249,6 +260,8 @@ impl<T: Real, const N: usize> Robust<T, N> {
             b_bounds: (-inf, inf),
             theta_lower: SVector::repeat(-inf),
             theta_upper: SVector::repeat(inf),
+            zone_filter: T::zero(),
+            leak_outside_zone: true,
         }
     }
 }
@@ -358,6 +371,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             theta_hat,
             xi: zero,
             carry: Carry::zero(),
+            e2_filtered: zero,
             robust: Robust::off(),
             guarded: false,
             last_step: ChannelStatus::default(),
@@ -385,6 +399,7 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             theta_hat: robust.theta_nominal,
             xi: T::zero(),
             carry: Carry::zero(),
+            e2_filtered: T::zero(),
             guarded: robust.is_on(),
             robust,
             last_step: ChannelStatus::default(),
@@ -399,7 +414,8 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// one of its bounds now (read from the estimates, not kept per tick).
     pub fn status(&self) -> ChannelStatus {
         let r = &self.robust;
-        let on = |v: T, (lower, upper): (T, T)| v >= upper || v <= lower;
+        // A parameter pinned by equal bounds (Jr = 0 makes Jr/Ix's [0, 0]) is not "on a bound".
+        let on = |v: T, (lower, upper): (T, T)| lower < upper && (v >= upper || v <= lower);
         let on_bound = self.guarded
             && (on(self.b_hat, r.b_bounds)
                 || self
@@ -547,10 +563,17 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             return;
         }
         let r = &self.robust;
-        let in_dead_zone = cmd.e2.abs() < r.dead_zone;
+        let zone_signal = if r.zone_filter > T::zero() {
+            self.e2_filtered += r.zone_filter * (cmd.e2 - self.e2_filtered);
+            self.e2_filtered
+        } else {
+            cmd.e2
+        };
+        let in_dead_zone = zone_signal.abs() < r.dead_zone;
         let step = if in_dead_zone { T::zero() } else { dt * cmd.e2 };
-        // Leakage σ(θ̂ − θ̂₀), inside the dead zone too (σ = 0: no leakage, the same sums).
-        let leak = dt * r.sigma;
+        // Leakage σ(θ̂ − θ̂₀) inside the dead zone, and outside it where
+        // `leak_outside_zone` (σ = 0: no leakage, the same sums).
+        let leak = if in_dead_zone || r.leak_outside_zone { dt * r.sigma } else { T::zero() };
         let inc = self.gamma_b * u_applied * step - leak * (self.b_hat - r.b_nominal);
         accumulate(&mut self.b_hat, &mut self.carry.b_hat, inc);
         clamp_into(&mut self.b_hat, r.b_bounds);

@@ -105,8 +105,14 @@ pub struct TrackingGains<T> {
     /// angle \[rad\], rate \[rad/s\], position \[m\], velocity \[m/s\]
     /// (0.5°, 0.05, 0.01, 0.05: MODEL.md §8 S5).
     pub design_noise: [T; 4],
-    /// e2₀ = factor·√(σ_q̇² + (c1 σ_q)²): 4.
+    /// e2₀ = factor·√(σ_q̇² + (c1 σ_q)²)·√(dt/2τ_f), the design noise of
+    /// e2 (or of its low-pass, with τ_f > 0): 4.
     pub dead_zone_factor: T,
+    /// τ_f \[s\], the time constant of the low-pass of e2 that the dead
+    /// zone tests (0: e2 itself): MODEL.md §9.5.
+    pub dead_zone_filter: T,
+    /// Whether σ leaks outside the dead zone too (`false`: inside only): MODEL.md §9.5.
+    pub leakage_outside_dead_zone: bool,
     /// The relative uncertainty of m, Ix, Iy, Iz, Jr the bounds are built from: 0.5.
     pub parameter_uncertainty: T,
     /// The relative uncertainty of g (bounds of φ̂9): 0.5.
@@ -144,9 +150,11 @@ impl<T: Real> Default for TrackingGains<T> {
             horizontal: ChannelTuning::new(1.5, 1.0, 0.8, 0.0, 1.0),
             adaptation_rate: r.map(lit),
             disturbance_gamma: [lit(20.0), lit(20.0), lit(5.0)],
-            leakage: lit(0.5),
+            leakage: lit(0.1),
             design_noise: [lit(0.5f64.to_radians()), lit(0.05), lit(0.01), lit(0.05)],
             dead_zone_factor: lit(4.0),
+            dead_zone_filter: lit(DEAD_ZONE_FILTER),
+            leakage_outside_dead_zone: LEAK_OUTSIDE,
             parameter_uncertainty: lit(0.5),
             gravity_uncertainty: lit(0.5),
             disturbance_fraction: lit(0.25),
@@ -187,6 +195,7 @@ impl<T: Real> TrackingGains<T> {
             non_negative("design_noise", s)?;
         }
         non_negative("dead_zone_factor", self.dead_zone_factor)?;
+        non_negative("dead_zone_filter", self.dead_zone_filter)?;
         let fraction = |name: &'static str, x: T, requirement: &'static str, ok: bool| {
             if x.is_finite() && ok {
                 Ok(())
@@ -214,6 +223,9 @@ impl<T: Real> TrackingGains<T> {
         Ok(())
     }
 }
+
+const DEAD_ZONE_FILTER: f64 = 1.0;
+const LEAK_OUTSIDE: bool = false;
 
 /// The tracking law's 13 estimates: φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ.
 pub type TrackingEstimates<T> = [T; 13];
@@ -377,7 +389,7 @@ fn parameter_bounds<T: Real>(p: &Params<T>, u: T, ug: T) -> Result<([T; 10], [T;
 fn robust_channel<T: Real, const N: usize>(
     channel: Channel,
     tuning: &ChannelTuning<T>,
-    dead_zone: T,
+    (dead_zone, zone_filter, leak_outside_zone): (T, T, bool),
     sigma: T,
     (gamma_b, b_nominal, b_lower, b_upper): (T, T, T, T),
     theta: [(T, T, T, T); N],
@@ -396,6 +408,8 @@ fn robust_channel<T: Real, const N: usize>(
             b_bounds: (b_lower, b_upper),
             theta_lower: pick(|t| t.2),
             theta_upper: pick(|t| t.3),
+            zone_filter,
+            leak_outside_zone,
         },
     )
 }
@@ -432,7 +446,19 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         let gamma: [T; 10] = core::array::from_fn(|k| {
             let rate = gains.adaptation_rate.get(k).copied().unwrap_or_else(T::zero);
             let n = phi0.get(k).copied().unwrap_or_else(T::zero).abs();
-            let n = if n > T::zero() { n } else { T::one() };
+            // A nominal value of 0 (the yaw coupling of a symmetric frame)
+            // takes its scale from its bounds, not 1 (MODEL.md §9.5).
+            let half_width = match (lower.get(k), upper.get(k)) {
+                (Some(&lo), Some(&hi)) => (hi - lo) * lit::<T>(0.5),
+                _ => T::zero(),
+            };
+            let n = if n > T::zero() {
+                n
+            } else if half_width > T::zero() {
+                half_width
+            } else {
+                T::one()
+            };
             rate * n * n
         });
         // Each parameter's (adaptation gain γ, nominal value, lower bound, upper bound), by channel.
@@ -448,7 +474,19 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         let d_pitch = frac * k.b2 * lit::<T>(2.0) * nominal.thrust_factor * delta;
         let d_yaw = frac * k.b3 * lit::<T>(4.0) * nominal.drag_factor * delta;
         let [s_angle, s_rate, s_position, s_velocity] = gains.design_noise;
-        let zone = |c1: T, s_q: T, s_qdot: T| gains.dead_zone_factor * (s_qdot * s_qdot + c1 * c1 * s_q * s_q).sqrt();
+        // The low-pass of e2 (time constant τ_f) keeps √(dt/2τ_f) of its white noise.
+        let tau_f = gains.dead_zone_filter;
+        let (zone_filter, averaging) = if tau_f > T::zero() {
+            let a = (dt / tau_f).min(T::one());
+            (a, (a / (lit::<T>(2.0) - a)).sqrt())
+        } else {
+            (T::zero(), T::one())
+        };
+        let leak_outside = gains.leakage_outside_dead_zone;
+        let zone = |c1: T, s_q: T, s_qdot: T| {
+            let width = gains.dead_zone_factor * (s_qdot * s_qdot + c1 * c1 * s_q * s_q).sqrt() * averaging;
+            (width, zone_filter, leak_outside)
+        };
         let sigma = gains.leakage;
         let zero = T::zero();
         let roll = robust_channel(
