@@ -572,11 +572,14 @@ def simulate_batch(
 def study_cases() -> list[str]:
     """MODEL.md §8's single-run studies, in order: S1, S2, S3, S3b, S4, S5."""
 
-def study_scenario(case: str, *, controller: str, s5_duration: float = 600.0) -> Scenario:
-    """Study `case` flown by `controller` ("tracking", "pid" or "paper")."""
+def study_scenario(case: str, *, controller: str, s5_duration: float = 600.0, airframe: str | None = None) -> Scenario:
+    """Study `case` flown by `controller` ("tracking", "pid" or "paper"), on the paper's plant or on
+    the rigid body of `airframe` ("paper", "crazyflie", "quadx_1kg")."""
 
-def study_monte_carlo(*, controller: str, runs: int = 1000, seed: int = 6) -> list[Scenario]:
-    """S6: `runs` randomised hover scenarios of 10 s, scored from 8 s."""
+def study_monte_carlo(
+    *, controller: str, runs: int = 1000, seed: int = 6, airframe: str | None = None
+) -> list[Scenario]:
+    """S6: `runs` randomised hover scenarios of 10 s, scored from 8 s (on `airframe`'s rigid body if given)."""
 
 @overload
 def study_success(metrics: Mapping[str, Any]) -> bool: ...

@@ -15,11 +15,13 @@
     reference (x, y, z against t and a top view), attitude, rotor speeds
     with their limit Ωmax, and the estimates relative to their true values.
 
-``safb study [--out DIR] [--quick]``
-    Runs the studies S1–S6 and S3b of MODEL.md §8 for the tracking law,
+``safb study [--out DIR] [--quick] [--airframe NAME|all]``
+    Runs the studies S1–S8 and S3b of MODEL.md §8 for the tracking law,
     the PID and the paper's law (``safb.study``): prints the table and
     writes ``DIR/STUDY.md``, ``DIR/study.json``, ``DIR/S1.csv`` … and one
     PNG per scenario. ``--quick``: S5 lasts 60 s and S6 has 100 runs.
+    ``--airframe``: on that airframe's rigid body (MODEL.md §9), or
+    ``all``: the paper's plant and every airframe, a table each.
 
 ``safb sweep SWEEP.toml --out FILE [--scheduler ADDRESS]``
     A parameter grid and Monte Carlo (``safb.sweep``), locally or on a Dask
@@ -336,6 +338,12 @@ def build_parser() -> argparse.ArgumentParser:
         "write STUDY.md, study.json, CSVs and PNGs",
     )
     st.add_argument("--out", type=Path, default=Path("study"), metavar="DIR", help="output directory (default: study)")
+    st.add_argument(
+        "--airframe",
+        choices=("paper", "crazyflie", "quadx_1kg", "all"),
+        default=None,
+        help="fly the studies on that airframe's rigid body (MODEL.md §9); all: the paper's plant and every airframe",
+    )
     st.add_argument("--quick", action="store_true", help="S5 60 s instead of 600, 100 Monte Carlo runs instead of 1000")
     st.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     from safb.sweep import add_arguments as sweep_arguments
@@ -378,7 +386,7 @@ def _run(args: argparse.Namespace) -> int:
         if args.command == "study":
             from safb import study
 
-            study.run(out=args.out, quick=args.quick, progress=not args.no_progress)
+            study.run(out=args.out, quick=args.quick, progress=not args.no_progress, airframe=args.airframe)
             if _pyplot() is None:
                 print(f"PNG figures skipped: {_PLOT_HINT}", file=sys.stderr)
             return 0

@@ -11,11 +11,11 @@ the files::
     r.metrics["settling_time_band"]                        # s
     records = safb.study.run(out="study", quick=True)      # what study.json holds
 
-The outputs (``run``): ``S1.csv`` … ``S5.csv`` (and ``S3b.csv``): per
+The outputs (``run``; an airframe's under ``out/<airframe>/``): ``S1.csv`` … ``S8.csv`` (and ``S3b.csv``): per
 controller, t, the state, the reference position, the applied U (S5 every
 10th tick); ``S1.png`` …: position error against time for all controllers,
 and the path's top view for S2 and S3b; ``study.json``: a list of records
-``{"scenario", "controller", "metrics", "note"}``; ``STUDY.md``: the tables.
+``{"scenario", "controller", "airframe", "plant", "metrics", "note"}``; ``STUDY.md``: the tables.
 Every file is written under a temporary name and renamed; the summaries last.
 """
 
@@ -40,6 +40,7 @@ from safb._files import atomic_write, check_out_dir, write_text
 from safb._safb import study_cases, study_monte_carlo, study_scenario, study_success, wilson_lower
 
 __all__ = [
+    "AIRFRAMES",
     "CASES",
     "CONTROLLERS",
     "DESCRIPTIONS",
@@ -73,7 +74,13 @@ DESCRIPTIONS: dict[str, str] = {
     "S5": "hover with the design measurement noise (angles 0.5°, rates 0.05 rad/s, position 0.01 m, "
     "velocity 0.05 m/s), seeded; 600 s (60 s with --quick)",
     "S6": "Monte Carlo: m, Ix, Iy, Iz, Jr ±30 %, initial roll, pitch, yaw ±0.3 rad, hover, 10 s",
+    "S7": "payload pick-up: hover at (0, 0, 1) m; at 10 s the true mass steps to 1.3 × (inertia 1.15 ×), 30 s; "
+    "RMS after 10 s, settle into 2 cm",
+    "S8": "battery sag: the figure-8 of S2 for 60 s while the true thrust factor falls linearly to 0.8 × "
+    "(the drag factor with it); RMS after 10 s is over the last 10 s",
 }
+#: The airframes of MODEL.md §9.2 the studies fly on the rigid-body plant (``airframe=``).
+AIRFRAMES: tuple[str, ...] = ("paper", "crazyflie", "quadx_1kg")
 #: The position's columns (x, y, z) in a paper-order state.
 _POSITION = [safb.STATE_NAMES.index(name) for name in ("x", "y", "z")]
 #: The cases that are steps (their overshoot means something).
@@ -359,8 +366,10 @@ def _machine() -> dict[str, Any]:
 # The study
 
 
-def _single(case: str, controller: str, s5_duration: float) -> tuple[safb.SimulationResult | None, dict[str, Any]]:
-    s = study_scenario(case, controller=controller, s5_duration=s5_duration)
+def _single(
+    case: str, controller: str, s5_duration: float, airframe: str | None = None
+) -> tuple[safb.SimulationResult | None, dict[str, Any]]:
+    s = study_scenario(case, controller=controller, s5_duration=s5_duration, airframe=airframe)
     every = 10 if case == "S5" else 1
     try:
         r = safb.simulate(s, every=every)
@@ -369,8 +378,10 @@ def _single(case: str, controller: str, s5_duration: float) -> tuple[safb.Simula
     return r, study_metrics(r.metrics, estimate_names=r.estimate_names)
 
 
-def _monte_carlo(controller: str, runs: int, seed: int, chunks: int, progress: _Progress) -> dict[str, Any]:
-    scenarios = study_monte_carlo(controller=controller, runs=runs, seed=seed)
+def _monte_carlo(
+    controller: str, runs: int, seed: int, chunks: int, progress: _Progress, airframe: str | None = None
+) -> dict[str, Any]:
+    scenarios = study_monte_carlo(controller=controller, runs=runs, seed=seed, airframe=airframe)
     size = max(1, -(-runs // chunks))
     flags: list[bool] = []
     late: list[float] = []
@@ -384,10 +395,10 @@ def _monte_carlo(controller: str, runs: int, seed: int, chunks: int, progress: _
             break
         flags.extend(study_success(batch))
         late.extend(m["position_mean_late"] for m in batch.metrics)
-        progress.step(f"S6 {controller}: {min(i + size, runs)}/{runs} runs")
+        progress.step(f"S6 {controller}{_on(airframe)}: {min(i + size, runs)}/{runs} runs")
     wall = time.perf_counter() - start
     if stopped is not None:
-        progress.step(f"S6 {controller}: stopped", n=chunks)
+        progress.step(f"S6 {controller}{_on(airframe)}: stopped", n=chunks)
         return {
             "runs": runs,
             "successes": None,
@@ -408,6 +419,29 @@ def _monte_carlo(controller: str, runs: int, seed: int, chunks: int, progress: _
     }
 
 
+def _plants(airframe: str | None) -> list[str | None]:
+    """The plants ``airframe`` names: None the paper's plant, a name its rigid body, "all" every one."""
+    if airframe is None:
+        return [None]
+    if not isinstance(airframe, str):
+        raise TypeError(f"airframe must be a str or None, got {type(airframe).__name__}")
+    if airframe == "all":
+        return [None, *AIRFRAMES]
+    if airframe not in AIRFRAMES:
+        raise ValueError(f"airframe is {airframe!r}: it must be one of {', '.join(AIRFRAMES)} or 'all'")
+    return [airframe]
+
+
+def _on(airframe: str | None) -> str:
+    return "" if airframe is None else f" on {airframe}"
+
+
+def _plant_title(airframe: str | None) -> str:
+    if airframe is None:
+        return "The paper's plant (MODEL.md §2, plus frame, small-rate model)"
+    return f"{airframe}: the rigid body of MODEL.md §9.1 (its thrust limit, motor lag and §9.4 gains)"
+
+
 def run(
     *,
     out: _PathLike = "study",
@@ -415,14 +449,19 @@ def run(
     progress: bool = True,
     plots: bool = True,
     seed: int = 6,
+    airframe: str | None = None,
 ) -> list[dict[str, Any]]:
-    """Runs MODEL.md §8's studies S1–S6 and S3b for the tracking law, the
+    """Runs MODEL.md §8's studies S1–S8 and S3b for the tracking law, the
     PID and the paper's law and writes ``out``'s files (see the module);
     returns study.json's records. ``quick``: S5 lasts 60 s (600 in full)
     and S6 has 100 runs (1 000). ``progress`` draws a bar on stderr;
-    ``plots`` False (or matplotlib missing) skips the PNGs."""
+    ``plots`` False (or matplotlib missing) skips the PNGs. ``airframe``:
+    None flies the paper's plant; ``"paper"``, ``"crazyflie"`` or
+    ``"quadx_1kg"`` that airframe's rigid body (MODEL.md §9), its files
+    under ``out/<airframe>/``; ``"all"`` every one of them, a table each."""
     if not isinstance(quick, bool):
         raise TypeError(f"quick must be a bool, got {type(quick).__name__}")
+    plants = _plants(airframe)
     out = Path(out)
     _check_out(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -434,56 +473,74 @@ def run(
     s5_duration = 60.0 if quick else 600.0
     mc_runs = 100 if quick else 1000
     chunks = 10
-    progress_bar = _Progress(len(CASES) * len(CONTROLLERS) + len(CONTROLLERS) * chunks + len(CASES), progress)
+    per_plant = len(CASES) * len(CONTROLLERS) + len(CONTROLLERS) * chunks + len(CASES)
+    progress_bar = _Progress(per_plant * len(plants), progress)
     machine = _machine()  # before the runs: the load average is the other programs'
     started = time.perf_counter()
 
-    # S1–S5, S3b: every (case, law) run on its own core (the GIL is released), S5 first.
-    jobs = [(case, c) for case in CASES for c in CONTROLLERS]
-    order = sorted(jobs, key=lambda j: j[0] != "S5")
-    done: dict[tuple[str, str], tuple[safb.SimulationResult | None, dict[str, Any]]] = {}
+    # The single runs: every (plant, case, law) on its own core (the GIL is released), S5 first.
+    jobs = [(plant, case, c) for plant in plants for case in CASES for c in CONTROLLERS]
+    order = sorted(jobs, key=lambda j: j[1] != "S5")
+    done: dict[tuple[str | None, str, str], tuple[safb.SimulationResult | None, dict[str, Any]]] = {}
     workers = machine["nproc"]
     with ThreadPoolExecutor(max_workers=max(1, min(workers, len(order)))) as pool:
-        futures = {job: pool.submit(_single, job[0], job[1], s5_duration) for job in order}
+        futures = {job: pool.submit(_single, job[1], job[2], s5_duration, job[0]) for job in order}
         for job in order:
             done[job] = futures[job].result()
-            progress_bar.step(f"{job[0]} {job[1]}")
+            progress_bar.step(f"{job[1]} {job[2]}{_on(job[0])}")
     singles_time = time.perf_counter() - started
 
     # S6 through the batch path, in chunks so the bar moves.
-    mc: dict[str, dict[str, Any]] = {}
-    for c in CONTROLLERS:
-        mc[c] = _monte_carlo(c, mc_runs, seed, chunks, progress_bar)
+    mc: dict[tuple[str | None, str], dict[str, Any]] = {}
+    for plant in plants:
+        for c in CONTROLLERS:
+            mc[(plant, c)] = _monte_carlo(c, mc_runs, seed, chunks, progress_bar, plant)
 
     records: list[dict[str, Any]] = []
-    for case in CASES:
-        results = {c: done[(case, c)][0] for c in CONTROLLERS}
-        reference = next((r.reference for r in results.values() if r is not None and r.reference is not None), None)
-        if reference is None:
-            reference = np.full((max((len(r) for r in results.values() if r is not None), default=0), 3), np.nan)
-        _write_csv(out / f"{case}.csv", results, reference)
-        if plt is not None:
-            _plot(plt, case, results, reference, out / f"{case}.png")
-        progress_bar.step(f"wrote {case}.csv" + (f", {case}.png" if plt is not None else ""))
+    for plant in plants:
+        where = out if plant is None else out / plant
+        where.mkdir(parents=True, exist_ok=True)
+        tag = {"airframe": plant, "plant": "paper" if plant is None else "rigid_body"}
+        for case in CASES:
+            results = {c: done[(plant, case, c)][0] for c in CONTROLLERS}
+            reference = next((r.reference for r in results.values() if r is not None and r.reference is not None), None)
+            if reference is None:
+                rows = max((len(r) for r in results.values() if r is not None), default=0)
+                reference = np.full((rows, 3), np.nan)
+            _write_csv(where / f"{case}.csv", results, reference)
+            if plt is not None:
+                _plot(plt, case, results, reference, where / f"{case}.png")
+            progress_bar.step(f"wrote {case}.csv" + (f", {case}.png" if plt is not None else "") + _on(plant))
+            for c in CONTROLLERS:
+                m = done[(plant, case, c)][1]
+                records.append({"scenario": case, "controller": c, **tag, "metrics": m, "note": _hopeless(m)})
         for c in CONTROLLERS:
-            m = done[(case, c)][1]
-            records.append({"scenario": case, "controller": c, "metrics": m, "note": _hopeless(m)})
-    for c in CONTROLLERS:
-        m = mc[c]
-        note = None
-        if m.get("stopped"):
-            note = "hopeless: " + m["stopped"]
-        elif m["successes"] == 0:
-            note = "hopeless: no run succeeded"
-        records.append(
-            {"scenario": "S6", "controller": c, "metrics": {k: _json_value(v) for k, v in m.items()}, "note": note}
-        )
+            m = mc[(plant, c)]
+            note = None
+            if m.get("stopped"):
+                note = "hopeless: " + m["stopped"]
+            elif m["successes"] == 0:
+                note = "hopeless: no run succeeded"
+            metrics = {k: _json_value(v) for k, v in m.items()}
+            records.append({"scenario": "S6", "controller": c, **tag, "metrics": metrics, "note": note})
     progress_bar.close()
     total = time.perf_counter() - started
 
-    tables = single_table(records) + "\n\n" + monte_carlo_table(records)
-    command = "safb study" + (" --quick" if quick else "") + f" --out {out}"
-    mc_times = ", ".join(f"{c} {mc[c]['wall_time_s']:.2f} s" for c in CONTROLLERS)
+    sections = []
+    for plant in plants:
+        mine = [r for r in records if r["airframe"] == plant]
+        table = single_table(mine) + "\n\n" + monte_carlo_table(mine)
+        sections.append(table if len(plants) == 1 else f"## {_plant_title(plant)}\n\n{table}")
+    tables = "\n\n".join(sections)
+    command = (
+        "safb study"
+        + (" --quick" if quick else "")
+        + ("" if airframe is None else f" --airframe {airframe}")
+        + f" --out {out}"
+    )
+    mc_times = ", ".join(
+        f"{c}{_on(plant)} {mc[(plant, c)]['wall_time_s']:.2f} s" for plant in plants for c in CONTROLLERS
+    )
     text = _study_md(
         command, machine, quick, s5_duration, mc_runs, total, singles_time, mc_times, tables, plt is not None
     )
@@ -492,7 +549,8 @@ def run(
     _write_text(out / "STUDY.md", text)
     print(tables)
     print(f"\nwall time {total:.1f} s (single runs {singles_time:.1f} s; Monte Carlo of {mc_runs} runs: {mc_times})")
-    print(f"wrote S1.csv … S5.csv, S3b.csv{', the PNGs' if plt is not None else ''}, study.json and STUDY.md to {out}")
+    places = ", ".join(str(out if p is None else out / p) for p in plants)
+    print(f"wrote the CSVs{', the PNGs' if plt is not None else ''} to {places}; study.json and STUDY.md to {out}")
     return records
 
 
@@ -519,8 +577,12 @@ Python {machine["python"]}, safb {machine["safb"]}{load}.
 Wall time {total:.1f} s: the single runs {singles_time:.1f} s (one per core at a time), the Monte
 Carlo through `simulate_batch(record=False)` (rayon, nothing recorded): {mc_times}.
 
-Each run at dt = 1 ms, rotors limited at thrust-to-weight 2 of the nominal vehicle, from rest in
-hover at (0, 0, 1) m; the position error is taken against the unshaped reference on every tick.
+Each run at dt = 1 ms, from rest in hover at (0, 0, 1) m; the position error is taken against the
+unshaped reference on every tick. On the paper's plant the rotors are limited at thrust-to-weight 2
+of the nominal vehicle; on an airframe's rigid body (MODEL.md §9) the thrust limit, the motor lag
+and the default gains (§9.4's rule, for the tracking law and the PID alike) are the airframe's,
+S1's and S7's masses are of its mass, and S4's force and torque are scaled by its weight and its
+weight × arm against the paper vehicle's (0.3 N is more than a Crazyflie weighs).
 The laws: the tracking law (MODEL.md §6, safb's defaults), the PX4-style PID (§7) on the same
 shaped references, and the paper's law with c = 2 in every channel, which holds attitude and
 altitude only (it is scored against the same reference all the same).
@@ -539,7 +601,7 @@ when the run did not stay finite or its error after 10 s stayed above \
 no run succeeded. S6's success: finite, position error < 5 cm and every angle < 1° over
 8–10 s; the Wilson bound is the 95 % score interval's lower end.
 
-Files: `S1.csv` … `S5.csv`, `S3b.csv` (per controller: t, the state in the paper's order, the
-reference position, the applied U; S5 every 10th tick){pngs}, and `study.json` (every score, in metres, \
+Files (an airframe's under its own folder): `S1.csv` … `S8.csv`, `S3b.csv` (per controller: t,
+the state in the paper's order, the reference position, the applied U; S5 every 10th tick){pngs}, and `study.json` (every score, in metres, \
 degrees and seconds).
 """

@@ -143,8 +143,10 @@ impl<T: Real> Default for ParameterSchedule<T> {
 /// 2. U_k from the law; the wrench w = (U1, L·U2, L·U3, U4) with L the
 ///    nominal airframe's roll lever (the paper's U2 = τx/L);
 /// 3. the mixer of the *nominal* airframe (what the flight controller
-///    believes) solves, desaturates and clips; Ū_k is the wrench its
-///    speeds deliver, and the per-axis saturation comes from it;
+///    believes) solves, desaturates and clips, and the per-axis saturation
+///    comes from the wrench its speeds deliver; Ū_k is that wrench, or,
+///    behind a motor lag, the wrench of the rotors' mean speed over the
+///    tick (their first-order response from the speeds measured now);
 /// 4. the estimates adapt on Ū_k;
 /// 5. the plant (the *true* airframe, scheduled) integrates over dt with
 ///    the commanded speeds held (through the motors' lag, if any).
@@ -178,6 +180,9 @@ pub struct RigidBodyLoop<T: Real, C> {
     schedule: Option<ParameterSchedule<T>>,
     /// The nominal airframe's parameters as a paper-model vehicle (for the metrics).
     rotor_map: crate::Quadrotor<T>,
+    /// λ = (τ/dt)(1 − e^(−dt/τ)) of the nominal motor lag τ (None: no lag):
+    /// a first-order rotor's mean speed over a tick is Ω_cmd + λ(Ω_k − Ω_cmd).
+    lag_weight: Option<T>,
 }
 
 impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
@@ -193,6 +198,9 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         let mixer = Mixer::new(nominal)?;
         let arm = positive("roll_lever", nominal.roll_lever())?;
         let rotor_map = crate::Quadrotor::new(nominal.params())?;
+        let tau = nominal.motor_time_constant;
+        let dt = controller.dt();
+        let lag_weight = (tau > T::zero() && dt > T::zero()).then(|| tau / dt * (T::one() - (-dt / tau).exp()));
         initial.check_finite()?;
         Ok(Self {
             plant: RigidBody::new(plant)?,
@@ -207,6 +215,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
             wind: Vector3::zeros(),
             schedule: None,
             rotor_map,
+            lag_weight,
         })
     }
 
@@ -371,9 +380,17 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
     fn deliver(&self, u: &Input<T>) -> ((Input<T>, Vector4<T>), crate::Saturation) {
         let arm = self.arm;
         let mix = self.mixer.mix(&Vector4::new(u.thrust, u.roll_force * arm, u.pitch_force * arm, u.yaw_moment));
-        let w = mix.wrench;
-        let delivered = Input { thrust: w.x, roll_force: w.y / arm, pitch_force: w.z / arm, yaw_moment: w.w };
         let speeds = mix.speeds_squared.map(|s| s.max(T::zero()).sqrt());
+        // Behind a motor lag the rotors deliver, over the interval, the mean
+        // of their first-order response from the speeds they turn at now.
+        let w = match self.lag_weight {
+            None => mix.wrench,
+            Some(weight) => {
+                let mean = speeds + (self.state.rotor_speeds - speeds) * weight;
+                self.mixer.wrench_of(&mean.component_mul(&mean))
+            }
+        };
+        let delivered = Input { thrust: w.x, roll_force: w.y / arm, pitch_force: w.z / arm, yaw_moment: w.w };
         ((delivered, speeds), mix.saturation)
     }
 

@@ -5,7 +5,7 @@
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use safb_core::study;
+use safb_core::{study, AirframePreset};
 
 use crate::convert::{Float, Int};
 use crate::errors::{type_error, value_error};
@@ -23,6 +23,17 @@ pub fn study_cases() -> Vec<&'static str> {
     study::CASES.to_vec()
 }
 
+/// An airframe preset by name (None: the paper's plant).
+fn preset(name: Option<&str>) -> PyResult<Option<AirframePreset>> {
+    name.map(|n| {
+        AirframePreset::named(n).ok_or_else(|| {
+            let names: Vec<&str> = AirframePreset::ALL.iter().map(|p| p.name()).collect();
+            value_error(format!("airframe is {n:?}: it must be one of {}", names.join(", ")))
+        })
+    })
+    .transpose()
+}
+
 /// A single-run study's scenario: at dt = 1 ms, rotors at
 /// thrust-to-weight 2, from hover at (0, 0, 1) m.
 ///
@@ -34,6 +45,9 @@ pub fn study_cases() -> Vec<&'static str> {
 ///     The law (the paper's with c = 2 in every channel).
 /// s5_duration : float, default 600.0, keyword-only
 ///     How long S5 lasts, seconds (600 in the full study).
+/// airframe : {"paper", "crazyflie", "quadx_1kg"} or None, keyword-only
+///     None: the paper's plant (MODEL.md §2). A name: the rigid body of
+///     that airframe (§9), its thrust limit, motor lag and §9.4 gains.
 ///
 /// Returns
 /// -------
@@ -45,13 +59,19 @@ pub fn study_cases() -> Vec<&'static str> {
 ///     An unknown case or controller.
 #[pyfunction]
 #[pyo3(
-    signature = (case, *, controller, s5_duration = Float(600.0)),
-    text_signature = "(case, *, controller, s5_duration=600.0)"
+    signature = (case, *, controller, s5_duration = Float(600.0), airframe = None),
+    text_signature = "(case, *, controller, s5_duration=600.0, airframe=None)"
 )]
-pub fn study_scenario(case: &str, controller: &Bound<'_, PyAny>, s5_duration: Float) -> PyResult<PyScenario> {
+pub fn study_scenario(
+    case: &str,
+    controller: &Bound<'_, PyAny>,
+    s5_duration: Float,
+    airframe: Option<&str>,
+) -> PyResult<PyScenario> {
     let s5_duration = s5_duration.0;
     let law = law(controller)?;
-    let s = study::scenario(case, law, s5_duration)
+    let preset = preset(airframe)?;
+    let s = study::scenario_on(case, law, s5_duration, preset)
         .ok_or_else(|| value_error(format!("unknown study case {case:?}; the cases: {}", study::CASES.join(", "))))?;
     PyScenario::new_checked(s)
 }
@@ -68,6 +88,8 @@ pub fn study_scenario(case: &str, controller: &Bound<'_, PyAny>, s5_duration: Fl
 ///     How many scenarios.
 /// seed : int, default 6
 ///     The draws' seed.
+/// airframe : {"paper", "crazyflie", "quadx_1kg"} or None
+///     As `study_scenario`'s.
 ///
 /// Returns
 /// -------
@@ -78,13 +100,22 @@ pub fn study_scenario(case: &str, controller: &Bound<'_, PyAny>, s5_duration: Fl
 /// ValueError
 ///     An unknown controller, or runs below 1.
 #[pyfunction]
-#[pyo3(signature = (*, controller, runs = Int::Fits(1000), seed = 6), text_signature = "(*, controller, runs=1000, seed=6)")]
-pub fn study_monte_carlo(controller: &Bound<'_, PyAny>, runs: Int, seed: u64) -> PyResult<Vec<PyScenario>> {
+#[pyo3(
+    signature = (*, controller, runs = Int::Fits(1000), seed = 6, airframe = None),
+    text_signature = "(*, controller, runs=1000, seed=6, airframe=None)"
+)]
+pub fn study_monte_carlo(
+    controller: &Bound<'_, PyAny>,
+    runs: Int,
+    seed: u64,
+    airframe: Option<&str>,
+) -> PyResult<Vec<PyScenario>> {
     let law = law(controller)?;
     let runs = runs.count("runs", "")?;
+    let preset = preset(airframe)?;
     // The core's scenarios are valid by construction (same as `study_scenario`);
     // validating 1 000 closed loops here would double the batch's set-up.
-    Ok(study::monte_carlo(law, runs, seed).into_iter().map(|inner| PyScenario { inner }).collect())
+    Ok(study::monte_carlo_on(law, runs, seed, preset).into_iter().map(|inner| PyScenario { inner }).collect())
 }
 
 /// S6's success: finite to the end, position error < 5 cm and every angle

@@ -95,21 +95,24 @@ pub struct TrackingGains<T> {
     /// x and y, the outer loop (no adaptation, ks unused): c1 1.5, c2 1, kI 0.8.
     pub horizontal: ChannelTuning<T>,
     /// r in γk = r·nk² for φ̂1…φ̂10, nk the nominal |φk| (1 where it is 0):
-    /// 0.05 for φ1…φ8, 0.01 for φ9, 0.02 for φ10.
+    /// 0.05 for φ1…φ8, 0.05 for φ9, 0.1 for φ10 (five times MODEL.md
+    /// §6.4's altitude rates, so that the estimates carry a payload: §9.5).
     pub adaptation_rate: [T; 10],
     /// γ of d̂φ, d̂θ, d̂ψ: 20, 20, 5.
     pub disturbance_gamma: [T; 3],
-    /// σ \[1/s\], the leakage toward the nominal values: 0.5.
+    /// σ \[1/s\], the leakage toward the nominal values inside the dead
+    /// zone: 0 (MODEL.md §9.5: the low-passed dead zone alone holds at twice
+    /// the design noise, and any leakage leaves a payload's error standing).
     pub leakage: T,
     /// The design noise the dead zones are sized for, standard deviations:
     /// angle \[rad\], rate \[rad/s\], position \[m\], velocity \[m/s\]
     /// (0.5°, 0.05, 0.01, 0.05: MODEL.md §8 S5).
     pub design_noise: [T; 4],
-    /// e2₀ = factor·√(σ_q̇² + (c1 σ_q)²)·√(dt/2τ_f), the design noise of
-    /// e2 (or of its low-pass, with τ_f > 0): 4.
+    /// e2₀ = factor·√(σ_q̇² + (c1 σ_q)²)·√(a/(2 − a)), a = dt/τ_f: the
+    /// design noise of e2's low-pass (of e2 itself with τ_f = 0): 8.
     pub dead_zone_factor: T,
     /// τ_f \[s\], the time constant of the low-pass of e2 that the dead
-    /// zone tests (0: e2 itself): MODEL.md §9.5.
+    /// zone tests (0: e2 itself): 2 (MODEL.md §9.5).
     pub dead_zone_filter: T,
     /// Whether σ leaks outside the dead zone too (`false`: inside only): MODEL.md §9.5.
     pub leakage_outside_dead_zone: bool,
@@ -141,7 +144,7 @@ pub struct TrackingGains<T> {
 impl<T: Real> Default for TrackingGains<T> {
     fn default() -> Self {
         let attitude = ChannelTuning::new(10.0, 12.0, 20.0, 1.0, 0.2);
-        let r = [0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.01, 0.02];
+        let r = [0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.1];
         Self {
             roll: attitude,
             pitch: attitude,
@@ -150,9 +153,9 @@ impl<T: Real> Default for TrackingGains<T> {
             horizontal: ChannelTuning::new(1.5, 1.0, 0.8, 0.0, 1.0),
             adaptation_rate: r.map(lit),
             disturbance_gamma: [lit(20.0), lit(20.0), lit(5.0)],
-            leakage: lit(0.1),
+            leakage: lit(0.0),
             design_noise: [lit(0.5f64.to_radians()), lit(0.05), lit(0.01), lit(0.05)],
-            dead_zone_factor: lit(4.0),
+            dead_zone_factor: lit(8.0),
             dead_zone_filter: lit(DEAD_ZONE_FILTER),
             leakage_outside_dead_zone: LEAK_OUTSIDE,
             parameter_uncertainty: lit(0.5),
@@ -224,7 +227,7 @@ impl<T: Real> TrackingGains<T> {
     }
 }
 
-const DEAD_ZONE_FILTER: f64 = 1.0;
+const DEAD_ZONE_FILTER: f64 = 2.0;
 const LEAK_OUTSIDE: bool = false;
 
 /// The tracking law's 13 estimates: φ̂1…φ̂10, d̂φ, d̂θ, d̂ψ.
