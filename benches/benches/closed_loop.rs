@@ -3,13 +3,18 @@
 //! a moving closed loop; `closed_loop/tracking_tick/{f32,f64}`: the same
 //! for the tracking law (MODEL.md §6: outer loop, filters, law, robust
 //! adaptation, rotor map and clip, RK4 with a wind force and torque) on the
-//! first second of §8's figure-8; and `closed_loop/sim_10s/{f32,f64}`: the
-//! paper's figure 2, 10 s at 1 kHz, nothing recorded.
+//! first second of §8's figure-8; `closed_loop/rigid_tracking_tick/{f32,f64}`:
+//! the tracking law on body rates flying the Crazyflie's rigid body (MODEL.md
+//! §9: X frame, motor lag, rotor drag in a 1 m/s wind) on the same
+//! figure-8; and `closed_loop/sim_10s/{f32,f64}`: the paper's figure 2,
+//! 10 s at 1 kHz, nothing recorded.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use safb_benches::{moving_closed_loop, time_cycling, tracking_closed_loop, TRAJECTORY_TICKS};
+use safb_benches::{
+    moving_closed_loop, rigid_tracking_closed_loop, time_cycling, tracking_closed_loop, TRAJECTORY_TICKS,
+};
 use safb_core::{Real, Scenario};
 
 mod common;
@@ -46,6 +51,22 @@ fn closed_loop<T: Real>(c: &mut Criterion, name: &str) {
             })
         });
     });
+    let rigid = rigid_tracking_closed_loop::<T>().ok().filter(|fresh| {
+        let mut check = fresh.clone();
+        (0..TRAJECTORY_TICKS).all(|_| check.tick().is_ok())
+    });
+    match rigid {
+        Some(rigid) => {
+            group.bench_function(BenchmarkId::new("rigid_tracking_tick", name), |b| {
+                b.iter_custom(|iters| {
+                    time_cycling(iters, &passes, &rigid, |sim, ()| {
+                        let _ = black_box(sim.tick());
+                    })
+                });
+            });
+        }
+        _ => eprintln!("closed_loop/rigid_tracking_tick/{name}: the rigid-body scenario failed"),
+    }
     let Ok(steps) = fig2.steps() else { return };
     group.bench_function(BenchmarkId::new("sim_10s", name), |b| {
         b.iter(|| {

@@ -9,8 +9,8 @@
 //! thrust-to-weight ratio of 2.
 
 use safb_core::{
-    ClosedLoop, Disturbance, Error, Gains, Input, Lissajous, Params, Quadrotor, Real, Scenario, State, Tracking,
-    TrackingGains,
+    Airframe, AttitudeKinematics, ClosedLoop, Disturbance, Error, Gains, Input, Lissajous, Params, Quadrotor, Real,
+    RigidBodyLoop, Scenario, State, Tracking, TrackingGains,
 };
 
 /// Ticks in the recorded trajectory (1 s at 1 kHz): benches cycle through it.
@@ -67,6 +67,24 @@ pub fn tracking_closed_loop<T: Real>() -> Result<ClosedLoop<T, Tracking<T, Lissa
         ..Disturbance::default()
     };
     ClosedLoop::new(Quadrotor::new(nominal)?, controller, x0)?.with_disturbance(wind)
+}
+
+/// The tracking law on body rates (MODEL.md §9.3, the Crazyflie's §9.4
+/// gains) flying the Crazyflie's rigid body (§9.1: X frame, 72 ms motors,
+/// rotor drag) on §8's figure-8 in a 1 m/s wind along x, at tick 0: the
+/// rigid-body tick of the benches, drag on.
+pub fn rigid_tracking_closed_loop<T: Real>() -> Result<RigidBodyLoop<T, Tracking<T, Lissajous<T>>>, Error> {
+    let lit = |x: f64| -> T { nalgebra::convert(x) };
+    let airframe = Airframe::<T>::crazyflie();
+    let figure8 = Lissajous::figure8(lit(1.0), lit(core::f64::consts::FRAC_1_SQRT_2), lit(1.0))?;
+    let controller = Tracking::new(airframe.params(), TrackingGains::for_airframe(&airframe)?, figure8, lit(1e-3))?
+        .with_kinematics(AttitudeKinematics::BodyRates);
+    let start = nalgebra::Vector3::new(T::zero(), T::zero(), lit(1.0));
+    RigidBodyLoop::hovering(&airframe, airframe, controller, start)?.with_wind(nalgebra::Vector3::new(
+        lit(1.0),
+        T::zero(),
+        T::zero(),
+    ))
 }
 
 /// The first [`TRAJECTORY_TICKS`] rows of [`moving_closed_loop`].

@@ -191,10 +191,10 @@ spin = -1.0
     assert!(outcome.stopped.is_none());
     // Two rotors on one line (the roll lever is zero): refused, by name.
     let flat = text.replace("0.15, 0.0]", "0.0, 0.0]");
-    let e = Scenario::<f64>::from_toml(&flat).unwrap().nominal_airframe().unwrap_err();
+    let e = Scenario::<f64>::from_toml(&flat).unwrap_err();
     assert!(e.to_string().contains("rotor"), "{e}");
     let e = Scenario::<f64>::from_toml("[plant]\nmodel = \"rigid\"").unwrap_err();
-    assert!(e.to_string().contains("model"), "{e}");
+    assert!(e.to_string().contains("rigid_body"), "{e}");
 }
 
 /// The paper plant's loops refuse a rigid-body scenario instead of

@@ -40,9 +40,15 @@ fn every_invalid_parameter_is_named<T: Float>() {
         for bad in bad_values::<T>() {
             let mut p = Params::paper();
             set(&mut p, bad);
+            // Jr may be 0 (a rotor inertia neglected, as rotorpy's airframes do): Jr ≥ 0.
+            if field == "rotor_inertia" && bad == T::zero() {
+                assert!(Quadrotor::new(p).is_ok());
+                continue;
+            }
             assert_eq!(invalid_name(Quadrotor::new(p)), field, "{field} = {bad}");
             let msg = Quadrotor::new(p).unwrap_err().to_string();
-            assert!(msg.contains(field) && msg.contains("> 0"), "{msg}");
+            let requirement = if field == "rotor_inertia" { ">= 0" } else { "> 0" };
+            assert!(msg.contains(field) && msg.contains(requirement), "{msg}");
         }
     }
     // The divisors must also have a finite reciprocal: the smallest

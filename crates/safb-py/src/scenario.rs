@@ -187,10 +187,7 @@ impl PyScenario {
     /// Validates (the whole closed loop of its law is built once, and the
     /// reference even when the paper law ignores it) and wraps.
     pub fn new_checked(inner: Scenario<f64>) -> PyResult<Self> {
-        match inner.plant.model {
-            PlantModel::Paper => drop(inner.simulation().py()?),
-            PlantModel::RigidBody => drop(inner.rigid_body_loop().py()?),
-        }
+        inner.validate().py()?;
         inner.reference.build(&inner.initial_state.position).py()?;
         crate::types::finite_model(&inner.params)?;
         crate::types::finite_model(&inner.plant.params(&inner.params).py()?)?;

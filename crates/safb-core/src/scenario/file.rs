@@ -152,7 +152,7 @@ impl<T: Real + Serialize + DeserializeOwned> Scenario<T> {
     }
 
     fn checked(s: Self) -> Result<Self, FileError> {
-        s.simulation().map_err(|e| FileError(e.to_string()))?;
+        s.validate().map_err(|e| FileError(e.to_string()))?;
         Ok(s)
     }
 }
