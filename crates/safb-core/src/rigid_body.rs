@@ -805,10 +805,8 @@ mod tests {
             (bad_rotor, "airframe.rotors[2]"),
         ];
         for (airframe, expected) in cases {
-            match RigidBody::new(airframe) {
-                Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, expected),
-                other => panic!("{expected}: {other:?}"),
-            }
+            let refused = RigidBody::new(airframe).err();
+            assert!(matches!(refused, Some(Error::InvalidParameter { name, .. }) if name == expected), "{refused:?}");
         }
     }
 }

@@ -310,7 +310,7 @@ fn rotor_and_frame_drag_by_hand() {
     };
     let environment = Environment::new(wind, &Wrench::default());
     let d = plant.derivative(&yawed, &speeds, &environment);
-    let h_body = -sum * Vector3::new(kd * 0.0, kd * -1.0, kz * 0.0);
+    let h_body = -sum * Vector3::new(0.0, -kd, 0.0); // −ΣΩ_i K v_b, v_b = (0, −1, 0)
     let along_x = Vector3::new(-h_body.y, h_body.x, h_body.z) / m; // R_z(90°) maps body y to inertial −x
     assert!(close(d.velocity, along_x + Vector3::new(0.0, 0.0, cf.thrust_coefficient * sum_sq / m - g)));
     assert!(close(d.velocity, expected(Vector3::new(1.0, 0.0, 0.0))));
@@ -364,11 +364,16 @@ fn busy_start() -> RigidBodyState<f64> {
     }
 }
 
-/// The plant's step at tick `dt` over 2 s, the command sampled at each tick.
-fn busy_flight(plant: &RigidBody<f64>, dt: f64, ticks: usize) -> RigidBodyState<f64> {
+/// The plant's steps over 2 s, `steps` per 1 ms tick, the command sampled
+/// at each tick and held over it.
+fn busy_flight(plant: &RigidBody<f64>, steps: u32) -> RigidBodyState<f64> {
+    let dt = 1e-3 / f64::from(steps);
     let mut x = busy_start();
-    for k in 0..ticks {
-        x = plant.step(&x, &busy_command(k as f64 * 1e-3), &busy_environment(), dt);
+    for k in 0..2_000 {
+        let u = busy_command(f64::from(k) * 1e-3);
+        for _ in 0..steps {
+            x = plant.step(&x, &u, &busy_environment(), dt);
+        }
     }
     x
 }
@@ -413,14 +418,11 @@ fn distance(a: &RigidBodyState<f64>, b: &RigidBodyState<f64>) -> [f64; 5] {
 fn rk4_agrees_with_a_fine_integration() {
     let plant = RigidBody::new(busy_airframe()).unwrap();
     let reference = reference_flight(&plant, 10);
-    let coarse = busy_flight(&plant, 1e-3, 2_000);
+    let coarse = busy_flight(&plant, 1);
     let e1 = distance(&coarse, &reference);
     assert!(e1.iter().all(|&e| e < 1e-9), "{e1:?}");
     // Halving dt (the command still held per 1 ms: two steps per tick).
-    let mut x = busy_start();
-    for k in 0..4_000 {
-        x = plant.step(&x, &busy_command((k / 2) as f64 * 1e-3), &busy_environment(), 5e-4);
-    }
+    let x = busy_flight(&plant, 2);
     let e2 = distance(&x, &reference);
     let (n1, n2) = (e1.iter().sum::<f64>(), e2.iter().sum::<f64>());
     assert!((10.0..24.0).contains(&(n1 / n2)), "order: {n1:e} / {n2:e} = {}", n1 / n2);
