@@ -328,6 +328,39 @@ fn rotor_and_frame_drag_by_hand() {
     assert!(d.velocity.z.abs() < 1e-14);
 }
 
+/// Lift, flapping and the drag's moment by hand, equal rotor speeds Ω on
+/// the Crazyflie's X frame (arm a, every |r_i| = a, Σ r_i = 0):
+/// - level at body airspeed (u, 0, 0): each rotor's thrust gains k_h u²,
+///   and flapping, −k_flap Ω (v_i × e3) = k_flap Ω u e2 each, pitches the
+///   body: ω̇_y = 4 k_flap Ω u / Iy;
+/// - yawing at r in still air: each hub moves at ω × r_i, its H-force
+///   −Ω k_d (ω × r_i) is tangential, and the yaw moment is −4 k_d Ω r a².
+#[test]
+fn lift_flapping_and_yaw_damping_by_hand() {
+    let cf = Airframe::<f64> { translational_lift: 1e-9, flapping: 2e-9, ..Airframe::crazyflie() };
+    let plant = RigidBody::new(cf).unwrap();
+    let omega = 1900.0;
+    let speeds = Vector4::repeat(omega);
+    let (m, j, kf, kd) = (cf.mass, cf.inertia, cf.thrust_coefficient, cf.rotor_drag);
+    let u = 2.0;
+    let x = RigidBodyState { velocity: Vector3::new(u, 0.0, 0.0), rotor_speeds: speeds, ..RigidBodyState::default() };
+    let d = plant.derivative(&x, &speeds, &Environment::default());
+    let vertical = (4.0 * kf * omega * omega + 4.0 * cf.translational_lift * u * u) / m - cf.gravity;
+    let expected = Vector3::new(-4.0 * omega * kd * u / m, 0.0, vertical);
+    assert!((d.velocity - expected).norm() < 1e-12 * expected.norm(), "{:?} vs {expected:?}", d.velocity);
+    let pitch = 4.0 * cf.flapping * omega * u / j.y;
+    assert!((d.body_rates - Vector3::new(0.0, pitch, 0.0)).norm() < 1e-12 * pitch, "{:?} vs {pitch}", d.body_rates);
+    let r = 1.5;
+    let a = cf.rotors[0].position.norm();
+    let x = RigidBodyState { body_rates: Vector3::new(0.0, 0.0, r), rotor_speeds: speeds, ..RigidBodyState::default() };
+    let d = plant.derivative(&x, &speeds, &Environment::default());
+    let yaw = -4.0 * kd * omega * r * a * a / j.z;
+    assert!((d.body_rates - Vector3::new(0.0, 0.0, yaw)).norm() < 1e-12 * yaw.abs(), "{:?} vs {yaw}", d.body_rates);
+    let lift = 4.0 * cf.translational_lift * r * r * a * a;
+    let vertical = (4.0 * kf * omega * omega + lift) / m - cf.gravity;
+    assert!((d.velocity - Vector3::new(0.0, 0.0, vertical)).norm() < 1e-12 * vertical.abs());
+}
+
 /// Every term on: rotor and frame drag, lift, flapping, Jr, motor lag,
 /// wind and a wrench, and a command that varies each tick (held over it).
 fn busy_airframe() -> Airframe<f64> {
