@@ -65,7 +65,8 @@ pub struct RigidBodyState<T: Real> {
     pub position: Vector3<T>,
     /// v = ṗ [m/s], inertial frame.
     pub velocity: Vector3<T>,
-    /// q = (w, x, y, z), the unit quaternion of R, body → inertial.
+    /// q = (w, x, y, z), the unit quaternion of R, body → inertial
+    /// (serialised as nalgebra stores it, scalar last: `[x, y, z, w]`).
     pub attitude: Quaternion<T>,
     /// ω = (p, q, r), the body rates [rad/s], body axes.
     pub body_rates: Vector3<T>,
@@ -788,6 +789,25 @@ mod tests {
         let x = RigidBodyState { attitude: Quaternion::new(2.0, 0.0, 0.0, 0.0), ..plant.hover_state(Vector3::zeros()) };
         let e = plant.step_checked(&x, &x.rotor_speeds, &Environment::default(), 1e-3).unwrap_err();
         assert!(matches!(e, Error::InvalidParameter { name: "attitude", .. }));
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn state_and_environment_round_trip_through_json() {
+        let x = RigidBodyState::<f64> {
+            position: Vector3::new(1.0, -2.0, 3.5),
+            attitude: Quaternion::new(0.5, 0.5, -0.5, 0.5),
+            rotor_speeds: Vector4::new(1.0, 2.0, 3.0, 4.0),
+            ..RigidBodyState::default()
+        };
+        let json = serde_json::to_string(&x).unwrap();
+        assert!(json.contains(r#""attitude":[0.5,-0.5,0.5,0.5]"#), "{json}");
+        assert_eq!(serde_json::from_str::<RigidBodyState<f64>>(&json).unwrap(), x);
+        let e = Environment::<f64> { wind: Vector3::new(1.0, 0.0, -1.0), ..Environment::default() };
+        assert_eq!(serde_json::from_str::<Environment<f64>>(&serde_json::to_string(&e).unwrap()).unwrap(), e);
+        let partial: RigidBodyState<f64> = serde_json::from_str(r#"{"position": [0.0, 0.0, 1.0]}"#).unwrap();
+        assert_eq!(partial.attitude, Quaternion::identity());
+        assert!(serde_json::from_str::<Environment<f64>>(r#"{"gust": [0.0, 0.0, 1.0]}"#).is_err());
     }
 
     #[test]
