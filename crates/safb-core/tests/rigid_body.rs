@@ -442,15 +442,15 @@ fn distance(a: &RigidBodyState<f64>, b: &RigidBodyState<f64>) -> [f64; 5] {
 }
 
 /// RK4 at 1 ms against the plant's own derivative integrated by the test's
-/// RK4 at 0.1 ms. The fastest rate here is 1/τ_m = 20 s⁻¹; RK4's global
+/// RK4 at 0.2 ms. The fastest rate here is 1/τ_m = 20 s⁻¹; RK4's global
 /// error is about t λ⁵ dt⁴/120 ≈ 2·20⁵·1e-12/120 ≈ 5e-11 per unit of the
-/// state's scale, and the reference's is 10⁴ times smaller: agreement
+/// state's scale, and the reference's is 5⁴ = 625 times smaller: agreement
 /// within 1e-9 on every field (20 times the estimate), and the error of
 /// the 0.5 ms step about 16 times smaller (4th order).
 #[test]
 fn rk4_agrees_with_a_fine_integration() {
     let plant = RigidBody::new(busy_airframe()).unwrap();
-    let reference = reference_flight(&plant, 10);
+    let reference = reference_flight(&plant, 5);
     let coarse = busy_flight(&plant, 1);
     let e1 = distance(&coarse, &reference);
     assert!(e1.iter().all(|&e| e < 1e-9), "{e1:?}");
