@@ -668,17 +668,19 @@ impl<T: Real> RigidBody<T> {
             Some(r) => r,
             None => self.rotor_wrench(&x.rotor_speeds),
         };
-        let rotation = rotation_of(&x.attitude);
         let w = x.body_rates;
         let zero = T::zero();
-        let mut force = Vector3::new(zero, zero, rotors.thrust);
-        let mut torque = rotors.torque;
-        if let Some(aero) = &self.aerodynamics {
-            let airspeed = rotation.tr_mul(&(x.velocity - held.wind));
-            let (f, t) = aero.wrench(&airspeed, &w, &x.rotor_speeds, &self.arms);
-            force += f;
-            torque += t;
-        }
+        // R (Σ T_i e3 + Σ H_i + D)/m and τ; without drag the thrust alone, along R e3.
+        let (acceleration, torque) = match &self.aerodynamics {
+            None => (thrust_axis(&x.attitude) * (rotors.thrust * self.inverse_mass), rotors.torque),
+            Some(aero) => {
+                let rotation = rotation_of(&x.attitude);
+                let airspeed = rotation.tr_mul(&(x.velocity - held.wind));
+                let (f, t) = aero.wrench(&airspeed, &w, &x.rotor_speeds, &self.arms);
+                let force = Vector3::new(f.x, f.y, f.z + rotors.thrust);
+                (rotation * (force * self.inverse_mass), rotors.torque + t)
+            }
+        };
         let (gyro_x, gyro_y) = self.gyroscopic;
         let omega_r = rotors.residual_speed;
         let coupling = Vector3::new(w.y * w.z, w.z * w.x, w.x * w.y);
@@ -697,7 +699,7 @@ impl<T: Real> RigidBody<T> {
         );
         RigidBodyState {
             position: x.velocity,
-            velocity: rotation * (force * self.inverse_mass) + held.acceleration,
+            velocity: acceleration + held.acceleration,
             attitude,
             body_rates,
             rotor_speeds: match self.inverse_time_constant {
@@ -728,6 +730,14 @@ fn rotation_of<T: Real>(q: &Quaternion<T>) -> Matrix3<T> {
     )
 }
 
+/// R e3, the body's z axis in the inertial frame, of a unit quaternion q = (w, x, y, z).
+#[inline(always)]
+fn thrust_axis<T: Real>(q: &Quaternion<T>) -> Vector3<T> {
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    let two = lit::<T>(2.0);
+    Vector3::new(two * (x * z + w * y), two * (y * z - w * x), T::one() - two * (x * x + y * y))
+}
+
 /// q/|q|; q itself when |q|² is 0 or not finite.
 #[inline(always)]
 fn normalised<T: Real>(q: Quaternion<T>) -> Quaternion<T> {
@@ -744,7 +754,7 @@ fn normalised<T: Real>(q: Quaternion<T>) -> Quaternion<T> {
 mod tests {
     use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4};
 
-    use super::{normalised, rotation_of, Environment, RigidBody, RigidBodyState};
+    use super::{normalised, rotation_of, thrust_axis, Environment, RigidBody, RigidBodyState};
     use crate::{Airframe, Error, State};
 
     #[test]
@@ -752,6 +762,7 @@ mod tests {
         let q = Quaternion::new(0.3, -0.5, 0.7, 0.2).normalize();
         let r = UnitQuaternion::from_quaternion(q).to_rotation_matrix().into_inner();
         assert!((rotation_of(&q) - r).norm() < 1e-15);
+        assert!((thrust_axis(&q) - r.column(2)).norm() < 1e-15);
     }
 
     #[test]
