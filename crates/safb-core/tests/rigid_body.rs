@@ -361,6 +361,28 @@ fn lift_flapping_and_yaw_damping_by_hand() {
     assert!((d.velocity - Vector3::new(0.0, 0.0, vertical)).norm() < 1e-12 * vertical.abs());
 }
 
+/// The external wrench: a force in the inertial frame adds f/m, a torque
+/// about the body axes adds J⁻¹τ, whatever the attitude (here rolled and
+/// yawed, at hover thrust, at rest, in calm air).
+#[test]
+fn external_wrench_by_hand() {
+    let quad = Airframe::<f64>::crazyflie();
+    let plant = RigidBody::new(quad).unwrap();
+    let eta = Vector3::new(0.4, 0.0, 1.2);
+    let x = RigidBodyState { attitude: quaternion_of_euler(&eta), ..plant.hover_state(Vector3::zeros()) };
+    let calm = plant.derivative(&x, &x.rotor_speeds, &Environment::default());
+    let wrench = Wrench { force: Vector3::new(0.03, -0.02, 0.05), torque: Vector3::new(2e-6, -1e-6, 5e-7) };
+    let pushed = plant.derivative(&x, &x.rotor_speeds, &Environment::from(wrench));
+    let dv = pushed.velocity - calm.velocity;
+    assert!((dv - wrench.force / quad.mass).norm() < 1e-14, "{dv:?}");
+    let dw = pushed.body_rates - calm.body_rates;
+    assert!((dw - wrench.torque.component_div(&quad.inertia)).norm() < 1e-13, "{dw:?}");
+    // At rest the calm vehicle, tilted, accelerates along its thrust axis only.
+    let axis = rotation(&x.attitude).column(2).into_owned();
+    let thrust = calm.velocity + Vector3::new(0.0, 0.0, quad.gravity);
+    assert!((thrust - axis * quad.gravity).norm() < 1e-14);
+}
+
 /// Every term on: rotor and frame drag, lift, flapping, Jr, motor lag,
 /// wind and a wrench, and a command that varies each tick (held over it).
 fn busy_airframe() -> Airframe<f64> {
