@@ -97,12 +97,13 @@ fn gyroscopic_term_conserves_body_and_rotor_momentum() {
     let plant = RigidBody::new(airframe).unwrap();
     let (j, jr) = (airframe.inertia, airframe.rotor_inertia);
     let speeds = Vector4::new(300.0, 200.0, 300.0, 200.0);
-    let mut x = RigidBodyState {
+    let start = RigidBodyState {
         attitude: quaternion_of_euler(&Vector3::new(-0.5, 0.4, 2.0)),
         body_rates: Vector3::new(0.9, 0.3, -0.6),
         rotor_speeds: speeds,
         ..RigidBodyState::default()
     };
+    let mut x = start;
     let omega_r = plant.residual_speed(&x);
     assert_eq!(omega_r, 200.0);
     let momentum = |x: &RigidBodyState<f64>| {
@@ -117,9 +118,8 @@ fn gyroscopic_term_conserves_body_and_rotor_momentum() {
     assert!(worst < 1e-10, "total angular momentum drift {worst:e}");
     assert!((energy(&j, &x.body_rates) - e0).abs() < 1e-10 * e0);
     // The body's own momentum R J ω is not conserved: the rotors matter.
-    let body = rotation(&x.attitude) * j.component_mul(&x.body_rates);
-    let body0 = l0 + rotation(&quaternion_of_euler(&Vector3::new(-0.5, 0.4, 2.0))) * Vector3::new(0.0, 0.0, jr * 200.0);
-    assert!((body - body0).norm() > 1e-3 * l0.norm());
+    let body = |x: &RigidBodyState<f64>| rotation(&x.attitude) * j.component_mul(&x.body_rates);
+    assert!((body(&x) - body(&start)).norm() > 1e-3 * l0.norm());
 }
 
 /// A spin ω about a principal axis stays constant, and q(t) = q0 ⊗
