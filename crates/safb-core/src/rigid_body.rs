@@ -65,7 +65,8 @@ pub struct RigidBodyState<T: Real> {
     pub position: Vector3<T>,
     /// v = ṗ [m/s], inertial frame.
     pub velocity: Vector3<T>,
-    /// q = (w, x, y, z), the unit quaternion of R, body → inertial.
+    /// q = (w, x, y, z), the unit quaternion of R, body → inertial
+    /// (serialised as nalgebra stores it, scalar last: `[x, y, z, w]`).
     pub attitude: Quaternion<T>,
     /// ω = (p, q, r), the body rates [rad/s], body axes.
     pub body_rates: Vector3<T>,
@@ -667,17 +668,19 @@ impl<T: Real> RigidBody<T> {
             Some(r) => r,
             None => self.rotor_wrench(&x.rotor_speeds),
         };
-        let rotation = rotation_of(&x.attitude);
         let w = x.body_rates;
         let zero = T::zero();
-        let mut force = Vector3::new(zero, zero, rotors.thrust);
-        let mut torque = rotors.torque;
-        if let Some(aero) = &self.aerodynamics {
-            let airspeed = rotation.tr_mul(&(x.velocity - held.wind));
-            let (f, t) = aero.wrench(&airspeed, &w, &x.rotor_speeds, &self.arms);
-            force += f;
-            torque += t;
-        }
+        // R (Σ T_i e3 + Σ H_i + D)/m and τ; without drag the thrust alone, along R e3.
+        let (acceleration, torque) = match &self.aerodynamics {
+            None => (thrust_axis(&x.attitude) * (rotors.thrust * self.inverse_mass), rotors.torque),
+            Some(aero) => {
+                let rotation = rotation_of(&x.attitude);
+                let airspeed = rotation.tr_mul(&(x.velocity - held.wind));
+                let (f, t) = aero.wrench(&airspeed, &w, &x.rotor_speeds, &self.arms);
+                let force = Vector3::new(f.x, f.y, f.z + rotors.thrust);
+                (rotation * (force * self.inverse_mass), rotors.torque + t)
+            }
+        };
         let (gyro_x, gyro_y) = self.gyroscopic;
         let omega_r = rotors.residual_speed;
         let coupling = Vector3::new(w.y * w.z, w.z * w.x, w.x * w.y);
@@ -696,7 +699,7 @@ impl<T: Real> RigidBody<T> {
         );
         RigidBodyState {
             position: x.velocity,
-            velocity: rotation * (force * self.inverse_mass) + held.acceleration,
+            velocity: acceleration + held.acceleration,
             attitude,
             body_rates,
             rotor_speeds: match self.inverse_time_constant {
@@ -727,6 +730,14 @@ fn rotation_of<T: Real>(q: &Quaternion<T>) -> Matrix3<T> {
     )
 }
 
+/// R e3, the body's z axis in the inertial frame, of a unit quaternion q = (w, x, y, z).
+#[inline(always)]
+fn thrust_axis<T: Real>(q: &Quaternion<T>) -> Vector3<T> {
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    let two = lit::<T>(2.0);
+    Vector3::new(two * (x * z + w * y), two * (y * z - w * x), T::one() - two * (x * x + y * y))
+}
+
 /// q/|q|; q itself when |q|² is 0 or not finite.
 #[inline(always)]
 fn normalised<T: Real>(q: Quaternion<T>) -> Quaternion<T> {
@@ -743,7 +754,7 @@ fn normalised<T: Real>(q: Quaternion<T>) -> Quaternion<T> {
 mod tests {
     use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4};
 
-    use super::{normalised, rotation_of, Environment, RigidBody, RigidBodyState};
+    use super::{normalised, rotation_of, thrust_axis, Environment, RigidBody, RigidBodyState};
     use crate::{Airframe, Error, State};
 
     #[test]
@@ -751,6 +762,7 @@ mod tests {
         let q = Quaternion::new(0.3, -0.5, 0.7, 0.2).normalize();
         let r = UnitQuaternion::from_quaternion(q).to_rotation_matrix().into_inner();
         assert!((rotation_of(&q) - r).norm() < 1e-15);
+        assert!((thrust_axis(&q) - r.column(2)).norm() < 1e-15);
     }
 
     #[test]
@@ -790,6 +802,25 @@ mod tests {
         assert!(matches!(e, Error::InvalidParameter { name: "attitude", .. }));
     }
 
+    #[cfg(feature = "serde")]
+    #[test]
+    fn state_and_environment_round_trip_through_json() {
+        let x = RigidBodyState::<f64> {
+            position: Vector3::new(1.0, -2.0, 3.5),
+            attitude: Quaternion::new(0.5, 0.5, -0.5, 0.5),
+            rotor_speeds: Vector4::new(1.0, 2.0, 3.0, 4.0),
+            ..RigidBodyState::default()
+        };
+        let json = serde_json::to_string(&x).unwrap();
+        assert!(json.contains(r#""attitude":[0.5,-0.5,0.5,0.5]"#), "{json}");
+        assert_eq!(serde_json::from_str::<RigidBodyState<f64>>(&json).unwrap(), x);
+        let e = Environment::<f64> { wind: Vector3::new(1.0, 0.0, -1.0), ..Environment::default() };
+        assert_eq!(serde_json::from_str::<Environment<f64>>(&serde_json::to_string(&e).unwrap()).unwrap(), e);
+        let partial: RigidBodyState<f64> = serde_json::from_str(r#"{"position": [0.0, 0.0, 1.0]}"#).unwrap();
+        assert_eq!(partial.attitude, Quaternion::identity());
+        assert!(serde_json::from_str::<Environment<f64>>(r#"{"gust": [0.0, 0.0, 1.0]}"#).is_err());
+    }
+
     #[test]
     fn refuses_bad_airframes_by_name() {
         let base = Airframe::<f64>::quadx_1kg();
@@ -805,10 +836,8 @@ mod tests {
             (bad_rotor, "airframe.rotors[2]"),
         ];
         for (airframe, expected) in cases {
-            match RigidBody::new(airframe) {
-                Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, expected),
-                other => panic!("{expected}: {other:?}"),
-            }
+            let refused = RigidBody::new(airframe).err();
+            assert!(matches!(refused, Some(Error::InvalidParameter { name, .. }) if name == expected), "{refused:?}");
         }
     }
 }
