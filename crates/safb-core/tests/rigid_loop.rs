@@ -3,6 +3,8 @@
 //! flight, hover and the adaptation carrying a mass error on every
 //! airframe, the parameter schedule, and scenario files.
 
+#![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+
 use nalgebra::Vector3;
 use safb_core::{
     study, Airframe, AirframePreset, AttitudeKinematics, Circle, Controller, GainRule, Hold, Law, ParameterSchedule,

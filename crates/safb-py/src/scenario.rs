@@ -8,8 +8,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use safb_core::{
-    AirframeSpec, Disturbance, Estimates, FileError, GainRule, Law, NoiseLevels, PaperFigure, PlantModel, PlantSpec,
-    Scenario,
+    AirframeSpec, Disturbance, Estimates, FileError, GainRule, Law, NoiseLevels, PaperFigure, PlantSpec, Scenario,
 };
 
 use crate::convert::{array1, section, section_dict, state, vector, Float, Int};
