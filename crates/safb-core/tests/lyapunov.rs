@@ -48,10 +48,38 @@ fn errors<T: Float>(tick: &Tick<T>) -> [(f64, f64); 4] {
     ]
 }
 
+/// Per channel, V = ½e² + ½q̇² + Σ φ̃k²/(2γk) of MODEL.md §4 at a row,
+/// computed here from the row's state and estimates (those U_k was computed
+/// with), and checked against the law's own `lyapunov` to rounding.
 fn lyapunov<T: Float>(tick: &Tick<T>, truth: &Estimates<T>, s: &Scenario<T>) -> [f64; 4] {
-    // A controller holding the row's estimates (those U_k was computed with).
+    let sp = [s.setpoint.roll, s.setpoint.pitch, s.setpoint.yaw, s.setpoint.altitude].map(common::Float::to);
+    let term = |j: usize| {
+        let gamma = s.gains.adaptation[j].to();
+        let tilde = (truth.values[j] - tick.estimates.values[j]).to();
+        if gamma > 0.0 {
+            tilde * tilde / (2.0 * gamma)
+        } else {
+            0.0
+        }
+    };
+    let estimates = [term(0) + term(1) + term(2), term(3) + term(4) + term(5), term(6) + term(7), term(8) + term(9)];
+    let v: [f64; 4] = core::array::from_fn(|ch| {
+        let (q, rate) = errors(tick)[ch];
+        let e = q - sp[ch];
+        0.5 * (e * e + rate * rate) + estimates[ch]
+    });
     let ctrl = AdaptiveBackstepping::paper(tick.estimates, &s.gains, s.setpoint, s.dt).unwrap();
-    ctrl.lyapunov(&tick.state, truth).map(common::Float::to)
+    let law = ctrl.lyapunov(&tick.state, truth).map(common::Float::to);
+    for ch in 0..4 {
+        assert!(
+            (law[ch] - v[ch]).abs() <= 16.0 * T::EPS * v[ch].abs().max(1e-30),
+            "{}: V {} vs {}",
+            Channel::ALL[ch],
+            law[ch],
+            v[ch]
+        );
+    }
+    v
 }
 
 /// Bounds on the unmatched acceleration of each channel over the tick from
@@ -133,7 +161,9 @@ fn adaptation<T: Float>(k: &Tick<T>, n: &Tick<T>, truth: &Estimates<T>, s: &Scen
 }
 
 /// The paper's nine scenarios, then figures 2, 6 and 10 with every estimate
-/// 30 % off its true value and γ = 1, so the adaptation really works.
+/// 30 % off its true value and γ alternating 2 and 0.5 (far above the
+/// paper's 0.01, so the adaptation really works; not 1, so that Γ and Γ⁻¹
+/// differ and a wrong weighting of V's estimate terms shows).
 fn scenarios<T: Float>() -> impl Iterator<Item = (PaperFigure, Scenario<T>)> {
     let paper = PaperFigure::ALL.into_iter().map(|f| (f, f.scenario()));
     let mismatched = [2, 6, 10].into_iter().filter_map(PaperFigure::get).map(|f| {
@@ -144,7 +174,7 @@ fn scenarios<T: Float>() -> impl Iterator<Item = (PaperFigure, Scenario<T>)> {
             *phi *= T::f(if j % 2 == 0 { 1.3 } else { 0.7 });
         }
         s.initial_estimates = Some(estimates);
-        s.gains.adaptation = [T::one(); 10];
+        s.gains.adaptation = core::array::from_fn(|j| T::f(if j % 2 == 0 { 2.0 } else { 0.5 }));
         (f, s)
     });
     paper.chain(mismatched)
@@ -209,7 +239,7 @@ fn lyapunov_never_rises_beyond_the_hold<T: Float>() {
             "figure {:2} ({}, {}): worst per-tick rise / allowance = {worst:.3}, V {} fell from {:.3e} to {:.3e}",
             fig.figure,
             core::any::type_name::<T>(),
-            if scenario.initial_estimates.is_some() { "estimates 30 % off, γ = 1" } else { "paper" },
+            if scenario.initial_estimates.is_some() { "estimates 30 % off, γ = 2, 0.5" } else { "paper" },
             fig.channel,
             first[excited],
             last[excited]
