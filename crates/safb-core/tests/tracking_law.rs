@@ -96,27 +96,27 @@ fn manual_tick<T: Float, R: Reference<T>>(
 /// zone) each channel's V = ½e1² + ½kI ξ² + ½e2² + ½θ̃ᵀΓ⁻¹θ̃ + b̃²/(2γb)
 /// does not rise, with the estimates starting 20 % off.
 ///
-/// In continuous time V̇ = −c1 e1² − c2 e2² − ks e2 sat(e2/ε) ≤ 0. The loop
-/// is discrete: a zero-order hold over dt, forward-Euler adaptation and a
-/// command filter stepped by semi-implicit Euler each make the one-tick
-/// change ΔV = dt·V̇ + O(dt²). The O(dt²) part is bounded by dt²·λ²·W,
-/// where W = ½(e1² + e2²) + ½kI ξ² is the tracking part of V and λ the
-/// fastest rate in the loop: the command filter's 2ζωn = 50 s⁻¹, above
-/// every channel's poles (−11.7 at most) — we allow λ = 100 s⁻¹, i.e.
-/// ΔV ≤ 10⁻²·W at dt = 1 ms, against a decay of dt·2·min(c1, c2) W ≈ 4·10⁻³·W
-/// for the slowest channel. Near rest W vanishes and the held Ωr (the law
-/// uses Ωr_k, the rotors deliver Ωr_{k+1}) and rounding remain: 16 ε V
-/// plus (ε·scale)². With wrong estimates the plant's acceleration differs
-/// from the law's by m = b̃u + θ̃ᵀY over the held tick; the adaptation
-/// cancels the e2·m cross term to first order only, leaving ≤ ½(dt·m)²
-/// (a turning point: from e2 = 0 the tick ends at e2 = dt·m): we allow
-/// 2(dt·m)². V must also end below where it started in every channel.
+/// In continuous time V̇ = −D, D = c1 e1² + c2 e2² + ks e2 sat(e2/ε) ≥ 0.
+/// The loop is discrete: a zero-order hold over dt, forward-Euler
+/// adaptation and a command filter stepped by semi-implicit Euler each make
+/// the one-tick change ΔV = −dt·D + O(dt²), and at dt = 1 ms the O(dt²)
+/// part (dt² times the squares of the loop's rates, the fastest the command
+/// filter's 2ζωn = 35 s⁻¹: ≤ 1.3·10⁻³ W against the slowest channel's
+/// decay dt·2 min(c1, c2)·W = 4·10⁻³ W, W = ½(e1² + e2²)) is below half the
+/// decay. So V must fall every tick by at least ½dt·D of the tick before.
+/// Near rest D vanishes and the held Ωr (the law uses Ωr_k, the rotors
+/// deliver Ωr_{k+1}) and rounding remain: 16 ε V plus (ε·scale)². With
+/// wrong estimates the plant's acceleration differs from the law's by
+/// m = b̃u + θ̃ᵀY over the held tick; the adaptation cancels the e2·m cross
+/// term to first order only, leaving ≤ ½(dt·m)² (a turning point: from
+/// e2 = 0 the tick ends at e2 = dt·m): we allow 2(dt·m)². V must also end
+/// below where it started in every channel.
 fn lyapunov_does_not_rise<T: Float>() {
     let p = nominal::<T>();
     let plant = Quadrotor::new(p).unwrap();
     let gains = TrackingGains::<T> { leakage: T::f(0.0), dead_zone_factor: T::f(0.0), ..Default::default() };
     let reference = ShapedSetpoint::new(v3(0.1, -0.1, 1.1), T::f(0.1), Shaping::default()).unwrap();
-    let k_i = [gains.roll.k_i, gains.pitch.k_i, gains.yaw.k_i, gains.altitude.k_i].map(common::Float::to);
+    let tunings = [gains.roll, gains.pitch, gains.yaw, gains.altitude];
     let mut ctrl = Tracking::new(p, gains, reference, T::f(1e-3)).unwrap();
     let truth = truth(&p);
     let mut start = truth;
@@ -127,16 +127,19 @@ fn lyapunov_does_not_rise<T: Float>() {
     let (mut x, mut omega_r) = (hover_state::<T>(), T::f(0.0));
     x.rates = v3(0.05, -0.05, 0.02);
     let eps = T::EPS;
-    let mut previous: Option<([f64; 4], [f64; 4], [f64; 4])> = None;
+    let mut previous: Option<([f64; 4], [f64; 4], [f64; 4])> = None; // (V, D, m)
     let (mut first, mut last) = ([0.0; 4], [0.0; 4]);
     for k in 0..8000 {
         let t = T::f(f64::from(k) * 1e-3);
         let cmd = Controller::command(&mut ctrl, t, &x, omega_r).unwrap();
         let v = ctrl.lyapunov(&x, &truth).map(common::Float::to);
         let d = ctrl.diagnostics();
+        // D = c1 e1² + c2 e2² + ks e2 sat(e2/ε), the continuous-time decay rate.
         let w: [f64; 4] = core::array::from_fn(|c| {
             let (e1, e2) = (d.tracking_error[c].to(), d.sliding_surface[c].to());
-            0.5 * (e1 * e1 + e2 * e2) + 0.5 * k_i[c] * d.integral[c].to().powi(2)
+            let g = &tunings[c];
+            let sat = (e2 / g.epsilon.to()).clamp(-1.0, 1.0);
+            g.c1.to() * e1 * e1 + g.c2.to() * e2 * e2 + g.k_s.to() * e2 * sat
         });
         // The unmatched acceleration per channel, from the truth: m = b̃u + θ̃ᵀY.
         let est = ctrl.estimates();
@@ -161,13 +164,13 @@ fn lyapunov_does_not_rise<T: Float>() {
         }
         if let Some((v_prev, w_prev, m_prev)) = previous {
             for c in 0..4 {
-                let allowed = 1e-2 * w_prev[c].max(w[c])
+                let allowed = -0.5 * 1e-3 * w_prev[c]
                     + 2.0 * (1e-3 * m_prev[c]).powi(2)
                     + 16.0 * eps * v_prev[c]
                     + (eps * 10.0).powi(2);
                 assert!(
                     v[c] - v_prev[c] <= allowed,
-                    "tick {k}, channel {c}: V rose by {:e} (allowed {allowed:e}; V = {:e})",
+                    "tick {k}, channel {c}: ΔV = {:e}, above {allowed:e} (V = {:e})",
                     v[c] - v_prev[c],
                     v_prev[c]
                 );
