@@ -146,17 +146,44 @@ fn tracks_a_2m_step<T: Float>() {
 }
 for_both_floats!(tracks_a_2m_step);
 
+/// The figure-8's steady-state error, predicted from the linear loops of
+/// MODEL.md §7 (small angles, a = g·θ): with position P kp, velocity PI
+/// C(s) = kv + ki/s and velocity and acceleration feed-forward, the achieved
+/// acceleration is G(s) times the command, and the error to the reference is
+///
+/// ```text
+/// E/R = s³ (1 − G) / (s³ + G (kv s² + (kv kp + ki) s + ki kp))
+/// G(s) = ka kr / (s² + kr s + ka kr)       (attitude P ka, rate P kr)
+/// ```
+///
+/// (with G = 1 the denominator is §7's s³ + 2.5s² + 3.3s + 0.8). The
+/// figure-8 is x at ω with amplitude A, y at 2ω with amplitude A/2; its RMS
+/// error after the start transient is √((|E(jω)|A)² + (|E(2jω)|A/2)²)/√2,
+/// 5.6 cm. The rate loop's integral and derivative terms, its low-passes
+/// and the nonlinear tilt are left out of the prediction: the run must land
+/// within 20 % of it.
 fn follows_the_figure8<T: Float>() {
-    let f8 = Lissajous::figure8(T::f(1.0), T::f(1.0 / 2f64.sqrt()), T::f(1.0)).unwrap();
+    let (a, w) = (1.0, 1.0 / 2f64.sqrt());
+    let f8 = Lissajous::figure8(T::f(a), T::f(w), T::f(1.0)).unwrap();
     let mut sim = loop_on::<T, _>(f8);
     let mut metrics = Metrics::new(MetricsConfig::new(T::f(30.0), v3(0.0, 0.0, 1.0))).unwrap();
     let plant = *sim.plant();
     sim.run(30_000, |row| metrics.record(row, &plant, false)).unwrap();
     let s = metrics.summary();
     assert!(s.finite);
-    // MODEL.md quotes about 7 cm RMS for a fair PID on S2.
-    assert!(s.position_rms < 0.15, "figure-8 RMS {} m", s.position_rms);
-    assert!(s.position_rms_late < 0.15, "figure-8 RMS after 10 s {} m", s.position_rms_late);
+    let g = PidGains::<f64>::default();
+    let (kp, kv, ki) = (g.position_p[0], g.velocity_p[0], g.velocity_i[0]);
+    let (ka, kr) = (g.attitude_p[0], g.rate_p[0]);
+    let error = |omega: f64| {
+        let s = nalgebra::Complex::new(0.0, omega);
+        let att = ka * kr / (s * s + kr * s + ka * kr);
+        let s3 = s * s * s;
+        (s3 * (1.0 - att) / (s3 + att * (kv * s * s + (kv * kp + ki) * s + ki * kp))).norm()
+    };
+    let predicted = ((error(w) * a).powi(2) + (error(2.0 * w) * a / 2.0).powi(2)).sqrt() / 2f64.sqrt();
+    assert!((predicted - 0.056).abs() < 1e-3, "{predicted}");
+    let late = s.position_rms_late.to();
+    assert!((late / predicted - 1.0).abs() < 0.2, "figure-8 RMS after 10 s {late} m, predicted {predicted} m");
 }
 for_both_floats!(follows_the_figure8);
 
@@ -258,3 +285,73 @@ fn gains_and_summaries_round_trip_through_serde() {
     let back: safb_core::MetricsSummary = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
     assert_eq!(back, s);
 }
+
+/// MODEL.md §7's back-calculation anti-windup in x and y (PX4's tracking
+/// anti-windup, gain 2/kv): while the tilt limit cuts the horizontal
+/// acceleration a_sp = kv e_v + I to a_prod, the integrator integrates
+/// e_v − (2/kv)(a_sp − a_prod) instead of e_v. Held at a fixed state far
+/// from its target (so e_v is fixed: the speed limit, 5 m/s, minus the
+/// state's speed), with a_prod = g tan(tilt_max) (hover thrust, 45°), the
+/// integrator then settles where that vanishes:
+///
+/// ```text
+/// I* = g tan(tilt_max) − kv e_v / 2
+/// ```
+///
+/// instead of growing by ki e_v per second. First from I = 0 at rest
+/// (e_v = 5: I* = 3.56 m/s², where plain integration reaches 40 in 10 s);
+/// then, wound up at e_v = 0.5 (I* = 9.19), the state put back at rest:
+/// the error says grow, and the integrator must unwind to 3.56. Each tick is
+/// also held to the recursion I ← I + dt·ki·(e_v − (2/kv)(a_sp − a_prod)).
+fn back_calculation_stops_and_unwinds_the_horizontal_integrators<T: Float>() {
+    let (nominal, _) = vehicle::<T>();
+    let g = PidGains::<f64>::default();
+    let (kp, kv, ki) = (g.position_p[0], g.velocity_p[0], g.velocity_i[0]);
+    let a_prod = nominal.gravity.to() * g.tilt_max.tan();
+    let dt = 1e-3;
+    let tol = 1e3 * T::EPS;
+    for axis in 0..2 {
+        let unit = |s: f64| if axis == 0 { v3::<T>(s, 0.0, 1.0) } else { v3::<T>(0.0, s, 1.0) };
+        let target = Hold::new(unit(20.0), T::zero()).unwrap();
+        let mut pid = Pid::new(nominal, PidGains::default(), target, T::f(dt)).unwrap();
+        let mut expected = 0.0;
+        let mut t = 0.0;
+        let mut hold_at = |speed: f64, seconds: f64, pid: &mut Pid<T, Hold<T>>, expected: &mut f64| {
+            let mut x = hover_start::<T>();
+            x.velocity = unit(speed) - v3(0.0, 0.0, 1.0);
+            let e_v = (kp * 20.0).min(g.speed_limit_horizontal) - speed;
+            let mut last = pid.velocity_integral()[axis].to();
+            for _ in 0..(seconds / dt) as usize {
+                let cmd = pid.command(T::f(t), &x, T::zero()).unwrap();
+                let a_sp = kv * e_v + *expected;
+                let cut = a_sp.abs() > a_prod;
+                let e_int = if cut { e_v - 2.0 / kv * (a_sp - a_prod) } else { e_v };
+                *expected += dt * ki * e_int;
+                assert_eq!(cmd.tilt_limited, cut, "t {t}: tilt_limited");
+                pid.adapt(&cmd, &cmd.input, &Saturation::NONE).unwrap();
+                let got = pid.velocity_integral()[axis].to();
+                assert!(
+                    (got - *expected).abs() <= tol * (1.0 + expected.abs()),
+                    "t {t}: I = {got}, expected {expected}"
+                );
+                assert!(pid.velocity_integral()[1 - axis].to().abs() <= tol);
+                if cut && e_int < 0.0 {
+                    assert!(got < last, "t {t}: saturated with a_sp beyond the cut, I must fall: {got} after {last}");
+                }
+                last = got;
+                t += dt;
+            }
+            (last, a_prod - kv * e_v / 2.0, e_v)
+        };
+        let (end, equilibrium, e_v) = hold_at(0.0, 10.0, &mut pid, &mut expected);
+        assert!((equilibrium - 3.56).abs() < 0.01, "{equilibrium}");
+        assert!((end - equilibrium).abs() < 0.01 * equilibrium, "stopped at {end}, not {equilibrium}");
+        assert!(end < 0.1 * ki * e_v * 10.0);
+        // Wind up near the cut, then back to rest: the integrator must unwind.
+        let (wound, equilibrium, _) = hold_at(4.5, 30.0, &mut pid, &mut expected);
+        assert!((wound - equilibrium).abs() < 0.01 * equilibrium && (equilibrium - 9.185).abs() < 0.01, "{wound}");
+        let (end, equilibrium, _) = hold_at(0.0, 10.0, &mut pid, &mut expected);
+        assert!((end - equilibrium).abs() < 0.01 * equilibrium, "unwound to {end}, not {equilibrium}");
+    }
+}
+for_both_floats!(back_calculation_stops_and_unwinds_the_horizontal_integrators);
