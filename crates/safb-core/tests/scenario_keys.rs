@@ -96,11 +96,70 @@ fn leaves(value: &Value, path: &str, out: &mut BTreeMap<String, Value>) {
     }
 }
 
+/// Every object key of `value`, at any depth.
+fn keys(value: &Value, out: &mut std::collections::BTreeSet<String>) {
+    match value {
+        Value::Object(map) => {
+            for (k, v) in map {
+                out.insert(k.clone());
+                keys(v, out);
+            }
+        }
+        Value::Array(items) => items.iter().for_each(|v| keys(v, out)),
+        _ => {}
+    }
+}
+
+/// The field names in a `Debug` rendering (`name: value`), at any depth.
+fn debug_fields(text: &str) -> std::collections::BTreeSet<String> {
+    let mut out = std::collections::BTreeSet::new();
+    for (i, _) in text.match_indices(": ") {
+        let name: String = text[..i]
+            .chars()
+            .rev()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect::<String>()
+            .chars()
+            .rev()
+            .collect();
+        if !name.is_empty() && !name.starts_with(|c: char| c.is_ascii_digit()) {
+            out.insert(name);
+        }
+    }
+    out
+}
+
 fn leaf_map(value: &Value) -> BTreeMap<String, Value> {
     let mut out = BTreeMap::new();
     leaves(value, "", &mut out);
     out
 }
+
+/// Sections every scenario file has, by dotted path: `Scenario`'s fields
+/// and the nested ones a file is most often written for. A section the
+/// writer leaves out would otherwise be invisible to a test built from its
+/// output.
+const SECTIONS: [&str; 19] = [
+    "params",
+    "gains",
+    "initial_state",
+    "setpoint",
+    "initial_estimates",
+    "duration",
+    "dt",
+    "controller.law",
+    "controller.tracking",
+    "controller.pid",
+    "reference",
+    "plant.mass",
+    "plant.motor_time_constant",
+    "disturbance.force",
+    "disturbance.start_time",
+    "disturbance.gust.seed",
+    "noise.seed",
+    "noise.angle",
+    "metrics",
+];
 
 #[test]
 fn every_key_round_trips_through_toml_and_json() {
@@ -114,6 +173,24 @@ fn every_key_round_trips_through_toml_and_json() {
         // Nothing set was dropped or changed on the way in, and every key
         // the scenario writes was set off its default.
         let written: Value = serde_json::from_str(&s.to_json().unwrap()).unwrap();
+        // Every field the scenario has (its Debug rendering names them all)
+        // is a key of what it writes: a field skipped both ways shows here.
+        let mut written_keys = std::collections::BTreeSet::new();
+        keys(&written, &mut written_keys);
+        // Files spell the paper law's gains as its vectors `c` and `gamma`
+        // (not `error`, `rate`, `adaptation`) and the estimates as a bare
+        // array (not `values`).
+        written_keys.extend(["error", "adaptation", "values"].map(String::from));
+        let missing: Vec<_> = debug_fields(&format!("{s:?}")).difference(&written_keys).cloned().collect();
+        assert!(missing.is_empty(), "{kind}: fields not written: {missing:?}");
+        for section in SECTIONS {
+            assert!(
+                leaf_map(&written).keys().any(|p| p == section
+                    || p.starts_with(&format!("{section}."))
+                    || p.starts_with(&format!("{section}["))),
+                "{kind}: `{section}` is not written"
+            );
+        }
         assert_eq!(leaf_map(&written), leaf_map(&doc), "{kind}: the scenario's JSON is not the document read");
         for (path, value) in leaf_map(&written) {
             if !path.starts_with("reference") {
