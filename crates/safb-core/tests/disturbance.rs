@@ -36,6 +36,10 @@ fn gust_is_stationary_gauss_markov<T: Float>() {
         let mean = sum[i] / n;
         let var = sum2[i] / n - mean * mean;
         let rho = (lag1[i] / n - mean * mean) / var;
+        // E[g] = 0. The mean of n samples of an AR(1) of correlation a has
+        // variance σ²(1 + a)/((1 − a) n) to leading order: four of its σ.
+        let standard_error = sigma[i] * ((1.0 + a) / ((1.0 - a) * n)).sqrt();
+        assert!(mean.abs() < 4.0 * standard_error, "axis {i}: mean {mean}, standard error {standard_error}");
         assert!(
             (var / (sigma[i] * sigma[i]) - 1.0).abs() < 0.05,
             "axis {i}: variance {var} vs {}",
@@ -46,23 +50,27 @@ fn gust_is_stationary_gauss_markov<T: Float>() {
 }
 for_both_floats!(gust_is_stationary_gauss_markov);
 
-/// Across many seeds the gust has variance σ² at the first tick already
+/// Across many seeds the gust has mean 0 and variance σ² at the first tick already
 /// (the stationary start) and still at a later one.
 fn gust_starts_stationary<T: Float>() {
     const SEEDS: u64 = 20_000;
     let dt = T::f(0.01);
     let (mut first, mut later) = (0.0, 0.0);
+    let mut mean = 0.0;
     for seed in 0..SEEDS {
         let gust = Gust { force: T::f(2.0), torque: T::zero(), time_constant: T::f(0.05), seed };
         let mut p = DisturbanceProcess::new(Disturbance { gust: Some(gust), ..Disturbance::default() }, dt).unwrap();
         let w0 = p.next(T::zero());
         assert_eq!(w0.torque, Vector3::zeros());
         first += w0.force.x.to().powi(2);
+        mean += w0.force.x.to() / SEEDS as f64;
         for _ in 0..9 {
             p.next(T::zero());
         }
         later += p.next(T::zero()).force.y.to().powi(2);
     }
+    // E[g₀] = 0: four standard errors σ/√SEEDS.
+    assert!(mean.abs() < 4.0 * 2.0 / (SEEDS as f64).sqrt(), "tick 0: mean {mean}");
     for (when, s) in [("tick 0", first), ("tick 10", later)] {
         let var = s / SEEDS as f64;
         assert!((var / 4.0 - 1.0).abs() < 0.05, "{when}: variance {var} vs 4");
