@@ -510,3 +510,109 @@ fn configuration_round_trips_through_serde() {
     let smp = vec![sample::<f64>(0.0, 1.0), sample(1.0, 2.0)];
     assert_eq!(serde_json::from_str::<Vec<Sample<f64>>>(&serde_json::to_string(&smp).unwrap()).unwrap(), smp);
 }
+
+/// The limits of MODEL.md §6.4 on every shaped point: horizontal speed ≤ 5
+/// m/s, vertical ≤ 3 m/s, horizontal and vertical acceleration ≤ 3 m/s²;
+/// and, tick to tick, no jump: |Δp| ≤ |v| dt, |Δv| ≤ |a| dt.
+fn assert_within_limits<T: Float>(pts: &[ReferencePoint<T>], dt: f64, what: &str) {
+    let slack = 1.0 + 1e2 * T::EPS;
+    let horizontal = |v: &Vector3<T>| v.x.to().hypot(v.y.to());
+    for (k, p) in pts.iter().enumerate() {
+        assert!(horizontal(&p.velocity) <= 5.0 * slack, "{what}, tick {k}: horizontal speed {}", p.velocity);
+        assert!(p.velocity.z.to().abs() <= 3.0 * slack, "{what}, tick {k}: vertical speed {}", p.velocity);
+        assert!(horizontal(&p.acceleration) <= 3.0 * slack, "{what}, tick {k}: {}", p.acceleration);
+        assert!(p.acceleration.z.to().abs() <= 3.0 * slack, "{what}, tick {k}: {}", p.acceleration);
+    }
+    for (k, w) in pts.windows(2).enumerate() {
+        let jump = dist(&w[1].position, &w[0].position);
+        let speed = 5f64.hypot(3.0);
+        assert!(jump <= speed * dt * slack + 1e2 * T::EPS, "{what}, tick {k}: the position jumps by {jump}");
+        let kick = dist(&w[1].velocity, &w[0].velocity);
+        assert!(kick <= 3f64.hypot(3.0) * dt * slack + 1e2 * T::EPS, "{what}, tick {k}: the velocity jumps by {kick}");
+    }
+}
+
+/// Diagonal 3-D steps, large (the limits bind) and small (they do not).
+/// With ζ = 1 and the start at rest, the horizontal acceleration
+/// ωn²(p_t − p) − 2ωn v stays along p_t − p_0 and the limits scale it as a
+/// vector, so the horizontal path is the straight segment; no coordinate
+/// passes its target (critically damped, decelerating under the same
+/// limits); and unlimited, each axis is the critically damped response
+/// p_t − (p_t − p_0)(1 + ωn t) e^(−ωn t), to O(ωn dt) of the step.
+fn shaped_diagonal_steps<T: Float>() {
+    let dt = 1e-3;
+    let from = v3::<T>(1.0, -1.0, 0.5);
+    for to in [v3::<T>(7.0, 7.0, 4.0), v3(-3.0, 5.0, -2.0), v3(9.0, 1.0, 0.6), v3(1.03, -0.96, 0.54)] {
+        let pts = run_step(Shaping::default(), from, to, dt, 20.0);
+        let what = format!("step to {to:?}");
+        assert_within_limits(&pts, dt, &what);
+        let d = to - from;
+        for (k, p) in pts.iter().enumerate() {
+            let q = p.position - from;
+            let cross = q.x.to() * d.y.to() - q.y.to() * d.x.to();
+            let scale = d.norm().to() * (1.0 + from.norm().to() + to.norm().to());
+            assert!(cross.abs() <= 64.0 * T::EPS * scale, "{what}, tick {k}: off the line by {cross}");
+            for i in 0..3 {
+                let (lo, hi) = (from[i].to().min(to[i].to()), from[i].to().max(to[i].to()));
+                let x = p.position[i].to();
+                assert!(x >= lo - 1e-9 && x <= hi + 1e-9, "{what}, tick {k}: axis {i} at {x}, outside [{lo}, {hi}]");
+            }
+        }
+        let last = pts.last().unwrap();
+        assert!(dist(&last.position, &to) < 1e-3 && last.velocity.norm().to() < 1e-3, "{what}: ends at {last:?}");
+    }
+    // Unlimited: 5 cm diagonal, peak acceleration ωn²|Δ| = 0.2 m/s².
+    let to = v3::<T>(1.03, -0.96, 0.54);
+    let pts = run_step(Shaping::default(), from, to, dt, 5.0);
+    let w = 2.0;
+    for (k, p) in pts.iter().enumerate() {
+        let t = k as f64 * dt;
+        let left = (1.0 + w * t) * (-w * t).exp();
+        for i in 0..3 {
+            let step = (to[i] - from[i]).to();
+            let expected = to[i].to() - step * left;
+            let err = (p.position[i].to() - expected).abs();
+            assert!(err <= 2.0 * w * dt * step.abs() + 1e2 * T::EPS, "tick {k}, axis {i}: {err}");
+        }
+    }
+}
+for_both_floats!(shaped_diagonal_steps);
+
+/// A set-point changed in flight: the filter continues from where it is,
+/// so the shaped reference is exactly a bare `Shaper` fed the first target
+/// and then the second, with no jump at the switch, within the limits
+/// throughout, and at rest on the new target in the end; `target` gives
+/// the new set-point from the switch on.
+fn shaped_retargets_in_flight<T: Float>() {
+    let dt = 1e-3;
+    let (start, first) = (v3::<T>(0.0, 0.0, 1.0), v3::<T>(10.0, 0.0, 1.0));
+    for (switch, second) in [(2.0, v3::<T>(-3.0, 4.0, 2.0)), (1.0, v3(10.0, 6.0, -1.0)), (2.5, v3(4.0, 0.0, 1.0))] {
+        let mut r = ShapedSetpoint::new(first, T::zero(), Shaping::default()).unwrap();
+        r.start(start, T::zero());
+        let mut bare = Shaper::new(Shaping::<T>::default()).unwrap();
+        bare.reset(start, T::zero());
+        let mut pts = Vec::new();
+        let switch_tick = (switch / dt) as usize;
+        for k in 0..=25_000 {
+            if k == switch_tick {
+                r.set_target(second, T::f(0.3)).unwrap();
+                assert!(
+                    r.shaper().velocity().norm().to() > 1.0,
+                    "switch at {switch}: speed {}",
+                    r.shaper().velocity().norm()
+                );
+            }
+            let (target, yaw) = if k < switch_tick { (first, 0.0) } else { (second, 0.3) };
+            let p = r.next(T::f(k as f64 * dt), T::f(dt));
+            assert_eq!(p, bare.step(target, T::f(yaw), T::f(dt)), "tick {k}");
+            assert_eq!(r.target(T::f(k as f64 * dt)).position, target);
+            pts.push(p);
+        }
+        let what = format!("switch at {switch} s to {second:?}");
+        assert_within_limits(&pts, dt, &what);
+        let last = pts.last().unwrap();
+        assert!(dist(&last.position, &second) < 1e-3 && last.velocity.norm().to() < 1e-3, "{what}: {last:?}");
+        assert!((last.yaw.to() - 0.3).abs() < 1e-3);
+    }
+}
+for_both_floats!(shaped_retargets_in_flight);
