@@ -246,20 +246,34 @@ def _tumbling() -> safb.Scenario:
 
 
 def test_on_error_truncate_keeps_the_rows():
-    with pytest.raises(safb.SafbError, match="stopped at tick 34"):
-        safb.simulate(_tumbling())
-    r = safb.simulate(_tumbling(), on_error="truncate")
+    s = _tumbling()
+    r = safb.simulate(s, on_error="truncate")
     assert r.stopped is not None
-    assert r.stopped["tick"] == 34 and r.stopped["t"] == pytest.approx(0.034)
+    n = r.stopped["tick"]
+    # The run stops at the first state whose thrust axis has cos φ cos θ below
+    # the floor every law refuses (MIN_COS_TILT = 0.01): every kept row is
+    # above it, and the plant's step from the last kept row, with the input
+    # the rotors delivered, lands below it.
+    assert np.all(np.cos(r.x[:, 0]) * np.cos(r.x[:, 2]) >= 0.01)
+    quad = safb.Quadrotor(s.plant_params)
+    last = r.u[-1]
+    following = quad.step(r.x[-1], last, omega_r=quad.actuate(last).omega_r, dt=s.dt)
+    assert np.cos(following[0]) * np.cos(following[2]) < 0.01
+    # Rolling freely at 5 rad/s from 1.4 rad it would get there after
+    # (acos 0.01 − 1.4)/5 = 32.2 ms; the law can only brake the roll.
+    assert n >= int((np.arccos(0.01) - 1.4) / 5.0 / s.dt)
+    with pytest.raises(safb.SafbError, match=f"stopped at tick {n}"):
+        safb.simulate(s)
+    assert r.stopped["t"] == pytest.approx(n * s.dt)
     assert "thrust axis degenerate" in r.stopped["error"]
-    assert len(r) == 34 and r.x.shape == (34, 12) and r.estimates.shape == (34, 10)
-    np.testing.assert_array_equal(r.k, np.arange(34))
+    assert len(r) == n and r.x.shape == (n, 12) and r.estimates.shape == (n, 10)
+    np.testing.assert_array_equal(r.k, np.arange(n))
     assert np.isfinite(r.x).all()
     assert r.metrics["finite"] is False
-    assert "stopped at tick 34" in repr(r)
+    assert f"stopped at tick {n}" in repr(r)
     # every 10th row of the same run
     r10 = safb.simulate(_tumbling(), every=10, on_error="truncate")
-    np.testing.assert_array_equal(r10.k, [0, 10, 20, 30])
+    np.testing.assert_array_equal(r10.k, np.arange(0, n, 10))
     np.testing.assert_array_equal(r10.x, r.x[::10])
     # a whole run is not stopped; the result pickles with it
     assert safb.simulate(safb.Scenario(duration=0.1), on_error="truncate").stopped is None

@@ -1,10 +1,11 @@
 //! Property tests over generated inputs — NaN, ±Inf, subnormals, ±0, huge
 //! and tiny values, adversarial estimates: every call returns a finite
 //! result or a typed error, never a panic and never a non-finite value
-//! behind an `Ok`.
+//! behind an `Ok`; and inside each law's region of valid input it must
+//! command, while outside it the refusal names the bad field.
 //!
 //! CI runs proptest's default budget (256 cases a property). The scale run,
-//! ten properties × 10⁵ cases = 10⁶ cases:
+//! thirteen properties × 10⁵ cases = 10⁶ cases:
 //!
 //! ```text
 //! PROPTEST_CASES=100000 cargo test --release -p safb-core --test properties
@@ -309,4 +310,84 @@ fn json_document() -> impl Strategy<Value = String> {
         }
         format!("{{{}}}", parts.join(", "))
     })
+}
+
+/// A state inside the laws' region (every component within ±1, so
+/// cos φ cos θ ≥ cos²1 = 0.29, far above the floor) with component `i`
+/// (0…11; 12: none) replaced by `v`, and Ωr.
+fn state_with(base: [f64; 12], i: usize, v: f64) -> State<f64> {
+    let mut x = base;
+    if let Some(slot) = x.get_mut(i) {
+        *slot = v;
+    }
+    State::from_paper_array(x)
+}
+
+/// What a law must do with `x`, Ωr: inside the region (every component
+/// finite and within ±10³, Ωr within ±10⁴, cos φ cos θ at or above
+/// `MIN_COS_TILT`) command, finite; a non-finite component is refused by its
+/// name, x1…x12 in the paper's order, then `omega_r`; beyond the region but
+/// finite, a finite command or a typed refusal (the tilt floor, an
+/// overflowing command).
+fn region<C: Controller<f64>>(ctrl: &mut C, x: &State<f64>, omega_r: f64) -> Result<(), TestCaseError> {
+    let components = x.to_paper_array();
+    let names = ["x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8", "x9", "x10", "x11", "x12"];
+    let bad = components.iter().zip(names).find(|(v, _)| !v.is_finite()).map(|(_, n)| n);
+    let cos_tilt = x.attitude.x.cos() * x.attitude.y.cos();
+    let inside = bad.is_none()
+        && components.iter().all(|v| v.abs() <= 1e3)
+        && omega_r.abs() <= 1e4
+        && cos_tilt >= safb_core::MIN_COS_TILT;
+    let result = ctrl.command(0.0, x, omega_r).map(|c| C::input(&c));
+    match (bad, omega_r.is_finite()) {
+        (Some(name), _) => prop_assert_eq!(result, Err(Error::NonFiniteMeasurement { name })),
+        (None, false) => prop_assert_eq!(result, Err(Error::NonFiniteMeasurement { name: "omega_r" })),
+        (None, true) if inside => {
+            let u = result.map_err(|e| TestCaseError::fail(format!("refused inside the region: {e:?} at {x:?}")))?;
+            prop_assert!(finite_input(&u), "{:?}", u);
+        }
+        (None, true) => match result {
+            Ok(u) => prop_assert!(finite_input(&u), "{:?}", u),
+            Err(Error::ThrustAxisDegenerate { .. }) => {
+                // Far out (|angle| ~ 1e300) the law's own range reduction, not libm's, decides.
+                let (_, [c1, c2]) = <f64 as safb_core::Real>::sin_and_cos_lanes([x.attitude.x, x.attitude.y]);
+                prop_assert!(c1 * c2 < safb_core::MIN_COS_TILT, "cos φ cos θ = {}", c1 * c2);
+            }
+            Err(Error::NonFiniteCommand { .. }) => {}
+            Err(e) => prop_assert!(false, "unexpected refusal {:?}", e),
+        },
+    }
+    Ok(())
+}
+
+proptest! {
+    #[test]
+    fn paper_law_commands_inside_its_region_and_names_what_is_outside(
+        base in proptest::array::uniform12(-1.0f64..1.0), i in 0usize..13, v in edgy(), omega_r in edgy(),
+    ) {
+        let (_, quad) = vehicle();
+        let truth = Estimates::true_values(&quad);
+        let mut ctrl = AdaptiveBackstepping::paper(truth, &Gains::paper_pitch_yaw(), Setpoint::default(), 1e-3).unwrap();
+        region(&mut ctrl, &state_with(base, i, v), omega_r)?;
+    }
+
+    #[test]
+    fn tracking_law_commands_inside_its_region_and_names_what_is_outside(
+        base in proptest::array::uniform12(-1.0f64..1.0), i in 0usize..13, v in edgy(), omega_r in edgy(),
+    ) {
+        let (p, _) = vehicle();
+        let target = Hold::new(Vector3::new(0.5, -0.5, 1.0), 0.1).unwrap();
+        let mut ctrl = Tracking::new(p, TrackingGains::default(), target, 1e-3).unwrap();
+        region(&mut ctrl, &state_with(base, i, v), omega_r)?;
+    }
+
+    #[test]
+    fn pid_commands_inside_its_region_and_names_what_is_outside(
+        base in proptest::array::uniform12(-1.0f64..1.0), i in 0usize..13, v in edgy(), omega_r in edgy(),
+    ) {
+        let (p, _) = vehicle();
+        let target = Hold::new(Vector3::new(2.0, 0.0, 3.0), 0.0).unwrap();
+        let mut ctrl = Pid::new(p, PidGains::default(), target, 1e-3).unwrap();
+        region(&mut ctrl, &state_with(base, i, v), omega_r)?;
+    }
 }
