@@ -3,6 +3,7 @@ executor, local = Dask, validation before anything runs, files written whole or
 not at all, and the extra's ImportError."""
 
 import math
+import os
 import signal
 import subprocess
 import sys
@@ -375,3 +376,19 @@ def test_the_lines_for_safb_cli(tmp_path):
     args = parser.parse_args(["sweep", str(cfg), "--out", str(out), "--no-progress", "--chunk", "5"])
     assert args.command == "sweep" and run_args(args) == 0
     assert len(pd.read_csv(out)) == 18
+
+
+def test_dask_with_worker_processes_gives_the_local_frame():
+    # Separate worker processes: scenarios, results and errors cross process
+    # boundaries by pickling, which a threaded cluster never exercises.
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        with distributed.Client(cluster) as c:
+            pids = set(c.run(os.getpid).values())
+            assert len(pids) == 2 and os.getpid() not in pids
+            df, traj = small(chunk=4, executor=c, keep_trajectories=[5])
+    local, local_traj = small(keep_trajectories=[5])
+    pd.testing.assert_frame_equal(df, local)
+    np.testing.assert_array_equal(traj[5].x, local_traj[5].x)

@@ -337,26 +337,28 @@ def test_hover_with_a_heavier_plant_holds_one_metre():
 def test_the_paper_law_sags_as_model_4_says():
     """MODEL.md §4: with wrong estimates the paper's altitude channel settles
     at e = φ̂9 − φ9·φ̂10/φ10. The plant 30 % heavier than the law believes
-    (φ10 = 1/(1.3 m), φ̂10 = 1/m) sags by 0.3 g ≈ 2.94 m; the adaptation,
-    driven by ż alone, moves the estimates only while the vehicle moves
-    (φ̂9' = −γ9 ż: φ̂9 ends at g − γ9·Δz, to O(dt))."""
+    (φ10 = 1/(1.3 m), φ̂10 = 1/m): with the adaptation off it sags by
+    0.3 g = 2.94 m; with the paper's γ = 0.01 the estimates move only while
+    the vehicle does (φ̂9' = −γ9 ż: φ̂9 ends at g − γ9·Δz, to O(dt)) and it
+    settles where the formula puts it for the estimates it ends with."""
     m, g = safb.Params().mass, safb.Params().gravity
-    gamma = [0.01] * 10
-    s = safb.Scenario(
-        controller="paper",
-        gains=safb.Gains(c=[0, 2, 0, 2, 0, 2, 0, 2], gamma=gamma),
-        initial_state=safb.State(position=[0.0, 0.0, 1.0]),
-        setpoint=safb.Setpoint(altitude=1.0),
-        plant={"mass": 1.3 * m, "thrust_to_weight": 2.0},
-        duration=30.0,
-    )
-    r = safb.simulate(s, every=100)
-    z, phi9_hat, phi10_hat = r.x[-1, 6], r.estimates[-1, 8], r.estimates[-1, 9]
-    assert phi9_hat == pytest.approx(g - gamma[8] * (z - 1.0), abs=1e-4)
-    sag = phi9_hat - g * phi10_hat * (1.3 * m)
-    assert sag == pytest.approx(-0.3 * g, rel=0.02)
-    assert z - 1.0 == pytest.approx(sag, abs=1e-3)
-    assert abs(r.x[-1, 7]) < 1e-3
+    for gamma in (0.0, 0.01):
+        s = safb.Scenario(
+            controller="paper",
+            gains=safb.Gains(c=[0, 2, 0, 2, 0, 2, 0, 2], gamma=[gamma] * 10),
+            initial_state=safb.State(position=[0.0, 0.0, 1.0]),
+            setpoint=safb.Setpoint(altitude=1.0),
+            plant={"mass": 1.3 * m, "thrust_to_weight": 2.0},
+            duration=30.0,
+        )
+        r = safb.simulate(s, every=100)
+        z, phi9_hat, phi10_hat = r.x[-1, 6], r.estimates[-1, 8], r.estimates[-1, 9]
+        assert phi9_hat == pytest.approx(g - gamma * (z - 1.0), abs=1e-4)
+        sag = phi9_hat - g * phi10_hat * (1.3 * m)
+        assert z - 1.0 == pytest.approx(sag, abs=1e-3), gamma
+        if gamma == 0.0:
+            assert sag == pytest.approx(-0.3 * g, rel=1e-12)
+        assert abs(r.x[-1, 7]) < 1e-3
 
 
 def test_seeded_noise_is_reproducible(contract):
