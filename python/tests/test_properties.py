@@ -17,6 +17,7 @@ import math
 import os
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -147,6 +148,61 @@ def test_params(fields):
     if p is not None:
         outcome(lambda: safb.Quadrotor(p).true_estimates())
         outcome(lambda: p.with_thrust_to_weight(2.0))
+
+
+#: Params' validation order and rule per field (MODEL.md §3's quantities).
+PARAM_RULES = {
+    "gravity": "positive",
+    "mass": "invertible",
+    "arm_length": "positive",
+    "inertia_x": "invertible",
+    "inertia_y": "invertible",
+    "inertia_z": "invertible",
+    "rotor_inertia": "non_negative",
+    "thrust_factor": "invertible",
+    "drag_factor": "invertible",
+}
+
+
+def _param_ok(rule, x):
+    if not math.isfinite(x):
+        return False
+    if rule == "non_negative":
+        return x >= 0
+    if rule == "positive":
+        return x > 0
+    return x > 0 and math.isfinite(1.0 / x)
+
+
+@given(
+    fields=st.dictionaries(
+        st.sampled_from([*PARAM_RULES, "max_rotor_speed"]),
+        st.one_of(edgy, st.floats(1e-6, 1e3), st.integers(-5, 10**6)),
+        max_size=4,
+    )
+)
+def test_params_region(fields):
+    """Inside the region (each field finite and > 0, rotor_inertia ≥ 0, mass,
+    inertias and the rotor factors with a finite reciprocal, max_rotor_speed
+    above the hover speed √(m g / 4b)) Params builds and holds the values;
+    outside it the refusal is a SafbError naming the first bad field in
+    validation order."""
+    values = {**{k: getattr(safb.Params(), k) for k in PARAM_RULES}, **{k: float(v) for k, v in fields.items()}}
+    bad = [k for k, rule in PARAM_RULES.items() if not _param_ok(rule, values[k])]
+    if not bad and "max_rotor_speed" in fields:
+        w = float(fields["max_rotor_speed"])
+        hover = math.sqrt(values["mass"] * values["gravity"] / (4 * values["thrust_factor"]))
+        if not (math.isfinite(w) and w > 0 and w > hover):
+            bad = ["max_rotor_speed"]
+    if bad:
+        with pytest.raises(safb.SafbError, match=f"invalid {bad[0]} ="):
+            safb.Params(**fields)
+        event("refused")
+    else:
+        p = safb.Params(**fields)
+        for k, v in fields.items():
+            assert getattr(p, k) == float(v), k
+        event("built")
 
 
 @given(
@@ -358,8 +414,3 @@ def test_scenario_documents(tracking, changes, drops, extra, as_toml):
         short = outcome(lambda: s.replace(duration=max(s.dt, 0.02)) if s.dt <= 0.02 else None)
         if short is not None and short.steps <= 100:
             outcome(lambda: safb.simulate(short, on_error="truncate"))
-
-
-def test_properties_profile_is_small_by_default():
-    if os.environ.get("HYPOTHESIS_PROFILE") is None:
-        assert settings().max_examples <= 100

@@ -382,9 +382,7 @@ def test_dask_with_worker_processes_gives_the_local_frame():
     # Separate worker processes: scenarios, results and errors cross process
     # boundaries by pickling, which a threaded cluster never exercises.
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as cluster:
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with distributed.Client(cluster) as c:
             pids = set(c.run(os.getpid).values())
             assert len(pids) == 2 and os.getpid() not in pids
