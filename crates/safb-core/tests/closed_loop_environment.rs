@@ -1,6 +1,7 @@
 //! The tracking law flown with motor lag and with a gust, each scored
 //! against what the equations predict.
 
+#![allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // tick counts from durations
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
 
 mod common;

@@ -2,6 +2,7 @@
 //! rotor saturation, the saturation rule, a step, the figure-8 and gain
 //! validation. Every check runs for f32 and f64.
 
+#![allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // tick counts from durations
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
 
 mod common;

@@ -73,7 +73,7 @@ fn moved(value: &Value, path: &str) -> Value {
         Value::Bool(b) => json!(!b),
         Value::String(_) if path == "controller.law" => json!("pid"),
         Value::Null => option_value(path).unwrap_or_else(|| panic!("{path}: an empty option with no test value")),
-        other => panic!("{path}: a leaf the test does not know how to move: {other}"),
+        other @ Value::String(_) => panic!("{path}: a leaf the test does not know how to move: {other}"),
     }
 }
 

@@ -18,6 +18,7 @@
 //! The recovery divides rounding of q_c (one ulp of q) by (ωn dt)², which
 //! sets the tolerance.
 
+#![allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // tick counts from durations
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
 
 mod common;
