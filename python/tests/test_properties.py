@@ -177,7 +177,7 @@ def _param_ok(rule, x):
 @given(
     fields=st.dictionaries(
         st.sampled_from([*PARAM_RULES, "max_rotor_speed"]),
-        st.one_of(edgy, st.floats(1e-6, 1e3), st.integers(-5, 10**6)),
+        st.one_of(edgy, st.sampled_from([0, 0.0, 1, -1.0]), st.floats(1e-6, 1e3), st.integers(-5, 10**6)),
         max_size=4,
     )
 )
