@@ -184,11 +184,14 @@ def _param_ok(rule, x):
 def test_params_region(fields):
     """Inside the region (each field finite and > 0, rotor_inertia ≥ 0, mass,
     inertias and the rotor factors with a finite reciprocal, max_rotor_speed
-    above the hover speed √(m g / 4b)) Params builds and holds the values;
-    outside it the refusal is a SafbError naming the first bad field in
-    validation order."""
+    above the hover speed √(m g / 4b), every value within 1e±100 so that the
+    lumped parameters of MODEL.md §2 stay normal floats) Params builds and
+    holds the values; a field breaking its own rule is refused by a
+    SafbError naming the first such field in validation order; between the
+    two (extreme magnitudes) it builds or is refused."""
     values = {**{k: getattr(safb.Params(), k) for k in PARAM_RULES}, **{k: float(v) for k, v in fields.items()}}
     bad = [k for k, rule in PARAM_RULES.items() if not _param_ok(rule, values[k])]
+    moderate = all(v == 0 or 1e-100 <= abs(v) <= 1e100 for v in map(float, fields.values()))
     if not bad and "max_rotor_speed" in fields:
         w = float(fields["max_rotor_speed"])
         hover = math.sqrt(values["mass"] * values["gravity"] / (4 * values["thrust_factor"]))
@@ -198,11 +201,14 @@ def test_params_region(fields):
         with pytest.raises(safb.SafbError, match=f"invalid {bad[0]} ="):
             safb.Params(**fields)
         event("refused")
-    else:
+    elif moderate:
         p = safb.Params(**fields)
         for k, v in fields.items():
             assert getattr(p, k) == float(v), k
         event("built")
+    else:
+        outcome(lambda: safb.Params(**fields))
+        event("extreme")
 
 
 @given(
