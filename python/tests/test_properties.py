@@ -290,6 +290,44 @@ def test_tracking(dt, t, x, omega_r, applied, saturation, reference):
     assert_finite(law.estimates)
 
 
+@given(
+    base=st.lists(st.floats(-1.0, 1.0), min_size=12, max_size=12),
+    i=st.integers(0, 12),
+    v=edgy,
+    omega_r=st.one_of(st.floats(-1e4, 1e4), edgy),
+    law=st.sampled_from(["paper", "tracking"]),
+)
+def test_laws_command_inside_their_region(base, i, v, omega_r, law):
+    """Inside the region (every state component finite and within ±10³,
+    cos φ cos θ above the floor MIN_COS_TILT = 0.01 with a margin for the
+    law's own trigonometry, Ωr finite within ±10⁴)
+    each law commands, finite; a non-finite component is refused by its
+    name (x1…x12 in the paper's order, then omega_r); beyond the region but
+    finite, a finite command or a SafbError."""
+    x = np.array(base)
+    if i < 12:
+        x[i] = v
+
+    def command():
+        if law == "paper":
+            return safb.AdaptiveBackstepping(dt=1e-3).command(x, omega_r=omega_r)
+        return safb.Tracking(dt=1e-3).command(0.0, x, omega_r=omega_r)
+
+    bad = next((f"x{k + 1}" for k in range(12) if not math.isfinite(x[k])), None)
+    if bad is None and not math.isfinite(omega_r):
+        bad = "omega_r"
+    if bad is not None:
+        with pytest.raises(safb.SafbError, match=f"measured {bad} is not finite"):
+            command()
+        event("refused by name")
+    elif np.all(np.abs(x) <= 1e3) and abs(omega_r) <= 1e4 and np.cos(x[0]) * np.cos(x[2]) >= 0.011:
+        assert_finite(command())
+        event("commanded")
+    else:
+        outcome(command)
+        event("beyond the region")
+
+
 # --------------------------------------------------------------------------------------------
 # The plant
 
