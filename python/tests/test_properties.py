@@ -17,6 +17,7 @@ import math
 import os
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -149,6 +150,67 @@ def test_params(fields):
         outcome(lambda: p.with_thrust_to_weight(2.0))
 
 
+#: Params' validation order and rule per field (MODEL.md §3's quantities).
+PARAM_RULES = {
+    "gravity": "positive",
+    "mass": "invertible",
+    "arm_length": "positive",
+    "inertia_x": "invertible",
+    "inertia_y": "invertible",
+    "inertia_z": "invertible",
+    "rotor_inertia": "non_negative",
+    "thrust_factor": "invertible",
+    "drag_factor": "invertible",
+}
+
+
+def _param_ok(rule, x):
+    if not math.isfinite(x):
+        return False
+    if rule == "non_negative":
+        return x >= 0
+    if rule == "positive":
+        return x > 0
+    return x > 0 and math.isfinite(1.0 / x)
+
+
+@given(
+    fields=st.dictionaries(
+        st.sampled_from([*PARAM_RULES, "max_rotor_speed"]),
+        st.one_of(edgy, st.sampled_from([0, 0.0, 1, -1.0]), st.floats(1e-6, 1e3), st.integers(-5, 10**6)),
+        max_size=4,
+    )
+)
+def test_params_region(fields):
+    """Inside the region (each field finite and > 0, rotor_inertia ≥ 0, mass,
+    inertias and the rotor factors with a finite reciprocal, max_rotor_speed
+    above the hover speed √(m g / 4b), every value within 1e±100 so that the
+    lumped parameters of MODEL.md §2 stay normal floats) Params builds and
+    holds the values; a field breaking its own rule is refused by a
+    SafbError naming the first such field in validation order; between the
+    two (extreme magnitudes) it builds or is refused."""
+    values = {**{k: getattr(safb.Params(), k) for k in PARAM_RULES}, **{k: float(v) for k, v in fields.items()}}
+    bad = [k for k, rule in PARAM_RULES.items() if not _param_ok(rule, values[k])]
+    moderate = all(v == 0 or 1e-100 <= abs(v) <= 1e100 for v in map(float, fields.values()))
+    if not bad and "max_rotor_speed" in fields:
+        w = float(fields["max_rotor_speed"])
+        hover = math.sqrt(values["mass"] * values["gravity"] / (4 * values["thrust_factor"]))
+        if not (math.isfinite(w) and w > 0 and w > hover):
+            bad = ["max_rotor_speed"]
+    if bad:
+        with pytest.raises(safb.SafbError, match=f"invalid {bad[0]} ="):
+            safb.Params(**fields)
+        event("refused")
+    elif moderate:
+        p = safb.Params(**fields)
+        for k, v in fields.items():
+            assert getattr(p, k) == float(v), k
+        event("built")
+    else:
+        outcome(lambda: safb.Params(**fields))
+        event("extreme")
+
+
 @given(
     duration=mostly(st.sampled_from([0.05, 0.2, 0.5]), scalar),
     dt=mostly(st.sampled_from([1e-3, 1e-2, 2e-3]), scalar),
@@ -226,6 +288,44 @@ def test_tracking(dt, t, x, omega_r, applied, saturation, reference):
     outcome(lambda: law.update(t, x, omega_r=omega_r))
     outcome(lambda: law.reference_position(t))
     assert_finite(law.estimates)
+
+
+@given(
+    base=st.lists(st.floats(-1.0, 1.0), min_size=12, max_size=12),
+    i=st.integers(0, 12),
+    v=edgy,
+    omega_r=st.one_of(st.floats(-1e4, 1e4), edgy),
+    law=st.sampled_from(["paper", "tracking"]),
+)
+def test_laws_command_inside_their_region(base, i, v, omega_r, law):
+    """Inside the region (every state component finite and within ±10³,
+    cos φ cos θ above the floor MIN_COS_TILT = 0.01 with a margin for the
+    law's own trigonometry, Ωr finite within ±10⁴)
+    each law commands, finite; a non-finite component is refused by its
+    name (x1…x12 in the paper's order, then omega_r); beyond the region but
+    finite, a finite command or a SafbError."""
+    x = np.array(base)
+    if i < 12:
+        x[i] = v
+
+    def command():
+        if law == "paper":
+            return safb.AdaptiveBackstepping(dt=1e-3).command(x, omega_r=omega_r)
+        return safb.Tracking(dt=1e-3).command(0.0, x, omega_r=omega_r)
+
+    bad = next((f"x{k + 1}" for k in range(12) if not math.isfinite(x[k])), None)
+    if bad is None and not math.isfinite(omega_r):
+        bad = "omega_r"
+    if bad is not None:
+        with pytest.raises(safb.SafbError, match=f"measured {bad} is not finite"):
+            command()
+        event("refused by name")
+    elif np.all(np.abs(x) <= 1e3) and abs(omega_r) <= 1e4 and np.cos(x[0]) * np.cos(x[2]) >= 0.011:
+        assert_finite(command())
+        event("commanded")
+    else:
+        outcome(command)
+        event("beyond the region")
 
 
 # --------------------------------------------------------------------------------------------
@@ -358,8 +458,3 @@ def test_scenario_documents(tracking, changes, drops, extra, as_toml):
         short = outcome(lambda: s.replace(duration=max(s.dt, 0.02)) if s.dt <= 0.02 else None)
         if short is not None and short.steps <= 100:
             outcome(lambda: safb.simulate(short, on_error="truncate"))
-
-
-def test_properties_profile_is_small_by_default():
-    if os.environ.get("HYPOTHESIS_PROFILE") is None:
-        assert settings().max_examples <= 100
