@@ -306,6 +306,8 @@ class Scenario:
         disturbance: Mapping[str, Any] | None = None,
         noise: Mapping[str, Any] | None = None,
         metrics: Mapping[str, Any] | None = None,
+        airframe: Mapping[str, Any] | None = None,
+        gain_rule: str | None = None,
     ) -> Scenario:
         """`controller` "paper" (default), "tracking" or "pid"; `tracking_gains` a
         TrackingGains or dict; `pid_gains` a dict of the PID's gains (MODEL.md §7);
@@ -315,7 +317,11 @@ class Scenario:
         thrust_factor, drag_factor, thrust_to_weight > 1,
         motor_time_constant), `disturbance` (force, torque, start_time,
         gust) and `noise` (angle, rate, position, velocity, seed) dicts in
-        the scenario file's layout."""
+        the scenario file's layout. `plant={"model": "rigid_body"}` flies the
+        rigid body of MODEL.md §9 on `airframe` (a dict: `preset` "paper",
+        "crazyflie" or "quadx_1kg", any Airframe field laid over it, `rotor` a
+        list of four {"position", "spin"}); `plant["schedule"]` changes the
+        true vehicle in flight; `gain_rule` "auto", "given" or "airframe"."""
     @staticmethod
     def paper(figure: int) -> Scenario:
         """The scenario of the paper's figure 2…10."""
@@ -366,6 +372,16 @@ class Scenario:
     def disturbance(self) -> dict[str, Any]: ...
     @property
     def noise(self) -> dict[str, Any]: ...
+    @property
+    def airframe(self) -> dict[str, Any]:
+        """The nominal airframe of a rigid-body scenario (MODEL.md §9.2)."""
+    @property
+    def gain_rule(self) -> str:
+        """Where the tracking and PID gains come from: "auto", "given" or "airframe"."""
+    @property
+    def true_estimates(self) -> list[float]:
+        """φ1…φ10 of the vehicle the scenario flies, then 0, 0, 0 (d_phi, d_theta, d_psi): what the
+        estimates are scored against."""
     @property
     def steps(self) -> int:
         """N = round(duration/dt); a full recording has N + 1 rows."""

@@ -41,6 +41,7 @@ from safb._safb import study_cases, study_monte_carlo, study_scenario, study_suc
 
 __all__ = [
     "AIRFRAMES",
+    "AIRFRAME_CONTROLLERS",
     "CASES",
     "CONTROLLERS",
     "DESCRIPTIONS",
@@ -59,6 +60,8 @@ __all__ = [
 CASES: tuple[str, ...] = tuple(study_cases())
 #: The laws every study is flown by.
 CONTROLLERS: tuple[str, ...] = ("tracking", "pid", "paper")
+#: The laws the studies fly on an airframe's rigid body (the paper's law holds no position: MODEL.md §4).
+AIRFRAME_CONTROLLERS: tuple[str, ...] = ("tracking", "pid")
 #: The core's study scenarios and success test, under short names.
 scenario = study_scenario
 monte_carlo = study_monte_carlo
@@ -296,9 +299,9 @@ def single_table(records: Sequence[Mapping[str, Any]]) -> str:
     """The S1–S5, S3b table (Markdown) from study.json's records."""
     lines = [
         "| scenario | controller | RMS [cm] | max [cm] | RMS after 10 s [cm] | mean x, z last 10 s [cm] | "
-        "overshoot x, z [%] | settle 5 cm [s] | min z [m] | max tilt [°] | attitude effort | "
-        "estimate excursion | bound hits | finite | note |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "overshoot x, z [%] | settle [s] | min z [m] | max tilt [°] | attitude effort | "
+        "estimate excursion | φ̂1, φ̂10 final/true | bound hits | finite | note |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for rec in records:
         if rec["scenario"] == "S6":
@@ -314,10 +317,18 @@ def single_table(records: Sequence[Mapping[str, Any]]) -> str:
             f"{_fmt(_cm(m.get('rms_late_m')))} | "
             f"{_fmt(_cm(m['mean_last_x_m']), 3)}, {_fmt(_cm(m['mean_last_z_m']), 3)} | "
             f"{overshoot} | {_fmt(m['settle_5cm_s'])} | {_fmt(m['min_z_m'], 3)} | {_fmt(m['max_tilt_deg'], 1)} | "
-            f"{_fmt(m['effort_att'], 3)} | {exc} | {_fmt(m.get('bound_hits'))} | {_fmt(m['finite'])} | "
+            f"{_fmt(m['effort_att'], 3)} | {exc} | {_ratios(m.get('estimate_final_over_true'))} | "
+            f"{_fmt(m.get('bound_hits'))} | {_fmt(m['finite'])} | "
             f"{rec.get('note') or ''} |"
         )
     return "\n".join(lines)
+
+
+def _ratios(ratios: Mapping[str, float] | None) -> str:
+    """φ̂1/φ1 and φ̂10/φ10 (roll effectiveness and 1/m), "—" for a law without estimates."""
+    if not ratios:
+        return "—"
+    return ", ".join(_fmt(ratios.get(name), 3) for name in ("phi1", "phi10"))
 
 
 def monte_carlo_table(records: Sequence[Mapping[str, Any]]) -> str:
@@ -375,7 +386,22 @@ def _single(
         r = safb.simulate(s, every=every)
     except safb.SafbError as e:
         return None, _stopped_metrics(str(e))
-    return r, study_metrics(r.metrics, estimate_names=r.estimate_names)
+    m = study_metrics(r.metrics, estimate_names=r.estimate_names)
+    m["estimate_final_over_true"] = _final_over_true(r, s.true_estimates)
+    return r, m
+
+
+def _final_over_true(r: safb.SimulationResult, truth: Sequence[float]) -> dict[str, float]:
+    """Each estimate's value at the end of the run over its true value (those of φ1…φ10 whose true
+    value is not 0): what the adaptation carried (MODEL.md §9.5)."""
+    if len(r) == 0:
+        return {}
+    final = r.estimates[-1]
+    return {
+        name: float(final[i] / t)
+        for i, (name, t) in enumerate(zip(r.estimate_names, truth))
+        if t != 0 and math.isfinite(final[i] / t)
+    }
 
 
 def _monte_carlo(
@@ -473,13 +499,14 @@ def run(
     s5_duration = 60.0 if quick else 600.0
     mc_runs = 100 if quick else 1000
     chunks = 10
-    per_plant = len(CASES) * len(CONTROLLERS) + len(CONTROLLERS) * chunks + len(CASES)
-    progress_bar = _Progress(per_plant * len(plants), progress)
+    laws = {plant: CONTROLLERS if plant is None else AIRFRAME_CONTROLLERS for plant in plants}
+    total_steps = sum(len(CASES) * len(laws[p]) + len(laws[p]) * chunks + len(CASES) for p in plants)
+    progress_bar = _Progress(total_steps, progress)
     machine = _machine()  # before the runs: the load average is the other programs'
     started = time.perf_counter()
 
     # The single runs: every (plant, case, law) on its own core (the GIL is released), S5 first.
-    jobs = [(plant, case, c) for plant in plants for case in CASES for c in CONTROLLERS]
+    jobs = [(plant, case, c) for plant in plants for case in CASES for c in laws[plant]]
     order = sorted(jobs, key=lambda j: j[1] != "S5")
     done: dict[tuple[str | None, str, str], tuple[safb.SimulationResult | None, dict[str, Any]]] = {}
     workers = machine["nproc"]
@@ -493,7 +520,7 @@ def run(
     # S6 through the batch path, in chunks so the bar moves.
     mc: dict[tuple[str | None, str], dict[str, Any]] = {}
     for plant in plants:
-        for c in CONTROLLERS:
+        for c in laws[plant]:
             mc[(plant, c)] = _monte_carlo(c, mc_runs, seed, chunks, progress_bar, plant)
 
     records: list[dict[str, Any]] = []
@@ -502,7 +529,7 @@ def run(
         where.mkdir(parents=True, exist_ok=True)
         tag = {"airframe": plant, "plant": "paper" if plant is None else "rigid_body"}
         for case in CASES:
-            results = {c: done[(plant, case, c)][0] for c in CONTROLLERS}
+            results = {c: done[(plant, case, c)][0] for c in laws[plant]}
             reference = next((r.reference for r in results.values() if r is not None and r.reference is not None), None)
             if reference is None:
                 rows = max((len(r) for r in results.values() if r is not None), default=0)
@@ -511,10 +538,10 @@ def run(
             if plt is not None:
                 _plot(plt, case, results, reference, where / f"{case}.png")
             progress_bar.step(f"wrote {case}.csv" + (f", {case}.png" if plt is not None else "") + _on(plant))
-            for c in CONTROLLERS:
+            for c in laws[plant]:
                 m = done[(plant, case, c)][1]
                 records.append({"scenario": case, "controller": c, **tag, "metrics": m, "note": _hopeless(m)})
-        for c in CONTROLLERS:
+        for c in laws[plant]:
             m = mc[(plant, c)]
             note = None
             if m.get("stopped"):
@@ -539,7 +566,7 @@ def run(
         + f" --out {out}"
     )
     mc_times = ", ".join(
-        f"{c}{_on(plant)} {mc[(plant, c)]['wall_time_s']:.2f} s" for plant in plants for c in CONTROLLERS
+        f"{c}{_on(plant)} {mc[(plant, c)]['wall_time_s']:.2f} s" for plant in plants for c in laws[plant]
     )
     text = _study_md(
         command, machine, quick, s5_duration, mc_runs, total, singles_time, mc_times, tables, plt is not None
@@ -592,16 +619,22 @@ altitude only (it is scored against the same reference all the same).
 {tables}
 
 How to read it: lengths in cm (the JSON has metres), angles in degrees, times in seconds.
-"Settle 5 cm" is the last time the error was above 5 cm (0: never). The overshoot is shown for
+"Settle" is the last time the error was above 5 cm (0: never); for S7, above 2 cm (the
+payload is picked up at 10 s, so S7's settle − 10 s is the time back inside 2 cm). The overshoot is shown for
 the steps only (S3, S3b; in % of the step per axis, negative when never reached). The attitude
 effort is ∫(U2² + U3² + U4²) dt [N²·s]. The estimate excursion is max |φ̂k/φk − 1| over the
-estimates with a nonzero true value, and which one (the PID has none). A row is "hopeless"
+estimates with a nonzero true value, and which one (the PID has none); "final/true" is φ̂1's and
+φ̂10's last value over the true vehicle's (study.json has every estimate's, as
+`estimate_final_over_true`): in S1 and S7 φ̂10/φ10 near 1 means the adaptation, not the
+integrator, carries the payload. A row is "hopeless"
 when the run did not stay finite or its error after 10 s stayed above \
 {100 * HOPELESS_LATE_RMS:g} cm; an S6 row when
 no run succeeded. S6's success: finite, position error < 5 cm and every angle < 1° over
 8–10 s; the Wilson bound is the 95 % score interval's lower end.
 
 Files (an airframe's under its own folder): `S1.csv` … `S8.csv`, `S3b.csv` (per controller: t,
-the state in the paper's order, the reference position, the applied U; S5 every 10th tick){pngs}, and `study.json` (every score, in metres, \
-degrees and seconds).
+the state in the paper's order, the reference position, the applied U; S5 every 10th
+tick){pngs}, and `study.json` (every score, in metres, degrees and seconds; its records name
+their `airframe`, null on the paper's plant). On an airframe the paper's law does not fly: it
+holds no position (MODEL.md §4).
 """

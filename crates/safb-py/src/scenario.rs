@@ -444,6 +444,14 @@ impl PyScenario {
             GainRule::Auto => "auto",
         }
     }
+    /// The true values φ1…φ10 of the vehicle the scenario flies (its
+    /// `plant`, or the true airframe of a rigid body), then the tracking
+    /// law's disturbance terms' 0, 0, 0: what the estimates are scored against.
+    #[getter]
+    fn true_estimates(&self) -> PyResult<Vec<f64>> {
+        let truth = self.inner.metrics_config().py()?.truth.unwrap_or([f64::NAN; 13]);
+        Ok(truth.to_vec())
+    }
     /// The measurement noise (a dict).
     #[getter]
     fn noise<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
