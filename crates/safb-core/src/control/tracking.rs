@@ -1174,3 +1174,79 @@ fn wrap_angle<T: Real>(x: T) -> T {
         x
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod tests {
+    use nalgebra::{Matrix3, Vector3};
+
+    use super::{Desired, Tracking, TrackingGains};
+    use crate::kinematics::{AttitudeKinematics, EulerKinematics};
+    use crate::reference::Hold;
+    use crate::Params;
+
+    /// MODEL.md §9.3's V̇ identity on the exact rigid body: with exact
+    /// estimates, V = ½|e1|² + ½ξᵀKIξ + ½|e2|² has V̇ = −e1ᵀC1e1 − e2ᵀC2e2 −
+    /// ks e2ᵀsat(e2/ε). V̇ is taken here by a central difference along the
+    /// plant's own J ω̇ = τ − ω × Jω + Jr ω × (Ωr e3) (written from J, L and
+    /// Jr, not from the law's regressors) and the references' motion, at
+    /// tilts of 30°–40° where W(η) is far from I; §6.1's −e1 in place of
+    /// −Wᵀe1 leaves e2ᵀ(Wᵀ − I)e1 in it.
+    #[test]
+    fn body_rate_law_makes_v_fall_at_its_rate() {
+        let p = Params::<f64>::paper();
+        let gains = TrackingGains::<f64>::default();
+        let hold = Hold::new(Vector3::new(0.0, 0.0, 1.0), 0.0).unwrap();
+        let mut law = Tracking::new(p, gains, hold, 1e-3).unwrap().with_kinematics(AttitudeKinematics::BodyRates);
+        law.roll.xi = 0.02;
+        law.pitch.xi = -0.01;
+        law.yaw.xi = 0.03;
+        let j = Vector3::new(p.inertia_x, p.inertia_y, p.inertia_z);
+        let omega_r = 35.0;
+        // η_d(t) = a + b t + c t²/2 per angle.
+        let desired = |t: f64| {
+            let d = |a: f64, b: f64, c: f64| Desired { value: a + b * t + 0.5 * c * t * t, rate: b + c * t, accel: c };
+            [d(0.55, 0.3, -0.4), d(-0.6, -0.2, 0.5), d(1.0, 0.4, 0.1)]
+        };
+        let c1 = Vector3::new(gains.roll.c1, gains.pitch.c1, gains.yaw.c1);
+        let c2 = Vector3::new(gains.roll.c2, gains.pitch.c2, gains.yaw.c2);
+        let k_s = Vector3::new(gains.roll.k_s, gains.pitch.k_s, gains.yaw.k_s);
+        let eps = Vector3::new(gains.roll.epsilon, gains.pitch.epsilon, gains.yaw.epsilon);
+        let k_i = Matrix3::from_diagonal(&Vector3::new(gains.roll.k_i, gains.pitch.k_i, gains.yaw.k_i));
+        for (eta, omega) in [
+            (Vector3::new(0.52, -0.55, 0.9), Vector3::new(0.4, -0.3, 0.2)),
+            (Vector3::new(0.7, -0.45, 1.2), Vector3::new(-0.8, 0.6, 0.5)),
+            (Vector3::new(0.6, -0.7, 0.8), Vector3::new(0.1, 0.9, -0.7)),
+        ] {
+            // V and the plant's derivative at (t, η, ω, ξ).
+            let v_and_rates = |t: f64, eta: &Vector3<f64>, omega: &Vector3<f64>, xi: &Vector3<f64>| {
+                let mut l = law.clone();
+                (l.roll.xi, l.pitch.xi, l.yaw.xi) = (xi.x, xi.y, xi.z);
+                let k = EulerKinematics::of(eta).unwrap();
+                let eta_dot = k.euler_rates(omega);
+                let [r, q, y] = desired(t);
+                let (cr, cp, cy) = l.body_axes(&k, [&r, &q, &y], eta, &eta_dot, omega_r);
+                let e1 = Vector3::new(cr.e1, cp.e1, cy.e1);
+                let e2 = Vector3::new(cr.e2, cp.e2, cy.e2);
+                let torque = Vector3::new(p.arm_length * cr.u, p.arm_length * cp.u, cy.u);
+                let jw = j.component_mul(omega);
+                let gyro = omega.cross(&Vector3::new(0.0, 0.0, p.rotor_inertia * omega_r));
+                let omega_dot = (torque - omega.cross(&jw) + gyro).component_div(&j);
+                let v = 0.5 * (e1.norm_squared() + xi.dot(&(k_i * xi)) + e2.norm_squared());
+                let sat = e2.component_div(&eps).map(|s| s.clamp(-1.0, 1.0));
+                let rate =
+                    -e1.dot(&c1.component_mul(&e1)) - e2.dot(&c2.component_mul(&e2)) - e2.dot(&k_s.component_mul(&sat));
+                (v, eta_dot, omega_dot, e1, rate)
+            };
+            let xi = Vector3::new(0.02, -0.01, 0.03);
+            let (_, eta_dot, omega_dot, e1, expected) = v_and_rates(0.3, &eta, &omega, &xi);
+            let h = 1e-6;
+            let at = |s: f64| {
+                v_and_rates(0.3 + s * h, &(eta + eta_dot * s * h), &(omega + omega_dot * s * h), &(xi + e1 * s * h)).0
+            };
+            let numeric = (at(1.0) - at(-1.0)) / (2.0 * h);
+            assert!((numeric - expected).abs() < 1e-5 * expected.abs().max(1.0), "V̇ {numeric} against {expected}");
+            assert!(expected < 0.0);
+        }
+    }
+}
