@@ -11,9 +11,15 @@
     Runs a scenario file (TOML or JSON; see ``safb.Scenario.load``), any
     law. ``--csv`` writes ``t,x1…x12,U1…U4``, then ``ref_x,ref_y,ref_z``
     when the law tracks a reference, then the estimates by name.
-    ``--plot`` saves (or, without FILE, shows) position against the
-    reference (x, y, z against t and a top view), attitude, rotor speeds
-    with their limit Ωmax, and the estimates relative to their true values.
+    It prints the law (with its gains or its reference) and the scores that
+    apply to the reference: settling and overshoot for a step, the lag for
+    a trajectory (circle, figure-8, Lissajous, samples). ``--plot`` saves
+    (or, without FILE, shows) 4 × 3 panels: position against the reference,
+    the top view, the position error on a log axis, attitude, velocities,
+    angular rates, thrust U1, U2…U4, rotor speeds with their limit Ωmax,
+    the estimates over their true values, the disturbance estimates (or
+    Ωr), and the ticks whose rotors clipped. Every output path is checked
+    before the run.
 
 ``safb study [--out DIR] [--quick]``
     Runs the studies S1–S6 and S3b of MODEL.md §8 for the tracking law,
@@ -35,6 +41,7 @@ Everything numeric runs in the Rust core; this module only arranges files.
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -161,80 +168,212 @@ def reproduce(out: Path) -> int:
     return 0
 
 
-def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, title: str, path: Path | None) -> None:
-    """Position against the reference (x, y, z against t, and y against x),
-    attitude, rotor speeds with their limit Ωmax, and the estimates over
-    their true values; saved to `path`, or shown when `path` is None."""
+#: The reference kinds that are trajectories (scored by tracking error and lag); the others are steps.
+TRAJECTORY_KINDS = frozenset({"circle", "figure8", "lissajous", "samples"})
+#: The smallest position error drawn on the log axis [m]: below it the curve is floored, and the axis says so.
+ERROR_FLOOR = 1e-6
+
+
+def reference_kind(scenario: safb.Scenario) -> str:
+    """What a run is scored against: ``"trajectory"`` for a circle, figure-8,
+    Lissajous or sampled reference, else ``"step"`` (set-points, waypoints,
+    the paper law's set-points)."""
+    if scenario.controller == "paper":
+        return "step"
+    return "trajectory" if scenario.reference.kind in TRAJECTORY_KINDS else "step"
+
+
+def law_label(scenario: safb.Scenario) -> str:
+    """The law a scenario flies, with its gains (the paper law's) or its reference."""
+    if scenario.controller == "paper":
+        return f"paper law, gains: {gains_label(scenario.gains)}"
+    name = "tracking law" if scenario.controller == "tracking" else "PID (MODEL.md §7)"
+    return f"{name}, reference: {scenario.reference!r}"
+
+
+def position_error(result: safb.SimulationResult) -> np.ndarray | None:
+    """|p − p_ref| per recorded row [m], None without a reference."""
+    if result.reference is None:
+        return None
+    position = [_COLUMN[name] for name in ("x", "y", "z")]
+    return np.linalg.norm(result.x[:, position] - result.reference, axis=1)
+
+
+def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, title: str) -> Any:
+    """The figure of one run, 4 × 3 panels, each titled: position against the
+    reference, top view, position error (log), attitude (with the
+    set-points), velocities, angular rates, thrust U1, U2…U4, rotor speeds
+    with their limit Ωmax, the estimates over their true values (or a note
+    when the law has none), the disturbance estimates or Ωr, and the
+    clipped-rotor ticks."""
     t, x = result.t, result.x
     ref = result.reference
-    tracking = scenario.controller == "tracking"
     plant = safb.Quadrotor(scenario.plant_params)
-    f, axes = plt.subplots(3, 2, figsize=(11.0, 10.0), dpi=100)
-    (ax_pos, ax_top), (ax_att, ax_rot), (ax_est, ax_dist) = axes
+    f, axes = plt.subplots(4, 3, figsize=(15.0, 13.0), dpi=100, sharex=False)
+    panels = {
+        name: ax
+        for name, ax in zip(
+            (
+                "position",
+                "top view",
+                "position error",
+                "attitude",
+                "velocity",
+                "angular rates",
+                "thrust",
+                "roll, pitch, yaw inputs",
+                "rotor speeds",
+                "estimates",
+                "disturbance",
+                "clipping",
+            ),
+            axes.flat,
+        )
+    }
+    for name, ax in panels.items():
+        ax.set_title(name, fontsize=9)
+    ax = panels["position"]
     for i, name in enumerate(("x", "y", "z")):
-        ax_pos.plot(t, x[:, _COLUMN[name]], lw=1.4, color=f"C{i}", label=name)
+        ax.plot(t, x[:, _COLUMN[name]], lw=1.4, color=f"C{i}", label=name)
         if ref is not None:
-            ax_pos.plot(t, ref[:, i], lw=1.0, ls="--", color=f"C{i}", label=f"{name} reference")
-    if not tracking:
-        ax_pos.axhline(scenario.setpoint.altitude, color="0.5", lw=0.8, ls=":", label="z set-point")
-    ax_pos.set_xlabel("time t [s]")
-    ax_pos.set_ylabel("position [m]")
-    ax_pos.legend(fontsize=7, ncol=2)
-    ax_top.plot(x[:, _COLUMN["x"]], x[:, _COLUMN["y"]], lw=1.4, label="flown")
+            ax.plot(t, ref[:, i], lw=1.0, ls="--", color=f"C{i}", label=f"{name} reference")
+    if scenario.controller == "paper":
+        ax.axhline(scenario.setpoint.altitude, color="0.5", lw=0.8, ls=":", label="z set-point")
+    ax.set_ylabel("position [m]")
+    ax.legend(fontsize=7, ncol=2)
+    ax = panels["top view"]
+    ax.plot(x[:, _COLUMN["x"]], x[:, _COLUMN["y"]], lw=1.4, label="flown")
     if ref is not None:
-        ax_top.plot(ref[:, 0], ref[:, 1], lw=1.0, ls="--", color="k", label="reference")
-    ax_top.set_xlabel("x [m]")
-    ax_top.set_ylabel("y [m]")
-    ax_top.set_aspect("equal", adjustable="datalim")
-    ax_top.set_title("top view")
-    ax_top.legend(fontsize=7)
+        ax.plot(ref[:, 0], ref[:, 1], lw=1.0, ls="--", color="k", label="reference")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=7)
+    ax = panels["position error"]
+    error = position_error(result)
+    if error is None:
+        level = [_COLUMN[a] for a in ("phi", "theta")]
+        error_label, error = "tilt √(φ² + θ²) [rad]", np.linalg.norm(x[:, level], axis=1)
+    else:
+        error_label = "|p − p_ref| [m]"
+    floored = bool(np.any(error < ERROR_FLOOR))
+    ax.semilogy(t, np.maximum(error, ERROR_FLOOR), lw=1.0, color="C3", label=error_label)
+    ax.set_ylabel(error_label + (f", floored at {ERROR_FLOOR:g}" if floored else ""))
+    ax.legend(fontsize=7)
+    ax = panels["attitude"]
     setpoints = (scenario.setpoint.roll, scenario.setpoint.pitch, scenario.setpoint.yaw)
     for i, (angle, (symbol, channel)) in enumerate(_ATTITUDE.items()):
-        ax_att.plot(t, x[:, _COLUMN[angle]], lw=1.4, color=f"C{i}", label=f"{symbol} {channel}")
-        if not tracking:
-            ax_att.axhline(setpoints[i], color=f"C{i}", lw=0.8, ls=":")
-    ax_att.set_xlabel("time t [s]")
-    ax_att.set_ylabel("angle [rad]")
-    ax_att.legend(fontsize=7)
+        ax.plot(t, x[:, _COLUMN[angle]], lw=1.2, color=f"C{i}", label=f"{symbol} {channel}")
+        if scenario.controller == "paper":
+            ax.axhline(setpoints[i], color=f"C{i}", lw=0.8, ls=":", label=f"{symbol} set-point")
+    ax.set_ylabel("angle [rad]")
+    ax.legend(fontsize=7, ncol=2)
+    for panel, names, unit in (
+        ("velocity", ("x_dot", "y_dot", "z_dot"), "velocity [m/s]"),
+        ("angular rates", ("phi_dot", "theta_dot", "psi_dot"), "Euler rates [rad/s]"),
+    ):
+        ax = panels[panel]
+        for i, name in enumerate(names):
+            ax.plot(t, x[:, _COLUMN[name]], lw=1.0, color=f"C{i}", label=name)
+        ax.set_ylabel(unit)
+        ax.legend(fontsize=7, ncol=3)
+    ax = panels["thrust"]
+    ax.plot(t, result.u[:, 0], lw=1.0, color="C0", label="U1")
+    ax.axhline(scenario.plant_params.mass * scenario.plant_params.gravity, color="0.5", lw=0.8, ls=":", label="m g")
+    ax.set_ylabel("thrust U1 [N]")
+    ax.legend(fontsize=7)
+    ax = panels["roll, pitch, yaw inputs"]
+    for i, unit in zip((1, 2, 3), ("N", "N", "N·m")):
+        ax.plot(t, result.u[:, i], lw=0.8, color=f"C{i}", label=f"U{i + 1} [{unit}]")
+    ax.set_ylabel("U2, U3 [N], U4 [N·m]")
+    ax.legend(fontsize=7, ncol=3)
+    ax = panels["rotor speeds"]
     omega = plant.rotor_speeds(result.u)
     for i in range(4):
-        ax_rot.plot(t, omega[:, i], lw=1.0, label=f"Ω{i + 1}")
+        ax.plot(t, omega[:, i], lw=0.8, label=f"Ω{i + 1}")
     limit = scenario.plant_params.max_rotor_speed
     if limit is not None:
-        ax_rot.axhline(limit, color="r", lw=1.0, ls="--", label="Ωmax")
-    ax_rot.set_xlabel("time t [s]")
-    ax_rot.set_ylabel("rotor speed [rad/s]")
-    ax_rot.legend(fontsize=7, ncol=3)
+        ax.axhline(limit, color="r", lw=1.0, ls="--", label="Ωmax")
+    ax.set_ylabel("rotor speed [rad/s]")
+    ax.legend(fontsize=7, ncol=3)
+    ax = panels["estimates"]
     truth = plant.true_estimates()
     names = result.estimate_names
-    for k, value in enumerate(truth):
-        if value != 0.0:
-            ax_est.plot(t, result.estimates[:, k] / value, lw=1.0, label=f"{names[k]} / true")
-    ax_est.axhline(1.0, color="0.5", lw=0.8, ls=":")
-    ax_est.set_xlabel("time t [s]")
-    ax_est.set_ylabel("estimate / true value")
-    ax_est.legend(fontsize=6, ncol=3)
-    extra = [k for k, n in enumerate(names) if k >= len(truth)]
-    if extra:
-        for k in extra:
-            ax_dist.plot(t, result.estimates[:, k], lw=1.0, label=names[k])
-        ax_dist.set_ylabel("disturbance estimates [rad/s²]")
-        ax_dist.legend(fontsize=7)
+    known = min(len(truth), result.estimates.shape[1])
+    for k in range(known):
+        if truth[k] != 0.0:
+            ax.plot(t, result.estimates[:, k] / truth[k], lw=1.0, label=f"{names[k]} / true")
+    if known:
+        ax.axhline(1.0, color="0.5", lw=0.8, ls=":")
+        ax.set_ylabel("estimate / true value")
+        ax.legend(fontsize=6, ncol=3)
     else:
-        ax_dist.plot(t, result.omega_r, lw=1.0, label="Ωr")
-        ax_dist.set_ylabel("residual rotor speed Ωr [rad/s]")
-        ax_dist.legend(fontsize=7)
-    ax_dist.set_xlabel("time t [s]")
-    for ax in axes.flat:
+        ax.text(
+            0.5,
+            0.5,
+            f"the {scenario.controller} law estimates nothing",
+            ha="center",
+            va="center",
+            transform=ax.transAxes,
+            fontsize=9,
+            color="0.4",
+        )
+    ax = panels["disturbance"]
+    extra = range(len(truth), result.estimates.shape[1])
+    if len(extra):
+        for k in extra:
+            ax.plot(t, result.estimates[:, k], lw=1.0, label=names[k])
+        ax.set_ylabel("disturbance estimates [rad/s²]")
+    else:
+        ax.plot(t, result.omega_r, lw=1.0, label="Ωr")
+        ax.set_ylabel("residual rotor speed Ωr [rad/s]")
+    ax.legend(fontsize=7)
+    ax = panels["clipping"]
+    ax.fill_between(
+        t,
+        result.saturated.astype(float),
+        step="post",
+        color="C3",
+        alpha=0.5,
+        lw=0,
+        label=f"rotors clipped ({int(result.saturated.sum())} rows)",
+    )
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_yticks([0, 1], ["no", "yes"])
+    ax.set_ylabel("a rotor clipped")
+    ax.legend(fontsize=7)
+    for name, ax in panels.items():
         ax.grid(True, alpha=0.3)
+        if name != "top view":
+            ax.set_xlim(t[0], t[-1])
+            ax.set_xlabel("time t [s]")
     f.suptitle(title, fontsize=10)
     f.tight_layout()
+    return f
+
+
+def plot_run(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, title: str, path: Path | None) -> None:
+    """The figure of `run_figure`, saved to `path`, or shown when `path` is None."""
+    f = run_figure(plt, scenario, result, title)
     if path is None:
         plt.show()
     else:
         fmt = path.suffix.lstrip(".").lower() or "png"
         atomic_write(path, lambda p: f.savefig(p, format=fmt))
     plt.close(f)
+
+
+def check_output(option: str, path: Path) -> None:
+    """`path` can be written: its directory exists and it is not a directory
+    itself; the error names the option and the path as the user gave them."""
+    if path.is_dir():
+        raise ValueError(f"{option} {path}: is a directory, not a file")
+    parent = path.parent
+    if not parent.is_dir():
+        what = "is a file, not a directory" if parent.exists() else "does not exist"
+        raise ValueError(f"{option} {path}: its directory {parent} {what}")
+    if not os.access(parent, os.W_OK):
+        raise ValueError(f"{option} {path}: its directory {parent} is not writable")
 
 
 def simulate_file(config: Path, csv: Path | None, plot: str | None, every: int) -> int:
@@ -244,6 +383,8 @@ def simulate_file(config: Path, csv: Path | None, plot: str | None, every: int) 
             raise ValueError(
                 f"{option} {path} is the scenario file itself: it would be overwritten; choose another name"
             )
+        if path is not None:
+            check_output(option, path)
     if csv is not None and plot and same_file(csv, Path(plot)):
         raise ValueError(f"--csv and --plot both name {csv}: choose two files")
     plt = None
@@ -258,54 +399,82 @@ def simulate_file(config: Path, csv: Path | None, plot: str | None, every: int) 
     print(
         f"{config}: {scenario.steps} ticks of {_num(scenario.dt)} s ({_num(scenario.duration)} s), {len(result)} rows"
     )
-    if scenario.controller == "tracking":
-        print(f"law: tracking, reference: {scenario.reference!r}")
-    else:
-        print(f"gains: {gains_label(scenario.gains)}")
+    print(f"law: {law_label(scenario)}")
     print(f"final attitude (φ, θ, ψ) [rad]: {np.array2string(final.attitude, precision=6)}")
     print(f"final position (x, y, z) [m]:   {np.array2string(final.position, precision=6)}")
-    if result.reference is not None:
-        position = [_COLUMN[name] for name in ("x", "y", "z")]
-        error = np.linalg.norm(result.x[:, position] - result.reference, axis=1)
+    error = position_error(result)
+    if error is not None:
         print(f"position error to the reference [m]: final {error[-1]:.6f}, max {error.max():.6f}")
     print(f"rows with clipped rotors: {int(result.saturated.sum())}")
-    print(metrics_summary(result.metrics, result.estimate_names, scenario.metrics["late_from"]))
+    print(
+        metrics_summary(result.metrics, result.estimate_names, scenario.metrics["late_from"], reference_kind(scenario))
+    )
+    if reference_kind(scenario) == "trajectory":
+        since = scenario.metrics["late_from"] if scenario.metrics["late_from"] < result.t[-1] else 0.0
+        lag = trajectory_lag(result, since)
+        if lag is not None:
+            print(f"  lag behind the reference from {_num(since)} s [s]: {lag:.4f}")
     if csv is not None:
         atomic_write(csv, result.to_csv)
         print(f"wrote {csv}")
     if plot is not None and plt is not None:
-        law = "tracking law" if scenario.controller == "tracking" else gains_label(scenario.gains)
-        plot_run(plt, scenario, result, f"{config.name}: {law}", Path(plot) if plot else None)
+        plot_run(plt, scenario, result, f"{config.name}: {law_label(scenario)}", Path(plot) if plot else None)
         if plot:
             print(f"wrote {plot}")
     return 0
 
 
-def metrics_summary(m: Any, estimate_names: Sequence[str] = (), late_from: float = 10.0) -> str:
+def trajectory_lag(result: safb.SimulationResult, late_from: float) -> float | None:
+    """How far behind the reference the vehicle flies [s], from the recorded rows at
+    t ≥ `late_from`: the τ of least squares in p(t) − p_ref(t) ≈ −τ ṗ_ref(t)
+    (positive: behind). None without a reference, or where it does not move."""
+    if result.reference is None or len(result) < 3:
+        return None
+    late = result.t >= late_from
+    if late.sum() < 3:
+        return None
+    position = [_COLUMN[name] for name in ("x", "y", "z")]
+    error = result.x[late][:, position] - result.reference[late]
+    rate = np.gradient(result.reference[late], result.t[late], axis=0)
+    power = float(np.sum(rate * rate))
+    if not np.isfinite(power) or power <= 0.0:
+        return None
+    return -float(np.sum(error * rate)) / power
+
+
+def metrics_summary(m: Any, estimate_names: Sequence[str] = (), late_from: float = 10.0, kind: str = "step") -> str:
     """A run's scores (``SimulationResult.metrics``) as a few lines of text; `late_from` [s] is
-    where the scenario's late scores start (``Scenario.metrics["late_from"]``)."""
+    where the scenario's late scores start (``Scenario.metrics["late_from"]``). `kind` is
+    ``"step"`` (set-points: settling and overshoot apply) or ``"trajectory"`` (a moving
+    reference: no step, so neither is printed)."""
+    if kind not in ("step", "trajectory"):
+        raise ValueError(f"kind must be 'step' or 'trajectory', got {kind!r}")
     deg = np.degrees
     ox, oy, oz = m["overshoot_percent"]
     lx, ly, lz = m["last_window_mean"]
     k = m["estimate_excursion_index"]
     which = f" ({estimate_names[k]})" if k is not None and k < len(estimate_names) else ""
-    return "\n".join(
-        [
-            "scores (every tick, against the unshaped reference):",
-            f"  position error [m]: RMS {m['position_rms']:.6f}, max {m['position_max']:.6f}, "
-            f"RMS from {_num(late_from)} s {m['position_rms_late']:.6f}",
-            f"  mean error over the last window (x, y, z) [m]: {lx:+.6f}, {ly:+.6f}, {lz:+.6f}",
+    lines = [
+        "scores (every tick, against the unshaped reference):",
+        f"  position error [m]: RMS {m['position_rms']:.6f}, max {m['position_max']:.6f}, "
+        f"from {_num(late_from)} s: RMS {m['position_rms_late']:.6f}, max {m['position_max_late']:.6f}",
+        f"  mean error over the last window (x, y, z) [m]: {lx:+.6f}, {ly:+.6f}, {lz:+.6f}",
+    ]
+    if kind == "step":
+        lines.append(
             f"  settling [s]: into 5 cm {m['settling_time_band']:.3f}, into 2 % of the step "
-            f"{m['settling_time_fraction']:.3f}; overshoot (x, y, z) [%]: {ox:.2f}, {oy:.2f}, {oz:.2f}",
-            f"  attitude error [deg]: RMS {deg(m['attitude_rms']):.3f}, max {deg(m['attitude_max']):.3f}; "
-            f"max tilt {deg(m['max_tilt']):.2f}; min altitude {m['min_altitude']:.4f} m",
-            f"  effort ∫ΣU² dt {m['effort']:.4g}, attitude effort ∫(U2²+U3²+U4²) dt {m['attitude_effort']:.4g}",
-            f"  clipped rotors on {100 * m['saturated_fraction']:.2f} % of ticks, peak Ω/Ωmax "
-            f"{m['peak_rotor_fraction']:.3f}",
-            f"  estimate excursion max|φ̂/φ − 1| {m['estimate_excursion']:.4g}{which}, bound hits "
-            f"{m['bound_hits']}, finite: {'yes' if m['finite'] else 'no'}",
-        ]
-    )
+            f"{m['settling_time_fraction']:.3f}; overshoot (x, y, z) [%]: {ox:.2f}, {oy:.2f}, {oz:.2f}"
+        )
+    lines += [
+        f"  attitude error [deg]: RMS {deg(m['attitude_rms']):.3f}, max {deg(m['attitude_max']):.3f}; "
+        f"max tilt {deg(m['max_tilt']):.2f}; min altitude {m['min_altitude']:.4f} m",
+        f"  effort ∫ΣU² dt {m['effort']:.4g}, attitude effort ∫(U2²+U3²+U4²) dt {m['attitude_effort']:.4g}",
+        f"  clipped rotors on {100 * m['saturated_fraction']:.2f} % of ticks, peak Ω/Ωmax "
+        f"{m['peak_rotor_fraction']:.3f}",
+        f"  estimate excursion max|φ̂/φ − 1| {m['estimate_excursion']:.4g}{which}, bound hits "
+        f"{m['bound_hits']}, finite: {'yes' if m['finite'] else 'no'}",
+    ]
+    return "\n".join(lines)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -326,8 +495,8 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="?",
         const="",
         metavar="FILE",
-        help="save a PNG of position against the reference, attitude, rotor speeds and estimates; "
-        "without FILE, show it (needs matplotlib)",
+        help="save a PNG of position and its error, attitude, velocities, rates, the inputs U1-U4, rotor speeds "
+        "and estimates; without FILE, show it (needs matplotlib)",
     )
     sim.add_argument("--every", type=int, default=1, metavar="K", help="record every K-th tick (default 1)")
     st = sub.add_parser(
@@ -383,6 +552,9 @@ def _run(args: argparse.Namespace) -> int:
                 print(f"PNG figures skipped: {_PLOT_HINT}", file=sys.stderr)
             return 0
         return simulate_file(args.config, args.csv, args.plot, args.every)
+    except KeyboardInterrupt:
+        print("safb: interrupted; no file written under its final name", file=sys.stderr)
+        return 130
     except (ValueError, TypeError, OSError) as e:
         print(f"safb: error: {e}", file=sys.stderr)
         return 1

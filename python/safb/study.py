@@ -232,18 +232,28 @@ def _position_error(r: safb.SimulationResult, reference: np.ndarray) -> np.ndarr
     return np.linalg.norm(r.x[:, _POSITION] - ref, axis=1)
 
 
+#: The smallest position error drawn on the log axis [m]; an axis with a curve below it says "floored".
+_ERROR_FLOOR = 1e-4
+#: (line style, width) per controller, the later ones thinner and on top: coinciding curves all stay visible.
+_STYLES = (("-", 2.6), ("--", 1.6), (":", 1.3))
+
+
 def _plot(
     plt: Any, case: str, results: Mapping[str, safb.SimulationResult | None], reference: np.ndarray, path: Path
 ) -> None:
     top = case in _TOP_VIEW
     f, axes = plt.subplots(1, 2 if top else 1, figsize=(12.0 if top else 8.0, 4.6), dpi=100, squeeze=False)
     ax = axes[0, 0]
+    floored = False
     for i, (controller, r) in enumerate(results.items()):
         if r is None:
             continue
-        ax.semilogy(r.t, np.maximum(_position_error(r, reference), 1e-4), lw=1.1, color=f"C{i}", label=controller)
+        error = _position_error(r, reference)
+        floored = floored or bool(np.any(error < _ERROR_FLOOR))
+        ls, lw = _STYLES[i % len(_STYLES)]
+        ax.semilogy(r.t, np.maximum(error, _ERROR_FLOOR), lw=lw, ls=ls, color=f"C{i}", label=controller, zorder=2 + i)
     ax.set_xlabel("time t [s]")
-    ax.set_ylabel("position error |p − p_ref| [m]")
+    ax.set_ylabel("position error |p − p_ref| [m]" + (f", floored at {_ERROR_FLOOR:g} m" if floored else ""))
     ax.axhline(0.05, color="0.5", lw=0.8, ls=":", label="5 cm")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
@@ -251,7 +261,16 @@ def _plot(
         ax2 = axes[0, 1]
         for i, (controller, r) in enumerate(results.items()):
             if r is not None:
-                ax2.plot(r.x[:, _POSITION[0]], r.x[:, _POSITION[1]], lw=1.1, color=f"C{i}", label=controller)
+                ls, lw = _STYLES[i % len(_STYLES)]
+                ax2.plot(
+                    r.x[:, _POSITION[0]],
+                    r.x[:, _POSITION[1]],
+                    lw=lw,
+                    ls=ls,
+                    color=f"C{i}",
+                    label=controller,
+                    zorder=2 + i,
+                )
         ax2.plot(reference[:, 0], reference[:, 1], lw=1.0, ls="--", color="k", label="reference")
         ax2.set_xlabel("x [m]")
         ax2.set_ylabel("y [m]")

@@ -137,6 +137,9 @@ import safb
 
 __all__ = [
     "EXTRA_HINT",
+    "MAX_CHUNK",
+    "MAX_FRAME_RUNS",
+    "MAX_SWEEP_RUNS",
     "METRIC_COLUMNS",
     "add_arguments",
     "load_sweep",
@@ -146,6 +149,14 @@ __all__ = [
     "sweep",
     "sweep_to_file",
 ]
+
+#: The most runs a sweep has (10⁸): more are refused before anything runs.
+MAX_SWEEP_RUNS = 100_000_000
+#: The most runs ``sweep`` returns as one in-memory DataFrame (10⁷, a few GB):
+#: more go to a file with ``sweep_to_file``, chunk by chunk.
+MAX_FRAME_RUNS = 10_000_000
+#: The most runs per chunk: one chunk is one ``simulate_batch`` (its ``MAX_BATCH_RUNS``, 2²⁰).
+MAX_CHUNK = 1 << 20
 
 EXTRA_HINT = 'safb sweeps need the dask extra: pip install "safb[dask]" (from a clone: pip install ".[dask]")'
 
@@ -729,26 +740,13 @@ def _stream(
 
     try:
         if executor is None:
-            from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
-
-            pool = ThreadPoolExecutor(max_workers=2, thread_name_prefix="safb-sweep")
-            try:
-                todo = iter(spans)
-                flight = set()
-                for span in itertools.islice(todo, 2):
-                    flight.add(pool.submit(_run_chunk, plan, span[0], span[1], keep_of[span], threads))
-                while flight:
-                    done, flight = wait(flight, timeout=0.5, return_when=FIRST_COMPLETED)
-                    for f in done:
-                        start, cols, traj = f.result()
-                        bar.update(len(cols["run"]))
-                        pending[start] = (cols, traj)
-                        nxt = next(todo, None)
-                        if nxt is not None:
-                            flight.add(pool.submit(_run_chunk, plan, nxt[0], nxt[1], keep_of[nxt], threads))
-                    yield from ready()
-            finally:
-                pool.shutdown(wait=False, cancel_futures=True)
+            # On the calling thread, one chunk at a time: the batch runs on every core and, on the
+            # main thread, answers Ctrl-C within milliseconds (a worker thread would finish its chunk).
+            for span in spans:
+                start, cols, traj = _run_chunk(plan, span[0], span[1], keep_of[span], threads)
+                bar.update(len(cols["run"]))
+                pending[start] = (cols, traj)
+                yield from ready()
         else:
             distributed = _need("distributed")
             client = executor
@@ -815,11 +813,20 @@ def _setup(
     seed: int,
     chunk: int,
     keep_trajectories: Sequence[int] | None,
+    max_runs: int = MAX_SWEEP_RUNS,
 ) -> tuple[_Plan, list[int]]:
     _need("pandas")
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ValueError(f"chunk must be a positive integer, got {chunk!r}")
+    if chunk > MAX_CHUNK:
+        raise ValueError(f"chunk is {chunk}: over the cap MAX_CHUNK = {MAX_CHUNK} (runs per batch)")
     plan = _Plan(scenario, grid, samples, n_samples, seeds, seed)
+    if plan.size > max_runs:
+        cap = "MAX_SWEEP_RUNS" if max_runs == MAX_SWEEP_RUNS else "MAX_FRAME_RUNS"
+        hint = "" if max_runs == MAX_SWEEP_RUNS else " (sweep_to_file writes more, chunk by chunk)"
+        raise ValueError(
+            f"the sweep has {plan.size} runs (grid points × n_samples × seeds): over the cap {cap} = {max_runs}{hint}"
+        )
     keep = sorted({int(i) for i in (keep_trajectories or ())})
     bad = [i for i in keep if not 0 <= i < plan.size]
     if bad:
@@ -847,7 +854,7 @@ def sweep(
     ``executor`` None runs locally (``threads`` rayon threads, default every core); a
     ``dask.distributed.Client`` runs each chunk as a task (``threads`` per task, default
     the worker's). ``progress``: a tqdm bar on stderr (default: when stderr is a terminal)."""
-    plan, keep = _setup(scenario, grid, samples, n_samples, seeds, seed, chunk, keep_trajectories)
+    plan, keep = _setup(scenario, grid, samples, n_samples, seeds, seed, chunk, keep_trajectories, MAX_FRAME_RUNS)
     pd = _need("pandas")
     frames: list[Any] = []  # each chunk as a frame at once: numpy columns, not Python lists
     trajectories: dict[int, Any] = {}

@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyString};
 use safb_core::{Input, State};
 
-use crate::errors::{type_error, value_error, CoreResultExt};
+use crate::errors::{memory_error, type_error, value_error, CoreResultExt};
 use crate::types::PyState;
 
 /// A Python `int` argument: its value when it fits in 64 bits, else its
@@ -66,6 +66,24 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Int {
             Err(e) => Err(e),
         }
     }
+}
+
+/// `n` items of `what` at most `cap`: else a `ValueError` naming the cap (`cap_name`).
+pub fn check_cap(n: usize, what: &str, cap_name: &str, cap: usize) -> PyResult<()> {
+    if n > cap {
+        return Err(value_error(format!("{what} is {n}: over the cap {cap_name} = {cap}")));
+    }
+    Ok(())
+}
+
+/// An empty `Vec` with room for `n` items of `what`, refused up front when
+/// `n` is over `cap` (a `ValueError` naming the cap, `cap_name`), and a
+/// `MemoryError` when the room cannot be had (never an abort).
+pub fn capped_vec<T>(n: usize, what: &str, cap_name: &str, cap: usize) -> PyResult<Vec<T>> {
+    check_cap(n, what, cap_name, cap)?;
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| memory_error(format!("{what} = {n} does not fit in memory")))?;
+    Ok(v)
 }
 
 /// A Python float argument: a `float`, an `int` or anything with

@@ -21,13 +21,16 @@ use safb_core::{
     Scenario, MIN_COS_TILT,
 };
 
-use crate::convert::Int;
+use crate::convert::{capped_vec, check_cap, Int};
 use crate::errors::{type_error, value_error, CoreResultExt};
 use crate::scenario::PyScenario;
 
 /// The plant's rotor limit where a scenario gives none: thrust-to-weight 2
 /// (MODEL.md §3, §8).
 const DEFAULT_THRUST_TO_WEIGHT: f64 = 2.0;
+/// The most vehicles one `VecQuadrotor` holds (2²⁰): more are refused before
+/// any is built (each takes a few KiB).
+pub const MAX_NUM_ENVS: usize = 1 << 20;
 
 /// Why an episode ended (the `termination` of `info`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -446,7 +449,7 @@ fn row4(values: impl Iterator<Item = f64>) -> [f64; 4] {
 /// scenarios : Scenario or sequence of Scenario
 ///     One scenario for every vehicle, or one per vehicle.
 /// num_envs : int, optional
-///     N (default: the number of scenarios).
+///     N (default: the number of scenarios), at most 1048576 (`MAX_NUM_ENVS`).
 /// action : {"thrust", "rotor_speeds"}, default "thrust"
 ///     What an action in [-1, 1]⁴ maps to.
 /// residual : bool, default False
@@ -470,9 +473,12 @@ fn row4(values: impl Iterator<Item = f64>) -> [f64; 4] {
 /// Raises
 /// ------
 /// ValueError
-///     A value out of its range, or scenarios that do not match num_envs.
+///     A value out of its range, num_envs over `MAX_NUM_ENVS`, or
+///     scenarios that do not match num_envs.
 /// TypeError
 ///     A value of the wrong type.
+/// MemoryError
+///     The vehicles do not fit in memory.
 #[pyclass(name = "VecQuadrotor", module = "safb")]
 pub struct PyVecQuadrotor {
     vehicles: Vec<Vehicle>,
@@ -624,6 +630,10 @@ impl PyVecQuadrotor {
         let base: Vec<Scenario<f64>> = if let Ok(s) = scenarios.cast::<PyScenario>() {
             vec![s.get().inner.clone()]
         } else {
+            // The cap before the list is copied.
+            if let Ok(n) = scenarios.len() {
+                check_cap(n, "len(scenarios)", "MAX_NUM_ENVS", MAX_NUM_ENVS)?;
+            }
             let list: Vec<PyScenario> = scenarios
                 .extract()
                 .map_err(|_| type_error("scenarios must be a Scenario or a sequence of Scenario objects"))?;
@@ -639,9 +649,10 @@ impl PyVecQuadrotor {
                 base.len()
             )));
         }
-        let vehicles = (0..n)
-            .map(|i| Vehicle::new(base.get(i).or(base.first()).cloned().unwrap_or_default(), &cfg))
-            .collect::<PyResult<Vec<_>>>()?;
+        let mut vehicles = capped_vec(n, "num_envs", "MAX_NUM_ENVS", MAX_NUM_ENVS)?;
+        for i in 0..n {
+            vehicles.push(Vehicle::new(base.get(i).or(base.first()).cloned().unwrap_or_default(), &cfg)?);
+        }
         let d = cfg.obs_dim();
         Ok(Self {
             vehicles,
@@ -650,7 +661,7 @@ impl PyVecQuadrotor {
             reward: PyArray1::zeros(py, n, false).unbind(),
             terminated: PyArray1::zeros(py, n, false).unbind(),
             truncated: PyArray1::zeros(py, n, false).unbind(),
-            actions: Vec::with_capacity(n),
+            actions: capped_vec(n, "num_envs", "MAX_NUM_ENVS", MAX_NUM_ENVS)?,
             cfg,
         })
     }

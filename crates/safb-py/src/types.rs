@@ -133,52 +133,40 @@ pub fn finite_model(p: &Params<f64>) -> PyResult<()> {
     safb_core::Quadrotor::new(*p).py().map(|_| ())
 }
 
+/// `p` with the fields in `changes` (the constructor's keywords) laid over
+/// it: a `TypeError` names an unknown field or one that is not a float.
+fn with_fields(mut p: Params<f64>, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Params<f64>> {
+    if let Some(changes) = changes {
+        for (key, value) in changes.iter() {
+            let name: String = key.extract()?;
+            if name == "max_rotor_speed" {
+                p.max_rotor_speed =
+                    if value.is_none() { None } else { Some(Float::from_any(&value, "max_rotor_speed")?) };
+            } else if let Some(slot) = param_mut(&mut p, &name) {
+                *slot = Float::from_any(&value, &name)?;
+            } else {
+                return Err(type_error(format!(
+                    "Params has no field {name:?}; fields: {}, max_rotor_speed",
+                    PARAM_FIELDS.map(|(n, _)| n).join(", ")
+                )));
+            }
+        }
+    }
+    Ok(p)
+}
+
 #[pymethods]
 impl PyParams {
     #[new]
     #[pyo3(
-        signature = (
-            *,
-            gravity = Float(default_params().gravity),
-            mass = Float(default_params().mass),
-            arm_length = Float(default_params().arm_length),
-            inertia_x = Float(default_params().inertia_x),
-            inertia_y = Float(default_params().inertia_y),
-            inertia_z = Float(default_params().inertia_z),
-            rotor_inertia = Float(default_params().rotor_inertia),
-            thrust_factor = Float(default_params().thrust_factor),
-            drag_factor = Float(default_params().drag_factor),
-            max_rotor_speed = None,
-        ),
+        signature = (**fields),
         text_signature = "(*, gravity=9.81, mass=0.65, arm_length=0.23, inertia_x=7.5e-3, inertia_y=7.5e-3, \
                           inertia_z=1.3e-3, rotor_inertia=6.5e-5, thrust_factor=3.13e-5, drag_factor=7.5e-7, \
                           max_rotor_speed=None)"
     )]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        gravity: Float,
-        mass: Float,
-        arm_length: Float,
-        inertia_x: Float,
-        inertia_y: Float,
-        inertia_z: Float,
-        rotor_inertia: Float,
-        thrust_factor: Float,
-        drag_factor: Float,
-        max_rotor_speed: Option<Float>,
-    ) -> PyResult<Self> {
-        Self::new_checked(Params {
-            gravity: gravity.0,
-            mass: mass.0,
-            arm_length: arm_length.0,
-            inertia_x: inertia_x.0,
-            inertia_y: inertia_y.0,
-            inertia_z: inertia_z.0,
-            rotor_inertia: rotor_inertia.0,
-            thrust_factor: thrust_factor.0,
-            drag_factor: drag_factor.0,
-            max_rotor_speed: max_rotor_speed.map(f64::from),
-        })
+    fn new(fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        // Each field read by name, so a wrong type names it (`mass must be a float, got bool`).
+        Self::new_checked(with_fields(default_params(), fields)?)
     }
 
     /// The paper's Table 1 as printed (Iz = 1.3e-3 kg·m²), no rotor limit.
@@ -211,8 +199,8 @@ impl PyParams {
     ///     A ratio that is not finite and > 0.
     /// SafbError
     ///     A ratio of 1 or less (the vehicle could not hover).
-    fn with_thrust_to_weight(&self, ratio: Float) -> PyResult<Self> {
-        let ratio = ratio.0;
+    fn with_thrust_to_weight(&self, ratio: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let ratio = Float::from_any(ratio, "ratio")?;
         if !(ratio.is_finite() && ratio > 0.0) {
             return Err(crate::errors::value_error(format!("ratio is {ratio}: it must be finite and > 0")));
         }
@@ -238,24 +226,7 @@ impl PyParams {
     ///     A value outside its domain.
     #[pyo3(signature = (**changes))]
     fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut p = self.inner;
-        if let Some(changes) = changes {
-            for (key, value) in changes.iter() {
-                let name: String = key.extract()?;
-                if name == "max_rotor_speed" {
-                    p.max_rotor_speed =
-                        if value.is_none() { None } else { Some(Float::from_any(&value, "max_rotor_speed")?) };
-                } else if let Some(slot) = param_mut(&mut p, &name) {
-                    *slot = Float::from_any(&value, &name)?;
-                } else {
-                    return Err(type_error(format!(
-                        "Params has no field {name:?}; fields: {}, max_rotor_speed",
-                        PARAM_FIELDS.map(|(n, _)| n).join(", ")
-                    )));
-                }
-            }
-        }
-        Self::new_checked(p)
+        Self::new_checked(with_fields(self.inner, changes)?)
     }
 
     /// Ω at hover, √(m g / 4b) [rad/s].

@@ -215,9 +215,10 @@ fn merge(base: &mut Value, user: Value) {
 /// keys filled from the defaults, then the serde derives read it; a type
 /// error is located to its section.
 fn from_value<T: Real + Serialize + DeserializeOwned>(user: Value) -> Result<Scenario<T>, FileError> {
-    let Value::Object(user_map) = user else {
+    let Value::Object(mut user_map) = user else {
         return Err(FileError("a scenario must be a table (TOML) or an object (JSON)".into()));
     };
+    let thrust_to_weight = take_thrust_to_weight(&mut user_map)?;
     let json = |e: serde_json::Error| FileError(e.to_string());
     let mut merged = serde_json::to_value(Scenario::<T>::default()).map_err(json)?;
     if let (Some(Value::Object(r)), Value::Object(m)) = (user_map.get("reference"), &mut merged) {
@@ -243,10 +244,38 @@ fn from_value<T: Real + Serialize + DeserializeOwned>(user: Value) -> Result<Sce
         }
     }
     merge(&mut merged, Value::Object(user_map));
-    serde_json::from_value::<Scenario<T>>(merged.clone()).map_err(|e| match locate_error::<T>(&merged) {
-        Some(section) => FileError(format!("in `{section}`: {e}")),
-        None => FileError(e.to_string()),
-    })
+    let mut scenario =
+        serde_json::from_value::<Scenario<T>>(merged.clone()).map_err(|e| match locate_error::<T>(&merged) {
+            Some(section) => FileError(format!("in `{section}`: {e}")),
+            None => FileError(e.to_string()),
+        })?;
+    if let Some(ratio) = thrust_to_weight {
+        if !(ratio.is_finite() && ratio > 1.0) {
+            return Err(FileError(format!(
+                "`params.thrust_to_weight` = {ratio}: it must be finite and > 1 (at or below 1 the vehicle cannot hover)"
+            )));
+        }
+        scenario.params = scenario.params.with_thrust_to_weight(crate::real::lit(ratio));
+    }
+    Ok(scenario)
+}
+
+/// `[params] thrust_to_weight`, taken out of the document: the rotor limit
+/// `max_rotor_speed` of the nominal vehicle for that ratio
+/// ([`Params::with_thrust_to_weight`](crate::Params::with_thrust_to_weight)),
+/// so the two may not both be given.
+fn take_thrust_to_weight(user: &mut Map<String, Value>) -> Result<Option<f64>, FileError> {
+    let Some(Value::Object(params)) = user.get_mut("params") else { return Ok(None) };
+    let Some(value) = params.remove("thrust_to_weight") else { return Ok(None) };
+    if params.contains_key("max_rotor_speed") {
+        return Err(FileError(
+            "`params.thrust_to_weight` and `params.max_rotor_speed` both set the rotor limit: give one".into(),
+        ));
+    }
+    value
+        .as_f64()
+        .map(Some)
+        .ok_or_else(|| FileError(format!("`params.thrust_to_weight` must be a number, not {value}")))
 }
 
 /// The first top-level section that does not read as its type.

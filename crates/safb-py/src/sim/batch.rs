@@ -16,10 +16,14 @@ use super::results::{Arrays, PyBatchResult};
 use super::run::{check_signals, record_run, run_error, Run, Stopped};
 use super::sink::SliceSink;
 use super::{DEFAULT_MAX_VALUES, NR, NU, NX};
-use crate::convert::{matrix, Int};
+use crate::convert::{capped_vec, check_cap, matrix, Int};
 use crate::errors::{config_error, interrupted, runtime_error, type_error, value_error, CoreResultExt};
 use crate::scenario::PyScenario;
 use crate::types::{py_float, PyParams};
+
+/// The most runs one batch takes (2²⁰): more are refused before anything
+/// per run is built (each run's closed loop takes a few KiB even unrecorded).
+pub const MAX_BATCH_RUNS: usize = 1 << 20;
 
 /// How many batch threads per core `threads=` may ask for.
 const THREADS_PER_CORE: usize = 4;
@@ -64,8 +68,8 @@ const THREADS_PER_CORE: usize = 4;
 ///     A run's tick failed (the message names the run).
 /// ValueError
 ///     Lengths that disagree, runs that differ in dt, duration or law, an
-///     empty batch, `threads` out of range, or a recording over
-///     `max_values` values.
+///     empty batch, more than 1048576 runs (`MAX_BATCH_RUNS`), `threads`
+///     out of range, or a recording over `max_values` values.
 /// TypeError
 ///     `scenarios` or `params` of the wrong type.
 /// MemoryError
@@ -93,7 +97,7 @@ pub fn simulate_batch(
     let steps = first.steps().py()?;
     let dt = first.dt;
     let law = first.controller.law;
-    let mut sims = Vec::with_capacity(runs.len());
+    let mut sims = capped_vec(runs.len(), "the number of runs", "MAX_BATCH_RUNS", MAX_BATCH_RUNS)?;
     for (i, s) in runs.iter().enumerate() {
         sims.push(Run::new(s).map_err(|e| config_error(format!("run {i}: {e}")))?);
         if s.steps().py()? != steps || s.dt != dt {
@@ -253,6 +257,12 @@ fn batch_scenarios(
     initial_states: Option<&Bound<'_, PyAny>>,
     params: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<Scenario<f64>>> {
+    // The cap before anything is copied: a long list of one Scenario would become that many clones.
+    for (arg, name) in [(Some(scenarios), "scenarios"), (initial_states, "initial_states"), (params, "params")] {
+        if let Some(n) = arg.filter(|a| a.cast::<PyScenario>().is_err()).and_then(|a| a.len().ok()) {
+            check_cap(n, &format!("len({name})"), "MAX_BATCH_RUNS", MAX_BATCH_RUNS)?;
+        }
+    }
     let base: Vec<Scenario<f64>> = if let Ok(s) = scenarios.cast::<PyScenario>() {
         vec![s.get().inner.clone()]
     } else {
@@ -290,8 +300,9 @@ fn batch_scenarios(
             )));
         }
     }
-    (0..m)
-        .map(|i| {
+    let mut out = capped_vec(m, "the number of runs", "MAX_BATCH_RUNS", MAX_BATCH_RUNS)?;
+    for i in 0..m {
+        out.push({
             let mut s = base.get(i).or(base.first()).cloned().ok_or_else(|| value_error("no scenario"))?;
             if let Some(x) = states.as_ref().and_then(|v| v.get(i)) {
                 s.initial_state = State::from_paper_array(*x);
@@ -299,7 +310,8 @@ fn batch_scenarios(
             if let Some(p) = params.as_ref().and_then(|v| v.get(i)) {
                 s.params = p.inner;
             }
-            Ok(s)
-        })
-        .collect()
+            s
+        });
+    }
+    Ok(out)
 }

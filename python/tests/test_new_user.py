@@ -1,0 +1,281 @@
+"""What a new user trips on: the `safb simulate` summary and figure, scenario
+files, output paths, Ctrl-C, argument errors and the resource caps."""
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import safb
+from safb import cli
+from safb._safb import VecQuadrotor
+
+REPO = Path(__file__).resolve().parents[2]
+
+PID = """duration = 3.0
+[initial_state]
+position = [0.0, 0.0, 1.0]
+[controller]
+law = "pid"
+[reference]
+kind = "setpoint"
+position = [0.5, 0.0, 1.2]
+"""
+
+FIGURE8 = """duration = 3.0
+[params]
+thrust_to_weight = 2.0
+[initial_state]
+position = [0.0, 0.0, 1.0]
+[controller]
+law = "tracking"
+[reference]
+kind = "figure8"
+amplitude = 1.0
+omega = 0.7071067811865476
+altitude = 1.0
+"""
+
+
+def _write(tmp_path, name, text):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def _simulate(capsys, *args):
+    code = cli.main(["simulate", *map(str, args)])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+# -- 1. --plot with a law that has no estimates -------------------------------------------------
+
+
+def test_simulate_plot_pid_writes_the_png(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    cfg = _write(tmp_path, "pid.toml", PID)
+    code, out, err = _simulate(capsys, cfg, "--csv", tmp_path / "run.csv", "--plot", tmp_path / "run.png")
+    assert code == 0, err
+    assert (tmp_path / "run.csv").is_file()
+    assert (tmp_path / "run.png").read_bytes().startswith(b"\x89PNG")
+
+
+# -- 2. and 3. the summary: the law's own gains, the scores that apply --------------------------
+
+
+def test_pid_summary_names_the_pid_not_the_paper_gains(tmp_path, capsys):
+    code, out, err = _simulate(capsys, _write(tmp_path, "pid.toml", PID))
+    assert code == 0, err
+    assert "PID" in out
+    assert "c2 = " not in out and "γ1" not in out
+
+
+def test_trajectory_summary_has_no_step_scores(tmp_path, capsys):
+    code, out, err = _simulate(capsys, _write(tmp_path, "f8.toml", FIGURE8))
+    assert code == 0, err
+    assert "overshoot" not in out and "settling" not in out
+    assert "RMS" in out and "max" in out
+    lag = [line for line in out.splitlines() if "lag behind the reference" in line]
+    assert len(lag) == 1
+    assert math.isfinite(float(lag[0].rsplit(":", 1)[1]))
+
+
+def test_step_summary_keeps_settling_and_overshoot(tmp_path, capsys):
+    code, out, err = _simulate(capsys, _write(tmp_path, "pid.toml", PID))
+    assert code == 0, err
+    assert "overshoot" in out and "settling" in out
+    assert "lag" not in out
+
+
+def test_trajectory_lag_finds_a_known_delay():
+    t = np.arange(0.0, 20.0, 1e-3)
+    omega, delay = 0.7, 0.08
+    ref = np.stack([np.sin(omega * t), 0.5 * np.sin(2 * omega * t), np.ones_like(t)], axis=1)
+    flown = np.stack([np.sin(omega * (t - delay)), 0.5 * np.sin(2 * omega * (t - delay)), np.ones_like(t)], axis=1)
+    x = np.zeros((len(t), 12))
+    for i, name in enumerate(("x", "y", "z")):
+        x[:, safb.STATE_NAMES.index(name)] = flown[:, i]
+    n = len(t)
+    result = safb.SimulationResult(
+        t=t,
+        k=np.arange(n),
+        x=x,
+        u=np.zeros((n, 4)),
+        estimates=np.zeros((n, 10)),
+        omega_r=np.zeros(n),
+        saturated=np.zeros(n, dtype=bool),
+        reference=ref,
+    )
+    assert cli.trajectory_lag(result, 10.0) == pytest.approx(delay, rel=0.02)
+
+
+# -- 4. [params] thrust_to_weight ---------------------------------------------------------------
+
+
+def test_params_thrust_to_weight_is_the_api_limit():
+    s = safb.Scenario.from_toml("[params]\nthrust_to_weight = 2.0\n")
+    assert s.params.max_rotor_speed == safb.Params.paper().with_thrust_to_weight(2.0).max_rotor_speed
+    heavy = safb.Scenario.from_toml("[params]\nmass = 0.8\nthrust_to_weight = 2.5\n")
+    assert heavy.params.max_rotor_speed == safb.Params(mass=0.8).with_thrust_to_weight(2.5).max_rotor_speed
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("[params]\nthrust_to_weight = 1.0\n", ["params.thrust_to_weight", "> 1"]),
+        ("[params]\nthrust_to_weight = 2.0\nmax_rotor_speed = 300.0\n", ["thrust_to_weight", "max_rotor_speed"]),
+        ('[params]\nthrust_to_weight = "2"\n', ["params.thrust_to_weight", "number"]),
+    ],
+)
+def test_params_thrust_to_weight_refusals_name_the_key(text, words):
+    with pytest.raises(ValueError) as e:
+        safb.Scenario.from_toml(text)
+    assert all(w in str(e.value) for w in words), str(e.value)
+
+
+def test_figure8_file_flies_thrust_to_weight_2():
+    s = safb.Scenario.load(REPO / "docs" / "scenarios" / "figure8.toml")
+    limit = safb.Params.paper().with_thrust_to_weight(2.0).max_rotor_speed
+    assert s.params.max_rotor_speed == limit
+    assert f"{limit:.4f}" in (REPO / "docs" / "scenarios" / "figure8.toml").read_text()
+
+
+# -- 5. output paths checked before the run ------------------------------------------------------
+
+
+@pytest.mark.parametrize("option", ["--csv", "--plot"])
+def test_missing_output_directory_is_refused_before_the_run(tmp_path, capsys, monkeypatch, option):
+    pytest.importorskip("matplotlib")
+    ran = []
+    monkeypatch.setattr(safb, "simulate", lambda *a, **k: ran.append(1))
+    target = tmp_path / "nodir" / "run.out"
+    code, out, err = _simulate(capsys, _write(tmp_path, "pid.toml", PID), option, target)
+    assert code == 1
+    assert ran == []
+    assert f"{option} {target}" in err and "does not exist" in err
+    assert "tmp" not in err.replace(str(tmp_path), "") and "Errno" not in err
+
+
+def test_output_that_is_a_directory_is_refused(tmp_path, capsys):
+    code, out, err = _simulate(capsys, _write(tmp_path, "pid.toml", PID), "--csv", tmp_path)
+    assert code == 1 and "is a directory" in err
+
+
+# -- 6. Ctrl-C ------------------------------------------------------------------------------------
+
+
+def _interrupt_after(cmd, cwd, seconds):
+    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(seconds)
+    sent = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    return proc.returncode, err, time.perf_counter() - sent
+
+
+@pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child")
+def test_simulate_ctrl_c_exits_130_without_a_traceback(tmp_path):
+    cfg = _write(tmp_path, "long.toml", FIGURE8.replace("duration = 3.0", "duration = 100000.0"))
+    code, err, _ = _interrupt_after(
+        [sys.executable, "-m", "safb", "simulate", str(cfg), "--every", "100000", "--csv", str(tmp_path / "x.csv")],
+        tmp_path,
+        3.0,
+    )
+    assert code == 130, err
+    assert "Traceback" not in err and "interrupted" in err
+    assert not list(tmp_path.glob("*.csv"))
+
+
+@pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child")
+def test_sweep_ctrl_c_answers_within_the_readme_figure(tmp_path):
+    pytest.importorskip("pandas")
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(
+        "[scenario]\nduration = 10.0\n[scenario.controller]\nlaw = 'tracking'\n"
+        "[samples]\nn = 100000\n'initial_state.attitude[0]' = { dist = 'uniform', low = -0.3, high = 0.3 }\n"
+    )
+    code, err, latency = _interrupt_after(
+        [sys.executable, "-m", "safb", "sweep", str(sweep), "--out", str(tmp_path / "o.csv"), "--no-progress"],
+        tmp_path,
+        4.0,
+    )
+    assert code == 130, err
+    assert "Traceback" not in err
+    assert latency < 1.5, f"{latency:.2f} s from SIGINT to exit"
+
+
+# -- 7. a bool where a float belongs names the argument ------------------------------------------
+
+
+@pytest.mark.parametrize("field", ["mass", "gravity", "drag_factor", "max_rotor_speed"])
+def test_params_bool_names_the_argument(field):
+    with pytest.raises(TypeError, match=f"^{field} must be a float, got bool"):
+        safb.Params(**{field: True})
+
+
+def test_params_unknown_field_is_named():
+    with pytest.raises(TypeError, match="masss"):
+        safb.Params(masss=1.0)
+
+
+def test_with_thrust_to_weight_bool_names_ratio():
+    with pytest.raises(TypeError, match="^ratio must be a float, got bool"):
+        safb.Params.paper().with_thrust_to_weight(True)
+
+
+# -- 8. caps, checked up front; no abort under a memory limit -------------------------------------
+
+
+def _hover():
+    return safb.Scenario(initial_state=safb.State.from_paper([0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0]))
+
+
+def test_vector_env_num_envs_cap():
+    with pytest.raises(ValueError, match="MAX_NUM_ENVS"):
+        VecQuadrotor(_hover(), 10**9)
+    with pytest.raises(ValueError, match="MAX_NUM_ENVS"):
+        VecQuadrotor([_hover()] * (2**20 + 1))
+
+
+def test_batch_runs_cap():
+    s = _hover().replace(duration=0.01)
+    with pytest.raises(ValueError, match="MAX_BATCH_RUNS"):
+        safb.simulate_batch([s] * (2**20 + 1), record=False)
+
+
+def test_sweep_caps():
+    pytest.importorskip("pandas")
+    from safb import sweep
+
+    s = _hover().replace(duration=0.01)
+    samples = {"initial_state.attitude[0]": {"dist": "uniform", "low": -0.1, "high": 0.1}}
+    with pytest.raises(ValueError, match="MAX_SWEEP_RUNS"):
+        sweep.sweep_to_file(s, "never.csv", samples=samples, n_samples=sweep.MAX_SWEEP_RUNS + 1)
+    with pytest.raises(ValueError, match="MAX_FRAME_RUNS"):
+        sweep.sweep(s, samples=samples, n_samples=sweep.MAX_FRAME_RUNS + 1)
+    with pytest.raises(ValueError, match="MAX_CHUNK"):
+        sweep.sweep(s, samples=samples, n_samples=10, chunk=sweep.MAX_CHUNK + 1)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS")
+def test_under_a_memory_limit_the_vector_env_is_a_memory_error(tmp_path):
+    code = (
+        "import resource, safb\nfrom safb._safb import VecQuadrotor\n"
+        "size = resource.getpagesize() * int(open('/proc/self/statm').read().split()[0])\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (size + (256 << 20), resource.RLIM_INFINITY))\n"
+        "s = safb.Scenario(initial_state=safb.State.from_paper([0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0]))\n"
+        "try:\n"
+        "    VecQuadrotor(s, 2**20)\n"
+        "except MemoryError as e:\n"
+        "    print('MemoryError', e)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "MemoryError" in proc.stdout
