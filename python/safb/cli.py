@@ -187,8 +187,18 @@ def law_label(scenario: safb.Scenario) -> str:
     """The law a scenario flies, with its gains (the paper law's) or its reference."""
     if scenario.controller == "paper":
         return f"paper law, gains: {gains_label(scenario.gains)}"
-    name = "tracking law" if scenario.controller == "tracking" else "PID (MODEL.md §7)"
-    return f"{name}, reference: {scenario.reference!r}"
+    if scenario.controller == "tracking":
+        return f"tracking law, reference: {scenario.reference!r}"
+    return f"PID (MODEL.md §7), gains: {pid_gains_label(scenario.pid_gains)}; reference: {scenario.reference!r}"
+
+
+#: The PID's gains shown in a summary, in the cascade's order (``Scenario.pid_gains`` holds the limits too).
+_PID_GAINS = ("position_p", "velocity_p", "velocity_i", "velocity_d", "attitude_p", "rate_p", "rate_i", "rate_d")
+
+
+def pid_gains_label(gains: dict[str, Any]) -> str:
+    """The PID's gains per stage (x, y, z or roll, pitch, yaw), as text."""
+    return ", ".join(f"{k} {'/'.join(_num(v) for v in gains[k])}" for k in _PID_GAINS if k in gains)
 
 
 def position_error(result: safb.SimulationResult) -> np.ndarray | None:
@@ -197,6 +207,21 @@ def position_error(result: safb.SimulationResult) -> np.ndarray | None:
         return None
     position = [_COLUMN[name] for name in ("x", "y", "z")]
     return np.linalg.norm(result.x[:, position] - result.reference, axis=1)
+
+
+def _zoom(ax: Any, values: np.ndarray) -> None:
+    """The y range of the middle 98 % of `values` (so a start-up transient does not flatten
+    the rest), the title saying so, with the full range, when the range cuts peaks off."""
+    if values.size == 0 or not np.all(np.isfinite(values)):
+        return
+    low, high = np.percentile(values, [1.0, 99.0])
+    pad = 0.15 * (high - low) or 0.1 * max(abs(low), abs(high), 1e-9)
+    low, high = low - pad, high + pad
+    if values.min() < low or values.max() > high:
+        ax.set_ylim(low, high)
+        ax.set_title(
+            f"{ax.get_title()} (y: 98 % of rows; full range {values.min():.3g} … {values.max():.3g})", fontsize=9
+        )
 
 
 def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, title: str) -> Any:
@@ -240,7 +265,7 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
     if scenario.controller == "paper":
         ax.axhline(scenario.setpoint.altitude, color="0.5", lw=0.8, ls=":", label="z set-point")
     ax.set_ylabel("position [m]")
-    ax.legend(fontsize=7, ncol=2)
+    ax.legend(loc="upper right", fontsize=7, ncol=2)
     ax = panels["top view"]
     ax.plot(x[:, _COLUMN["x"]], x[:, _COLUMN["y"]], lw=1.4, label="flown")
     if ref is not None:
@@ -248,7 +273,7 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(fontsize=7)
+    ax.legend(loc="upper right", fontsize=7)
     ax = panels["position error"]
     error = position_error(result)
     if error is None:
@@ -256,10 +281,11 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
         error_label, error = "tilt √(φ² + θ²) [rad]", np.linalg.norm(x[:, level], axis=1)
     else:
         error_label = "|p − p_ref| [m]"
-    floored = bool(np.any(error < ERROR_FLOOR))
-    ax.semilogy(t, np.maximum(error, ERROR_FLOOR), lw=1.0, color="C3", label=error_label)
-    ax.set_ylabel(error_label + (f", floored at {ERROR_FLOOR:g}" if floored else ""))
-    ax.legend(fontsize=7)
+    floor = max(ERROR_FLOOR, 1e-4 * float(np.max(error, initial=0.0)))
+    floored = bool(np.any(error < floor))
+    ax.semilogy(t, np.maximum(error, floor), lw=1.0, color="C3", label=error_label)
+    ax.set_ylabel(error_label + (f", floored at {floor:.2g}" if floored else ""))
+    ax.legend(loc="upper right", fontsize=7)
     ax = panels["attitude"]
     setpoints = (scenario.setpoint.roll, scenario.setpoint.pitch, scenario.setpoint.yaw)
     for i, (angle, (symbol, channel)) in enumerate(_ATTITUDE.items()):
@@ -267,7 +293,7 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
         if scenario.controller == "paper":
             ax.axhline(setpoints[i], color=f"C{i}", lw=0.8, ls=":", label=f"{symbol} set-point")
     ax.set_ylabel("angle [rad]")
-    ax.legend(fontsize=7, ncol=2)
+    ax.legend(loc="upper right", fontsize=7, ncol=2)
     for panel, names, unit in (
         ("velocity", ("x_dot", "y_dot", "z_dot"), "velocity [m/s]"),
         ("angular rates", ("phi_dot", "theta_dot", "psi_dot"), "Euler rates [rad/s]"),
@@ -276,17 +302,19 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
         for i, name in enumerate(names):
             ax.plot(t, x[:, _COLUMN[name]], lw=1.0, color=f"C{i}", label=name)
         ax.set_ylabel(unit)
-        ax.legend(fontsize=7, ncol=3)
+        ax.legend(loc="upper right", fontsize=7, ncol=3)
+        _zoom(ax, x[:, [_COLUMN[name] for name in names]])
     ax = panels["thrust"]
     ax.plot(t, result.u[:, 0], lw=1.0, color="C0", label="U1")
     ax.axhline(scenario.plant_params.mass * scenario.plant_params.gravity, color="0.5", lw=0.8, ls=":", label="m g")
     ax.set_ylabel("thrust U1 [N]")
-    ax.legend(fontsize=7)
+    ax.legend(loc="upper right", fontsize=7)
     ax = panels["roll, pitch, yaw inputs"]
     for i, unit in zip((1, 2, 3), ("N", "N", "N·m")):
         ax.plot(t, result.u[:, i], lw=0.8, color=f"C{i}", label=f"U{i + 1} [{unit}]")
     ax.set_ylabel("U2, U3 [N], U4 [N·m]")
-    ax.legend(fontsize=7, ncol=3)
+    _zoom(ax, result.u[:, 1:])
+    ax.legend(loc="upper right", fontsize=7, ncol=3)
     ax = panels["rotor speeds"]
     omega = plant.rotor_speeds(result.u)
     for i in range(4):
@@ -295,18 +323,18 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
     if limit is not None:
         ax.axhline(limit, color="r", lw=1.0, ls="--", label="Ωmax")
     ax.set_ylabel("rotor speed [rad/s]")
-    ax.legend(fontsize=7, ncol=3)
+    ax.legend(loc="center right", fontsize=7, ncol=3)
     ax = panels["estimates"]
     truth = plant.true_estimates()
-    names = result.estimate_names
+    estimate_names = result.estimate_names
     known = min(len(truth), result.estimates.shape[1])
     for k in range(known):
         if truth[k] != 0.0:
-            ax.plot(t, result.estimates[:, k] / truth[k], lw=1.0, label=f"{names[k]} / true")
+            ax.plot(t, result.estimates[:, k] / truth[k], lw=1.0, label=f"{estimate_names[k]} / true")
     if known:
         ax.axhline(1.0, color="0.5", lw=0.8, ls=":")
         ax.set_ylabel("estimate / true value")
-        ax.legend(fontsize=6, ncol=3)
+        ax.legend(loc="upper right", fontsize=6, ncol=3)
     else:
         ax.text(
             0.5,
@@ -322,26 +350,19 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
     extra = range(len(truth), result.estimates.shape[1])
     if len(extra):
         for k in extra:
-            ax.plot(t, result.estimates[:, k], lw=1.0, label=names[k])
+            ax.plot(t, result.estimates[:, k], lw=1.0, label=estimate_names[k])
         ax.set_ylabel("disturbance estimates [rad/s²]")
     else:
         ax.plot(t, result.omega_r, lw=1.0, label="Ωr")
         ax.set_ylabel("residual rotor speed Ωr [rad/s]")
-    ax.legend(fontsize=7)
+    ax.legend(loc="upper right", fontsize=7)
     ax = panels["clipping"]
-    ax.fill_between(
-        t,
-        result.saturated.astype(float),
-        step="post",
-        color="C3",
-        alpha=0.5,
-        lw=0,
-        label=f"rotors clipped ({int(result.saturated.sum())} rows)",
-    )
+    clipped = np.flatnonzero(result.saturated)
+    ax.plot(t[clipped], np.ones(len(clipped)), "|", ms=12, color="C3", label=f"rotors clipped ({len(clipped)} rows)")
     ax.set_ylim(-0.05, 1.05)
     ax.set_yticks([0, 1], ["no", "yes"])
     ax.set_ylabel("a rotor clipped")
-    ax.legend(fontsize=7)
+    ax.legend(loc="upper right", fontsize=7)
     for name, ax in panels.items():
         ax.grid(True, alpha=0.3)
         if name != "top view":
@@ -471,8 +492,10 @@ def metrics_summary(m: Any, estimate_names: Sequence[str] = (), late_from: float
         f"  effort ∫ΣU² dt {m['effort']:.4g}, attitude effort ∫(U2²+U3²+U4²) dt {m['attitude_effort']:.4g}",
         f"  clipped rotors on {100 * m['saturated_fraction']:.2f} % of ticks, peak Ω/Ωmax "
         f"{m['peak_rotor_fraction']:.3f}",
-        f"  estimate excursion max|φ̂/φ − 1| {m['estimate_excursion']:.4g}{which}, bound hits "
-        f"{m['bound_hits']}, finite: {'yes' if m['finite'] else 'no'}",
+        f"  estimate excursion max|φ̂/φ − 1| {m['estimate_excursion']:.4g}{which}, bound hits {m['bound_hits']}, "
+        f"finite: {'yes' if m['finite'] else 'no'}"
+        if estimate_names
+        else f"  no estimates; finite: {'yes' if m['finite'] else 'no'}",
     ]
     return "\n".join(lines)
 

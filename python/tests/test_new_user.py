@@ -67,13 +67,68 @@ def test_simulate_plot_pid_writes_the_png(tmp_path, capsys):
     assert (tmp_path / "run.png").read_bytes().startswith(b"\x89PNG")
 
 
+# -- the figure: its panels exist and hold finite data -------------------------------------------
+
+PANELS = {
+    "position",
+    "top view",
+    "position error",
+    "attitude",
+    "velocity",
+    "angular rates",
+    "thrust",
+    "roll, pitch, yaw inputs",
+    "rotor speeds",
+    "estimates",
+    "disturbance",
+    "clipping",
+}
+
+
+def _panels(fig):
+    return {ax.get_title().split(" (")[0]: ax for ax in fig.axes}
+
+
+@pytest.mark.parametrize("text", [PID, FIGURE8])
+def test_run_figure_has_the_panels_with_finite_data(tmp_path, text):
+    plt = cli._pyplot()
+    if plt is None:
+        pytest.skip("matplotlib")
+    scenario = safb.Scenario.load(_write(tmp_path, "s.toml", text))
+    result = safb.simulate(scenario)
+    fig = cli.run_figure(plt, scenario, result, "t")
+    try:
+        panels = _panels(fig)
+        assert set(panels) == PANELS
+        for name, ax in panels.items():
+            lines = [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 1]
+            if name in ("estimates", "clipping") and scenario.controller == "pid":
+                continue
+            assert lines, name
+            for ln in lines:
+                assert np.all(np.isfinite(np.asarray(ln.get_ydata(), dtype=float))), name
+        inputs = panels["thrust"].get_lines() + panels["roll, pitch, yaw inputs"].get_lines()
+        drawn = {ln.get_label() for ln in inputs}
+        assert {"U1", "U2 [N]", "U3 [N]", "U4 [N·m]"} <= drawn
+        u1 = next(ln for ln in inputs if ln.get_label() == "U1")
+        np.testing.assert_array_equal(u1.get_ydata(), result.u[:, 0])
+        vel = {ln.get_label(): ln for ln in panels["velocity"].get_lines()}
+        np.testing.assert_array_equal(vel["x_dot"].get_ydata(), result.x[:, safb.STATE_NAMES.index("x_dot")])
+        err = panels["position error"]
+        assert err.get_yscale() == "log"
+        floor = err.get_lines()[0].get_ydata().min()
+        assert ("floored" in err.get_ylabel()) == bool(np.any(cli.position_error(result) < floor))
+    finally:
+        plt.close(fig)
+
+
 # -- 2. and 3. the summary: the law's own gains, the scores that apply --------------------------
 
 
 def test_pid_summary_names_the_pid_not_the_paper_gains(tmp_path, capsys):
     code, out, err = _simulate(capsys, _write(tmp_path, "pid.toml", PID))
     assert code == 0, err
-    assert "PID" in out
+    assert "PID" in out and "rate_p 25/25/10" in out
     assert "c2 = " not in out and "γ1" not in out
 
 
