@@ -234,6 +234,8 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
     t, x = result.t, result.x
     ref = result.reference
     plant = safb.Quadrotor(scenario.plant_params)
+    # A trajectory's rates and inputs zoom past the start from rest; a step's transient is the point.
+    zoom = reference_kind(scenario) == "trajectory"
     f, axes = plt.subplots(4, 3, figsize=(15.0, 13.0), dpi=100, sharex=False)
     panels = {
         name: ax
@@ -303,7 +305,8 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
             ax.plot(t, x[:, _COLUMN[name]], lw=1.0, color=f"C{i}", label=name)
         ax.set_ylabel(unit)
         ax.legend(loc="upper right", fontsize=7, ncol=3)
-        _zoom(ax, x[:, [_COLUMN[name] for name in names]])
+        if zoom:
+            _zoom(ax, x[:, [_COLUMN[name] for name in names]])
     ax = panels["thrust"]
     ax.plot(t, result.u[:, 0], lw=1.0, color="C0", label="U1")
     ax.axhline(scenario.plant_params.mass * scenario.plant_params.gravity, color="0.5", lw=0.8, ls=":", label="m g")
@@ -313,7 +316,8 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
     for i, unit in zip((1, 2, 3), ("N", "N", "N·m")):
         ax.plot(t, result.u[:, i], lw=0.8, color=f"C{i}", label=f"U{i + 1} [{unit}]")
     ax.set_ylabel("U2, U3 [N], U4 [N·m]")
-    _zoom(ax, result.u[:, 1:])
+    if zoom:
+        _zoom(ax, result.u[:, 1:])
     ax.legend(loc="upper right", fontsize=7, ncol=3)
     ax = panels["rotor speeds"]
     omega = plant.rotor_speeds(result.u)
@@ -339,7 +343,7 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
         ax.text(
             0.5,
             0.5,
-            f"the {scenario.controller} law estimates nothing",
+            "the PID estimates nothing" if scenario.controller == "pid" else "no estimates",
             ha="center",
             va="center",
             transform=ax.transAxes,
@@ -439,7 +443,9 @@ def simulate_file(config: Path, csv: Path | None, plot: str | None, every: int) 
         atomic_write(csv, result.to_csv)
         print(f"wrote {csv}")
     if plot is not None and plt is not None:
-        plot_run(plt, scenario, result, f"{config.name}: {law_label(scenario)}", Path(plot) if plot else None)
+        law = {"paper": "the paper's law", "tracking": "the tracking law", "pid": "the PID"}[scenario.controller]
+        what = "set-points" if scenario.controller == "paper" else f"{scenario.reference.kind} reference"
+        plot_run(plt, scenario, result, f"{config.name}: {law}, {what}", Path(plot) if plot else None)
         if plot:
             print(f"wrote {plot}")
     return 0
