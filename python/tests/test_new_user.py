@@ -122,6 +122,47 @@ def test_run_figure_has_the_panels_with_finite_data(tmp_path, text):
         plt.close(fig)
 
 
+def _result(t, flown, ref):
+    """A SimulationResult flying `flown` (N, 3) against `ref` (N, 3)."""
+    n = len(t)
+    x = np.zeros((n, 12))
+    for i, name in enumerate(("x", "y", "z")):
+        x[:, safb.STATE_NAMES.index(name)] = flown[:, i]
+    return safb.SimulationResult(
+        t=t,
+        k=np.arange(n),
+        x=x,
+        u=np.zeros((n, 4)),
+        estimates=np.zeros((n, 10)),
+        omega_r=np.zeros(n),
+        saturated=np.zeros(n, dtype=bool),
+        reference=ref,
+    )
+
+
+@pytest.mark.parametrize("offset, floored", [(0.0, True), (0.3, False)])
+def test_study_plot_keeps_coinciding_curves_visible_and_says_floored(tmp_path, monkeypatch, offset, floored):
+    plt = cli._pyplot()
+    if plt is None:
+        pytest.skip("matplotlib")
+    from safb import study
+
+    t = np.linspace(0.0, 5.0, 501)
+    ref = np.stack([np.cos(t), np.sin(t), np.ones_like(t)], axis=1)
+    r = _result(t, ref + offset, ref)
+    figures, close = [], plt.close
+    monkeypatch.setattr(plt, "close", figures.append)
+    study._plot(plt, "S4", {"tracking": r, "pid": r}, ref, tmp_path / "S4.png")
+    ax = figures[0].axes[0]
+    a, b = (next(ln for ln in ax.get_lines() if ln.get_label() == name) for name in ("tracking", "pid"))
+    np.testing.assert_array_equal(a.get_ydata(), b.get_ydata())  # the same curve twice
+    assert b.get_zorder() > a.get_zorder() and b.get_linewidth() < a.get_linewidth()
+    assert a.get_linestyle() != b.get_linestyle()
+    assert ("floored" in ax.get_ylabel()) == floored
+    for f in figures:
+        close(f)
+
+
 # -- 2. and 3. the summary: the law's own gains, the scores that apply --------------------------
 
 
@@ -154,21 +195,7 @@ def test_trajectory_lag_finds_a_known_delay():
     omega, delay = 0.7, 0.08
     ref = np.stack([np.sin(omega * t), 0.5 * np.sin(2 * omega * t), np.ones_like(t)], axis=1)
     flown = np.stack([np.sin(omega * (t - delay)), 0.5 * np.sin(2 * omega * (t - delay)), np.ones_like(t)], axis=1)
-    x = np.zeros((len(t), 12))
-    for i, name in enumerate(("x", "y", "z")):
-        x[:, safb.STATE_NAMES.index(name)] = flown[:, i]
-    n = len(t)
-    result = safb.SimulationResult(
-        t=t,
-        k=np.arange(n),
-        x=x,
-        u=np.zeros((n, 4)),
-        estimates=np.zeros((n, 10)),
-        omega_r=np.zeros(n),
-        saturated=np.zeros(n, dtype=bool),
-        reference=ref,
-    )
-    assert cli.trajectory_lag(result, 10.0) == pytest.approx(delay, rel=0.02)
+    assert cli.trajectory_lag(_result(t, flown, ref), 10.0) == pytest.approx(delay, rel=0.02)
 
 
 # -- 4. [params] thrust_to_weight ---------------------------------------------------------------
@@ -305,14 +332,18 @@ def test_batch_runs_cap():
         safb.simulate_batch([s] * (2**20 + 1), record=False)
 
 
-def test_sweep_caps():
+def test_sweep_caps(tmp_path, monkeypatch):
     pytest.importorskip("pandas")
     from safb import sweep
 
+    def ran(*args, **kwargs):
+        raise AssertionError("the sweep ran: its cap was not checked up front")
+
+    monkeypatch.setattr(sweep, "_stream", ran)
     s = _hover().replace(duration=0.01)
     samples = {"initial_state.attitude[0]": {"dist": "uniform", "low": -0.1, "high": 0.1}}
     with pytest.raises(ValueError, match="MAX_SWEEP_RUNS"):
-        sweep.sweep_to_file(s, "never.csv", samples=samples, n_samples=sweep.MAX_SWEEP_RUNS + 1)
+        sweep.sweep_to_file(s, tmp_path / "never.csv", samples=samples, n_samples=sweep.MAX_SWEEP_RUNS + 1)
     with pytest.raises(ValueError, match="MAX_FRAME_RUNS"):
         sweep.sweep(s, samples=samples, n_samples=sweep.MAX_FRAME_RUNS + 1)
     with pytest.raises(ValueError, match="MAX_CHUNK"):
