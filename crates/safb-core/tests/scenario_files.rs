@@ -72,3 +72,18 @@ fn oversized_files_are_refused_with_their_size() {
     let e = Scenario::<f64>::from_json(&format!("{{\"x\": \"{}\"}}", "y".repeat(MAX_SCENARIO_BYTES))).unwrap_err();
     assert!(e.to_string().contains("limit"));
 }
+
+#[test]
+fn params_thrust_to_weight_is_the_nominal_rotor_limit() {
+    let limit = |ratio: f64| safb_core::Params::<f64>::paper().with_thrust_to_weight(ratio).max_rotor_speed;
+    let s = Scenario::<f64>::from_toml("[params]\nthrust_to_weight = 2.0\n").unwrap();
+    assert_eq!(s.params.max_rotor_speed, limit(2.0));
+    let f32s = Scenario::<f32>::from_json(r#"{"params": {"thrust_to_weight": 2.5}}"#).unwrap();
+    assert!(f32s.params.max_rotor_speed.is_some_and(|w| (f64::from(w) - limit(2.5).unwrap()).abs() < 1e-3));
+    let both = Scenario::<f64>::from_toml("[params]\nthrust_to_weight = 2.0\nmax_rotor_speed = 300.0\n").unwrap_err();
+    assert!(both.to_string().contains("params.max_rotor_speed"), "{both}");
+    for bad in ["0.9", "\"2\""] {
+        let e = Scenario::<f64>::from_toml(&format!("[params]\nthrust_to_weight = {bad}\n")).unwrap_err();
+        assert!(e.to_string().contains("params.thrust_to_weight"), "{e}");
+    }
+}
