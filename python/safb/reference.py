@@ -24,7 +24,21 @@ import numpy as np
 
 from safb import _safb
 
-__all__ = ["Circle", "Figure8", "Lissajous", "Reference", "Samples", "Setpoint", "Waypoints", "from_dict"]
+#: The most samples a `Samples` reference takes (10⁶, 1000 s at 1 kHz): each becomes a
+#: section of the scenario, hundreds of bytes, before the core reads it.
+MAX_SAMPLES = 1_000_000
+
+__all__ = [
+    "MAX_SAMPLES",
+    "Circle",
+    "Figure8",
+    "Lissajous",
+    "Reference",
+    "Samples",
+    "Setpoint",
+    "Waypoints",
+    "from_dict",
+]
 
 
 def _vec(value: Any, n: int) -> tuple[float, ...] | None:
@@ -184,7 +198,7 @@ class Samples(Reference):
     """A user-sampled trajectory, linearly interpolated: times `t` (N,)
     strictly increasing, `position` (N, 3) [m], and optionally `velocity`
     and `acceleration` (N, 3) and `yaw` (N,) (None: zeros). At least two
-    samples, every value finite (float64 arrays)."""
+    samples, at most `MAX_SAMPLES`, every value finite (float64 arrays)."""
 
     kind: ClassVar[str] = "samples"
     t: Any = None
@@ -200,6 +214,8 @@ class Samples(Reference):
         if t.ndim != 1:
             raise ValueError(f"Samples.t must have shape (N,), got {t.shape}")
         n = t.shape[0]
+        if n > MAX_SAMPLES:
+            raise ValueError(f"Samples has {n} samples: over the cap MAX_SAMPLES = {MAX_SAMPLES} (resample it coarser)")
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "position", _array("position", self.position, (n, 3)))
         for name, shape in (("velocity", (n, 3)), ("acceleration", (n, 3)), ("yaw", (n,))):

@@ -354,6 +354,12 @@ def test_sweep_caps(tmp_path, monkeypatch):
         sweep.sweep(s, samples=samples, n_samples=10, chunk=sweep.MAX_CHUNK + 1)
 
 
+def test_sampled_reference_cap():
+    n = safb.reference.MAX_SAMPLES + 1
+    with pytest.raises(ValueError, match="MAX_SAMPLES"):
+        safb.reference.Samples(t=np.arange(n, dtype=float), position=np.zeros((n, 3)))
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS")
 def test_under_a_memory_limit_the_vector_env_is_a_memory_error(tmp_path):
     code = (
