@@ -306,6 +306,12 @@ def test_params_bool_names_the_argument(field):
         safb.Params(**{field: True})
 
 
+@pytest.mark.parametrize("field", ["roll", "pitch", "yaw", "altitude"])
+def test_setpoint_bool_names_the_argument(field):
+    with pytest.raises(TypeError, match=f"^{field} must be a float, got bool"):
+        safb.Setpoint(**{field: True})
+
+
 def test_params_unknown_field_is_named():
     with pytest.raises(TypeError, match="masss"):
         safb.Params(masss=1.0)

@@ -424,11 +424,23 @@ pub struct PySetpoint {
 impl PySetpoint {
     #[new]
     #[pyo3(
-        signature = (*, roll = Float(0.0), pitch = Float(0.0), yaw = Float(0.0), altitude = Float(0.0)),
+        signature = (*, roll = None, pitch = None, yaw = None, altitude = None),
         text_signature = "(*, roll=0.0, pitch=0.0, yaw=0.0, altitude=0.0)"
     )]
-    fn new(roll: Float, pitch: Float, yaw: Float, altitude: Float) -> PyResult<Self> {
-        let inner = Setpoint { roll: roll.0, pitch: pitch.0, yaw: yaw.0, altitude: altitude.0 };
+    fn new(
+        roll: Option<&Bound<'_, PyAny>>,
+        pitch: Option<&Bound<'_, PyAny>>,
+        yaw: Option<&Bound<'_, PyAny>>,
+        altitude: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        // Each read by name, so a wrong type names it (`roll must be a float, got bool`).
+        let read = |v: Option<&Bound<'_, PyAny>>, name: &str| v.map_or(Ok(0.0), |v| Float::from_any(v, name));
+        let inner = Setpoint {
+            roll: read(roll, "roll")?,
+            pitch: read(pitch, "pitch")?,
+            yaw: read(yaw, "yaw")?,
+            altitude: read(altitude, "altitude")?,
+        };
         inner.validate().py()?;
         Ok(Self { inner })
     }
