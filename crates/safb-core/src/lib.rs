@@ -14,7 +14,9 @@
 //! | [`Params`], [`Coefficients`] | physical parameters (paper Table 1) and a1…a5, b1…b3 |
 //! | [`State`], [`Input`] | the 12-state (paper order x1…x12 on request) and U1…U4 |
 //! | [`Airframe`], [`Mixer`] | a real airframe (MODEL.md §9.2): rotor geometry, validation, allocation matrix and the desaturating mixer |
-//! | [`Quadrotor`] | the validated model: ẋ = f(x, U, Ωr), RK4 step, rotor map |
+//! | [`Quadrotor`] | the paper's model (MODEL.md §2): ẋ = f(x, U, Ωr), RK4 step, rotor map |
+//! | [`RigidBody`], [`RigidBodyState`] | the rigid-body plant (MODEL.md §9.1): quaternion, body rates, drag, motor lag |
+//! | [`EulerKinematics`], [`AttitudeKinematics`] | η̇ = W(η)ω and its inverse; which of the two a law runs on |
 //! | [`rk4_step`], [`rk4`] | the stepper |
 //! | [`trig`] | safb's own sine and cosine kernels, f32 and f64 |
 //! | [`Controller`] | the seam every law implements: command, adapt, estimates, diagnostics |
@@ -25,6 +27,7 @@
 //! | [`Reference`] | what a tracking law follows: [`ShapedSetpoint`], [`Waypoints`], [`Circle`], [`Lissajous`], [`Samples`], [`Hold`] |
 //! | [`Disturbance`], [`NoiseLevels`], [`MotorLag`] | the plant's realism: wind and gusts, sensor noise, motor lag |
 //! | [`ClosedLoop`] | the tick of MODEL.md §4.1, generic over the controller, and a no-allocation run driver |
+//! | [`RigidBodyLoop`], [`ParameterSchedule`] | the same tick on a rigid body through the mixer; the true vehicle changing in flight |
 //! | [`Metrics`] | a run's scores, accumulated tick by tick (no heap) |
 //! | [`Scenario`], [`PaperFigure`] | a run described (TOML/JSON with `files`); the paper's figures 2–10 |
 //! | `study` (`std`) | the studies of MODEL.md §8 |
@@ -32,7 +35,9 @@
 //!
 //! # Conventions
 //! Inertial frame z up, gravity along −z; Euler angles Z-Y-X (ψ, θ, φ);
-//! body rates taken equal to Euler-angle rates; SI units throughout.
+//! on the paper's plant body rates are taken equal to Euler-angle rates,
+//! on the rigid body η̇ = W(η)ω; every 12-state is the paper's order with
+//! Euler-angle rates; SI units throughout.
 //!
 //! # Features
 //! - `std` (default): the platform's float math and [`ClosedLoop::simulate`].
