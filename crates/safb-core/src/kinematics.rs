@@ -157,6 +157,53 @@ pub fn euler_of_quaternion<T: Real>(q: &Quaternion<T>) -> Vector3<T> {
     Vector3::new(roll, pitch, yaw)
 }
 
+/// What a flight controller measures, as the laws' 12-state (the paper's
+/// order, Euler-angle rates): position and velocity (inertial, z up), the
+/// attitude as a unit quaternion (w, x, y, z; body → inertial) and the
+/// gyro's body rates ω. Refused: a non-finite value (named) and a
+/// quaternion whose norm is off 1 by more than 1e-3 (`"attitude"`); θ = ±90°
+/// ([`Error::ThrustAxisDegenerate`]).
+///
+/// ```
+/// use nalgebra::{Quaternion, Vector3};
+/// use safb_core::state_of_body_measurement;
+/// let q = Quaternion::new(1.0, 0.0, 0.0, 0.0);
+/// let x = state_of_body_measurement(&Vector3::zeros(), &Vector3::zeros(), &q, &Vector3::new(0.1, 0.0, 0.0))?;
+/// assert_eq!(x.rates.x, 0.1); // level: η̇ = ω
+/// assert!(state_of_body_measurement(&Vector3::zeros(), &Vector3::zeros(), &(q * 2.0), &Vector3::zeros()).is_err());
+/// # Ok::<(), safb_core::Error>(())
+/// ```
+pub fn state_of_body_measurement<T: Real>(
+    position: &Vector3<T>,
+    velocity: &Vector3<T>,
+    attitude: &Quaternion<T>,
+    body_rates: &Vector3<T>,
+) -> Result<crate::State<T>, Error> {
+    let named = |name: &'static str, v: &[T]| {
+        if v.iter().all(|x: &T| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(Error::NonFiniteMeasurement { name })
+        }
+    };
+    named("position", &[position.x, position.y, position.z])?;
+    named("velocity", &[velocity.x, velocity.y, velocity.z])?;
+    named("attitude", &[attitude.w, attitude.i, attitude.j, attitude.k])?;
+    named("body_rates", &[body_rates.x, body_rates.y, body_rates.z])?;
+    let norm = attitude.norm();
+    let unit = (norm - T::one()).abs() <= lit(1e-3); // false for NaN
+    if !unit {
+        return Err(Error::InvalidParameter {
+            name: "attitude",
+            value: crate::real::to_f64(norm),
+            requirement: "a unit quaternion (its norm within 1e-3 of 1)",
+        });
+    }
+    let eta = euler_of_quaternion(&(attitude / norm));
+    let k = EulerKinematics::of(&eta)?;
+    Ok(crate::State { attitude: eta, rates: k.euler_rates(body_rates), position: *position, velocity: *velocity })
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used, clippy::indexing_slicing)]
 mod tests {

@@ -109,7 +109,9 @@ pub use csv::{write_csv_row, CSV_HEADER};
 pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
 pub use error::{Error, ErrorKind, MIN_COS_TILT};
 pub use gaussian::NormalStream;
-pub use kinematics::{euler_of_quaternion, quaternion_of_euler, AttitudeKinematics, EulerKinematics};
+pub use kinematics::{
+    euler_of_quaternion, quaternion_of_euler, state_of_body_measurement, AttitudeKinematics, EulerKinematics,
+};
 pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
 pub use mixer::{Mix, Mixer};
 pub use model::{AttitudeTrig, Quadrotor};
