@@ -26,7 +26,7 @@ REQUIRED = [
     "finite",
 ]
 S6 = ["runs", "success_rate", "success_lower95", "median_err_8_10_m"]
-CASES = ["S1", "S2", "S3", "S3b", "S4", "S5"]
+CASES = ["S1", "S2", "S3", "S3b", "S4", "S5", "S7", "S8"]
 
 
 def test_study_quick(tmp_path):
@@ -77,6 +77,33 @@ def test_study_quick(tmp_path):
     assert "| scenario | controller | RMS [cm] |" in study_md and "Wilson" in study_md
     assert "| S3 | tracking |" in proc.stdout
     assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary left behind
+    assert all(r["airframe"] is None and r["plant"] == "paper" for r in records)
+
+
+def test_study_on_an_airframe(tmp_path):
+    """`--airframe`: the studies on the Crazyflie's rigid body, tracking law and PID, under their own
+    folder, the records naming the airframe, each estimate's final value over the true vehicle's."""
+    out = tmp_path / "cf"
+    proc = run_safb("study", "--quick", "--airframe", "crazyflie", "--out", str(out), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    records = json.loads((out / "study.json").read_text())
+    assert {(r["scenario"], r["controller"]) for r in records} == {
+        (c, law) for c in CASES + ["S6"] for law in ("tracking", "pid")
+    }
+    assert all(r["airframe"] == "crazyflie" and r["plant"] == "rigid_body" for r in records)
+    assert (out / "crazyflie" / "S7.csv").exists() and "--airframe crazyflie" in (out / "STUDY.md").read_text()
+    by = {(r["scenario"], r["controller"]): r["metrics"] for r in records}
+    # The same numbers as the core's scenario run here; the true vehicle is the Crazyflie 30 % heavier.
+    s = safb.study.scenario("S1", controller="tracking", airframe="crazyflie")
+    assert s.plant["model"] == "rigid_body" and s.airframe["preset"] == "crazyflie"
+    assert s.true_estimates[9] == pytest.approx(1 / (1.3 * 0.030))
+    r = safb.simulate(s)
+    assert by["S1", "tracking"]["rms_m"] == r.metrics["position_rms"]
+    ratio = by["S1", "tracking"]["estimate_final_over_true"]["phi10"]
+    assert ratio == pytest.approx(r.estimates[-1][9] / s.true_estimates[9])
+    assert by["S1", "tracking"]["rms_m"] < by["S1", "pid"]["rms_m"]
+    with pytest.raises(ValueError, match="airframe"):
+        safb.study.scenario("S1", controller="tracking", airframe="hexa")
 
 
 def test_study_out_is_a_file(tmp_path):
