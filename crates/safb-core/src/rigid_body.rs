@@ -405,6 +405,15 @@ impl<T: Real> RigidBody<T> {
     /// assert!(matches!(RigidBody::new(heavy), Err(Error::InvalidParameter { name: "airframe.mass", .. })));
     /// ```
     pub fn new(airframe: Airframe<T>) -> Result<Self, Error> {
+        let plant = Self::derived(airframe)?;
+        // What the plant's own checks leave: the geometry's conditioning, Ωmax above hover.
+        airframe.validate()?;
+        Ok(plant)
+    }
+
+    /// [`new`](Self::new) without [`Airframe::validate`]'s conditioning (an
+    /// SVD): for a scheduled plant whose ends were validated, each tick.
+    pub(crate) fn derived(airframe: Airframe<T>) -> Result<Self, Error> {
         let a = &airframe;
         let gravity = non_negative("airframe.gravity", a.gravity)?;
         let mass = invertible("airframe.mass", a.mass)?;
@@ -467,8 +476,6 @@ impl<T: Real> RigidBody<T> {
         let allocation = Matrix4::from_columns(&[c1, c2, c3, c4]);
         let one = T::one();
         let inverse_inertia = Vector3::new(one / inertia.x, one / inertia.y, one / inertia.z);
-        // What the plant's own checks leave: the geometry's conditioning, Ωmax above hover.
-        airframe.validate()?;
         let plant = Self {
             airframe,
             inverse_mass: one / mass,

@@ -257,7 +257,8 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
     /// With the true vehicle changing in flight.
     pub fn with_schedule(mut self, schedule: ParameterSchedule<T>) -> Result<Self, Error> {
         schedule.validate()?;
-        // The end state must be a vehicle too (a valid airframe).
+        // The end state must be a vehicle too (a valid airframe); every state
+        // between scales k_f, k_m, m and J by factors between the two ends'.
         RigidBody::new(schedule.apply(&self.true_airframe, schedule.start + schedule.duration))?;
         self.schedule = if schedule.is_off() { None } else { Some(schedule) };
         Ok(self)
@@ -300,7 +301,8 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         let dt = self.controller.dt();
         if let Some(schedule) = &self.schedule {
             if t >= schedule.start && schedule.fraction(t - dt) < T::one() {
-                self.plant = RigidBody::new(schedule.apply(&self.true_airframe, t))?;
+                // Between its two validated ends, a schedule's airframe needs only the plant's own checks.
+                self.plant = RigidBody::derived(schedule.apply(&self.true_airframe, t))?;
             }
         }
         let measured = self.state.to_state()?;

@@ -3,8 +3,9 @@
 
 use no_panic::no_panic;
 use safb_core::{
-    AdaptiveBackstepping, ClosedLoop, Command, Controller, Error, Input, Quadrotor, Saturation, Scenario,
-    ShapedSetpoint, State, Tick, Tracking, TrackingCommand,
+    AdaptiveBackstepping, Airframe, AttitudeKinematics, ClosedLoop, Command, Controller, Environment, Error, Input,
+    Mixer, ParameterSchedule, Quadrotor, RigidBody, RigidBodyLoop, RigidBodyState, Saturation, Scenario,
+    ShapedSetpoint, State, Tick, Tracking, TrackingCommand, TrackingGains,
 };
 
 /// The tracking law on a shaped set-point, as an autopilot holds it.
@@ -39,6 +40,38 @@ macro_rules! checked_tracking {
         }
     };
 }
+
+/// The tracking law on body rates flying a rigid body through the mixer (MODEL.md §9).
+type RigidLoop<T> = RigidBodyLoop<T, Tracking<T, ShapedSetpoint<T>>>;
+
+macro_rules! checked_rigid {
+    ($t:ty, $tick:ident, $mix:ident, $step:ident) => {
+        #[no_panic]
+        #[inline(never)]
+        fn $tick(sim: &mut RigidLoop<$t>) -> Result<Tick<$t, [$t; 13]>, Error> {
+            sim.tick()
+        }
+        #[no_panic]
+        #[inline(never)]
+        fn $mix(mixer: &Mixer<$t>, wrench: &nalgebra::Vector4<$t>) -> safb_core::Mix<$t> {
+            mixer.mix(wrench)
+        }
+        #[no_panic]
+        #[inline(never)]
+        fn $step(
+            plant: &RigidBody<$t>,
+            x: &RigidBodyState<$t>,
+            speeds: &nalgebra::Vector4<$t>,
+            environment: &Environment<$t>,
+            dt: $t,
+        ) -> RigidBodyState<$t> {
+            plant.step(x, speeds, environment, dt)
+        }
+    };
+}
+
+checked_rigid!(f32, rigid_tick_f32, mix_f32, rigid_step_f32);
+checked_rigid!(f64, rigid_tick_f64, mix_f64, rigid_step_f64);
 
 checked_tracking!(f32, tracking_tick_f32, tracking_command_f32, tracking_adapt_f32);
 checked_tracking!(f64, tracking_tick_f64, tracking_command_f64, tracking_adapt_f64);
@@ -135,10 +168,41 @@ fn main() -> Result<(), Error> {
     }
     exercise_tracking!(f32, tracking_tick_f32, tracking_command_f32, tracking_adapt_f32);
     exercise_tracking!(f64, tracking_tick_f64, tracking_command_f64, tracking_adapt_f64);
+    macro_rules! exercise_rigid {
+        ($t:ty, $tick:ident, $mix:ident, $step:ident) => {{
+            let airframe = Airframe::<$t>::crazyflie();
+            let target = ShapedSetpoint::new(nalgebra::Vector3::new(1.0, 0.0, 1.5), 0.0, Default::default())?;
+            let ctrl = Tracking::new(airframe.params(), TrackingGains::for_airframe(&airframe)?, target, 1e-3)?
+                .with_kinematics(AttitudeKinematics::BodyRates);
+            let start = nalgebra::Vector3::new(0.0, 0.0, std::hint::black_box(1.0));
+            let pickup = ParameterSchedule { start: 1.0, duration: 0.5, mass: 1.3, ..ParameterSchedule::none() };
+            let mut sim = RigidBodyLoop::hovering(&airframe, airframe, ctrl, start)?
+                .with_wind(nalgebra::Vector3::new(1.0, 0.0, 0.0))?
+                .with_schedule(pickup)?;
+            let mixer = Mixer::new(&airframe)?;
+            let mix = $mix(&mixer, &nalgebra::Vector4::new(0.3, 1e-3, -1e-3, 1e-5));
+            let plant = RigidBody::new(airframe)?;
+            let hover = plant.hover_state(start);
+            let next =
+                $step(&plant, &hover, &nalgebra::Vector4::repeat(plant.hover_speed()), &Environment::default(), 1e-3);
+            for _ in 0..3000 {
+                $tick(&mut sim)?;
+            }
+            println!(
+                "{} rigid body: after 3 s at {:.4?} (a mix: {:.3?}; a hover step: {:.3e} m)",
+                stringify!($t),
+                sim.state().position,
+                mix.speeds_squared,
+                next.position.z - start.z
+            );
+        }};
+    }
+    exercise_rigid!(f32, rigid_tick_f32, mix_f32, rigid_step_f32);
+    exercise_rigid!(f64, rigid_tick_f64, mix_f64, rigid_step_f64);
     let (s, c) = sin_cos_f32(std::hint::black_box(1e6));
     println!("sin_cos_f32(1e6) = ({s:.6}, {c:.6})");
     let (s, c) = sin_cos_f64(std::hint::black_box(1e9));
     println!("sin_cos_f64(1e9) = ({s:.12}, {c:.12})");
-    println!("no panic path in tick, command, adapt, step, actuate, sin_cos_f32, sin_cos_f64 and the tracking law's tick, command and adapt, for f32 and f64");
+    println!("no panic path in tick, command, adapt, step, actuate, sin_cos_f32, sin_cos_f64, the tracking law's tick, command and adapt, and the rigid body's tick, mixer and step, for f32 and f64");
     Ok(())
 }

@@ -1,0 +1,95 @@
+"""Real airframes from Python (MODEL.md §9): a rigid-body scenario with a user's rotors, the gain
+rule, the schedule, and what is refused."""
+
+import math
+
+import pytest
+
+import safb
+
+X_ROTORS = [
+    {"position": [0.17, 0.17, 0.0], "spin": 1.0},
+    {"position": [0.17, -0.17, 0.0], "spin": -1.0},
+    {"position": [-0.17, -0.17, 0.0], "spin": 1.0},
+    {"position": [-0.17, 0.17, 0.0], "spin": -1.0},
+]
+
+
+def rigid(**changes):
+    base = {
+        "controller": "tracking",
+        "duration": 3.0,
+        "plant": {"model": "rigid_body"},
+        "airframe": {"preset": "quadx_1kg"},
+        "initial_state": safb.State(z=1.0),
+    }
+    base.update(changes)
+    return safb.Scenario(**base)
+
+
+def test_a_users_rotors_fly_as_the_preset_they_copy():
+    """Four rotors given by hand at quadx_1kg's own positions: the same run, bit for bit."""
+    preset = safb.simulate(rigid())
+    own = safb.simulate(rigid(airframe={"preset": "quadx_1kg", "rotor": X_ROTORS}))
+    assert (own.x == preset.x).all()
+    assert abs(own.x[-1, 6] - 1.0) < 1e-3  # still hovering at 1 m
+
+
+def test_the_rigid_body_is_not_the_paper_plant():
+    """On a tilting flight the two plants differ (X frame, drag, lag), and the scenario says which it is."""
+    circle = {"kind": "circle", "centre": [0.0, 0.0, 1.0], "radius": 1.0, "omega": 1.0}
+    s = rigid(reference=circle, initial_state=safb.State(x=1.0, z=1.0))
+    paper = s.replace(plant=None, airframe=None)
+    assert s.plant["model"] == "rigid_body" and paper.plant["model"] == "paper"
+    a, b = safb.simulate(s), safb.simulate(paper)
+    assert a.metrics["position_rms"] < 0.2 and b.metrics["position_rms"] < 0.2
+    assert abs(a.x[-1] - b.x[-1]).max() > 1e-3
+
+
+def test_gain_rule():
+    """`auto` takes §9.4's rule of the airframe on a rigid body; `given` the tracking_gains as they are."""
+    auto = safb.simulate(rigid())
+    given = safb.simulate(rigid(gain_rule="given"))
+    assert rigid().gain_rule == "auto" and rigid(gain_rule="given").gain_rule == "given"
+    assert not (auto.u == given.u).all()
+    with pytest.raises(ValueError, match="gain_rule"):
+        rigid(gain_rule="tuned")
+
+
+def test_schedule_moves_the_true_vehicle():
+    """A payload picked up at 1 s: the altitude dips after it, not before."""
+    s = rigid(plant={"model": "rigid_body", "schedule": {"start": 1.0, "mass": 1.3}})
+    r = safb.simulate(s)
+    z = r.x[:, 6]
+    before, after = z[r.t < 1.0], z[(r.t > 1.0) & (r.t < 2.0)]
+    assert abs(before - 1.0).max() < 1e-6
+    assert after.min() < 1.0 - 0.01
+    assert s.true_estimates[9] == pytest.approx(1.0)  # scored against the vehicle before the pick-up
+    with pytest.raises(ValueError, match=r"schedule\.mass"):
+        rigid(plant={"model": "rigid_body", "schedule": {"mass": -1.0}})
+
+
+@pytest.mark.parametrize(
+    ("airframe", "field"),
+    [
+        ({"thrust_coefficient": 0.0}, "thrust_coefficient"),
+        ({"max_rotor_speed": 100.0}, "max_rotor_speed"),
+        ({"rotor_drag": -1e-6}, "rotor_drag"),
+        ({"rotor": [{**r, "position": [0.0, 0.0, 0.0]} for r in X_ROTORS]}, "rotor"),
+        ({"rotor": [{**r, "spin": 0.5} for r in X_ROTORS]}, "spin"),
+        ({"preset": "hexa"}, "preset"),
+    ],
+)
+def test_bad_airframes_are_refused_by_name(airframe, field):
+    with pytest.raises(ValueError, match=field):
+        rigid(airframe={"preset": "quadx_1kg", **airframe})
+
+
+def test_study_scenarios_on_every_airframe():
+    for name in safb.study.AIRFRAMES:
+        s = safb.study.scenario("S7", controller="tracking", airframe=name)
+        r = safb.simulate(s)
+        assert r.metrics["finite"]
+        # MODEL.md §8 S7: the payload is back inside 2 cm within 3 s of the pick-up at 10 s.
+        assert r.metrics["settling_time_band"] - 10.0 < 3.0, name
+        assert math.isfinite(r.metrics["position_rms_late"])
