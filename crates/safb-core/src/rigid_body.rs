@@ -404,16 +404,13 @@ impl<T: Real> RigidBody<T> {
     /// let heavy = Airframe::<f64> { mass: -1.0, ..Airframe::quadx_1kg() };
     /// assert!(matches!(RigidBody::new(heavy), Err(Error::InvalidParameter { name: "airframe.mass", .. })));
     /// ```
+    ///
+    /// The plant checks only what its equations need, so that a body in
+    /// free fall (g = 0) or with its rotors at the centre can be integrated;
+    /// [`Airframe::validate`] (the geometry's conditioning, Ωmax above
+    /// hover) is the closed loop's ([`RigidBodyLoop`](crate::RigidBodyLoop))
+    /// and the mixer's.
     pub fn new(airframe: Airframe<T>) -> Result<Self, Error> {
-        let plant = Self::derived(airframe)?;
-        // What the plant's own checks leave: the geometry's conditioning, Ωmax above hover.
-        airframe.validate()?;
-        Ok(plant)
-    }
-
-    /// [`new`](Self::new) without [`Airframe::validate`]'s conditioning (an
-    /// SVD): for a scheduled plant whose ends were validated, each tick.
-    pub(crate) fn derived(airframe: Airframe<T>) -> Result<Self, Error> {
         let a = &airframe;
         let gravity = non_negative("airframe.gravity", a.gravity)?;
         let mass = invertible("airframe.mass", a.mass)?;

@@ -187,8 +187,8 @@ pub struct RigidBodyLoop<T: Real, C> {
 
 impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
     /// A controller that believes `nominal` flying the `plant` airframe
-    /// from `initial`. Both airframes are validated; the mixer is the
-    /// nominal one's.
+    /// from `initial`. Both airframes are validated ([`Airframe::validate`]);
+    /// the mixer is the nominal one's.
     pub fn new(
         nominal: &Airframe<T>,
         plant: Airframe<T>,
@@ -196,6 +196,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         initial: RigidBodyState<T>,
     ) -> Result<Self, Error> {
         let mixer = Mixer::new(nominal)?;
+        plant.validate()?;
         let arm = positive("roll_lever", nominal.roll_lever())?;
         let rotor_map = crate::Quadrotor::new(nominal.params())?;
         let tau = nominal.motor_time_constant;
@@ -259,7 +260,9 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         schedule.validate()?;
         // The end state must be a vehicle too (a valid airframe); every state
         // between scales k_f, k_m, m and J by factors between the two ends'.
-        RigidBody::new(schedule.apply(&self.true_airframe, schedule.start + schedule.duration))?;
+        let end = schedule.apply(&self.true_airframe, schedule.start + schedule.duration);
+        end.validate()?;
+        RigidBody::new(end)?;
         self.schedule = if schedule.is_off() { None } else { Some(schedule) };
         Ok(self)
     }
@@ -301,8 +304,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         let dt = self.controller.dt();
         if let Some(schedule) = &self.schedule {
             if t >= schedule.start && schedule.fraction(t - dt) < T::one() {
-                // Between its two validated ends, a schedule's airframe needs only the plant's own checks.
-                self.plant = RigidBody::derived(schedule.apply(&self.true_airframe, t))?;
+                self.plant = RigidBody::new(schedule.apply(&self.true_airframe, t))?;
             }
         }
         let measured = self.state.to_state()?;
