@@ -162,7 +162,27 @@ impl<T: Real> Default for PlantSpec<T> {
     }
 }
 
+/// A field given (finite, > 0, with a finite reciprocal), or the nominal value.
+fn pick<T: Real>(name: &'static str, value: Option<T>, default: T) -> Result<T, Error> {
+    match value {
+        Some(v) => invertible(name, v),
+        None => Ok(default),
+    }
+}
+
 impl<T: Real> PlantSpec<T> {
+    /// `thrust_to_weight`, where given, finite and > 1.
+    fn thrust_to_weight_checked(&self) -> Result<Option<T>, Error> {
+        match self.thrust_to_weight {
+            Some(ratio) if !(ratio.is_finite() && ratio > T::one()) => Err(Error::InvalidParameter {
+                name: "plant.thrust_to_weight",
+                value: to_f64(ratio),
+                requirement: "finite and > 1 (at or below 1 the vehicle cannot hover)",
+            }),
+            other => Ok(other),
+        }
+    }
+
     /// The true airframe of a rigid-body scenario: `nominal` with this
     /// section's fields laid over it (m, Ix, Iy, Iz, Jr, k_f as
     /// `thrust_factor`, k_m as `drag_factor`; `arm_length` scales every
@@ -170,12 +190,6 @@ impl<T: Real> PlantSpec<T> {
     /// weight; a `motor_time_constant` > 0 replaces the airframe's τ_m),
     /// validated.
     pub fn airframe(&self, nominal: &crate::Airframe<T>) -> Result<crate::Airframe<T>, Error> {
-        let pick = |name: &'static str, value: Option<T>, default: T| -> Result<T, Error> {
-            match value {
-                Some(v) => invertible(name, v),
-                None => Ok(default),
-            }
-        };
         let n = nominal;
         let mut a = crate::Airframe {
             mass: pick("plant.mass", self.mass, n.mass)?,
@@ -198,14 +212,7 @@ impl<T: Real> PlantSpec<T> {
                 rotor.position *= scale;
             }
         }
-        if let Some(ratio) = self.thrust_to_weight {
-            if !(ratio.is_finite() && ratio > T::one()) {
-                return Err(Error::InvalidParameter {
-                    name: "plant.thrust_to_weight",
-                    value: to_f64(ratio),
-                    requirement: "finite and > 1 (at or below 1 the vehicle cannot hover)",
-                });
-            }
+        if let Some(ratio) = self.thrust_to_weight_checked()? {
             a.max_rotor_speed = (ratio * n.mass * n.gravity / (lit::<T>(4.0) * a.thrust_coefficient)).sqrt();
         }
         crate::error::non_negative("plant.motor_time_constant", self.motor_time_constant)?;
@@ -220,12 +227,6 @@ impl<T: Real> PlantSpec<T> {
     /// The true vehicle's parameters: `nominal` with this section's fields
     /// laid over it, validated; the error names the field (`"plant.mass"`).
     pub fn params(&self, nominal: &Params<T>) -> Result<Params<T>, Error> {
-        let pick = |name: &'static str, value: Option<T>, default: T| -> Result<T, Error> {
-            match value {
-                Some(v) => invertible(name, v),
-                None => Ok(default),
-            }
-        };
         let n = nominal;
         let mut p = Params {
             mass: pick("plant.mass", self.mass, n.mass)?,
@@ -238,14 +239,7 @@ impl<T: Real> PlantSpec<T> {
             drag_factor: pick("plant.drag_factor", self.drag_factor, n.drag_factor)?,
             ..*n
         };
-        if let Some(ratio) = self.thrust_to_weight {
-            if !(ratio.is_finite() && ratio > T::one()) {
-                return Err(Error::InvalidParameter {
-                    name: "plant.thrust_to_weight",
-                    value: to_f64(ratio),
-                    requirement: "finite and > 1 (at or below 1 the vehicle cannot hover)",
-                });
-            }
+        if let Some(ratio) = self.thrust_to_weight_checked()? {
             // 4 b Ωmax² = T/W · m_nominal g.
             let max_squared = ratio * n.mass * n.gravity / (lit::<T>(4.0) * p.thrust_factor);
             p.max_rotor_speed = Some(max_squared.sqrt());
