@@ -295,6 +295,7 @@ impl<T: Real> Scenario<T> {
     }
 
     /// The laws' kinematics: small-rate on the paper's plant, body rates on a rigid body.
+    #[cfg(feature = "std")]
     fn kinematics(&self) -> crate::AttitudeKinematics {
         match self.plant.model {
             PlantModel::Paper => crate::AttitudeKinematics::SmallRate,
