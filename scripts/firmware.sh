@@ -10,9 +10,10 @@
 # 2. adds the rustup target thumbv7em-none-eabihf if missing;
 # 3. builds the firmware (release: opt-level 3, fat LTO) and the host example
 #    (both with safb-core `default-features = false, features = ["libm"]`);
-# 4. runs figure 2 and the figure-8 under QEMU with -icount shift=0, and
-#    compares every printed value (`V` lines: final state, Ωr, estimates, as
-#    f32 bits) with the host's — any difference fails;
+# 4. runs figure 2, the figure-8 and the figure-8 on the rigid-body
+#    Crazyflie under QEMU with -icount shift=0, and compares every printed
+#    value (`V` lines: final state, Ωr, estimates, as f32 bits) with the
+#    host's — any difference fails;
 # 5. checks the FPU square root against libm's (the firmware's `S` line);
 # 6. prints the instructions per tick (SysTick under -icount counts
 #    instructions; the firmware calibrates the ratio with a known loop) and
@@ -60,7 +61,7 @@ qemu() {
         -semihosting-config enable=on,target=native -icount shift=0 -kernel "$1"
 }
 
-echo "== run: figure 2 and the figure-8 on the emulated Cortex-M4F, then the host build"
+echo "== run: figure 2, the figure-8 and the rigid-body figure-8 on the emulated Cortex-M4F, then the host build"
 status=0
 qemu "$elf/safb-firmware" >"$out/firmware.txt" || status=$?
 if [ "$status" != 0 ] || ! grep -qx "D done" "$out/firmware.txt"; then
@@ -84,7 +85,8 @@ if [ "$n" -eq 0 ] || ! diff -u "$out/host.values" "$out/firmware.values"; then
     echo "firmware check: the firmware's values differ from the host's (- host, + firmware)" >&2
     exit 1
 fi
-echo "$n values equal (figure 2: state, Ωr and 10 estimates after 10 000 ticks; figure-8: the same and 13 estimates after 5 000)"
+echo "$n values equal (figure 2: state, Ωr and 10 estimates after 10 000 ticks; figure-8: the same and 13 estimates after 5 000;"
+echo "  rigid-body figure-8: the 17 body states, Ωr and 13 estimates after 5 000)"
 read -r _ _ roots mismatches < <(grep '^S sqrt ' "$out/firmware.txt")
 if [ "${mismatches:-1}" != 0 ]; then
     echo "firmware check: vsqrt.f32 and libm's sqrtf differ on $mismatches of $roots inputs" >&2
@@ -101,6 +103,7 @@ awk '
         if (!ipc) { print "no calibration line" > "/dev/stderr"; exit 1 }
         for (k in ticks) per[k] = counts[k] * ipc / ticks[k]
         printf "instructions/tick: paper=%.0f tracking=%.0f controller-only=%.0f\n", per["paper"], per["tracking"], per["controller-only"]
+        printf "rigid-body figure-8 (Crazyflie): whole tick=%.0f controller-only=%.0f\n", per["rigid"], per["rigid-controller-only"]
         printf "(tracking controller-only=%.0f; one square root: vsqrt.f32 %.0f, libm sqrtf %.0f; SysTick: %.0f instructions a count)\n",
             per["tracking-controller-only"], per["sqrt-fpu"] - per["sqrt-none"], per["sqrt-libm"] - per["sqrt-none"], ipc
     }' "$out/firmware.txt"

@@ -2,9 +2,13 @@
 //! has it (`default-features = false, features = ["libm"]`): prints the same
 //! `V` lines as the firmware, for scripts/firmware.sh to compare bit for bit.
 //! Also checks that the firmware's hand-written tick gives the bits of
-//! safb-core's own `ClosedLoop::tick`.
+//! safb-core's own `ClosedLoop::tick`, and that the rigid-body loop's
+//! controller-only part (`FlightController`) adapts as `RigidBodyLoop::tick` does.
 use safb_core::ClosedLoop;
-use safb_firmware::{figure2, figure8, Autopilot, Sink, FIGURE2_TICKS, FIGURE8_TICKS};
+use safb_firmware::{
+    crazyflie8, crazyflie8_controller, figure2, figure8, Autopilot, Sink, CRAZYFLIE8_TICKS, FIGURE2_TICKS,
+    FIGURE8_TICKS,
+};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -33,6 +37,22 @@ fn agrees<C: safb_core::Controller<f32> + Clone>(start: Autopilot<C>, ticks: u32
         && est(&ours.controller) == est(sim.controller())
 }
 
+/// Fed the rigid-body loop's measurement each tick, the flight controller's
+/// estimates follow the loop's, bit for bit.
+fn flight_controller_agrees(ticks: u32) -> bool {
+    let mut sim = crazyflie8().expect("crazyflie8");
+    let (mut fc, _) = crazyflie8_controller().expect("flight controller");
+    let est = |c: &safb_firmware::RigidLaw| c.estimates().as_ref().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    for _ in 0..ticks {
+        fc.control(sim.state()).expect("flight controller");
+        sim.tick().expect("rigid-body tick");
+        if est(&fc.controller) != est(sim.controller()) {
+            return false;
+        }
+    }
+    true
+}
+
 fn main() -> ExitCode {
     let mut out = Stdout(std::io::stdout().lock());
     if let Err(what) = safb_firmware::run_scenarios(&mut out) {
@@ -45,6 +65,10 @@ fn main() -> ExitCode {
         eprintln!("the firmware's tick and ClosedLoop::tick disagree");
         return ExitCode::FAILURE;
     }
-    eprintln!("host: the firmware's tick gives ClosedLoop::tick's bits on both scenarios");
+    if !flight_controller_agrees(CRAZYFLIE8_TICKS) {
+        eprintln!("the flight controller and RigidBodyLoop::tick disagree");
+        return ExitCode::FAILURE;
+    }
+    eprintln!("host: the firmware's tick gives ClosedLoop::tick's bits on both scenarios; the flight controller RigidBodyLoop's");
     ExitCode::SUCCESS
 }

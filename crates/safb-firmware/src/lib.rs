@@ -12,13 +12,19 @@
 //! It is the order of safb-core's `ClosedLoop::tick` (MODEL.md §4.1), and
 //! the host example checks that the two give the same bits.
 //!
+//! The third loop, [`crazyflie8`], flies the same law and figure-8 on
+//! safb-core's rigid-body plant (`RigidBodyLoop`, MODEL.md §9): a
+//! Crazyflie airframe with its X-frame mixer, motor lag and rotor drag, in
+//! a steady wind. Its controller-only part is [`FlightController`].
+//!
 //! Values leave as raw bits (`f32::to_bits` in hex), so the image carries
 //! no float formatting.
 #![no_std]
 
-use nalgebra::Vector4;
+use nalgebra::{ComplexField, RealField, Vector3, Vector4};
 use safb_core::{
-    AdaptiveBackstepping, AttitudeTrig, Controller, Error, Estimates, Gains, Input, Lissajous, Params, Quadrotor,
+    AdaptiveBackstepping, Airframe, AttitudeKinematics, AttitudeTrig, Controller, Error, Estimates, Gains, Input,
+    Lissajous, Mixer, Params, Quadrotor, Reference, ReferencePoint, RigidBody, RigidBodyLoop, RigidBodyState,
     Saturation, Setpoint, State, Tracking, TrackingGains,
 };
 
@@ -28,6 +34,8 @@ pub const DT: f32 = 1e-3;
 pub const FIGURE2_TICKS: u32 = 10_000;
 /// Ticks of the figure-8 run (5 s).
 pub const FIGURE8_TICKS: u32 = 5_000;
+/// Ticks of the rigid-body figure-8 run (5 s).
+pub const CRAZYFLIE8_TICKS: u32 = 5_000;
 /// Ticks of each controller-only timing run.
 pub const CONTROLLER_TICKS: u32 = 10_000;
 
@@ -35,6 +43,41 @@ pub const CONTROLLER_TICKS: u32 = 10_000;
 pub type PaperLaw = AdaptiveBackstepping<f32>;
 /// The tracking law on the figure-8.
 pub type TrackingLaw = Tracking<f32, Lissajous<f32>>;
+
+/// The tracking law on the rigid-body Crazyflie.
+pub type RigidLaw = Tracking<f32, Figure8>;
+/// The rigid-body loop of [`crazyflie8`].
+pub type RigidLoop = RigidBodyLoop<f32, RigidLaw>;
+
+/// The figure-8 of [`figure8`] as the rigid-body loop's own reference type,
+/// so that its law is a separate instance of the tracking law's code: a
+/// second and third call site of the figure-8 law's `adapt` would make
+/// LLVM keep it out of line in the figure-8 loop too (≈ 90 instructions a
+/// tick there).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Figure8(pub Lissajous<f32>);
+
+impl Reference<f32> for Figure8 {
+    #[inline(always)]
+    fn start(&mut self, position: Vector3<f32>, yaw: f32) {
+        self.0.start(position, yaw);
+    }
+
+    #[inline(always)]
+    fn next(&mut self, t: f32, dt: f32) -> ReferencePoint<f32> {
+        self.0.next(t, dt)
+    }
+
+    #[inline(always)]
+    fn target(&self, t: f32) -> ReferencePoint<f32> {
+        self.0.target(t)
+    }
+
+    #[inline(always)]
+    fn next_with_target(&mut self, t: f32, dt: f32) -> (ReferencePoint<f32>, Vector3<f32>) {
+        self.0.next_with_target(t, dt)
+    }
+}
 
 /// What the mixer hands the motors, and the controller for its adaptation.
 #[derive(Debug, Clone, Copy)]
@@ -208,8 +251,7 @@ pub fn figure2_initial() -> State<f32> {
 pub fn figure8() -> Result<Autopilot<TrackingLaw>, Error> {
     let nominal = Params::<f32>::paper().with_thrust_to_weight(2.0);
     let quad = Quadrotor::new(nominal)?;
-    let reference = Lissajous::figure8(1.0, core::f32::consts::FRAC_1_SQRT_2, 1.0)?;
-    let ctrl = Tracking::new(nominal, TrackingGains::default(), reference, DT)?;
+    let ctrl = Tracking::new(nominal, TrackingGains::default(), figure8_reference()?, DT)?;
     Ok(Autopilot::new(quad, ctrl, figure8_initial()))
 }
 
@@ -218,6 +260,152 @@ pub fn figure8_initial() -> State<f32> {
     let mut x0 = State::zeros();
     x0.position.z = 1.0;
     x0
+}
+
+/// The figure-8 reference of [`figure8`] (amplitude 1 m, ω = 1/√2 rad/s, altitude 1 m).
+fn figure8_reference() -> Result<Lissajous<f32>, Error> {
+    Lissajous::figure8(1.0, core::f32::consts::FRAC_1_SQRT_2, 1.0)
+}
+
+/// The wind of the rigid-body run [m/s, inertial]: 1 m/s along x, so that
+/// the rotor and parasitic drag act.
+pub const WIND: Vector3<f32> = Vector3::new(1.0, 0.0, 0.0);
+
+/// The tracking law on the Crazyflie's airframe (its gains, body-rate kinematics).
+pub fn crazyflie8_law(airframe: &Airframe<f32>) -> Result<RigidLaw, Error> {
+    let gains = TrackingGains::for_airframe(airframe)?;
+    Ok(Tracking::new(airframe.params(), gains, Figure8(figure8_reference()?), DT)?
+        .with_kinematics(AttitudeKinematics::BodyRates))
+}
+
+/// The tracking law along the figure-8 on the rigid-body Crazyflie (X
+/// frame, motor lag, rotor drag) in [`WIND`], from its hover at (0, 0, 1).
+pub fn crazyflie8() -> Result<RigidLoop, Error> {
+    let airframe = Airframe::<f32>::crazyflie();
+    let law = crazyflie8_law(&airframe)?;
+    RigidBodyLoop::hovering(&airframe, airframe, law, Vector3::new(0.0, 0.0, 1.0))?.with_wind(WIND)
+}
+
+/// Runs `ticks` ticks of a rigid-body loop, the rows going nowhere.
+#[inline(never)]
+pub fn run_rigid(sim: &mut RigidLoop, ticks: u32) -> Result<(), Error> {
+    for _ in 0..ticks {
+        core::hint::black_box(sim.tick()?.k);
+    }
+    Ok(())
+}
+
+/// Prints a rigid-body loop's final state (position, velocity, quaternion,
+/// body rates, rotor speeds), Ωr and the estimates as `V` lines.
+pub fn report_rigid(sim: &RigidLoop, scenario: &str, out: &mut impl Sink) {
+    let x = sim.state();
+    let values = [
+        ("x", x.position.x),
+        ("y", x.position.y),
+        ("z", x.position.z),
+        ("vx", x.velocity.x),
+        ("vy", x.velocity.y),
+        ("vz", x.velocity.z),
+        ("qw", x.attitude.w),
+        ("qx", x.attitude.i),
+        ("qy", x.attitude.j),
+        ("qz", x.attitude.k),
+        ("p", x.body_rates.x),
+        ("q", x.body_rates.y),
+        ("r", x.body_rates.z),
+        ("omega1", x.rotor_speeds.x),
+        ("omega2", x.rotor_speeds.y),
+        ("omega3", x.rotor_speeds.z),
+        ("omega4", x.rotor_speeds.w),
+        ("omega_r", sim.plant().residual_speed(x)),
+    ];
+    for (name, v) in values {
+        value_line(out, scenario, name, v);
+    }
+    let controller = sim.controller();
+    for (&name, &v) in controller.estimate_names().iter().zip(controller.estimates().as_ref()) {
+        value_line(out, scenario, name, v);
+    }
+}
+
+/// The control part of a rigid-body tick, as `RigidBodyLoop::tick` does it,
+/// without the plant: the measurement (quaternion and body rates → the
+/// laws' 12-state, Ωr of the measured rotor speeds), the command, the
+/// airframe's mixer (behind the motor lag: the wrench of the rotors' mean
+/// speed over the tick), the adaptation.
+#[derive(Debug, Clone)]
+pub struct FlightController<C> {
+    /// The control law.
+    pub controller: C,
+    mixer: Mixer<f32>,
+    body: RigidBody<f32>,
+    /// L [m], the roll lever.
+    arm: f32,
+    /// λ = (τ/dt)(1 − e^(−dt/τ)) of the motor lag τ (None: no lag).
+    lag_weight: Option<f32>,
+    /// The index k of the next tick.
+    pub k: u32,
+}
+
+impl<C: Controller<f32>> FlightController<C> {
+    /// The flight controller of `airframe` running `controller`.
+    pub fn new(airframe: &Airframe<f32>, controller: C) -> Result<Self, Error> {
+        let tau = airframe.motor_time_constant;
+        let dt = controller.dt();
+        let lag_weight = (tau > 0.0 && dt > 0.0).then(|| tau / dt * (1.0 - ComplexField::exp(-dt / tau)));
+        Ok(Self {
+            controller,
+            mixer: Mixer::new(airframe)?,
+            body: RigidBody::new(*airframe)?,
+            arm: airframe.roll_lever(),
+            lag_weight,
+            k: 0,
+        })
+    }
+
+    /// One control part from the measured body state; returns the commanded rotor speeds [rad/s].
+    #[inline(always)]
+    pub fn control(&mut self, measured: &RigidBodyState<f32>) -> Result<Vector4<f32>, Error> {
+        let t = self.k as f32 * DT;
+        let sensed = measured.to_state()?;
+        let omega_r = self.body.residual_speed(measured);
+        let cos_tilt = AttitudeTrig::cos_tilt_of(&sensed.attitude);
+        let cmd = self.controller.command_with_cos_tilt(t, &sensed, omega_r, cos_tilt)?;
+        let u = C::input(&cmd);
+        let arm = self.arm;
+        let mix = self.mixer.mix(&Vector4::new(u.thrust, u.roll_force * arm, u.pitch_force * arm, u.yaw_moment));
+        let speeds = mix.speeds_squared.map(|s| ComplexField::sqrt(RealField::max(s, 0.0)));
+        let w = match self.lag_weight {
+            None => mix.wrench,
+            Some(weight) => {
+                let mean = speeds + (measured.rotor_speeds - speeds) * weight;
+                self.mixer.wrench_of(&mean.component_mul(&mean))
+            }
+        };
+        let delivered = Input { thrust: w.x, roll_force: w.y / arm, pitch_force: w.z / arm, yaw_moment: w.w };
+        self.controller.adapt(&cmd, &delivered, &mix.saturation)?;
+        self.k += 1;
+        Ok(speeds)
+    }
+
+    /// Runs `ticks` control parts on a fixed measurement, the motor
+    /// commands going nowhere (`black_box`): the controller-only timing.
+    #[inline(never)]
+    pub fn run_controller(&mut self, ticks: u32, measured: &RigidBodyState<f32>) -> Result<(), Error> {
+        for _ in 0..ticks {
+            let m = core::hint::black_box(measured);
+            core::hint::black_box(self.control(m)?);
+        }
+        Ok(())
+    }
+}
+
+/// The flight controller of [`crazyflie8`] and the measurement of its start (the hover at (0, 0, 1)).
+pub fn crazyflie8_controller() -> Result<(FlightController<RigidLaw>, RigidBodyState<f32>), Error> {
+    let airframe = Airframe::<f32>::crazyflie();
+    let fc = FlightController::new(&airframe, crazyflie8_law(&airframe)?)?;
+    let hover = RigidBody::new(airframe)?.hover_state(Vector3::new(0.0, 0.0, 1.0));
+    Ok((fc, hover))
 }
 
 /// Where the lines go: semihosting on the board, stdout on the host.
@@ -293,7 +481,7 @@ pub fn value_line(out: &mut impl Sink, scenario: &str, name: &str, v: f32) {
     Line::new().text("V ").text(scenario).text(" ").text(name).text(" ").hex(v.to_bits()).send(out);
 }
 
-/// Runs both scenarios and prints their values; `Err(scenario)` if one stops on an error.
+/// Runs the three scenarios and prints their values; `Err(scenario)` if one stops on an error.
 pub fn run_scenarios(out: &mut impl Sink) -> Result<(), &'static str> {
     let mut fig2 = figure2().map_err(|_| "figure2 set-up")?;
     fig2.run(FIGURE2_TICKS).map_err(|_| "figure2")?;
@@ -301,6 +489,9 @@ pub fn run_scenarios(out: &mut impl Sink) -> Result<(), &'static str> {
     let mut f8 = figure8().map_err(|_| "figure8 set-up")?;
     f8.run(FIGURE8_TICKS).map_err(|_| "figure8")?;
     f8.report("figure8", out);
+    let mut cf = crazyflie8().map_err(|_| "crazyflie8 set-up")?;
+    run_rigid(&mut cf, CRAZYFLIE8_TICKS).map_err(|_| "crazyflie8")?;
+    report_rigid(&cf, "crazyflie8", out);
     Ok(())
 }
 

@@ -1,5 +1,5 @@
-//! The firmware check on the Cortex-M4F (QEMU mps2-an386): figure 2 and the
-//! figure-8 as whole loops, each value printed as raw bits; then the
+//! The firmware check on the Cortex-M4F (QEMU mps2-an386): figure 2, the
+//! figure-8 and the figure-8 on the rigid-body Crazyflie as whole loops, each value printed as raw bits; then the
 //! instruction counts per tick (SysTick under `-icount shift=0`), whole
 //! loop and controller only; then the hardware square root against libm's.
 //! Exits with the semihosting status: 0 if everything ran.
@@ -11,7 +11,10 @@ use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m::peripheral::{syst::SystClkSource, SCB, SYST};
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::{debug, hio};
-use safb_firmware::{figure2, figure2_initial, figure8, figure8_initial, Line, Sink, CONTROLLER_TICKS};
+use safb_firmware::{
+    crazyflie8, crazyflie8_controller, figure2, figure2_initial, figure8, figure8_initial, run_rigid, Line, Sink,
+    CONTROLLER_TICKS, CRAZYFLIE8_TICKS,
+};
 
 /// Semihosting stdout.
 struct Host(hio::HostStream);
@@ -193,6 +196,13 @@ fn main() -> ! {
     }
     timing(&mut out, "tracking", safb_firmware::FIGURE8_TICKS, counts());
 
+    let Ok(mut cf) = crazyflie8() else { fail(&mut out, "crazyflie8 set-up") };
+    restart(syst);
+    if run_rigid(&mut cf, CRAZYFLIE8_TICKS).is_err() {
+        fail(&mut out, "crazyflie8 timing");
+    }
+    timing(&mut out, "rigid", CRAZYFLIE8_TICKS, counts());
+
     let Ok(mut fig2) = figure2() else { fail(&mut out, "figure2 set-up") };
     let sensed = figure2_initial();
     restart(syst);
@@ -208,6 +218,13 @@ fn main() -> ! {
         fail(&mut out, "tracking controller-only timing");
     }
     timing(&mut out, "tracking-controller-only", CONTROLLER_TICKS, counts());
+
+    let Ok((mut fc, measured)) = crazyflie8_controller() else { fail(&mut out, "crazyflie8 set-up") };
+    restart(syst);
+    if fc.run_controller(CONTROLLER_TICKS, &measured).is_err() {
+        fail(&mut out, "rigid controller-only timing");
+    }
+    timing(&mut out, "rigid-controller-only", CONTROLLER_TICKS, counts());
 
     // 4. The FPU's square root against libm's, bit for bit.
     #[cfg(feature = "fpu-sqrt")]
