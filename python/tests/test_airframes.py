@@ -21,7 +21,7 @@ def rigid(**changes):
         "duration": 3.0,
         "plant": {"model": "rigid_body"},
         "airframe": {"preset": "quadx_1kg"},
-        "initial_state": safb.State(z=1.0),
+        "initial_state": safb.State(position=[0.0, 0.0, 1.0]),
     }
     base.update(changes)
     return safb.Scenario(**base)
@@ -38,7 +38,7 @@ def test_a_users_rotors_fly_as_the_preset_they_copy():
 def test_the_rigid_body_is_not_the_paper_plant():
     """On a tilting flight the two plants differ (X frame, drag, lag), and the scenario says which it is."""
     circle = {"kind": "circle", "centre": [0.0, 0.0, 1.0], "radius": 1.0, "omega": 1.0}
-    s = rigid(reference=circle, initial_state=safb.State(x=1.0, z=1.0))
+    s = rigid(reference=circle, initial_state=safb.State(position=[1.0, 0.0, 1.0]))
     paper = s.replace(plant=None, airframe=None)
     assert s.plant["model"] == "rigid_body" and paper.plant["model"] == "paper"
     a, b = safb.simulate(s), safb.simulate(paper)

@@ -201,10 +201,10 @@ def test_pid_law_and_sections():
 
 
 def test_study_functions():
-    assert safb.study.CASES == ("S1", "S2", "S3", "S3b", "S4", "S5")
+    assert safb.study.CASES == ("S1", "S2", "S3", "S3b", "S4", "S5", "S7", "S8")
     assert safb.study.scenario("S5", controller="pid", s5_duration=60.0).duration == 60.0
-    with pytest.raises(ValueError, match="S7"):
-        safb.study.scenario("S7", controller="pid")
+    with pytest.raises(ValueError, match="S9"):
+        safb.study.scenario("S9", controller="pid")
     runs = safb.study.monte_carlo(controller="tracking", runs=4, seed=6)
     assert runs == safb.study.monte_carlo(controller="tracking", runs=4, seed=6)  # seeded
     assert runs != safb.study.monte_carlo(controller="tracking", runs=4, seed=7)
@@ -230,7 +230,8 @@ def test_study_metrics_units():
     assert j["rms_m"] == m["position_rms"] and j["settle_5cm_s"] == m["settling_time_band"]
     assert close(j["max_tilt_deg"], math.degrees(m["max_tilt"]))
     assert j["mean_last_z_m"] == m["last_window_mean"][2] and j["overshoot_x_pct"] == m["overshoot_percent"][0]
-    assert j["bound_hit"] is False and j["finite"] is True and j["max_est_excursion_estimate"] == "phi1"
+    assert j["bound_hit"] is False and j["finite"] is True
+    assert j["max_est_excursion_estimate"] == r.estimate_names[m["estimate_excursion_index"]]
     nan = safb.simulate(safb.Scenario.paper(2), every=1000).metrics  # no rotor limit: Ω/Ωmax is NaN
     assert math.isnan(nan["peak_rotor_fraction"])
     assert safb.study.study_metrics(nan)["peak_rotor_fraction"] is None  # JSON has no NaN

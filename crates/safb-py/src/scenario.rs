@@ -228,10 +228,13 @@ impl PyScenario {
             disturbance = None,
             noise = None,
             metrics = None,
+            airframe = None,
+            gain_rule = None,
         ),
         text_signature = "(*, params=None, gains=None, initial_state=None, setpoint=None, initial_estimates=None, \
                           duration=10.0, dt=1e-3, controller=None, tracking_gains=None, pid_gains=None, \
-                          reference=None, plant=None, disturbance=None, noise=None, metrics=None)"
+                          reference=None, plant=None, disturbance=None, noise=None, metrics=None, \
+                          airframe=None, gain_rule=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -250,6 +253,8 @@ impl PyScenario {
         disturbance: Option<&Bound<'_, PyAny>>,
         noise: Option<&Bound<'_, PyAny>>,
         metrics: Option<&Bound<'_, PyAny>>,
+        airframe: Option<&Bound<'_, PyAny>>,
+        gain_rule: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let mut s = Scenario::<f64> { duration: duration.0, dt: dt.0, ..Scenario::default() };
         for (name, value) in [
@@ -266,6 +271,8 @@ impl PyScenario {
             ("disturbance", disturbance),
             ("noise", noise),
             ("metrics", metrics),
+            ("airframe", airframe),
+            ("gain_rule", gain_rule),
         ] {
             if let Some(v) = value {
                 apply(&mut s, name, v)?;
