@@ -48,8 +48,9 @@ def test_the_rigid_body_is_not_the_paper_plant():
 
 def test_gain_rule():
     """`auto` takes §9.4's rule of the airframe on a rigid body; `given` the tracking_gains as they are."""
-    auto = safb.simulate(rigid())
-    given = safb.simulate(rigid(gain_rule="given"))
+    step = {"kind": "setpoint", "position": [1.0, 0.0, 1.0]}
+    auto = safb.simulate(rigid(reference=step))
+    given = safb.simulate(rigid(reference=step, gain_rule="given"))
     assert rigid().gain_rule == "auto" and rigid(gain_rule="given").gain_rule == "given"
     assert not (auto.u == given.u).all()
     with pytest.raises(ValueError, match="gain_rule"):
@@ -77,11 +78,12 @@ def test_schedule_moves_the_true_vehicle():
         ({"rotor_drag": -1e-6}, "rotor_drag"),
         ({"rotor": [{**r, "position": [0.0, 0.0, 0.0]} for r in X_ROTORS]}, "rotor"),
         ({"rotor": [{**r, "spin": 0.5} for r in X_ROTORS]}, "spin"),
-        ({"preset": "hexa"}, "preset"),
+        ({"preset": "hexa"}, "hexa"),
     ],
 )
 def test_bad_airframes_are_refused_by_name(airframe, field):
-    with pytest.raises(ValueError, match=field):
+    # A bad value is a ValueError, an unknown preset name (not one of the type's variants) a TypeError.
+    with pytest.raises((ValueError, TypeError), match=field):
         rigid(airframe={"preset": "quadx_1kg", **airframe})
 
 

@@ -74,7 +74,10 @@ const FIELDS: [&str; 17] = [
 /// plant : dict, optional
 ///     The true vehicle where it differs from `params`: mass, arm_length,
 ///     inertia_x/y/z, rotor_inertia, thrust_factor, drag_factor,
-///     thrust_to_weight (> 1), motor_time_constant.
+///     thrust_to_weight (> 1), motor_time_constant; `model` "paper" (the
+///     default) or "rigid_body" (MODEL.md §9: the vehicle of `airframe`);
+///     `schedule` (start, duration, mass, inertia, thrust_coefficient,
+///     moment_coefficient: the true vehicle changing in flight).
 /// disturbance : dict, optional
 ///     External force and torque: force, torque, start_time, gust.
 /// noise : dict, optional
@@ -82,6 +85,17 @@ const FIELDS: [&str; 17] = [
 /// metrics : dict, optional
 ///     How runs are scored: settle_band_fraction, settle_band,
 ///     last_window, late_from.
+/// airframe : dict, optional
+///     The nominal airframe of a rigid-body scenario: `preset` ("paper",
+///     "crazyflie", "quadx_1kg") and any field laid over it (mass,
+///     inertia, rotor_inertia, rotor: four {"position", "spin"},
+///     thrust_coefficient, moment_coefficient, min/max_rotor_speed,
+///     motor_time_constant, rotor_drag, induced_drag, translational_lift,
+///     flapping, parasitic_drag).
+/// gain_rule : {"auto", "given", "airframe"}, optional
+///     Where the tracking and PID gains come from: "auto" (default) takes
+///     MODEL.md §9.4's rule of the airframe on a rigid body for gains left
+///     at their defaults.
 ///
 /// Raises
 /// ------
