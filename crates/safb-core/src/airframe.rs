@@ -185,17 +185,6 @@ impl<T: Real> Airframe<T> {
         }
     }
 
-    /// A preset by name: `"paper"`, `"crazyflie"`, `"quadx_1kg"`.
-    #[must_use]
-    pub fn preset(name: &str) -> Option<Self> {
-        match name {
-            "paper" => Some(Self::paper()),
-            "crazyflie" => Some(Self::crazyflie()),
-            "quadx_1kg" => Some(Self::quadx_1kg()),
-            _ => None,
-        }
-    }
-
     /// Checks the airframe once, for the plant and the mixer: every field
     /// finite; m, Ix, Iy, Iz, k_f, k_m > 0 with finite reciprocals; g > 0;
     /// Jr, τ_m and every drag coefficient ≥ 0; each spin exactly ±1; no
@@ -353,9 +342,6 @@ impl<T: Real> Airframe<T> {
         let [r1, r2, r3, r4] = &self.rotors;
         Matrix4::from_columns(&[column(r1), column(r2), column(r3), column(r4)])
     }
-
-    /// The presets' names.
-    pub const PRESETS: [&'static str; 3] = ["paper", "crazyflie", "quadx_1kg"];
 
     /// The largest thrust, 4 k_f Ωmax² \[N\].
     pub fn max_thrust(&self) -> T {

@@ -8,7 +8,7 @@
 
 mod common;
 use common::Float;
-use safb_core::{Airframe, Error, Hold, Params, Pid, PidGains, Tracking, TrackingGains};
+use safb_core::{Airframe, AirframePreset, Error, Hold, Params, Pid, PidGains, Tracking, TrackingGains};
 
 /// The constants the rule reads, as published (MODEL.md §3, §9.2).
 #[derive(Clone, Copy)]
@@ -337,8 +337,8 @@ for_both_floats!(slower_motors_and_more_inertia_never_speed_up);
 /// f32 and f64 agree to f32 rounding on every preset.
 #[test]
 fn f32_and_f64_agree() {
-    for name in Airframe::<f64>::PRESETS {
-        let (a32, a64) = (Airframe::<f32>::preset(name).unwrap(), Airframe::<f64>::preset(name).unwrap());
+    for preset in AirframePreset::ALL {
+        let (a32, a64) = (preset.airframe::<f32>(), preset.airframe::<f64>());
         let (g32, g64) = (TrackingGains::for_airframe(&a32).unwrap(), TrackingGains::for_airframe(&a64).unwrap());
         let pairs = [
             (g32.roll.c1, g64.roll.c1),
@@ -351,7 +351,7 @@ fn f32_and_f64_agree() {
             (g32.command_filter_omega, g64.command_filter_omega),
         ];
         for (i, (x, y)) in pairs.into_iter().enumerate() {
-            close(&format!("{name} tracking {i}"), f64::from(x), y, 16.0 * f64::from(f32::EPSILON));
+            close(&format!("{} tracking {i}", preset.name()), f64::from(x), y, 16.0 * f64::from(f32::EPSILON));
         }
         let (p32, p64) = (PidGains::for_airframe(&a32).unwrap(), PidGains::for_airframe(&a64).unwrap());
         let pairs = [
@@ -362,7 +362,7 @@ fn f32_and_f64_agree() {
             (p32.thrust_max, p64.thrust_max),
         ];
         for (i, (x, y)) in pairs.into_iter().enumerate() {
-            close(&format!("{name} pid {i}"), f64::from(x), y, 16.0 * f64::from(f32::EPSILON));
+            close(&format!("{} pid {i}", preset.name()), f64::from(x), y, 16.0 * f64::from(f32::EPSILON));
         }
     }
 }
@@ -419,8 +419,8 @@ for_both_floats!(refusals_name_the_field);
 
 /// The gains build the laws on each preset's parameters.
 fn the_laws_accept_them<T: Float>() {
-    for name in Airframe::<T>::PRESETS {
-        let a = Airframe::<T>::preset(name).unwrap();
+    for preset in AirframePreset::ALL {
+        let a = preset.airframe::<T>();
         let hold = || Hold::new(nalgebra::Vector3::new(T::zero(), T::zero(), T::one()), T::zero()).unwrap();
         let params: Params<T> = a.params();
         Tracking::new(params, TrackingGains::for_airframe(&a).unwrap(), hold(), T::f(1e-3)).unwrap();

@@ -9,7 +9,8 @@ mod common;
 use common::Float;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3, Vector4};
 use safb_core::{
-    quaternion_of_euler, Airframe, Environment, Error, Quadrotor, RigidBody, RigidBodyState, State, Wrench,
+    quaternion_of_euler, Airframe, AirframePreset, Environment, Error, Quadrotor, RigidBody, RigidBodyState, State,
+    Wrench,
 };
 
 fn v3<T: Float>(x: f64, y: f64, z: f64) -> Vector3<T> {
@@ -159,8 +160,8 @@ for_both_floats!(principal_spin_matches_the_closed_form);
 /// thrust 4 k_f Ω² balances m g to rounding (an acceleration of a few ulp
 /// of g), the torques cancel, nothing moves the air.
 fn hover_is_an_equilibrium<T: Float>() {
-    for name in Airframe::<T>::PRESETS {
-        let plant = RigidBody::new(Airframe::<T>::preset(name).unwrap()).unwrap();
+    for preset in AirframePreset::ALL {
+        let plant = RigidBody::new(preset.airframe::<T>()).unwrap();
         let start = plant.hover_state(v3(1.0, -2.0, 3.0));
         let command = Vector4::repeat(plant.hover_speed());
         let mut x = start;
@@ -170,9 +171,9 @@ fn hover_is_an_equilibrium<T: Float>() {
         let x = to64(&x);
         // |a| ≤ 8 ulp of g over t = 1 s: |Δp| ≤ ½ a t², |v| ≤ a t.
         let a = 8.0 * T::EPS * 9.81;
-        assert!((x.position - to64(&start).position).norm() <= 0.5 * a + 1e-300, "{name}: {:?}", x.position);
-        assert!(x.velocity.norm() <= a, "{name}: {:?}", x.velocity);
-        assert!(x.body_rates.norm() <= 1e3 * T::EPS, "{name}: {:?}", x.body_rates);
+        assert!((x.position - to64(&start).position).norm() <= 0.5 * a + 1e-300, "{}: {:?}", preset.name(), x.position);
+        assert!(x.velocity.norm() <= a, "{}: {:?}", preset.name(), x.velocity);
+        assert!(x.body_rates.norm() <= 1e3 * T::EPS, "{}: {:?}", preset.name(), x.body_rates);
         assert!((x.attitude.coords - Quaternion::identity().coords).norm() <= 1e3 * T::EPS);
         assert!((x.rotor_speeds - to64(&start).rotor_speeds).norm() <= 10.0 * T::EPS * x.rotor_speeds.norm());
     }

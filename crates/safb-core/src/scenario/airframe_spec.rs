@@ -66,6 +66,17 @@ impl AirframePreset {
     pub fn named(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
+
+    /// The preset's airframe ([`Airframe::paper`], [`Airframe::crazyflie`],
+    /// [`Airframe::quadx_1kg`]).
+    #[must_use]
+    pub fn airframe<T: Real>(self) -> Airframe<T> {
+        match self {
+            AirframePreset::Paper => Airframe::paper(),
+            AirframePreset::Crazyflie => Airframe::crazyflie(),
+            AirframePreset::Quadx1kg => Airframe::quadx_1kg(),
+        }
+    }
 }
 
 /// The `[airframe]` section: a preset, then any field of [`Airframe`]
@@ -189,8 +200,7 @@ impl<T: Real> AirframeSpec<T> {
     pub fn airframe(&self, params: &Params<T>) -> Result<Airframe<T>, Error> {
         let base = match self.preset {
             AirframePreset::Paper => Airframe::plus(params),
-            AirframePreset::Crazyflie => Airframe::crazyflie(),
-            AirframePreset::Quadx1kg => Airframe::quadx_1kg(),
+            other => other.airframe(),
         };
         let or = |given: Option<T>, preset: T| given.unwrap_or(preset);
         let a = Airframe {
