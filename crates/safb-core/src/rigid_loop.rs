@@ -14,7 +14,7 @@ use crate::noise::{MeasurementNoise, NoiseLevels};
 use crate::real::{clamped, lit};
 use crate::rigid_body::{Environment, RigidBody, RigidBodyState};
 use crate::sim::Tick;
-use crate::state::Input;
+use crate::state::{Input, State};
 use crate::Real;
 
 /// A change of the true vehicle in flight (MODEL.md §8 S7, S8): from
@@ -315,17 +315,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
             Some(noise) => self.controller.command(t, &noise.measure(&measured), omega_r)?,
         };
         let ((delivered, speeds), saturation) = self.deliver(&C::input(&cmd));
-        let row = Tick {
-            k: self.k,
-            time: t,
-            state: measured,
-            omega_r,
-            input: delivered,
-            estimates: self.controller.estimates(),
-            saturated: saturation.any(),
-            cos_tilt,
-            reference: self.controller.reference_position(t),
-        };
+        let row = self.row(t, measured, omega_r, delivered, saturation.any(), cos_tilt);
         self.controller.adapt(&cmd, &delivered, &saturation)?;
         let environment = match self.disturbance.as_mut() {
             Some(d) => Environment::new(self.wind, &d.next(t)),
@@ -366,17 +356,31 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         let mut controller = self.controller.clone();
         let cmd = controller.command(t, &measured, omega_r)?;
         let (delivered, saturated) = self.deliver(&C::input(&cmd));
-        Ok(Tick {
+        Ok(self.row(t, measured, omega_r, delivered.0, saturated.any(), AttitudeTrig::cos_tilt_of(&measured.attitude)))
+    }
+
+    /// The row of tick k: x_k in the 12-state, Ωr_k, what the rotors
+    /// deliver and the current estimates (before this tick's adaptation).
+    fn row(
+        &self,
+        time: T,
+        state: State<T>,
+        omega_r: T,
+        input: Input<T>,
+        saturated: bool,
+        cos_tilt: T,
+    ) -> Tick<T, C::Estimates> {
+        Tick {
             k: self.k,
-            time: t,
-            state: measured,
+            time,
+            state,
             omega_r,
-            input: delivered.0,
+            input,
             estimates: self.controller.estimates(),
-            saturated: saturated.any(),
-            cos_tilt: AttitudeTrig::cos_tilt_of(&measured.attitude),
-            reference: self.controller.reference_position(t),
-        })
+            saturated,
+            cos_tilt,
+            reference: self.controller.reference_position(time),
+        }
     }
 
     /// Step (3): the law's U as a wrench through the nominal mixer; Ū (and
