@@ -18,9 +18,8 @@
  * axpy and the final sum (store-forwarding stalls), every live value was
  * spilled around the calls, and cos φ·cos θ of the law could not be shared
  * with the first stage's sincos (two extra cos calls a tick). Same
- * arithmetic, same trajectory bit for bit; the figure-2 loop alone, best of
- * 300 runs, 123 -> 93 ns a tick (f64), 109 -> 71 (f32). BENCHMARKS.md,
- * "The C bar", has the profile.
+ * arithmetic, same trajectory bit for bit; BENCHMARKS.md, "The C bar",
+ * compares the two.
  *
  *   gcc -std=c11 -O3 -DREAL=double benches/c/tick.c -o tick_f64 -lm
  *   ./tick_f64                     all five benches, as benches/c/run.sh prints them

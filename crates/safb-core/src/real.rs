@@ -12,8 +12,8 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// controllers: safb's own kernel of the float,
     /// [`sin_cos_f64`](crate::trig::sin_cos_f64) or
     /// [`sin_cos_f32`](crate::trig::sin_cos_f32), on every platform and with
-    /// or without `std` (the same bits everywhere, and faster than glibc's
-    /// here). The f32 kernel computes in f32 only, as a single-precision FPU
+    /// or without `std`, so that a run gives the same bits everywhere. The
+    /// f32 kernel computes in f32 only, as a single-precision FPU
     /// (Cortex-M4F) needs.
     #[inline(always)]
     fn sin_and_cos(self) -> (Self, Self) {
@@ -168,8 +168,7 @@ pub(crate) fn lit<T: Real>(x: f64) -> T {
 /// value. On x86, v − v == 0 for each (0 for a finite v, NaN for ±∞ or
 /// NaN), comparisons LLVM packs four or two to a register; elsewhere (a
 /// scalar FPU, where each comparison's flags cost a transfer to the core)
-/// the sum of the v·0 (±0 for a finite v, NaN otherwise), compared once:
-/// 43 fewer instructions a tick on the Cortex-M4F.
+/// the sum of the v·0 (±0 for a finite v, NaN otherwise), compared once.
 #[inline(always)]
 #[allow(clippy::eq_op)] // v − v is the test
 pub(crate) fn all_finite<T: Real, const N: usize>(values: [T; N]) -> bool {

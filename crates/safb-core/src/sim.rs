@@ -194,8 +194,9 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     /// goes through the same rotor map and clip, and the law adapts on what
     /// the rotors really deliver. `tick()` is `tick_with(|u| u)`.
     ///
-    /// Out of line: inlined into a caller's loop, the tick ran slower
-    /// (criterion's f32 tick 75 → 85 ns, its tracking tick 137 → 160).
+    /// Out of line, so that the tick is one function in every context:
+    /// inlined into a caller's loop, its code layout (and with it its
+    /// speed) would depend on that loop.
     #[inline(never)]
     pub fn tick_with(&mut self, shape: impl FnOnce(Input<T>) -> Input<T>) -> Result<Tick<T, C::Estimates>, Error> {
         self.tick_inlined(shape)
@@ -276,9 +277,9 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     }
 
     /// [`advance`](Self::advance) under a disturbance, out of line with the
-    /// wrench's RK4 inlined in it: two RK4s inlined in one tick made the
-    /// plain tick slower, and returning the state across the call cost a
-    /// copy through memory.
+    /// wrench's RK4 inlined in it, so that the plain tick inlines one RK4
+    /// only; it writes the state in place, since returning it across the
+    /// call would copy it through memory.
     #[inline(never)]
     fn advance_disturbed(&mut self, t: T, trig: &AttitudeTrig<T>, input: &Input<T>, omega_r: T) -> Result<(), Error> {
         let dt = self.controller.dt();

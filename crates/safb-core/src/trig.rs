@@ -1,6 +1,7 @@
-//! Sine and cosine, computed by safb itself: the `f64` kernel is the
-//! model's and the controllers' trigonometry on every platform; the `f32`
-//! kernel is theirs without `std` (with it, see [`Real`](crate::Real)).
+//! Sine and cosine, computed by safb itself: the model's and the
+//! controllers' trigonometry (through [`Real`](crate::Real)) on every
+//! platform and with or without `std`, the `f64` kernel for `f64` and the
+//! `f32` kernel for `f32`.
 //!
 //! One kernel per float, in that float's arithmetic only, over a fixed-size
 //! array of angles so that the compiler can keep several lanes in one SIMD

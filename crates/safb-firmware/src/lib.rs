@@ -52,8 +52,8 @@ pub type RigidLoop = RigidBodyLoop<f32, RigidLaw>;
 /// The figure-8 of [`figure8`] as the rigid-body loop's own reference type,
 /// so that its law is a separate instance of the tracking law's code: a
 /// second and third call site of the figure-8 law's `adapt` would make
-/// LLVM keep it out of line in the figure-8 loop too (≈ 90 instructions a
-/// tick there).
+/// LLVM keep it out of line in the figure-8 loop too, which would then
+/// count a call that a single control task does not make.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Figure8(pub Lissajous<f32>);
 
@@ -173,13 +173,14 @@ impl<C: Controller<f32>> Autopilot<C> {
     /// The one loop behind [`run`](Self::run) and
     /// [`run_controller`](Self::run_controller). One call site of the law's
     /// `command` and `adapt`, so that the optimiser inlines them as it would
-    /// in an autopilot's single control task: with two call sites LLVM keeps
-    /// the tracking law's out of line, ≈ 900 instructions a tick dearer.
+    /// in an autopilot's single control task (with two call sites LLVM keeps
+    /// the tracking law's out of line, and the counts would measure a call
+    /// no flight build makes).
     #[inline(never)]
     fn drive(&mut self, ticks: u32, fixed: Option<&State<f32>>) -> Result<(), Error> {
         for _ in 0..ticks {
             // Opaque, so that the optimiser does not unswitch the loop into two
-            // copies of the law (≈ 3 instructions a tick).
+            // copies of the law: one copy, as in a flight build.
             let hold = core::hint::black_box(fixed);
             // 1. sensors, and the attitude's sines and cosines: all three for
             // the law and the plant, or cos φ cos θ for the law alone.

@@ -4,8 +4,8 @@
 //! Without `std`, Rust has no stable way to reach the FPU's square root: `f32::sqrt`
 //! is a `std` method (core's is unstable, `core_float_math`), `core::intrinsics::sqrtf32`
 //! is unstable, `core::arch::arm` has no stable `vsqrt`, and the `libm` crate's `arch`
-//! module covers x86, aarch64 and wasm32 but not 32-bit Arm. So a Cortex-M4F build of
-//! safb-core computed √ in software (libm's `sqrtf`, ≈ 60–100 instructions a call).
+//! module covers x86, aarch64 and wasm32 but not 32-bit Arm. So without this crate a
+//! Cortex-M4F build of safb-core computes √ in software (libm's `sqrtf`), on every tick.
 //! This crate is the one place with the inline assembly, so that safb-core keeps
 //! `#![forbid(unsafe_code)]`.
 //!

@@ -182,12 +182,10 @@ impl<T: Real> TrackingGains<T> {
     /// airframe, and a slower motor or more inertia never gives a faster
     /// attitude loop. On the paper's vehicle (T/W 2, τ_m 0) α ≈ 195.5
     /// rad/s², the cone is acos(1.5/1.8) ≈ 33.56° and ω_att ≈ 10.34 rad/s:
-    /// s ≈ 1.034, §6.4's attitude gains within 3.4 % (6.8 % on kI). Flown
-    /// there on §8's studies against [`TrackingGains::default`], the faster
-    /// outer loop (2.58 rad/s) halves the S2 figure-8's RMS error (4.8 →
-    /// 2.3 cm) and cuts S4's (wind) from 2.8 to 0.9 cm, at 45 % more
-    /// attitude effort under S5's noise; S1 is unchanged and S6 keeps
-    /// 100 of 100.
+    /// s ≈ 1.034, §6.4's attitude gains within 3.4 % (6.8 % on kI). Its
+    /// faster outer loop (2.58 rad/s) tracks §8's figure-8 and wind more
+    /// closely than [`TrackingGains::default`], for more attitude effort
+    /// under noise (docs/STUDY.md has §8's studies on each airframe).
     ///
     /// # Refused
     ///

@@ -8,9 +8,7 @@
 //! vectoriser does with the generic code. The state is read and written as
 //! its three 16-byte quarters: the next tick's first loads then forward
 //! from this tick's stores (a load that spans two stores waits for both to
-//! reach the cache, on the tick's critical path). Figure 2's tick in f32
-//! went from 68.5 to 61.9 ns on the probe of BENCHMARKS.md (the C bar's
-//! fourth-session paragraph).
+//! reach the cache, on the tick's critical path).
 //!
 //! Lane 3 of the rates is kept 0, and with it lane 3 of each stage's
 //! angle increment: so lane 3 of the carried sines stays 0 and of the

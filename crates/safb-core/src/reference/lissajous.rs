@@ -122,7 +122,8 @@ impl<T: Real> Reference<T> for Lissajous<T> {
     }
 
     // Inlined into the tracking tick: returned through memory, the point's
-    // fields were reloaded before their stores retired (8 ns of the f32 tick).
+    // fields would be reloaded before their stores retire, a stall on the
+    // tick's path.
     #[inline(always)]
     fn target(&self, t: T) -> ReferencePoint<T> {
         let (a, w, d) = (&self.amplitude, &self.omega, &self.phase);

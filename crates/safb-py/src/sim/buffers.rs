@@ -13,8 +13,7 @@ use crate::errors::memory_error;
 /// fresh pages that the kernel zeroes on first touch, by the worker
 /// writing its rows, in parallel, not in a pass here. Rust-owned rather
 /// than `numpy.zeros`, which asks for transparent huge pages above 4 MiB,
-/// whose faulting in costs several times the kernel time of 4 KiB pages
-/// (BENCHMARKS.md, the Python rows' buffers).
+/// whose faulting in costs several times the kernel time of 4 KiB pages.
 pub(super) struct Buffers {
     pub(super) t: Vec<f64>,
     pub(super) x: Vec<f64>,
