@@ -1,4 +1,9 @@
-"""The README's Python quick start, read from README.md and run (so it cannot rot)."""
+"""The README's and the guides' Python examples, read from the Markdown and run (so they cannot rot).
+
+The Rust blocks of the same pages are doc tests of safb-core (`cargo test -p safb-core --doc`,
+through `#[doc = include_str!]` in its lib.rs); the last tests here check that every page with a
+Rust block is included there, and that the pages' relative links resolve.
+"""
 
 import pathlib
 import re
@@ -6,21 +11,52 @@ import re
 import numpy as np
 import pytest
 
-README = pathlib.Path(__file__).resolve().parents[2] / "README.md"
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+README = ROOT / "README.md"
+DOCS = ROOT / "docs"
 
 
-def quick_start() -> str:
-    text = README.read_text(encoding="utf-8")
-    section = text.split("## Python", 1)[1]
-    match = re.search(r"```python\n(.*?)```", section, re.S)
-    if match is None:
-        pytest.fail("README.md has no ```python block under '## Python'")
+def section(path: pathlib.Path, heading: str) -> str:
+    """The text of `path` from the heading `heading` to the next heading of its level or above."""
+    text = path.read_text(encoding="utf-8")
+    level = heading.split(" ", 1)[0]
+    parts = text.split(f"\n{heading}\n", 1)
+    if len(parts) != 2:
+        pytest.fail(f"{path.name} has no '{heading}'")
+    stop = re.search(rf"\n#{{1,{len(level)}}} ", parts[1])
+    return parts[1] if stop is None else parts[1][: stop.start()]
+
+
+def python_blocks(path: pathlib.Path, heading: str) -> list:
+    return re.findall(r"```python\n(.*?)```", section(path, heading), re.S)
+
+
+def run(block: str, name: str) -> dict:
+    ns: dict = {}
+    exec(compile(block, name, "exec"), ns)  # noqa: S102
+    return ns
+
+
+def toml_block_after(path: pathlib.Path, python_block: str) -> str:
+    rest = path.read_text(encoding="utf-8").split(python_block, 1)[1]
+    match = re.search(r"```toml\n(.*?)```", rest, re.S)
+    assert match is not None
     return match.group(1)
 
 
+def test_readme_example_runs(capsys):
+    blocks = python_blocks(README, "## Python")
+    assert blocks, "README.md has no ```python block under '## Python'"
+    run(blocks[0], "README example")
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "(10001,) (10001, 12) (10001, 4) (10001, 10)"
+    assert abs(float(out[1]) - 0.05) < 0.001
+
+
 def test_quick_start_runs(capsys):
-    ns: dict = {}
-    exec(compile(quick_start(), "README quick start", "exec"), ns)  # noqa: S102
+    blocks = python_blocks(DOCS / "python.md", "## A first run, a scenario, a batch, your own loop")
+    assert blocks, "docs/python.md lost its quick start"
+    ns = run(blocks[0], "docs/python.md quick start")
     out = capsys.readouterr().out.splitlines()
     assert out[0] == "(10001,) (10001, 12) (10001, 4) (10001, 10)"
     assert abs(float(out[1]) - 0.05) < 0.001
@@ -29,25 +65,75 @@ def test_quick_start_runs(capsys):
     assert ns["batch"].saturated.shape == (1000, 501)
 
 
-def python_blocks() -> list:
-    section = README.read_text(encoding="utf-8").split("## Python", 1)[1].split("\n## ", 1)[0]
-    return re.findall(r"```python\n(.*?)```", section, re.S)
+def test_scenario_file_loads():
+    text = section(DOCS / "python.md", "## Scenario files")
+    match = re.search(r"```toml\n(.*?)```", text, re.S)
+    assert match is not None, "docs/python.md lost its scenario file"
+    import safb
+
+    s = safb.Scenario.from_toml(match.group(1))
+    assert s.duration == 5.0
 
 
 def test_tracking_example_runs(capsys):
-    blocks = python_blocks()
-    assert len(blocks) >= 2, "README.md lost its tracking-law example"
-    ns: dict = {}
-    exec(compile(blocks[1], "README tracking example", "exec"), ns)  # noqa: S102
+    path = DOCS / "python.md"
+    blocks = python_blocks(path, "## The tracking law")
+    assert blocks, "docs/python.md lost its tracking-law example"
+    ns = run(blocks[0], "docs/python.md tracking example")
     out = capsys.readouterr().out.splitlines()
     assert out[0] == "(20001, 13) ('d_phi', 'd_theta', 'd_psi') (20001, 3)"
     assert out[1] == "['ref_x', 'ref_y', 'ref_z']"
-    assert ns["s"] == ns["safb"].Scenario.from_toml(toml_block_after(blocks[1]))
+    assert ns["s"] == ns["safb"].Scenario.from_toml(toml_block_after(path, blocks[0]))
 
 
-def toml_block_after(python_block: str) -> str:
-    text = README.read_text(encoding="utf-8")
-    rest = text.split(python_block, 1)[1]
-    match = re.search(r"```toml\n(.*?)```", rest, re.S)
-    assert match is not None
-    return match.group(1)
+def test_airframes_example_runs():
+    blocks = python_blocks(DOCS / "airframes.md", "# Real airframes (MODEL.md §9)")
+    assert blocks, "docs/airframes.md lost its Python example"
+    ns = run(blocks[0], "docs/airframes.md example")
+    assert ns["r"].x.shape[0] == 5001
+
+
+def test_sweep_example_runs():
+    pytest.importorskip("pandas")
+    blocks = python_blocks(DOCS / "sweeps.md", "# Parameter sweeps and Monte Carlo (`safb.sweep`, `safb sweep`)")
+    assert blocks, "docs/sweeps.md lost its example"
+    ns = run(blocks[0], "docs/sweeps.md example")
+    assert len(ns["df"]) == 2 * 3 * 100
+
+
+def test_gym_example_runs():
+    pytest.importorskip("gymnasium")
+    blocks = python_blocks(DOCS / "gym.md", "# Reinforcement learning: `safb.gym`")
+    assert blocks, "docs/gym.md lost its example"
+    ns = run(blocks[0], "docs/gym.md example")
+    try:
+        assert ns["envs"].num_envs == 1024
+        obs, _ = ns["env"].reset(seed=0)
+        assert np.all(np.isfinite(obs))
+    finally:
+        ns["env"].close()
+        ns["envs"].close()
+
+
+def pages() -> list:
+    return [README, *sorted(DOCS.glob("*.md"))]
+
+
+def test_every_page_with_rust_is_a_doc_test():
+    lib = (ROOT / "crates" / "safb-core" / "src" / "lib.rs").read_text(encoding="utf-8")
+    included = {
+        (ROOT / "crates" / "safb-core" / "src" / p).resolve()
+        for p in re.findall(r'#\[doc = include_str!\("([^"]+)"\)\]', lib)
+    }
+    for page in pages():
+        if "```rust" in page.read_text(encoding="utf-8"):
+            assert page.resolve() in included, f"{page.relative_to(ROOT)} has Rust blocks no doc test runs"
+
+
+@pytest.mark.parametrize("page", pages(), ids=lambda p: str(p.relative_to(ROOT)))
+def test_relative_links_resolve(page):
+    text = re.sub(r"```.*?```", "", page.read_text(encoding="utf-8"), flags=re.S)
+    for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", text):
+        if re.match(r"[a-z]+:", target):
+            continue
+        assert (page.parent / target).exists(), f"{page.relative_to(ROOT)} links to {target}, which does not exist"

@@ -98,6 +98,16 @@ pub mod trig;
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 
+/// The Rust examples of docs/rust.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/rust.md")]
+pub struct RustGuideDoctests;
+
+/// The Rust examples of docs/airframes.md, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/airframes.md")]
+pub struct AirframesGuideDoctests;
+
 pub use airframe::{Airframe, Rotor, MAX_ALLOCATION_CONDITION};
 pub use control::{
     AdaptiveBackstepping, Channel, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains,
