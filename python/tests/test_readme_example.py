@@ -17,14 +17,24 @@ DOCS = ROOT / "docs"
 
 
 def section(path: pathlib.Path, heading: str) -> str:
-    """The text of `path` from the heading `heading` to the next heading of its level or above."""
-    text = path.read_text(encoding="utf-8")
-    level = heading.split(" ", 1)[0]
-    parts = text.split(f"\n{heading}\n", 1)
-    if len(parts) != 2:
+    """The text of `path` under the heading `heading`, up to the next heading of its level or above
+    (a `#` line inside a code block is not a heading)."""
+    level = len(heading.split(" ", 1)[0])
+    lines, found, fenced = [], False, False
+    for line in path.read_text(encoding="utf-8").splitlines(keepends=True):
+        if line.startswith("```"):
+            fenced = not fenced
+        depth = len(line) - len(line.lstrip("#"))
+        is_heading = not fenced and 0 < depth <= level and line[depth : depth + 1] == " "
+        if found and is_heading:
+            break
+        if found:
+            lines.append(line)
+        elif line.rstrip("\n") == heading:
+            found = True
+    if not found:
         pytest.fail(f"{path.name} has no '{heading}'")
-    stop = re.search(rf"\n#{{1,{len(level)}}} ", parts[1])
-    return parts[1] if stop is None else parts[1][: stop.start()]
+    return "".join(lines)
 
 
 def python_blocks(path: pathlib.Path, heading: str) -> list:
@@ -86,11 +96,19 @@ def test_tracking_example_runs(capsys):
     assert ns["s"] == ns["safb"].Scenario.from_toml(toml_block_after(path, blocks[0]))
 
 
-def test_airframes_example_runs():
-    blocks = python_blocks(DOCS / "airframes.md", "# Real airframes (MODEL.md §9)")
+def test_airframes_example_runs(capsys):
+    path = DOCS / "airframes.md"
+    blocks = python_blocks(path, "# Real airframes (MODEL.md §9)")
     assert blocks, "docs/airframes.md lost its Python example"
     ns = run(blocks[0], "docs/airframes.md example")
-    assert ns["r"].x.shape[0] == 5001
+    shape, z = capsys.readouterr().out.split(")")
+    assert shape + ")" == "(5001, 12)"
+    assert abs(float(z) - 1.0) < 0.02
+    # The TOML block before it is the same scenario, but for the start and the duration.
+    text = path.read_text(encoding="utf-8").split(blocks[0], 1)[0]
+    toml = re.findall(r"```toml\n(.*?)```", text, re.S)[-1]
+    s = ns["safb"].Scenario.from_toml(toml)
+    assert s.replace(initial_state=ns["s"].initial_state, duration=5.0) == ns["s"]
 
 
 def test_sweep_example_runs():
