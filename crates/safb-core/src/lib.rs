@@ -112,7 +112,7 @@ pub use gaussian::NormalStream;
 pub use kinematics::{
     euler_of_quaternion, quaternion_of_euler, state_of_body_measurement, AttitudeKinematics, EulerKinematics,
 };
-pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
+pub use metrics::{MetricField, MetricKind, Metrics, MetricsConfig, MetricsSummary};
 pub use mixer::{Mix, Mixer};
 pub use model::{AttitudeTrig, Quadrotor};
 pub use motor::MotorLag;

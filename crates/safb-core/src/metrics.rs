@@ -156,6 +156,89 @@ pub struct MetricsSummary {
     pub position_mean_late: f64,
     /// The largest |φ|, |θ|, |ψ| from `late_from` on \[rad\].
     pub angle_max_late: f64,
+    /// How far behind a moving reference the vehicle flies, from `late_from`
+    /// on \[s\] (positive: behind): the τ of least squares in
+    /// p(t) − p_ref(t) ≈ −τ ṗ_ref(t), ṗ_ref by central differences of the
+    /// rows' references. `None` where the reference does not move (a step,
+    /// a hold) or fewer than three rows from `late_from` on are scored.
+    ///
+    /// ```text
+    /// τ = −Σ (p_k − r_k)·ṙ_k / Σ |ṙ_k|²,  ṙ_k = (r_{k+1} − r_{k−1}) / (t_{k+1} − t_{k−1})
+    /// ```
+    pub reference_lag: Option<f64>,
+}
+
+/// The kind of a [`MetricsSummary`] field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum MetricKind {
+    /// An `f64` score, finite in a finite run.
+    Score,
+    /// An `f64` that is NaN where it is undefined (see the field's doc).
+    MaybeNan,
+    /// An `Option<f64>`: `None` where it is undefined (see the field's doc).
+    Optional,
+    /// Three `f64` scores, per axis (x, y, z).
+    Xyz,
+    /// A `u64` count.
+    Count,
+    /// An `Option<usize>` index.
+    Index,
+    /// A `bool`.
+    Flag,
+}
+
+/// One field of [`MetricsSummary`]: its name, its unit and its kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MetricField {
+    /// The field's name (the key of the Python `metrics` dict, a sweep's column).
+    pub name: &'static str,
+    /// Its SI unit ("1" for a ratio, "%" for a percentage, "" for a count, index or flag).
+    pub unit: &'static str,
+    /// What it holds.
+    pub kind: MetricKind,
+}
+
+const fn field(name: &'static str, unit: &'static str, kind: MetricKind) -> MetricField {
+    MetricField { name, unit, kind }
+}
+
+impl MetricsSummary {
+    /// Every field, in declaration order, with its unit: the one table of
+    /// the scores' names and units (the Python package, its sweeps and
+    /// its studies read it).
+    pub const FIELDS: [MetricField; 27] = {
+        use MetricKind::{Count, Flag, Index, MaybeNan, Optional, Score, Xyz};
+        [
+            field("ticks", "", Count),
+            field("position_rms", "m", Score),
+            field("position_rms_late", "m", Score),
+            field("position_max", "m", Score),
+            field("attitude_rms", "rad", Score),
+            field("attitude_max", "rad", Score),
+            field("yaw_rms", "rad", Score),
+            field("yaw_max", "rad", Score),
+            field("settling_time_fraction", "s", Score),
+            field("settling_time_band", "s", Score),
+            field("overshoot_percent", "%", Xyz),
+            field("last_window_mean", "m", Xyz),
+            field("effort", "N²·s", Score),
+            field("attitude_effort", "N²·s", Score),
+            field("saturated_fraction", "1", Score),
+            field("saturated_ticks", "", Count),
+            field("peak_rotor_fraction", "1", MaybeNan),
+            field("max_tilt", "rad", Score),
+            field("min_altitude", "m", Score),
+            field("estimate_excursion", "1", Score),
+            field("estimate_excursion_index", "", Index),
+            field("bound_hits", "", Count),
+            field("finite", "", Flag),
+            field("position_max_late", "m", Score),
+            field("position_mean_late", "m", Score),
+            field("angle_max_late", "rad", Score),
+            field("reference_lag", "s", Optional),
+        ]
+    };
 }
 
 /// √x in f64 with the crate's float math (the FPU's with `std`).
@@ -196,6 +279,40 @@ pub struct Metrics<T: Real> {
     unlimited: bool,
     /// 1 / (each estimate's true value), 0 where it is 0 (not scored).
     truth_inverse: [f64; 13],
+    lag: LagSums,
+}
+
+/// The sums of [`MetricsSummary::reference_lag`]'s least squares.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct LagSums {
+    /// The last two late scored rows' (time, reference, error), the older
+    /// first, for the reference's central difference; how many are held.
+    rows: [(f64, [f64; 3], [f64; 3]); 2],
+    held: u8,
+    /// Σ e·ṙ and Σ |ṙ|² over the late rows with a central difference.
+    cross: f64,
+    power: f64,
+}
+
+impl LagSums {
+    /// One late scored row: the middle one of the last three gets its
+    /// reference's central difference, paired with its error.
+    fn record(&mut self, t: f64, reference: [f64; 3], error: [f64; 3]) {
+        let [(t0, r0, _), newer @ (_, _, e1)] = self.rows;
+        if self.held == 2 && t > t0 {
+            let h = t - t0;
+            let rate = [(reference[0] - r0[0]) / h, (reference[1] - r0[1]) / h, (reference[2] - r0[2]) / h];
+            self.cross += e1[0] * rate[0] + e1[1] * rate[1] + e1[2] * rate[2];
+            self.power += rate[0] * rate[0] + rate[1] * rate[1] + rate[2] * rate[2];
+        }
+        self.rows = [newer, (t, reference, error)];
+        self.held = (self.held + 1).min(2);
+    }
+
+    /// τ = −Σ e·ṙ / Σ |ṙ|², `None` when the reference did not move.
+    fn lag(&self) -> Option<f64> {
+        (self.power > 0.0).then(|| -self.cross / self.power)
+    }
 }
 
 impl<T: Real> Metrics<T> {
@@ -226,6 +343,7 @@ impl<T: Real> Metrics<T> {
             truth_inverse: config
                 .truth
                 .map_or([0.0; 13], |truth| truth.map(|v| if to_f64(v) == 0.0 { 0.0 } else { 1.0 / to_f64(v) })),
+            lag: LagSums::default(),
         })
     }
 
@@ -298,6 +416,7 @@ impl<T: Real> Metrics<T> {
                 self.position_late_sum += e_norm;
                 self.position_late_scored += 1;
                 s.position_max_late = s.position_max_late.max(e_norm);
+                self.lag.record(t, rf, e);
             }
             s.position_max = s.position_max.max(e_norm);
             let step = [rf[0] - st[0], rf[1] - st[1], rf[2] - st[2]];
@@ -384,6 +503,7 @@ impl<T: Real> Metrics<T> {
         if !s.min_altitude.is_finite() {
             s.min_altitude = 0.0;
         }
+        s.reference_lag = self.lag.lag();
         s
     }
 }

@@ -217,3 +217,93 @@ fn bad_config_is_rejected_by_name<T: Float>() {
     assert!(matches!(Metrics::new(config), Err(Error::InvalidParameter { name: "settle_band", .. })));
 }
 for_both_floats!(bad_config_is_rejected_by_name);
+
+/// The lag against a reference the vehicle follows exactly `tau` late.
+/// On a circle r(t) = (A cos ωt, A sin ωt, 1) flown as p(t) = r(t − τ),
+/// e·ṙ = −A²ω sin ωτ and |ṙ|² = A²ω² on every row; the central difference
+/// scales ṙ by sin(ωh)/(ωh) on a uniform grid of step h, so the least
+/// squares τ̂ = −Σe·ṙ/Σ|ṙ|² is h·sin(ωτ)/sin(ωh) exactly (→ τ as τ, h → 0).
+/// Rows before `late_from` are off by 5 m and must not count.
+fn lag_of_a_circle_flown_late_is_h_sin_omega_tau_over_sin_omega_h<T: Float>() {
+    let (a, omega, tau, h) = (1.5, 0.8, 0.12, 1e-3);
+    let quad = plant::<T>();
+    let mut config = MetricsConfig::new(T::f(12.0), v3(0.0, 0.0, 1.0));
+    config.late_from = T::f(2.0);
+    let mut m = Metrics::new(config).unwrap();
+    let circle = |t: f64| [a * (omega * t).cos(), a * (omega * t).sin(), 1.0];
+    for k in 0..=12_000 {
+        let t = k as f64 * h;
+        let [rx, ry, rz] = circle(t);
+        let [px, py, pz] = circle(t - tau);
+        let off = if t < 2.0 { 5.0 } else { 0.0 };
+        m.record(&row(k, t, v3(px + off, py, pz), v3(rx, ry, rz), hover()), &quad, false);
+    }
+    let expected = h * (omega * tau).sin() / (omega * h).sin();
+    let lag = m.summary().reference_lag.unwrap();
+    // f32: times and positions rounded to 2⁻²⁴ relative, averaged over 10⁴ rows.
+    let tol = 1e-12 + 1e3 * T::EPS * tau;
+    assert!(close(lag, expected, tol), "lag {lag} vs {expected}");
+    // sin(ωτ)/ω = τ(1 − (ωτ)²/6 + …): near τ.
+    assert!((expected - tau).abs() < 1.01 * tau * (omega * tau).powi(2) / 6.0, "the closed form is near τ: {expected}");
+}
+for_both_floats!(lag_of_a_circle_flown_late_is_h_sin_omega_tau_over_sin_omega_h);
+
+/// A ramp r = (v t, 0, 1) flown τ late: e = −vτ, the central difference
+/// of a line is exact, so τ̂ = τ; flown ahead (p = r + vτ) it is −τ. A
+/// reference that holds still has no lag (None).
+fn lag_of_a_ramp_is_tau_and_of_a_hold_is_nan<T: Float>() {
+    let (v, tau, h) = (0.7, 0.25, 1e-3);
+    let quad = plant::<T>();
+    for sign in [1.0, -1.0] {
+        let mut m = Metrics::new(MetricsConfig::new(T::f(3.0), v3(0.0, 0.0, 1.0))).unwrap();
+        for k in 0..=3000 {
+            let t = k as f64 * h;
+            m.record(&row(k, t, v3(v * t - sign * v * tau, 0.0, 1.0), v3(v * t, 0.0, 1.0), hover()), &quad, false);
+        }
+        // The default late_from (10 s) is after the run's end: nothing is late.
+        let s = m.summary();
+        assert_eq!(s.reference_lag, None, "no late rows (late_from 10 s > 3 s)");
+        let mut config = MetricsConfig::new(T::f(3.0), v3(0.0, 0.0, 1.0));
+        config.late_from = T::zero();
+        let mut m = Metrics::new(config).unwrap();
+        for k in 0..=3000 {
+            let t = k as f64 * h;
+            m.record(&row(k, t, v3(v * t - sign * v * tau, 0.0, 1.0), v3(v * t, 0.0, 1.0), hover()), &quad, false);
+        }
+        let lag = m.summary().reference_lag.unwrap();
+        let tol = 1e-9 + 1e3 * T::EPS * tau;
+        assert!(close(lag, sign * tau, tol), "lag {lag} vs {}", sign * tau);
+    }
+    let mut config = MetricsConfig::new(T::f(1.0), v3(0.0, 0.0, 1.0));
+    config.late_from = T::zero();
+    let mut m = Metrics::new(config).unwrap();
+    for k in 0..100 {
+        m.record(&row(k, k as f64 * h, v3(0.3, 0.0, 1.0), v3(0.0, 0.0, 1.0), hover()), &quad, false);
+    }
+    assert_eq!(m.summary().reference_lag, None, "a hold has no lag");
+}
+for_both_floats!(lag_of_a_ramp_is_tau_and_of_a_hold_is_nan);
+
+/// `MetricsSummary::FIELDS` is the struct: the same names as its serde
+/// keys, and each kind the shape its value serialises to.
+#[test]
+fn fields_table_is_the_summary() {
+    use safb_core::{MetricKind, MetricsSummary};
+    let s = MetricsSummary { estimate_excursion_index: Some(1), reference_lag: Some(0.5), ..Default::default() };
+    let value = serde_json::to_value(s).unwrap();
+    let map = value.as_object().unwrap();
+    assert_eq!(map.len(), MetricsSummary::FIELDS.len(), "one row per field");
+    for f in MetricsSummary::FIELDS {
+        let v = map.get(f.name).unwrap_or_else(|| panic!("{} is not a field", f.name));
+        let ok = match f.kind {
+            MetricKind::Score | MetricKind::MaybeNan | MetricKind::Optional => v.is_f64(),
+            MetricKind::Xyz => v.as_array().is_some_and(|a| a.len() == 3),
+            MetricKind::Count | MetricKind::Index => v.is_u64(),
+            MetricKind::Flag => v.is_boolean(),
+            _ => false,
+        };
+        assert!(ok, "{}: {:?} does not hold {v}", f.name, f.kind);
+        let dimensionless = matches!(f.kind, MetricKind::Count | MetricKind::Index | MetricKind::Flag);
+        assert_eq!(f.unit.is_empty(), dimensionless, "{}: unit {:?}", f.name, f.unit);
+    }
+}
