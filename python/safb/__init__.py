@@ -16,7 +16,8 @@ The tracking law (MODEL.md §6) on a reference from ``safb.reference``::
 
     s = safb.Scenario(controller="tracking", reference=safb.reference.Figure8(), duration=20.0)
     r = safb.simulate(s)      # r.estimates (20001, 13), r.estimate_names, r.reference (20001, 3)
-    r.metrics["position_rms"] # every run is scored in Rust as it goes (MODEL.md §8)
+    r.metrics["position_rms"] # every run is scored in Rust as it goes (MODEL.md §8);
+    safb.METRIC_FIELDS        # each score's (name, SI unit, kind), the core's table
 
 Gymnasium environments (``pip install 'safb[gym]'``): ``import safb.gym`` registers
 ``safb/Quadrotor-v0`` and ``safb/QuadrotorVector-v0`` (see ``safb.gym``'s docs).
@@ -33,6 +34,7 @@ Parameter sweeps and Monte Carlo, locally or on Dask (``pip install "safb[dask]"
 
 from safb import reference
 from safb._safb import (
+    METRIC_FIELDS,
     Actuation,
     AdaptiveBackstepping,
     BatchResult,
@@ -75,6 +77,7 @@ STATE_NAMES: tuple[str, ...] = (
 INPUT_NAMES: tuple[str, ...] = ("thrust", "roll_force", "pitch_force", "yaw_moment")
 
 __all__ = [
+    "METRIC_FIELDS",
     "Actuation",
     "AdaptiveBackstepping",
     "BatchResult",

@@ -15,7 +15,12 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+#: Every score of a run's ``metrics`` dict, the core's table (``MetricsSummary::FIELDS``):
+#: (name, SI unit, kind), kind "score", "maybe_nan", "optional"
+#: (a float or None), "xyz", "count", "index" or "flag".
+METRIC_FIELDS: tuple[tuple[str, str, str], ...]
 __all__ = [
+    "METRIC_FIELDS",
     "Actuation",
     "AdaptiveBackstepping",
     "BatchResult",
@@ -457,7 +462,9 @@ class SimulationResult:
         (x, y, z), effort, attitude_effort, saturated_fraction,
         saturated_ticks, peak_rotor_fraction, max_tilt, min_altitude,
         estimate_excursion, estimate_excursion_index, bound_hits, finite,
-        ticks. Empty for a result built without them."""
+        ticks, reference_lag (s behind a moving reference, None for a step);
+        each one's unit in ``safb.METRIC_FIELDS``. Empty for a result built
+        without them."""
     @property
     def t(self) -> _F64:
         """t_k [s], shape (R,)."""

@@ -43,6 +43,7 @@ Everything numeric runs in the Rust core; this module only arranges files.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import signal
 import sys
@@ -436,11 +437,6 @@ def simulate_file(config: Path, csv: Path | None, plot: str | None, every: int) 
     print(
         metrics_summary(result.metrics, result.estimate_names, scenario.metrics["late_from"], reference_kind(scenario))
     )
-    if reference_kind(scenario) == "trajectory":
-        since = scenario.metrics["late_from"] if scenario.metrics["late_from"] < result.t[-1] else 0.0
-        lag = trajectory_lag(result, since)
-        if lag is not None:
-            print(f"  lag behind the reference from {_num(since)} s [s]: {lag:.4f}")
     if csv is not None:
         atomic_write(csv, result.to_csv)
         print(f"wrote {csv}")
@@ -453,57 +449,49 @@ def simulate_file(config: Path, csv: Path | None, plot: str | None, every: int) 
     return 0
 
 
-def trajectory_lag(result: safb.SimulationResult, late_from: float) -> float | None:
-    """How far behind the reference the vehicle flies [s], from the recorded rows at
-    t ≥ `late_from`: the τ of least squares in p(t) − p_ref(t) ≈ −τ ṗ_ref(t)
-    (positive: behind). None without a reference, or where it does not move."""
-    if result.reference is None or len(result) < 3:
-        return None
-    late = result.t >= late_from
-    if late.sum() < 3:
-        return None
-    position = [_COLUMN[name] for name in ("x", "y", "z")]
-    error = result.x[late][:, position] - result.reference[late]
-    rate = np.gradient(result.reference[late], result.t[late], axis=0)
-    power = float(np.sum(rate * rate))
-    if not np.isfinite(power) or power <= 0.0:
-        return None
-    return -float(np.sum(error * rate)) / power
-
-
 def metrics_summary(m: Any, estimate_names: Sequence[str] = (), late_from: float = 10.0, kind: str = "step") -> str:
-    """A run's scores (``SimulationResult.metrics``) as a few lines of text; `late_from` [s] is
-    where the scenario's late scores start (``Scenario.metrics["late_from"]``). `kind` is
+    """A run's scores (``SimulationResult.metrics``) as a few lines of text, each under its
+    key and in its SI unit (``safb.METRIC_FIELDS``; angles also in degrees); `late_from` [s]
+    is where the scenario's late scores start (``Scenario.metrics["late_from"]``). `kind` is
     ``"step"`` (set-points: settling and overshoot apply) or ``"trajectory"`` (a moving
-    reference: no step, so neither is printed)."""
+    reference: no step, so neither is printed; its lag behind the reference is)."""
     if kind not in ("step", "trajectory"):
         raise ValueError(f"kind must be 'step' or 'trajectory', got {kind!r}")
-    deg = np.degrees
+
+    def angle(key: str) -> str:
+        return f"{key} {m[key]:.5f} rad ({math.degrees(m[key]):.3f}°)"
+
     ox, oy, oz = m["overshoot_percent"]
     lx, ly, lz = m["last_window_mean"]
     k = m["estimate_excursion_index"]
     which = f" ({estimate_names[k]})" if k is not None and k < len(estimate_names) else ""
+    finite = f"finite {'yes' if m['finite'] else 'no'}"
     lines = [
-        "scores (every tick, against the unshaped reference):",
-        f"  position error [m]: RMS {m['position_rms']:.6f}, max {m['position_max']:.6f}, "
-        f"from {_num(late_from)} s: RMS {m['position_rms_late']:.6f}, max {m['position_max_late']:.6f}",
-        f"  mean error over the last window (x, y, z) [m]: {lx:+.6f}, {ly:+.6f}, {lz:+.6f}",
+        "scores (result.metrics, every tick, against the unshaped reference):",
+        f"  position_rms {m['position_rms']:.6f} m, position_max {m['position_max']:.6f} m; "
+        f"from {_num(late_from)} s: position_rms_late {m['position_rms_late']:.6f} m, "
+        f"position_max_late {m['position_max_late']:.6f} m",
+        f"  last_window_mean (x, y, z) {lx:+.6f}, {ly:+.6f}, {lz:+.6f} m",
     ]
     if kind == "step":
         lines.append(
-            f"  settling [s]: into 5 cm {m['settling_time_band']:.3f}, into 2 % of the step "
-            f"{m['settling_time_fraction']:.3f}; overshoot (x, y, z) [%]: {ox:.2f}, {oy:.2f}, {oz:.2f}"
+            f"  settling_time_band (5 cm) {m['settling_time_band']:.3f} s, settling_time_fraction (2 % of the step) "
+            f"{m['settling_time_fraction']:.3f} s; overshoot_percent (x, y, z) {ox:.2f}, {oy:.2f}, {oz:.2f} %"
         )
+    else:
+        lag = m["reference_lag"]
+        if lag is not None:
+            lines.append(f"  reference_lag (behind the reference, from {_num(late_from)} s) {lag:.4f} s")
     lines += [
-        f"  attitude error [deg]: RMS {deg(m['attitude_rms']):.3f}, max {deg(m['attitude_max']):.3f}; "
-        f"max tilt {deg(m['max_tilt']):.2f}; min altitude {m['min_altitude']:.4f} m",
-        f"  effort ∫ΣU² dt {m['effort']:.4g}, attitude effort ∫(U2²+U3²+U4²) dt {m['attitude_effort']:.4g}",
-        f"  clipped rotors on {100 * m['saturated_fraction']:.2f} % of ticks, peak Ω/Ωmax "
-        f"{m['peak_rotor_fraction']:.3f}",
-        f"  estimate excursion max|φ̂/φ − 1| {m['estimate_excursion']:.4g}{which}, bound hits {m['bound_hits']}, "
-        f"finite: {'yes' if m['finite'] else 'no'}"
+        f"  {angle('attitude_rms')}, {angle('attitude_max')}, {angle('max_tilt')}; "
+        f"min_altitude {m['min_altitude']:.4f} m",
+        f"  effort (∫ΣU² dt) {m['effort']:.4g}, attitude_effort (∫(U2²+U3²+U4²) dt) {m['attitude_effort']:.4g} N²·s",
+        f"  saturated_fraction {m['saturated_fraction']:.4f} (of ticks with clipped rotors), "
+        f"peak_rotor_fraction (Ω/Ωmax) {m['peak_rotor_fraction']:.3f}",
+        f"  estimate_excursion (max|φ̂/φ − 1|) {m['estimate_excursion']:.4g}{which}, "
+        f"bound_hits {m['bound_hits']}, {finite}"
         if estimate_names
-        else f"  no estimates; finite: {'yes' if m['finite'] else 'no'}",
+        else f"  no estimates; {finite}",
     ]
     return "\n".join(lines)
 

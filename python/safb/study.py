@@ -2,8 +2,8 @@
 
 Every scenario, the Monte Carlo draw, the scores and the success test are
 the Rust core's (``safb_core::study``, ``Scenario::run_loop``); this module
-runs them, converts the scores to metres, degrees and seconds, and writes
-the files::
+runs them and writes the files, the scores under ``SimulationResult.metrics``'
+names in SI units (``safb.METRIC_FIELDS``)::
 
     import safb.study
     s = safb.study.scenario("S3", controller="pid")       # a safb.Scenario
@@ -37,6 +37,7 @@ import numpy as np
 
 import safb
 from safb._files import atomic_write, check_out_dir, write_text
+from safb._metrics import flat, json_value
 from safb._safb import study_cases, study_monte_carlo, study_scenario, study_success, wilson_lower
 
 __all__ = [
@@ -93,18 +94,18 @@ _TOP_VIEW = ("S2", "S3b")
 #: A run is called hopeless when it blew up or its position error after 10 s stays above this [m].
 HOPELESS_LATE_RMS = 0.5
 _REQUIRED = (
-    "rms_m",
-    "max_m",
-    "mean_last_z_m",
-    "mean_last_x_m",
-    "overshoot_x_pct",
-    "overshoot_z_pct",
-    "settle_5cm_s",
-    "min_z_m",
-    "max_tilt_deg",
-    "effort_att",
-    "max_est_excursion",
-    "bound_hit",
+    "position_rms",
+    "position_max",
+    "last_window_mean_z",
+    "last_window_mean_x",
+    "overshoot_percent_x",
+    "overshoot_percent_z",
+    "settling_time_band",
+    "min_altitude",
+    "max_tilt",
+    "attitude_effort",
+    "estimate_excursion",
+    "bound_hits",
     "finite",
 )
 
@@ -112,68 +113,24 @@ _PathLike = Union[str, "os.PathLike[str]"]
 
 
 def study_metrics(metrics: Mapping[str, Any], *, estimate_names: Sequence[str] = ()) -> dict[str, Any]:
-    """A run's metrics dict (``SimulationResult.metrics``, SI units, rad) as
-    study.json's record: lengths in metres, angles in degrees, times in
-    seconds; non-finite values become None (JSON has no NaN)."""
-    if not isinstance(metrics, Mapping):
-        raise TypeError(f"metrics must be a mapping of a run's metrics, got {type(metrics).__name__}")
-    m = metrics
-    deg = math.degrees
-    index = m["estimate_excursion_index"]
-    name = estimate_names[index] if index is not None and index < len(estimate_names) else None
-    out: dict[str, Any] = {
-        "rms_m": m["position_rms"],
-        "max_m": m["position_max"],
-        "rms_late_m": m["position_rms_late"],
-        "max_late_m": m["position_max_late"],
-        "mean_late_m": m["position_mean_late"],
-        "mean_last_x_m": m["last_window_mean"][0],
-        "mean_last_y_m": m["last_window_mean"][1],
-        "mean_last_z_m": m["last_window_mean"][2],
-        "overshoot_x_pct": m["overshoot_percent"][0],
-        "overshoot_y_pct": m["overshoot_percent"][1],
-        "overshoot_z_pct": m["overshoot_percent"][2],
-        "settle_5cm_s": m["settling_time_band"],
-        "settle_2pct_s": m["settling_time_fraction"],
-        "min_z_m": m["min_altitude"],
-        "max_tilt_deg": deg(m["max_tilt"]),
-        "attitude_rms_deg": deg(m["attitude_rms"]),
-        "attitude_max_deg": deg(m["attitude_max"]),
-        "yaw_rms_deg": deg(m["yaw_rms"]),
-        "yaw_max_deg": deg(m["yaw_max"]),
-        "angle_max_late_deg": deg(m["angle_max_late"]),
-        "effort": m["effort"],
-        "effort_att": m["attitude_effort"],
-        "saturated_fraction": m["saturated_fraction"],
-        "saturated_ticks": m["saturated_ticks"],
-        "peak_rotor_fraction": m["peak_rotor_fraction"],
-        "max_est_excursion": m["estimate_excursion"],
-        "max_est_excursion_estimate": name,
-        "bound_hits": m["bound_hits"],
-        "bound_hit": m["bound_hits"] > 0,
-        "finite": bool(m["finite"]),
-        "ticks": m["ticks"],
-    }
-    return {k: _json_value(v) for k, v in out.items()}
-
-
-def _json_value(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
+    """A run's metrics dict (``SimulationResult.metrics``) as study.json's record: the same
+    names and SI units (m, rad, s; ``safb.METRIC_FIELDS``), laid flat as a sweep's row
+    (``overshoot_percent_x`` …, ``estimate_excursion_name``); non-finite values become
+    None (JSON has no NaN)."""
+    return {k: json_value(v) for k, v in flat(metrics, estimate_names).items()}
 
 
 def _stopped_metrics(message: str) -> dict[str, Any]:
     """The record of a run the core stopped (no scores): the required names, None."""
     out: dict[str, Any] = {k: None for k in _REQUIRED}
-    out.update(finite=False, bound_hit=False, stopped=message)
+    out.update(finite=False, bound_hits=0, stopped=message)
     return out
 
 
 def _hopeless(m: Mapping[str, Any]) -> str | None:
     if not m.get("finite", False):
         return "hopeless: " + str(m.get("stopped", "not finite"))
-    late = m.get("rms_late_m")
+    late = m.get("position_rms_late")
     if late is not None and late > HOPELESS_LATE_RMS:
         return f"hopeless: error after 10 s {_fmt(100 * late, 1)} cm"
     return None
@@ -314,12 +271,17 @@ def _cm(v: float | None) -> float | None:
     return None if v is None else 100.0 * v
 
 
+def _deg(v: float | None) -> float | None:
+    return None if v is None else math.degrees(v)
+
+
 def single_table(records: Sequence[Mapping[str, Any]]) -> str:
     """The S1–S5, S3b table (Markdown) from study.json's records."""
     lines = [
-        "| scenario | controller | RMS [cm] | max [cm] | RMS after 10 s [cm] | mean x, z last 10 s [cm] | "
-        "overshoot x, z [%] | settle [s] | min z [m] | max tilt [°] | attitude effort | "
-        "estimate excursion | φ̂1, φ̂10 final/true | bound hits | finite | note |",
+        "| scenario | controller | position_rms [cm] | position_max [cm] | position_rms_late [cm] | "
+        "last_window_mean x, z [cm] | overshoot_percent x, z [%] | settling_time_band [s] | min_altitude [m] | "
+        "max_tilt [°] | attitude_effort | estimate_excursion | φ̂1, φ̂10 final/true | bound_hits | "
+        "finite | note |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for rec in records:
@@ -327,16 +289,17 @@ def single_table(records: Sequence[Mapping[str, Any]]) -> str:
             continue
         m = rec["metrics"]
         step = rec["scenario"] in _STEPS
-        overshoot = f"{_fmt(m['overshoot_x_pct'])}, {_fmt(m['overshoot_z_pct'])}" if step else "—"
-        excursion = m["max_est_excursion"]
-        name = m.get("max_est_excursion_estimate")
+        overshoot = f"{_fmt(m['overshoot_percent_x'])}, {_fmt(m['overshoot_percent_z'])}" if step else "—"
+        excursion = m["estimate_excursion"]
+        name = m.get("estimate_excursion_name")
         exc = "—" if name is None else f"{_fmt(excursion, 4)} ({name})"
         lines.append(
-            f"| {rec['scenario']} | {rec['controller']} | {_fmt(_cm(m['rms_m']))} | {_fmt(_cm(m['max_m']))} | "
-            f"{_fmt(_cm(m.get('rms_late_m')))} | "
-            f"{_fmt(_cm(m['mean_last_x_m']), 3)}, {_fmt(_cm(m['mean_last_z_m']), 3)} | "
-            f"{overshoot} | {_fmt(m['settle_5cm_s'])} | {_fmt(m['min_z_m'], 3)} | {_fmt(m['max_tilt_deg'], 1)} | "
-            f"{_fmt(m['effort_att'], 3)} | {exc} | {_ratios(m.get('estimate_final_over_true'))} | "
+            f"| {rec['scenario']} | {rec['controller']} | {_fmt(_cm(m['position_rms']))} | "
+            f"{_fmt(_cm(m['position_max']))} | {_fmt(_cm(m.get('position_rms_late')))} | "
+            f"{_fmt(_cm(m['last_window_mean_x']), 3)}, {_fmt(_cm(m['last_window_mean_z']), 3)} | "
+            f"{overshoot} | {_fmt(m['settling_time_band'])} | {_fmt(m['min_altitude'], 3)} | "
+            f"{_fmt(_deg(m['max_tilt']), 1)} | "
+            f"{_fmt(m['attitude_effort'], 3)} | {exc} | {_ratios(m.get('estimate_final_over_true'))} | "
             f"{_fmt(m.get('bound_hits'))} | {_fmt(m['finite'])} | "
             f"{rec.get('note') or ''} |"
         )
@@ -353,8 +316,8 @@ def _ratios(ratios: Mapping[str, float] | None) -> str:
 def monte_carlo_table(records: Sequence[Mapping[str, Any]]) -> str:
     """The S6 table (Markdown) from study.json's records."""
     lines = [
-        "| controller | runs | successes | success rate | Wilson lower 95 % | median error 8–10 s [cm] | "
-        "wall time [s] | note |",
+        "| controller | runs | successes | success_rate | success_lower95 (Wilson) | "
+        "median position_mean_late, 8–10 s [cm] | wall_time [s] | note |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for rec in records:
@@ -363,8 +326,8 @@ def monte_carlo_table(records: Sequence[Mapping[str, Any]]) -> str:
         m = rec["metrics"]
         lines.append(
             f"| {rec['controller']} | {m['runs']} | {_fmt(m.get('successes'))} | {_fmt(m.get('success_rate'), 4)} | "
-            f"{_fmt(m.get('success_lower95'), 4)} | {_fmt(_cm(m.get('median_err_8_10_m')), 3)} | "
-            f"{_fmt(m.get('wall_time_s'))} | {rec.get('note') or ''} |"
+            f"{_fmt(m.get('success_lower95'), 4)} | {_fmt(_cm(m.get('position_mean_late_median')), 3)} | "
+            f"{_fmt(m.get('wall_time'))} | {rec.get('note') or ''} |"
         )
     return "\n".join(lines)
 
@@ -449,8 +412,8 @@ def _monte_carlo(
             "successes": None,
             "success_rate": None,
             "success_lower95": None,
-            "median_err_8_10_m": None,
-            "wall_time_s": wall,
+            "position_mean_late_median": None,
+            "wall_time": wall,
             "stopped": stopped,
         }
     k = sum(flags)
@@ -459,8 +422,8 @@ def _monte_carlo(
         "successes": k,
         "success_rate": k / runs,
         "success_lower95": wilson_lower(k, runs),
-        "median_err_8_10_m": float(np.median(late)),
-        "wall_time_s": wall,
+        "position_mean_late_median": float(np.median(late)),
+        "wall_time": wall,
     }
 
 
@@ -567,7 +530,7 @@ def run(
                 note = "hopeless: " + m["stopped"]
             elif m["successes"] == 0:
                 note = "hopeless: no run succeeded"
-            metrics = {k: _json_value(v) for k, v in m.items()}
+            metrics = {k: json_value(v) for k, v in m.items()}
             records.append({"scenario": "S6", "controller": c, **tag, "metrics": metrics, "note": note})
     progress_bar.close()
     total = time.perf_counter() - started
@@ -585,7 +548,7 @@ def run(
         + f" --out {out}"
     )
     mc_times = ", ".join(
-        f"{c}{_on(plant)} {mc[(plant, c)]['wall_time_s']:.2f} s" for plant in plants for c in laws[plant]
+        f"{c}{_on(plant)} {mc[(plant, c)]['wall_time']:.2f} s" for plant in plants for c in laws[plant]
     )
     text = _study_md(
         command, machine, quick, s5_duration, mc_runs, total, singles_time, mc_times, tables, plt is not None
@@ -637,11 +600,13 @@ altitude only (it is scored against the same reference all the same).
 
 {tables}
 
-How to read it: lengths in cm (the JSON has metres), angles in degrees, times in seconds.
-"Settle" is the last time the error was above 5 cm (0: never); for S7, above 2 cm (the
-payload is picked up at 10 s, so S7's settle − 10 s is the time back inside 2 cm). The overshoot is shown for
+How to read it: the columns are the names of a run's metrics (`SimulationResult.metrics`,
+`safb.METRIC_FIELDS`, a sweep's columns); shown here lengths in cm and angles in degrees (study.json
+holds them in SI units: m, rad, s). `settling_time_band` is the last time the error was above 5 cm
+(0: never); for S7, above 2 cm (the payload is picked up at 10 s, so S7's settle − 10 s is the time
+back inside 2 cm). The overshoot is shown for
 the steps only (S3, S3b; in % of the step per axis, negative when never reached). The attitude
-effort is ∫(U2² + U3² + U4²) dt [N²·s]. The estimate excursion is max |φ̂k/φk − 1| over the
+effort is ∫(U2² + U3² + U4²) dt [N²·s, U4 in N·m]. The estimate excursion is max |φ̂k/φk − 1| over the
 estimates with a nonzero true value, and which one (the PID has none); "final/true" is φ̂1's and
 φ̂10's last value over the true vehicle's (study.json has every estimate's, as
 `estimate_final_over_true`): in S1 and S7 φ̂10/φ10 near 1 means the adaptation, not the
@@ -653,7 +618,7 @@ no run succeeded. S6's success: finite, position error < 5 cm and every angle < 
 
 Files (an airframe's under its own folder): `S1.csv` … `S8.csv`, `S3b.csv` (per controller: t,
 the state in the paper's order, the reference position, the applied U; S5 every 10th
-tick){pngs}, and `study.json` (every score, in metres, degrees and seconds; its records name
+tick){pngs}, and `study.json` (every score, in SI units: metres, radians, seconds; its records name
 their `airframe`, null on the paper's plant). On an airframe the paper's law does not fly: it
 holds no position (MODEL.md §4).
 """

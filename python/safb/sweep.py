@@ -12,7 +12,7 @@ returns a pandas DataFrame, one row per run::
         n_samples=100,
         seed=7,
     )                                   # 2 × 3 × 100 = 600 runs
-    df.groupby(["controller", "plant.mass"]).rms_m.median()
+    df.groupby(["controller", "plant.mass"]).position_rms.median()
 
     from dask.distributed import Client
     df = safb.sweep(base, grid=..., executor=Client("tcp://scheduler:8786"))   # same rows
@@ -70,10 +70,12 @@ Nothing depends on the chunking, the number of workers or the executor.
 
 The frame's columns: ``run``, the grid axes, the sample axes (named as given),
 ``seed``, ``error`` (None, or why the core refused the run: its metrics are then NaN
-and ``finite`` False), then the studies' metrics (``safb.study.study_metrics``:
-lengths in m, angles in degrees, times in s: ``rms_m``, ``max_m``, ``rms_late_m``, …,
-``max_tilt_deg``, ``effort_att``, ``saturated_fraction``, ``bound_hits``, ``finite``,
-``ticks``). Non-finite scores are NaN.
+and ``finite`` False), then the run's metrics under ``SimulationResult.metrics``' names, in SI units
+(m, rad, s; ``safb.METRIC_FIELDS`` gives each one's unit): ``position_rms``,
+``position_max``, ``position_rms_late``, …, ``overshoot_percent_x`` … (a per-axis
+score as three columns), ``max_tilt`` [rad], ``attitude_effort``, ``reference_lag``,
+``estimate_excursion_name``, ``bound_hits``, ``finite``, ``ticks``
+(``safb.sweep.METRIC_COLUMNS``). Non-finite scores are NaN.
 
 Executors
 ---------
@@ -134,6 +136,7 @@ from typing import Any, Union
 import numpy as np
 
 import safb
+from safb import _metrics
 
 __all__ = [
     "EXTRA_HINT",
@@ -162,40 +165,9 @@ EXTRA_HINT = 'safb sweeps need the dask extra: pip install "safb[dask]" (from a 
 
 _PathLike = Union[str, "os.PathLike[str]"]
 
-#: The metric columns, in order, and their kinds ("f" float, "i" int, "b" bool, "s" str).
-METRIC_COLUMNS: tuple[tuple[str, str], ...] = (
-    ("rms_m", "f"),
-    ("max_m", "f"),
-    ("rms_late_m", "f"),
-    ("max_late_m", "f"),
-    ("mean_late_m", "f"),
-    ("mean_last_x_m", "f"),
-    ("mean_last_y_m", "f"),
-    ("mean_last_z_m", "f"),
-    ("overshoot_x_pct", "f"),
-    ("overshoot_y_pct", "f"),
-    ("overshoot_z_pct", "f"),
-    ("settle_5cm_s", "f"),
-    ("settle_2pct_s", "f"),
-    ("min_z_m", "f"),
-    ("max_tilt_deg", "f"),
-    ("attitude_rms_deg", "f"),
-    ("attitude_max_deg", "f"),
-    ("yaw_rms_deg", "f"),
-    ("yaw_max_deg", "f"),
-    ("angle_max_late_deg", "f"),
-    ("effort", "f"),
-    ("effort_att", "f"),
-    ("saturated_fraction", "f"),
-    ("saturated_ticks", "i"),
-    ("peak_rotor_fraction", "f"),
-    ("max_est_excursion", "f"),
-    ("max_est_excursion_estimate", "s"),
-    ("bound_hits", "i"),
-    ("bound_hit", "b"),
-    ("finite", "b"),
-    ("ticks", "i"),
-)
+#: The metric columns, in order, and their kinds ("f" float, "i" int, "b" bool, "s" str,
+#: "o" int or None): ``SimulationResult.metrics``' names, laid flat (``safb._metrics``).
+METRIC_COLUMNS: tuple[tuple[str, str], ...] = _metrics.METRIC_COLUMNS
 
 # The sections of a scenario (keywords of safb.Scenario), as plain data.
 _SCALARS = ("controller", "duration", "dt")
@@ -569,61 +541,32 @@ def plan_size(
 # One chunk (what a Dask task runs)
 
 
-_DEG = 180.0 / math.pi  # math.degrees' factor
-# metric column -> (the core's name, element of a 3-vector or None, scale)
-_FLOATS: dict[str, tuple[str, int | None, float]] = {
-    "rms_m": ("position_rms", None, 1.0),
-    "max_m": ("position_max", None, 1.0),
-    "rms_late_m": ("position_rms_late", None, 1.0),
-    "max_late_m": ("position_max_late", None, 1.0),
-    "mean_late_m": ("position_mean_late", None, 1.0),
-    "mean_last_x_m": ("last_window_mean", 0, 1.0),
-    "mean_last_y_m": ("last_window_mean", 1, 1.0),
-    "mean_last_z_m": ("last_window_mean", 2, 1.0),
-    "overshoot_x_pct": ("overshoot_percent", 0, 1.0),
-    "overshoot_y_pct": ("overshoot_percent", 1, 1.0),
-    "overshoot_z_pct": ("overshoot_percent", 2, 1.0),
-    "settle_5cm_s": ("settling_time_band", None, 1.0),
-    "settle_2pct_s": ("settling_time_fraction", None, 1.0),
-    "min_z_m": ("min_altitude", None, 1.0),
-    "max_tilt_deg": ("max_tilt", None, _DEG),
-    "attitude_rms_deg": ("attitude_rms", None, _DEG),
-    "attitude_max_deg": ("attitude_max", None, _DEG),
-    "yaw_rms_deg": ("yaw_rms", None, _DEG),
-    "yaw_max_deg": ("yaw_max", None, _DEG),
-    "angle_max_late_deg": ("angle_max_late", None, _DEG),
-    "effort": ("effort", None, 1.0),
-    "effort_att": ("attitude_effort", None, 1.0),
-    "saturated_fraction": ("saturated_fraction", None, 1.0),
-    "peak_rotor_fraction": ("peak_rotor_fraction", None, 1.0),
-    "max_est_excursion": ("estimate_excursion", None, 1.0),
-}
-_INTS = {"saturated_ticks": "saturated_ticks", "bound_hits": "bound_hits", "ticks": "ticks"}
-
-
 def _metric_columns(ms: Sequence[Mapping[str, Any] | None], names: Sequence[Sequence[str]]) -> dict[str, Any]:
-    """The runs' metrics dicts (None: refused) as the frame's columns, vectorised;
-    the same values as ``safb.study.study_metrics`` (non-finite: NaN)."""
-    np.array([m is not None for m in ms], dtype=bool)
+    """The runs' metrics dicts (None: refused) as the frame's columns, vectorised: the
+    same names and values as ``safb._metrics.flat`` (non-finite floats: NaN; a refused
+    run: NaN, 0, None, False)."""
+    kinds = dict(METRIC_COLUMNS)
     cols: dict[str, Any] = {}
-    for col, (key, k, scale) in _FLOATS.items():
-        if k is None:
-            v = np.array([m[key] if m is not None else math.nan for m in ms], dtype=np.float64)
+    for col, key, axis in _metrics.SOURCES:
+        kind = kinds[col]
+        if kind == "f":
+            if axis is None:
+                v = np.array([m[key] if m is not None else math.nan for m in ms], dtype=np.float64)
+            else:
+                v = np.array([m[key][axis] if m is not None else math.nan for m in ms], dtype=np.float64)
+            v[~np.isfinite(v)] = math.nan
+            cols[col] = v
+        elif kind == "i":
+            cols[col] = np.array([m[key] if m is not None else 0 for m in ms], dtype=np.int64)
+        elif kind == "b":
+            cols[col] = np.array([bool(m[key]) if m is not None else False for m in ms], dtype=bool)
         else:
-            v = np.array([m[key][k] if m is not None else math.nan for m in ms], dtype=np.float64)
-        if scale != 1.0:
-            v = v * scale
-        v[~np.isfinite(v)] = math.nan
-        cols[col] = v
-    for col, key in _INTS.items():
-        cols[col] = np.array([m[key] if m is not None else 0 for m in ms], dtype=np.int64)
+            cols[col] = [None if m is None else m[key] for m in ms]
     est: list[str | None] = []
     for m, n in zip(ms, names):
         i = None if m is None else m["estimate_excursion_index"]
-        est.append(n[i] if i is not None and i < len(n) else None)
-    cols["max_est_excursion_estimate"] = est
-    cols["bound_hit"] = cols["bound_hits"] > 0
-    cols["finite"] = np.array([bool(m["finite"]) if m is not None else False for m in ms], dtype=bool)
+        est.append(n[i] if i is not None and 0 <= i < len(n) else None)
+    cols["estimate_excursion_name"] = est
     return {name: cols[name] for name, _ in METRIC_COLUMNS}
 
 
@@ -790,8 +733,12 @@ def _stream(
 def _frame(plan: _Plan, cols_list: list[dict[str, Any]]) -> Any:
     pd = _need("pandas")
     names = ["run", *plan.axis_names, "seed", "error", *(n for n, _ in METRIC_COLUMNS)]
+    # The text columns as pandas' string dtype (missing: <NA>), an int-or-None one as Int64:
+    # the same after a parquet round trip.
+    dtypes = {"error": "string"}
+    dtypes.update({n: "string" if k == "s" else "Int64" for n, k in METRIC_COLUMNS if k in ("s", "o")})
     if not cols_list:
-        return pd.DataFrame({n: [] for n in names}).astype({"error": "string", "max_est_excursion_estimate": "string"})
+        return pd.DataFrame({n: [] for n in names}).astype(dtypes)
     out: dict[str, Any] = {}
     for n in names:
         parts = [c[n] for c in cols_list]
@@ -800,8 +747,7 @@ def _frame(plan: _Plan, cols_list: list[dict[str, Any]]) -> Any:
         else:
             out[n] = [v for p in parts for v in p]
     frame = pd.DataFrame(out, columns=names)
-    # The text columns as pandas' string dtype (missing: <NA>), the same after a parquet round trip.
-    return frame.astype({"error": "string", "max_est_excursion_estimate": "string"})
+    return frame.astype(dtypes)
 
 
 def _setup(

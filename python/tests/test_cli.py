@@ -92,7 +92,7 @@ def test_simulate_config(tmp_path):
     proc = run_safb("simulate", str(cfg), "--csv", "run.csv", "--plot", "run.png", "--every", "10", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "2000 ticks" in proc.stdout
-    assert "position error [m]: RMS" in proc.stdout and "finite: yes" in proc.stdout
+    assert "position_rms" in proc.stdout and "finite yes" in proc.stdout
     with (tmp_path / "run.csv").open() as fh:
         rows = list(csv.reader(fh))
     assert rows[0] == HEADER and len(rows) == 1 + 201

@@ -223,15 +223,36 @@ def test_study_functions():
         safb.study.success(3.0)
 
 
-def test_study_metrics_units():
+def test_study_metrics_are_the_metrics_names_and_units():
     r = safb.simulate(safb.study.scenario("S3", controller="tracking"))
     j = safb.study.study_metrics(r.metrics, estimate_names=r.estimate_names)
     m = r.metrics
-    assert j["rms_m"] == m["position_rms"] and j["settle_5cm_s"] == m["settling_time_band"]
-    assert close(j["max_tilt_deg"], math.degrees(m["max_tilt"]))
-    assert j["mean_last_z_m"] == m["last_window_mean"][2] and j["overshoot_x_pct"] == m["overshoot_percent"][0]
-    assert j["bound_hit"] is False and j["finite"] is True
-    assert j["max_est_excursion_estimate"] == r.estimate_names[m["estimate_excursion_index"]]
+    for name, _unit, kind in safb.METRIC_FIELDS:  # the same key, the same value (SI units: no conversion)
+        if kind == "xyz":
+            assert [j[f"{name}_{a}"] for a in "xyz"] == list(m[name]), name
+        elif not (isinstance(m[name], float) and math.isnan(m[name])):
+            assert j[name] == m[name] and type(j[name]) is type(m[name]), name
+    assert j["bound_hits"] == 0 and j["finite"] is True
+    assert j["estimate_excursion_name"] == r.estimate_names[m["estimate_excursion_index"]]
     nan = safb.simulate(safb.Scenario.paper(2), every=1000).metrics  # no rotor limit: Ω/Ωmax is NaN
     assert math.isnan(nan["peak_rotor_fraction"])
     assert safb.study.study_metrics(nan)["peak_rotor_fraction"] is None  # JSON has no NaN
+
+
+def test_metric_fields_are_the_metrics_keys_with_si_units():
+    m = safb.simulate(safb.study.scenario("S2", controller="tracking", s5_duration=1.0), every=1000).metrics
+    assert [name for name, _, _ in safb.METRIC_FIELDS] == list(m)
+    units = {name: unit for name, unit, _ in safb.METRIC_FIELDS}
+    assert units["position_rms"] == "m" and units["max_tilt"] == "rad" and units["settling_time_band"] == "s"
+    assert units["reference_lag"] == "s" and units["overshoot_percent"] == "%" and units["ticks"] == ""
+    shapes = {
+        "score": lambda v: isinstance(v, float) and math.isfinite(v),
+        "maybe_nan": lambda v: isinstance(v, float),
+        "optional": lambda v: v is None or isinstance(v, float),
+        "xyz": lambda v: isinstance(v, tuple) and len(v) == 3,
+        "count": lambda v: isinstance(v, int) and not isinstance(v, bool),
+        "index": lambda v: v is None or isinstance(v, int),
+        "flag": lambda v: isinstance(v, bool),
+    }
+    for name, _, kind in safb.METRIC_FIELDS:
+        assert shapes[kind](m[name]), (name, kind, m[name])

@@ -1,7 +1,6 @@
 """What a new user trips on: the `safb simulate` summary and figure, scenario
 files, output paths, Ctrl-C, argument errors and the resource caps."""
 
-import math
 import os
 import signal
 import subprocess
@@ -174,13 +173,16 @@ def test_pid_summary_names_the_pid_not_the_paper_gains(tmp_path, capsys):
 
 
 def test_trajectory_summary_has_no_step_scores(tmp_path, capsys):
-    code, out, err = _simulate(capsys, _write(tmp_path, "f8.toml", FIGURE8))
+    # the lag is scored from late_from on: within the 3 s run
+    code, out, err = _simulate(capsys, _write(tmp_path, "f8.toml", FIGURE8 + "[metrics]\nlate_from = 1.0\n"))
     assert code == 0, err
     assert "overshoot" not in out and "settling" not in out
-    assert "RMS" in out and "max" in out
-    lag = [line for line in out.splitlines() if "lag behind the reference" in line]
+    assert "position_rms" in out and "position_max" in out
+    lag = [line for line in out.splitlines() if "reference_lag" in line]
     assert len(lag) == 1
-    assert math.isfinite(float(lag[0].rsplit(":", 1)[1]))
+    printed = float(lag[0].split()[-2])
+    want = safb.simulate(safb.Scenario.load(tmp_path / "f8.toml"), every=1000).metrics["reference_lag"]
+    assert want is not None and printed == pytest.approx(want, abs=5e-5)  # the core's, to its 4 decimals
 
 
 def test_step_summary_keeps_settling_and_overshoot(tmp_path, capsys):
@@ -190,12 +192,13 @@ def test_step_summary_keeps_settling_and_overshoot(tmp_path, capsys):
     assert "lag" not in out
 
 
-def test_trajectory_lag_finds_a_known_delay():
-    t = np.arange(0.0, 20.0, 1e-3)
-    omega, delay = 0.7, 0.08
-    ref = np.stack([np.sin(omega * t), 0.5 * np.sin(2 * omega * t), np.ones_like(t)], axis=1)
-    flown = np.stack([np.sin(omega * (t - delay)), 0.5 * np.sin(2 * omega * (t - delay)), np.ones_like(t)], axis=1)
-    assert cli.trajectory_lag(_result(t, flown, ref), 10.0) == pytest.approx(delay, rel=0.02)
+def test_the_summary_names_the_metrics_keys():
+    m = safb.simulate(safb.Scenario.paper(2), every=1000).metrics
+    text = cli.metrics_summary(m, kind="step")
+    shown = {name for name, _, _ in safb.METRIC_FIELDS if name in text}
+    # every score a reader checks is under its key; a step has no lag
+    assert {"position_rms", "position_max_late", "settling_time_band", "overshoot_percent", "max_tilt"} <= shown
+    assert "reference_lag" not in text
 
 
 # -- 4. [params] thrust_to_weight ---------------------------------------------------------------

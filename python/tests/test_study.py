@@ -3,7 +3,6 @@ the required names, the numbers the core's studies give."""
 
 import csv
 import json
-import math
 
 import pytest
 from test_cli import PNG_MAGIC, run_safb
@@ -11,21 +10,21 @@ from test_cli import PNG_MAGIC, run_safb
 import safb
 
 REQUIRED = [
-    "rms_m",
-    "max_m",
-    "mean_last_z_m",
-    "mean_last_x_m",
-    "overshoot_x_pct",
-    "overshoot_z_pct",
-    "settle_5cm_s",
-    "min_z_m",
-    "max_tilt_deg",
-    "effort_att",
-    "max_est_excursion",
-    "bound_hit",
+    "position_rms",
+    "position_max",
+    "last_window_mean_z",
+    "last_window_mean_x",
+    "overshoot_percent_x",
+    "overshoot_percent_z",
+    "settling_time_band",
+    "min_altitude",
+    "max_tilt",
+    "attitude_effort",
+    "estimate_excursion",
+    "bound_hits",
     "finite",
 ]
-S6 = ["runs", "success_rate", "success_lower95", "median_err_8_10_m"]
+S6 = ["runs", "success_rate", "success_lower95", "position_mean_late_median", "wall_time"]
 CASES = ["S1", "S2", "S3", "S3b", "S4", "S5", "S7", "S8"]
 
 
@@ -44,13 +43,13 @@ def test_study_quick(tmp_path):
         names = S6 if r["scenario"] == "S6" else REQUIRED
         assert all(n in m for n in names), (r["scenario"], r["controller"], set(names) - set(m))
         if r["scenario"] != "S6":
-            assert isinstance(m["bound_hit"], bool) and isinstance(m["finite"], bool)
+            assert isinstance(m["bound_hits"], int) and isinstance(m["finite"], bool)
     by = {(r["scenario"], r["controller"]): r for r in records}
-    # the same numbers as a run of the core's scenario here (metres, degrees)
+    # the same numbers as a run of the core's scenario here, under the same names (SI units)
     s3 = safb.simulate(safb.study.scenario("S3", controller="tracking")).metrics
     m = by["S3", "tracking"]["metrics"]
-    assert m["rms_m"] == s3["position_rms"] and m["max_tilt_deg"] == pytest.approx(math.degrees(s3["max_tilt"]))
-    assert 0.0 < m["overshoot_x_pct"] < 1.0 and 2.0 < m["settle_5cm_s"] < 5.0
+    assert m["position_rms"] == s3["position_rms"] and m["max_tilt"] == s3["max_tilt"]
+    assert 0.0 < m["overshoot_percent_x"] < 1.0 and 2.0 < m["settling_time_band"] < 5.0
     mc = by["S6", "tracking"]["metrics"]
     assert mc["runs"] == 100 and mc["success_rate"] == 1.0
     assert mc["success_lower95"] == pytest.approx(safb.study.wilson_lower(100, 100))
@@ -74,7 +73,7 @@ def test_study_quick(tmp_path):
             controllers = {row[0] for row in rows}
         assert controllers == {"tracking", "pid", "paper"}
     study_md = (out / "STUDY.md").read_text()
-    assert "| scenario | controller | RMS [cm] |" in study_md and "Wilson" in study_md
+    assert "| scenario | controller | position_rms [cm] |" in study_md and "Wilson" in study_md
     assert "| S3 | tracking |" in proc.stdout
     assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary left behind
     assert all(r["airframe"] is None and r["plant"] == "paper" for r in records)
@@ -98,10 +97,10 @@ def test_study_on_an_airframe(tmp_path):
     assert s.plant["model"] == "rigid_body" and s.airframe["preset"] == "crazyflie"
     assert s.true_estimates[9] == pytest.approx(1 / (1.3 * 0.030))
     r = safb.simulate(s)
-    assert by["S1", "tracking"]["rms_m"] == r.metrics["position_rms"]
+    assert by["S1", "tracking"]["position_rms"] == r.metrics["position_rms"]
     ratio = by["S1", "tracking"]["estimate_final_over_true"]["phi10"]
     assert ratio == pytest.approx(r.estimates[-1][9] / s.true_estimates[9])
-    assert by["S1", "tracking"]["rms_m"] < by["S1", "pid"]["rms_m"]
+    assert by["S1", "tracking"]["position_rms"] < by["S1", "pid"]["position_rms"]
     with pytest.raises(ValueError, match="airframe"):
         safb.study.scenario("S1", controller="tracking", airframe="hexa")
 

@@ -47,8 +47,8 @@ def test_grid_is_the_product_of_its_axes_with_the_right_columns():
     assert df.error.isna().all() and df.finite.all() and (df.ticks == BASE.steps + 1).all()
     assert df.seed.nunique() == 12
     # the laws differ, the masses matter
-    assert df.groupby("controller").rms_m.mean().nunique() == 2
-    assert df[df["plant.mass"] == 0.8].rms_m.min() > df[df["plant.mass"] == 0.6].rms_m.max()
+    assert df.groupby("controller").position_rms.mean().nunique() == 2
+    assert df[df["plant.mass"] == 0.8].position_rms.min() > df[df["plant.mass"] == 0.6].position_rms.max()
 
 
 def test_a_row_is_the_run_of_its_scenario():
@@ -63,7 +63,15 @@ def test_a_row_is_the_run_of_its_scenario():
     )
     r = safb.simulate(s)
     m = safb.study.study_metrics(r.metrics, estimate_names=r.estimate_names)
-    assert row.rms_m == m["rms_m"] and row.max_tilt_deg == m["max_tilt_deg"] and row.effort_att == m["effort_att"]
+    assert row.position_rms == r.metrics["position_rms"] and row.max_tilt == r.metrics["max_tilt"]
+    assert (
+        row.attitude_effort == r.metrics["attitude_effort"]
+        and row.overshoot_percent_z == r.metrics["overshoot_percent"][2]
+    )
+    # the columns are result.metrics' keys (a per-axis one as _x, _y, _z), in the same units
+    fields = {name for name, _, kind in safb.METRIC_FIELDS if kind != "xyz"}
+    fields |= {f"{name}_{a}" for name, _, kind in safb.METRIC_FIELDS if kind == "xyz" for a in "xyz"}
+    assert set(METRICS) == fields | {"estimate_excursion_name"}
     for name in METRICS:  # every column is the studies' metric, to the bit (None: NaN / <NA>)
         got, want = row[name], m[name]
         if want is None:
@@ -72,7 +80,7 @@ def test_a_row_is_the_run_of_its_scenario():
             assert got == want and type(want)(got) == want, name
     # the noise seed is the run's: another seed gives another run
     other = safb.simulate(s.replace(noise=dict(s.noise, seed=int(row["seed"]) + 1))).metrics
-    assert other["position_rms"] != m["rms_m"]
+    assert other["position_rms"] != m["position_rms"]
 
 
 def test_same_seed_same_rows_in_any_chunking():
@@ -90,10 +98,10 @@ def test_seeds_repeat_each_point_with_its_own_seed():
         BASE.replace(noise=dict(BASE.noise, angle=0.01)), grid={"plant.mass": [0.6, 0.7]}, seeds=4, progress=False
     )
     assert list(df["plant.mass"]) == [0.6] * 4 + [0.7] * 4
-    assert df.seed.nunique() == 8 and df.rms_m.nunique() == 8
+    assert df.seed.nunique() == 8 and df.position_rms.nunique() == 8
     # noise.seed as an axis wins over the derived seed
     df = safb.sweep(BASE.replace(noise=dict(BASE.noise, angle=0.01)), grid={"noise.seed": [5, 5]}, progress=False)
-    assert df.rms_m[0] == df.rms_m[1]
+    assert df.position_rms[0] == df.position_rms[1]
 
 
 def test_the_sampler():
@@ -163,7 +171,7 @@ def test_a_sampled_value_outside_the_domain_is_a_row_with_its_error():
     bad = df["plant.mass"] <= 0
     assert bad.any() and (~bad).any()
     assert df.error[bad].str.contains("plant.mass").all() and df.error[~bad].isna().all()
-    assert not df.finite[bad].any() and df.rms_m[bad].isna().all() and df.rms_m[~bad].notna().all()
+    assert not df.finite[bad].any() and df.position_rms[bad].isna().all() and df.position_rms[~bad].notna().all()
 
 
 def test_a_run_the_core_stops_does_not_stop_its_chunk():
@@ -173,16 +181,16 @@ def test_a_run_the_core_stops_does_not_stop_its_chunk():
     assert (
         df.error[0] is pd.NA and df.error[2] is pd.NA and "stopped" in df.error[1] and not df.error[1].startswith("run")
     )
-    assert df.rms_m[[0, 2]].notna().all() and math.isnan(df.rms_m[1])
+    assert df.position_rms[[0, 2]].notna().all() and math.isnan(df.position_rms[1])
     alone = safb.sweep(s, grid={"initial_state.attitude[0]": [0.2]}, progress=False)
-    assert alone.rms_m[0] == df.rms_m[2]
+    assert alone.position_rms[0] == df.position_rms[2]
 
 
 def test_trajectories_only_when_asked():
     df, traj = small(keep_trajectories=[2, 9])
     assert sorted(traj) == [2, 9]
     assert traj[9].x.shape == (BASE.steps + 1, 12)
-    assert traj[9].metrics["position_rms"] == df.rms_m[9]
+    assert traj[9].metrics["position_rms"] == df.position_rms[9]
     with pytest.raises(ValueError, match="keep_trajectories"):
         small(keep_trajectories=[99])
 
@@ -203,7 +211,7 @@ def test_local_and_dask_give_identical_frames(client):
     pd.testing.assert_frame_equal(dask, local)
     df, traj = small(chunk=3, executor=client, keep_trajectories=[4])
     pd.testing.assert_frame_equal(df, local)
-    assert traj[4].metrics["position_rms"] == local.rms_m[4]
+    assert traj[4].metrics["position_rms"] == local.position_rms[4]
 
 
 def test_dask_file_and_interrupt(client, tmp_path, monkeypatch):
@@ -242,7 +250,7 @@ def test_files_hold_the_frame(tmp_path, ext):
     want = small()
     assert list(back.columns) == list(want.columns)
     assert list(back.run) == list(range(18))
-    np.testing.assert_array_equal(back.rms_m.to_numpy(), want.rms_m.to_numpy())
+    np.testing.assert_array_equal(back.position_rms.to_numpy(), want.position_rms.to_numpy())
     np.testing.assert_array_equal(back.seed.to_numpy().astype(np.uint64), want.seed.to_numpy())
     assert [p.name for p in tmp_path.iterdir()] == [out.name]
     with pytest.raises(ValueError, match="extension"):

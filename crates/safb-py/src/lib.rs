@@ -68,6 +68,7 @@ mod _safb {
         let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
         m.add("SafbError", m.py().get_type::<crate::errors::SafbError>())?;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        m.add("METRIC_FIELDS", crate::metrics::fields(m.py())?)?;
         Ok(())
     }
 }

@@ -2,16 +2,19 @@
 //!
 //! Every key is the core's field name, in SI units (m, rad, s): floats,
 //! the counts as int, `overshoot_percent` and `last_window_mean` as
-//! 3-tuples (x, y, z), `estimate_excursion_index` an int or None,
+//! 3-tuples (x, y, z), `estimate_excursion_index` an int or None, `reference_lag` a float or None,
 //! `finite` a bool. NaN stays NaN (`peak_rotor_fraction` without Ωmax).
 //!
-//! The fields are listed once, in `metrics_fields!`, each with its kind;
+//! The names, units and kinds are the core's table
+//! (`MetricsSummary::FIELDS`), exposed as `safb.METRIC_FIELDS`. The field
+//! accessors are listed in `metrics_fields!` (a macro needs the
+//! identifiers), checked at compile time against that table;
 //! [`NAMES`], [`to_dict`], [`from_dict`] and [`scores`] are made from that
 //! list.
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use safb_core::MetricsSummary;
+use safb_core::{MetricKind, MetricsSummary};
 
 use crate::errors::{type_error, value_error};
 
@@ -23,6 +26,9 @@ macro_rules! metrics_fields {
     ($($field:ident: $kind:ident),* $(,)?) => {
         /// The keys of a metrics dict, in the core's order.
         pub const NAMES: &[&str] = &[$(stringify!($field)),*];
+
+        // The list is the core's table, name for name and kind for kind.
+        const _: () = assert!(same_as_core(NAMES, &[$(metrics_fields!(@kind $kind)),*]));
 
         /// `m` as a new dict (see the module's documentation).
         pub fn to_dict<'py>(py: Python<'py>, m: &MetricsSummary) -> PyResult<Bound<'py, PyDict>> {
@@ -58,6 +64,87 @@ macro_rules! metrics_fields {
         $scores.extend($value.map(|v| ($name, v)))
     };
     (@score value, $scores:ident, $name:expr, $value:expr) => {};
+    (@kind score) => { Shape::Score };
+    (@kind xyz) => { Shape::Xyz };
+    (@kind value) => { Shape::Value };
+}
+
+/// How the macro converts a field: what `MetricKind` it must be.
+#[derive(Clone, Copy)]
+enum Shape {
+    Score,
+    Xyz,
+    Value,
+}
+
+/// `names` and `shapes` are the core's `MetricsSummary::FIELDS`, in order.
+const fn same_as_core(names: &[&str], shapes: &[Shape]) -> bool {
+    let (mut names, mut shapes, mut core) = (names, shapes, MetricsSummary::FIELDS.as_slice());
+    loop {
+        match (names.split_first(), shapes.split_first(), core.split_first()) {
+            (Some((name, names_rest)), Some((shape, shapes_rest)), Some((field, core_rest))) => {
+                let shape_ok = matches!(
+                    (shape, field.kind),
+                    (Shape::Score, MetricKind::Score)
+                        | (Shape::Xyz, MetricKind::Xyz)
+                        | (
+                            Shape::Value,
+                            MetricKind::MaybeNan
+                                | MetricKind::Optional
+                                | MetricKind::Count
+                                | MetricKind::Index
+                                | MetricKind::Flag
+                        )
+                );
+                if !shape_ok || !same_str(name, field.name) {
+                    return false;
+                }
+                (names, shapes, core) = (names_rest, shapes_rest, core_rest);
+            }
+            (None, None, None) => return true,
+            _ => return false,
+        }
+    }
+}
+
+/// `a == b`, in a `const`.
+const fn same_str(a: &str, b: &str) -> bool {
+    let (mut a, mut b) = (a.as_bytes(), b.as_bytes());
+    loop {
+        match (a.split_first(), b.split_first()) {
+            (Some((x, a_rest)), Some((y, b_rest))) => {
+                if *x != *y {
+                    return false;
+                }
+                (a, b) = (a_rest, b_rest);
+            }
+            (None, None) => return true,
+            _ => return false,
+        }
+    }
+}
+
+/// `MetricKind` as the word `safb.METRIC_FIELDS` spells it.
+fn kind_name(kind: MetricKind) -> &'static str {
+    match kind {
+        MetricKind::Score => "score",
+        MetricKind::MaybeNan => "maybe_nan",
+        MetricKind::Optional => "optional",
+        MetricKind::Xyz => "xyz",
+        MetricKind::Count => "count",
+        MetricKind::Index => "index",
+        MetricKind::Flag => "flag",
+        _ => "other",
+    }
+}
+
+/// The core's table as a tuple of `(name, unit, kind)` tuples (`safb.METRIC_FIELDS`).
+pub fn fields(py: Python<'_>) -> PyResult<Bound<'_, PyTuple>> {
+    let rows = MetricsSummary::FIELDS
+        .iter()
+        .map(|f| PyTuple::new(py, [f.name, f.unit, kind_name(f.kind)]))
+        .collect::<PyResult<Vec<_>>>()?;
+    PyTuple::new(py, rows)
 }
 
 metrics_fields! {
@@ -87,6 +174,7 @@ metrics_fields! {
     position_max_late: score,
     position_mean_late: score,
     angle_max_late: score,
+    reference_lag: value,
 }
 
 /// `d[key]` as a `T`: `ValueError` when missing, `TypeError` when of the wrong type.

@@ -302,7 +302,8 @@ result_class! {
 
 impl PySimulationResult {
     /// Checks the shapes and wraps, every array held read-only (see [`Arrays`]).
-    #[allow(clippy::too_many_arguments)]
+    // The summary moves into the result.
+    #[allow(clippy::too_many_arguments, clippy::large_types_passed_by_value)]
     pub(super) fn checked(
         t: Bound<'_, PyArray1<f64>>,
         k: Bound<'_, PyArray1<i64>>,
