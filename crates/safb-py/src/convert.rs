@@ -95,16 +95,74 @@ pub struct Float(pub f64);
 impl Float {
     /// `obj` as a float, refusing bools, the `TypeError` naming `what`.
     pub fn from_any(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
-        if obj.is_instance_of::<pyo3::types::PyBool>() || is_numpy_bool(obj) {
-            return Err(type_error(format!("{what} must be a float, got bool")));
+        classify(obj).map_err(|refusal| refusal.error(what))
+    }
+}
+
+/// Why an object is not a float argument.
+#[derive(Clone, Debug, PartialEq)]
+enum NotAFloat {
+    /// A `bool` (or numpy bool).
+    Bool,
+    /// An int too large for a float64.
+    TooLarge,
+    /// Anything else: its type's name.
+    Type(String),
+}
+
+impl NotAFloat {
+    /// The exception, naming the argument `what`.
+    fn error(&self, what: &str) -> PyErr {
+        match self {
+            NotAFloat::Bool => type_error(format!("{what} must be a float, got bool")),
+            NotAFloat::TooLarge => value_error(format!("{what} is too large for a float64")),
+            NotAFloat::Type(name) => type_error(format!("{what} must be a float, got {name}")),
         }
-        obj.extract::<f64>().map_err(|e| {
-            if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) {
-                value_error(format!("{what} is too large for a float64"))
-            } else {
-                type_error(format!("{what} must be a float, got {}", type_name(obj)))
-            }
-        })
+    }
+}
+
+/// `obj` as a float (not a bool), or why not.
+fn classify(obj: &Bound<'_, PyAny>) -> Result<f64, NotAFloat> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() || is_numpy_bool(obj) {
+        return Err(NotAFloat::Bool);
+    }
+    obj.extract::<f64>().map_err(|e| {
+        if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) {
+            NotAFloat::TooLarge
+        } else {
+            NotAFloat::Type(type_name(obj))
+        }
+    })
+}
+
+/// A float argument of a `#[pyo3(signature)]`, named where it is read.
+///
+/// pyo3 extracts an argument before the function runs and does not put the
+/// argument's name in the message (only in a note), so the extraction
+/// never fails: it keeps what it found, and [`FloatArg::get`] gives the
+/// value or the `TypeError`/`ValueError` naming the argument
+/// (`dt must be a float, got bool`). A default is `FloatArg::new(1e-3)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FloatArg(Result<f64, NotAFloat>);
+
+impl FloatArg {
+    /// The default `value`.
+    #[must_use]
+    pub const fn new(value: f64) -> Self {
+        Self(Ok(value))
+    }
+
+    /// The value, or the error naming the argument `name`.
+    pub fn get(&self, name: &str) -> PyResult<f64> {
+        self.0.clone().map_err(|refusal| refusal.error(name))
+    }
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for FloatArg {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        Ok(Self(classify(&obj)))
     }
 }
 

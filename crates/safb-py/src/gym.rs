@@ -21,7 +21,7 @@ use safb_core::{
     Scenario, MIN_COS_TILT,
 };
 
-use crate::convert::{capped_vec, check_cap, Int};
+use crate::convert::{capped_vec, check_cap, vector, FloatArg, Int};
 use crate::errors::{type_error, value_error, CoreResultExt};
 use crate::scenario::PyScenario;
 
@@ -566,15 +566,15 @@ impl PyVecQuadrotor {
         *,
         action = "thrust".to_string(),
         residual = false,
-        residual_scale = 0.25,
+        residual_scale = FloatArg::new(0.25),
         observe_error = true,
         frame_skip = Int::Fits(1),
-        alive_bonus = 1.0,
-        position_weight = 1.0,
-        velocity_weight = 0.1,
-        effort_weight = 0.01,
-        crash_penalty = 100.0,
-        bounds = (5.0, 5.0, 5.0),
+        alive_bonus = FloatArg::new(1.0),
+        position_weight = FloatArg::new(1.0),
+        velocity_weight = FloatArg::new(0.1),
+        effort_weight = FloatArg::new(0.01),
+        crash_penalty = FloatArg::new(100.0),
+        bounds = None,
         randomize = None,
         parallel_threshold = Int::Fits(512),
     ), text_signature = "(scenarios, num_envs=None, *, action='thrust', residual=False, residual_scale=0.25, \
@@ -587,15 +587,15 @@ impl PyVecQuadrotor {
         num_envs: Option<Int>,
         action: String,
         residual: bool,
-        residual_scale: f64,
+        residual_scale: FloatArg,
         observe_error: bool,
         frame_skip: Int,
-        alive_bonus: f64,
-        position_weight: f64,
-        velocity_weight: f64,
-        effort_weight: f64,
-        crash_penalty: f64,
-        bounds: (f64, f64, f64),
+        alive_bonus: FloatArg,
+        position_weight: FloatArg,
+        velocity_weight: FloatArg,
+        effort_weight: FloatArg,
+        crash_penalty: FloatArg,
+        bounds: Option<&Bound<'_, PyAny>>,
         randomize: Option<&Bound<'_, PyDict>>,
         parallel_threshold: Int,
     ) -> PyResult<Self> {
@@ -607,20 +607,20 @@ impl PyVecQuadrotor {
             }
         };
         let weights = RewardWeights {
-            alive: finite_option("alive_bonus", alive_bonus)?,
-            position: non_negative_option("position_weight", position_weight)?,
-            velocity: non_negative_option("velocity_weight", velocity_weight)?,
-            effort: non_negative_option("effort_weight", effort_weight)?,
-            crash: non_negative_option("crash_penalty", crash_penalty)?,
+            alive: finite_option("alive_bonus", alive_bonus.get("alive_bonus")?)?,
+            position: non_negative_option("position_weight", position_weight.get("position_weight")?)?,
+            velocity: non_negative_option("velocity_weight", velocity_weight.get("velocity_weight")?)?,
+            effort: non_negative_option("effort_weight", effort_weight.get("effort_weight")?)?,
+            crash: non_negative_option("crash_penalty", crash_penalty.get("crash_penalty")?)?,
         };
-        let b = [bounds.0, bounds.1, bounds.2];
+        let b = bounds.map_or(Ok([5.0; 3]), |v| vector::<3>(v, "bounds"))?;
         if b.iter().any(|v| !v.is_finite() || *v <= 0.0) {
-            return Err(value_error(format!("bounds is {bounds:?}: each half-width must be finite and > 0")));
+            return Err(value_error(format!("bounds is {b:?}: each half-width must be finite and > 0")));
         }
         let cfg = Config {
             action,
             residual,
-            residual_scale: non_negative_option("residual_scale", residual_scale)?,
+            residual_scale: non_negative_option("residual_scale", residual_scale.get("residual_scale")?)?,
             observe_error,
             frame_skip: frame_skip.count("frame_skip", "")?,
             weights,

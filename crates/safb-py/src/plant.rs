@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use safb_core::{Estimates, Quadrotor};
 
-use crate::convert::{array1, check_finite, finite_scalar, finite_state, finite_vector, input, Float};
+use crate::convert::{array1, check_finite, finite_scalar, finite_state, finite_vector, input, FloatArg};
 use crate::errors::{value_error, CoreResultExt};
 use crate::types::{py_float, py_list, PyParams};
 
@@ -91,17 +91,17 @@ impl PyQuadrotor {
     /// ------
     /// SafbError
     ///     A derivative that is not finite (inputs too large for float64).
-    #[pyo3(signature = (x, u, *, omega_r = Float(0.0)), text_signature = "($self, x, u, *, omega_r=0.0)")]
+    #[pyo3(signature = (x, u, *, omega_r = FloatArg::new(0.0)), text_signature = "($self, x, u, *, omega_r=0.0)")]
     fn derivative<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        omega_r: Float,
+        omega_r: FloatArg,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = finite_state(x, "x")?;
         let u = input(u, "u")?;
-        let omega_r = finite_scalar(omega_r.into(), "omega_r")?;
+        let omega_r = finite_scalar(omega_r.get("omega_r")?, "omega_r")?;
         let dx = self.inner.derivative(&x, &u, omega_r).to_paper_array();
         if dx.iter().any(|v| !v.is_finite()) {
             return Err(crate::errors::safb_error(
@@ -135,19 +135,19 @@ impl PyQuadrotor {
     ///     A step whose result leaves the floats (an input too large).
     /// ValueError
     ///     A dt that is not finite and > 0.
-    #[pyo3(signature = (x, u, *, omega_r = Float(0.0), dt = Float(1e-3)), text_signature = "($self, x, u, *, omega_r=0.0, dt=1e-3)")]
+    #[pyo3(signature = (x, u, *, omega_r = FloatArg::new(0.0), dt = FloatArg::new(1e-3)), text_signature = "($self, x, u, *, omega_r=0.0, dt=1e-3)")]
     fn step<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        omega_r: Float,
-        dt: Float,
+        omega_r: FloatArg,
+        dt: FloatArg,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = finite_state(x, "x")?;
         let u = input(u, "u")?;
-        let omega_r = finite_scalar(omega_r.into(), "omega_r")?;
-        let dt = f64::from(dt);
+        let omega_r = finite_scalar(omega_r.get("omega_r")?, "omega_r")?;
+        let dt = dt.get("dt")?;
         if !(dt.is_finite() && dt > 0.0) {
             return Err(value_error(format!("dt is {dt}: it must be finite and > 0")));
         }

@@ -11,7 +11,7 @@ use safb_core::{
     AirframeSpec, Disturbance, Estimates, FileError, GainRule, Law, NoiseLevels, PaperFigure, PlantSpec, Scenario,
 };
 
-use crate::convert::{array1, section, section_dict, state, vector, Float, Int};
+use crate::convert::{array1, section, section_dict, state, vector, Float, FloatArg, Int};
 use crate::errors::{config_error, type_error, value_error, CoreResultExt};
 use crate::tracking::{reference_object, reference_spec, PyTrackingGains};
 use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint, PyState};
@@ -232,8 +232,8 @@ impl PyScenario {
             initial_state = None,
             setpoint = None,
             initial_estimates = None,
-            duration = Float(10.0),
-            dt = Float(1e-3),
+            duration = FloatArg::new(10.0),
+            dt = FloatArg::new(1e-3),
             controller = None,
             tracking_gains = None,
             pid_gains = None,
@@ -257,8 +257,8 @@ impl PyScenario {
         initial_state: Option<&Bound<'_, PyAny>>,
         setpoint: Option<&Bound<'_, PyAny>>,
         initial_estimates: Option<&Bound<'_, PyAny>>,
-        duration: Float,
-        dt: Float,
+        duration: FloatArg,
+        dt: FloatArg,
         controller: Option<&Bound<'_, PyAny>>,
         tracking_gains: Option<&Bound<'_, PyAny>>,
         pid_gains: Option<&Bound<'_, PyAny>>,
@@ -270,7 +270,7 @@ impl PyScenario {
         airframe: Option<&Bound<'_, PyAny>>,
         gain_rule: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let mut s = Scenario::<f64> { duration: duration.0, dt: dt.0, ..Scenario::default() };
+        let mut s = Scenario::<f64> { duration: duration.get("duration")?, dt: dt.get("dt")?, ..Scenario::default() };
         for (name, value) in [
             ("params", params),
             ("gains", gains),

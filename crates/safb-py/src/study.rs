@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use safb_core::{study, AirframePreset};
 
-use crate::convert::{Float, Int};
+use crate::convert::{FloatArg, Int};
 use crate::errors::{type_error, value_error};
 use crate::scenario::{law, PyScenario};
 use crate::sim::PyBatchResult;
@@ -59,16 +59,16 @@ fn preset(name: Option<&str>) -> PyResult<Option<AirframePreset>> {
 ///     An unknown case or controller.
 #[pyfunction]
 #[pyo3(
-    signature = (case, *, controller, s5_duration = Float(600.0), airframe = None),
+    signature = (case, *, controller, s5_duration = FloatArg::new(600.0), airframe = None),
     text_signature = "(case, *, controller, s5_duration=600.0, airframe=None)"
 )]
 pub fn study_scenario(
     case: &str,
     controller: &Bound<'_, PyAny>,
-    s5_duration: Float,
+    s5_duration: FloatArg,
     airframe: Option<&str>,
 ) -> PyResult<PyScenario> {
-    let s5_duration = s5_duration.0;
+    let s5_duration = s5_duration.get("s5_duration")?;
     let law = law(controller)?;
     let preset = preset(airframe)?;
     let s = study::scenario_on(case, law, s5_duration, preset)
