@@ -1,6 +1,7 @@
 """Shapes, dtypes, row semantics, pickling, repr, and batch = M single runs."""
 
 import copy
+import math
 import pickle
 
 import numpy as np
@@ -23,8 +24,11 @@ def test_params_defaults_are_the_paper_table():
     assert p == safb.Params.paper()
     assert (p.mass, p.inertia_z, p.max_rotor_speed) == (0.65, 1.3e-3, None)
     assert safb.Params.os4().inertia_z == 1.3e-2
-    assert p.hover_rotor_speed == pytest.approx(225.7, abs=0.1)
-    assert p.with_thrust_to_weight(2.0).max_rotor_speed == pytest.approx(319.2, abs=0.1)
+    # MODEL.md §2: four rotors carry mg at Ω² = mg/(4b) (225.7 rad/s); thrust-to-weight 2
+    # doubles the thrust, so Ωmax = √2·Ω_hover.
+    hover = math.sqrt(p.mass * p.gravity / (4.0 * p.thrust_factor))
+    assert p.hover_rotor_speed == pytest.approx(hover, rel=1e-12) and round(hover, 1) == 225.7
+    assert p.with_thrust_to_weight(2.0).max_rotor_speed == pytest.approx(math.sqrt(2.0) * hover, rel=1e-12)
     assert p.replace(mass=0.8).mass == 0.8 and p.mass == 0.65
     assert safb.Params(**p.to_dict()) == p
 

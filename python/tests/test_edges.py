@@ -317,7 +317,11 @@ def test_scores_that_overflow_are_refused_not_returned():
     with pytest.raises(safb.SafbError, match="overflowed float64"):
         safb.simulate(s)
     r = safb.simulate(s, on_error="truncate")
-    assert len(r) == 51 and np.isfinite(r.x).all()
-    assert r.stopped is not None and r.stopped["tick"] == 50 and r.metrics == {}
+    # Every tick ran (the state stays finite; only the scores' sums overflow), so the run keeps
+    # all N + 1 rows and names tick N (SimulationResult.stopped's documented rule).
+    n = s.steps
+    assert n == round(s.duration / s.dt)
+    assert len(r) == n + 1 and np.isfinite(r.x).all()
+    assert r.stopped is not None and r.stopped["tick"] == n and r.metrics == {}
     with pytest.raises(safb.SafbError, match="run 0: .*overflowed"):
         safb.simulate_batch(s, record=False)

@@ -35,41 +35,41 @@ fn stream_is_standard_normal<T: Float>() {
 }
 for_both_floats!(stream_is_standard_normal);
 
-/// The first Box–Muller pair rebuilt from the raw generator words with std math.
-fn independent_first_pair(seed: u64) -> (f64, f64) {
+/// The first `N` Box–Muller pairs rebuilt from the raw generator words
+/// (xoshiro256++ seeded by SplitMix64, `rand_xoshiro`'s `seed_from_u64`)
+/// with std math: u = ((w >> 11) + 1)/2⁵³ ∈ (0, 1], r = √(−2 ln u1),
+/// (r cos 2πu2, r sin 2πu2).
+fn independent_pairs<const N: usize>(seed: u64) -> [(f64, f64); N] {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let u = |x: u64| ((x >> 11) + 1) as f64 / 2f64.powi(53);
-    let u1 = u(rng.next_u64());
-    let u2 = u(rng.next_u64());
-    assert!(u1 > 0.0 && u1 <= 1.0 && u2 > 0.0 && u2 <= 1.0);
-    let r = (-2.0 * u1.ln()).sqrt();
-    let angle = 2.0 * std::f64::consts::PI * u2;
-    (r * angle.cos(), r * angle.sin())
+    core::array::from_fn(|_| {
+        let u1 = u(rng.next_u64());
+        let u2 = u(rng.next_u64());
+        assert!(u1 > 0.0 && u1 <= 1.0 && u2 > 0.0 && u2 <= 1.0);
+        let r = (-2.0 * u1.ln()).sqrt();
+        let angle = 2.0 * std::f64::consts::PI * u2;
+        (r * angle.cos(), r * angle.sin())
+    })
 }
 
+/// The stream is the independent rebuild, value for value (to the last
+/// bits the two math libraries may differ in), for a few seeds and the
+/// first eight values: a change of generator, seeding or mapping shows
+/// here. The narrow samples are the wide ones rounded.
 fn fixed_seed_values_are_stable<T: Float>() {
     for seed in [0, 1, 42, u64::MAX] {
-        let (n1, n2) = independent_first_pair(seed);
         let mut s = NormalStream::new(seed);
-        let (a, b) = (s.next_f64(), s.next_f64());
-        assert!((a - n1).abs() < 1e-15, "seed {seed}: {a} vs {n1}");
-        assert!((b - n2).abs() < 1e-15, "seed {seed}: {b} vs {n2}");
+        for (k, (n1, n2)) in independent_pairs::<4>(seed).into_iter().enumerate() {
+            let (a, b) = (s.next_f64(), s.next_f64());
+            assert!((a - n1).abs() < 1e-15, "seed {seed}, pair {k}: {a} vs {n1}");
+            assert!((b - n2).abs() < 1e-15, "seed {seed}, pair {k}: {b} vs {n2}");
+        }
+        let a = NormalStream::new(seed).next_f64();
         let mut s = NormalStream::new(seed);
         assert_eq!(s.sample::<T>(), T::f(a), "seed {seed}");
     }
-    // Golden values of seed 0 (libm's f64 math): a change of generator,
-    // seeding or mapping shows here.
-    let mut s = NormalStream::new(0);
-    let golden: [u64; 4] = GOLDEN_SEED_0;
-    for g in golden {
-        let x = s.next_f64();
-        assert_eq!(x.to_bits(), g, "{x} vs {}", f64::from_bits(g));
-    }
 }
 for_both_floats!(fixed_seed_values_are_stable);
-
-const GOLDEN_SEED_0: [u64; 4] =
-    [0xbff1_b9fe_5de1_6e96, 0x3ff0_2edd_6bb4_b035, 0x3ff6_d2df_1cdb_cf5f, 0x3fba_547d_702b_9085];
 
 fn same_seed_same_sequence_and_f32_is_f64_rounded<T: Float>() {
     let mut a = NormalStream::new(7);
