@@ -4,6 +4,11 @@ scenario documents — each call returns finite results or raises
 ValueError or TypeError (SafbError is a ValueError). Never another
 exception (no OverflowError, no PanicException), never a non-finite value.
 
+Each property also states its valid-input region in its docstring: inside
+it the call must succeed, and an argument that breaks its own rule must be
+refused by a message naming it (`refused_naming`); only between the two
+(extreme magnitudes) is "finite, or a refusal" enough.
+
 The default budget is small (CI). A large run:
 
     HYPOTHESIS_PROFILE=scale python -m pytest python/tests/test_properties.py -q
@@ -119,6 +124,52 @@ def outcome(call):
     return result
 
 
+def refused_naming(call, *names):
+    """`call()` raises ValueError or TypeError whose message names one of `names`."""
+    with pytest.raises((ValueError, TypeError)) as e:
+        call()
+    assert any(n in str(e.value) for n in names), f"{e.value!r} names none of {names}"
+    event("refused by name")
+
+
+def real(v):
+    """A Python or numpy number that is not a bool."""
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+
+
+def as_float(v):
+    """A real number as a float, ±inf when it is an int too large for one."""
+    try:
+        return float(v)
+    except OverflowError:
+        return math.inf if v > 0 else -math.inf
+
+
+def finite_real(v, bound=math.inf):
+    return real(v) and math.isfinite(as_float(v)) and abs(as_float(v)) <= bound
+
+
+def bad_value(v):
+    """A value no float field takes: a non-number, or a non-finite one (an int beyond float64)."""
+    return not real(v) or not math.isfinite(as_float(v))
+
+
+def finite_vec(v, n, bound=math.inf):
+    """`v` is n finite numbers (a list or a float64 array), each within ±bound."""
+    if isinstance(v, np.ndarray):
+        return v.shape == (n,) and bool(np.all(np.isfinite(v))) and bool(np.all(np.abs(v) <= bound))
+    return isinstance(v, list) and len(v) == n and all(finite_real(x, bound) for x in v)
+
+
+def bad_vec(v, n):
+    """`v` is no vector of n finite floats: a wrong length or type, or a non-finite element."""
+    if isinstance(v, np.ndarray):
+        return v.shape != (n,) or not bool(np.all(np.isfinite(v)))
+    if not isinstance(v, list) or len(v) != n:
+        return True
+    return any(bad_value(x) for x in v)
+
+
 # --------------------------------------------------------------------------------------------
 # Construction
 
@@ -223,6 +274,16 @@ def test_params_region(fields):
     on_error=st.sampled_from(["raise", "truncate"]),
 )
 def test_scenario_and_simulate(duration, dt, attitude, rates, setpoint, controller, mass, every, on_error):
+    """Inside the region (duration and dt one of the sane ticks, attitude and
+    rates 3 finite floats, a finite set-point, a known law, the plant's mass
+    finite in [1e-3, 1e3]) the scenario builds; a run of it with every a
+    positive int below 2⁶³ and on_error="truncate" returns (a run the core
+    stops is kept, not raised). A field that breaks its own rule (a
+    non-number, non-finite or ≤ 0 duration, dt or mass; a bad vector; a
+    non-finite set-point; an unknown law; None is a default only for the
+    set-point, the mass, attitude and rates) is refused naming one of the bad
+    fields; between the two (extreme magnitudes) it builds or is refused."""
+
     def build():
         roll, pitch, yaw, altitude = setpoint
         return safb.Scenario(
@@ -234,35 +295,128 @@ def test_scenario_and_simulate(duration, dt, attitude, rates, setpoint, controll
             plant={"mass": mass},
         )
 
-    s = outcome(build)
-    event("scenario built" if s is not None else "scenario refused")
-    if s is not None and s.steps <= 500:
+    positive_bad = lambda v: bad_value(v) or as_float(v) <= 0  # noqa: E731
+    bad = [
+        name
+        for name, broken in [
+            ("duration", positive_bad(duration)),
+            ("dt", positive_bad(dt)),
+            ("attitude", attitude is not None and bad_vec(attitude, 3)),
+            ("rates", rates is not None and bad_vec(rates, 3)),
+            # None is a set-point's and the plant mass's default
+            *[(n, v is not None and bad_value(v)) for n, v in zip(("roll", "pitch", "yaw", "altitude"), setpoint)],
+            ("controller", controller not in ("paper", "tracking", "pid", None)),
+            ("mass", mass is not None and positive_bad(mass)),
+        ]
+        if broken
+    ]
+    inside = (
+        not bad
+        and duration in (0.05, 0.2, 0.5)
+        and dt in (1e-3, 1e-2, 2e-3)
+        and all(v is None or abs(as_float(v)) <= 1e3 for v in setpoint)
+        and (mass is None or 1e-3 <= as_float(mass) <= 1e3)
+    )
+    if bad:
+        refused_naming(build, *bad)
+        return
+    if not inside:
+        s = outcome(build)
+        event("between: built" if s is not None else "between: refused")
+        return
+    s = build()
+    event("scenario built")
+    if s.steps > 500:
+        return
+    good_every = isinstance(every, int) and 1 <= every < 2**63
+    if good_every and on_error == "truncate":
+        assert_finite(safb.simulate(s, every=every, on_error=on_error))
+        event("simulated")
+    elif not good_every and isinstance(every, int) and (every < 1 or every >= 2**64):
+        refused_naming(lambda: safb.simulate(s, every=every, on_error=on_error), "every")
+    else:
         r = outcome(lambda: safb.simulate(s, every=every, on_error=on_error))
         event("simulated" if r is not None else "simulate refused")
-        outcome(lambda: safb.simulate_batch(s, initial_states=np.zeros((2, 12)), every=every, threads=2))
+    outcome(lambda: safb.simulate_batch(s, initial_states=np.zeros((2, 12)), every=every, threads=2))
 
 
 # --------------------------------------------------------------------------------------------
 # The laws
 
 
+def _dt_case(dt):
+    """ "ok" (finite in [1e-6, 1]), "bad" (a non-finite or ≤ 0 number: refused naming dt),
+    "type" (not a number: a TypeError; controller.rs and tracking.rs do not name the
+    argument yet, see test_float_args.NOT_YET) or "between"."""
+    if not real(dt) or (isinstance(dt, int) and math.isinf(as_float(dt))):
+        return "type"
+    if bad_value(dt) or as_float(dt) <= 0:
+        return "bad"
+    return "ok" if 1e-6 <= as_float(dt) <= 1.0 else "between"
+
+
+def _commands_inside(x, omega_r):
+    """The command region of test_laws_command_inside_their_region."""
+    if not (finite_vec(x, 12, 1e3) and finite_real(omega_r, 1e4)):
+        return False
+    v = np.asarray(x, dtype=float)
+    return bool(np.cos(v[0]) * np.cos(v[2]) >= 0.011)
+
+
+def _adapts_inside(x, dt, applied):
+    """Where one adaptation step cannot carry an estimate through 0: a state within
+    ±10, dt ≤ 10 ms, the applied input 4 finite floats within ±10²."""
+    return finite_vec(x, 12, 10.0) and as_float(dt) <= 1e-2 and finite_vec(applied, 4, 1e2)
+
+
+def _build_law(make, dt):
+    """The law, or None after checking its refusal by dt's case."""
+    case = _dt_case(dt)
+    if case == "bad":
+        refused_naming(make, "dt")
+        return None
+    if case == "type":
+        with pytest.raises((TypeError, ValueError)):
+            make()
+        return None
+    if case == "between":
+        return outcome(make)
+    return make()
+
+
 @given(dt=st.one_of(st.just(1e-3), scalar), x=vec(12), omega_r=st.one_of(st.just(0.0), scalar), applied=vec(4))
 def test_adaptive_backstepping(dt, x, omega_r, applied):
-    law = outcome(lambda: safb.AdaptiveBackstepping(dt=dt))
+    """dt finite in [1e-6, 1] builds the law, a non-finite or ≤ 0 dt is refused
+    naming dt. Inside the command region (see _commands_inside) it commands;
+    inside the adaptation region (see _adapts_inside) the applied input adapts
+    it and the estimates stay finite; a bad applied input is refused naming
+    applied."""
+    law = _build_law(lambda: safb.AdaptiveBackstepping(dt=dt), dt)
     if law is None:
         return
-    cmd = outcome(lambda: law.command(x, omega_r=omega_r))
-    if cmd is not None:
-        outcome(lambda: law.adapt(cmd, applied))
-        outcome(lambda: law.adapt(cmd))
-        assert_finite(law.estimates)
-    outcome(lambda: law.update(x, omega_r=omega_r))
+    if _commands_inside(x, omega_r) and _dt_case(dt) == "ok":
+        cmd = law.command(x, omega_r=omega_r)
+        assert_finite(cmd)
+        if _adapts_inside(x, dt, applied):
+            law.adapt(cmd, applied)
+            law.adapt(cmd)
+            assert_finite(law.update(x, omega_r=omega_r))
+            event("adapted")
+        elif bad_vec(applied, 4):
+            refused_naming(lambda: law.adapt(cmd, applied), "applied")
+        else:
+            outcome(lambda: law.adapt(cmd, applied))
+    else:
+        cmd = outcome(lambda: law.command(x, omega_r=omega_r))
+        if cmd is not None:
+            outcome(lambda: law.adapt(cmd, applied))
+        outcome(lambda: law.update(x, omega_r=omega_r))
     assert_finite(law.estimates)
 
 
 @given(
     dt=st.one_of(st.just(1e-3), scalar),
-    t=st.one_of(st.just(0.0), scalar),
+    t=st.one_of(st.just(0.0), st.floats(0.0, 100.0), scalar),
     x=vec(12),
     omega_r=st.one_of(st.just(0.0), scalar),
     applied=vec(4),
@@ -278,15 +432,40 @@ def test_adaptive_backstepping(dt, x, omega_r, applied):
     ),
 )
 def test_tracking(dt, t, x, omega_r, applied, saturation, reference):
-    law = outcome(lambda: safb.Tracking(dt=dt, reference=reference))
+    """As test_adaptive_backstepping, with a reference (None or a circle; a
+    NaN radius is refused naming radius, a bare name naming reference) and
+    a time t: t finite within [0, 10³] commands inside the region, a
+    non-finite t is refused naming t."""
+    if isinstance(reference, dict) and math.isnan(reference["radius"]):
+        refused_naming(lambda: safb.Tracking(dt=1e-3, reference=reference), "radius")
+        return
+    if isinstance(reference, str):  # a name is no reference: safb.reference objects or dicts with a kind
+        refused_naming(lambda: safb.Tracking(dt=1e-3, reference=reference), "reference")
+        return
+    law = _build_law(lambda: safb.Tracking(dt=dt, reference=reference), dt)
     if law is None:
         return
-    cmd = outcome(lambda: law.command(t, x, omega_r=omega_r))
-    if cmd is not None:
-        outcome(lambda: law.adapt(cmd, applied, saturation))
-        assert_finite(law.estimates)
-    outcome(lambda: law.update(t, x, omega_r=omega_r))
-    outcome(lambda: law.reference_position(t))
+    if real(t) and bad_value(t):
+        refused_naming(lambda: law.command(t, x, omega_r=omega_r), "t")
+        refused_naming(lambda: law.reference_position(t), "t")
+    elif _commands_inside(x, omega_r) and _dt_case(dt) == "ok" and finite_real(t, 1e3) and as_float(t) >= 0:
+        cmd = law.command(t, x, omega_r=omega_r)
+        assert_finite(cmd)
+        assert_finite(law.reference_position(t))
+        if _adapts_inside(x, dt, applied) and saturation is None:
+            law.adapt(cmd, applied, saturation)
+            assert_finite(law.update(t, x, omega_r=omega_r))
+            event("adapted")
+        elif bad_vec(applied, 4):
+            refused_naming(lambda: law.adapt(cmd, applied, saturation), "applied", "saturation")
+        else:
+            outcome(lambda: law.adapt(cmd, applied, saturation))
+    else:
+        cmd = outcome(lambda: law.command(t, x, omega_r=omega_r))
+        if cmd is not None:
+            outcome(lambda: law.adapt(cmd, applied, saturation))
+        outcome(lambda: law.update(t, x, omega_r=omega_r))
+        outcome(lambda: law.reference_position(t))
     assert_finite(law.estimates)
 
 
@@ -341,18 +520,57 @@ def test_laws_command_inside_their_region(base, i, v, omega_r, law):
     limit=st.booleans(),
 )
 def test_quadrotor(x, u, omega_r, dt, rows, limit):
+    """Inside the region (x 12 finite floats within ±10³, u 4 finite floats
+    within ±20 N, Ωr finite within ±10⁴, dt finite in (0, 0.01]) the
+    derivative and the step return finite values; a bad x, u, Ωr or dt
+    (a wrong shape or type, a non-finite value, dt ≤ 0) is refused naming
+    one of the bad arguments; between the two a finite result or a refusal.
+    The rotor maps take any finite u within ±20 N."""
     q = safb.Quadrotor(safb.Params.paper().with_thrust_to_weight(2.0) if limit else None)
-    outcome(lambda: q.step(x, u, omega_r=omega_r, dt=dt))
-    outcome(lambda: q.derivative(x, u, omega_r=omega_r))
-    outcome(lambda: q.actuate(u))
-    outcome(lambda: q.rotor_speeds(u))
+    bad = [
+        name
+        for name, broken in [
+            ("x", bad_vec(x, 12)),
+            ("u", bad_vec(u, 4)),
+            ("omega_r", bad_value(omega_r)),
+            ("dt", bad_value(dt) or as_float(dt) <= 0),
+        ]
+        if broken
+    ]
+    inside_but_dt = finite_vec(x, 12, 1e3) and finite_vec(u, 4, 20.0) and finite_real(omega_r, 1e4)
+    inside = inside_but_dt and finite_real(dt) and 0 < as_float(dt) <= 0.01
+    step = lambda: q.step(x, u, omega_r=omega_r, dt=dt)  # noqa: E731
+    derivative = lambda: q.derivative(x, u, omega_r=omega_r)  # noqa: E731
+    if bad:
+        refused_naming(step, *bad)
+        if bad != ["dt"]:
+            refused_naming(derivative, *(n for n in bad if n != "dt"))
+        elif inside_but_dt:
+            assert_finite(derivative())
+    elif inside:
+        assert_finite(step())
+        assert_finite(derivative())
+        event("stepped")
+    else:
+        outcome(step)
+        outcome(derivative)
+        event("beyond the region")
+    if finite_vec(u, 4, 20.0):
+        assert_finite(q.actuate(u))
+        assert_finite(q.rotor_speeds_squared(u))
+        w = q.rotor_speeds_squared(u)
+        clipped = q.clip_speeds_squared(w)
+        assert_finite(clipped)
+        assert_finite(q.rotor_output(clipped[0]))
+    else:
+        outcome(lambda: q.actuate(u))
+        outcome(lambda: q.rotor_speeds(u))
+        w = outcome(lambda: q.rotor_speeds_squared(u))
+        if w is not None:
+            clipped = outcome(lambda: q.clip_speeds_squared(w))
+            if clipped is not None:
+                outcome(lambda: q.rotor_output(clipped[0]))
     outcome(lambda: q.rotor_speeds(rows))
-    outcome(lambda: q.rotor_speeds_squared(u))
-    w = outcome(lambda: q.rotor_speeds_squared(u))
-    if w is not None:
-        clipped = outcome(lambda: q.clip_speeds_squared(w))
-        if clipped is not None:
-            outcome(lambda: q.rotor_output(clipped[0]))
 
 
 # --------------------------------------------------------------------------------------------
@@ -431,6 +649,15 @@ def to_toml(doc):
     return "\n".join(out) + "\n"
 
 
+def _strict_json(doc):
+    """The document is JSON without NaN or infinities (else the parser refuses it first)."""
+    try:
+        json.dumps(doc, allow_nan=False)
+    except ValueError:
+        return False
+    return True
+
+
 @given(
     tracking=st.booleans(),
     changes=st.lists(st.tuples(st.sampled_from(PATHS), json_value), max_size=4),
@@ -439,6 +666,11 @@ def to_toml(doc):
     as_toml=st.booleans(),
 )
 def test_scenario_documents(tracking, changes, drops, extra, as_toml):
+    """Inside the region (the document a Scenario writes, any top-level
+    sections dropped: each has a default) it reads back; with an unknown
+    top-level key added it is refused naming the key; with leaves changed
+    to anything, it reads or is refused (ValueError or TypeError), and a
+    document read runs."""
     doc = json.loads(json.dumps(BASE_TRACKING if tracking else BASE))
     for path, value in changes:
         _set(doc, path, value)
@@ -454,6 +686,11 @@ def test_scenario_documents(tracking, changes, drops, extra, as_toml):
     else:
         s = outcome(lambda: safb.Scenario.from_json(json.dumps(doc)))
     event("document read" if s is not None else "document refused")
+    unknown = [k for k in extra if k not in BASE]
+    if not changes and not extra:
+        assert s is not None, "a Scenario's own document, sections dropped, must read"
+    elif not changes and unknown and not as_toml and _strict_json(doc):
+        refused_naming(lambda: safb.Scenario.from_json(json.dumps(doc)), f"unknown key `{unknown[0]}`")
     if s is not None:
         short = outcome(lambda: s.replace(duration=max(s.dt, 0.02)) if s.dt <= 0.02 else None)
         if short is not None and short.steps <= 100:

@@ -494,9 +494,52 @@ pub fn section<T: serde::Serialize + serde::de::DeserializeOwned>(
     if !obj.is_instance_of::<pyo3::types::PyDict>() {
         return Err(type_error(format!("{what} must be a dict, got {}", type_name(obj))));
     }
-    let mut base = serde_json::to_value(default).map_err(|e| value_error(e.to_string()))?;
-    overlay(&mut base, to_json(obj, what)?, what)?;
-    serde_json::from_value(base).map_err(|e| type_error(format!("in `{what}`: {e}")))
+    let pristine = serde_json::to_value(default).map_err(|e| value_error(e.to_string()))?;
+    let user = to_json(obj, what)?;
+    let mut base = pristine.clone();
+    overlay(&mut base, user.clone(), what)?;
+    serde_json::from_value(base).map_err(|e| {
+        // serde's message names the type, not the key: find the first key that fails alone.
+        let key = culprit::<T>(&pristine, &user, "");
+        match key {
+            Some(key) => type_error(format!("in `{what}`: {what}.{key}: {e}")),
+            None => type_error(format!("in `{what}`: {e}")),
+        }
+    })
+}
+
+/// The first leaf of `user` (the object at the dotted `path` of the
+/// user's section), by its dotted path, that laid alone over `pristine`
+/// does not deserialise as a `T`; `None` if each one alone does.
+fn culprit<T: serde::de::DeserializeOwned>(
+    pristine: &serde_json::Value,
+    user: &serde_json::Value,
+    path: &str,
+) -> Option<String> {
+    let serde_json::Value::Object(map) = user else { return None };
+    for (key, value) in map {
+        let sub = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+        if value.is_object() {
+            if let Some(found) = culprit::<T>(pristine, value, &sub) {
+                return Some(found);
+            }
+            continue;
+        }
+        let mut trial = pristine.clone();
+        if overlay(&mut trial, nest(&sub, value.clone()), "").is_ok() && serde_json::from_value::<T>(trial).is_err() {
+            return Some(sub);
+        }
+    }
+    None
+}
+
+/// `value` at the dotted `path` of an otherwise empty object.
+fn nest(path: &str, value: serde_json::Value) -> serde_json::Value {
+    path.rsplit('.').fold(value, |inner, key| {
+        let mut map = serde_json::Map::new();
+        map.insert(key.to_owned(), inner);
+        serde_json::Value::Object(map)
+    })
 }
 
 /// A core configuration value as a Python dict.
