@@ -146,14 +146,52 @@ proptest! {
         let _ = quad;
     }
 
+    /// Inside the region (every state component finite within ±10³, the
+    /// input finite within ±20 N, Ωr finite within ±10⁴, dt in (0, 10 ms])
+    /// the checked step returns a finite state (and the derivative is
+    /// finite); outside it the first bad argument in the check order (the
+    /// state's component by name, then "input", "omega_r", dt ≤ 0 or not
+    /// finite as "dt") is the error; between the two (finite but huge) a
+    /// finite state or `NonFiniteState`.
     #[test]
-    fn model_derivative_and_checked_step(x in state(), u in input(), omega_r in edgy(), dt in edgy()) {
+    fn model_derivative_and_checked_step(
+        x in near_state(),
+        u in prop_oneof![3 => proptest::array::uniform4(-20.0f64..20.0).prop_map(Input::from_array), 1 => input()],
+        omega_r in prop_oneof![3 => -1e4f64..1e4, 1 => edgy()],
+        dt in prop_oneof![3 => 1e-6f64..1e-2, 1 => edgy()],
+    ) {
         let (_, quad) = vehicle();
-        let _ = quad.derivative(&x, &u, omega_r); // never panics; may be non-finite for non-finite input
-        match quad.step_checked(&x, &u, omega_r, dt) {
-            Ok(next) => prop_assert!(next.is_finite()),
-            Err(Error::NonFiniteMeasurement { .. } | Error::NonFiniteState | Error::InvalidParameter { .. }) => {}
-            Err(e) => panic!("unexpected {e:?}"),
+        let d = quad.derivative(&x, &u, omega_r); // never panics; may be non-finite for non-finite input
+        let xs = x.to_paper_array();
+        const NAMES: [&str; 12] = ["x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8", "x9", "x10", "x11", "x12"];
+        let expected = if let Some(k) = xs.iter().position(|v| !v.is_finite()) {
+            Some(Error::NonFiniteMeasurement { name: NAMES[k] })
+        } else if !finite_input(&u) {
+            Some(Error::NonFiniteMeasurement { name: "input" })
+        } else if !omega_r.is_finite() {
+            Some(Error::NonFiniteMeasurement { name: "omega_r" })
+        } else {
+            None // a bad dt is checked below by its name
+        };
+        let inside = xs.iter().all(|v| v.is_finite() && v.abs() <= 1e3)
+            && u.to_array().iter().all(|v| v.is_finite() && v.abs() <= 20.0)
+            && omega_r.is_finite() && omega_r.abs() <= 1e4
+            && dt > 0.0 && dt <= 1e-2;
+        let result = quad.step_checked(&x, &u, omega_r, dt);
+        if let Some(e) = expected {
+            prop_assert_eq!(result, Err(e));
+        } else if !(dt.is_finite() && dt > 0.0) {
+            prop_assert!(matches!(result, Err(Error::InvalidParameter { name: "dt", .. })), "{:?}", result);
+        } else if inside {
+            let next = result.map_err(|e| TestCaseError::fail(format!("refused inside the region: {e:?}")))?;
+            prop_assert!(next.is_finite());
+            prop_assert!(d.is_finite(), "derivative {:?}", d);
+        } else {
+            match result {
+                Ok(next) => prop_assert!(next.is_finite()),
+                Err(Error::NonFiniteState) => {}
+                Err(e) => panic!("unexpected {e:?}"),
+            }
         }
     }
 
