@@ -368,6 +368,10 @@ pub fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value
     if obj.is_instance_of::<PyBool>() {
         return Ok(Value::Bool(obj.extract()?));
     }
+    if is_numpy_bool(obj) {
+        // A bool, not the 1 its `__index__` gives: `mass=np.True_` is refused as a bool is.
+        return Ok(Value::Bool(obj.is_truthy()?));
+    }
     if obj.is_instance_of::<PyInt>() {
         if let Ok(v) = obj.extract::<u64>() {
             return Ok(Value::from(v));
