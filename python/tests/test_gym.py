@@ -110,6 +110,8 @@ def test_open_loop_hover_action():
     for _ in range(100):
         obs, r, te, tr, _ = env.step(np.zeros(4, np.float32))
     assert abs(env.state[6] - 1.0) < 1e-9 and not te
+    # The documented reward at rest on the target with a = 0: the alive bonus (1.0) alone,
+    # no position error, no speed, no effort.
     assert r == pytest.approx(1.0)
 
 

@@ -51,6 +51,8 @@ def test_study_quick(tmp_path):
     assert m["position_rms"] == s3["position_rms"] and m["max_tilt"] == s3["max_tilt"]
     assert 0.0 < m["overshoot_percent_x"] < 1.0 and 2.0 < m["settling_time_band"] < 5.0
     mc = by["S6", "tracking"]["metrics"]
+    # MODEL.md §8's S6: the draws (±30 % mass and inertia, ±0.3 rad) are inside what the tracking
+    # law adapts to (§6), so every run must pass the success test: a requirement, not a reading.
     assert mc["runs"] == 100 and mc["success_rate"] == 1.0
     assert mc["success_lower95"] == pytest.approx(safb.study.wilson_lower(100, 100))
     assert by["S1", "paper"]["note"].startswith("hopeless") and by["S1", "tracking"]["note"] is None
