@@ -41,6 +41,9 @@ fn edgy() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// The paper-order state components' names, as the core's errors give them.
+const STATE_NAMES: [&str; 12] = ["x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8", "x9", "x10", "x11", "x12"];
+
 /// A state whose every component is edgy.
 fn state() -> impl Strategy<Value = State<f64>> {
     proptest::array::uniform12(edgy()).prop_map(State::from_paper_array)
@@ -155,7 +158,7 @@ proptest! {
     /// finite state or `NonFiniteState`.
     #[test]
     fn model_derivative_and_checked_step(
-        x in near_state(),
+        x in prop_oneof![3 => near_state(), 1 => state()],
         u in prop_oneof![3 => proptest::array::uniform4(-20.0f64..20.0).prop_map(Input::from_array), 1 => input()],
         omega_r in prop_oneof![3 => -1e4f64..1e4, 1 => edgy()],
         dt in prop_oneof![3 => 1e-6f64..1e-2, 1 => edgy()],
@@ -163,9 +166,8 @@ proptest! {
         let (_, quad) = vehicle();
         let d = quad.derivative(&x, &u, omega_r); // never panics; may be non-finite for non-finite input
         let xs = x.to_paper_array();
-        const NAMES: [&str; 12] = ["x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8", "x9", "x10", "x11", "x12"];
         let expected = if let Some(k) = xs.iter().position(|v| !v.is_finite()) {
-            Some(Error::NonFiniteMeasurement { name: NAMES[k] })
+            Some(Error::NonFiniteMeasurement { name: STATE_NAMES[k] })
         } else if !finite_input(&u) {
             Some(Error::NonFiniteMeasurement { name: "input" })
         } else if !omega_r.is_finite() {
