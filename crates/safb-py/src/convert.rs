@@ -95,16 +95,74 @@ pub struct Float(pub f64);
 impl Float {
     /// `obj` as a float, refusing bools, the `TypeError` naming `what`.
     pub fn from_any(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
-        if obj.is_instance_of::<pyo3::types::PyBool>() || is_numpy_bool(obj) {
-            return Err(type_error(format!("{what} must be a float, got bool")));
+        classify(obj).map_err(|refusal| refusal.error(what))
+    }
+}
+
+/// Why an object is not a float argument.
+#[derive(Clone, Debug, PartialEq)]
+enum NotAFloat {
+    /// A `bool` (or numpy bool).
+    Bool,
+    /// An int too large for a float64.
+    TooLarge,
+    /// Anything else: its type's name.
+    Type(String),
+}
+
+impl NotAFloat {
+    /// The exception, naming the argument `what`.
+    fn error(&self, what: &str) -> PyErr {
+        match self {
+            NotAFloat::Bool => type_error(format!("{what} must be a float, got bool")),
+            NotAFloat::TooLarge => value_error(format!("{what} is too large for a float64")),
+            NotAFloat::Type(name) => type_error(format!("{what} must be a float, got {name}")),
         }
-        obj.extract::<f64>().map_err(|e| {
-            if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) {
-                value_error(format!("{what} is too large for a float64"))
-            } else {
-                type_error(format!("{what} must be a float, got {}", type_name(obj)))
-            }
-        })
+    }
+}
+
+/// `obj` as a float (not a bool), or why not.
+fn classify(obj: &Bound<'_, PyAny>) -> Result<f64, NotAFloat> {
+    if obj.is_instance_of::<pyo3::types::PyBool>() || is_numpy_bool(obj) {
+        return Err(NotAFloat::Bool);
+    }
+    obj.extract::<f64>().map_err(|e| {
+        if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) {
+            NotAFloat::TooLarge
+        } else {
+            NotAFloat::Type(type_name(obj))
+        }
+    })
+}
+
+/// A float argument of a `#[pyo3(signature)]`, named where it is read.
+///
+/// pyo3 extracts an argument before the function runs and does not put the
+/// argument's name in the message (only in a note), so the extraction
+/// never fails: it keeps what it found, and [`FloatArg::get`] gives the
+/// value or the `TypeError`/`ValueError` naming the argument
+/// (`dt must be a float, got bool`). A default is `FloatArg::new(1e-3)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FloatArg(Result<f64, NotAFloat>);
+
+impl FloatArg {
+    /// The default `value`.
+    #[must_use]
+    pub const fn new(value: f64) -> Self {
+        Self(Ok(value))
+    }
+
+    /// The value, or the error naming the argument `name`.
+    pub fn get(&self, name: &str) -> PyResult<f64> {
+        self.0.clone().map_err(|refusal| refusal.error(name))
+    }
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for FloatArg {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        Ok(Self(classify(&obj)))
     }
 }
 
@@ -310,6 +368,10 @@ pub fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value
     if obj.is_instance_of::<PyBool>() {
         return Ok(Value::Bool(obj.extract()?));
     }
+    if is_numpy_bool(obj) {
+        // A bool, not the 1 its `__index__` gives: `mass=np.True_` is refused as a bool is.
+        return Ok(Value::Bool(obj.is_truthy()?));
+    }
     if obj.is_instance_of::<PyInt>() {
         if let Ok(v) = obj.extract::<u64>() {
             return Ok(Value::from(v));
@@ -436,9 +498,52 @@ pub fn section<T: serde::Serialize + serde::de::DeserializeOwned>(
     if !obj.is_instance_of::<pyo3::types::PyDict>() {
         return Err(type_error(format!("{what} must be a dict, got {}", type_name(obj))));
     }
-    let mut base = serde_json::to_value(default).map_err(|e| value_error(e.to_string()))?;
-    overlay(&mut base, to_json(obj, what)?, what)?;
-    serde_json::from_value(base).map_err(|e| type_error(format!("in `{what}`: {e}")))
+    let pristine = serde_json::to_value(default).map_err(|e| value_error(e.to_string()))?;
+    let user = to_json(obj, what)?;
+    let mut base = pristine.clone();
+    overlay(&mut base, user.clone(), what)?;
+    serde_json::from_value(base).map_err(|e| {
+        // serde's message names the type, not the key: find the first key that fails alone.
+        let key = culprit::<T>(&pristine, &user, "");
+        match key {
+            Some(key) => type_error(format!("in `{what}`: {what}.{key}: {e}")),
+            None => type_error(format!("in `{what}`: {e}")),
+        }
+    })
+}
+
+/// The first leaf of `user` (the object at the dotted `path` of the
+/// user's section), by its dotted path, that laid alone over `pristine`
+/// does not deserialise as a `T`; `None` if each one alone does.
+fn culprit<T: serde::de::DeserializeOwned>(
+    pristine: &serde_json::Value,
+    user: &serde_json::Value,
+    path: &str,
+) -> Option<String> {
+    let serde_json::Value::Object(map) = user else { return None };
+    for (key, value) in map {
+        let sub = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+        if value.is_object() {
+            if let Some(found) = culprit::<T>(pristine, value, &sub) {
+                return Some(found);
+            }
+            continue;
+        }
+        let mut trial = pristine.clone();
+        if overlay(&mut trial, nest(&sub, value.clone()), "").is_ok() && serde_json::from_value::<T>(trial).is_err() {
+            return Some(sub);
+        }
+    }
+    None
+}
+
+/// `value` at the dotted `path` of an otherwise empty object.
+fn nest(path: &str, value: serde_json::Value) -> serde_json::Value {
+    path.rsplit('.').fold(value, |inner, key| {
+        let mut map = serde_json::Map::new();
+        map.insert(key.to_owned(), inner);
+        serde_json::Value::Object(map)
+    })
 }
 
 /// A core configuration value as a Python dict.
