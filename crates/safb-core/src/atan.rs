@@ -2,7 +2,7 @@
 //! fixed-size array of lanes, as [`trig`](crate::trig) does the sine and
 //! cosine; and the tracking law's two attitude set-points (MODEL.md §6.3),
 //! which sit on its tick's critical path
-//! ([`Real::tilt_of_thrust`]).
+//! ([`Real::direction_angles`]).
 //!
 //! Per lane, with `lo = min(|x|, |y|)`, `hi = max(|x|, |y|)`:
 //!
@@ -66,7 +66,7 @@ pub fn atan2_lanes_f32<const N: usize>(y: [f32; N], x: [f32; N]) -> [f32; N] {
     out
 }
 
-/// tan²(π/8), a little under: the short path of [`tilt_of_thrust`] takes
+/// tan²(π/8), a little under: the short path of [`direction_angles`] takes
 /// |r| ≤ tan(π/8) compared squared, and the margin keeps a rounded
 /// comparison inside the polynomials' range.
 const TAN_PI_8_SQUARED: f64 = 0.171_57;
@@ -98,7 +98,7 @@ pub(crate) fn atan_reduced_f64(r: f64, z: f64) -> f64 {
     r - (r * z) * q
 }
 
-/// [`tilt_of_thrust`] for any input in f32: √(forward² + vertical²)
+/// [`direction_angles`] for any input in f32: √(forward² + vertical²)
 /// scaled by the larger magnitude, so that it neither underflows nor
 /// overflows, then [`atan2_lanes_f32`].
 #[cold]
@@ -118,7 +118,7 @@ pub(crate) fn tilt_general_f32(forward: f32, lateral: f32, vertical: f32) -> (f3
     (theta, phi)
 }
 
-/// [`tilt_of_thrust`] for any input in f64: libm's `atan2` of forward,
+/// [`direction_angles`] for any input in f64: libm's `atan2` of forward,
 /// vertical and of lateral, `hypot`(forward, vertical), as the f32 path
 /// (neither underflows nor overflows).
 #[cold]
@@ -136,7 +136,7 @@ pub(crate) fn tilt_general_f64(forward: f64, lateral: f64, vertical: f64) -> (f6
 /// θ = atan2(forward, vertical)      φ = atan2(lateral, √(forward² + vertical²))
 /// ```
 ///
-/// (φ = asin(lateral/|F|), the same angle), for [`Real::tilt_of_thrust`],
+/// (φ = asin(lateral/|F|), the same angle), for [`Real::direction_angles`],
 /// which passes its float's `floor`, the range of its normal floats, its
 /// polynomial and its general path. Both angles within 22.5° of level with
 /// vertical > 0 (a flying vehicle's case) take a short path that keeps the
@@ -150,7 +150,7 @@ pub(crate) fn tilt_general_f64(forward: f64, lateral: f64, vertical: f64) -> (f6
 /// of r² normal for a tiny r (a subnormal costs a ~100-cycle assist on
 /// x86), without a select on the chain.
 #[inline(always)]
-pub(crate) fn tilt_of_thrust<T: Real>(
+pub(crate) fn direction_angles<T: Real>(
     (forward, lateral, vertical): (T, T, T),
     (floor, normal): (T, (T, T)),
     atan_reduced: impl Fn(T, T) -> T,
@@ -221,14 +221,14 @@ mod tests {
                 for scale in [1e-30, 1e-3, 1.0, 6.4, 1e3, 1e30] {
                     let (f, l, v) = (scale * f64::from(k) / 40.0, scale * f64::from(j) / 40.0, scale);
                     let (et, ep) = (f.atan2(v), l.atan2(f.hypot(v)));
-                    let (theta, phi) = f64::tilt_of_thrust(f, l, v);
+                    let (theta, phi) = f64::direction_angles(f, l, v);
                     assert!(ulps(theta, et, f64::EPSILON) <= 2.0, "f64 θ({f}, {l}, {v}) = {theta}, libm {et}");
                     assert!(ulps(phi, ep, f64::EPSILON) <= 2.0, "f64 φ({f}, {l}, {v}) = {phi}, libm {ep}");
                     #[allow(clippy::cast_possible_truncation)] // the f32 nearest
                     let (f, l, v) = (f as f32, l as f32, v as f32);
                     let (et, ep) =
                         (f64::from(f).atan2(f64::from(v)), f64::from(l).atan2(f64::from(f).hypot(f64::from(v))));
-                    let (theta, phi) = f32::tilt_of_thrust(f, l, v);
+                    let (theta, phi) = f32::direction_angles(f, l, v);
                     let eps = f64::from(f32::EPSILON);
                     assert!(ulps(f64::from(theta), et, eps) <= 2.0, "f32 θ({f}, {l}, {v}) = {theta}, libm {et}");
                     assert!(ulps(f64::from(phi), ep, eps) <= 2.0, "f32 φ({f}, {l}, {v}) = {phi}, libm {ep}");
@@ -238,23 +238,23 @@ mod tests {
         }
         assert!(short > 1000, "the short path was hardly exercised");
         for v in [-1.0f32, 0.0, -0.0] {
-            let (theta, phi) = f32::tilt_of_thrust(0.3, 0.2, v);
+            let (theta, phi) = f32::direction_angles(0.3, 0.2, v);
             assert!((f64::from(theta) - 0.3f64.atan2(f64::from(v))).abs() < 1e-6, "θ at vertical {v}");
             assert!((f64::from(phi) - 0.2f64.atan2(0.3f64.hypot(f64::from(v)))).abs() < 1e-6, "φ at vertical {v}");
-            let (theta, phi) = f64::tilt_of_thrust(0.3, 0.2, f64::from(v));
+            let (theta, phi) = f64::direction_angles(0.3, 0.2, f64::from(v));
             assert!((theta - 0.3f64.atan2(f64::from(v))).abs() < 1e-15, "θ at vertical {v}");
             assert!((phi - 0.2f64.atan2(0.3f64.hypot(f64::from(v)))).abs() < 1e-15, "φ at vertical {v}");
         }
         for (f, l, v) in [(f64::NAN, 0.0, 1.0), (0.0, 0.0, f64::NAN)] {
-            assert!(f64::tilt_of_thrust(f, l, v).0.is_nan());
+            assert!(f64::direction_angles(f, l, v).0.is_nan());
             #[allow(clippy::cast_possible_truncation)] // NaN stays NaN
-            let t = f32::tilt_of_thrust(f as f32, l as f32, v as f32);
+            let t = f32::direction_angles(f as f32, l as f32, v as f32);
             assert!(t.0.is_nan());
         }
-        assert_eq!(f64::tilt_of_thrust(0.0, 0.0, 0.0), (0.0, 0.0));
-        assert_eq!(f32::tilt_of_thrust(0.0, 0.0, 0.0), (0.0, 0.0));
-        assert!(f64::tilt_of_thrust(0.0, f64::NAN, 1.0).1.is_nan());
-        assert!(f32::tilt_of_thrust(0.0, f32::NAN, 1.0).1.is_nan());
+        assert_eq!(f64::direction_angles(0.0, 0.0, 0.0), (0.0, 0.0));
+        assert_eq!(f32::direction_angles(0.0, 0.0, 0.0), (0.0, 0.0));
+        assert!(f64::direction_angles(0.0, f64::NAN, 1.0).1.is_nan());
+        assert!(f32::direction_angles(0.0, f32::NAN, 1.0).1.is_nan());
     }
 
     #[test]

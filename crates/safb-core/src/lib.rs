@@ -33,6 +33,20 @@
 //! | `study` (`std`) | the studies of MODEL.md §8 |
 //! | [`CSV_HEADER`], [`write_csv_row`] | the recorded-run CSV format |
 //!
+//! # Layers
+//! Modules import only downward, bottom first (`scripts/layers.py` checks
+//! it in CI):
+//! 1. math: the float trait, the trig and atan kernels, RK4, random draws
+//!    (`real`, `trig`, `atan`, `rk4`, `gaussian`);
+//! 2. vocabulary: `state`, `params`, `error`, `channel` (the channels and
+//!    which of them saturated);
+//! 3. plant: `model`, `airframe`, `rotor`, `motor`, `disturbance`, `noise`,
+//!    `rigid_body`, `kinematics`, `mixer`;
+//! 4. references: `reference`;
+//! 5. control: `control`;
+//! 6. closed loop and metrics: `sim`, `rigid_loop`, `metrics`, `csv`;
+//! 7. scenarios, studies, environments: `scenario`, `study`, `env`.
+//!
 //! # Conventions
 //! Inertial frame z up, gravity along −z; Euler angles Z-Y-X (ψ, θ, φ);
 //! on the paper's plant body rates are taken equal to Euler-angle rates,
@@ -68,6 +82,7 @@ extern crate std;
 
 mod airframe;
 pub mod atan;
+mod channel;
 mod control;
 mod csv;
 mod disturbance;
@@ -109,9 +124,10 @@ pub struct RustGuideDoctests;
 pub struct AirframesGuideDoctests;
 
 pub use airframe::{Airframe, Rotor, MAX_ALLOCATION_CONDITION};
+pub use channel::{Channel, Saturation};
 pub use control::{
-    AdaptiveBackstepping, Channel, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains,
-    Pid, PidCommand, PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
+    AdaptiveBackstepping, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains, Pid,
+    PidCommand, PidGains, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
 };
 #[cfg(feature = "std")]
 pub use control::{AnyCommand, AnyController, AnyEstimates};

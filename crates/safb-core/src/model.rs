@@ -92,7 +92,7 @@ impl<T: Real> Quadrotor<T> {
         let quad = Self::derived(params);
         let requirement = "a normal float (derived from the parameters, MODEL.md §2)";
         let constants = quad.coeffs.to_array().into_iter().zip(Coefficients::<T>::NAMES);
-        let estimates = crate::Estimates::true_values(&quad).values.into_iter().zip(crate::Estimates::<T>::NAMES);
+        let estimates = quad.coeffs.lumped(&quad.params).into_iter().zip(Coefficients::<T>::LUMPED_NAMES);
         for (value, name) in constants.chain(estimates) {
             if !value.is_zero_or_normal() {
                 return Err(Error::InvalidParameter { name, value: crate::real::to_f64(value), requirement });
@@ -184,8 +184,32 @@ impl<T: Real> Quadrotor<T> {
         dt: T,
     ) -> State<T> {
         let stage = Stage::of(self, u, omega_r, offset, dt * lit::<T>(0.5));
-        T::model_step(&stage, x, trig)
+        stage_rk4(&stage, x, trig)
     }
+}
+
+/// A stage's RK4 step: in f32 on x86_64 on SSE lanes (part of that
+/// target's baseline; [`lanes`]), with the generic code's bits, and the
+/// generic code otherwise. The float is picked by its type, which the
+/// compiler resolves for each instance, so the choice costs nothing a tick.
+#[inline(always)]
+fn stage_rk4<T: Real>(stage: &Stage<T>, x: &State<T>, trig: &AttitudeTrig<T>) -> State<T> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::any::Any;
+        let f32_args = (
+            (stage as &dyn Any).downcast_ref::<Stage<f32>>(),
+            (x as &dyn Any).downcast_ref::<State<f32>>(),
+            (trig as &dyn Any).downcast_ref::<AttitudeTrig<f32>>(),
+        );
+        if let (Some(stage), Some(x), Some(trig)) = f32_args {
+            let next = lanes::rk4(stage, x, trig);
+            if let Some(&next) = (&next as &dyn Any).downcast_ref::<State<T>>() {
+                return next;
+            }
+        }
+    }
+    stage.rk4(x, trig)
 }
 
 /// One RK4 tick's H·f, H = dt/2, with U, Ωr and any wrench held: the

@@ -165,6 +165,17 @@ impl<T: Real> Coefficients<T> {
         [self.a1, self.a2, self.a3, self.a4, self.a5, self.b1, self.b2, self.b3]
     }
 
+    /// The names the lumped parameters φ1…φ10 go by: `phi1`…`phi10`.
+    pub const LUMPED_NAMES: [&'static str; 10] =
+        ["phi1", "phi2", "phi3", "phi4", "phi5", "phi6", "phi7", "phi8", "phi9", "phi10"];
+
+    /// The lumped parameters φ1…φ10 the adaptive laws estimate (MODEL.md §4):
+    /// φ1 = b1, φ2 = a2, φ3 = a1, φ4 = b2, φ5 = −a4, φ6 = a3, φ7 = b3,
+    /// φ8 = a5, φ9 = g, φ10 = 1/m.
+    pub fn lumped(&self, p: &Params<T>) -> [T; 10] {
+        [self.b1, self.a2, self.a1, self.b2, -self.a4, self.a3, self.b3, self.a5, p.gravity, T::one() / p.mass]
+    }
+
     /// Derives a1…a5, b1…b3 from the parameters (no validation: see
     /// [`Params::validate`]).
     pub fn from_params(p: &Params<T>) -> Self {

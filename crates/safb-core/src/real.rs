@@ -34,29 +34,28 @@ pub trait Real: RealField + Copy + sealed::Sealed {
     /// Whether x is 0 or a normal float (not subnormal, infinite or NaN).
     fn is_zero_or_normal(self) -> bool;
 
-    /// The pitch and roll that point the body's z axis along a thrust
-    /// vector with components `forward`, `lateral`, `vertical` (> 0) in the
-    /// yaw frame: θ = atan2(forward, vertical), φ = asin(lateral/|F|),
-    /// within 2 ulp of libm's f64.
+    /// The two angles of a direction (`forward`, `lateral`, `vertical` > 0):
+    /// θ = atan2(forward, vertical), φ = asin(lateral/|F|), the pitch and
+    /// roll that turn the z axis onto it; within 2 ulp of libm's f64.
     ///
     /// Computed by safb itself: when both angles are within 22.5° of
     /// level, as in flight, by a short path whose two divisions run side
-    /// by side and whose polynomials do not wait for the square root (the
-    /// tracking tick's critical path); otherwise by safb's
+    /// by side and whose polynomials do not wait for the square root;
+    /// otherwise by safb's
     /// [`atan2_lanes_f32`](crate::atan::atan2_lanes_f32) in f32 and libm's
     /// `atan2` in f64.
     ///
     /// ```
     /// use safb_core::Real;
-    /// let (theta, phi) = f64::tilt_of_thrust(0.5, -0.3, 6.0);
+    /// let (theta, phi) = f64::direction_angles(0.5, -0.3, 6.0);
     /// assert!((theta - 0.5f64.atan2(6.0)).abs() < 1e-16);
     /// assert!((phi - (-0.3f64 / (0.25f64 + 0.09 + 36.0).sqrt()).asin()).abs() < 1e-16);
-    /// let (theta, phi) = f32::tilt_of_thrust(0.5, -0.3, 6.0);
+    /// let (theta, phi) = f32::direction_angles(0.5, -0.3, 6.0);
     /// assert!((theta - 0.5f32.atan2(6.0)).abs() < 1e-7);
     /// assert!((f64::from(phi) - (-0.3f64 / (0.25f64 + 0.09 + 36.0).sqrt()).asin()).abs() < 1e-8);
     /// ```
     #[must_use]
-    fn tilt_of_thrust(forward: Self, lateral: Self, vertical: Self) -> (Self, Self);
+    fn direction_angles(forward: Self, lateral: Self, vertical: Self) -> (Self, Self);
 
     /// √x, correctly rounded: the square roots of the per-tick path (the
     /// rotor map's Ωr, the tracking law's thrust vector). The bits of
@@ -72,10 +71,10 @@ pub trait Real: RealField + Copy + sealed::Sealed {
 
 impl Real for f64 {
     #[inline(always)]
-    fn tilt_of_thrust(forward: f64, lateral: f64, vertical: f64) -> (f64, f64) {
-        use crate::atan::{atan_reduced_f64, tilt_general_f64, tilt_of_thrust};
+    fn direction_angles(forward: f64, lateral: f64, vertical: f64) -> (f64, f64) {
+        use crate::atan::{atan_reduced_f64, direction_angles, tilt_general_f64};
         let bounds = (8.673_617_379_884_035e-19, (f64::MIN_POSITIVE, f64::MAX)); // 2⁻⁶⁰
-        tilt_of_thrust((forward, lateral, vertical), bounds, atan_reduced_f64, tilt_general_f64)
+        direction_angles((forward, lateral, vertical), bounds, atan_reduced_f64, tilt_general_f64)
     }
 
     #[inline(always)]
@@ -109,10 +108,10 @@ impl Real for f32 {
     }
 
     #[inline(always)]
-    fn tilt_of_thrust(forward: f32, lateral: f32, vertical: f32) -> (f32, f32) {
-        use crate::atan::{atan_reduced_f32, tilt_general_f32, tilt_of_thrust};
+    fn direction_angles(forward: f32, lateral: f32, vertical: f32) -> (f32, f32) {
+        use crate::atan::{atan_reduced_f32, direction_angles, tilt_general_f32};
         let bounds = (9.313_226e-10, (f32::MIN_POSITIVE, f32::MAX)); // 2⁻³⁰
-        tilt_of_thrust((forward, lateral, vertical), bounds, atan_reduced_f32, tilt_general_f32)
+        direction_angles((forward, lateral, vertical), bounds, atan_reduced_f32, tilt_general_f32)
     }
 
     #[cfg(all(feature = "fpu-sqrt", target_arch = "arm", target_abi = "eabihf"))]
@@ -123,36 +122,10 @@ impl Real for f32 {
 }
 
 pub(crate) mod sealed {
-    use crate::model::Stage;
-    use crate::{AttitudeTrig, Real, State};
+    /// Implemented for `f32` and `f64` only.
+    pub trait Sealed {}
 
-    /// Implemented for `f32` and `f64` only; it also carries what the
-    /// crate specialises per float, out of the public API (reachable
-    /// through [`Real`], but its argument, a `Stage`, cannot be made
-    /// outside the crate).
-    #[allow(private_interfaces)]
-    pub trait Sealed: Sized {
-        /// The model's RK4 step from a [`Stage`]: the generic code, or a
-        /// float's own path on SIMD lanes where the target has one.
-        #[inline(always)]
-        fn model_step(stage: &Stage<Self>, x: &State<Self>, trig: &AttitudeTrig<Self>) -> State<Self>
-        where
-            Self: Real,
-        {
-            stage.rk4(x, trig)
-        }
-    }
-
-    #[allow(private_interfaces)]
-    impl Sealed for f32 {
-        /// On SSE lanes, part of the x86_64 baseline ([`crate::model`]'s
-        /// `lanes`), with the generic code's bits.
-        #[cfg(target_arch = "x86_64")]
-        #[inline(always)]
-        fn model_step(stage: &Stage<f32>, x: &State<f32>, trig: &AttitudeTrig<f32>) -> State<f32> {
-            crate::model::lanes::rk4(stage, x, trig)
-        }
-    }
+    impl Sealed for f32 {}
 
     impl Sealed for f64 {}
 }

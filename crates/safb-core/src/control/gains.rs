@@ -2,6 +2,7 @@
 
 use crate::error::{finite, non_negative, Error};
 use crate::model::Quadrotor;
+use crate::params::Coefficients;
 use crate::real::lit;
 use crate::{Channel, Real};
 
@@ -247,14 +248,11 @@ impl<T: Copy> ByChannel<T> {
 
 impl<T: Real> Estimates<T> {
     /// The names φ̂1…φ̂10 go by in CSV headers and Python: `phi1`…`phi10`.
-    pub const NAMES: [&'static str; 10] =
-        ["phi1", "phi2", "phi3", "phi4", "phi5", "phi6", "phi7", "phi8", "phi9", "phi10"];
+    pub const NAMES: [&'static str; 10] = Coefficients::<T>::LUMPED_NAMES;
 
     /// The true values for a plant.
     pub fn true_values(quad: &Quadrotor<T>) -> Self {
-        let k = quad.coefficients();
-        let p = quad.params();
-        Self { values: [k.b1, k.a2, k.a1, k.b2, -k.a4, k.a3, k.b3, k.a5, p.gravity, T::one() / p.mass] }
+        Self { values: quad.coefficients().lumped(quad.params()) }
     }
 
     /// Every estimate finite, and the control-effectiveness ones

@@ -25,16 +25,17 @@ mod gains;
 mod pid;
 mod tracking;
 
-use nalgebra::{Vector3, Vector4};
+use nalgebra::Vector3;
 
 use crate::error::Error;
 use crate::state::{Finite, Input, State};
 use crate::Real;
 
+pub use crate::channel::Saturation;
 #[cfg(feature = "std")]
 pub use any::{AnyCommand, AnyController, AnyEstimates};
 pub use backstepping::{AdaptiveBackstepping, Command};
-pub use channel::{Channel, ChannelStatus};
+pub use channel::ChannelStatus;
 pub use gains::{Estimates, Gains, Setpoint};
 pub use pid::{Pid, PidCommand, PidGains};
 pub use tracking::{ChannelTuning, Tracking, TrackingCommand, TrackingEstimates, TrackingGains};
@@ -113,43 +114,6 @@ pub trait Controller<T: Real> {
     fn reference_position(&self, t: T) -> Option<Vector3<T>> {
         let _ = t;
         None
-    }
-}
-
-/// Which channels' actuators saturated over a tick (MODEL.md §6.2), from
-/// which rotors the clip touched: rotors 2 and 4 make the roll force,
-/// 1 and 3 the pitch force, every rotor the thrust and the yaw moment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[allow(clippy::struct_excessive_bools)] // one flag per channel, read one at a time
-pub struct Saturation {
-    /// U1 (a rotor clipped).
-    pub thrust: bool,
-    /// U2 (rotor 2 or 4 clipped).
-    pub roll: bool,
-    /// U3 (rotor 1 or 3 clipped).
-    pub pitch: bool,
-    /// U4 (a rotor clipped).
-    pub yaw: bool,
-}
-
-impl Saturation {
-    /// None saturated.
-    pub const NONE: Saturation = Saturation { thrust: false, roll: false, pitch: false, yaw: false };
-
-    /// From the squared speeds commanded and those the rotors delivered.
-    pub fn of_rotors<T: Real>(commanded: &Vector4<T>, delivered: &Vector4<T>) -> Self {
-        let [c1, c2, c3, c4] = [commanded.x != delivered.x, commanded.y != delivered.y, commanded.z != delivered.z, {
-            commanded.w != delivered.w
-        }];
-        let any = c1 | c2 | c3 | c4;
-        Self { thrust: any, roll: c2 | c4, pitch: c1 | c3, yaw: any }
-    }
-
-    /// Whether any channel saturated.
-    #[must_use]
-    pub fn any(&self) -> bool {
-        self.thrust | self.roll | self.pitch | self.yaw
     }
 }
 

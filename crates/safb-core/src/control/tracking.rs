@@ -824,7 +824,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             let (sin_psi, cos_psi) = self.yaw_trig.1;
             let forward = f_x * cos_psi + f_y * sin_psi;
             let lateral = f_x * sin_psi - f_y * cos_psi;
-            let (theta_d, phi_d) = T::tilt_of_thrust(forward, lateral, fz);
+            let (theta_d, phi_d) = T::direction_angles(forward, lateral, fz);
             (phi_d, theta_d, fz)
         } else {
             let [roll, pitch] = self.attitude_setpoint;
