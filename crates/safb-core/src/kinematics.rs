@@ -199,9 +199,24 @@ pub fn state_of_body_measurement<T: Real>(
             requirement: "a unit quaternion (its norm within 1e-3 of 1)",
         });
     }
-    let eta = euler_of_quaternion(&(attitude / norm));
+    let (state, _) = euler_state_of(position, velocity, &(attitude / norm), body_rates)?;
+    Ok(state)
+}
+
+/// The 12-state of a unit quaternion attitude and body rates, and the
+/// W(η) that turned ω into η̇ (a law on body rates needs it again).
+#[inline(always)]
+pub(crate) fn euler_state_of<T: Real>(
+    position: &Vector3<T>,
+    velocity: &Vector3<T>,
+    attitude: &Quaternion<T>,
+    body_rates: &Vector3<T>,
+) -> Result<(crate::State<T>, EulerKinematics<T>), Error> {
+    let eta = euler_of_quaternion(attitude);
     let k = EulerKinematics::of(&eta)?;
-    Ok(crate::State { attitude: eta, rates: k.euler_rates(body_rates), position: *position, velocity: *velocity })
+    let state =
+        crate::State { attitude: eta, rates: k.euler_rates(body_rates), position: *position, velocity: *velocity };
+    Ok((state, k))
 }
 
 #[cfg(test)]

@@ -26,7 +26,7 @@ use nalgebra::{Matrix3, Matrix4, Quaternion, Vector3, Vector4};
 use crate::airframe::Airframe;
 use crate::disturbance::Wrench;
 use crate::error::{invertible, non_negative, positive, Error};
-use crate::kinematics::{euler_of_quaternion, quaternion_of_euler, EulerKinematics};
+use crate::kinematics::{euler_of_quaternion, euler_state_of, quaternion_of_euler, EulerKinematics};
 use crate::real::{all_finite, clamped, lit, to_f64};
 use crate::state::State;
 use crate::Real;
@@ -116,17 +116,26 @@ impl<T: Real> RigidBodyState<T> {
     /// about 0.6° of ±90°, where W(η) holds 1/cos θ
     /// ([`Error::ThrustAxisDegenerate`], |cos θ| < [`MIN_COS_TILT`](crate::MIN_COS_TILT)).
     pub fn to_state(&self) -> Result<State<T>, Error> {
+        self.to_state_with_kinematics().map(|(state, _)| state)
+    }
+
+    /// [`to_state`](Self::to_state) and W(η) at its attitude, which a law
+    /// on body rates can take instead of building it again
+    /// ([`Controller::command_with_kinematics`](crate::Controller::command_with_kinematics)).
+    ///
+    /// ```
+    /// use safb_core::RigidBodyState;
+    /// let (x, w) = RigidBodyState::<f64>::default().to_state_with_kinematics()?;
+    /// assert_eq!(w.trig.cos_tilt(), 1.0);
+    /// assert_eq!(w.body_rates(&x.rates), nalgebra::Vector3::zeros());
+    /// # Ok::<(), safb_core::Error>(())
+    /// ```
+    #[inline]
+    pub fn to_state_with_kinematics(&self) -> Result<(State<T>, EulerKinematics<T>), Error> {
         if !self.is_finite() {
             return Err(Error::NonFiniteState);
         }
-        let attitude = euler_of_quaternion(&self.attitude);
-        let kinematics = EulerKinematics::of(&attitude)?;
-        Ok(State {
-            attitude,
-            rates: kinematics.euler_rates(&self.body_rates),
-            position: self.position,
-            velocity: self.velocity,
-        })
+        euler_state_of(&self.position, &self.velocity, &self.attitude, &self.body_rates)
     }
 
     /// η = (φ, θ, ψ), the Z-Y-X Euler angles of the attitude \[rad\].

@@ -9,7 +9,6 @@ use crate::control::Controller;
 use crate::disturbance::{Disturbance, DisturbanceProcess};
 use crate::error::{finite, positive, Error};
 use crate::mixer::Mixer;
-use crate::model::AttitudeTrig;
 use crate::noise::{MeasurementNoise, NoiseLevels};
 use crate::real::{clamped, lit};
 use crate::rigid_body::{Environment, RigidBody, RigidBodyState};
@@ -307,11 +306,11 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
                 self.plant = RigidBody::new(schedule.apply(&self.true_airframe, t))?;
             }
         }
-        let measured = self.state.to_state()?;
+        let (measured, kinematics) = self.state.to_state_with_kinematics()?;
         let omega_r = self.plant.residual_speed(&self.state);
-        let cos_tilt = AttitudeTrig::cos_tilt_of(&measured.attitude);
+        let cos_tilt = kinematics.trig.cos_tilt();
         let cmd = match self.noise.as_mut() {
-            None => self.controller.command_with_cos_tilt(t, &measured, omega_r, cos_tilt)?,
+            None => self.controller.command_with_kinematics(t, &measured, omega_r, &kinematics)?,
             Some(noise) => self.controller.command(t, &noise.measure(&measured), omega_r)?,
         };
         let ((delivered, speeds), saturation) = self.deliver(&C::input(&cmd));
@@ -351,12 +350,12 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         C: Clone,
     {
         let t = self.time();
-        let measured = self.state.to_state()?;
+        let (measured, kinematics) = self.state.to_state_with_kinematics()?;
         let omega_r = self.plant.residual_speed(&self.state);
         let mut controller = self.controller.clone();
-        let cmd = controller.command(t, &measured, omega_r)?;
+        let cmd = controller.command_with_kinematics(t, &measured, omega_r, &kinematics)?;
         let (delivered, saturated) = self.deliver(&C::input(&cmd));
-        Ok(self.row(t, measured, omega_r, delivered.0, saturated.any(), AttitudeTrig::cos_tilt_of(&measured.attitude)))
+        Ok(self.row(t, measured, omega_r, delivered.0, saturated.any(), kinematics.trig.cos_tilt()))
     }
 
     /// The row of tick k: x_k in the 12-state, Ωr_k, what the rotors

@@ -7,8 +7,8 @@
 
 use nalgebra::Vector3;
 use safb_core::{
-    study, Airframe, AirframePreset, AttitudeKinematics, Circle, Controller, GainRule, Hold, Law, ParameterSchedule,
-    PlantModel, RigidBody, RigidBodyLoop, RigidBodyState, Scenario, State, Tracking, TrackingGains,
+    study, Airframe, AirframePreset, AttitudeKinematics, Circle, Controller, GainRule, Hold, Law, Lissajous,
+    ParameterSchedule, PlantModel, RigidBody, RigidBodyLoop, RigidBodyState, Scenario, State, Tracking, TrackingGains,
 };
 
 /// With φ = θ = 0 and φ̇ = θ̇ = 0, W(η) = I and Ẇ⁻¹ = 0 exactly: the
@@ -224,4 +224,36 @@ fn twelve_state_round_trips_through_the_plant_state() {
     let back = r.to_state().unwrap();
     let d = back.to_paper_array().iter().zip(x.to_paper_array()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(d < 1e-14, "{back:?}");
+}
+
+/// The law given the read-out's W(η) commands the same bits as the law
+/// building W(η) itself, along a tilting, windy figure-8, f32 and f64.
+#[test]
+fn law_on_the_read_out_kinematics_is_the_law_bit_for_bit() {
+    fn along<T: safb_core::Real>() {
+        let lit = |x: f64| -> T { nalgebra::convert(x) };
+        let airframe = Airframe::<T>::crazyflie();
+        let figure8 = Lissajous::figure8(lit(1.0), lit(core::f64::consts::FRAC_1_SQRT_2), lit(1.0)).unwrap();
+        let gains = TrackingGains::for_airframe(&airframe).unwrap();
+        let law = Tracking::new(airframe.params(), gains, figure8, lit(1e-3))
+            .unwrap()
+            .with_kinematics(AttitudeKinematics::BodyRates);
+        let start = Vector3::new(T::zero(), T::zero(), lit(1.0));
+        let mut sim = RigidBodyLoop::hovering(&airframe, airframe, law, start)
+            .unwrap()
+            .with_wind(Vector3::new(lit(1.0), T::zero(), T::zero()))
+            .unwrap();
+        for _ in 0..1500 {
+            let (t, state) = (sim.time(), *sim.state());
+            let omega_r = sim.plant().residual_speed(&state);
+            let (x, kinematics) = state.to_state_with_kinematics().unwrap();
+            let a = sim.controller().clone().command(t, &x, omega_r).unwrap().input;
+            let b = sim.controller().clone().command_with_kinematics(t, &x, omega_r, &kinematics).unwrap().input;
+            assert_eq!(a, b, "t = {t:?}");
+            let row = sim.tick().unwrap();
+            assert_eq!(row.cos_tilt, safb_core::AttitudeTrig::cos_tilt_of(&x.attitude));
+        }
+    }
+    along::<f32>();
+    along::<f64>();
 }

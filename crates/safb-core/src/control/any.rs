@@ -130,6 +130,20 @@ impl<T: Real> Controller<T> for AnyController<T> {
         }
     }
 
+    fn command_with_kinematics(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        kinematics: &crate::EulerKinematics<T>,
+    ) -> Result<AnyCommand<T>, Error> {
+        Ok(match self {
+            AnyController::Paper(c) => AnyCommand::Paper(c.command_with_kinematics(t, x, omega_r, kinematics)?),
+            AnyController::Tracking(c) => AnyCommand::Tracking(c.command_with_kinematics(t, x, omega_r, kinematics)?),
+            AnyController::Pid(c) => AnyCommand::Pid(c.command_with_kinematics(t, x, omega_r, kinematics)?),
+        })
+    }
+
     fn command_finite(&mut self, t: T, x: crate::Finite<'_, T>, cos_phi_cos_theta: T) -> Result<AnyCommand<T>, Error> {
         match self {
             AnyController::Paper(c) => Ok(AnyCommand::Paper(c.command_finite(t, x, cos_phi_cos_theta)?)),

@@ -28,6 +28,7 @@ mod tracking;
 use nalgebra::{Vector3, Vector4};
 
 use crate::error::Error;
+use crate::kinematics::EulerKinematics;
 use crate::state::{Finite, Input, State};
 use crate::Real;
 
@@ -86,6 +87,23 @@ pub trait Controller<T: Real> {
     #[inline(always)]
     fn command_finite(&mut self, t: T, x: Finite<'_, T>, cos_phi_cos_theta: T) -> Result<Self::Command, Error> {
         self.command_with_cos_tilt(t, x.state(), x.omega_r(), cos_phi_cos_theta)
+    }
+
+    /// [`command_with_cos_tilt`](Self::command_with_cos_tilt) given W(η)
+    /// at x's attitude already built ([`EulerKinematics`], whose sines and
+    /// cosines give cos φ · cos θ): a rigid body's read-out builds it to turn
+    /// body rates into η̇, and a law on body rates needs it again. The law
+    /// trusts it; the same bits as `command` when it is
+    /// `EulerKinematics::of(&x.attitude)`. The default passes its cos φ · cos θ on.
+    #[inline(always)]
+    fn command_with_kinematics(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        kinematics: &EulerKinematics<T>,
+    ) -> Result<Self::Command, Error> {
+        self.command_with_cos_tilt(t, x, omega_r, kinematics.trig.cos_tilt())
     }
 
     /// The inputs U1…U4 a command asks for.

@@ -742,12 +742,13 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
     }
 
     fn tick_command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<TrackingCommand<T>, Error> {
-        self.tick_command_with(t, x, omega_r, crate::AttitudeTrig::cos_tilt_of(&x.attitude), true)
+        self.tick_command_with(t, x, omega_r, crate::AttitudeTrig::cos_tilt_of(&x.attitude), None, true)
     }
 
     /// [`tick_command`](Self::tick_command) with cos φ cos θ of `x` given,
-    /// checking the measurement only when `check_measurement` (a
-    /// [`Finite`](crate::Finite) one is known good).
+    /// and W(η) of its attitude if built already, checking the measurement
+    /// only when `check_measurement` (a [`Finite`](crate::Finite) one is
+    /// known good).
     #[inline(always)]
     fn tick_command_with(
         &mut self,
@@ -755,6 +756,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         x: &State<T>,
         omega_r: T,
         cos_phi_cos_theta: T,
+        kinematics: Option<&EulerKinematics<T>>,
         check_measurement: bool,
     ) -> Result<TrackingCommand<T>, Error> {
         let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
@@ -864,7 +866,10 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
                 self.yaw.law_to(&yaw_desired, a.z, psi_dot, Vector2::new(phi_dot * theta_dot, one), one),
             ),
             AttitudeKinematics::BodyRates => {
-                let kinematics = EulerKinematics::of(a)?;
+                let kinematics = match kinematics {
+                    Some(k) => *k,
+                    None => EulerKinematics::of(a)?,
+                };
                 self.body_axes(&kinematics, [&roll_desired, &pitch_desired, &yaw_desired], a, w, omega_r)
             }
         };
@@ -1096,7 +1101,18 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
         omega_r: T,
         cos_phi_cos_theta: T,
     ) -> Result<TrackingCommand<T>, Error> {
-        self.tick_command_with(t, x, omega_r, cos_phi_cos_theta, true)
+        self.tick_command_with(t, x, omega_r, cos_phi_cos_theta, None, true)
+    }
+
+    #[inline(always)]
+    fn command_with_kinematics(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        kinematics: &EulerKinematics<T>,
+    ) -> Result<TrackingCommand<T>, Error> {
+        self.tick_command_with(t, x, omega_r, kinematics.trig.cos_tilt(), Some(kinematics), true)
     }
 
     #[inline(always)]
@@ -1106,7 +1122,7 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
         x: crate::Finite<'_, T>,
         cos_phi_cos_theta: T,
     ) -> Result<TrackingCommand<T>, Error> {
-        self.tick_command_with(t, x.state(), x.omega_r(), cos_phi_cos_theta, false)
+        self.tick_command_with(t, x.state(), x.omega_r(), cos_phi_cos_theta, None, false)
     }
 
     fn input(cmd: &TrackingCommand<T>) -> Input<T> {
