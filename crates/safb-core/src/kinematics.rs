@@ -55,12 +55,14 @@ pub struct EulerKinematics<T> {
 
 impl<T: Real> EulerKinematics<T> {
     /// At the Euler angles η = (φ, θ, ψ) \[rad\].
+    #[inline]
     pub fn of(attitude: &Vector3<T>) -> Result<Self, Error> {
         Self::of_trig(AttitudeTrig::of(attitude))
     }
 
     /// From the sines and cosines of η; refuses |cos θ| < [`MIN_COS_TILT`]
     /// (or not finite) as [`Error::ThrustAxisDegenerate`].
+    #[inline]
     pub fn of_trig(trig: AttitudeTrig<T>) -> Result<Self, Error> {
         let c = trig.cos_theta;
         let usable = c.abs() >= lit(MIN_COS_TILT) && trig.sin_theta.is_finite() && trig.cos_phi.is_finite();

@@ -284,6 +284,10 @@ struct Aerodynamics<T> {
     flapping: T,
     /// C_D = diag(c_Dx, c_Dy, c_Dz) \[N·s²/m²\], the frame's parasitic drag.
     parasitic: Vector3<T>,
+    /// Whether k_h or k_flap is not 0 (else each rotor adds its H-force alone).
+    lift_or_flapping: bool,
+    /// Whether C_D is not 0 (else no |v_b| to take).
+    parasitic_on: bool,
 }
 
 impl<T: Real> Aerodynamics<T> {
@@ -299,16 +303,29 @@ impl<T: Real> Aerodynamics<T> {
         arms: &[Vector3<T>; 4],
     ) -> (Vector3<T>, Vector3<T>) {
         let zero = T::zero();
-        let mut force = -self.parasitic.component_mul(airspeed) * airspeed.norm_squared().fsqrt();
+        let mut force = if self.parasitic_on {
+            -self.parasitic.component_mul(airspeed) * airspeed.norm_squared().fsqrt()
+        } else {
+            Vector3::zeros()
+        };
         let mut torque = Vector3::zeros();
-        for (arm, &speed) in arms.iter().zip(speeds.iter()) {
-            let hub = airspeed + body_rates.cross(arm);
-            let lift = self.lift * (hub.x * hub.x + hub.y * hub.y);
-            let h = self.rotor_drag.component_mul(&hub) * (-speed);
-            let f = Vector3::new(h.x, h.y, h.z + lift);
-            force += f;
-            // − k_flap Ω_i (v_i × e3), v × e3 = (v_y, −v_x, 0).
-            torque += arm.cross(&f) + Vector3::new(-hub.y, hub.x, zero) * (self.flapping * speed);
+        if self.lift_or_flapping {
+            for (arm, &speed) in arms.iter().zip(speeds.iter()) {
+                let hub = airspeed + body_rates.cross(arm);
+                let lift = self.lift * (hub.x * hub.x + hub.y * hub.y);
+                let h = self.rotor_drag.component_mul(&hub) * (-speed);
+                let f = Vector3::new(h.x, h.y, h.z + lift);
+                force += f;
+                // − k_flap Ω_i (v_i × e3), v × e3 = (v_y, −v_x, 0).
+                torque += arm.cross(&f) + Vector3::new(-hub.y, hub.x, zero) * (self.flapping * speed);
+            }
+        } else {
+            // The terms above with k_h = k_flap = 0: the H-forces and their moments.
+            for (arm, &speed) in arms.iter().zip(speeds.iter()) {
+                let h = self.rotor_drag.component_mul(&(airspeed + body_rates.cross(arm))) * (-speed);
+                force += h;
+                torque += arm.cross(&h);
+            }
         }
         (force, torque)
     }
@@ -379,8 +396,9 @@ pub struct RigidBody<T: Real> {
     inverse_inertia: Vector3<T>,
     /// ((Iy − Iz)/Ix, (Iz − Ix)/Iy, (Ix − Iy)/Iz): −J⁻¹(ω × Jω) = ratios ∘ (qr, rp, pq).
     inertia_ratios: Vector3<T>,
-    /// (Jr/Ix, Jr/Iy): J⁻¹ Jr ω × (Ωr e3) = Ωr (Jr/Ix · q, −Jr/Iy · p, 0).
-    gyroscopic: (T, T),
+    /// (Jr/Ix, Jr/Iy): J⁻¹ Jr ω × (Ωr e3) = Ωr (Jr/Ix · q, −Jr/Iy · p, 0);
+    /// `None` for Jr = 0.
+    gyroscopic: Option<(T, T)>,
     /// g e3 [m/s²].
     gravity: Vector3<T>,
     /// Rows thrust, τx, τy, τz per Ω_i²: column i is (k_f, k_f r_i,y, −k_f r_i,x, s_i k_m).
@@ -458,12 +476,11 @@ impl<T: Real> RigidBody<T> {
                 non_negative("airframe.parasitic_drag.y", a.parasitic_drag.y)?,
                 non_negative("airframe.parasitic_drag.z", a.parasitic_drag.z)?,
             ),
+            lift_or_flapping: a.translational_lift != T::zero() || a.flapping != T::zero(),
+            parasitic_on: a.parasitic_drag != Vector3::zeros(),
         };
         let zero = T::zero();
-        let drag_off = aero.rotor_drag == Vector3::zeros()
-            && aero.lift == zero
-            && aero.flapping == zero
-            && aero.parasitic == Vector3::zeros();
+        let drag_off = aero.rotor_drag == Vector3::zeros() && !aero.lift_or_flapping && !aero.parasitic_on;
         for (rotor, &name) in a.rotors.iter().zip(ROTOR_NAMES.iter()) {
             let r = &rotor.position;
             if !all_finite([r.x, r.y, r.z, rotor.spin]) {
@@ -491,7 +508,8 @@ impl<T: Real> RigidBody<T> {
                 (inertia.z - inertia.x) * inverse_inertia.y,
                 (inertia.x - inertia.y) * inverse_inertia.z,
             ),
-            gyroscopic: (rotor_inertia * inverse_inertia.x, rotor_inertia * inverse_inertia.y),
+            gyroscopic: (rotor_inertia > zero)
+                .then(|| (rotor_inertia * inverse_inertia.x, rotor_inertia * inverse_inertia.y)),
             gravity: Vector3::new(zero, zero, gravity),
             allocation,
             spins,
@@ -503,7 +521,7 @@ impl<T: Real> RigidBody<T> {
         let derived = [
             ("hover_rotor_speed", plant.hover_speed),
             ("inertia_ratios", plant.inertia_ratios.norm_squared()),
-            ("rotor_inertia / inertia", plant.gyroscopic.0 + plant.gyroscopic.1),
+            ("rotor_inertia / inertia", plant.gyroscopic.map_or(zero, |(x, y)| x + y)),
             ("allocation", plant.allocation.norm_squared()),
         ];
         for (name, value) in derived {
@@ -695,13 +713,12 @@ impl<T: Real> RigidBody<T> {
                 (rotation * (force * self.inverse_mass), rotors.torque + t)
             }
         };
-        let (gyro_x, gyro_y) = self.gyroscopic;
-        let omega_r = rotors.residual_speed;
         let coupling = Vector3::new(w.y * w.z, w.z * w.x, w.x * w.y);
-        let body_rates = torque.component_mul(&self.inverse_inertia)
-            + self.inertia_ratios.component_mul(&coupling)
-            + Vector3::new(gyro_x * w.y, -(gyro_y * w.x), zero) * omega_r
-            + held.angular_acceleration;
+        let mut body_rates = torque.component_mul(&self.inverse_inertia) + self.inertia_ratios.component_mul(&coupling);
+        if let Some((gyro_x, gyro_y)) = self.gyroscopic {
+            body_rates += Vector3::new(gyro_x * w.y, -(gyro_y * w.x), zero) * rotors.residual_speed;
+        }
+        let body_rates = body_rates + held.angular_acceleration;
         let q = &x.attitude;
         let half = lit::<T>(0.5);
         // ½ q ⊗ (0, ω) = ½ (−q_v·ω, q_w ω + q_v × ω).
