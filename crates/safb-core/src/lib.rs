@@ -137,5 +137,5 @@ pub use scenario::{
 };
 #[cfg(feature = "files")]
 pub use scenario::{FileError, MAX_SCENARIO_BYTES};
-pub use sim::{ClosedLoop, Simulation, Tick};
+pub use sim::{BodyAttitude, ClosedLoop, Simulation, Tick};
 pub use state::{Finite, Input, State};

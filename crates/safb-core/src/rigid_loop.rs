@@ -12,7 +12,7 @@ use crate::mixer::Mixer;
 use crate::noise::{MeasurementNoise, NoiseLevels};
 use crate::real::{clamped, lit};
 use crate::rigid_body::{Environment, RigidBody, RigidBodyState};
-use crate::sim::Tick;
+use crate::sim::{BodyAttitude, Tick};
 use crate::state::{Input, State};
 use crate::Real;
 
@@ -297,7 +297,8 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
     }
 
     /// One tick (see the type's doc); returns its row, the state in the
-    /// paper's 12-state order. On error the plant has not moved.
+    /// paper's 12-state order and, in [`Tick::body`], as the rigid body
+    /// carries it (quaternion, body rates). On error the plant has not moved.
     pub fn tick(&mut self) -> Result<Tick<T, C::Estimates>, Error> {
         let t = self.time();
         let dt = self.controller.dt();
@@ -379,6 +380,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
             saturated,
             cos_tilt,
             reference: self.controller.reference_position(time),
+            body: Some(BodyAttitude { attitude: self.state.attitude, body_rates: self.state.body_rates }),
         }
     }
 

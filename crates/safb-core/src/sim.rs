@@ -1,6 +1,6 @@
 //! The discrete closed loop of MODEL.md §4.1 and its run driver.
 
-use nalgebra::{Vector3, Vector4};
+use nalgebra::{Quaternion, Vector3, Vector4};
 
 use crate::control::{AdaptiveBackstepping, Controller, Saturation};
 use crate::disturbance::{Disturbance, DisturbanceProcess};
@@ -46,6 +46,22 @@ pub struct Tick<T: Real, E = Estimates<T>> {
     /// The unshaped reference position at t_k \[m\], for a controller that
     /// tracks one ([`Controller::reference_position`]).
     pub reference: Option<Vector3<T>>,
+    /// x_k as the rigid body carries it, on a rigid-body plant
+    /// ([`RigidBodyLoop`](crate::RigidBodyLoop)); `None` on the paper's.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub body: Option<BodyAttitude<T>>,
+}
+
+/// The attitude of a tick as the rigid body carries it (MODEL.md §9.1),
+/// beside the 12-state's Euler angles and their rates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(bound = "T: Real + serde::Serialize + serde::de::DeserializeOwned"))]
+pub struct BodyAttitude<T: Real> {
+    /// q = (w, x, y, z), the unit quaternion of R = Rz(ψ)·Ry(θ)·Rx(φ), body → inertial.
+    pub attitude: Quaternion<T>,
+    /// ω = (p, q, r), the body rates [rad/s], body axes: η̇ = W(η)·ω.
+    pub body_rates: Vector3<T>,
 }
 
 /// A quadrotor, its controller and the plant state, stepped tick by tick
@@ -315,6 +331,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
             saturated,
             cos_tilt,
             reference: self.controller.reference_position(time),
+            body: None,
         }
     }
 

@@ -32,6 +32,7 @@ fn row<T: Float>(k: usize, t: f64, position: Vector3<T>, reference: Vector3<T>, 
         saturated: false,
         cos_tilt: T::one(),
         reference: Some(reference),
+        body: None,
     }
 }
 
