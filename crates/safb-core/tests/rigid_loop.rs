@@ -227,7 +227,8 @@ fn twelve_state_round_trips_through_the_plant_state() {
 }
 
 /// The law given the read-out's W(η) commands the same bits as the law
-/// building W(η) itself, along a tilting, windy figure-8, f32 and f64.
+/// building W(η) itself, along a tilting, windy figure-8, f32 and f64; each
+/// row holds x_k in the 12-state and as the plant carries it.
 #[test]
 fn law_on_the_read_out_kinematics_is_the_law_bit_for_bit() {
     fn along<T: safb_core::Real>() {
@@ -252,6 +253,8 @@ fn law_on_the_read_out_kinematics_is_the_law_bit_for_bit() {
             assert_eq!(a, b, "t = {t:?}");
             let row = sim.tick().unwrap();
             assert_eq!(row.cos_tilt, safb_core::AttitudeTrig::cos_tilt_of(&x.attitude));
+            let body = safb_core::BodyAttitude { attitude: state.attitude, body_rates: state.body_rates };
+            assert_eq!((row.state, row.body), (x, Some(body)));
         }
     }
     along::<f32>();
