@@ -438,6 +438,8 @@ class SimulationResult:
         saturated: npt.NDArray[np.bool_],
         estimate_names: Sequence[str] | None = None,
         reference: _F64 | None = None,
+        quaternion: _F64 | None = None,
+        body_rates: _F64 | None = None,
         metrics: Mapping[str, Any] | None = None,
         stopped: Mapping[str, Any] | None = None,
     ) -> SimulationResult: ...
@@ -480,6 +482,14 @@ class SimulationResult:
     def reference(self) -> _F64 | None:
         """The unshaped reference position at t_k [m], (R, 3); None for the paper law."""
     @property
+    def quaternion(self) -> _F64 | None:
+        """A rigid body's attitude q = (w, x, y, z), the unit quaternion of
+        R = Rz(ψ)·Ry(θ)·Rx(φ), body → inertial, (R, 4); None on the paper's plant."""
+    @property
+    def body_rates(self) -> _F64 | None:
+        """A rigid body's body rates ω = (p, q, r) [rad/s], body axes, (R, 3)
+        (x's Euler-angle rates are W(η)·ω); None on the paper's plant."""
+    @property
     def omega_r(self) -> _F64:
         """Ωr_k [rad/s], shape (R,)."""
     @property
@@ -515,6 +525,8 @@ class BatchResult:
         saturated: npt.NDArray[np.bool_],
         estimate_names: Sequence[str] | None = None,
         reference: _F64 | None = None,
+        quaternion: _F64 | None = None,
+        body_rates: _F64 | None = None,
         metrics: Sequence[Mapping[str, Any]] | None = None,
     ) -> BatchResult: ...
     @property
@@ -539,6 +551,12 @@ class BatchResult:
     @property
     def reference(self) -> _F64 | None:
         """(M, R, 3) for the tracking law, None for the paper law."""
+    @property
+    def quaternion(self) -> _F64 | None:
+        """(M, R, 4), q = (w, x, y, z), on a rigid body; None on the paper's plant."""
+    @property
+    def body_rates(self) -> _F64 | None:
+        """(M, R, 3), (p, q, r) [rad/s], on a rigid body; None on the paper's plant."""
     def to_dict(self) -> dict[str, Any]:
         """The constructor's keywords: ``BatchResult(**b.to_dict()) == b``."""
     def __len__(self) -> int: ...

@@ -95,3 +95,37 @@ def test_study_scenarios_on_every_airframe():
         # MODEL.md §8 S7: the payload is back inside 2 cm within 3 s of the pick-up at 10 s.
         assert r.metrics["settling_time_band"] - 10.0 < 3.0, name
         assert math.isfinite(r.metrics["position_rms_late"])
+
+
+def test_a_rigid_run_records_its_quaternion_and_body_rates():
+    """The quaternion (w, x, y, z) against the recorded Euler angles through scipy's Z-Y-X
+    rotation, and the body rates against W(η)⁻¹·η̇ of the recorded 12-state; None on the paper plant."""
+    np = pytest.importorskip("numpy")
+    rotation = pytest.importorskip("scipy.spatial.transform").Rotation
+    circle = safb.reference.Circle(centre=[0.0, 0.0, 1.0], radius=1.0, omega=1.5)
+    r = safb.simulate(rigid(reference=circle, initial_state=safb.State(position=[1.0, 0.0, 1.0]), duration=2.0))
+    assert r.quaternion.shape == (len(r), 4) and r.body_rates.shape == (len(r), 3)
+    phi, theta, psi = r.x[:, 0], r.x[:, 2], r.x[:, 4]
+    euler_rates = r.x[:, [1, 3, 5]]
+    assert np.abs(r.x[:, [0, 2]]).max() > 0.05  # the circle tilts the vehicle
+    # scipy's quaternions are scalar-last; "ZYX" intrinsic is R = Rz(ψ)·Ry(θ)·Rx(φ).
+    expected = rotation.from_euler("ZYX", np.column_stack([psi, theta, phi])).as_quat()[:, [3, 0, 1, 2]]
+    sign = np.sign(np.sum(expected * r.quaternion, axis=1))[:, None]  # q and −q are one rotation
+    assert np.abs(r.quaternion - sign * expected).max() < 1e-12
+    # ω = W(η)⁻¹ η̇: p = φ̇ − sθ ψ̇, q = cφ θ̇ + sφ cθ ψ̇, r = cφ cθ ψ̇ − sφ θ̇.
+    pd, td, sd = euler_rates.T
+    omega = np.column_stack([
+        pd - np.sin(theta) * sd,
+        np.cos(phi) * td + np.sin(phi) * np.cos(theta) * sd,
+        np.cos(phi) * np.cos(theta) * sd - np.sin(phi) * td,
+    ])
+    assert np.abs(r.body_rates - omega).max() < 1e-10
+    assert np.abs(r.body_rates).max() > 0.05
+    paper = safb.simulate(safb.Scenario(controller="tracking", duration=0.1))
+    assert paper.quaternion is None and paper.body_rates is None
+    batch = safb.simulate_batch([rigid(duration=0.1)] * 2)
+    assert batch.quaternion.shape == (2, len(batch.t), 4) and batch.body_rates.shape == (2, len(batch.t), 3)
+    assert (batch[1].quaternion == batch.quaternion[1]).all()
+    assert safb.SimulationResult(**r.to_dict()) == r
+    with pytest.raises(ValueError, match="quaternion and body_rates"):
+        safb.SimulationResult(**{**r.to_dict(), "body_rates": None})

@@ -15,7 +15,7 @@ use super::layout::{check_recording, Columns, Layout};
 use super::results::{Arrays, PyBatchResult};
 use super::run::{check_signals, record_run, run_error, Run, Stopped};
 use super::sink::SliceSink;
-use super::{DEFAULT_MAX_VALUES, NR, NU, NX};
+use super::{DEFAULT_MAX_VALUES, NQ, NR, NU, NW, NX};
 use crate::convert::{capped_vec, check_cap, matrix, Int};
 use crate::errors::{config_error, interrupted, runtime_error, type_error, value_error, CoreResultExt};
 use crate::scenario::PyScenario;
@@ -136,11 +136,11 @@ pub fn simulate_batch(
     // Without recording, every block has 0 rows: only the scores are kept.
     let r = if record { layout.rows } else { 0 };
     let m = runs.len();
-    let (ne, nr) = (columns.ne(), columns.nr());
+    let (ne, nr, (nq, nw)) = (columns.ne(), columns.nr(), columns.nb());
     check_recording(m, r, &columns, &max_values)?;
     let mut b = Buffers::zeroed(m, r, &columns)?;
     let outcome = {
-        let Buffers { t, x, u, estimates, reference, omega_r, saturated } = &mut b;
+        let Buffers { t, x, u, estimates, reference, quaternion, body_rates, omega_r, saturated } = &mut b;
         // One sink per run over its rows of the (M, R, ·) blocks; `t` is
         // shared, so only run 0 writes it. An empty block (no reference,
         // no estimates, nothing recorded) gives each run an empty slice.
@@ -152,10 +152,11 @@ pub fn simulate_batch(
             .zip(per_run(u, m, r * NU))
             .zip(per_run(estimates, m, r * ne))
             .zip(per_run(reference, m, r * nr))
+            .zip(per_run(quaternion, m, r * nq).into_iter().zip(per_run(body_rates, m, r * nw)))
             .zip(per_run(omega_r, m, r))
             .zip(per_run(saturated, m, r))
-            .map(|((((((s, x), u), e), rf), w), sat)| {
-                (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, rf, w, sat, &columns))
+            .map(|(((((((s, x), u), e), rf), (q, br)), w), sat)| {
+                (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, rf, [q, br], w, sat, &columns))
             })
             .collect();
         let cancel = AtomicBool::new(false);
@@ -224,6 +225,7 @@ pub fn simulate_batch(
         Ok(Array3::from_shape_vec((m, r, width), values).map_err(shape_error)?.into_pyarray(py))
     };
     let reference = if columns.reference { Some(block3(NR, b.reference)?) } else { None };
+    let body = if columns.body { Some((block3(NQ, b.quaternion)?, block3(NW, b.body_rates)?)) } else { None };
     let ticks = if record { layout.ticks() } else { Vec::new() };
     PyBatchResult::checked(
         b.t.into_pyarray(py),
@@ -235,6 +237,7 @@ pub fn simulate_batch(
         Array2::from_shape_vec((m, r), b.saturated).map_err(shape_error)?.into_pyarray(py),
         columns.names,
         reference,
+        body,
         metrics.into_iter().map(Some).collect(),
         Arrays::Fresh,
     )

@@ -5,32 +5,35 @@ use pyo3::prelude::*;
 use safb_core::Controller;
 
 use super::run::Run;
-use super::{NR, NU, NX};
+use super::{NQ, NR, NU, NW, NX};
 use crate::convert::Int;
 use crate::errors::value_error;
 
-/// What a run records besides x, u: the estimates' names (their width)
-/// and whether the law tracks a reference (then `reference` is recorded).
+/// What a run records besides x, u: the estimates' names (their width),
+/// whether the law tracks a reference (then `reference` is recorded) and
+/// whether the plant is a rigid body (then `quaternion` and `body_rates` are).
 #[derive(Clone)]
 pub(super) struct Columns {
     pub(super) names: Vec<String>,
     pub(super) reference: bool,
+    pub(super) body: bool,
 }
 
 impl Columns {
     pub(super) fn of(run: &Run) -> Self {
-        fn of<C: Controller<f64>>(c: &C) -> Columns {
+        fn of<C: Controller<f64>>(c: &C, body: bool) -> Columns {
             Columns {
                 names: c.estimate_names().iter().map(ToString::to_string).collect(),
                 reference: c.reference_position(0.0).is_some(),
+                body,
             }
         }
         match run {
-            Run::Paper(sim) => of(sim.controller()),
-            Run::Tracking(sim) => of(sim.controller()),
-            Run::Any(sim) => of(sim.controller()),
-            Run::RigidTracking(sim) => of(sim.controller()),
-            Run::RigidAny(sim) => of(sim.controller()),
+            Run::Paper(sim) => of(sim.controller(), false),
+            Run::Tracking(sim) => of(sim.controller(), false),
+            Run::Any(sim) => of(sim.controller(), false),
+            Run::RigidTracking(sim) => of(sim.controller(), true),
+            Run::RigidAny(sim) => of(sim.controller(), true),
         }
     }
 
@@ -45,6 +48,15 @@ impl Columns {
             NR
         } else {
             0
+        }
+    }
+
+    /// The quaternion's and the body rates' widths (0 when not recorded).
+    pub(super) fn nb(&self) -> (usize, usize) {
+        if self.body {
+            (NQ, NW)
+        } else {
+            (0, 0)
         }
     }
 }
@@ -84,7 +96,8 @@ impl Layout {
 /// rows over `max_values` values (every recorded number, flag included).
 pub(super) fn check_recording(runs: usize, rows: usize, columns: &Columns, max_values: &Int) -> PyResult<()> {
     let cap = max_values.count("max_values", "")?;
-    let width = NX + NU + columns.ne() + columns.nr() + 2;
+    let (nq, nw) = columns.nb();
+    let width = NX + NU + columns.ne() + columns.nr() + nq + nw + 2;
     let values = (runs as u128) * (rows as u128) * (width as u128) + rows as u128;
     if values > cap as u128 {
         let gb = values as f64 * 8.0 / 1e9;

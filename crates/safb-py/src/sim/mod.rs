@@ -49,6 +49,10 @@ const NX: usize = 12;
 const NU: usize = 4;
 /// The reference position.
 const NR: usize = 3;
+/// The quaternion's width (w, x, y, z).
+const NQ: usize = 4;
+/// The body rates' width (p, q, r).
+const NW: usize = 3;
 
 /// How many ticks a run goes between checks for an interrupt (Ctrl-C):
 /// a few milliseconds of work for any law.

@@ -23,7 +23,7 @@ use pyo3::IntoPyObjectExt;
 use safb_core::{Estimates, MetricsSummary, State};
 
 use super::csv::csv;
-use super::{NR, NU, NX};
+use super::{NQ, NR, NU, NW, NX};
 use crate::errors::{index_error, os_error, type_error, value_error};
 use crate::types::{py_float, py_list, PyState};
 
@@ -74,6 +74,18 @@ fn read_only<T: Element, D: Dimension>(array: Bound<'_, PyArray<T, D>>, arrays: 
     };
     held.getattr("flags")?.setattr("writeable", false)?;
     Ok(held.cast_into::<PyArray<T, D>>()?.unbind())
+}
+
+/// A rigid body's `quaternion` and `body_rates`.
+pub(super) type BodyArrays<'py, A> = (Bound<'py, A>, Bound<'py, A>);
+
+/// `quaternion` and `body_rates` together, or neither.
+fn body_arg<A>(quaternion: Option<A>, body_rates: Option<A>) -> PyResult<Option<(A, A)>> {
+    match (quaternion, body_rates) {
+        (Some(q), Some(w)) => Ok(Some((q, w))),
+        (None, None) => Ok(None),
+        _ => Err(value_error("quaternion and body_rates come together (a rigid body's run) or not at all")),
+    }
 }
 
 fn borrow_error(e: numpy::BorrowError) -> PyErr {
@@ -251,6 +263,13 @@ result_class! {
     /// reference : numpy.ndarray of float64, shape (R, 3), optional
     ///     The unshaped reference position at t_k, metres (None: the law
     ///     tracks none).
+    /// quaternion : numpy.ndarray of float64, shape (R, 4), optional
+    ///     On a rigid body, its attitude q = (w, x, y, z), the unit
+    ///     quaternion of R = Rz(ψ)·Ry(θ)·Rx(φ), body → inertial (None: the
+    ///     paper's plant, which has none). Given with `body_rates`.
+    /// body_rates : numpy.ndarray of float64, shape (R, 3), optional
+    ///     On a rigid body, ω = (p, q, r), rad/s, body axes: x's Euler-angle
+    ///     rates are W(η)·ω (None: the paper's plant).
     /// metrics : dict, optional
     ///     The run's scores (as `metrics` returns them); None or empty for
     ///     none.
@@ -293,6 +312,12 @@ result_class! {
         /// The unshaped reference position at t_k [m], (R, 3) (None: the law tracks none).
         #[pyo3(get)]
         reference: Option<Py<PyArray2<f64>>>,
+        /// A rigid body's attitude q = (w, x, y, z), body → inertial, (R, 4) (None: the paper's plant).
+        #[pyo3(get)]
+        quaternion: Option<Py<PyArray2<f64>>>,
+        /// A rigid body's body rates ω = (p, q, r) [rad/s], (R, 3) (None: the paper's plant).
+        #[pyo3(get)]
+        body_rates: Option<Py<PyArray2<f64>>>,
         /// The run's scores over every tick (None: a result built without them).
         metrics: Option<MetricsSummary>,
         /// Where a run kept with `on_error="truncate"` stopped (None: it ran to the end).
@@ -313,6 +338,7 @@ impl PySimulationResult {
         saturated: Bound<'_, PyArray1<bool>>,
         estimate_names: Vec<String>,
         reference: Option<Bound<'_, PyArray2<f64>>>,
+        body: Option<BodyArrays<'_, PyArray2<f64>>>,
         metrics: Option<MetricsSummary>,
         stopped: Option<RunStop>,
         arrays: Arrays,
@@ -327,6 +353,11 @@ impl PySimulationResult {
         if let Some(rf) = &reference {
             expect_shape("reference", rf.shape(), &[r, NR])?;
         }
+        if let Some((q, w)) = &body {
+            expect_shape("quaternion", q.shape(), &[r, NQ])?;
+            expect_shape("body_rates", w.shape(), &[r, NW])?;
+        }
+        let (quaternion, body_rates) = body.unzip();
         Ok(Self {
             t: read_only(t, arrays)?,
             k: read_only(k, arrays)?,
@@ -337,6 +368,8 @@ impl PySimulationResult {
             saturated: read_only(saturated, arrays)?,
             estimate_names,
             reference: reference.map(|r| read_only(r, arrays)).transpose()?,
+            quaternion: quaternion.map(|q| read_only(q, arrays)).transpose()?,
+            body_rates: body_rates.map(|w| read_only(w, arrays)).transpose()?,
             metrics,
             stopped,
         })
@@ -346,7 +379,7 @@ impl PySimulationResult {
 #[pymethods]
 impl PySimulationResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, metrics = None, stopped = None))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, metrics = None, stopped = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
@@ -358,13 +391,30 @@ impl PySimulationResult {
         saturated: Bound<'_, PyArray1<bool>>,
         estimate_names: Option<Vec<String>>,
         reference: Option<Bound<'_, PyArray2<f64>>>,
+        quaternion: Option<Bound<'_, PyArray2<f64>>>,
+        body_rates: Option<Bound<'_, PyArray2<f64>>>,
         metrics: Option<Bound<'_, PyAny>>,
         stopped: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let metrics = metrics_arg(metrics.as_ref(), "metrics")?;
         let stopped = stopped_arg(stopped.as_ref())?;
         let names = names_arg(estimate_names);
-        Self::checked(t, k, x, u, estimates, omega_r, saturated, names, reference, metrics, stopped, Arrays::Given)
+        let body = body_arg(quaternion, body_rates)?;
+        Self::checked(
+            t,
+            k,
+            x,
+            u,
+            estimates,
+            omega_r,
+            saturated,
+            names,
+            reference,
+            body,
+            metrics,
+            stopped,
+            Arrays::Given,
+        )
     }
 
     /// None for a run that reached its end; for one kept with
@@ -547,6 +597,11 @@ result_class! {
     /// reference : numpy.ndarray of float64, shape (M, R, 3), optional
     ///     Each run's unshaped reference position, metres (None: the law
     ///     tracks none).
+    /// quaternion : numpy.ndarray of float64, shape (M, R, 4), optional
+    ///     On a rigid body, each run's attitude q = (w, x, y, z), body →
+    ///     inertial (None: the paper's plant). Given with `body_rates`.
+    /// body_rates : numpy.ndarray of float64, shape (M, R, 3), optional
+    ///     On a rigid body, each run's body rates (p, q, r), rad/s.
     /// metrics : sequence of dict, optional
     ///     Each run's scores, M dicts (None, or empty dicts, for none).
     ///
@@ -584,6 +639,12 @@ result_class! {
         /// The reference position, (M, R, 3), or None.
         #[pyo3(get)]
         reference: Option<Py<PyArray3<f64>>>,
+        /// A rigid body's attitude q = (w, x, y, z), (M, R, 4), or None.
+        #[pyo3(get)]
+        quaternion: Option<Py<PyArray3<f64>>>,
+        /// A rigid body's body rates (p, q, r) [rad/s], (M, R, 3), or None.
+        #[pyo3(get)]
+        body_rates: Option<Py<PyArray3<f64>>>,
         /// Each run's scores (None: built without them).
         metrics: Vec<Option<MetricsSummary>>,
     }
@@ -664,6 +725,7 @@ impl PyBatchResult {
         saturated: Bound<'_, PyArray2<bool>>,
         estimate_names: Vec<String>,
         reference: Option<Bound<'_, PyArray3<f64>>>,
+        body: Option<BodyArrays<'_, PyArray3<f64>>>,
         metrics: Vec<Option<MetricsSummary>>,
         arrays: Arrays,
     ) -> PyResult<Self> {
@@ -678,6 +740,11 @@ impl PyBatchResult {
         if let Some(rf) = &reference {
             expect_shape("reference", rf.shape(), &[m, r, NR])?;
         }
+        if let Some((q, w)) = &body {
+            expect_shape("quaternion", q.shape(), &[m, r, NQ])?;
+            expect_shape("body_rates", w.shape(), &[m, r, NW])?;
+        }
+        let (quaternion, body_rates) = body.unzip();
         if metrics.len() != m {
             return Err(value_error(format!("metrics must have {m} dicts (one per run), got {}", metrics.len())));
         }
@@ -691,6 +758,8 @@ impl PyBatchResult {
             saturated: read_only(saturated, arrays)?,
             estimate_names,
             reference: reference.map(|r| read_only(r, arrays)).transpose()?,
+            quaternion: quaternion.map(|q| read_only(q, arrays)).transpose()?,
+            body_rates: body_rates.map(|w| read_only(w, arrays)).transpose()?,
             metrics,
         })
     }
@@ -704,7 +773,7 @@ impl PyBatchResult {
 #[pymethods]
 impl PyBatchResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, metrics = None))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, metrics = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
@@ -716,6 +785,8 @@ impl PyBatchResult {
         saturated: Bound<'_, PyArray2<bool>>,
         estimate_names: Option<Vec<String>>,
         reference: Option<Bound<'_, PyArray3<f64>>>,
+        quaternion: Option<Bound<'_, PyArray3<f64>>>,
+        body_rates: Option<Bound<'_, PyArray3<f64>>>,
         metrics: Option<Vec<Bound<'_, PyAny>>>,
     ) -> PyResult<Self> {
         let m = x.shape().first().copied().unwrap_or(0);
@@ -728,7 +799,8 @@ impl PyBatchResult {
                 .collect::<PyResult<Vec<_>>>()?,
         };
         let names = names_arg(estimate_names);
-        Self::checked(t, k, x, u, estimates, omega_r, saturated, names, reference, metrics, Arrays::Given)
+        let body = body_arg(quaternion, body_rates)?;
+        Self::checked(t, k, x, u, estimates, omega_r, saturated, names, reference, body, metrics, Arrays::Given)
     }
 
     /// Each run's scores, a list of M new dicts (as `SimulationResult.metrics`).

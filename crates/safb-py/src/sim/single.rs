@@ -9,7 +9,7 @@ use super::layout::{check_recording, Columns, Layout};
 use super::results::{Arrays, PySimulationResult, RunStop};
 use super::run::{check_signals, closed_loop, record_run, run_error, Stopped};
 use super::sink::SliceSink;
-use super::{DEFAULT_MAX_VALUES, NR, NU, NX};
+use super::{DEFAULT_MAX_VALUES, NQ, NR, NU, NW, NX};
 use crate::convert::Int;
 use crate::errors::{interrupted, value_error, CoreResultExt};
 use crate::scenario::PyScenario;
@@ -41,8 +41,9 @@ fn block2(py: Python<'_>, rows: usize, width: usize, values: Vec<f64>) -> PyResu
 /// SimulationResult
 ///     The recorded rows, time-major: row r of `t` (R,), `x` (R, 12),
 ///     `u` (R, 4), `estimates` (R, E), `reference` (R, 3) or None,
-///     `omega_r` (R,) and `saturated` (R,) is tick `k[r]`; every run is
-///     scored (`metrics`).
+///     `quaternion` (R, 4) and `body_rates` (R, 3) or None (a rigid body
+///     only), `omega_r` (R,) and `saturated` (R,) is tick `k[r]`; every
+///     run is scored (`metrics`).
 ///
 /// Raises
 /// ------
@@ -81,8 +82,9 @@ pub fn simulate(
     let r = layout.rows;
     let mut b = Buffers::zeroed(1, r, &columns)?;
     let (outcome, rows, raised) = {
-        let Buffers { t, x, u, estimates, reference, omega_r, saturated } = &mut b;
-        let mut sink = SliceSink::new(t, x, u, estimates, reference, omega_r, saturated, &columns);
+        let Buffers { t, x, u, estimates, reference, quaternion, body_rates, omega_r, saturated } = &mut b;
+        let body = [quaternion.as_mut_slice(), body_rates.as_mut_slice()];
+        let mut sink = SliceSink::new(t, x, u, estimates, reference, body, omega_r, saturated, &columns);
         let scenario = &scenario.inner;
         let mut raised: Option<PyErr> = None;
         let outcome = py.detach(|| {
@@ -111,6 +113,8 @@ pub fn simulate(
     let mut ticks = layout.ticks();
     ticks.truncate(r);
     let reference = if columns.reference { Some(block2(py, r, NR, b.reference)?) } else { None };
+    let body =
+        if columns.body { Some((block2(py, r, NQ, b.quaternion)?, block2(py, r, NW, b.body_rates)?)) } else { None };
     PySimulationResult::checked(
         b.t.into_pyarray(py),
         ticks.into_pyarray(py),
@@ -121,6 +125,7 @@ pub fn simulate(
         b.saturated.into_pyarray(py),
         columns.names,
         reference,
+        body,
         metrics,
         stopped,
         Arrays::Fresh,

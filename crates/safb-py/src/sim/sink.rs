@@ -3,7 +3,7 @@
 use safb_core::Tick;
 
 use super::layout::Columns;
-use super::{NR, NU, NX};
+use super::{NQ, NR, NU, NW, NX};
 
 /// One run's slices of the output arrays: each recorded row is written
 /// straight into them. `t` may be empty (a batch keeps run 0's only).
@@ -13,6 +13,8 @@ pub(super) struct SliceSink<'a> {
     u: std::slice::ChunksExactMut<'a, f64>,
     estimates: std::slice::ChunksExactMut<'a, f64>,
     reference: std::slice::ChunksExactMut<'a, f64>,
+    quaternion: std::slice::ChunksExactMut<'a, f64>,
+    body_rates: std::slice::ChunksExactMut<'a, f64>,
     omega_r: std::slice::IterMut<'a, f64>,
     saturated: std::slice::IterMut<'a, bool>,
     /// The rows written so far.
@@ -27,6 +29,7 @@ impl<'a> SliceSink<'a> {
         u: &'a mut [f64],
         estimates: &'a mut [f64],
         reference: &'a mut [f64],
+        [quaternion, body_rates]: [&'a mut [f64]; 2],
         omega_r: &'a mut [f64],
         saturated: &'a mut [bool],
         columns: &Columns,
@@ -37,6 +40,8 @@ impl<'a> SliceSink<'a> {
             u: u.chunks_exact_mut(NU),
             estimates: estimates.chunks_exact_mut(columns.ne().max(1)),
             reference: reference.chunks_exact_mut(NR),
+            quaternion: quaternion.chunks_exact_mut(NQ),
+            body_rates: body_rates.chunks_exact_mut(NW),
             omega_r: omega_r.iter_mut(),
             saturated: saturated.iter_mut(),
             rows: 0,
@@ -61,6 +66,13 @@ impl<'a> SliceSink<'a> {
         }
         if let (Some(r), Some(p)) = (self.reference.next(), tick.reference) {
             r.copy_from_slice(p.as_slice());
+        }
+        if let Some(b) = tick.body {
+            if let (Some(q), Some(w)) = (self.quaternion.next(), self.body_rates.next()) {
+                let a = b.attitude;
+                q.copy_from_slice(&[a.w, a.i, a.j, a.k]);
+                w.copy_from_slice(b.body_rates.as_slice());
+            }
         }
         if let Some(w) = self.omega_r.next() {
             *w = tick.omega_r;
