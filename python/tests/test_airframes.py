@@ -114,11 +114,13 @@ def test_a_rigid_run_records_its_quaternion_and_body_rates():
     assert np.abs(r.quaternion - sign * expected).max() < 1e-12
     # ω = W(η)⁻¹ η̇: p = φ̇ − sθ ψ̇, q = cφ θ̇ + sφ cθ ψ̇, r = cφ cθ ψ̇ − sφ θ̇.
     pd, td, sd = euler_rates.T
-    omega = np.column_stack([
-        pd - np.sin(theta) * sd,
-        np.cos(phi) * td + np.sin(phi) * np.cos(theta) * sd,
-        np.cos(phi) * np.cos(theta) * sd - np.sin(phi) * td,
-    ])
+    omega = np.column_stack(
+        [
+            pd - np.sin(theta) * sd,
+            np.cos(phi) * td + np.sin(phi) * np.cos(theta) * sd,
+            np.cos(phi) * np.cos(theta) * sd - np.sin(phi) * td,
+        ]
+    )
     assert np.abs(r.body_rates - omega).max() < 1e-10
     assert np.abs(r.body_rates).max() > 0.05
     paper = safb.simulate(safb.Scenario(controller="tracking", duration=0.1))
