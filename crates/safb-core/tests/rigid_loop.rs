@@ -260,3 +260,28 @@ fn law_on_the_read_out_kinematics_is_the_law_bit_for_bit() {
     along::<f32>();
     along::<f64>();
 }
+
+/// The PID on body rates likewise: the read-out's W(η) gives the command
+/// it builds for itself, bit for bit, along a circle.
+#[test]
+fn pid_on_the_read_out_kinematics_is_the_pid_bit_for_bit() {
+    let airframe = Airframe::<f64>::quadx_1kg();
+    let circle = Circle::new(Vector3::new(0.0, 0.0, 1.0), 1.0, 1.5, 0.0).unwrap();
+    let law =
+        safb_core::Pid::new(airframe.params(), safb_core::PidGains::for_airframe(&airframe).unwrap(), circle, 1e-3)
+            .unwrap()
+            .with_kinematics(AttitudeKinematics::BodyRates);
+    let mut sim = RigidBodyLoop::hovering(&airframe, airframe, law, Vector3::new(1.0, 0.0, 1.0)).unwrap();
+    let mut tilted = 0.0f64;
+    for _ in 0..3000 {
+        let (t, state) = (sim.time(), *sim.state());
+        let omega_r = sim.plant().residual_speed(&state);
+        let (x, kinematics) = state.to_state_with_kinematics().unwrap();
+        let a = sim.controller().clone().command(t, &x, omega_r).unwrap().input;
+        let b = sim.controller().clone().command_with_kinematics(t, &x, omega_r, &kinematics).unwrap().input;
+        assert_eq!(a, b, "t = {t}");
+        tilted = tilted.max(x.attitude.x.abs());
+        sim.tick().unwrap();
+    }
+    assert!(tilted > 0.05, "{tilted}");
+}

@@ -338,14 +338,27 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         self.rate_integral
     }
 
-    fn tick_command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<PidCommand<T>, Error> {
+    /// The cascade's command, with W(η) of x's attitude if built already.
+    #[inline(always)]
+    fn tick_command(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        kinematics: Option<&EulerKinematics<T>>,
+    ) -> Result<PidCommand<T>, Error> {
         let (a, p, v) = (&x.attitude, &x.position, &x.velocity);
         if !crate::Finite::holds(x, omega_r) {
             return Err(crate::Finite::check(x, omega_r)
                 .err()
                 .unwrap_or(Error::NonFiniteMeasurement { name: "omega_r" }));
         }
-        let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([a.x, a.y]);
+        let (cos_phi, cos_theta) = if let Some(k) = kinematics {
+            (k.trig.cos_phi, k.trig.cos_theta)
+        } else {
+            let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([a.x, a.y]);
+            (cos_phi, cos_theta)
+        };
         if !crate::error::tilt_ok(cos_phi * cos_theta) {
             return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: crate::real::to_f64(cos_phi * cos_theta) });
         }
@@ -353,7 +366,10 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         // paper's plant, ω = W(η)⁻¹ η̇ on a rigid body (MODEL.md §9.3).
         let body = match self.kinematics {
             AttitudeKinematics::SmallRate => None,
-            AttitudeKinematics::BodyRates => Some(EulerKinematics::of(a)?),
+            AttitudeKinematics::BodyRates => Some(match kinematics {
+                Some(k) => *k,
+                None => EulerKinematics::of(a)?,
+            }),
         };
         let measured_rates = match &body {
             Some(k) => k.body_rates(&x.rates),
@@ -572,7 +588,18 @@ impl<T: Real, R: Reference<T>> Controller<T> for Pid<T, R> {
     /// measured position and yaw.
     #[inline]
     fn command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<PidCommand<T>, Error> {
-        self.tick_command(t, x, omega_r)
+        self.tick_command(t, x, omega_r, None)
+    }
+
+    #[inline]
+    fn command_with_kinematics(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        kinematics: &EulerKinematics<T>,
+    ) -> Result<PidCommand<T>, Error> {
+        self.tick_command(t, x, omega_r, Some(kinematics))
     }
 
     fn input(cmd: &PidCommand<T>) -> Input<T> {
