@@ -9,11 +9,10 @@ use crate::control::Controller;
 use crate::disturbance::{Disturbance, DisturbanceProcess};
 use crate::error::{finite, positive, Error};
 use crate::mixer::Mixer;
-use crate::model::AttitudeTrig;
 use crate::noise::{MeasurementNoise, NoiseLevels};
 use crate::real::{clamped, lit};
 use crate::rigid_body::{Environment, RigidBody, RigidBodyState};
-use crate::sim::Tick;
+use crate::sim::{BodyAttitude, Tick};
 use crate::state::{Input, State};
 use crate::Real;
 
@@ -298,7 +297,8 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
     }
 
     /// One tick (see the type's doc); returns its row, the state in the
-    /// paper's 12-state order. On error the plant has not moved.
+    /// paper's 12-state order and, in [`Tick::body`], as the rigid body
+    /// carries it (quaternion, body rates). On error the plant has not moved.
     pub fn tick(&mut self) -> Result<Tick<T, C::Estimates>, Error> {
         let t = self.time();
         let dt = self.controller.dt();
@@ -307,11 +307,11 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
                 self.plant = RigidBody::new(schedule.apply(&self.true_airframe, t))?;
             }
         }
-        let measured = self.state.to_state()?;
+        let (measured, kinematics) = self.state.to_state_with_kinematics()?;
         let omega_r = self.plant.residual_speed(&self.state);
-        let cos_tilt = AttitudeTrig::cos_tilt_of(&measured.attitude);
+        let cos_tilt = kinematics.trig.cos_tilt();
         let cmd = match self.noise.as_mut() {
-            None => self.controller.command_with_cos_tilt(t, &measured, omega_r, cos_tilt)?,
+            None => self.controller.command_with_kinematics(t, &measured, omega_r, &kinematics)?,
             Some(noise) => self.controller.command(t, &noise.measure(&measured), omega_r)?,
         };
         let ((delivered, speeds), saturation) = self.deliver(&C::input(&cmd));
@@ -351,12 +351,12 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         C: Clone,
     {
         let t = self.time();
-        let measured = self.state.to_state()?;
+        let (measured, kinematics) = self.state.to_state_with_kinematics()?;
         let omega_r = self.plant.residual_speed(&self.state);
         let mut controller = self.controller.clone();
-        let cmd = controller.command(t, &measured, omega_r)?;
+        let cmd = controller.command_with_kinematics(t, &measured, omega_r, &kinematics)?;
         let (delivered, saturated) = self.deliver(&C::input(&cmd));
-        Ok(self.row(t, measured, omega_r, delivered.0, saturated.any(), AttitudeTrig::cos_tilt_of(&measured.attitude)))
+        Ok(self.row(t, measured, omega_r, delivered.0, saturated.any(), kinematics.trig.cos_tilt()))
     }
 
     /// The row of tick k: x_k in the 12-state, Ωr_k, what the rotors
@@ -380,6 +380,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
             saturated,
             cos_tilt,
             reference: self.controller.reference_position(time),
+            body: Some(BodyAttitude { attitude: self.state.attitude, body_rates: self.state.body_rates }),
         }
     }
 
