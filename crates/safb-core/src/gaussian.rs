@@ -1,4 +1,5 @@
-//! A seeded stream of standard-normal numbers, the same bits everywhere.
+//! A seeded stream of standard-normal numbers (and the uniforms and seeds
+//! drawn from it), the same bits everywhere.
 
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -9,7 +10,10 @@ use crate::Real;
 /// 2⁻⁵³, the spacing of the uniform grid.
 const TWO_POW_MINUS_53: f64 = 1.0 / 9_007_199_254_740_992.0;
 
-/// A reproducible stream of independent standard-normal numbers N(0, 1).
+/// A reproducible stream of independent standard-normal numbers N(0, 1),
+/// and of the raw words ([`next_u64`](Self::next_u64), the seeds of the
+/// streams drawn from it) and uniforms ([`next_symmetric`](Self::next_symmetric))
+/// of the same source: the core's one seeded generator.
 ///
 /// The source is [`Xoshiro256PlusPlus`] seeded with
 /// `SeedableRng::seed_from_u64(seed)` (rand_xoshiro 0.8, rand_core 0.10).
@@ -54,6 +58,38 @@ impl NormalStream {
     #[must_use]
     pub fn new(seed: u64) -> Self {
         Self { rng: Xoshiro256PlusPlus::seed_from_u64(seed), spare: None }
+    }
+
+    /// The next raw 64-bit word of the stream: the seed of a stream drawn
+    /// from this one (an episode's noise or gust, the next episode). A
+    /// normal already drawn but not yet returned stays pending.
+    ///
+    /// ```
+    /// let mut a = safb_core::NormalStream::new(7);
+    /// let mut b = safb_core::NormalStream::new(7);
+    /// assert_eq!(a.next_u64(), b.next_u64());
+    /// assert_ne!(a.next_u64(), safb_core::NormalStream::new(8).next_u64());
+    /// ```
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        self.rng.next_u64()
+    }
+
+    /// The next uniform in [−1, 1) (one raw word, its 53 high bits), a
+    /// grid of spacing 2⁻⁵²:
+    ///
+    /// ```text
+    /// s = ((x >> 11) · 2⁻⁵³) · 2 − 1
+    /// ```
+    ///
+    /// ```
+    /// let mut stream = safb_core::NormalStream::new(3);
+    /// let s = stream.next_symmetric();
+    /// assert!((-1.0..1.0).contains(&s));
+    /// ```
+    #[inline]
+    pub fn next_symmetric(&mut self) -> f64 {
+        ((self.rng.next_u64() >> 11) as f64 * TWO_POW_MINUS_53) * 2.0 - 1.0
     }
 
     /// The next uniform in (0, 1] (one raw word, its 53 high bits).
