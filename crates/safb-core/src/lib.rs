@@ -31,6 +31,7 @@
 //! | [`Metrics`] | a run's scores, accumulated tick by tick (no heap) |
 //! | [`Scenario`], [`PaperFigure`] | a run described (TOML/JSON with `files`); the paper's figures 2–10 |
 //! | `study` (`std`) | the studies of MODEL.md §8 |
+//! | `env` (`std`) | reinforcement-learning environments: reward, termination, action modes, randomisation, auto-reset |
 //! | [`CSV_HEADER`], [`write_csv_row`] | the recorded-run CSV format |
 //!
 //! # Conventions
@@ -71,6 +72,8 @@ pub mod atan;
 mod control;
 mod csv;
 mod disturbance;
+#[cfg(feature = "std")]
+pub mod env;
 mod error;
 mod gaussian;
 mod kinematics;
