@@ -445,3 +445,69 @@ pub fn section<T: serde::Serialize + serde::de::DeserializeOwned>(
 pub fn section_dict<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
     from_json(py, &serde_json::to_value(value).map_err(|e| value_error(e.to_string()))?)
 }
+
+/// The first `N` values of `values` (zeros past its end).
+fn row<const N: usize>(values: impl Iterator<Item = f64>) -> [f64; N] {
+    let mut out = [0.0; N];
+    for (o, v) in out.iter_mut().zip(values) {
+        *o = v;
+    }
+    out
+}
+
+/// The rows of an (n, N) array, or of an (N,) one for n = 1, appended to `out`; false for another shape.
+fn push_rows<T: Copy + Into<f64>, const N: usize>(
+    v: &numpy::ndarray::ArrayViewD<'_, T>,
+    n: usize,
+    out: &mut Vec<[f64; N]>,
+) -> bool {
+    let ok = v.shape() == [n, N] || (n == 1 && v.shape() == [N]);
+    let mut values = v.iter().map(|&x| x.into());
+    out.extend((0..if ok { n } else { 0 }).map(|_| row(values.by_ref())));
+    ok
+}
+
+/// An (n, N) (or, for n = 1, (N,)) float32 or float64 array or sequence
+/// as n finite rows, into `out` (cleared first, its room reused: the
+/// per-step path of the vector env).
+pub fn rows_into<const N: usize>(
+    obj: &Bound<'_, PyAny>,
+    n: usize,
+    what: &str,
+    out: &mut Vec<[f64; N]>,
+) -> PyResult<()> {
+    out.clear();
+    let bad_shape = |shape: &[usize]| value_error(format!("{what} have shape {shape:?}: expected ({n}, {N})"));
+    if let Ok(a) = obj.extract::<numpy::PyReadonlyArrayDyn<'_, f32>>() {
+        push_rows(&a.as_array(), n, out).then_some(()).ok_or_else(|| bad_shape(a.shape()))?;
+    } else if let Ok(a) = obj.extract::<numpy::PyReadonlyArrayDyn<'_, f64>>() {
+        push_rows(&a.as_array(), n, out).then_some(()).ok_or_else(|| bad_shape(a.shape()))?;
+    } else if let Ok(rows) = obj.extract::<Vec<[f64; N]>>() {
+        (rows.len() == n).then_some(()).ok_or_else(|| bad_shape(&[rows.len(), N]))?;
+        out.extend(rows);
+    } else if let Ok(one) = obj.extract::<[f64; N]>() {
+        (n == 1).then_some(()).ok_or_else(|| bad_shape(&[N]))?;
+        out.push(one);
+    } else {
+        let t = obj.get_type();
+        return Err(type_error(format!("{what} must be a float32 or float64 array of shape ({n}, {N}), got {t}")));
+    }
+    if out.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(value_error(format!("{what} must be finite")));
+    }
+    Ok(())
+}
+
+/// A `Scenario` or a sequence of them, the sequence's length capped
+/// (`cap_name` = `cap`) before it is copied.
+pub fn scenario_list(obj: &Bound<'_, PyAny>, cap_name: &str, cap: usize) -> PyResult<Vec<safb_core::Scenario<f64>>> {
+    if let Ok(s) = obj.cast::<crate::scenario::PyScenario>() {
+        return Ok(vec![s.get().inner.clone()]);
+    }
+    if let Ok(n) = obj.len() {
+        check_cap(n, "len(scenarios)", cap_name, cap)?;
+    }
+    let list: Vec<crate::scenario::PyScenario> =
+        obj.extract().map_err(|_| type_error("scenarios must be a Scenario or a sequence of Scenario objects"))?;
+    Ok(list.into_iter().map(|s| s.inner).collect())
+}
