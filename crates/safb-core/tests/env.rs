@@ -260,11 +260,17 @@ fn the_observation_is_the_state_then_the_tracking_error() {
     s.initial_state.position = Vector3::new(0.25, -0.5, 1.5);
     s.initial_state.velocity = Vector3::new(0.125, 0.0, -0.25);
     s.initial_state.attitude = Vector3::new(0.1, -0.2, 0.3);
+    s.reference = safb_core::ReferenceSpec::Setpoint {
+        position: Some([1.0, 2.0, 3.0]),
+        yaw: 0.0,
+        shaping: safb_core::Shaping::default(),
+    };
     let mut env = Env::new(s, EnvConfig::default()).unwrap();
     let mut obs = [f32::NAN; MAX_OBS_DIM];
     env.reset(0, &mut obs).unwrap();
     let x = env.state().to_paper_array();
     let t = env.target();
+    assert_eq!(t.position, Vector3::new(1.0, 2.0, 3.0)); // the unshaped set-point
     for (o, v) in obs.iter().zip(x) {
         assert_eq!(*o, v as f32);
     }
