@@ -478,7 +478,11 @@ pub fn rows_into<const N: usize>(
 ) -> PyResult<()> {
     out.clear();
     let bad_shape = |shape: &[usize]| value_error(format!("{what} have shape {shape:?}: expected ({n}, {N})"));
-    if let Ok(a) = obj.extract::<numpy::PyReadonlyArrayDyn<'_, f32>>() {
+    // The single env's action: one contiguous float32 row, read as a slice.
+    let single = obj.extract::<numpy::PyReadonlyArray1<'_, f32>>().ok().filter(|_| n == 1);
+    if let Some(s) = single.as_ref().and_then(|a| a.as_slice().ok()).filter(|s| s.len() == N) {
+        out.push(row(s.iter().map(|&x| f64::from(x))));
+    } else if let Ok(a) = obj.extract::<numpy::PyReadonlyArrayDyn<'_, f32>>() {
         push_rows(&a.as_array(), n, out).then_some(()).ok_or_else(|| bad_shape(a.shape()))?;
     } else if let Ok(a) = obj.extract::<numpy::PyReadonlyArrayDyn<'_, f64>>() {
         push_rows(&a.as_array(), n, out).then_some(()).ok_or_else(|| bad_shape(a.shape()))?;
