@@ -48,6 +48,13 @@ pub enum Error {
         /// The channel whose command overflowed.
         channel: Channel,
     },
+    /// An adaptation step would have left an estimate or an integral state
+    /// non-finite (an overflow of the errors or the inputs): the controller
+    /// was left exactly as it was.
+    NonFiniteEstimate {
+        /// The channel whose estimate or integral overflowed.
+        channel: Channel,
+    },
 }
 
 /// Which side of the validate-once, step-infallibly split an [`Error`] is on.
@@ -80,7 +87,8 @@ impl Error {
             | Error::InvalidEffectiveness { .. }
             | Error::ThrustAxisDegenerate { .. }
             | Error::NonFiniteState
-            | Error::NonFiniteCommand { .. } => ErrorKind::Tick,
+            | Error::NonFiniteCommand { .. }
+            | Error::NonFiniteEstimate { .. } => ErrorKind::Tick,
         }
     }
 }
@@ -121,6 +129,10 @@ impl fmt::Display for Error {
             Error::NonFiniteCommand { channel } => {
                 write!(f, "the {channel} law produced a non-finite command")
             }
+            Error::NonFiniteEstimate { channel } => write!(
+                f,
+                "the {channel} adaptation overflowed: its estimates would not be finite (the errors or the inputs too large); the controller is left as it was"
+            ),
         }
     }
 }

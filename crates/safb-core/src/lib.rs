@@ -24,7 +24,7 @@
 //! | [`AdaptiveBackstepping`] | the paper's law (MODEL.md §4): attitude and altitude to set-points |
 //! | [`Tracking`], [`TrackingGains`] | the tracking law (MODEL.md §6): position and trajectory tracking |
 //! | [`Pid`], [`PidGains`] | the PX4-style cascade (MODEL.md §7), the non-adaptive baseline |
-//! | [`Reference`] | what a tracking law follows: [`ShapedSetpoint`], [`Waypoints`], [`Circle`], [`Lissajous`], [`Samples`], [`Hold`] |
+//! | [`Reference`] | what a tracking law follows: [`ShapedSetpoint`], [`TrajectorySetpoint`] (set each tick), [`Waypoints`], [`Circle`], [`Lissajous`], [`Samples`], [`Hold`] |
 //! | [`Disturbance`], [`NoiseLevels`], [`MotorLag`] | the plant's realism: wind and gusts, sensor noise, motor lag |
 //! | [`ClosedLoop`] | the tick of MODEL.md §4.1, generic over the controller, and a no-allocation run driver |
 //! | [`RigidBodyLoop`], [`ParameterSchedule`] | the same tick on a rigid body through the mixer; the true vehicle changing in flight |
@@ -63,79 +63,90 @@
 #[cfg(not(any(feature = "std", feature = "libm")))]
 compile_error!("safb-core needs one of the features `std` or `libm` for its float math");
 
+/// The crate's items, each only with float math (`std` or `libm`): without
+/// either, the `compile_error!` above is the one error.
+macro_rules! with_float_math {
+    ($($item:item)*) => { $( #[cfg(any(feature = "std", feature = "libm"))] $item )* };
+}
+
 #[cfg(feature = "std")]
 extern crate std;
 
-mod airframe;
-pub mod atan;
-mod control;
-mod csv;
-mod disturbance;
-mod error;
-mod gaussian;
-mod kinematics;
-mod metrics;
-mod mixer;
-mod model;
-mod motor;
-mod noise;
-mod params;
-mod real;
-mod reference;
-mod rigid_body;
-mod rigid_loop;
-pub mod rk4;
-mod rotor;
-mod scenario;
-mod sim;
-mod state;
-#[cfg(feature = "std")]
-pub mod study;
-pub mod trig;
+/// nalgebra, the version safb's types are built from (`safb_core::nalgebra::Vector3`).
+pub use nalgebra;
 
-/// The README's Rust examples, compiled and run as doc tests.
-#[cfg(doctest)]
-#[doc = include_str!("../README.md")]
-pub struct ReadmeDoctests;
+with_float_math! {
+    mod airframe;
+    pub mod atan;
+    mod control;
+    mod csv;
+    mod disturbance;
+    mod error;
+    mod gaussian;
+    mod kinematics;
+    mod metrics;
+    mod mixer;
+    mod model;
+    mod motor;
+    mod noise;
+    mod params;
+    mod real;
+    mod reference;
+    mod rigid_body;
+    mod rigid_loop;
+    pub mod rk4;
+    mod rotor;
+    mod scenario;
+    mod sim;
+    mod state;
+    #[cfg(feature = "std")]
+    pub mod study;
+    pub mod trig;
 
-pub use airframe::{Airframe, Rotor, MAX_ALLOCATION_CONDITION};
-pub use control::{
-    AdaptiveBackstepping, Channel, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains,
-    Pid, PidCommand, PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
-};
-#[cfg(feature = "std")]
-pub use control::{AnyCommand, AnyController, AnyEstimates};
-pub use csv::{write_csv_row, CSV_HEADER};
-pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
-pub use error::{Error, ErrorKind, MIN_COS_TILT};
-pub use gaussian::NormalStream;
-pub use kinematics::{
-    euler_of_quaternion, quaternion_of_euler, state_of_body_measurement, AttitudeKinematics, EulerKinematics,
-};
-pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
-pub use mixer::{Mix, Mixer};
-pub use model::{AttitudeTrig, Quadrotor};
-pub use motor::MotorLag;
-pub use noise::{MeasurementNoise, NoiseLevels};
-pub use params::{Coefficients, Params};
-pub use real::Real;
-#[cfg(feature = "std")]
-pub use reference::AnyReference;
-pub use reference::{
-    Circle, Hold, Lissajous, Reference, ReferencePoint, Sample, Samples, ShapedSetpoint, Shaper, Shaping, Waypoint,
-    Waypoints,
-};
-pub use rigid_body::{Environment, RigidBody, RigidBodyState};
-pub use rigid_loop::{ParameterSchedule, RigidBodyLoop};
-pub use rk4::rk4_step;
-pub use rotor::Actuation;
-#[cfg(feature = "std")]
-pub use scenario::RunOutcome;
-pub use scenario::{
-    AirframePreset, AirframeSpec, ControllerSpec, GainRule, Law, MetricsSpec, PaperFigure, PlantModel, PlantSpec,
-    ReferenceSpec, RotorSpec, Scenario,
-};
-#[cfg(feature = "files")]
-pub use scenario::{FileError, MAX_SCENARIO_BYTES};
-pub use sim::{ClosedLoop, Simulation, Tick};
-pub use state::{Finite, Input, State};
+    /// The README's Rust examples, compiled and run as doc tests.
+    #[cfg(doctest)]
+    #[doc = include_str!("../README.md")]
+    pub struct ReadmeDoctests;
+
+    pub use airframe::{Airframe, Rotor, MAX_ALLOCATION_CONDITION};
+    pub use control::{
+        AdaptiveBackstepping, Channel, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains,
+        Pid, PidCommand, PidGains, Saturation, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
+    };
+    #[cfg(feature = "std")]
+    pub use control::{AnyCommand, AnyController, AnyEstimates};
+    pub use csv::{write_csv_row, CSV_HEADER};
+    pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
+    pub use error::{Error, ErrorKind, MIN_COS_TILT};
+    pub use gaussian::NormalStream;
+    pub use kinematics::{
+        euler_of_quaternion, quaternion_of_euler, state_of_body_measurement, AttitudeKinematics, EulerKinematics,
+    };
+    pub use metrics::{Metrics, MetricsConfig, MetricsSummary};
+    pub use mixer::{Mix, Mixer};
+    pub use model::{AttitudeTrig, Quadrotor};
+    pub use motor::MotorLag;
+    pub use noise::{MeasurementNoise, NoiseLevels};
+    pub use params::{Coefficients, Params};
+    pub use real::Real;
+    #[cfg(feature = "std")]
+    pub use reference::AnyReference;
+    pub use reference::{
+        Circle, Hold, Lissajous, Reference, ReferencePoint, Sample, Samples, ShapedSetpoint, Shaper, Shaping,
+        TrajectorySetpoint, Waypoint, Waypoints,
+    };
+    pub use rigid_body::{Environment, RigidBody, RigidBodyState};
+    pub use rigid_loop::{ParameterSchedule, RigidBodyLoop};
+    pub use rk4::rk4_step;
+    pub use rotor::Actuation;
+    #[cfg(feature = "std")]
+    pub use scenario::RunOutcome;
+    pub use scenario::{
+        AirframePreset, AirframeSpec, ControllerSpec, GainRule, Law, MetricsSpec, PaperFigure, PlantModel, PlantSpec,
+        ReferenceSpec, RotorSpec, Scenario,
+    };
+    #[cfg(feature = "files")]
+    pub use scenario::{FileError, MAX_SCENARIO_BYTES};
+    pub use sim::{ClosedLoop, Simulation, Tick};
+    pub use state::{Finite, Input, State};
+}

@@ -387,7 +387,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
     /// the commanded rotor speeds) and the per-axis saturation.
     fn deliver(&self, u: &Input<T>) -> ((Input<T>, Vector4<T>), crate::Saturation) {
         let arm = self.arm;
-        let mix = self.mixer.mix(&Vector4::new(u.thrust, u.roll_force * arm, u.pitch_force * arm, u.yaw_moment));
+        let mix = self.mixer.mix(&u.wrench(arm));
         let speeds = mix.speeds_squared.map(|s| s.max(T::zero()).sqrt());
         // Behind a motor lag the rotors deliver, over the interval, the mean
         // of their first-order response from the speeds they turn at now.
@@ -398,7 +398,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
                 self.mixer.wrench_of(&mean.component_mul(&mean))
             }
         };
-        let delivered = Input { thrust: w.x, roll_force: w.y / arm, pitch_force: w.z / arm, yaw_moment: w.w };
+        let delivered = Input::of_wrench(&w, arm);
         ((delivered, speeds), mix.saturation)
     }
 

@@ -244,4 +244,34 @@ impl<T: Real> Input<T> {
     pub fn is_finite(&self) -> bool {
         crate::real::all_finite(self.to_array())
     }
+
+    /// The wrench w = (U1, L·U2, L·U3, U4) = (T \[N\], τx, τy, τz \[N·m\])
+    /// with `roll_lever` L \[m\] (the paper's U2 = τx/L, U3 = τy/L): what a
+    /// [`Mixer`](crate::Mixer) takes. The one conversion the laws'
+    /// commands and [`RigidBodyLoop`](crate::RigidBodyLoop) share.
+    ///
+    /// ```
+    /// use safb_core::Input;
+    /// let u = Input::from_array([9.81, 1.0, -2.0, 0.01]);
+    /// let w = u.wrench(0.25);
+    /// assert_eq!((w.x, w.y, w.z, w.w), (9.81, 0.25, -0.5, 0.01));
+    /// assert_eq!(Input::of_wrench(&w, 0.25), u);
+    /// ```
+    #[must_use]
+    pub fn wrench(&self, roll_lever: T) -> Vector4<T> {
+        Vector4::new(self.thrust, self.roll_force * roll_lever, self.pitch_force * roll_lever, self.yaw_moment)
+    }
+
+    /// The inverse of [`wrench`](Self::wrench): U from (T, τx, τy, τz) and
+    /// L \[m\], which must be > 0 (a validated [`Params::arm_length`](crate::Params)
+    /// or [`Airframe::roll_lever`](crate::Airframe::roll_lever)).
+    #[must_use]
+    pub fn of_wrench(wrench: &Vector4<T>, roll_lever: T) -> Self {
+        Self {
+            thrust: wrench.x,
+            roll_force: wrench.y / roll_lever,
+            pitch_force: wrench.z / roll_lever,
+            yaw_moment: wrench.w,
+        }
+    }
 }

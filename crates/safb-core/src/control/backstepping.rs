@@ -2,7 +2,7 @@
 
 use nalgebra::{Vector1, Vector2};
 
-use super::channel::{ChannelCommand, ChannelLaw, Desired};
+use super::channel::{AdaptiveState, ChannelCommand, ChannelLaw, Desired};
 use super::gains::{ByChannel, Estimates, Gains, Setpoint};
 use crate::error::{positive, Error};
 use crate::real::to_f64;
@@ -268,8 +268,41 @@ impl<T: Real> AdaptiveBackstepping<T> {
         if !applied.is_finite() {
             return Err(Error::NonFiniteMeasurement { name: "applied input" });
         }
+        let before =
+            (self.roll.adaptive_state(), self.pitch.adaptive_state(), self.yaw.adaptive_state(), {
+                self.altitude.adaptive_state()
+            });
         self.adapt_finite(cmd, applied);
-        Ok(())
+        self.keep_finite(&before)
+    }
+
+    /// Puts the adaptive state back, and names the channel, when a step
+    /// left it non-finite.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn keep_finite(
+        &mut self,
+        before: &(AdaptiveState<T, 2>, AdaptiveState<T, 2>, AdaptiveState<T, 1>, AdaptiveState<T, 1>),
+    ) -> Result<(), Error> {
+        let finite = [
+            self.roll.adaptive_state_finite(),
+            self.pitch.adaptive_state_finite(),
+            self.yaw.adaptive_state_finite(),
+            self.altitude.adaptive_state_finite(),
+        ];
+        if finite == [true; 4] {
+            return Ok(());
+        }
+        self.roll.restore(&before.0);
+        self.pitch.restore(&before.1);
+        self.yaw.restore(&before.2);
+        self.altitude.restore(&before.3);
+        let channel = [Channel::Roll, Channel::Pitch, Channel::Yaw, Channel::Altitude]
+            .into_iter()
+            .zip(finite)
+            .find(|(_, ok)| !ok)
+            .map_or(Channel::Altitude, |(c, _)| c);
+        Err(Error::NonFiniteEstimate { channel })
     }
 
     /// [`adapt`](Self::adapt) for inputs known to be finite.
@@ -287,8 +320,13 @@ impl<T: Real> AdaptiveBackstepping<T> {
     #[inline]
     pub fn update(&mut self, x: &State<T>, omega_r: T) -> Result<Input<T>, Error> {
         let cmd = self.command(x, omega_r)?;
-        // A command is finite by construction: no second check.
+        // A command is finite by construction: no second check of it.
+        let before =
+            (self.roll.adaptive_state(), self.pitch.adaptive_state(), self.yaw.adaptive_state(), {
+                self.altitude.adaptive_state()
+            });
         self.adapt_finite(&cmd, &cmd.input);
+        self.keep_finite(&before)?;
         Ok(cmd.input)
     }
 

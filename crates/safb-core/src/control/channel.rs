@@ -157,6 +157,17 @@ pub(crate) struct ChannelCommand<T: Real, const N: usize> {
     pub regressor: SVector<T, N>,
 }
 
+/// The part of a [`ChannelLaw`] an adaptation step changes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct AdaptiveState<T: Real, const N: usize> {
+    b_hat: T,
+    theta_hat: SVector<T, N>,
+    xi: T,
+    carry: Carry<T, N>,
+    e2_filtered: T,
+    last_step: ChannelStatus,
+}
+
 /// One channel `q̈ = b·g·u + θᵀY` with estimates b̂, θ̂ and integral state ξ,
 /// where g is a known input gain (cos φ cos θ for altitude, 1 otherwise):
 ///
@@ -590,6 +601,41 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             accumulate(&mut self.xi, &mut self.carry.xi, dt * cmd.e1);
         }
         self.last_step = ChannelStatus { frozen: false, on_bound: false, in_dead_zone };
+    }
+
+    /// What [`adapt`](Self::adapt) changes, to put back when a step
+    /// overflowed (a few floats: never the gains, bounds or reference).
+    #[inline(always)]
+    pub fn adaptive_state(&self) -> AdaptiveState<T, N> {
+        AdaptiveState {
+            b_hat: self.b_hat,
+            theta_hat: self.theta_hat,
+            xi: self.xi,
+            carry: self.carry,
+            e2_filtered: self.e2_filtered,
+            last_step: self.last_step,
+        }
+    }
+
+    /// Puts back what [`adaptive_state`](Self::adaptive_state) took.
+    #[cold]
+    pub fn restore(&mut self, s: &AdaptiveState<T, N>) {
+        self.b_hat = s.b_hat;
+        self.theta_hat = s.theta_hat;
+        self.xi = s.xi;
+        self.carry = s.carry;
+        self.e2_filtered = s.e2_filtered;
+        self.last_step = s.last_step;
+    }
+
+    /// Whether b̂, θ̂, ξ and the dead zone's filter are all finite.
+    #[inline(always)]
+    pub fn adaptive_state_finite(&self) -> bool {
+        let mut ok = self.b_hat.is_finite() & self.xi.is_finite() & self.e2_filtered.is_finite();
+        for t in self.theta_hat.iter() {
+            ok &= t.is_finite();
+        }
+        ok
     }
 
     /// V = ½e1² + ½kI ξ² + ½e2² + Σ θ̃²/(2γ) + b̃²/(2γb), with θ̃ = θ − θ̂

@@ -8,7 +8,7 @@ use super::{ChannelStatus, Controller, Diagnostics, Saturation};
 use crate::error::{non_negative, positive, Error};
 use crate::kinematics::{AttitudeKinematics, EulerKinematics};
 use crate::params::Params;
-use crate::real::{lit, to_f64};
+use crate::real::{all_finite, lit, to_f64};
 use crate::reference::{Reference, ReferencePoint};
 use crate::state::{Input, State};
 use crate::Real;
@@ -172,6 +172,58 @@ pub struct PidCommand<T: Real> {
     tracking_error: [T; 6],
     /// ω − ω_sp (roll, pitch, yaw) \[rad/s\], v − v_sp (z, x, y) \[m/s\].
     rate_error: [T; 6],
+    /// L \[m\], the nominal roll lever.
+    roll_lever: T,
+    /// φ_d, θ_d, ψ_d \[rad\].
+    attitude_setpoint: [T; 3],
+    /// ω_sp \[rad/s\], after the rate limits.
+    rate_setpoint: [T; 3],
+    /// α, the rate loop's angular-acceleration demand \[rad/s²\].
+    angular_acceleration: [T; 3],
+}
+
+/// What an autopilot reads off a tick's command, as on
+/// [`TrackingCommand`](crate::TrackingCommand): the wrench with the nominal
+/// roll lever ([`Input::wrench`]), the attitude set-point of the thrust
+/// vector, the rate loop's set-point ω_sp and its angular-acceleration
+/// demand α. On [`AttitudeKinematics::SmallRate`] (the paper's plant) ω_sp
+/// and α are Euler-angle rates and accelerations, on `BodyRates` body ones.
+impl<T: Real> PidCommand<T> {
+    /// (T \[N\], τx, τy, τz \[N·m\]).
+    #[must_use]
+    pub fn wrench(&self) -> nalgebra::Vector4<T> {
+        self.input.wrench(self.roll_lever)
+    }
+
+    /// U1 = |F|, the collective thrust \[N\].
+    #[must_use]
+    pub fn collective_thrust(&self) -> T {
+        self.input.thrust
+    }
+
+    /// (φ_d, θ_d, ψ_d) \[rad\], Z-Y-X.
+    #[must_use]
+    pub fn attitude_setpoint(&self) -> Vector3<T> {
+        Vector3::from(self.attitude_setpoint)
+    }
+
+    /// The attitude set-point as the unit quaternion of Rz(ψ_d)·Ry(θ_d)·Rx(φ_d).
+    #[must_use]
+    pub fn attitude_setpoint_quaternion(&self) -> nalgebra::UnitQuaternion<T> {
+        nalgebra::UnitQuaternion::new_unchecked(crate::quaternion_of_euler(&self.attitude_setpoint()))
+    }
+
+    /// ω_sp \[rad/s\], the limited rate set-point.
+    #[must_use]
+    pub fn body_rate_setpoint(&self) -> Vector3<T> {
+        Vector3::from(self.rate_setpoint)
+    }
+
+    /// α \[rad/s²\], the rate loop's demand (U2 = Ix α_x / L, …).
+    #[must_use]
+    pub fn body_acceleration_setpoint(&self) -> Vector3<T> {
+        Vector3::from(self.angular_acceleration)
+    }
 }
 
 /// The PX4-style cascade of MODEL.md §7 on a reference `R`: nominal
@@ -338,12 +390,48 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         self.rate_integral
     }
 
+    /// U_k at t \[s\] from the measured state x and Ωr \[rad/s\] (0 when
+    /// unknown; the cascade does not use it), tracking `point` for this
+    /// tick in place of the cascade's own reference (neither started nor
+    /// advanced); the point is the tick's scored target. As
+    /// [`Tracking::command_to`](crate::Tracking::command_to): the point is
+    /// tracked as given, a jump is a step of the position error (bounded by
+    /// the speed and tilt limits); refused, changing nothing, when it or
+    /// the measurement is not finite (by name).
+    pub fn command_to(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        point: &ReferencePoint<T>,
+    ) -> Result<PidCommand<T>, Error> {
+        self.command_with(t, x, omega_r, Some(point))
+    }
+
     fn tick_command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<PidCommand<T>, Error> {
+        self.command_with(t, x, omega_r, None)
+    }
+
+    /// The cascade's tick on `point` (else the reference). Atomic: the
+    /// inputs are checked first, the filters computed into locals and
+    /// committed with the command (only the reference's own `next` runs
+    /// before an overflow could be found).
+    #[inline(always)]
+    fn command_with(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        point: Option<&ReferencePoint<T>>,
+    ) -> Result<PidCommand<T>, Error> {
         let (a, p, v) = (&x.attitude, &x.position, &x.velocity);
         if !crate::Finite::holds(x, omega_r) {
             return Err(crate::Finite::check(x, omega_r)
                 .err()
                 .unwrap_or(Error::NonFiniteMeasurement { name: "omega_r" }));
+        }
+        if let Some(point) = point {
+            point.validate()?;
         }
         let (_, [cos_phi, cos_theta]) = T::sin_and_cos_lanes([a.x, a.y]);
         if !crate::error::tilt_ok(cos_phi * cos_theta) {
@@ -361,15 +449,20 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         };
         let w = &measured_rates;
         let dt = self.dt;
-        if !self.started {
-            self.reference.start(x.position, x.attitude.z);
-            self.last_velocity = *v;
-            self.acceleration_filtered = Vector3::zeros();
-            self.rate_filtered = *w;
-            self.started = true;
-        }
-        let (r, target): (ReferencePoint<T>, _) = self.reference.next_with_target(t, dt);
-        self.last_target = Some((t, target));
+        let (last_velocity, acceleration_filtered, rate_filtered) = if self.started {
+            (self.last_velocity, self.acceleration_filtered, self.rate_filtered)
+        } else {
+            (*v, Vector3::zeros(), *w)
+        };
+        let (r, target): (ReferencePoint<T>, _) = match point {
+            Some(point) => (*point, point.position),
+            None => {
+                if !self.started {
+                    self.reference.start(x.position, x.attitude.z);
+                }
+                self.reference.next_with_target(t, dt)
+            }
+        };
         let g = &self.gains;
         let (zero, one) = (T::zero(), T::one());
 
@@ -389,16 +482,14 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
 
         // Velocity PID with acceleration feed-forward; D on the measured
         // acceleration (finite difference of v, low-passed).
-        let acceleration_raw = (v - self.last_velocity) / dt;
+        let acceleration_raw = (v - last_velocity) / dt;
         let lp = self.velocity_lowpass;
-        let af = &self.acceleration_filtered;
+        let af = &acceleration_filtered;
         let accel_filtered = Vector3::new(
             lp.step(af.x, acceleration_raw.x),
             lp.step(af.y, acceleration_raw.y),
             lp.step(af.z, acceleration_raw.z),
         );
-        self.acceleration_filtered = accel_filtered;
-        self.last_velocity = *v;
         let e_v = v_sp - v;
         let [ix, iy, iz] = self.velocity_integral;
         let a_sp = Vector3::new(
@@ -468,10 +559,9 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
 
         // Rate PID; D on the derivative of the low-passed measured rate.
         let rl = self.rate_lowpass;
-        let rf = self.rate_filtered;
+        let rf = rate_filtered;
         let rate_filtered = Vector3::new(rl.step(rf.x, w.x), rl.step(rf.y, w.y), rl.step(rf.z, w.z));
         let rate_dot = (rate_filtered - rf) / dt;
-        self.rate_filtered = rate_filtered;
         let e_w = [rate_sp[0] - w.x, rate_sp[1] - w.y, rate_sp[2] - w.z];
         let [i_roll, i_pitch, i_yaw] = self.rate_integral;
         let alpha = [
@@ -492,10 +582,20 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         if !input.is_finite() {
             return Err(Error::NonFiniteCommand { channel: crate::Channel::Altitude });
         }
+        // Known good: commit.
+        self.started = true;
+        self.last_velocity = *v;
+        self.acceleration_filtered = accel_filtered;
+        self.rate_filtered = rate_filtered;
+        self.last_target = Some((t, target));
         Ok(PidCommand {
             input,
             tilt_limited,
             thrust_capped,
+            roll_lever: n.arm_length,
+            attitude_setpoint: [phi_d, theta_d, r.yaw],
+            rate_setpoint: rate_sp,
+            angular_acceleration: alpha,
             rate_increment,
             velocity_increment,
             tracking_error: [
@@ -587,8 +687,15 @@ impl<T: Real, R: Reference<T>> Controller<T> for Pid<T, R> {
         if !applied.is_finite() {
             return Err(Error::NonFiniteMeasurement { name: "applied input" });
         }
+        let before = (self.velocity_integral, self.rate_integral, self.diagnostics);
         self.tick_adapt(cmd, applied, *saturation);
-        Ok(())
+        let rates_finite = all_finite(self.rate_integral);
+        if all_finite(self.velocity_integral) & rates_finite {
+            return Ok(());
+        }
+        (self.velocity_integral, self.rate_integral, self.diagnostics) = before;
+        let channel = if rates_finite { crate::Channel::Altitude } else { crate::Channel::Roll };
+        Err(Error::NonFiniteEstimate { channel })
     }
 
     fn estimates(&self) -> [T; 0] {

@@ -2,7 +2,7 @@
 //! integral action, a boundary-layer sliding term and robust, projected
 //! adaptation.
 
-use nalgebra::{SVector, Vector1, Vector2, Vector3};
+use nalgebra::{SVector, UnitQuaternion, Vector1, Vector2, Vector3, Vector4};
 
 use super::channel::{ChannelCommand, ChannelGains, ChannelLaw, Desired, Robust};
 use super::filters::{CommandFilter, LowPass};
@@ -264,6 +264,91 @@ pub struct TrackingCommand<T: Real> {
     pitch: ChannelCommand<T, 3>,
     yaw: ChannelCommand<T, 2>,
     altitude: ChannelCommand<T, 1>,
+    /// L \[m\], the nominal roll lever: τx = L·U2, τy = L·U3.
+    roll_lever: T,
+    /// φ_d, θ_d (the command filters' outputs) and ψ_d, with their first
+    /// two derivatives: what the attitude channels tracked this tick.
+    attitude: [Desired<T>; 3],
+}
+
+/// What an autopilot reads off a tick's command.
+///
+/// ```text
+/// wrench          w = (U1, L·U2, L·U3, U4) = (T [N], τx, τy, τz [N·m])
+/// attitude        η_d = (φ_d, θ_d, ψ_d): φ_d, θ_d out of the command filters, ψ_d the reference's
+/// body rates      ω_d = W(η_d)⁻¹ η̇_d
+/// body accel.     ω̇_d = d/dt(W(η_d)⁻¹) η̇_d + W(η_d)⁻¹ η̈_d
+/// ```
+///
+/// with W⁻¹ and its derivative those of [`EulerKinematics`] (Z-Y-X), L the
+/// nominal roll lever ([`Params::arm_length`], the airframe's
+/// [`roll_lever`](crate::Airframe::roll_lever)): the wrench is
+/// [`Input::wrench`], the one conversion [`RigidBodyLoop`](crate::RigidBodyLoop)
+/// hands its mixer. θ_d stays inside the tilt cone (35° by default), far
+/// from W's singularity at ±90°; were |cos θ_d| below
+/// [`MIN_COS_TILT`](crate::MIN_COS_TILT), the rates and accelerations read 0.
+///
+/// To use the outer loop alone (position → attitude set-point and collective
+/// thrust for someone else's attitude loop): call
+/// [`command`](Controller::command) or [`Tracking::command_to`], send
+/// [`attitude_setpoint_quaternion`](Self::attitude_setpoint_quaternion)
+/// (or the body rates) and [`collective_thrust`](Self::collective_thrust),
+/// then [`Tracking::adapt_outer_loop`] with the thrust delivered.
+impl<T: Real> TrackingCommand<T> {
+    /// (T \[N\], τx, τy, τz \[N·m\]): [`Input::wrench`] with the nominal roll lever.
+    #[must_use]
+    pub fn wrench(&self) -> Vector4<T> {
+        self.input.wrench(self.roll_lever)
+    }
+
+    /// U1, the collective thrust along body z \[N\].
+    #[must_use]
+    pub fn collective_thrust(&self) -> T {
+        self.input.thrust
+    }
+
+    /// η_d = (φ_d, θ_d, ψ_d) \[rad\], Z-Y-X: the attitude the channels tracked.
+    #[must_use]
+    pub fn attitude_setpoint(&self) -> Vector3<T> {
+        let [r, p, y] = &self.attitude;
+        Vector3::new(r.value, p.value, y.value)
+    }
+
+    /// η_d as the unit quaternion of R = Rz(ψ_d)·Ry(θ_d)·Rx(φ_d), body →
+    /// inertial ([`quaternion_of_euler`](crate::quaternion_of_euler)).
+    #[must_use]
+    pub fn attitude_setpoint_quaternion(&self) -> UnitQuaternion<T> {
+        UnitQuaternion::new_unchecked(crate::kinematics::quaternion_of_euler(&self.attitude_setpoint()))
+    }
+
+    /// η̇_d = (φ̇_d, θ̇_d, ψ̇_d) \[rad/s\], the command filters' rates and ψ̇_d.
+    #[must_use]
+    pub fn euler_rate_setpoint(&self) -> Vector3<T> {
+        let [r, p, y] = &self.attitude;
+        Vector3::new(r.rate, p.rate, y.rate)
+    }
+
+    /// ω_d = W(η_d)⁻¹ η̇_d \[rad/s\], the desired body rates.
+    #[must_use]
+    pub fn body_rate_setpoint(&self) -> Vector3<T> {
+        match EulerKinematics::of(&self.attitude_setpoint()) {
+            Ok(k) => k.body_rates(&self.euler_rate_setpoint()),
+            Err(_) => Vector3::zeros(),
+        }
+    }
+
+    /// ω̇_d = d/dt(W(η_d)⁻¹) η̇_d + W(η_d)⁻¹ η̈_d \[rad/s²\], the desired
+    /// body angular accelerations.
+    #[must_use]
+    pub fn body_acceleration_setpoint(&self) -> Vector3<T> {
+        let [r, p, y] = &self.attitude;
+        let eta_ddot = Vector3::new(r.accel, p.accel, y.accel);
+        let eta_dot = self.euler_rate_setpoint();
+        match EulerKinematics::of(&self.attitude_setpoint()) {
+            Ok(k) => k.body_rates_matrix_rate(&eta_dot) * eta_dot + k.body_rates(&eta_ddot),
+            Err(_) => Vector3::zeros(),
+        }
+    }
 }
 
 /// The tracking law of MODEL.md §6 on a reference `R`.
@@ -742,12 +827,58 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
     }
 
     fn tick_command(&mut self, t: T, x: &State<T>, omega_r: T) -> Result<TrackingCommand<T>, Error> {
-        self.tick_command_with(t, x, omega_r, crate::AttitudeTrig::cos_tilt_of(&x.attitude), true)
+        self.tick_command_with(t, x, omega_r, crate::AttitudeTrig::cos_tilt_of(&x.attitude), true, None)
+    }
+
+    /// U_k at t \[s\] from the measured state x and Ωr \[rad/s\] (0 when
+    /// the vehicle does not sense its rotors' speeds), tracking `point` for
+    /// this tick in place of the law's own reference: what an autopilot's
+    /// planner hands over each tick. The point is scored as the tick's
+    /// target ([`reference_position`](Controller::reference_position));
+    /// the law's own reference is neither started nor advanced.
+    ///
+    /// The law tracks the point as given: a jump of the position is a step
+    /// of the outer loop's error (the tilt cone and the thrust cap bound
+    /// the response, the command filters smooth the attitude set-point);
+    /// shaping it is the caller's choice ([`ShapedSetpoint`](crate::ShapedSetpoint)).
+    ///
+    /// Refused, changing nothing: a non-finite measurement or point (named,
+    /// `"reference.position"`, …), a tilt past the floor. An overflow of
+    /// the law's numerics is refused too, with nothing committed.
+    ///
+    /// ```
+    /// use nalgebra::Vector3;
+    /// use safb_core::{Hold, Params, ReferencePoint, State, Tracking, TrackingGains};
+    /// let hold = Hold::new(Vector3::zeros(), 0.0)?;
+    /// let mut law = Tracking::new(Params::<f64>::paper(), TrackingGains::default(), hold, 1e-3)?;
+    /// let point = ReferencePoint::hold(Vector3::new(0.0, 0.0, 1.0), 0.0);
+    /// let cmd = law.command_to(0.0, &State::zeros(), 0.0, &point)?;
+    /// assert!(cmd.collective_thrust() > 0.0);
+    /// let bad = ReferencePoint { yaw: f64::NAN, ..point };
+    /// assert!(law.command_to(1e-3, &State::zeros(), 0.0, &bad).is_err());
+    /// # Ok::<(), safb_core::Error>(())
+    /// ```
+    pub fn command_to(
+        &mut self,
+        t: T,
+        x: &State<T>,
+        omega_r: T,
+        point: &ReferencePoint<T>,
+    ) -> Result<TrackingCommand<T>, Error> {
+        self.tick_command_with(t, x, omega_r, crate::AttitudeTrig::cos_tilt_of(&x.attitude), true, Some(point))
     }
 
     /// [`tick_command`](Self::tick_command) with cos φ cos θ of `x` given,
     /// checking the measurement only when `check_measurement` (a
-    /// [`Finite`](crate::Finite) one is known good).
+    /// [`Finite`](crate::Finite) one is known good), tracking `point` when
+    /// given (else the reference).
+    ///
+    /// Atomic: the inputs are checked first and everything the tick
+    /// changes (filters, feedback, the last target) is computed into
+    /// locals and committed only once the command is known good. The one
+    /// exception is the law's own reference, advanced by its `next` before
+    /// the channels run: a shaped reference's filter has moved when an
+    /// overflow is refused after it (finite inputs; never a NaN).
     #[inline(always)]
     fn tick_command_with(
         &mut self,
@@ -756,20 +887,39 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         omega_r: T,
         cos_phi_cos_theta: T,
         check_measurement: bool,
+        point: Option<&ReferencePoint<T>>,
     ) -> Result<TrackingCommand<T>, Error> {
         let (a, w, p, v) = (&x.attitude, &x.rates, &x.position, &x.velocity);
         if check_measurement && !crate::Finite::holds(x, omega_r) {
             return Err(Self::measurement_error(x, omega_r));
         }
-        let dt = self.dt;
-        if !self.started {
-            self.reference.start(x.position, x.attitude.z);
-            self.roll_filter = CommandFilter::at_rest(a.x);
-            self.pitch_filter = CommandFilter::at_rest(a.y);
-            self.started = true;
+        if let Some(point) = point {
+            if !point.is_finite() {
+                return Err(point.validate().err().unwrap_or(Error::NonFiniteMeasurement { name: "reference" }));
+            }
         }
-        let (r, target): (ReferencePoint<T>, _) = self.reference.next_with_target(t, dt);
-        self.last_target = Some((t, target));
+        if !crate::error::tilt_ok(cos_phi_cos_theta) {
+            return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: to_f64(cos_phi_cos_theta) });
+        }
+        let body_kinematics = match self.kinematics {
+            AttitudeKinematics::SmallRate => None,
+            AttitudeKinematics::BodyRates => Some(EulerKinematics::of(a)?),
+        };
+        let dt = self.dt;
+        let (roll_filter, pitch_filter) = if self.started {
+            (self.roll_filter, self.pitch_filter)
+        } else {
+            (CommandFilter::at_rest(a.x), CommandFilter::at_rest(a.y))
+        };
+        let (r, target): (ReferencePoint<T>, _) = match point {
+            Some(point) => (*point, point.position),
+            None => {
+                if !self.started {
+                    self.reference.start(x.position, x.attitude.z);
+                }
+                self.reference.next_with_target(t, dt)
+            }
+        };
         let (phi, theta) = (a.x, a.y);
         let (phi_dot, theta_dot, psi_dot) = (w.x, w.y, w.z);
         let one = T::one();
@@ -780,19 +930,16 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
 
         let mut tilt_limited = false;
         let mut horizontal_error = [T::zero(); 2];
+        let mut feedback_next = None;
         let (phi_raw, theta_raw, vertical) = if self.position_loop {
             // The low-pass acts on the errors (x − x_d, ẋ − ẋ_d): it smooths
             // the feedback without displacing the point the loop tracks.
             let lp = self.lowpass;
             let raw = [p.x - r.position.x, p.y - r.position.y, v.x - r.velocity.x, v.y - r.velocity.y];
-            if !self.feedback_started {
-                self.feedback = raw;
-                self.feedback_started = true;
-            }
-            let [fx, fy, fvx, fvy] = self.feedback;
+            let [fx, fy, fvx, fvy] = if self.feedback_started { self.feedback } else { raw };
             let [rx, ry, rvx, rvy] = raw;
             let feedback = [lp.step(fx, rx), lp.step(fy, ry), lp.step(fvx, rvx), lp.step(fvy, rvy)];
-            self.feedback = feedback;
+            feedback_next = Some(feedback);
             let [ex, ey, evx, evy] = feedback;
             let h = &self.gains.horizontal;
             let [xi_x, xi_y] = self.horizontal_integral;
@@ -818,6 +965,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
                 f_y *= scale;
                 tilt_limited = true;
             }
+            // A memo of sin ψ_d, cos ψ_d keyed by ψ_d: the same bits whatever it holds.
             if r.yaw != self.yaw_trig.0 {
                 self.yaw_trig = (r.yaw, r.yaw.sin_and_cos());
             }
@@ -832,21 +980,19 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         };
 
         // Command filters: φ_c, φ̇_c, φ̈_c (raw set-points in the special case).
-        let (roll_desired, pitch_desired) = if self.position_loop {
+        let (roll_desired, pitch_desired, filters_next) = if self.position_loop {
             let (omega, zeta) = (self.gains.command_filter_omega, self.gains.command_filter_zeta);
-            let (roll_accel, roll_next) = self.roll_filter.step(phi_raw, omega, zeta, dt);
-            let (pitch_accel, pitch_next) = self.pitch_filter.step(theta_raw, omega, zeta, dt);
-            let rd = Desired { value: self.roll_filter.value, rate: self.roll_filter.rate, accel: roll_accel };
-            let pd = Desired { value: self.pitch_filter.value, rate: self.pitch_filter.rate, accel: pitch_accel };
-            self.roll_filter = roll_next;
-            self.pitch_filter = pitch_next;
-            (rd, pd)
+            let (roll_accel, roll_next) = roll_filter.step(phi_raw, omega, zeta, dt);
+            let (pitch_accel, pitch_next) = pitch_filter.step(theta_raw, omega, zeta, dt);
+            let rd = Desired { value: roll_filter.value, rate: roll_filter.rate, accel: roll_accel };
+            let pd = Desired { value: pitch_filter.value, rate: pitch_filter.rate, accel: pitch_accel };
+            (rd, pd, (roll_next, pitch_next))
         } else {
-            (Desired::constant(phi_raw), Desired::constant(theta_raw))
+            (Desired::constant(phi_raw), Desired::constant(theta_raw), (roll_filter, pitch_filter))
         };
         let yaw_desired = Desired { value: r.yaw, rate: r.yaw_rate, accel: r.yaw_accel };
-        let (roll, pitch, yaw) = match self.kinematics {
-            AttitudeKinematics::SmallRate => (
+        let (roll, pitch, yaw) = match &body_kinematics {
+            None => (
                 self.roll.law_to(
                     &roll_desired,
                     phi,
@@ -863,9 +1009,8 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
                 ),
                 self.yaw.law_to(&yaw_desired, a.z, psi_dot, Vector2::new(phi_dot * theta_dot, one), one),
             ),
-            AttitudeKinematics::BodyRates => {
-                let kinematics = EulerKinematics::of(a)?;
-                self.body_axes(&kinematics, [&roll_desired, &pitch_desired, &yaw_desired], a, w, omega_r)
+            Some(kinematics) => {
+                self.body_axes(kinematics, [&roll_desired, &pitch_desired, &yaw_desired], a, w, omega_r)
             }
         };
 
@@ -877,19 +1022,26 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             thrust = self.limits.thrust_cap;
             thrust_capped = true;
         }
-        let ok = crate::error::tilt_ok(cos_phi_cos_theta)
-            & (axis > T::zero())
+        let ok = (axis > T::zero())
             & self.roll.usable(roll.u)
             & self.pitch.usable(pitch.u)
             & self.yaw.usable(yaw.u)
             & self.altitude.usable(altitude.u)
             & all_finite([thrust]);
         if !ok {
-            if !crate::error::tilt_ok(cos_phi_cos_theta) || axis <= T::zero() {
+            if axis <= T::zero() {
                 return Err(Error::ThrustAxisDegenerate { cos_phi_cos_theta: to_f64(cos_phi_cos_theta) });
             }
             return Err(self.command_error([roll.u, pitch.u, yaw.u, altitude.u]));
         }
+        // Known good: commit.
+        self.started = true;
+        (self.roll_filter, self.pitch_filter) = filters_next;
+        if let Some(feedback) = feedback_next {
+            self.feedback = feedback;
+            self.feedback_started = true;
+        }
+        self.last_target = Some((t, target));
         self.desired = [roll_desired, pitch_desired, yaw_desired, z_desired];
         Ok(TrackingCommand {
             input: Input { thrust, roll_force: roll.u, pitch_force: pitch.u, yaw_moment: yaw.u },
@@ -901,6 +1053,8 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             pitch,
             yaw,
             altitude,
+            roll_lever: self.nominal.arm_length,
+            attitude: [roll_desired, pitch_desired, yaw_desired],
         })
     }
 
@@ -957,11 +1111,77 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         (roll, pitch, yaw)
     }
 
-    fn tick_adapt(&mut self, cmd: &TrackingCommand<T>, applied: &Input<T>, saturation: Saturation) {
+    /// The outer loop's adaptation alone, for a law whose attitude
+    /// set-point and collective thrust fly someone else's attitude loop
+    /// (see [`TrackingCommand`]): the altitude channel's estimates and
+    /// integral with the thrust delivered, `applied_thrust` \[N\], and the x,
+    /// y integrals; the attitude channels are left as they are (their
+    /// torques are not this law's). `saturation.thrust` freezes the
+    /// altitude channel, `roll`/`pitch` the x, y integrals, as in
+    /// [`adapt`](Controller::adapt). Refused, changing nothing: a
+    /// non-finite thrust, an overflow.
+    pub fn adapt_outer_loop(
+        &mut self,
+        cmd: &TrackingCommand<T>,
+        applied_thrust: T,
+        saturation: &Saturation,
+    ) -> Result<(), Error> {
+        if !applied_thrust.is_finite() {
+            return Err(Error::NonFiniteMeasurement { name: "applied thrust" });
+        }
+        let applied = Input { thrust: applied_thrust, ..cmd.input };
+        self.adapt_checked(cmd, &applied, *saturation, false)
+    }
+
+    /// [`tick_adapt`](Self::tick_adapt), put back (the few floats it
+    /// changes, never the reference) when it left a value non-finite.
+    #[inline(always)]
+    fn adapt_checked(
+        &mut self,
+        cmd: &TrackingCommand<T>,
+        applied: &Input<T>,
+        saturation: Saturation,
+        attitude: bool,
+    ) -> Result<(), Error> {
+        let before = (
+            self.roll.adaptive_state(),
+            self.pitch.adaptive_state(),
+            self.yaw.adaptive_state(),
+            self.altitude.adaptive_state(),
+            self.horizontal_integral,
+            self.last_errors,
+        );
+        self.tick_adapt(cmd, applied, saturation, attitude);
+        let finite = [
+            self.roll.adaptive_state_finite(),
+            self.pitch.adaptive_state_finite(),
+            self.yaw.adaptive_state_finite(),
+            self.altitude.adaptive_state_finite() & all_finite(self.horizontal_integral),
+        ];
+        if finite == [true; 4] {
+            return Ok(());
+        }
+        self.roll.restore(&before.0);
+        self.pitch.restore(&before.1);
+        self.yaw.restore(&before.2);
+        self.altitude.restore(&before.3);
+        self.horizontal_integral = before.4;
+        self.last_errors = before.5;
+        let channel = [Channel::Roll, Channel::Pitch, Channel::Yaw, Channel::Altitude]
+            .into_iter()
+            .zip(finite)
+            .find(|(_, ok)| !ok)
+            .map_or(Channel::Altitude, |(c, _)| c);
+        Err(Error::NonFiniteEstimate { channel })
+    }
+
+    fn tick_adapt(&mut self, cmd: &TrackingCommand<T>, applied: &Input<T>, saturation: Saturation, attitude: bool) {
         let dt = self.dt;
-        self.roll.adapt(&cmd.roll, applied.roll_force, dt, saturation.roll);
-        self.pitch.adapt(&cmd.pitch, applied.pitch_force, dt, saturation.pitch);
-        self.yaw.adapt(&cmd.yaw, applied.yaw_moment, dt, saturation.yaw);
+        if attitude {
+            self.roll.adapt(&cmd.roll, applied.roll_force, dt, saturation.roll);
+            self.pitch.adapt(&cmd.pitch, applied.pitch_force, dt, saturation.pitch);
+            self.yaw.adapt(&cmd.yaw, applied.yaw_moment, dt, saturation.yaw);
+        }
         let altitude_frozen = saturation.thrust | cmd.thrust_capped;
         self.altitude.adapt(&cmd.altitude, cmd.cos_phi_cos_theta * applied.thrust, dt, altitude_frozen);
         let horizontal_frozen = cmd.tilt_limited | saturation.roll | saturation.pitch;
@@ -1096,7 +1316,7 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
         omega_r: T,
         cos_phi_cos_theta: T,
     ) -> Result<TrackingCommand<T>, Error> {
-        self.tick_command_with(t, x, omega_r, cos_phi_cos_theta, true)
+        self.tick_command_with(t, x, omega_r, cos_phi_cos_theta, true, None)
     }
 
     #[inline(always)]
@@ -1106,7 +1326,7 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
         x: crate::Finite<'_, T>,
         cos_phi_cos_theta: T,
     ) -> Result<TrackingCommand<T>, Error> {
-        self.tick_command_with(t, x.state(), x.omega_r(), cos_phi_cos_theta, false)
+        self.tick_command_with(t, x.state(), x.omega_r(), cos_phi_cos_theta, false, None)
     }
 
     fn input(cmd: &TrackingCommand<T>) -> Input<T> {
@@ -1118,8 +1338,7 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
         if !applied.is_finite() {
             return Err(Error::NonFiniteMeasurement { name: "applied input" });
         }
-        self.tick_adapt(cmd, applied, *saturation);
-        Ok(())
+        self.adapt_checked(cmd, applied, *saturation, true)
     }
 
     fn estimates(&self) -> TrackingEstimates<T> {

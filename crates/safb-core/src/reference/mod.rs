@@ -3,7 +3,8 @@
 //!
 //! | type | kind | shaped |
 //! |---|---|---|
-//! | [`ShapedSetpoint`] | a constant set-point (changeable mid-flight) | yes, by a [`Shaper`] |
+//! | [`ShapedSetpoint`] | a constant set-point (changeable mid-flight: [`ShapedSetpoint::set_target`]) | yes, by a [`Shaper`] |
+//! | [`TrajectorySetpoint`] | a full [`ReferencePoint`] the caller sets each tick ([`TrajectorySetpoint::set`]) | no: tracked as given |
 //! | [`Waypoints`] | timed set-points, the last one due in force | yes, by a [`Shaper`] |
 //! | [`Circle`] | a horizontal circle at constant altitude | no: analytic derivatives |
 //! | [`Lissajous`] | a Lissajous curve (and the figure-8) | no: analytic derivatives |
@@ -23,6 +24,7 @@ mod lissajous;
 mod samples;
 mod setpoint;
 mod shaper;
+mod trajectory;
 mod waypoints;
 
 pub use circle::Circle;
@@ -31,6 +33,7 @@ pub use lissajous::Lissajous;
 pub use samples::{Sample, Samples};
 pub use setpoint::ShapedSetpoint;
 pub use shaper::{Shaper, Shaping};
+pub use trajectory::TrajectorySetpoint;
 pub use waypoints::{Waypoint, Waypoints};
 
 use nalgebra::Vector3;
@@ -91,6 +94,20 @@ impl<T: Real> ReferencePoint<T> {
     pub fn is_finite(&self) -> bool {
         let (p, v, a) = (&self.position, &self.velocity, &self.acceleration);
         all_finite([p.x, p.y, p.z, v.x, v.y, v.z, a.x, a.y, a.z, self.yaw, self.yaw_rate, self.yaw_accel])
+    }
+
+    /// `Ok` when every value is finite, else the first offender by name:
+    /// `"reference.position"`, `"reference.velocity"`,
+    /// `"reference.acceleration"`, `"reference.yaw"`, `"reference.yaw_rate"`,
+    /// `"reference.yaw_accel"`.
+    pub fn validate(&self) -> Result<(), Error> {
+        finite_vector("reference.position", &self.position)?;
+        finite_vector("reference.velocity", &self.velocity)?;
+        finite_vector("reference.acceleration", &self.acceleration)?;
+        crate::error::finite("reference.yaw", self.yaw)?;
+        crate::error::finite("reference.yaw_rate", self.yaw_rate)?;
+        crate::error::finite("reference.yaw_accel", self.yaw_accel)?;
+        Ok(())
     }
 }
 

@@ -11,7 +11,12 @@ use crate::Real;
 /// [`next`](Reference::next) returns the filter's state before its tick
 /// (see [`Shaper::step`]); [`target`](Reference::target) the raw set-point
 /// with zero derivatives. [`set_target`](Self::set_target) changes the
-/// set-point mid-flight: the filter continues from where it is.
+/// set-point mid-flight: the filter continues from where it is, so a jump
+/// of the raw set-point becomes a ramp within the speed and acceleration
+/// limits, while the tracking error is still scored against the raw point.
+/// For a set-point the caller has already shaped (a planner's position,
+/// velocity, acceleration and yaw each tick), see
+/// [`TrajectorySetpoint`](crate::TrajectorySetpoint): tracked as given.
 ///
 /// # Example
 /// ```
