@@ -54,6 +54,7 @@ from safb._safb import (
     resolve_reference,
     simulate,
     simulate_batch,
+    state_from_body,
 )
 
 #: The paper's state order, x1…x12, as names.
@@ -99,6 +100,7 @@ __all__ = [
     "resolve_reference",
     "simulate",
     "simulate_batch",
+    "state_from_body",
     "study",
     "sweep",
 ]

@@ -38,6 +38,7 @@ __all__ = [
     "resolve_reference",
     "simulate",
     "simulate_batch",
+    "state_from_body",
     "study_cases",
     "study_monte_carlo",
     "study_scenario",
@@ -683,6 +684,21 @@ class TrackingGains:
     def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
     def __eq__(self, other: object, /) -> bool: ...
 
+#: A per-tick set-point: ``position`` (3) and optional ``velocity``, ``acceleration`` (3),
+#: ``yaw``, ``yaw_rate``, ``yaw_accel``; or rotorpy's flat output (``x``, ``x_dot``, ``x_ddot``,
+#: ``yaw``, ``yaw_dot``; other keys ignored).
+_PointLike = Mapping[str, Any]
+
+def state_from_body(
+    position: _VectorLike,
+    velocity: _VectorLike,
+    quaternion: _VectorLike,
+    body_rates: _VectorLike,
+    *,
+    quaternion_order: Literal["wxyz", "xyzw"] = "wxyz",
+) -> _F64:
+    """The 12-state (paper order, Euler-angle rates) from position, velocity, a unit quaternion, body rates."""
+
 @final
 class TrackingCommand:
     """One tick's command of the tracking law."""
@@ -694,6 +710,27 @@ class TrackingCommand:
     def tilt_limited(self) -> bool: ...
     @property
     def thrust_capped(self) -> bool: ...
+    @property
+    def wrench(self) -> _F64:
+        """(T [N], τx, τy, τz [N·m]) = (U1, L·U2, L·U3, U4)."""
+    @property
+    def collective_thrust(self) -> float:
+        """U1 [N]."""
+    @property
+    def attitude_setpoint(self) -> _F64:
+        """(φ_d, θ_d, ψ_d) [rad], Z-Y-X."""
+    @property
+    def attitude_setpoint_quaternion(self) -> _F64:
+        """The attitude set-point as a unit quaternion (w, x, y, z), body → inertial."""
+    @property
+    def attitude_setpoint_quaternion_xyzw(self) -> _F64:
+        """The same quaternion, (x, y, z, w)."""
+    @property
+    def body_rate_setpoint(self) -> _F64:
+        """ω_d [rad/s]."""
+    @property
+    def body_acceleration_setpoint(self) -> _F64:
+        """ω̇_d [rad/s²]."""
 
 @final
 class Tracking:
@@ -707,9 +744,12 @@ class Tracking:
         reference: _ReferenceLike | None = None,
         dt: float = 1e-3,
         initial_position: _VectorLike | None = None,
+        kinematics: Literal["small_rate", "body_rates"] = "small_rate",
     ) -> Tracking: ...
-    def command(self, t: float, x: _StateLike, *, omega_r: float = 0.0) -> TrackingCommand:
-        """U_k at t; advances the filters and reference (not the estimates)."""
+    def command(
+        self, t: float, x: _StateLike, *, omega_r: float = 0.0, reference: _PointLike | None = None
+    ) -> TrackingCommand:
+        """U_k at t; advances the filters and reference (not the estimates); `reference` overrides this tick's."""
     def adapt(
         self,
         command: TrackingCommand,
@@ -717,7 +757,14 @@ class Tracking:
         saturation: Actuation | bool | Mapping[str, bool] | None = None,
     ) -> None:
         """Advances the estimates with what the plant got and which channels saturated."""
-    def update(self, t: float, x: _StateLike, *, omega_r: float = 0.0) -> _F64:
+    def adapt_outer_loop(
+        self,
+        command: TrackingCommand,
+        applied_thrust: float | None = None,
+        saturation: Actuation | bool | Mapping[str, bool] | None = None,
+    ) -> None:
+        """The altitude channel and x, y integrals alone (the attitude loop is someone else's)."""
+    def update(self, t: float, x: _StateLike, *, omega_r: float = 0.0, reference: _PointLike | None = None) -> _F64:
         """command + adapt with U_k, no saturation; returns U1…U4."""
     @property
     def estimates(self) -> _F64:
@@ -747,6 +794,8 @@ class Tracking:
     def reference(self) -> Any: ...
     @property
     def dt(self) -> float: ...
+    @property
+    def kinematics(self) -> Literal["small_rate", "body_rates"]: ...
     def __copy__(self) -> Tracking: ...
     def __deepcopy__(self, memo: Any) -> Tracking: ...
     def __reduce__(self) -> tuple[Any, ...]:

@@ -53,7 +53,7 @@ mod _safb {
     #[pymodule_export]
     use crate::study::{study_cases, study_monte_carlo, study_scenario, study_success, wilson_lower};
     #[pymodule_export]
-    use crate::tracking::{resolve_reference, PyTracking, PyTrackingCommand, PyTrackingGains};
+    use crate::tracking::{resolve_reference, state_from_body, PyTracking, PyTrackingCommand, PyTrackingGains};
     #[pymodule_export]
     use crate::types::{PyGains, PyParams, PySetpoint, PyState};
 

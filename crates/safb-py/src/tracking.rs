@@ -5,9 +5,10 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
+use safb_core::nalgebra::{Quaternion, Vector3};
 use safb_core::{
-    AnyReference, Controller, Estimates, Params, Quadrotor, ReferenceSpec, Saturation, Tracking, TrackingCommand,
-    TrackingGains,
+    AnyReference, AttitudeKinematics, Controller, Estimates, Params, Quadrotor, ReferencePoint, ReferenceSpec,
+    Saturation, Tracking, TrackingCommand, TrackingGains,
 };
 
 use crate::convert::{
@@ -404,24 +405,149 @@ fn saturation_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Saturation> {
     Err(type_error("saturation must be None, a bool, an Actuation or a dict of thrust/roll/pitch/yaw bools"))
 }
 
-impl PyTracking {
-    /// Refuses (and undoes) an adaptation that left the estimates non-finite.
-    fn keep_finite(&mut self, before: Tracking<f64, AnyReference<f64>>) -> PyResult<()> {
-        if self.inner.estimates().iter().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            self.inner = before;
-            Err(crate::errors::safb_error("the adaptation overflowed: the estimates would not be finite (the errors or the inputs too large); the law is left as it was"))
-        }
+/// `"small_rate"` or `"body_rates"` as the core's kinematics.
+pub fn kinematics_arg(name: &str) -> PyResult<AttitudeKinematics> {
+    match name {
+        "small_rate" => Ok(AttitudeKinematics::SmallRate),
+        "body_rates" => Ok(AttitudeKinematics::BodyRates),
+        other => Err(value_error(format!("kinematics is {other:?}: it must be \"small_rate\" or \"body_rates\""))),
     }
+}
+
+/// The name of a kinematics, as `kinematics_arg` reads it.
+pub fn kinematics_name(k: AttitudeKinematics) -> &'static str {
+    match k {
+        AttitudeKinematics::BodyRates => "body_rates",
+        _ => "small_rate",
+    }
+}
+
+/// A 3-vector item of a reference point, finite, named `reference.<key>`.
+fn point_vector(d: &Bound<'_, PyAny>, key: &str, name: &str) -> PyResult<Option<Vector3<f64>>> {
+    match d.get_item(key) {
+        Ok(v) if !v.is_none() => Ok(Some(finite_vector::<3>(&v, name)?.into())),
+        Ok(_) => Ok(None),
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(d.py()) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+/// A scalar item of a reference point, finite, named `reference.<key>`.
+fn point_scalar(d: &Bound<'_, PyAny>, key: &str, name: &str) -> PyResult<Option<f64>> {
+    match d.get_item(key) {
+        Ok(v) if !v.is_none() => {
+            let x: f64 = v.extract().map_err(|_| type_error(format!("{name} must be a float")))?;
+            Ok(Some(finite_scalar(x, name)?))
+        }
+        Ok(_) => Ok(None),
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(d.py()) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+/// A per-tick reference point: a mapping with `position` (3) and optional
+/// `velocity`, `acceleration` (3 each), `yaw`, `yaw_rate`, `yaw_accel`
+/// (unknown keys refused), or rotorpy's flat-output dict (`x`, `x_dot`,
+/// `x_ddot`, `yaw`, `yaw_dot`; its other keys ignored). Absent items are 0.
+pub fn reference_point(obj: &Bound<'_, PyAny>) -> PyResult<ReferencePoint<f64>> {
+    let Ok(d) = obj.cast::<pyo3::types::PyMapping>() else {
+        return Err(type_error(format!(
+            "reference must be a mapping with 'position' (or rotorpy's flat output with 'x'), not {}",
+            obj.get_type().name()?
+        )));
+    };
+    let d = d.as_any();
+    let zero = Vector3::zeros();
+    if let Some(position) = point_vector(d, "position", "reference.position")? {
+        if let Ok(dict) = d.cast::<PyDict>() {
+            for k in dict.keys() {
+                let key: String = k.extract().unwrap_or_default();
+                if !matches!(key.as_str(), "position" | "velocity" | "acceleration" | "yaw" | "yaw_rate" | "yaw_accel")
+                {
+                    return Err(type_error(format!(
+                        "reference has no field {key:?}; fields: position, velocity, acceleration, yaw, yaw_rate, yaw_accel"
+                    )));
+                }
+            }
+        }
+        return Ok(ReferencePoint {
+            position,
+            velocity: point_vector(d, "velocity", "reference.velocity")?.unwrap_or(zero),
+            acceleration: point_vector(d, "acceleration", "reference.acceleration")?.unwrap_or(zero),
+            yaw: point_scalar(d, "yaw", "reference.yaw")?.unwrap_or(0.0),
+            yaw_rate: point_scalar(d, "yaw_rate", "reference.yaw_rate")?.unwrap_or(0.0),
+            yaw_accel: point_scalar(d, "yaw_accel", "reference.yaw_accel")?.unwrap_or(0.0),
+        });
+    }
+    if let Some(position) = point_vector(d, "x", "reference['x']")? {
+        return Ok(ReferencePoint {
+            position,
+            velocity: point_vector(d, "x_dot", "reference['x_dot']")?.unwrap_or(zero),
+            acceleration: point_vector(d, "x_ddot", "reference['x_ddot']")?.unwrap_or(zero),
+            yaw: point_scalar(d, "yaw", "reference['yaw']")?.unwrap_or(0.0),
+            yaw_rate: point_scalar(d, "yaw_dot", "reference['yaw_dot']")?.unwrap_or(0.0),
+            yaw_accel: 0.0,
+        });
+    }
+    Err(type_error("reference has no 'position' (nor rotorpy's 'x'): a point needs its position, metres, shape (3,)"))
+}
+
+/// The measurement of an autopilot's sensors as the laws' 12-state (the
+/// paper's order, Euler-angle rates): position and velocity (inertial, z
+/// up), the attitude quaternion (body → inertial) and the gyro's body
+/// rates. Wraps the core's `state_of_body_measurement`.
+///
+/// Parameters
+/// ----------
+/// position, velocity : array_like of shape (3,)
+///     Metres, metres per second.
+/// quaternion : array_like of shape (4,)
+///     Unit length (within 1e-3), in `quaternion_order`.
+/// body_rates : array_like of shape (3,)
+///     ω = (p, q, r), rad/s, body frame.
+/// quaternion_order : {"wxyz", "xyzw"}, default "wxyz", keyword-only
+///     "xyzw" is rotorpy's and scipy's order.
+///
+/// Returns
+/// -------
+/// numpy.ndarray of shape (12,)
+///
+/// Raises
+/// ------
+/// ValueError
+///     A value that is not finite, a wrong shape, an unknown order.
+/// SafbError
+///     A quaternion that is not unit length (`attitude`), θ = ±90°.
+#[pyfunction]
+#[pyo3(signature = (position, velocity, quaternion, body_rates, *, quaternion_order = "wxyz"))]
+pub fn state_from_body<'py>(
+    py: Python<'py>,
+    position: &Bound<'py, PyAny>,
+    velocity: &Bound<'py, PyAny>,
+    quaternion: &Bound<'py, PyAny>,
+    body_rates: &Bound<'py, PyAny>,
+    quaternion_order: &str,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = finite_vector::<3>(position, "position")?;
+    let v = finite_vector::<3>(velocity, "velocity")?;
+    let [q0, q1, q2, q3] = finite_vector::<4>(quaternion, "quaternion")?;
+    let w = finite_vector::<3>(body_rates, "body_rates")?;
+    let q = match quaternion_order {
+        "wxyz" => Quaternion::new(q0, q1, q2, q3),
+        "xyzw" => Quaternion::new(q3, q0, q1, q2),
+        other => return Err(value_error(format!("quaternion_order is {other:?}: it must be \"wxyz\" or \"xyzw\""))),
+    };
+    let x = safb_core::state_of_body_measurement(&p.into(), &v.into(), &q, &w.into())
+        .map_err(|e| crate::errors::safb_error(format!("quaternion: {e}")))?;
+    Ok(array1(py, &x.to_paper_array()))
 }
 
 #[pymethods]
 impl PyTracking {
     #[new]
     #[pyo3(
-        signature = (*, params = None, gains = None, reference = None, dt = Float(1e-3), initial_position = None),
-        text_signature = "(*, params=None, gains=None, reference=None, dt=1e-3, initial_position=None)"
+        signature = (*, params = None, gains = None, reference = None, dt = Float(1e-3), initial_position = None, kinematics = "small_rate"),
+        text_signature = "(*, params=None, gains=None, reference=None, dt=1e-3, initial_position=None, kinematics='small_rate')"
     )]
     fn new(
         params: Option<PyParams>,
@@ -429,7 +555,9 @@ impl PyTracking {
         reference: Option<&Bound<'_, PyAny>>,
         dt: Float,
         initial_position: Option<&Bound<'_, PyAny>>,
+        kinematics: &str,
     ) -> PyResult<Self> {
+        let kinematics = kinematics_arg(kinematics)?;
         let dt = dt.0;
         let params = params.map_or_else(Params::paper, |p| p.inner);
         let gains = match gains {
@@ -445,7 +573,7 @@ impl PyTracking {
             None => [0.0; 3],
         };
         let built = spec.build(&p.into()).py()?;
-        Ok(Self { inner: Tracking::new(params, gains, built, dt).py()?, spec })
+        Ok(Self { inner: Tracking::new(params, gains, built, dt).py()?.with_kinematics(kinematics), spec })
     }
 
     /// U_k from the (measured) state. Advances the law's filters and
@@ -459,7 +587,16 @@ impl PyTracking {
     /// x : State or array_like of shape (12,)
     ///     x_k in the paper's order.
     /// omega_r : float, default 0.0, keyword-only
-    ///     Ωr_k, the residual rotor speed, rad/s.
+    ///     Ωr_k, the residual rotor speed, rad/s (0 when unknown, as on a
+    ///     vehicle without rotor-speed sensing: the gyroscopic terms drop).
+    /// reference : mapping, optional, keyword-only
+    ///     This tick's set-point in place of the law's own reference (which
+    ///     is then neither started nor advanced): `position` (3) and
+    ///     optionally `velocity`, `acceleration` (3), `yaw`, `yaw_rate`,
+    ///     `yaw_accel`; or rotorpy's flat output (`x`, `x_dot`, `x_ddot`,
+    ///     `yaw`, `yaw_dot`, other keys ignored). Tracked as given (a jump
+    ///     is a step of the position error; shaping is the caller's); the
+    ///     tick's diagnostics and `reference_position(t)` score against it.
     ///
     /// Returns
     /// -------
@@ -468,14 +605,29 @@ impl PyTracking {
     /// Raises
     /// ------
     /// SafbError
-    ///     A state the law cannot command.
+    ///     A state the law cannot command (the law is left as it was).
     /// ValueError
-    ///     A time that is not finite.
-    #[pyo3(signature = (t, x, *, omega_r = Float(0.0)), text_signature = "($self, t, x, *, omega_r=0.0)")]
-    fn command(&mut self, t: Float, x: &Bound<'_, PyAny>, omega_r: Float) -> PyResult<PyTrackingCommand> {
+    ///     A time or a reference value that is not finite (named).
+    /// TypeError
+    ///     A reference without a position, or with an unknown field.
+    #[pyo3(
+        signature = (t, x, *, omega_r = Float(0.0), reference = None),
+        text_signature = "($self, t, x, *, omega_r=0.0, reference=None)"
+    )]
+    fn command(
+        &mut self,
+        t: Float,
+        x: &Bound<'_, PyAny>,
+        omega_r: Float,
+        reference: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyTrackingCommand> {
         let t = finite_scalar(t.0, "t")?;
         let x = crate::convert::state(x, "x")?;
-        Ok(PyTrackingCommand { inner: self.inner.command(t, &x, omega_r.0).py()? })
+        let inner = match reference {
+            Some(r) if !r.is_none() => self.inner.command_to(t, &x, omega_r.0, &reference_point(r)?),
+            _ => self.inner.command(t, &x, omega_r.0),
+        };
+        Ok(PyTrackingCommand { inner: inner.py()? })
     }
 
     /// Advances the estimates and integral states with what the plant
@@ -508,9 +660,38 @@ impl PyTracking {
             _ => command.inner.input,
         };
         let saturation = saturation_arg(saturation)?;
-        let before = self.inner.clone();
-        self.inner.adapt(&command.inner, &applied, &saturation).py()?;
-        self.keep_finite(before)
+        self.inner.adapt(&command.inner, &applied, &saturation).py()
+    }
+
+    /// The outer loop's adaptation alone, when the command's attitude
+    /// set-point and collective thrust feed another attitude loop: the
+    /// altitude channel with the thrust delivered and the x, y integrals;
+    /// the attitude channels' estimates are left as they are.
+    ///
+    /// Parameters
+    /// ----------
+    /// command : TrackingCommand
+    ///     What `command` returned this tick.
+    /// applied_thrust : float, optional
+    ///     The collective thrust delivered, N (default: the command's).
+    /// saturation : None, bool, Actuation or dict, optional
+    ///     As in `adapt`: `thrust` freezes the altitude channel, `roll`,
+    ///     `pitch` the x, y integrals.
+    ///
+    /// Raises
+    /// ------
+    /// SafbError
+    ///     A non-finite thrust or an overflow (the law is left as it was).
+    #[pyo3(signature = (command, applied_thrust = None, saturation = None))]
+    fn adapt_outer_loop(
+        &mut self,
+        command: &PyTrackingCommand,
+        applied_thrust: Option<f64>,
+        saturation: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let thrust = applied_thrust.unwrap_or(command.inner.input.thrust);
+        let saturation = saturation_arg(saturation)?;
+        self.inner.adapt_outer_loop(&command.inner, thrust, &saturation).py()
     }
 
     /// One tick without a mixer: `command` then `adapt` with U_k itself, no
@@ -523,24 +704,28 @@ impl PyTracking {
     /// x : State or array_like of shape (12,)
     ///     x_k in the paper's order.
     /// omega_r : float, default 0.0, keyword-only
-    ///     Ωr_k, rad/s.
+    ///     Ωr_k, rad/s (0 when unknown).
+    /// reference : mapping, optional, keyword-only
+    ///     This tick's set-point, as in `command`.
     ///
     /// Returns
     /// -------
     /// numpy.ndarray of shape (4,)
     ///     U1…U4.
-    #[pyo3(signature = (t, x, *, omega_r = Float(0.0)), text_signature = "($self, t, x, *, omega_r=0.0)")]
+    #[pyo3(
+        signature = (t, x, *, omega_r = Float(0.0), reference = None),
+        text_signature = "($self, t, x, *, omega_r=0.0, reference=None)"
+    )]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
         t: Float,
         x: &Bound<'py, PyAny>,
         omega_r: Float,
+        reference: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let cmd = self.command(t, x, omega_r)?;
-        let before = self.inner.clone();
+        let cmd = self.command(t, x, omega_r, reference)?;
         self.inner.adapt(&cmd.inner, &cmd.inner.input, &Saturation::NONE).py()?;
-        self.keep_finite(before)?;
         Ok(array1(py, &cmd.inner.input.to_array()))
     }
 
@@ -645,6 +830,13 @@ impl PyTracking {
         Controller::dt(&self.inner)
     }
 
+    /// The attitude kinematics the law runs on: "small_rate" (MODEL.md
+    /// §6.1, the paper's plant) or "body_rates" (§9.3, a rigid body).
+    #[getter]
+    fn kinematics(&self) -> &'static str {
+        kinematics_name(self.inner.kinematics())
+    }
+
     fn __copy__(&self) -> Self {
         Self { inner: self.inner.clone(), spec: self.spec.clone() }
     }
@@ -660,11 +852,12 @@ impl PyTracking {
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
-            "Tracking(params={}, gains={}, reference={}, dt={})",
+            "Tracking(params={}, gains={}, reference={}, dt={}, kinematics={:?})",
             self.params().__repr__(),
             self.gains().__repr__(py)?,
             self.reference(py)?.repr()?,
-            py_float(self.dt())
+            py_float(self.dt()),
+            self.kinematics()
         ))
     }
 }
@@ -691,6 +884,44 @@ impl PyTrackingCommand {
     #[getter]
     fn thrust_capped(&self) -> bool {
         self.inner.thrust_capped
+    }
+    /// (T [N], τx, τy, τz [N·m]) = (U1, L·U2, L·U3, U4), L the nominal roll lever.
+    #[getter]
+    fn wrench<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.wrench().as_slice())
+    }
+    /// U1, the collective thrust along body z [N].
+    #[getter]
+    fn collective_thrust(&self) -> f64 {
+        self.inner.collective_thrust()
+    }
+    /// (φ_d, θ_d, ψ_d) [rad], Z-Y-X: φ_d, θ_d out of the command filters.
+    #[getter]
+    fn attitude_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.attitude_setpoint().as_slice())
+    }
+    /// The attitude set-point as a unit quaternion (w, x, y, z) of
+    /// Rz(ψ_d)·Ry(θ_d)·Rx(φ_d), body → inertial.
+    #[getter]
+    fn attitude_setpoint_quaternion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let q = self.inner.attitude_setpoint_quaternion();
+        array1(py, &[q.w, q.i, q.j, q.k])
+    }
+    /// The same quaternion in (x, y, z, w) order (rotorpy's `cmd_q`, scipy's).
+    #[getter]
+    fn attitude_setpoint_quaternion_xyzw<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let q = self.inner.attitude_setpoint_quaternion();
+        array1(py, &[q.i, q.j, q.k, q.w])
+    }
+    /// ω_d = W(η_d)⁻¹ η̇_d [rad/s], the desired body rates.
+    #[getter]
+    fn body_rate_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.body_rate_setpoint().as_slice())
+    }
+    /// ω̇_d = d/dt(W(η_d)⁻¹) η̇_d + W(η_d)⁻¹ η̈_d [rad/s²], the desired body accelerations.
+    #[getter]
+    fn body_acceleration_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.inner.body_acceleration_setpoint().as_slice())
     }
 
     fn __repr__(&self) -> String {
