@@ -6,14 +6,19 @@ Prints, in one run on this machine:
   beside the same discrete algorithm as a pure-Python loop and
   ``scipy.integrate.solve_ivp`` on the continuous closed loop, as ratios;
 * one ``AdaptiveBackstepping.update`` called from Python with a numpy 12-vector;
+* the tracking law's per-call cost from Python (``Tracking.command`` +
+  ``adapt``, ``update``, ``command`` alone) with a 2-sample and a 50 001-sample
+  ``Samples`` reference, and their ratio (O(1): within 10 %);
 * ``simulate_batch``: M runs of 10 s, every 10th tick recorded, for
   M = 1 … 10 000 (wall time, ticks per second, peak memory against the bytes
   recorded, each M in a fresh process), and the thread scaling 1 → 2.
 
     python benches/python/bench.py            # everything (about a minute)
     python benches/python/bench.py --quick    # M up to 1 000, fewer repeats
+    python benches/python/bench.py --calls    # the per-call costs alone
 
-Targets: simulate <= 2 ms, update <= 1 us, 1 000 runs <= 1 s
+Targets: simulate <= 2 ms, update <= 1 us (the paper law's <= 0.5 us),
+Tracking.command + adapt <= 1.5 us, the same with 2 and 50 001 samples, 1 000 runs <= 1 s
 (>= 10 M ticks/s), parallel efficiency >= 90 % from 1 to 2 threads, memory
 growing only with what is recorded.
 """
@@ -247,9 +252,89 @@ def batch(m: int, every: int = 10, threads: int | None = None, repeats: int = 1)
     return best
 
 
+def cpu_model() -> str:
+    """The CPU's model name from /proc/cpuinfo (else the platform's)."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def tracking_calls(reps: int) -> None:
+    """Tracking.command + adapt, update and command from Python, per call, against the reference's length."""
+    n_calls = 2000
+    x = np.zeros(12)
+    x[6] = 1.0
+    times = [k * DT for k in range(n_calls)]
+
+    def law_with(n: int) -> safb.Tracking:
+        t = np.linspace(0.0, 100.0, n)
+        position = np.column_stack([np.cos(0.1 * t), np.sin(0.1 * t), np.ones(n)])
+        return safb.Tracking(reference=safb.reference.Samples(t=t, position=position))
+
+    def per_call(n: int, body) -> float:
+        samples = []
+        for _ in range(reps):
+            law = law_with(n)
+            t0 = time.perf_counter()
+            body(law)
+            samples.append((time.perf_counter() - t0) / n_calls)
+        return statistics.median(samples)
+
+    def command_adapt(law):
+        command, adapt = law.command, law.adapt
+        for t in times:
+            adapt(command(t, x))
+
+    def update(law):
+        upd = law.update
+        for t in times:
+            upd(t, x)
+
+    def command_only(law):
+        command = law.command
+        for t in times:
+            command(t, x)
+
+    def point_command_adapt(law):
+        command, adapt = law.command, law.adapt
+        point = {"position": [0.0, 0.0, 1.0], "velocity": [0.1, 0.0, 0.0]}
+        for t in times:
+            adapt(command(t, x, reference=point))
+
+    print("\n## Tracking from Python, per call (median), a Samples reference of 2 and 50 001 samples")
+    print("                                   2 samples   50 001 samples   ratio   (target: ratio within 10 %)")
+    for name, body, target in (
+        ("command + adapt", command_adapt, "<= 1500 ns"),
+        ("update", update, ""),
+        ("command", command_only, ""),
+    ):
+        small, large = per_call(2, body), per_call(50_001, body)
+        print(f"  {name:30s} {small * 1e9:8.0f} ns  {large * 1e9:10.0f} ns   {large / small:6.3f}   {target}")
+    t_point = per_call(2, point_command_adapt)
+    print(f"  command(reference=point) + adapt {t_point * 1e9:6.0f} ns   (a dict point each tick)")
+
+    fresh = safb.AdaptiveBackstepping(gains=safb.Gains.paper_pitch_yaw())
+    states = [np.ascontiguousarray(row) for row in safb.simulate(safb.Scenario.paper(5)).x[:1000]]
+
+    def paper_updates():
+        ctrl = fresh.__copy__()
+        upd = ctrl.update
+        for xs in states:
+            upd(xs)
+
+    t_paper = median_time(paper_updates, repeats=reps * 2) / len(states)
+    print(f"  AdaptiveBackstepping.update      {t_paper * 1e9:6.0f} ns   (target <= 500 ns)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="M up to 1 000, fewer repeats")
+    ap.add_argument("--calls", action="store_true", help="the per-call costs alone")
     ap.add_argument("--child", nargs=3, type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
@@ -262,6 +347,10 @@ def main() -> None:
         f"safb {safb.__version__}, numpy {np.__version__}, Python {platform.python_version()}, "
         f"{platform.machine()}, {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}"
     )
+    print(f"CPU: {cpu_model()}")
+    if args.calls:
+        tracking_calls(reps)
+        return
 
     # 1. simulate, figure 2, all arrays recorded -------------------------------------------
     scenario = safb.Scenario.paper(FIG)
@@ -308,6 +397,8 @@ def main() -> None:
         f"  update                           {t_upd * 1e9:9.1f} ns   (target <= 1000 ns; the Python "
         f"for-loop itself {t_loop * 1e9:.0f} ns)"
     )
+
+    tracking_calls(reps)
 
     # 3. batch ----------------------------------------------------------------------------------
     ms = [1, 10, 100, 1000] if args.quick else [1, 10, 100, 1000, 10_000]

@@ -5,6 +5,12 @@
 
 use core::panic::PanicInfo;
 
+/// The flight code of safb-core's `examples/autopilot.rs`, the same file,
+/// built here for targets without `std` (thumbv7em-none-eabihf in CI).
+#[path = "../../safb-core/examples/autopilot/flight.rs"]
+#[allow(dead_code)]
+mod autopilot;
+
 use safb_core::{
     AdaptiveBackstepping, ClosedLoop, Estimates, Gains, Lissajous, Params, Quadrotor, Setpoint, State, Tracking,
     TrackingGains,
@@ -69,4 +75,15 @@ pub extern "C" fn safb_figure8_error_f32(steps: u32) -> f32 {
 #[panic_handler]
 fn panic(_: &PanicInfo) -> ! {
     loop {}
+}
+
+/// Flies `examples/autopilot.rs`'s autopilot (the tracking law, the
+/// Crazyflie's mixer, the planner) for `ticks` ticks at 500 Hz on a
+/// Crazyflie 30 % heavier than it believes; the final distance to the
+/// set-point [m], or NaN on an error.
+#[no_mangle]
+pub extern "C" fn safb_autopilot_final_distance_f32(ticks: u32) -> f32 {
+    let nominal = safb_core::Airframe::<f32>::crazyflie();
+    let plant = safb_core::Airframe { mass: 1.3 * nominal.mass, ..nominal };
+    autopilot::fly(&nominal, plant, ticks, |_| ()).unwrap_or(f32::NAN)
 }

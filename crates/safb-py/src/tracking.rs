@@ -422,27 +422,32 @@ pub fn kinematics_name(k: AttitudeKinematics) -> &'static str {
     }
 }
 
-/// A 3-vector item of a reference point, finite, named `reference.<key>`.
-fn point_vector(d: &Bound<'_, PyAny>, key: &str, name: &str) -> PyResult<Option<Vector3<f64>>> {
-    match d.get_item(key) {
-        Ok(v) if !v.is_none() => Ok(Some(finite_vector::<3>(&v, name)?.into())),
-        Ok(_) => Ok(None),
-        Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(d.py()) => Ok(None),
-        Err(e) => Err(e),
-    }
+/// The item `key` of a mapping, `None` when absent or None (a dict without
+/// raising KeyError: the per-tick path).
+fn item<'py>(d: &Bound<'py, PyAny>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let found = if let Ok(dict) = d.cast::<PyDict>() {
+        dict.get_item(key)?
+    } else if d.contains(key)? {
+        Some(d.get_item(key)?)
+    } else {
+        None
+    };
+    Ok(found.filter(|v| !v.is_none()))
 }
 
-/// A scalar item of a reference point, finite, named `reference.<key>`.
+/// A 3-vector item of a reference point, finite, named `name`.
+fn point_vector(d: &Bound<'_, PyAny>, key: &str, name: &str) -> PyResult<Option<Vector3<f64>>> {
+    item(d, key)?.map(|v| Ok(finite_vector::<3>(&v, name)?.into())).transpose()
+}
+
+/// A scalar item of a reference point, finite, named `name`.
 fn point_scalar(d: &Bound<'_, PyAny>, key: &str, name: &str) -> PyResult<Option<f64>> {
-    match d.get_item(key) {
-        Ok(v) if !v.is_none() => {
+    item(d, key)?
+        .map(|v| {
             let x: f64 = v.extract().map_err(|_| type_error(format!("{name} must be a float")))?;
-            Ok(Some(finite_scalar(x, name)?))
-        }
-        Ok(_) => Ok(None),
-        Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(d.py()) => Ok(None),
-        Err(e) => Err(e),
-    }
+            finite_scalar(x, name)
+        })
+        .transpose()
 }
 
 /// A per-tick reference point: a mapping with `position` (3) and optional
