@@ -455,34 +455,42 @@ fn point_scalar(d: &Bound<'_, PyAny>, key: &str, name: &str) -> PyResult<Option<
 /// (unknown keys refused), or rotorpy's flat-output dict (`x`, `x_dot`,
 /// `x_ddot`, `yaw`, `yaw_dot`; its other keys ignored). Absent items are 0.
 pub fn reference_point(obj: &Bound<'_, PyAny>) -> PyResult<ReferencePoint<f64>> {
-    let Ok(d) = obj.cast::<pyo3::types::PyMapping>() else {
+    // A dict first: the generic Mapping check is an isinstance against the ABC.
+    if !obj.is_instance_of::<PyDict>() && obj.cast::<pyo3::types::PyMapping>().is_err() {
         return Err(type_error(format!(
             "reference must be a mapping with 'position' (or rotorpy's flat output with 'x'), not {}",
             obj.get_type().name()?
         )));
-    };
-    let d = d.as_any();
+    }
+    let d = obj;
     let zero = Vector3::zeros();
     if let Some(position) = point_vector(d, "position", "reference.position")? {
-        if let Ok(dict) = d.cast::<PyDict>() {
-            for k in dict.keys() {
-                let key: String = k.extract().unwrap_or_default();
-                if !matches!(key.as_str(), "position" | "velocity" | "acceleration" | "yaw" | "yaw_rate" | "yaw_accel")
-                {
-                    return Err(type_error(format!(
-                        "reference has no field {key:?}; fields: position, velocity, acceleration, yaw, yaw_rate, yaw_accel"
-                    )));
-                }
-            }
-        }
-        return Ok(ReferencePoint {
+        let point = ReferencePoint {
             position,
             velocity: point_vector(d, "velocity", "reference.velocity")?.unwrap_or(zero),
             acceleration: point_vector(d, "acceleration", "reference.acceleration")?.unwrap_or(zero),
             yaw: point_scalar(d, "yaw", "reference.yaw")?.unwrap_or(0.0),
             yaw_rate: point_scalar(d, "yaw_rate", "reference.yaw_rate")?.unwrap_or(0.0),
             yaw_accel: point_scalar(d, "yaw_accel", "reference.yaw_accel")?.unwrap_or(0.0),
-        });
+        };
+        if let Ok(dict) = d.cast::<PyDict>() {
+            const KNOWN: [&str; 6] = ["position", "velocity", "acceleration", "yaw", "yaw_rate", "yaw_accel"];
+            let mut found = 0;
+            for key in KNOWN {
+                found += usize::from(dict.contains(key)?);
+            }
+            if found != dict.len() {
+                for k in dict.keys() {
+                    let key: String = k.str()?.extract()?;
+                    if !KNOWN.contains(&key.as_str()) {
+                        return Err(type_error(format!(
+                            "reference has no field {key:?}; fields: position, velocity, acceleration, yaw, yaw_rate, yaw_accel"
+                        )));
+                    }
+                }
+            }
+        }
+        return Ok(point);
     }
     if let Some(position) = point_vector(d, "x", "reference['x']")? {
         return Ok(ReferencePoint {

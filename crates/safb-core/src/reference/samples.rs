@@ -170,4 +170,11 @@ impl<T: Real, S: AsRef<[Sample<T>]>> Reference<T> for Samples<T, S> {
         let count = s.partition_point(|x| x.time <= t);
         self.at(count.saturating_sub(1).min(s.len().saturating_sub(2)), t)
     }
+
+    /// The cursor's point is the target's (the same segment, min(i, n − 2),
+    /// for every t): one lookup, O(1) amortised, not a binary search per tick.
+    fn next_with_target(&mut self, t: T, dt: T) -> (ReferencePoint<T>, Vector3<T>) {
+        let point = self.next(t, dt);
+        (point, point.position)
+    }
 }
