@@ -66,10 +66,16 @@ def test_rotorpy_flat_output_is_the_same_point():
         "yaw": 0.3,
         "yaw_rate": 0.05,
     }
+    # Each item counts: the same point less any one of them flies differently.
+    partial = [{k: v for k, v in ours.items() if k != drop} for drop in ("velocity", "acceleration", "yaw_rate")]
+    others = [safb.Tracking() for _ in partial]
     for k in range(20):
         ua = a.update(k * 1e-3, hover_state(), reference=flat)
         ub = b.update(k * 1e-3, hover_state(), reference=ours)
         np.testing.assert_array_equal(ua, ub)
+        np.testing.assert_array_equal(a.reference_position(k * 1e-3), flat["x"])
+        for law, point in zip(others, partial, strict=True):
+            assert not np.array_equal(law.update(k * 1e-3, hover_state(), reference=point), ua) or k == 0
     np.testing.assert_array_equal(a.estimates, b.estimates)
 
 
