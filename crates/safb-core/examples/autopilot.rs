@@ -20,7 +20,7 @@ fn main() -> Result<(), Error> {
     let ticks = 7_000; // 14 s at 500 Hz
     let mut k = 0u32;
     let distance = flight::fly(&nominal, plant, ticks, |l| {
-        if k % 500 == 0 {
+        if k.is_multiple_of(500) {
             let (s, p, [dr, dp, dy]) = (l.setpoint, l.position, l.disturbance_estimates);
             println!(
                 "  {:7.2}   ({:5.2}, {:5.2}, {:5.2})   ({:5.2}, {:5.2}, {:5.2})   {:.4}   ({dr:6.2}, {dp:6.2}, {dy:6.2})   {}",

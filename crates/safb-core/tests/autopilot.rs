@@ -2,7 +2,7 @@
 //! the command's outputs (wrench, attitude set-point, body rates and
 //! accelerations), and refused ticks that change nothing.
 
-#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic, clippy::float_cmp)]
+#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic, clippy::float_cmp, clippy::cast_precision_loss)]
 
 mod common;
 use common::Float;
@@ -191,9 +191,9 @@ fn body_rate_and_acceleration_setpoints_against_finite_differences() {
     x0.position = Vector3::new(1.0, 0.0, 1.0);
     let mut sim = ClosedLoop::new(Quadrotor::new(p).unwrap(), law, x0).unwrap();
     let mut cmds = Vec::new();
-    for k in 0..3000 {
+    for k in 0..3000u32 {
         let mut shadow = sim.controller().clone();
-        let cmd = shadow.command(k as f64 * dt, sim.state(), 0.0).unwrap();
+        let cmd = shadow.command(f64::from(k) * dt, sim.state(), 0.0).unwrap();
         cmds.push(cmd);
         sim.tick().unwrap();
     }

@@ -415,10 +415,11 @@ pub fn kinematics_arg(name: &str) -> PyResult<AttitudeKinematics> {
 }
 
 /// The name of a kinematics, as `kinematics_arg` reads it.
+#[must_use]
 pub fn kinematics_name(k: AttitudeKinematics) -> &'static str {
     match k {
         AttitudeKinematics::BodyRates => "body_rates",
-        _ => "small_rate",
+        AttitudeKinematics::SmallRate => "small_rate",
     }
 }
 

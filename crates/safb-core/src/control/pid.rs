@@ -454,14 +454,13 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         } else {
             (*v, Vector3::zeros(), *w)
         };
-        let (r, target): (ReferencePoint<T>, _) = match point {
-            Some(point) => (*point, point.position),
-            None => {
-                if !self.started {
-                    self.reference.start(x.position, x.attitude.z);
-                }
-                self.reference.next_with_target(t, dt)
+        let (r, target): (ReferencePoint<T>, _) = if let Some(point) = point {
+            (*point, point.position)
+        } else {
+            if !self.started {
+                self.reference.start(x.position, x.attitude.z);
             }
+            self.reference.next_with_target(t, dt)
         };
         let g = &self.gains;
         let (zero, one) = (T::zero(), T::one());

@@ -911,14 +911,13 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         } else {
             (CommandFilter::at_rest(a.x), CommandFilter::at_rest(a.y))
         };
-        let (r, target): (ReferencePoint<T>, _) = match point {
-            Some(point) => (*point, point.position),
-            None => {
-                if !self.started {
-                    self.reference.start(x.position, x.attitude.z);
-                }
-                self.reference.next_with_target(t, dt)
+        let (r, target): (ReferencePoint<T>, _) = if let Some(point) = point {
+            (*point, point.position)
+        } else {
+            if !self.started {
+                self.reference.start(x.position, x.attitude.z);
             }
+            self.reference.next_with_target(t, dt)
         };
         let (phi, theta) = (a.x, a.y);
         let (phi_dot, theta_dot, psi_dot) = (w.x, w.y, w.z);
