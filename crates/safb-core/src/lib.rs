@@ -43,7 +43,7 @@
 //! - `std` (default): the platform's float math and [`ClosedLoop::simulate`].
 //! - `libm`: pure-Rust float math, for targets without `std`.
 //! - `serde`: `Serialize`/`Deserialize` on every configuration and state type.
-//! - `files`: scenario files, TOML and JSON ([`Scenario::from_toml`], …): `std` + `serde`.
+//! - `files`: scenario files, TOML and JSON (`Scenario::from_toml`, …): `std` + `serde`.
 //!
 //! One of `std` or `libm` must be enabled.
 //!
