@@ -23,6 +23,8 @@ __all__ = [
     "Gains",
     "PaperFigure",
     "Params",
+    "Pid",
+    "PidCommand",
     "Quadrotor",
     "SafbError",
     "Scenario",
@@ -800,6 +802,82 @@ class Tracking:
     def __deepcopy__(self, memo: Any) -> Tracking: ...
     def __reduce__(self) -> tuple[Any, ...]:
         """Refused: raises TypeError (copy.deepcopy works)."""
+
+@final
+class PidCommand:
+    """One tick's command of the PX4-style cascade."""
+
+    @property
+    def input(self) -> _F64:
+        """U1…U4."""
+    @property
+    def tilt_limited(self) -> bool: ...
+    @property
+    def thrust_capped(self) -> bool: ...
+    @property
+    def wrench(self) -> _F64:
+        """(T [N], τx, τy, τz [N·m])."""
+    @property
+    def collective_thrust(self) -> float: ...
+    @property
+    def attitude_setpoint(self) -> _F64:
+        """(φ_d, θ_d, ψ_d) [rad]."""
+    @property
+    def attitude_setpoint_quaternion(self) -> _F64:
+        """(w, x, y, z)."""
+    @property
+    def attitude_setpoint_quaternion_xyzw(self) -> _F64:
+        """(x, y, z, w)."""
+    @property
+    def body_rate_setpoint(self) -> _F64:
+        """ω_sp [rad/s]."""
+    @property
+    def body_acceleration_setpoint(self) -> _F64:
+        """α [rad/s²]."""
+
+@final
+class Pid:
+    """The PX4-style cascaded PID of MODEL.md §7, tick by tick."""
+
+    def __new__(
+        cls,
+        *,
+        params: Params | None = None,
+        gains: Mapping[str, Any] | None = None,
+        reference: _ReferenceLike | None = None,
+        dt: float = 1e-3,
+        initial_position: _VectorLike | None = None,
+        kinematics: Literal["small_rate", "body_rates"] = "small_rate",
+    ) -> Pid: ...
+    def command(
+        self, t: float, x: _StateLike, *, omega_r: float = 0.0, reference: _PointLike | None = None
+    ) -> PidCommand: ...
+    def adapt(
+        self,
+        command: PidCommand,
+        applied: _VectorLike | None = None,
+        saturation: Actuation | bool | Mapping[str, bool] | None = None,
+    ) -> None: ...
+    def update(self, t: float, x: _StateLike, *, omega_r: float = 0.0, reference: _PointLike | None = None) -> _F64: ...
+    @property
+    def diagnostics(self) -> dict[str, Any]: ...
+    def reference_position(self, t: float) -> _F64: ...
+    @property
+    def velocity_integral(self) -> _F64: ...
+    @property
+    def rate_integral(self) -> _F64: ...
+    @property
+    def params(self) -> Params: ...
+    @property
+    def gains(self) -> dict[str, Any]: ...
+    @property
+    def reference(self) -> Any: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def kinematics(self) -> Literal["small_rate", "body_rates"]: ...
+    def __copy__(self) -> Pid: ...
+    def __deepcopy__(self, memo: Any) -> Pid: ...
 
 # ---------------------------------------------------------------------------------------------
 # Gymnasium engine (safb.gym)

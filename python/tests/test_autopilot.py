@@ -229,3 +229,35 @@ def test_outer_loop_alone_leaves_the_attitude_estimates():
     assert after[9] != before[9]
     with pytest.raises(safb.SafbError, match="applied thrust"):
         law.adapt_outer_loop(cmd, float("nan"))
+
+
+def test_pid_takes_the_same_points_and_gives_the_same_outputs():
+    pid = safb.Pid(kinematics="body_rates")
+    assert pid.kinematics == "body_rates" and safb.Pid().kinematics == "small_rate"
+    flat = {"x": np.array([0.3, 0.0, 1.2]), "x_dot": np.array([0.1, 0.0, 0.0]), "yaw": 0.2, "x_dddot": np.zeros(3)}
+    other = safb.Pid(kinematics="body_rates")
+    for k in range(50):
+        cmd = pid.command(k * 1e-3, hover_state(), reference=flat)
+        pid.adapt(cmd)
+        ours = other.update(
+            k * 1e-3, hover_state(), reference={"position": flat["x"], "velocity": flat["x_dot"], "yaw": 0.2}
+        )
+        np.testing.assert_array_equal(cmd.input, ours)
+    np.testing.assert_array_equal(pid.reference_position(49e-3), flat["x"])
+    assert pid.diagnostics["tracking_error"][3] == pytest.approx(1.0 - 1.2)
+    w = cmd.wrench
+    np.testing.assert_allclose(w[1:3], cmd.input[1:3] * pid.params.arm_length, rtol=1e-15)
+    assert w[0] == cmd.collective_thrust
+    assert cmd.attitude_setpoint[2] == pytest.approx(0.2)
+    np.testing.assert_allclose(
+        quaternion_matrix(cmd.attitude_setpoint_quaternion), rotation(cmd.attitude_setpoint), atol=1e-12
+    )
+    # The rate loop's demand is what U2…U4 carry: U2 = Ix α_x / L, U4 = Iz α_z.
+    p = pid.params
+    np.testing.assert_allclose(cmd.input[1], p.inertia_x * cmd.body_acceleration_setpoint[0] / p.arm_length, rtol=1e-12)
+    np.testing.assert_allclose(cmd.input[3], p.inertia_z * cmd.body_acceleration_setpoint[2], rtol=1e-12)
+    with pytest.raises(ValueError, match=r"reference\.yaw is NaN"):
+        pid.command(0.05, hover_state(), reference={"position": [0, 0, 1], "yaw": float("nan")})
+    with pytest.raises(TypeError, match="gains must be a dict"):
+        safb.Pid(gains=3)
+    assert safb.Pid(gains={"position_p": [2.0, 2.0, 1.0]}).gains["position_p"] == [2.0, 2.0, 1.0]

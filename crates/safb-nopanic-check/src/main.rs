@@ -4,8 +4,8 @@
 use no_panic::no_panic;
 use safb_core::{
     AdaptiveBackstepping, Airframe, AttitudeKinematics, ClosedLoop, Command, Controller, Environment, Error, Input,
-    Mixer, ParameterSchedule, Quadrotor, RigidBody, RigidBodyLoop, RigidBodyState, Saturation, Scenario,
-    ShapedSetpoint, State, Tick, Tracking, TrackingCommand, TrackingGains,
+    Mixer, ParameterSchedule, Quadrotor, ReferencePoint, RigidBody, RigidBodyLoop, RigidBodyState, Saturation,
+    Scenario, ShapedSetpoint, State, Tick, Tracking, TrackingCommand, TrackingGains, TrajectorySetpoint,
 };
 
 /// The tracking law on a shaped set-point, as an autopilot holds it.
@@ -75,6 +75,30 @@ checked_rigid!(f64, rigid_tick_f64, mix_f64, rigid_step_f64);
 
 checked_tracking!(f32, tracking_tick_f32, tracking_command_f32, tracking_adapt_f32);
 checked_tracking!(f64, tracking_tick_f64, tracking_command_f64, tracking_adapt_f64);
+
+/// The autopilot's path (examples/autopilot.rs): this tick's point, the
+/// command, the outputs an inner loop reads, the adaptation, the outer loop alone.
+macro_rules! checked_autopilot {
+    ($t:ty, $name:ident) => {
+        #[no_panic]
+        #[inline(never)]
+        fn $name(
+            ctrl: &mut Tracking<$t, TrajectorySetpoint<$t>>,
+            t: $t,
+            x: &State<$t>,
+            point: &ReferencePoint<$t>,
+        ) -> Result<(nalgebra::Vector4<$t>, nalgebra::UnitQuaternion<$t>, [nalgebra::Vector3<$t>; 3]), Error> {
+            ctrl.reference_mut().set(*point)?;
+            let cmd = ctrl.command_to(t, x, 0.0, point)?;
+            ctrl.adapt(&cmd, &cmd.input, &Saturation::NONE)?;
+            ctrl.adapt_outer_loop(&cmd, cmd.collective_thrust(), &Saturation::NONE)?;
+            let rates = [cmd.attitude_setpoint(), cmd.body_rate_setpoint(), cmd.body_acceleration_setpoint()];
+            Ok((cmd.wrench(), cmd.attitude_setpoint_quaternion(), rates))
+        }
+    };
+}
+checked_autopilot!(f32, autopilot_f32);
+checked_autopilot!(f64, autopilot_f64);
 
 macro_rules! checked {
     ($t:ty, $tick:ident, $command:ident, $adapt:ident, $step:ident, $actuate:ident) => {
@@ -199,10 +223,33 @@ fn main() -> Result<(), Error> {
     }
     exercise_rigid!(f32, rigid_tick_f32, mix_f32, rigid_step_f32);
     exercise_rigid!(f64, rigid_tick_f64, mix_f64, rigid_step_f64);
+    macro_rules! exercise_autopilot {
+        ($t:ty, $name:ident) => {{
+            let airframe = Airframe::<$t>::crazyflie();
+            let hover = ReferencePoint::hold(nalgebra::Vector3::new(0.0, 0.0, std::hint::black_box(1.0)), 0.0);
+            let mut ctrl = Tracking::new(
+                airframe.params(),
+                TrackingGains::for_airframe(&airframe)?,
+                TrajectorySetpoint::new(hover)?,
+                2e-3,
+            )?
+            .with_kinematics(AttitudeKinematics::BodyRates);
+            let mut x = State::zeros();
+            x.position.z = 0.9;
+            let (w, q, [eta, rates, accel]) = $name(&mut ctrl, 0.0, &x, &hover)?;
+            println!(
+                "{} autopilot: wrench {w:.3?}, q_d {:.3?}, eta_d {eta:.3?}, w_d {rates:.3?}, dw_d {accel:.3?}",
+                stringify!($t),
+                q.coords
+            );
+        }};
+    }
+    exercise_autopilot!(f32, autopilot_f32);
+    exercise_autopilot!(f64, autopilot_f64);
     let (s, c) = sin_cos_f32(std::hint::black_box(1e6));
     println!("sin_cos_f32(1e6) = ({s:.6}, {c:.6})");
     let (s, c) = sin_cos_f64(std::hint::black_box(1e9));
     println!("sin_cos_f64(1e9) = ({s:.12}, {c:.12})");
-    println!("no panic path in tick, command, adapt, step, actuate, sin_cos_f32, sin_cos_f64, the tracking law's tick, command and adapt, and the rigid body's tick, mixer and step, for f32 and f64");
+    println!("no panic path in tick, command, adapt, step, actuate, sin_cos_f32, sin_cos_f64, the tracking law's tick, command and adapt, and the rigid body's tick, mixer and step, the autopilot's command_to, outputs and adaptations, for f32 and f64");
     Ok(())
 }

@@ -28,6 +28,7 @@ pub mod convert;
 pub mod errors;
 pub mod gym;
 pub mod metrics;
+pub mod pid;
 pub mod plant;
 pub mod scenario;
 pub mod sim;
@@ -44,6 +45,8 @@ mod _safb {
     use crate::controller::{PyAdaptiveBackstepping, PyCommand};
     #[pymodule_export]
     use crate::gym::PyVecQuadrotor;
+    #[pymodule_export]
+    use crate::pid::{PyPid, PyPidCommand};
     #[pymodule_export]
     use crate::plant::{PyActuation, PyQuadrotor};
     #[pymodule_export]

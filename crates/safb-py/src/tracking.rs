@@ -374,7 +374,7 @@ fn truth_arg(obj: &Bound<'_, PyAny>) -> PyResult<[f64; 13]> {
 /// Which channels saturated: None (none), a bool (all or none), an
 /// `Actuation` (what its clip touched) or a dict of `thrust`, `roll`,
 /// `pitch`, `yaw` bools.
-fn saturation_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Saturation> {
+pub fn saturation_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Saturation> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Saturation::NONE) };
     if let Ok(a) = obj.cast::<PyActuation>() {
         return Ok(a.get().saturation);

@@ -365,6 +365,11 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         self
     }
 
+    /// The attitude kinematics the cascade runs on.
+    pub fn kinematics(&self) -> AttitudeKinematics {
+        self.kinematics
+    }
+
     /// The gains.
     pub fn gains(&self) -> &PidGains<T> {
         &self.gains
