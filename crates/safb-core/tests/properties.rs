@@ -78,10 +78,16 @@ fn exercise<C: Controller<f64>>(ctrl: &mut C, quad: &Quadrotor<f64>, t: f64, x: 
             assert!(finite_input(&u), "Ok command with a non-finite input {u:?} at {x:?}");
             let applied = quad.actuate(&u);
             assert!(finite_input(&applied.input) && applied.omega_r.is_finite());
+            let before = ctrl.estimates();
             match ctrl.adapt(&cmd, &applied.input, &Saturation::NONE) {
                 Ok(()) => {
                     let e = ctrl.estimates();
                     assert!(e.as_ref().iter().all(|v| v.is_finite()), "non-finite estimates after adapt");
+                }
+                // An overflow is refused, changing nothing.
+                Err(Error::NonFiniteEstimate { .. }) => {
+                    let bits = |e: &C::Estimates| e.as_ref().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&ctrl.estimates()), bits(&before), "a refused adapt changed the estimates");
                 }
                 Err(e) => panic!("adapt refused a finite applied input: {e:?}"),
             }
@@ -139,9 +145,19 @@ proptest! {
         let cmd = ctrl.command(0.0, &x, 0.0).unwrap();
         let before = ctrl.estimates();
         let r = Controller::adapt(&mut ctrl, &cmd, &u, &Saturation::NONE);
-        prop_assert_eq!(r.is_ok(), finite_input(&u));
+        // A non-finite input is refused; a finite one is taken, unless it
+        // would overflow the estimates (U near f64::MAX), which is refused too.
+        let refused_input = matches!(r, Err(safb_core::Error::NonFiniteMeasurement { .. }));
+        let overflow = matches!(r, Err(safb_core::Error::NonFiniteEstimate { .. }));
+        if finite_input(&u) {
+            prop_assert!(r.is_ok() || overflow, "{:?}", r);
+        } else {
+            prop_assert!(refused_input, "{:?}", r);
+        }
         if r.is_err() {
             prop_assert_eq!(ctrl.estimates(), before);
+        } else {
+            prop_assert!(ctrl.estimates().iter().all(|e| e.is_finite()));
         }
         let _ = quad;
     }

@@ -337,6 +337,10 @@ pub fn resolve_reference<'py>(
 ///     The control period, seconds.
 /// initial_position : array_like of shape (3,), optional
 ///     Where the vehicle starts, metres (default the origin).
+/// kinematics : {"small_rate", "body_rates"}, default "small_rate"
+///     The attitude channels on Euler-angle rates as the paper's plant
+///     (MODEL.md §6.1) or on body rates (§9.3, a rigid body whose gyro
+///     measures ω; see `state_from_body`).
 ///
 /// Raises
 /// ------
@@ -344,6 +348,8 @@ pub fn resolve_reference<'py>(
 ///     Parameters, gains, a reference or dt the core refuses.
 /// TypeError
 ///     A value of the wrong type.
+/// ValueError
+///     An unknown kinematics.
 #[pyclass(name = "Tracking", module = "safb")]
 pub struct PyTracking {
     inner: Tracking<f64, AnyReference<f64>>,
