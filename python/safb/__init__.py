@@ -42,6 +42,8 @@ from safb._safb import (
     Gains,
     PaperFigure,
     Params,
+    Pid,
+    PidCommand,
     Quadrotor,
     SafbError,
     Scenario,
@@ -56,6 +58,7 @@ from safb._safb import (
     resolve_reference,
     simulate,
     simulate_batch,
+    state_from_body,
 )
 
 #: The paper's state order, x1…x12, as names.
@@ -86,6 +89,8 @@ __all__ = [
     "INPUT_NAMES",
     "PaperFigure",
     "Params",
+    "Pid",
+    "PidCommand",
     "Quadrotor",
     "STATE_NAMES",
     "SafbError",
@@ -102,6 +107,7 @@ __all__ = [
     "resolve_reference",
     "simulate",
     "simulate_batch",
+    "state_from_body",
     "study",
     "sweep",
 ]

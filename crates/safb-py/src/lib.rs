@@ -28,6 +28,7 @@ pub mod convert;
 pub mod errors;
 pub mod gym;
 pub mod metrics;
+pub mod pid;
 pub mod plant;
 pub mod scenario;
 pub mod sim;
@@ -45,6 +46,8 @@ mod _safb {
     #[pymodule_export]
     use crate::gym::PyVecQuadrotor;
     #[pymodule_export]
+    use crate::pid::{PyPid, PyPidCommand};
+    #[pymodule_export]
     use crate::plant::{PyActuation, PyQuadrotor};
     #[pymodule_export]
     use crate::scenario::{paper_figures, PyPaperFigure, PyScenario};
@@ -53,7 +56,7 @@ mod _safb {
     #[pymodule_export]
     use crate::study::{study_cases, study_monte_carlo, study_scenario, study_success, wilson_lower};
     #[pymodule_export]
-    use crate::tracking::{resolve_reference, PyTracking, PyTrackingCommand, PyTrackingGains};
+    use crate::tracking::{resolve_reference, state_from_body, PyTracking, PyTrackingCommand, PyTrackingGains};
     #[pymodule_export]
     use crate::types::{PyGains, PyParams, PySetpoint, PyState};
 
