@@ -18,9 +18,11 @@ __version__: str
 __all__ = [
     "Actuation",
     "AdaptiveBackstepping",
+    "Airframe",
     "BatchResult",
     "Command",
     "Gains",
+    "Mix",
     "PaperFigure",
     "Params",
     "Quadrotor",
@@ -808,3 +810,55 @@ class VecQuadrotor:
         """ "running", "tilt", "ground", "out_of_bounds" or "refused" per vehicle."""
     def plant_params(self, index: int) -> Params:
         """The episode's true plant parameters of vehicle `index`."""
+
+# ---------------------------------------------------------------------------------------------
+# Real airframes (MODEL.md §9.2, §9.4)
+
+@final
+class Mix:
+    """What the mixer gives for a wrench (`Airframe.mix`)."""
+
+    @property
+    def speeds_squared(self) -> _F64:
+        """Ω1²…Ω4² commanded, each in [Ω²min, Ω²max] [rad²/s²]."""
+    @property
+    def rotor_speeds(self) -> _F64:
+        """Ω1…Ω4 commanded [rad/s]."""
+    @property
+    def wrench(self) -> _F64:
+        """The wrench those speeds deliver (T [N], τx, τy, τz [N·m])."""
+    @property
+    def saturation(self) -> dict[str, bool]:
+        """Which axes saturated (thrust, roll, pitch, yaw)."""
+
+@final
+class Airframe:
+    """A quadrotor airframe (MODEL.md §9.2): keywords as a scenario's `[airframe]` section
+    (`preset` "paper", "crazyflie" or "quadx_1kg", then any field laid over it)."""
+
+    def __new__(cls, **fields: Any) -> Airframe: ...
+    def to_dict(self) -> dict[str, Any]:
+        """Every field: ``Airframe(**a.to_dict()) == a``."""
+    @property
+    def params(self) -> Params:
+        """What the paper's laws take (the arm is the largest roll lever)."""
+    def tracking_gains(self) -> TrackingGains:
+        """MODEL.md §9.4's tracking gains for this airframe."""
+    def pid_gains(self) -> dict[str, Any]:
+        """MODEL.md §9.4's PID gains for this airframe."""
+    @property
+    def allocation(self) -> _F64:
+        """A (4, 4): (T, τx, τy, τz) = A·(Ω1², …, Ω4²)."""
+    @property
+    def max_thrust(self) -> float: ...
+    @property
+    def thrust_to_weight(self) -> float: ...
+    @property
+    def hover_rotor_speed(self) -> float: ...
+    def mix(self, wrench: _VectorLike) -> Mix:
+        """The wrench through the desaturating mixer."""
+    def wrench_of(self, rotor_speeds: _VectorLike) -> _F64:
+        """A·Ω² of rotor speeds Ω1…Ω4 [rad/s]."""
+    def residual_speed(self, rotor_speeds: _VectorLike) -> float:
+        """Ωr = Σ s_i Ω_i [rad/s]."""
+    def __eq__(self, other: object, /) -> bool: ...

@@ -9,6 +9,7 @@
 //! | [`errors`] | every exception the extension raises: `safb.SafbError`, the conversion from `safb_core::Error` |
 //! | [`convert`] | float64 vectors, matrices, states and inputs from Python |
 //! | [`types`] | `Params`, `Gains`, `Setpoint`, `State` |
+//! | [`airframe`] | `Airframe`, `Mix`: a real airframe, its mixer and §9.4's gains |
 //! | [`plant`] | `Quadrotor`, `Actuation` |
 //! | [`controller`] | `AdaptiveBackstepping`, `Command` |
 //! | [`tracking`] | `Tracking`, `TrackingCommand`, `TrackingGains`, references |
@@ -23,6 +24,7 @@
 // views are passed by value too.
 #![allow(clippy::needless_pass_by_value)]
 
+pub mod airframe;
 pub mod controller;
 pub mod convert;
 pub mod errors;
@@ -40,6 +42,8 @@ pub mod types;
 mod _safb {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::airframe::{PyAirframe, PyMix};
     #[pymodule_export]
     use crate::controller::{PyAdaptiveBackstepping, PyCommand};
     #[pymodule_export]

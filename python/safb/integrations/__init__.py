@@ -1,0 +1,1 @@
+"""Adapters that plug safb's laws into other simulators (``safb.integrations.rotorpy``)."""
