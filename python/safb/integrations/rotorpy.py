@@ -185,22 +185,18 @@ def _setpoints(tracking: safb.Tracking, x: np.ndarray) -> tuple[np.ndarray, np.n
     e1, e2 = d["tracking_error"], d["sliding_surface"]
     eta = np.array([x[0], x[2], x[4]])
     eta_dot = np.array([x[1], x[3], x[5]])
-    eta_d = eta - np.array([e1["roll"], e1["pitch"], e1["yaw"]])
-    alpha = eta_dot - np.array([e2["roll"], e2["pitch"], e2["yaw"]])
+    eta_d = eta - np.asarray(e1[:3], dtype=np.float64)
+    alpha = eta_dot - np.asarray(e2[:3], dtype=np.float64)
     sp, cp, st, ct = math.sin(eta[0]), math.cos(eta[0]), math.sin(eta[1]), math.cos(eta[1])
     w_inv = np.array([[1.0, 0.0, -st], [0.0, cp, sp * ct], [0.0, -sp, cp * ct]])
     return eta_d, w_inv @ alpha
 
 
-def _lag_mean_wrench(airframe: safb.Airframe, commanded: np.ndarray, now: np.ndarray | None, dt: float) -> np.ndarray:
-    """STOP-GAP until the core takes the measured rotor speeds: the wrench of
-    the rotors' mean speed over the tick behind the motor lag τ,
-    Ω_cmd + λ(Ω_k − Ω_cmd), λ = (τ/dt)(1 − e^(−dt/τ)) (MODEL.md, notes on §9)."""
-    tau = airframe.to_dict()["motor_time_constant"]
-    if now is None or tau <= 0.0:
-        return airframe.wrench_of(commanded)
-    lam = tau / dt * (1.0 - math.exp(-dt / tau))
-    return airframe.wrench_of(commanded + lam * (now - commanded))
+def _lag_weight(tau: float, dt: float) -> float:
+    """STOP-GAP until the core takes the measured rotor speeds: behind a motor
+    lag τ the rotors' mean speed over the tick is Ω_cmd + λ(Ω_k − Ω_cmd),
+    λ = (τ/dt)(1 − e^(−dt/τ)) (MODEL.md, notes on §9); 0 without lag."""
+    return tau / dt * (1.0 - math.exp(-dt / tau)) if tau > 0.0 else 0.0
 
 
 def _quaternion_ijkw(eta: np.ndarray) -> np.ndarray:
@@ -259,6 +255,9 @@ class TrackingController:
         params = self.airframe.params
         self._arm = params.arm_length
         self._mass = params.mass
+        fields = self.airframe.to_dict()
+        self._k_f = fields["thrust_coefficient"]
+        self._lag = _lag_weight(fields["motor_time_constant"], self.dt)
         reference = _presampled_reference(trajectory, float(t_final), self.dt)
         start = reference.position[0] if initial_position is None else np.asarray(initial_position, dtype=np.float64)
         self.tracking = safb.Tracking(
@@ -280,18 +279,19 @@ class TrackingController:
         omega_r = 0.0 if speeds is None else self.airframe.residual_speed(speeds)
         command = self.tracking.command(float(t), x, omega_r=omega_r)
         mix = self.airframe.mix(_wrench(command, self._arm))
-        delivered = _lag_mean_wrench(self.airframe, mix.rotor_speeds, speeds, self.dt)
+        commanded = mix.rotor_speeds
+        mean = commanded if speeds is None else commanded + self._lag * (speeds - commanded)
+        delivered = self.airframe.wrench_of(mean)
         arm = self._arm
         applied = [delivered[0], delivered[1] / arm, delivered[2] / arm, delivered[3]]
         eta_d, w_d = _setpoints(self.tracking, x)
         self.tracking.adapt(command, applied, mix.saturation)
         wrench = mix.wrench
         cmd_q = _quaternion_ijkw(eta_d)
-        k_f = self.airframe.to_dict()["thrust_coefficient"]
         b3 = _body_z(cmd_q)
         return {
             "cmd_motor_speeds": mix.rotor_speeds,
-            "cmd_motor_thrusts": k_f * mix.speeds_squared,
+            "cmd_motor_thrusts": self._k_f * mix.speeds_squared,
             "cmd_thrust": float(wrench[0]),
             "cmd_moment": wrench[1:].copy(),
             "cmd_q": cmd_q,
