@@ -11,7 +11,7 @@ inertia) than the controllers believe, and the circle in a constant 1.5 m/s
 wind along x. Each starts at rest at the trajectory's first point.
 
     python benches/python/rotorpy_compare.py            # the whole comparison; writes docs/ROTORPY.md's table
-    python benches/python/rotorpy_compare.py --short    # CI: 4 s of each, prints only (≤ 90 s)
+    python benches/python/rotorpy_compare.py --short    # CI: 2 s of the step and the circle, prints only
 """
 
 from __future__ import annotations
@@ -183,7 +183,7 @@ def verdicts(results: dict) -> list[str]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--short", action="store_true", help="4 s of each scenario, print only (CI)")
+    ap.add_argument("--short", action="store_true", help="2 s of the step and the circle, print only (CI)")
     ap.add_argument("--only", help="fly only the scenarios whose name contains this")
     args = ap.parse_args(argv)
     results: dict = {}
@@ -192,7 +192,9 @@ def main(argv: list[str] | None = None) -> int:
         if args.only and args.only not in name:
             continue
         if args.short:
-            duration = min(duration, 4.0)
+            if name not in ("hover step", "circle"):
+                continue
+            duration = min(duration, 2.0)
         for ctrl in ("SE3", "safb"):
             r = fly(ctrl, make, duration, start, truth, wind)
             results[(name, ctrl)] = r

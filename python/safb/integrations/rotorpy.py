@@ -97,6 +97,13 @@ def airframe_from_quad_params(quad_params: Mapping[str, Any]) -> safb.Airframe:
         for r, s in zip(quad_params["rotor_pos"].values(), spins)
     ]
     get = quad_params.get
+    try:
+        return _airframe(quad_params, rotors, get)
+    except safb.SafbError as e:
+        raise safb.SafbError(f"quad_params: {e}") from e
+
+
+def _airframe(quad_params: Mapping[str, Any], rotors: list[dict[str, Any]], get: Any) -> safb.Airframe:
     return safb.Airframe(
         gravity=GRAVITY,
         mass=float(quad_params["mass"]),
