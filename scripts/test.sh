@@ -13,6 +13,8 @@ python=${PYTHON:-python3}
 echo "== install: the Python package and its test extras"
 "$python" -m pip install --quiet --disable-pip-version-check "maturin>=1.9,<2"
 "$python" -m pip install --quiet --disable-pip-version-check ".[test]"
+# rotorpy for python/tests/test_rotorpy.py (skipped without it) and benches/python/rotorpy_compare.py.
+"$python" -m pip install --quiet --disable-pip-version-check ".[rotorpy]"
 
 echo "== cargo test (workspace)"
 cargo test --workspace
@@ -32,3 +34,6 @@ cargo run --quiet --release --manifest-path crates/safb-nopanic-check/Cargo.toml
 echo "== pytest (against the installed package, from outside the source tree)"
 cd "$(mktemp -d)"
 "$python" -m pytest "$repo/python/tests"
+
+echo "== rotorpy: safb's tracking law against rotorpy's SE3Control, short (benches/python/rotorpy_compare.py --short)"
+"$python" "$repo/benches/python/rotorpy_compare.py" --short

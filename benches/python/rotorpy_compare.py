@@ -58,7 +58,9 @@ class Step:
 
 
 def circle() -> ThreeDCircularTraj:
-    return ThreeDCircularTraj(center=np.array([0.0, 0.0, 1.0]), radius=np.array([1.0, 1.0, 0.0]), freq=np.array([0.2, 0.2, 0.0]))
+    return ThreeDCircularTraj(
+        center=np.array([0.0, 0.0, 1.0]), radius=np.array([1.0, 1.0, 0.0]), freq=np.array([0.2, 0.2, 0.0])
+    )
 
 
 def minsnap() -> MinSnap:
@@ -101,14 +103,30 @@ def fly(controller_name: str, make_traj, duration: float, start, truth, wind, ab
     if controller_name == "SE3":
         controller = SE3Control(quad_params)
     else:
-        controller = TrackingController(quad_params, trajectory=trajectory, t_final=duration, dt=1 / RATE, initial_position=x0)
+        controller = TrackingController(
+            quad_params, trajectory=trajectory, t_final=duration, dt=1 / RATE, initial_position=x0
+        )
     wind_profile = NoWind() if wind is None else ConstantWind(*wind)
     world = World.empty((-10, 10, -10, 10, -10, 10))
     mocap = MotionCapture(sampling_rate=RATE, with_artifacts=False)
     imu = Imu(p_BS=np.zeros(3), R_BS=np.eye(3), sampling_rate=RATE)
     t0 = time.perf_counter()
-    out = simulate(world, initial, vehicle, controller, trajectory, wind_profile, imu, mocap, NullEstimator(),
-                   duration, 1 / RATE, 0.25, False, terminate=False)
+    out = simulate(
+        world,
+        initial,
+        vehicle,
+        controller,
+        trajectory,
+        wind_profile,
+        imu,
+        mocap,
+        NullEstimator(),
+        duration,
+        1 / RATE,
+        0.25,
+        False,
+        terminate=False,
+    )
     wall = time.perf_counter() - t0
     t, state, flat, exit_status = out[0], out[1], out[3], out[8]
     return score(t, state, flat, vehicle, exit_status, wall)
@@ -145,7 +163,8 @@ def cpu_model() -> str:
 
 def table(rows: list[tuple[str, str, dict]]) -> str:
     lines = [
-        "| scenario | controller | RMS [cm] | max [cm] | settle into 5 cm [s] | max tilt [°] | mean ‖τ‖ [µN·m] | exit |",
+        "| scenario | controller | RMS [cm] | max [cm] | settle into 5 cm [s] | max tilt [°] "
+        "| mean ‖τ‖ [µN·m] | exit |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for name, ctrl, r in rows:
@@ -164,20 +183,30 @@ def verdicts(results: dict) -> list[str]:
     for n in ("circle", "minsnap", "wind"):
         if s((n, "safb")):
             a, b = e(n)
-            out.append(f"{n}: RMS {100 * a['rms']:.2f} ≤ 0.9 × SE3's {100 * b['rms']:.2f} = {90 * b['rms']:.2f} cm: "
-                       f"{'holds' if a['rms'] <= 0.9 * b['rms'] else 'MISSED'}")
+            out.append(
+                f"{n}: RMS {100 * a['rms']:.2f} ≤ 0.9 × SE3's {100 * b['rms']:.2f} = {90 * b['rms']:.2f} cm: "
+                f"{'holds' if a['rms'] <= 0.9 * b['rms'] else 'MISSED'}"
+            )
     if s(("heavy", "safb")):
         a = results[("heavy", "safb")]
         out.append(f"heavy: RMS {100 * a['rms']:.2f} ≤ 5 cm: {'holds' if a['rms'] <= 0.05 else 'MISSED'}")
     if s(("hover step", "safb")):
         a, b = e("hover step")
-        out.append(f"hover step: settles at {a['settle']:.2f} s ≤ SE3's {b['settle']:.2f} + 0.5 s: "
-                   f"{'holds' if a['settle'] <= b['settle'] + 0.5 else 'MISSED'}")
+        out.append(
+            f"hover step: settles at {a['settle']:.2f} s ≤ SE3's {b['settle']:.2f} + 0.5 s: "
+            f"{'holds' if a['settle'] <= b['settle'] + 0.5 else 'MISSED'}"
+        )
     tilt = max(r["tilt"] for (n, c), r in results.items() if c == "safb")
     out.append(f"max tilt {tilt:.1f}° ≤ 40° (every scenario): {'holds' if tilt <= 40 else 'MISSED'}")
-    ratios = [results[(n, "safb")]["moment"] / results[(n, "SE3")]["moment"] for n, c in results if c == "safb"]
-    out.append(f"mean ‖τ‖ ≤ 2 × SE3's (every scenario; the largest ratio {max(ratios):.2f}): "
-               f"{'holds' if max(ratios) <= 2 else 'MISSED'}")
+    # A pure vertical step needs no moment: both read rounding there, and it is left out.
+    ratios = {
+        n: results[(n, "safb")]["moment"] / results[(n, "SE3")]["moment"]
+        for n, c in results
+        if c == "safb" and results[(n, "SE3")]["moment"] > 1e-9
+    }
+    if ratios:
+        listed = ", ".join(f"{n} {r:.2f}" for n, r in ratios.items())
+        out.append(f"mean ‖τ‖ ≤ 2 × SE3's (safb/SE3: {listed}): {'holds' if max(ratios.values()) <= 2 else 'MISSED'}")
     return out
 
 
@@ -199,9 +228,12 @@ def main(argv: list[str] | None = None) -> int:
             r = fly(ctrl, make, duration, start, truth, wind)
             results[(name, ctrl)] = r
             rows.append((name, ctrl, r))
-            print(f"{name:10s} {ctrl:4s} rms {100 * r['rms']:6.2f} cm  max {100 * r['max']:6.2f} cm  "
-                  f"settle {r['settle']:6.2f} s  tilt {r['tilt']:5.1f}°  |τ| {1e6 * r['moment']:6.1f} µN·m  "
-                  f"{r['exit']}  ({r['wall']:.1f} s wall)", flush=True)
+            print(
+                f"{name:10s} {ctrl:4s} rms {100 * r['rms']:6.2f} cm  max {100 * r['max']:6.2f} cm  "
+                f"settle {r['settle']:6.2f} s  tilt {r['tilt']:5.1f}°  |τ| {1e6 * r['moment']:6.1f} µN·m  "
+                f"{r['exit']}  ({r['wall']:.1f} s wall)",
+                flush=True,
+            )
     text = table(rows)
     checks = verdicts(results)
     print()
@@ -209,20 +241,23 @@ def main(argv: list[str] | None = None) -> int:
     print()
     print("\n".join(checks))
     if not args.short and not args.only:
-        import rotorpy
+        from importlib.metadata import version
 
-        block = "\n".join([
-            BEGIN,
-            f"Measured by `python benches/python/rotorpy_compare.py` with rotorpy {getattr(rotorpy, '__version__', '3')} "
-            f"on {cpu_model()} (Python {platform.python_version()}).",
-            "",
-            text,
-            "",
-            "Against issue 26's targets:",
-            "",
-            *[f"- {c}" for c in checks],
-            END,
-        ])
+        block = "\n".join(
+            [
+                BEGIN,
+                "Measured by `python benches/python/rotorpy_compare.py` with rotorpy "
+                f"{version('rotorpy')} "
+                f"on {cpu_model()} (Python {platform.python_version()}).",
+                "",
+                text,
+                "",
+                "Against issue 26's targets:",
+                "",
+                *[f"- {c}" for c in checks],
+                END,
+            ]
+        )
         doc = DOCS.read_text()
         doc = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), lambda _: block, doc, flags=re.S)
         DOCS.write_text(doc)

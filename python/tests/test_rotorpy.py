@@ -46,7 +46,9 @@ def skewed(params):
     return p
 
 
-@pytest.mark.parametrize("params", [crazyflie, hummingbird, skewed(crazyflie)], ids=["crazyflie", "hummingbird", "skewed"])
+@pytest.mark.parametrize(
+    "params", [crazyflie, hummingbird, skewed(crazyflie)], ids=["crazyflie", "hummingbird", "skewed"]
+)
 def test_allocation_is_rotorpys(params):
     """safb's A equals rotorpy's k_eta·f_to_TM, rotor for rotor (numbering, lever signs, yaw sign)."""
     a = airframe_from_quad_params(params)
@@ -112,14 +114,32 @@ def test_measurement_against_rotorpys_kinematics():
 
 def fly(trajectory, t_final, start, abstraction):
     hover = math.sqrt(crazyflie["mass"] * 9.81 / (4 * crazyflie["k_eta"]))
-    initial = {"x": start, "v": np.zeros(3), "q": np.array([0.0, 0.0, 0.0, 1.0]), "w": np.zeros(3),
-               "wind": np.zeros(3), "rotor_speeds": np.full(4, hover)}
+    initial = {
+        "x": start,
+        "v": np.zeros(3),
+        "q": np.array([0.0, 0.0, 0.0, 1.0]),
+        "w": np.zeros(3),
+        "wind": np.zeros(3),
+        "rotor_speeds": np.full(4, hover),
+    }
     vehicle = Multirotor(crazyflie, initial_state=initial, control_abstraction=abstraction, aero=True)
     controller = TrackingController(crazyflie, trajectory=trajectory, t_final=t_final, dt=1 / RATE)
-    out = simulate(World.empty((-5, 5, -5, 5, -5, 5)), initial, vehicle, controller, trajectory, NoWind(),
-                   Imu(p_BS=np.zeros(3), R_BS=np.eye(3), sampling_rate=RATE),
-                   MotionCapture(sampling_rate=RATE, with_artifacts=False), NullEstimator(),
-                   t_final, 1 / RATE, 0.25, False, terminate=False)
+    out = simulate(
+        World.empty((-5, 5, -5, 5, -5, 5)),
+        initial,
+        vehicle,
+        controller,
+        trajectory,
+        NoWind(),
+        Imu(p_BS=np.zeros(3), R_BS=np.eye(3), sampling_rate=RATE),
+        MotionCapture(sampling_rate=RATE, with_artifacts=False),
+        NullEstimator(),
+        t_final,
+        1 / RATE,
+        0.25,
+        False,
+        terminate=False,
+    )
     t, state, control, flat = out[0], out[1], out[2], out[3]
     return t, np.linalg.norm(state["x"] - flat["x"], axis=1), state, control
 
@@ -141,8 +161,13 @@ def test_control_dict_has_se3s_keys():
     from rotorpy.controllers.quadrotor_control import SE3Control
 
     traj = HoverTraj(x0=np.array([0.0, 0.0, 1.0]))
-    state = {"x": np.array([0.0, 0.0, 1.0]), "v": np.zeros(3), "q": np.array([0.0, 0.0, 0.0, 1.0]),
-             "w": np.zeros(3), "rotor_speeds": np.full(4, 1788.5)}
+    state = {
+        "x": np.array([0.0, 0.0, 1.0]),
+        "v": np.zeros(3),
+        "q": np.array([0.0, 0.0, 0.0, 1.0]),
+        "w": np.zeros(3),
+        "rotor_speeds": np.full(4, 1788.5),
+    }
     theirs = SE3Control(crazyflie).update(0.0, state, traj.update(0.0))
     ours = TrackingController(crazyflie, trajectory=traj, t_final=0.1).update(0.0, state, traj.update(0.0))
     assert set(ours) == set(theirs)
@@ -157,8 +182,13 @@ def test_cmd_ctbm_and_cmd_motor_speeds_agree_and_restore():
     rolls the vehicle back (τx < 0 for φ > 0) and brakes the yaw rate (τz < 0 for r > 0)."""
     traj = HoverTraj(x0=np.array([0.0, 0.0, 1.0]))
     q = Rotation.from_euler("ZYX", [0.0, 0.0, 0.1]).as_quat()
-    state = {"x": np.array([0.0, 0.0, 1.0]), "v": np.zeros(3), "q": q, "w": np.array([0.0, 0.0, 0.5]),
-             "rotor_speeds": np.full(4, 1788.5)}
+    state = {
+        "x": np.array([0.0, 0.0, 1.0]),
+        "v": np.zeros(3),
+        "q": q,
+        "w": np.array([0.0, 0.0, 0.5]),
+        "rotor_speeds": np.full(4, 1788.5),
+    }
     ours = TrackingController(crazyflie, trajectory=traj, t_final=0.1).update(0.0, state, traj.update(0.0))
     theirs = Multirotor(crazyflie, control_abstraction="cmd_ctbm").get_cmd_motor_speeds(state, ours)
     np.testing.assert_allclose(theirs, ours["cmd_motor_speeds"], rtol=1e-9)
@@ -203,9 +233,18 @@ def test_airframe_round_trips_with_rotorpys_coefficients():
     a = airframe_from_quad_params(crazyflie)
     assert safb.Airframe(**a.to_dict()) == a
     d = a.to_dict()
-    pairs = {"thrust_coefficient": "k_eta", "moment_coefficient": "k_m", "rotor_drag": "k_d", "induced_drag": "k_z",
-             "translational_lift": "k_h", "flapping": "k_flap", "motor_time_constant": "tau_m",
-             "min_rotor_speed": "rotor_speed_min", "max_rotor_speed": "rotor_speed_max", "mass": "mass"}
+    pairs = {
+        "thrust_coefficient": "k_eta",
+        "moment_coefficient": "k_m",
+        "rotor_drag": "k_d",
+        "induced_drag": "k_z",
+        "translational_lift": "k_h",
+        "flapping": "k_flap",
+        "motor_time_constant": "tau_m",
+        "min_rotor_speed": "rotor_speed_min",
+        "max_rotor_speed": "rotor_speed_max",
+        "mass": "mass",
+    }
     assert {k: d[k] for k in pairs} == {k: crazyflie[v] for k, v in pairs.items()}
     assert d["inertia"] == [crazyflie["Ixx"], crazyflie["Iyy"], crazyflie["Izz"]]
     assert d["parasitic_drag"] == [crazyflie["c_Dx"], crazyflie["c_Dy"], crazyflie["c_Dz"]]
