@@ -10,11 +10,10 @@ cd "$(dirname "$0")/.."
 repo=$(pwd)
 python=${PYTHON:-python3}
 
-echo "== install: the Python package and its test extras"
+echo "== install: the Python package, its test extras and rotorpy"
 "$python" -m pip install --quiet --disable-pip-version-check "maturin>=1.9,<2"
-"$python" -m pip install --quiet --disable-pip-version-check ".[test]"
-# rotorpy for python/tests/test_rotorpy.py (skipped without it) and benches/python/rotorpy_compare.py.
-"$python" -m pip install --quiet --disable-pip-version-check ".[rotorpy]"
+# The [rotorpy] extra for python/tests/test_rotorpy.py (skipped without it) and benches/python/rotorpy_compare.py.
+"$python" -m pip install --quiet --disable-pip-version-check ".[test,rotorpy]"
 
 echo "== cargo test (workspace)"
 cargo test --workspace
