@@ -8,7 +8,7 @@ use pyo3::types::PyDict;
 use safb_core::{Airframe, AirframeSpec, Mix, Mixer, Params, PidGains, TrackingGains};
 
 use crate::convert::{array1, finite_vector, section, section_dict};
-use crate::errors::CoreResultExt;
+use crate::errors::{runtime_error, CoreResultExt};
 use crate::tracking::PyTrackingGains;
 use crate::types::{py_float, PyParams};
 
@@ -83,10 +83,10 @@ impl PyAirframe {
     /// A, the 4 × 4 allocation matrix: (T, τx, τy, τz) = A·(Ω1², …, Ω4²);
     /// column i is (k_f, k_f r_i,y, −k_f r_i,x, s_i k_m).
     #[getter]
-    fn allocation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn allocation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let a = self.mixer.allocation();
         let rows: Vec<Vec<f64>> = (0..4).map(|i| a.row(i).iter().copied().collect()).collect();
-        PyArray2::from_vec2(py, &rows).expect("4 rows of 4")
+        PyArray2::from_vec2(py, &rows).map_err(|e| runtime_error(e.to_string()))
     }
 
     /// The largest thrust, 4 k_f Ωmax² [N].
