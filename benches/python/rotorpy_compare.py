@@ -103,9 +103,7 @@ def fly(controller_name: str, make_traj, duration: float, start, truth, wind, ab
     if controller_name == "SE3":
         controller = SE3Control(quad_params)
     else:
-        controller = TrackingController(
-            quad_params, trajectory=trajectory, t_final=duration, dt=1 / RATE, initial_position=x0
-        )
+        controller = TrackingController(quad_params, initial_position=x0, dt=1 / RATE)
     wind_profile = NoWind() if wind is None else ConstantWind(*wind)
     world = World.empty((-10, 10, -10, 10, -10, 10))
     mocap = MotionCapture(sampling_rate=RATE, with_artifacts=False)

@@ -84,7 +84,7 @@ def test_hover_is_rotorpys():
 
 def test_the_rules_gains_and_limits_are_the_airframes():
     """The law gets the airframe's rule (0.72/τ_m = 10 rad/s for the Crazyflie's 72 ms motors) and limit."""
-    controller = TrackingController(crazyflie, trajectory=HoverTraj(x0=np.array([0.0, 0.0, 1.0])), t_final=0.1)
+    controller = TrackingController(crazyflie, initial_position=[0.0, 0.0, 1.0])
     g = controller.tracking.gains
     assert g == airframe_from_quad_params(crazyflie).tracking_gains()
     assert g.roll["c1"] == pytest.approx(10.0)
@@ -123,7 +123,7 @@ def fly(trajectory, t_final, start, abstraction):
         "rotor_speeds": np.full(4, hover),
     }
     vehicle = Multirotor(crazyflie, initial_state=initial, control_abstraction=abstraction, aero=True)
-    controller = TrackingController(crazyflie, trajectory=trajectory, t_final=t_final, dt=1 / RATE)
+    controller = TrackingController(crazyflie, initial_position=start, dt=1 / RATE)
     out = simulate(
         World.empty((-5, 5, -5, 5, -5, 5)),
         initial,
@@ -169,7 +169,7 @@ def test_control_dict_has_se3s_keys():
         "rotor_speeds": np.full(4, 1788.5),
     }
     theirs = SE3Control(crazyflie).update(0.0, state, traj.update(0.0))
-    ours = TrackingController(crazyflie, trajectory=traj, t_final=0.1).update(0.0, state, traj.update(0.0))
+    ours = TrackingController(crazyflie, initial_position=[0.0, 0.0, 1.0]).update(0.0, state, traj.update(0.0))
     assert set(ours) == set(theirs)
     for k in theirs:
         assert np.shape(ours[k]) == np.shape(theirs[k]), k
@@ -189,7 +189,7 @@ def test_cmd_ctbm_and_cmd_motor_speeds_agree_and_restore():
         "w": np.array([0.0, 0.0, 0.5]),
         "rotor_speeds": np.full(4, 1788.5),
     }
-    ours = TrackingController(crazyflie, trajectory=traj, t_final=0.1).update(0.0, state, traj.update(0.0))
+    ours = TrackingController(crazyflie, initial_position=[0.0, 0.0, 1.0]).update(0.0, state, traj.update(0.0))
     theirs = Multirotor(crazyflie, control_abstraction="cmd_ctbm").get_cmd_motor_speeds(state, ours)
     np.testing.assert_allclose(theirs, ours["cmd_motor_speeds"], rtol=1e-9)
     assert ours["cmd_moment"][0] < 0 and ours["cmd_moment"][2] < 0
@@ -205,9 +205,9 @@ def test_state_missing_a_key_is_refused_by_name(key):
 
 def test_non_unit_quaternion_is_refused():
     state = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0.0, 0.0, 0.0, 1.01]), "w": np.zeros(3)}
-    with pytest.raises(ValueError, match=r"state\['q'\] is not a unit quaternion"):
+    with pytest.raises(ValueError, match=r"rotorpy state: quaternion: .* unit quaternion"):
         measurement(state)
-    with pytest.raises(ValueError, match=r"state\['w'\] is not finite"):
+    with pytest.raises(ValueError, match=r"rotorpy state: body_rates\[1\] is NaN"):
         measurement({**state, "q": np.array([0.0, 0.0, 0.0, 1.0]), "w": np.array([0.0, np.nan, 0.0])})
 
 

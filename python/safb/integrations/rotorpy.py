@@ -8,7 +8,7 @@ rotorpy (https://github.com/spencerfolk/rotorpy) calls a controller's
     from rotorpy.vehicles.crazyflie_params import quad_params
     from safb.integrations.rotorpy import TrackingController
 
-    controller = TrackingController(quad_params, trajectory=trajectory, t_final=10.0, dt=1 / 500)
+    controller = TrackingController(quad_params, initial_position=[0.0, 0.0, 1.0], dt=1 / 500)
 
 It only converts; every number comes from safb's core:
 
@@ -18,7 +18,9 @@ It only converts; every number comes from safb's core:
   ``k_eta`` as k_f, ``k_d``, ``k_z``, ``k_h``, ``k_flap``, ``c_D*``, ``tau_m``
   and the rotor-speed limits as they are (both SI);
 - rotorpy's state (``x``, ``v``, ``q`` as [i, j, k, w], ``w`` body rates,
-  ``rotor_speeds``) → the law's measurement;
+  ``rotor_speeds``) → the law's measurement (``safb.state_from_body``);
+- the tick's flat output (``x``, ``x_dot``, ``x_ddot``, ``yaw``, ``yaw_dot``)
+  → the tick's set-point (``Tracking.command(..., reference=flat_output)``);
 - the law's command → a wrench through safb's mixer (the airframe's
   allocation, PX4's desaturation order), returned as rotorpy's control dict:
   ``cmd_thrust``, ``cmd_moment`` (what the mixed rotor speeds deliver, so
@@ -28,13 +30,10 @@ It only converts; every number comes from safb's core:
   ([i, j, k, w]), ``cmd_w``, ``cmd_v`` and ``cmd_acc``, the keys of
   rotorpy's ``SE3Control``.
 
-Stop-gaps (each one small function below, marked ``STOP-GAP``, to be
-replaced by the core's per-tick set-points, ``kinematics="body_rates"``,
-``safb.state_from_body`` and the command's wrench and set-points):
-the reference is the trajectory sampled at construction (a ``Samples``
-reference), not the tick's flat output; the measurement is converted to the
-12-state in Python and flown by the Euler-rate law; the attitude and rate
-set-points are read back from the law's diagnostics.
+One stop-gap remains (``_lag_weight``, marked ``STOP-GAP``): behind a motor
+lag the law adapts on the wrench of the rotors' mean speed over the tick,
+from rotorpy's measured ``rotor_speeds``, as safb's own rigid-body loop
+does; it goes when the core takes measured rotor speeds.
 """
 
 from __future__ import annotations
@@ -127,76 +126,27 @@ def _vector(state: Mapping[str, Any], key: str, n: int) -> np.ndarray:
     value = np.asarray(state[key], dtype=np.float64)
     if value.shape != (n,):
         raise ValueError(f"rotorpy state[{key!r}] must have shape ({n},), got {value.shape}")
-    if not np.isfinite(value).all():
-        raise ValueError(f"rotorpy state[{key!r}] is not finite: {value}")
     return value
 
 
 def measurement(state: Mapping[str, Any]) -> np.ndarray:
-    """The law's 12-state (paper order) from rotorpy's state dict.
+    """The law's 12-state (paper order) from rotorpy's state dict, by :func:`safb.state_from_body`
+    (``q`` in rotorpy's [i, j, k, w] order, ``w`` the body rates).
 
-    Refuses, with ValueError naming it, a missing key of :data:`STATE_KEYS`,
-    a wrong shape, a non-finite value and a quaternion that is not of unit
-    length (within 1e-6).
+    Refuses, with ValueError naming it, a missing key of :data:`STATE_KEYS`
+    or a wrong shape; and, prefixed ``rotorpy state:``, what the core
+    refuses: a non-finite value, a quaternion not of unit length (within 1e-3).
     """
     missing = [k for k in STATE_KEYS if k not in state]
     if missing:
         raise ValueError(f"rotorpy state is missing {', '.join(map(repr, missing))} (it needs {', '.join(STATE_KEYS)})")
     x, v, q, w = (_vector(state, k, n) for k, n in zip(STATE_KEYS, (3, 3, 4, 3)))
-    if abs(float(np.linalg.norm(q)) - 1.0) > 1e-6:
-        raise ValueError(f"rotorpy state['q'] is not a unit quaternion: |q| = {np.linalg.norm(q):.9g}")
-    return _state_from_body(x, v, q, w)
-
-
-def _state_from_body(x: np.ndarray, v: np.ndarray, q_ijkw: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """STOP-GAP until ``safb.state_from_body(x, v, q, w, quaternion_order="xyzw")``
-    (branch ``autopilot``): Z-Y-X Euler angles of the quaternion and the
-    Euler rates η̇ = W(η)ω (MODEL.md §9.1), in the paper's order."""
-    i, j, k, r = q_ijkw
-    phi = math.atan2(2.0 * (r * i + j * k), 1.0 - 2.0 * (i * i + j * j))
-    theta = math.asin(max(-1.0, min(1.0, 2.0 * (r * j - k * i))))
-    psi = math.atan2(2.0 * (r * k + i * j), 1.0 - 2.0 * (j * j + k * k))
-    sp, cp, tt, ct = math.sin(phi), math.cos(phi), math.tan(theta), math.cos(theta)
-    p_, q_, r_ = w
-    rates = (p_ + sp * tt * q_ + cp * tt * r_, cp * q_ - sp * r_, (sp * q_ + cp * r_) / ct)
-    return np.array([phi, rates[0], theta, rates[1], psi, rates[2], x[2], v[2], x[0], v[0], x[1], v[1]])
-
-
-def _presampled_reference(trajectory: Any, t_final: float, dt: float) -> safb.reference.Samples:
-    """STOP-GAP until ``Tracking.command(..., reference=flat_output)`` (branch
-    ``autopilot``): the rotorpy trajectory sampled at every tick of [0, t_final]
-    into a ``Samples`` reference (position, velocity, acceleration, yaw)."""
-    n = int(round(t_final / dt)) + 2
-    t = np.arange(n) * dt
-    flats = [trajectory.update(tk) for tk in t]
-    return safb.reference.Samples(
-        t=t,
-        position=[f["x"] for f in flats],
-        velocity=[f["x_dot"] for f in flats],
-        acceleration=[f["x_ddot"] for f in flats],
-        yaw=[float(f["yaw"]) for f in flats],
-    )
-
-
-def _wrench(command: safb.TrackingCommand, arm: float) -> np.ndarray:
-    """STOP-GAP until ``command.wrench``: (U1, L·U2, L·U3, U4), L the roll lever."""
-    u = command.input
-    return np.array([u[0], arm * u[1], arm * u[2], u[3]])
-
-
-def _setpoints(tracking: safb.Tracking, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """STOP-GAP until ``command.attitude_setpoint`` and ``command.body_rate_setpoint``:
-    the attitude the inner loop tracks, η_d = η − e1, and the body rates
-    W(η)⁻¹(η̇ − e2), from the last tick's diagnostics."""
-    d = tracking.diagnostics
-    e1, e2 = d["tracking_error"], d["sliding_surface"]
-    eta = np.array([x[0], x[2], x[4]])
-    eta_dot = np.array([x[1], x[3], x[5]])
-    eta_d = eta - np.asarray(e1[:3], dtype=np.float64)
-    alpha = eta_dot - np.asarray(e2[:3], dtype=np.float64)
-    sp, cp, st, ct = math.sin(eta[0]), math.cos(eta[0]), math.sin(eta[1]), math.cos(eta[1])
-    w_inv = np.array([[1.0, 0.0, -st], [0.0, cp, sp * ct], [0.0, -sp, cp * ct]])
-    return eta_d, w_inv @ alpha
+    try:
+        return safb.state_from_body(x, v, q, w, quaternion_order="xyzw")
+    except ValueError as e:
+        raise type(e)(
+            f"rotorpy state: {e} (the core's names: x position, v velocity, q quaternion, w body_rates)"
+        ) from e
 
 
 def _lag_weight(tau: float, dt: float) -> float:
@@ -206,43 +156,25 @@ def _lag_weight(tau: float, dt: float) -> float:
     return tau / dt * (1.0 - math.exp(-dt / tau)) if tau > 0.0 else 0.0
 
 
-def _quaternion_ijkw(eta: np.ndarray) -> np.ndarray:
-    """STOP-GAP until ``command.attitude_setpoint_quaternion``: Z-Y-X Euler angles as [i, j, k, w]."""
-    (sr, cr), (sp, cp), (sy, cy) = ((math.sin(a / 2), math.cos(a / 2)) for a in eta)
-    return np.array(
-        [
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-            cr * cp * cy + sr * sp * sy,
-        ]
-    )
-
-
 class TrackingController:
-    """safb's tracking law (MODEL.md §6) as a rotorpy controller.
+    """safb's tracking law (MODEL.md §6, on body rates, §9.3) as a rotorpy controller.
 
     Parameters
     ----------
     quad_params : dict
         rotorpy's vehicle parameters: the airframe the law believes (its
         gains are MODEL.md §9.4's rule of it unless ``gains`` is given).
-    trajectory : rotorpy trajectory
-        Anything with rotorpy's ``update(t) -> flat_output``. (Until per-tick
-        set-points land in safb it is sampled at construction over
-        [0, ``t_final``]; ``update``'s ``flat_output`` is then not read.)
-    t_final : float
-        The flight's duration [s] (the sampled reference's end).
+    initial_position : array-like (3,)
+        Where the vehicle starts [m] (the law's filters start there, at rest).
     dt : float
         rotorpy's ``t_step`` [s], 1/500 by default.
-    initial_position : array-like (3,), optional
-        Where the vehicle starts (default: the trajectory at t = 0).
     gains : safb.TrackingGains, optional
         Instead of the airframe's rule.
 
-    ``update(t, state, flat_output)`` returns rotorpy's control dict; it
-    runs under ``control_abstraction`` ``"cmd_ctbm"``, ``"cmd_motor_speeds"``
-    and ``"cmd_motor_thrusts"``. ``tracking`` is the underlying
+    ``update(t, state, flat_output)`` returns rotorpy's control dict, the
+    tick's ``flat_output`` its set-point; it runs under
+    ``control_abstraction`` ``"cmd_ctbm"``, ``"cmd_motor_speeds"`` and
+    ``"cmd_motor_thrusts"``. ``tracking`` is the underlying
     :class:`safb.Tracking` (estimates, diagnostics), ``airframe`` the
     :class:`safb.Airframe`.
     """
@@ -251,10 +183,8 @@ class TrackingController:
         self,
         quad_params: Mapping[str, Any],
         *,
-        trajectory: Any,
-        t_final: float,
+        initial_position: Any,
         dt: float = 1.0 / 500.0,
-        initial_position: Any = None,
         gains: safb.TrackingGains | None = None,
     ) -> None:
         self.airframe = airframe_from_quad_params(quad_params)
@@ -265,14 +195,12 @@ class TrackingController:
         fields = self.airframe.to_dict()
         self._k_f = fields["thrust_coefficient"]
         self._lag = _lag_weight(fields["motor_time_constant"], self.dt)
-        reference = _presampled_reference(trajectory, float(t_final), self.dt)
-        start = reference.position[0] if initial_position is None else np.asarray(initial_position, dtype=np.float64)
         self.tracking = safb.Tracking(
             params=params,
             gains=self.airframe.tracking_gains() if gains is None else gains,
-            reference=reference,
             dt=self.dt,
-            initial_position=start,
+            initial_position=np.asarray(initial_position, dtype=np.float64),
+            kinematics="body_rates",
         )
 
     def __repr__(self) -> str:
@@ -281,34 +209,28 @@ class TrackingController:
     def update(self, t: float, state: Mapping[str, Any], flat_output: Mapping[str, Any]) -> dict[str, Any]:
         """One tick: rotorpy's state and flat outputs in, its control dict out."""
         x = measurement(state)
-        speeds = state.get("rotor_speeds")
-        speeds = None if speeds is None else _vector(state, "rotor_speeds", 4)
+        speeds = None if state.get("rotor_speeds") is None else _vector(state, "rotor_speeds", 4)
         omega_r = 0.0 if speeds is None else self.airframe.residual_speed(speeds)
-        command = self.tracking.command(float(t), x, omega_r=omega_r)
-        mix = self.airframe.mix(_wrench(command, self._arm))
+        command = self.tracking.command(float(t), x, omega_r=omega_r, reference=flat_output)
+        mix = self.airframe.mix(command.wrench)
         commanded = mix.rotor_speeds
         mean = commanded if speeds is None else commanded + self._lag * (speeds - commanded)
         delivered = self.airframe.wrench_of(mean)
         arm = self._arm
-        applied = [delivered[0], delivered[1] / arm, delivered[2] / arm, delivered[3]]
-        eta_d, w_d = _setpoints(self.tracking, x)
-        self.tracking.adapt(command, applied, mix.saturation)
+        self.tracking.adapt(
+            command, [delivered[0], delivered[1] / arm, delivered[2] / arm, delivered[3]], mix.saturation
+        )
         wrench = mix.wrench
-        cmd_q = _quaternion_ijkw(eta_d)
-        b3 = _body_z(cmd_q)
+        cmd_q = command.attitude_setpoint_quaternion_xyzw
+        i, j, k, w = cmd_q
+        b3 = np.array([2.0 * (i * k + w * j), 2.0 * (j * k - w * i), 1.0 - 2.0 * (i * i + j * j)])
         return {
-            "cmd_motor_speeds": mix.rotor_speeds,
+            "cmd_motor_speeds": commanded,
             "cmd_motor_thrusts": self._k_f * mix.speeds_squared,
             "cmd_thrust": float(wrench[0]),
             "cmd_moment": wrench[1:].copy(),
             "cmd_q": cmd_q,
-            "cmd_w": w_d,
+            "cmd_w": command.body_rate_setpoint,
             "cmd_v": np.asarray(flat_output.get("x_dot", np.zeros(3)), dtype=np.float64),
-            "cmd_acc": b3 * wrench[0] / self._mass,
+            "cmd_acc": b3 * wrench[0] / self._mass,  # the thrust vector per unit mass, world frame
         }
-
-
-def _body_z(q_ijkw: np.ndarray) -> np.ndarray:
-    """The third column of R(q), [i, j, k, w]."""
-    i, j, k, r = q_ijkw
-    return np.array([2.0 * (i * k + r * j), 2.0 * (j * k - r * i), 1.0 - 2.0 * (i * i + j * j)])
