@@ -107,7 +107,7 @@ impl PyAirframe {
         self.inner.hover_rotor_speed()
     }
 
-    /// The wrench w = (T [N], τx, τy, τz [N·m]) through the mixer: squared
+    /// The `wrench` w = (T [N], τx, τy, τz [N·m]) through the mixer: squared
     /// speeds clipped into [Ω²min, Ω²max] with PX4's desaturation order,
     /// the wrench they deliver and which axes saturated.
     fn mix(&self, wrench: &Bound<'_, PyAny>) -> PyResult<PyMix> {
@@ -115,13 +115,13 @@ impl PyAirframe {
         Ok(PyMix { inner: self.mixer.mix(&w.into()) })
     }
 
-    /// The wrench A·Ω² that rotor speeds Ω1…Ω4 [rad/s] give.
+    /// The wrench A·Ω² (T [N], τx, τy, τz [N·m]) that `rotor_speeds` Ω1…Ω4 [rad/s] give.
     fn wrench_of<'py>(&self, py: Python<'py>, rotor_speeds: &Bound<'_, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = nalgebra::Vector4::from(finite_vector::<4>(rotor_speeds, "rotor_speeds")?);
         Ok(array1(py, self.mixer.wrench_of(&s.component_mul(&s)).as_slice()))
     }
 
-    /// Ωr = Σ s_i Ω_i of rotor speeds Ω1…Ω4 [rad/s] (the gyroscopic term's residual speed).
+    /// Ωr = Σ s_i Ω_i of `rotor_speeds` Ω1…Ω4 [rad/s] (the gyroscopic term's residual speed).
     fn residual_speed(&self, rotor_speeds: &Bound<'_, PyAny>) -> PyResult<f64> {
         let s = nalgebra::Vector4::from(finite_vector::<4>(rotor_speeds, "rotor_speeds")?);
         Ok(self.mixer.residual_speed(&s.component_mul(&s)))
