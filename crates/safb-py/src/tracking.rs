@@ -415,34 +415,40 @@ pub fn kinematics_arg(name: &str) -> PyResult<AttitudeKinematics> {
 }
 
 /// The name of a kinematics, as `kinematics_arg` reads it.
+#[must_use]
 pub fn kinematics_name(k: AttitudeKinematics) -> &'static str {
     match k {
         AttitudeKinematics::BodyRates => "body_rates",
-        _ => "small_rate",
+        AttitudeKinematics::SmallRate => "small_rate",
     }
 }
 
-/// A 3-vector item of a reference point, finite, named `reference.<key>`.
+/// The item `key` of a mapping, `None` when absent or None (a dict without
+/// raising KeyError: the per-tick path).
+fn item<'py>(d: &Bound<'py, PyAny>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let found = if let Ok(dict) = d.cast::<PyDict>() {
+        dict.get_item(key)?
+    } else if d.contains(key)? {
+        Some(d.get_item(key)?)
+    } else {
+        None
+    };
+    Ok(found.filter(|v| !v.is_none()))
+}
+
+/// A 3-vector item of a reference point, finite, named `name`.
 fn point_vector(d: &Bound<'_, PyAny>, key: &str, name: &str) -> PyResult<Option<Vector3<f64>>> {
-    match d.get_item(key) {
-        Ok(v) if !v.is_none() => Ok(Some(finite_vector::<3>(&v, name)?.into())),
-        Ok(_) => Ok(None),
-        Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(d.py()) => Ok(None),
-        Err(e) => Err(e),
-    }
+    item(d, key)?.map(|v| Ok(finite_vector::<3>(&v, name)?.into())).transpose()
 }
 
-/// A scalar item of a reference point, finite, named `reference.<key>`.
+/// A scalar item of a reference point, finite, named `name`.
 fn point_scalar(d: &Bound<'_, PyAny>, key: &str, name: &str) -> PyResult<Option<f64>> {
-    match d.get_item(key) {
-        Ok(v) if !v.is_none() => {
+    item(d, key)?
+        .map(|v| {
             let x: f64 = v.extract().map_err(|_| type_error(format!("{name} must be a float")))?;
-            Ok(Some(finite_scalar(x, name)?))
-        }
-        Ok(_) => Ok(None),
-        Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyError>(d.py()) => Ok(None),
-        Err(e) => Err(e),
-    }
+            finite_scalar(x, name)
+        })
+        .transpose()
 }
 
 /// A per-tick reference point: a mapping with `position` (3) and optional
@@ -450,34 +456,42 @@ fn point_scalar(d: &Bound<'_, PyAny>, key: &str, name: &str) -> PyResult<Option<
 /// (unknown keys refused), or rotorpy's flat-output dict (`x`, `x_dot`,
 /// `x_ddot`, `yaw`, `yaw_dot`; its other keys ignored). Absent items are 0.
 pub fn reference_point(obj: &Bound<'_, PyAny>) -> PyResult<ReferencePoint<f64>> {
-    let Ok(d) = obj.cast::<pyo3::types::PyMapping>() else {
+    // A dict first: the generic Mapping check is an isinstance against the ABC.
+    if !obj.is_instance_of::<PyDict>() && obj.cast::<pyo3::types::PyMapping>().is_err() {
         return Err(type_error(format!(
             "reference must be a mapping with 'position' (or rotorpy's flat output with 'x'), not {}",
             obj.get_type().name()?
         )));
-    };
-    let d = d.as_any();
+    }
+    let d = obj;
     let zero = Vector3::zeros();
     if let Some(position) = point_vector(d, "position", "reference.position")? {
-        if let Ok(dict) = d.cast::<PyDict>() {
-            for k in dict.keys() {
-                let key: String = k.extract().unwrap_or_default();
-                if !matches!(key.as_str(), "position" | "velocity" | "acceleration" | "yaw" | "yaw_rate" | "yaw_accel")
-                {
-                    return Err(type_error(format!(
-                        "reference has no field {key:?}; fields: position, velocity, acceleration, yaw, yaw_rate, yaw_accel"
-                    )));
-                }
-            }
-        }
-        return Ok(ReferencePoint {
+        let point = ReferencePoint {
             position,
             velocity: point_vector(d, "velocity", "reference.velocity")?.unwrap_or(zero),
             acceleration: point_vector(d, "acceleration", "reference.acceleration")?.unwrap_or(zero),
             yaw: point_scalar(d, "yaw", "reference.yaw")?.unwrap_or(0.0),
             yaw_rate: point_scalar(d, "yaw_rate", "reference.yaw_rate")?.unwrap_or(0.0),
             yaw_accel: point_scalar(d, "yaw_accel", "reference.yaw_accel")?.unwrap_or(0.0),
-        });
+        };
+        if let Ok(dict) = d.cast::<PyDict>() {
+            const KNOWN: [&str; 6] = ["position", "velocity", "acceleration", "yaw", "yaw_rate", "yaw_accel"];
+            let mut found = 0;
+            for key in KNOWN {
+                found += usize::from(dict.contains(key)?);
+            }
+            if found != dict.len() {
+                for k in dict.keys() {
+                    let key: String = k.str()?.extract()?;
+                    if !KNOWN.contains(&key.as_str()) {
+                        return Err(type_error(format!(
+                            "reference has no field {key:?}; fields: position, velocity, acceleration, yaw, yaw_rate, yaw_accel"
+                        )));
+                    }
+                }
+            }
+        }
+        return Ok(point);
     }
     if let Some(position) = point_vector(d, "x", "reference['x']")? {
         return Ok(ReferencePoint {
