@@ -4,7 +4,8 @@ Every vehicle is rotorpy 3's ``crazyflie_params`` (aero on, its default
 motors, 500 Hz) flown by ``rotorpy.simulate.simulate`` under
 ``control_abstraction="cmd_motor_speeds"``; every controller takes its
 defaults (safb's gains are MODEL.md §9.4's rule of the airframe, no
-per-scenario tuning). Scenarios (issue 26): the hover step
+per-scenario tuning). safb's PID (MODEL.md §7, §9.4's PID rule) flies too,
+for reference; the targets are the tracking law's. Scenarios (issue 26): the hover step
 (0, 0, 0.5) → (0, 0, 1), a 1 m circle at 0.2 Hz, rotorpy's MinSnap through
 five waypoints over 15 s, the circle on a vehicle 30 % heavier (mass and
 inertia) than the controllers believe, and the circle in a constant 1.5 m/s
@@ -39,7 +40,7 @@ from rotorpy.vehicles.multirotor import Multirotor
 from rotorpy.wind.default_winds import ConstantWind, NoWind
 from rotorpy.world import World
 
-from safb.integrations.rotorpy import TrackingController
+from safb.integrations.rotorpy import PidController, TrackingController
 
 RATE = 500.0
 DOCS = pathlib.Path(__file__).resolve().parents[2] / "docs" / "ROTORPY.md"
@@ -102,6 +103,8 @@ def fly(controller_name: str, make_traj, duration: float, start, truth, wind, ab
     vehicle = Multirotor(true_params, initial_state=initial, control_abstraction=abstraction, aero=True)
     if controller_name == "SE3":
         controller = SE3Control(quad_params)
+    elif controller_name == "safb PID":
+        controller = PidController(quad_params, initial_position=x0, dt=1 / RATE)
     else:
         controller = TrackingController(quad_params, initial_position=x0, dt=1 / RATE)
     wind_profile = NoWind() if wind is None else ConstantWind(*wind)
@@ -194,7 +197,7 @@ def verdicts(results: dict) -> list[str]:
             f"hover step: settles at {a['settle']:.2f} s ≤ SE3's {b['settle']:.2f} + 0.5 s: "
             f"{'holds' if a['settle'] <= b['settle'] + 0.5 else 'MISSED'}"
         )
-    tilt = max(r["tilt"] for (n, c), r in results.items() if c == "safb")
+    tilt = max(r["tilt"] for (_, c), r in results.items() if c == "safb")
     out.append(f"max tilt {tilt:.1f}° ≤ 40° (every scenario): {'holds' if tilt <= 40 else 'MISSED'}")
     # A pure vertical step needs no moment: both read rounding there, and it is left out.
     ratios = {
@@ -222,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
             if name not in ("hover step", "circle"):
                 continue
             duration = min(duration, 2.0)
-        for ctrl in ("SE3", "safb"):
+        for ctrl in ("SE3", "safb") if args.short else ("SE3", "safb", "safb PID"):
             r = fly(ctrl, make, duration, start, truth, wind)
             results[(name, ctrl)] = r
             rows.append((name, ctrl, r))

@@ -26,7 +26,12 @@ from rotorpy.world import World  # noqa: E402
 from scipy.spatial.transform import Rotation  # noqa: E402
 
 import safb  # noqa: E402
-from safb.integrations.rotorpy import TrackingController, airframe_from_quad_params, measurement  # noqa: E402
+from safb.integrations.rotorpy import (  # noqa: E402
+    PidController,
+    TrackingController,
+    airframe_from_quad_params,
+    measurement,
+)
 
 DOCS = pathlib.Path(__file__).resolve().parents[2] / "docs" / "ROTORPY.md"
 RATE = 500.0
@@ -112,7 +117,7 @@ def test_measurement_against_rotorpys_kinematics():
         np.testing.assert_array_equal(x[[9, 11, 7]], state["v"])
 
 
-def fly(trajectory, t_final, start, abstraction):
+def fly(trajectory, t_final, start, abstraction, law=TrackingController):
     hover = math.sqrt(crazyflie["mass"] * 9.81 / (4 * crazyflie["k_eta"]))
     initial = {
         "x": start,
@@ -123,7 +128,7 @@ def fly(trajectory, t_final, start, abstraction):
         "rotor_speeds": np.full(4, hover),
     }
     vehicle = Multirotor(crazyflie, initial_state=initial, control_abstraction=abstraction, aero=True)
-    controller = TrackingController(crazyflie, initial_position=start, dt=1 / RATE)
+    controller = law(crazyflie, initial_position=start, dt=1 / RATE)
     out = simulate(
         World.empty((-5, 5, -5, 5, -5, 5)),
         initial,
@@ -156,6 +161,17 @@ def test_hover_in_rotorpys_simulate(abstraction):
     assert np.abs(control["cmd_q"][:, :3]).max() < 1e-3  # a level attitude set-point, [i, j, k, w]
 
 
+def test_the_pid_hovers_in_rotorpys_simulate():
+    """safb's PID through the same adapter, on §9.4's PID gains of the airframe: the same hover,
+    the same bound as the tracking law's."""
+    controller = PidController(crazyflie, initial_position=[0.0, 0.0, 1.0])
+    assert controller.pid.gains == airframe_from_quad_params(crazyflie).pid_gains()
+    _, err, _, _ = fly(
+        HoverTraj(x0=np.array([0.0, 0.0, 1.0])), 0.5, np.array([0.0, 0.0, 1.0]), "cmd_ctbm", PidController
+    )
+    assert err.max() < 1e-3
+
+
 def test_control_dict_has_se3s_keys():
     """Every key rotorpy's SE3Control returns, with its shape."""
     from rotorpy.controllers.quadrotor_control import SE3Control
@@ -170,7 +186,8 @@ def test_control_dict_has_se3s_keys():
     }
     theirs = SE3Control(crazyflie).update(0.0, state, traj.update(0.0))
     ours = TrackingController(crazyflie, initial_position=[0.0, 0.0, 1.0]).update(0.0, state, traj.update(0.0))
-    assert set(ours) == set(theirs)
+    pid = PidController(crazyflie, initial_position=[0.0, 0.0, 1.0]).update(0.0, state, traj.update(0.0))
+    assert set(ours) == set(theirs) == set(pid)
     for k in theirs:
         assert np.shape(ours[k]) == np.shape(theirs[k]), k
     assert ours["cmd_thrust"] == pytest.approx(crazyflie["mass"] * 9.81, rel=0.02)
