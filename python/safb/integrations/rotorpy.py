@@ -1,9 +1,10 @@
-"""safb's tracking law as a rotorpy controller (``pip install "safb[rotorpy]"``).
+"""safb's tracking law and PID as rotorpy controllers (``pip install "safb[rotorpy]"``).
 
 rotorpy (https://github.com/spencerfolk/rotorpy) calls a controller's
 ``update(t, state, flat_output)`` once a tick and flies what it returns.
 :class:`TrackingController` is that controller for safb's tracking law
-(docs/MODEL.md §6, on the airframe's own gains, §9.4)::
+(docs/MODEL.md §6, on body rates, §9.3, with the airframe's own gains,
+§9.4), :class:`PidController` for safb's PX4-style PID (§7)::
 
     from rotorpy.vehicles.crazyflie_params import quad_params
     from safb.integrations.rotorpy import TrackingController
