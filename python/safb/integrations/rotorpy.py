@@ -47,7 +47,7 @@ import numpy as np
 
 import safb
 
-__all__ = ["STATE_KEYS", "TrackingController", "airframe_from_quad_params", "measurement"]
+__all__ = ["STATE_KEYS", "PidController", "TrackingController", "airframe_from_quad_params", "measurement"]
 
 #: The keys of rotorpy's state dict the controller reads (``rotor_speeds`` is optional).
 STATE_KEYS: tuple[str, ...] = ("x", "v", "q", "w")
@@ -157,7 +157,53 @@ def _lag_weight(tau: float, dt: float) -> float:
     return tau / dt * (1.0 - math.exp(-dt / tau)) if tau > 0.0 else 0.0
 
 
-class TrackingController:
+class _LawController:
+    """What both controllers share: the airframe from ``quad_params``, the
+    measurement, the mixer and the control dict; ``_law`` is the safb law."""
+
+    def __init__(self, quad_params: Mapping[str, Any], *, dt: float) -> None:
+        self.airframe = airframe_from_quad_params(quad_params)
+        self.dt = float(dt)
+        params = self.airframe.params
+        self._arm = params.arm_length
+        self._mass = params.mass
+        fields = self.airframe.to_dict()
+        self._k_f = fields["thrust_coefficient"]
+        self._lag = _lag_weight(fields["motor_time_constant"], self.dt)
+        self._law: Any = None
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(airframe={self.airframe!r}, dt={self.dt!r})"
+
+    def update(self, t: float, state: Mapping[str, Any], flat_output: Mapping[str, Any]) -> dict[str, Any]:
+        """One tick: rotorpy's state and flat outputs in, its control dict out."""
+        x = measurement(state)
+        speeds = None if state.get("rotor_speeds") is None else _vector(state, "rotor_speeds", 4)
+        omega_r = 0.0 if speeds is None else self.airframe.residual_speed(speeds)
+        command = self._law.command(float(t), x, omega_r=omega_r, reference=flat_output)
+        mix = self.airframe.mix(command.wrench)
+        commanded = mix.rotor_speeds
+        mean = commanded if speeds is None else commanded + self._lag * (speeds - commanded)
+        delivered = self.airframe.wrench_of(mean)
+        arm = self._arm
+        self._law.adapt(command, [delivered[0], delivered[1] / arm, delivered[2] / arm, delivered[3]], mix.saturation)
+        wrench = mix.wrench
+        cmd_q = command.attitude_setpoint_quaternion_xyzw
+        i, j, k, w = cmd_q
+        b3 = np.array([2.0 * (i * k + w * j), 2.0 * (j * k - w * i), 1.0 - 2.0 * (i * i + j * j)])
+        return {
+            "cmd_motor_speeds": commanded,
+            "cmd_motor_thrusts": self._k_f * mix.speeds_squared,
+            "cmd_thrust": float(wrench[0]),
+            "cmd_moment": wrench[1:].copy(),
+            "cmd_q": cmd_q,
+            "cmd_w": command.body_rate_setpoint,
+            "cmd_v": np.asarray(flat_output.get("x_dot", np.zeros(3)), dtype=np.float64),
+            "cmd_acc": b3 * wrench[0] / self._mass,  # the thrust vector per unit mass, world frame
+        }
+
+
+class TrackingController(_LawController):
     """safb's tracking law (MODEL.md §6, on body rates, §9.3) as a rotorpy controller.
 
     Parameters
@@ -188,50 +234,38 @@ class TrackingController:
         dt: float = 1.0 / 500.0,
         gains: safb.TrackingGains | None = None,
     ) -> None:
-        self.airframe = airframe_from_quad_params(quad_params)
-        self.dt = float(dt)
-        params = self.airframe.params
-        self._arm = params.arm_length
-        self._mass = params.mass
-        fields = self.airframe.to_dict()
-        self._k_f = fields["thrust_coefficient"]
-        self._lag = _lag_weight(fields["motor_time_constant"], self.dt)
+        super().__init__(quad_params, dt=dt)
         self.tracking = safb.Tracking(
-            params=params,
+            params=self.airframe.params,
             gains=self.airframe.tracking_gains() if gains is None else gains,
             dt=self.dt,
             initial_position=np.asarray(initial_position, dtype=np.float64),
             kinematics="body_rates",
         )
+        self._law = self.tracking
 
-    def __repr__(self) -> str:
-        return f"TrackingController(airframe={self.airframe!r}, dt={self.dt!r})"
 
-    def update(self, t: float, state: Mapping[str, Any], flat_output: Mapping[str, Any]) -> dict[str, Any]:
-        """One tick: rotorpy's state and flat outputs in, its control dict out."""
-        x = measurement(state)
-        speeds = None if state.get("rotor_speeds") is None else _vector(state, "rotor_speeds", 4)
-        omega_r = 0.0 if speeds is None else self.airframe.residual_speed(speeds)
-        command = self.tracking.command(float(t), x, omega_r=omega_r, reference=flat_output)
-        mix = self.airframe.mix(command.wrench)
-        commanded = mix.rotor_speeds
-        mean = commanded if speeds is None else commanded + self._lag * (speeds - commanded)
-        delivered = self.airframe.wrench_of(mean)
-        arm = self._arm
-        self.tracking.adapt(
-            command, [delivered[0], delivered[1] / arm, delivered[2] / arm, delivered[3]], mix.saturation
+class PidController(_LawController):
+    """safb's PX4-style PID (MODEL.md §7, on body rates) as a rotorpy
+    controller, through the same conversions as :class:`TrackingController`;
+    its gains are MODEL.md §9.4's PID rule of the airframe unless ``gains``
+    (a dict of the PID's gains) is given. ``pid`` is the :class:`safb.Pid`.
+    """
+
+    def __init__(
+        self,
+        quad_params: Mapping[str, Any],
+        *,
+        initial_position: Any,
+        dt: float = 1.0 / 500.0,
+        gains: Mapping[str, Any] | None = None,
+    ) -> None:
+        super().__init__(quad_params, dt=dt)
+        self.pid = safb.Pid(
+            params=self.airframe.params,
+            gains=self.airframe.pid_gains() if gains is None else gains,
+            dt=self.dt,
+            initial_position=np.asarray(initial_position, dtype=np.float64),
+            kinematics="body_rates",
         )
-        wrench = mix.wrench
-        cmd_q = command.attitude_setpoint_quaternion_xyzw
-        i, j, k, w = cmd_q
-        b3 = np.array([2.0 * (i * k + w * j), 2.0 * (j * k - w * i), 1.0 - 2.0 * (i * i + j * j)])
-        return {
-            "cmd_motor_speeds": commanded,
-            "cmd_motor_thrusts": self._k_f * mix.speeds_squared,
-            "cmd_thrust": float(wrench[0]),
-            "cmd_moment": wrench[1:].copy(),
-            "cmd_q": cmd_q,
-            "cmd_w": command.body_rate_setpoint,
-            "cmd_v": np.asarray(flat_output.get("x_dot", np.zeros(3)), dtype=np.float64),
-            "cmd_acc": b3 * wrench[0] / self._mass,  # the thrust vector per unit mass, world frame
-        }
+        self._law = self.pid
