@@ -49,17 +49,20 @@ CASES = [
         )
     ],
     ("bounds", lambda v: VecQuadrotor(_hover(), 1, bounds=(v, 5.0, 5.0))),
-]
-
-# Arguments of crates/safb-py/src/controller.rs and tracking.rs, which another change
-# rewrites: their refusals do not name the argument yet.
-NOT_YET = [
     ("dt", lambda v: safb.AdaptiveBackstepping(dt=v)),
     ("omega_r", lambda v: safb.AdaptiveBackstepping().command(X, omega_r=v)),
+    ("omega_r", lambda v: safb.AdaptiveBackstepping().update(X, omega_r=v)),
     ("dt", lambda v: safb.Tracking(dt=v)),
     ("t", lambda v: safb.Tracking().command(v, X)),
     ("omega_r", lambda v: safb.Tracking().command(0.0, X, omega_r=v)),
+    ("t", lambda v: safb.Tracking().update(v, X)),
+    ("omega_r", lambda v: safb.Tracking().update(0.0, X, omega_r=v)),
     ("t", lambda v: safb.Tracking().reference_position(v)),
+    ("dt", lambda v: safb.Pid(dt=v)),
+    ("t", lambda v: safb.Pid().command(v, X)),
+    ("omega_r", lambda v: safb.Pid().command(0.0, X, omega_r=v)),
+    ("t", lambda v: safb.Pid().update(v, X)),
+    ("t", lambda v: safb.Pid().reference_position(v)),
 ]
 
 
@@ -87,11 +90,3 @@ def test_the_same_call_takes_a_float(name, call):
         pytest.fail(f"{name}={good}: {e}")
     except ValueError:
         pass  # a value outside the argument's domain (e.g. s5_duration) is another refusal
-
-
-@pytest.mark.xfail(strict=True, reason="controller.rs and tracking.rs are being rewritten; see NOT_YET")
-@pytest.mark.parametrize("name, call", NOT_YET, ids=_ids(NOT_YET))
-def test_not_yet_named(name, call):
-    with pytest.raises(TypeError) as e:
-        call(True)
-    assert name in str(e.value) and "a float argument" not in str(e.value)

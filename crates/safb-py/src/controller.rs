@@ -6,7 +6,7 @@ use pyo3::types::{PyDict, PyTuple};
 use pyo3::IntoPyObjectExt;
 use safb_core::{AdaptiveBackstepping, Command, Estimates, Quadrotor};
 
-use crate::convert::{array1, finite_vector, input, state, vector, Float};
+use crate::convert::{array1, finite_vector, input, state, vector, FloatArg};
 use crate::errors::{type_error, CoreResultExt};
 use crate::plant::PyQuadrotor;
 use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint};
@@ -74,7 +74,7 @@ impl PyAdaptiveBackstepping {
 impl PyAdaptiveBackstepping {
     #[new]
     #[pyo3(
-        signature = (*, gains = None, params = None, estimates = None, setpoint = None, dt = Float(1e-3)),
+        signature = (*, gains = None, params = None, estimates = None, setpoint = None, dt = FloatArg::new(1e-3)),
         text_signature = "(*, gains=None, params=None, estimates=None, setpoint=None, dt=1e-3)"
     )]
     fn new(
@@ -82,9 +82,9 @@ impl PyAdaptiveBackstepping {
         params: Option<PyParams>,
         estimates: Option<&Bound<'_, PyAny>>,
         setpoint: Option<PySetpoint>,
-        dt: Float,
+        dt: FloatArg,
     ) -> PyResult<Self> {
-        let dt = dt.0;
+        let dt = dt.get("dt")?;
         let estimates = match (estimates, params) {
             (Some(_), Some(_)) => {
                 return Err(type_error(
@@ -122,16 +122,16 @@ impl PyAdaptiveBackstepping {
     ///     A state the law cannot command (non-finite, upside down), or an
     ///     adaptation that would leave the estimates non-finite (the law is
     ///     left as it was).
-    #[pyo3(signature = (x, *, omega_r = Float(0.0)), text_signature = "($self, x, *, omega_r=0.0)")]
+    #[pyo3(signature = (x, *, omega_r = FloatArg::new(0.0)), text_signature = "($self, x, *, omega_r=0.0)")]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
-        omega_r: Float,
+        omega_r: FloatArg,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = state(x, "x")?;
         let before = self.inner;
-        let u = self.inner.update(&x, omega_r.0).py()?;
+        let u = self.inner.update(&x, omega_r.get("omega_r")?).py()?;
         self.keep_finite(&before)?;
         Ok(array1(py, &u.to_array()))
     }
@@ -154,10 +154,10 @@ impl PyAdaptiveBackstepping {
     /// ------
     /// SafbError
     ///     A state the law cannot command.
-    #[pyo3(signature = (x, *, omega_r = Float(0.0)), text_signature = "($self, x, *, omega_r=0.0)")]
-    fn command(&self, x: &Bound<'_, PyAny>, omega_r: Float) -> PyResult<PyCommand> {
+    #[pyo3(signature = (x, *, omega_r = FloatArg::new(0.0)), text_signature = "($self, x, *, omega_r=0.0)")]
+    fn command(&self, x: &Bound<'_, PyAny>, omega_r: FloatArg) -> PyResult<PyCommand> {
         let x = state(x, "x")?;
-        Ok(PyCommand { inner: self.inner.command(&x, omega_r.0).py()? })
+        Ok(PyCommand { inner: self.inner.command(&x, omega_r.get("omega_r")?).py()? })
     }
 
     /// Advances the estimates by one period with the errors of a command

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use safb_core::{AnyReference, Controller, Params, Pid, PidCommand, PidGains, ReferenceSpec, Saturation};
 
-use crate::convert::{array1, finite_scalar, finite_vector, input, overlay, section_dict, to_json, Float};
+use crate::convert::{array1, finite_scalar, finite_vector, input, overlay, section_dict, to_json, FloatArg};
 use crate::errors::{type_error, value_error, CoreResultExt};
 use crate::tracking::{kinematics_arg, kinematics_name, reference_point, reference_spec, saturation_arg};
 use crate::types::{py_float, PyParams};
@@ -58,14 +58,14 @@ pub struct PyPid {
 impl PyPid {
     #[new]
     #[pyo3(
-        signature = (*, params = None, gains = None, reference = None, dt = Float(1e-3), initial_position = None, kinematics = "small_rate"),
+        signature = (*, params = None, gains = None, reference = None, dt = FloatArg::new(1e-3), initial_position = None, kinematics = "small_rate"),
         text_signature = "(*, params=None, gains=None, reference=None, dt=1e-3, initial_position=None, kinematics='small_rate')"
     )]
     fn new(
         params: Option<PyParams>,
         gains: Option<&Bound<'_, PyAny>>,
         reference: Option<&Bound<'_, PyAny>>,
-        dt: Float,
+        dt: FloatArg,
         initial_position: Option<&Bound<'_, PyAny>>,
         kinematics: &str,
     ) -> PyResult<Self> {
@@ -84,7 +84,7 @@ impl PyPid {
             None => [0.0; 3],
         };
         let built = spec.build(&p.into()).py()?;
-        Ok(Self { inner: Pid::new(params, gains, built, dt.0).py()?.with_kinematics(kinematics), spec })
+        Ok(Self { inner: Pid::new(params, gains, built, dt.get("dt")?).py()?.with_kinematics(kinematics), spec })
     }
 
     /// U_k from the (measured) state; advances the cascade's filters and
@@ -112,21 +112,21 @@ impl PyPid {
     /// ValueError, TypeError
     ///     A bad time or reference point (named).
     #[pyo3(
-        signature = (t, x, *, omega_r = Float(0.0), reference = None),
+        signature = (t, x, *, omega_r = FloatArg::new(0.0), reference = None),
         text_signature = "($self, t, x, *, omega_r=0.0, reference=None)"
     )]
     fn command(
         &mut self,
-        t: Float,
+        t: FloatArg,
         x: &Bound<'_, PyAny>,
-        omega_r: Float,
+        omega_r: FloatArg,
         reference: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyPidCommand> {
-        let t = finite_scalar(t.0, "t")?;
+        let t = finite_scalar(t.get("t")?, "t")?;
         let x = crate::convert::state(x, "x")?;
         let inner = match reference {
-            Some(r) if !r.is_none() => self.inner.command_to(t, &x, omega_r.0, &reference_point(r)?),
-            _ => self.inner.command(t, &x, omega_r.0),
+            Some(r) if !r.is_none() => self.inner.command_to(t, &x, omega_r.get("omega_r")?, &reference_point(r)?),
+            _ => self.inner.command(t, &x, omega_r.get("omega_r")?),
         };
         Ok(PyPidCommand { inner: inner.py()? })
     }
@@ -173,15 +173,15 @@ impl PyPid {
     /// -------
     /// numpy.ndarray of shape (4,)
     #[pyo3(
-        signature = (t, x, *, omega_r = Float(0.0), reference = None),
+        signature = (t, x, *, omega_r = FloatArg::new(0.0), reference = None),
         text_signature = "($self, t, x, *, omega_r=0.0, reference=None)"
     )]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
-        t: Float,
+        t: FloatArg,
         x: &Bound<'py, PyAny>,
-        omega_r: Float,
+        omega_r: FloatArg,
         reference: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let cmd = self.command(t, x, omega_r, reference)?;
@@ -196,8 +196,8 @@ impl PyPid {
     }
 
     /// The unshaped reference position at time `t` (seconds), metres, shape (3,).
-    fn reference_position<'py>(&self, py: Python<'py>, t: Float) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let t = finite_scalar(t.0, "t")?;
+    fn reference_position<'py>(&self, py: Python<'py>, t: FloatArg) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let t = finite_scalar(t.get("t")?, "t")?;
         let p = self.inner.reference_position(t).unwrap_or_default();
         Ok(array1(py, p.as_slice()))
     }

@@ -12,7 +12,7 @@ use safb_core::{
 };
 
 use crate::convert::{
-    array1, check_finite, finite_scalar, finite_state, finite_vector, input, overlay, section_dict, to_json, Float,
+    array1, check_finite, finite_scalar, finite_state, finite_vector, input, overlay, section_dict, to_json, FloatArg,
 };
 use crate::errors::{type_error, value_error, CoreResultExt};
 use crate::plant::{PyActuation, PyQuadrotor};
@@ -566,19 +566,19 @@ pub fn state_from_body<'py>(
 impl PyTracking {
     #[new]
     #[pyo3(
-        signature = (*, params = None, gains = None, reference = None, dt = Float(1e-3), initial_position = None, kinematics = "small_rate"),
+        signature = (*, params = None, gains = None, reference = None, dt = FloatArg::new(1e-3), initial_position = None, kinematics = "small_rate"),
         text_signature = "(*, params=None, gains=None, reference=None, dt=1e-3, initial_position=None, kinematics='small_rate')"
     )]
     fn new(
         params: Option<PyParams>,
         gains: Option<&Bound<'_, PyAny>>,
         reference: Option<&Bound<'_, PyAny>>,
-        dt: Float,
+        dt: FloatArg,
         initial_position: Option<&Bound<'_, PyAny>>,
         kinematics: &str,
     ) -> PyResult<Self> {
         let kinematics = kinematics_arg(kinematics)?;
-        let dt = dt.0;
+        let dt = dt.get("dt")?;
         let params = params.map_or_else(Params::paper, |p| p.inner);
         let gains = match gains {
             Some(g) if !g.is_none() => PyTrackingGains::from_any(g)?,
@@ -631,21 +631,21 @@ impl PyTracking {
     /// TypeError
     ///     A reference without a position, or with an unknown field.
     #[pyo3(
-        signature = (t, x, *, omega_r = Float(0.0), reference = None),
+        signature = (t, x, *, omega_r = FloatArg::new(0.0), reference = None),
         text_signature = "($self, t, x, *, omega_r=0.0, reference=None)"
     )]
     fn command(
         &mut self,
-        t: Float,
+        t: FloatArg,
         x: &Bound<'_, PyAny>,
-        omega_r: Float,
+        omega_r: FloatArg,
         reference: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyTrackingCommand> {
-        let t = finite_scalar(t.0, "t")?;
+        let t = finite_scalar(t.get("t")?, "t")?;
         let x = crate::convert::state(x, "x")?;
         let inner = match reference {
-            Some(r) if !r.is_none() => self.inner.command_to(t, &x, omega_r.0, &reference_point(r)?),
-            _ => self.inner.command(t, &x, omega_r.0),
+            Some(r) if !r.is_none() => self.inner.command_to(t, &x, omega_r.get("omega_r")?, &reference_point(r)?),
+            _ => self.inner.command(t, &x, omega_r.get("omega_r")?),
         };
         Ok(PyTrackingCommand { inner: inner.py()? })
     }
@@ -733,15 +733,15 @@ impl PyTracking {
     /// numpy.ndarray of shape (4,)
     ///     U1…U4.
     #[pyo3(
-        signature = (t, x, *, omega_r = Float(0.0), reference = None),
+        signature = (t, x, *, omega_r = FloatArg::new(0.0), reference = None),
         text_signature = "($self, t, x, *, omega_r=0.0, reference=None)"
     )]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
-        t: Float,
+        t: FloatArg,
         x: &Bound<'py, PyAny>,
-        omega_r: Float,
+        omega_r: FloatArg,
         reference: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let cmd = self.command(t, x, omega_r, reference)?;
@@ -797,8 +797,8 @@ impl PyTracking {
     }
 
     /// The unshaped reference position at time `t` (seconds), metres, shape (3,).
-    fn reference_position<'py>(&self, py: Python<'py>, t: Float) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let t = finite_scalar(t.0, "t")?;
+    fn reference_position<'py>(&self, py: Python<'py>, t: FloatArg) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let t = finite_scalar(t.get("t")?, "t")?;
         let p = self.inner.reference_position(t).unwrap_or_default();
         Ok(array1(py, p.as_slice()))
     }
