@@ -37,7 +37,7 @@ pub struct ActionMap {
     residual_scale: f64,
     /// Half ranges of U1…U4 for a = ±1: (2bΩmax², bΩmax², bΩmax², 2dΩmax²).
     half_range: [f64; 4],
-    /// Ωmax of the plant [rad/s].
+    /// Ωmax of the plant \[rad/s\].
     omega_max: f64,
 }
 
@@ -62,7 +62,7 @@ impl ActionMap {
         })
     }
 
-    /// Ωmax of the plant [rad/s].
+    /// Ωmax of the plant \[rad/s\].
     #[must_use]
     pub fn omega_max(&self) -> f64 {
         self.omega_max

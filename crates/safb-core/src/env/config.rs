@@ -77,17 +77,17 @@ pub struct Randomize {
     pub thrust_factor: f64,
     /// The plant's drag factor d, relative (< 1).
     pub drag_factor: f64,
-    /// Added to each axis of the constant disturbance force [N].
+    /// Added to each axis of the constant disturbance force \[N\].
     pub force: f64,
-    /// Added to each axis of the constant disturbance torque [N·m].
+    /// Added to each axis of the constant disturbance torque \[N·m\].
     pub torque: f64,
     /// The noise levels, all scaled by one draw, relative (≤ 1).
     pub noise: f64,
-    /// Added to each initial Euler angle [rad].
+    /// Added to each initial Euler angle \[rad\].
     pub attitude: f64,
-    /// Added to each initial position coordinate [m].
+    /// Added to each initial position coordinate \[m\].
     pub position: f64,
-    /// Added to each initial velocity component [m/s].
+    /// Added to each initial velocity component \[m/s\].
     pub velocity: f64,
     /// Whether the episode is randomised at all. On, the seeds of the
     /// disturbance's gust and the scenario's noise are drawn per episode
@@ -190,7 +190,7 @@ pub struct EnvConfig {
     pub frame_skip: usize,
     /// The reward's weights.
     pub weights: RewardWeights,
-    /// The box: half-widths bx, by and the height bz [m] (each > 0).
+    /// The box: half-widths bx, by and the height bz \[m\] (each > 0).
     pub bounds: Vector3<f64>,
     /// Domain randomisation per episode.
     pub randomize: Randomize,

@@ -39,7 +39,7 @@ impl EpisodeStatus {
     }
 
     /// The termination of a true state in the box `bounds` (bx, by, bz)
-    /// [m]: the tilt floor first, then the ground, then the box; else
+    /// \[m\]: the tilt floor first, then the ground, then the box; else
     /// [`Running`](Self::Running).
     ///
     /// ```

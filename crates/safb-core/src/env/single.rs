@@ -234,7 +234,7 @@ impl Env {
         self.sim.state()
     }
 
-    /// t [s] of the episode.
+    /// t \[s\] of the episode.
     #[must_use]
     pub fn time(&self) -> f64 {
         self.sim.time()
@@ -283,7 +283,7 @@ impl Env {
         self.ticks.div_ceil(self.config.frame_skip)
     }
 
-    /// The time one step advances, frame_skip · dt [s].
+    /// The time one step advances, frame_skip · dt \[s\].
     #[must_use]
     pub fn step_dt(&self) -> f64 {
         self.base.dt * self.config.frame_skip as f64
