@@ -131,3 +131,28 @@ def test_a_rigid_run_records_its_quaternion_and_body_rates():
     assert safb.SimulationResult(**r.to_dict()) == r
     with pytest.raises(ValueError, match="quaternion and body_rates"):
         safb.SimulationResult(**{**r.to_dict(), "body_rates": None})
+
+
+@pytest.mark.parametrize(
+    ("preset", "tau"),
+    [("paper", 0.0), ("crazyflie", 0.072), ("quadx_1kg", 0.05), ("crazyflie", 0.2)],
+)
+def test_altitude_rule(preset, tau):
+    """§9.4's altitude channel: §6.4's (c1 = c2 = 2, kI = 1, ks = 0.2) time-scaled by
+    a = min(2 √(T/W − 1), 2 · 0.72/(10 τ_m)); the PID's z by min(1, 0.72/(10 τ_m))."""
+    a = safb.Airframe(preset=preset, motor_time_constant=tau)
+    tw = a.max_thrust / (a.to_dict()["mass"] * a.to_dict()["gravity"])
+    scale = 2.0 * math.sqrt(tw - 1.0)
+    pid_scale = 1.0
+    if tau > 0.0:
+        scale = min(scale, 2.0 * 0.072 / tau)
+        pid_scale = min(1.0, 0.072 / tau)
+    alt = a.tracking_gains().altitude
+    assert alt["c1"] == pytest.approx(2.0 * scale, rel=1e-12)
+    assert alt["c2"] == pytest.approx(2.0 * scale, rel=1e-12)
+    assert alt["k_i"] == pytest.approx(scale * scale, rel=1e-12)
+    assert alt["k_s"] == pytest.approx(0.2 * scale, rel=1e-12)
+    assert alt["epsilon"] == 0.1
+    pid = a.pid_gains()
+    assert pid["position_p"][2] == pytest.approx(pid_scale, rel=1e-12)
+    assert pid["velocity_i"][2] == pytest.approx(2.0 * pid_scale**2, rel=1e-12)

@@ -75,6 +75,7 @@ struct Rule {
     scale: f64,
     outer: f64,
     altitude: f64,
+    pid_altitude: f64,
 }
 
 fn rule(c: Constants) -> Rule {
@@ -84,7 +85,9 @@ fn rule(c: Constants) -> Rule {
     let by_authority = (2.0 * authority / tilt_max).sqrt() / 2.5;
     let by_motor = if c.tau > 0.0 { 0.72 / c.tau } else { f64::INFINITY };
     let attitude = by_motor.min(25.0).min(by_authority);
-    let altitude = if c.tau > 0.0 { (0.72 / c.tau / 10.0).min(1.0) } else { 1.0 };
+    let by_thrust = 2.0 * (thrust_to_weight - 1.0).sqrt();
+    let altitude = if c.tau > 0.0 { by_thrust.min(2.0 * 0.72 / c.tau / 10.0) } else { by_thrust };
+    let pid_altitude = if c.tau > 0.0 { (0.72 / c.tau / 10.0).min(1.0) } else { 1.0 };
     Rule {
         thrust_to_weight,
         tilt_max,
@@ -93,6 +96,7 @@ fn rule(c: Constants) -> Rule {
         scale: attitude / 10.0,
         outer: (0.25 * attitude).min(3.0),
         altitude,
+        pid_altitude,
     }
 }
 
@@ -147,7 +151,7 @@ fn check_tracking<T: Float>(g: &TrackingGains<T>, r: &Rule) {
 
 fn check_pid<T: Float>(g: &PidGains<T>, r: &Rule) {
     let rel = tol::<T>();
-    let (s, o, a) = (r.scale, r.outer / 2.5, r.altitude);
+    let (s, o, a) = (r.scale, r.outer / 2.5, r.pid_altitude);
     let three = |name: &str, got: [T; 3], want: [f64; 3]| {
         for (axis, (got, want)) in ["0", "1", "2"].iter().zip(got.into_iter().zip(want)) {
             close(&format!("{name}[{axis}]"), got.to(), want, rel);
@@ -192,7 +196,10 @@ fn paper_vehicle_gets_the_flown_gains<T: Float>() {
     }
     close("roll.k_i against §6.4", g.roll.k_i.to(), d.roll.k_i.to(), 0.07);
     close("command filter against §6.4", g.command_filter_omega.to(), d.command_filter_omega.to(), 0.035);
-    assert_eq!(g.altitude, d.altitude);
+    // The altitude channel: §6.4's time-scaled by a = 2 √(T/W − 1) = 2.
+    close("altitude", r.altitude, 2.0, 1e-15);
+    close("altitude.c1 against §6.4", g.altitude.c1.to(), 2.0 * d.altitude.c1.to(), 1e-6);
+    close("altitude.k_i against §6.4", g.altitude.k_i.to(), 4.0 * d.altitude.k_i.to(), 1e-6);
 
     let p = PidGains::<T>::for_airframe(&Airframe::paper()).unwrap();
     check_pid(&p, &r);
@@ -236,7 +243,10 @@ fn crazyflie_is_motor_limited<T: Float>() {
     close("tilt_max", r.tilt_max.to_degrees(), 31.455_7, 1e-5);
     close("alpha", r.authority, 611.301, 1e-6);
     close("omega_att", r.attitude, 10.0, 1e-14);
-    close("altitude", r.altitude, 1.0, 1e-14);
+    // The thrust term binds the altitude channel: 2 √(T/W − 1) < 2 × 10/10.
+    close("altitude", r.altitude, 2.0 * (0.575 / (0.03 * 9.81) - 1.0f64).sqrt(), 1e-14);
+    close("altitude", r.altitude, 1.953_3, 1e-4);
+    close("pid altitude", r.pid_altitude, 1.0, 1e-14);
     check_tracking(&TrackingGains::<T>::for_airframe(&Airframe::crazyflie()).unwrap(), &r);
     check_pid(&PidGains::<T>::for_airframe(&Airframe::crazyflie()).unwrap(), &r);
 }
@@ -265,11 +275,13 @@ fn the_weaker_axis_rules<T: Float>() {
 }
 for_both_floats!(the_weaker_axis_rules);
 
-/// A slow motor slows the altitude channel too: τ_m 0.1 s gives a = 0.72.
+/// A slow motor slows the altitude channel too: τ_m 0.1 s gives a = 2 × 0.72
+/// (below the thrust term's 2.04), the PID's a = 0.72.
 fn a_slow_motor_slows_altitude<T: Float>() {
     let airframe = Airframe::<T> { motor_time_constant: T::f(0.1), ..Airframe::quadx_1kg() };
     let r = rule(Constants { tau: 0.1, ..QUADX });
-    close("altitude", r.altitude, 0.72, 1e-15);
+    close("altitude", r.altitude, 1.44, 1e-15);
+    close("pid altitude", r.pid_altitude, 0.72, 1e-15);
     close("omega_att", r.attitude, 5.968_384, 1e-6); // still the authority's
     check_tracking(&TrackingGains::<T>::for_airframe(&airframe).unwrap(), &r);
     check_pid(&PidGains::<T>::for_airframe(&airframe).unwrap(), &r);

@@ -30,6 +30,10 @@ const OUTER_RATIO: f64 = 0.25;
 const OUTER_CEILING: f64 = 3.0;
 /// The horizontal kI over ω_out².
 const OUTER_INTEGRAL: f64 = 0.16;
+/// a ≤ this × (0.72/τ_m) / 10: the altitude poles (≈ 2a rad/s) stay below 0.4 of the motor bound 0.72/τ_m.
+const ALTITUDE_MOTOR: f64 = 2.0;
+/// a ≤ this × √(T/W − 1).
+const ALTITUDE_CEILING: f64 = 2.0;
 /// The baseline's tilt ceiling \[deg\] (PX4's, §7).
 const PID_TILT_CEILING_DEG: f64 = 45.0;
 
@@ -50,6 +54,8 @@ struct Bandwidths<T> {
     outer_scale: T,
     /// a, the altitude channel's scale.
     altitude_scale: T,
+    /// a_PID = min(1, (0.72/τ_m)/10), the baseline's altitude scale (§7's z loop, slowed only by slow motors).
+    pid_altitude_scale: T,
 }
 
 fn bandwidths<T: Real>(airframe: &Airframe<T>) -> Result<Bandwidths<T>, Error> {
@@ -88,16 +94,18 @@ fn bandwidths<T: Real>(airframe: &Airframe<T>) -> Result<Bandwidths<T>, Error> {
     let (inertia, value) = if roll_lever / ix <= pitch_lever / iy { ("inertia.x", ix) } else { ("inertia.y", iy) };
     usable(inertia, value, by_authority)?;
     let mut attitude = lit::<T>(ATTITUDE_CEILING).min(by_authority);
-    let mut altitude_scale = one;
+    let mut altitude_scale = lit::<T>(ALTITUDE_CEILING) * (thrust_to_weight - one).sqrt();
+    let mut pid_altitude_scale = one;
     if tau > T::zero() {
         let motor = usable("motor_time_constant", tau, lit::<T>(MOTOR_PHASE) / tau)?;
         attitude = attitude.min(motor);
-        altitude_scale = altitude_scale.min(motor / lit::<T>(REFERENCE_ATTITUDE));
+        altitude_scale = altitude_scale.min(lit::<T>(ALTITUDE_MOTOR) * motor / lit::<T>(REFERENCE_ATTITUDE));
+        pid_altitude_scale = pid_altitude_scale.min(motor / lit::<T>(REFERENCE_ATTITUDE));
     }
     let scale = attitude / lit::<T>(REFERENCE_ATTITUDE);
     let outer = (lit::<T>(OUTER_RATIO) * attitude).min(lit(OUTER_CEILING));
     let outer_scale = outer / lit::<T>(OUTER_RATIO * REFERENCE_ATTITUDE);
-    Ok(Bandwidths { thrust_to_weight, tilt_max, attitude, scale, outer, outer_scale, altitude_scale })
+    Ok(Bandwidths { thrust_to_weight, tilt_max, attitude, scale, outer, outer_scale, altitude_scale, pid_altitude_scale })
 }
 
 /// A bandwidth ω \[rad/s\] the gains can be built from: > 0 with ω³ a
@@ -137,7 +145,7 @@ impl<T: Real> TrackingGains<T> {
     /// ω_att    = min(0.72/τ_m, 25 rad/s, √(2α/tilt_max)/2.5)  (τ_m = 0: no motor term)
     /// s        = ω_att / 10
     /// ω_out    = min(0.25 ω_att, 3 rad/s)
-    /// a        = min(1, (0.72/τ_m) / 10)                     (τ_m = 0: a = 1)
+    /// a        = min(2 √(T/W − 1), 2 (0.72/τ_m) / 10)         (τ_m = 0: the first term)
     ///
     /// roll, pitch   c1 10s, c2 12s, kI 20s², ks 1.0s      (§6.4 time-scaled by s)
     /// yaw           c1 4s,  c2 5s,  kI 4s²,  ks 0.5s
@@ -165,10 +173,12 @@ impl<T: Real> TrackingGains<T> {
     /// - **The outer loop sits a fixed ratio below**: a quarter of the
     ///   attitude bandwidth, at most 3 rad/s.
     /// - **The altitude channel** acts through the thrust, not through the
-    ///   attitude loop, so the outer ratio does not apply to it: it keeps
-    ///   §6.4's gains (poles near 2 rad/s) unless the motors are slower than
-    ///   0.72/τ_m = 10 rad/s (the Crazyflie's 72 ms), and is time-scaled by
-    ///   a below that.
+    ///   attitude loop, so the outer ratio does not apply to it: §6.4's
+    ///   gains (poles −1.77 ± 1.12j and −0.46) time-scaled by a. The thrust
+    ///   term 2 √(T/W − 1) grows with the margin above hover (a = 2 at T/W
+    ///   2, the paper's); the motor term keeps the fastest pole, ≈ 2.1 a,
+    ///   under 0.3/τ_m. On the Crazyflie a = 1.95 (rotorpy's hover step
+    ///   settles into 5 cm in 1.70 s, against 2.62 s at a = 1).
     /// - ks is scaled by s, not s²: ε stays §6.4's, and the sliding term's
     ///   slope inside the boundary layer, ks/ε, adds to c2 and keeps its
     ///   ratio to it.
@@ -180,7 +190,7 @@ impl<T: Real> TrackingGains<T> {
     /// leakage, the bounds, the feedback low-pass, the thrust floor — is
     /// [`TrackingGains::default`]'s. The outputs are continuous in the
     /// airframe, and a slower motor or more inertia never gives a faster
-    /// attitude loop. On the paper's vehicle (T/W 2, τ_m 0) α ≈ 195.5
+    /// attitude loop. On the paper's vehicle (T/W 2, τ_m 0, a = 2) α ≈ 195.5
     /// rad/s², the cone is acos(1.5/1.8) ≈ 33.56° and ω_att ≈ 10.34 rad/s:
     /// s ≈ 1.034, §6.4's attitude gains within 3.4 % (6.8 % on kI). Its
     /// faster outer loop (2.58 rad/s) tracks §8's figure-8 and wind more
@@ -241,13 +251,15 @@ impl<T: Real> PidGains<T> {
     /// gains ([`PidGains::default`]) time-scaled by the same ratios of its
     /// rule — s = ω_att/10 for the attitude and rate
     /// loops, o = ω_out/2.5 for the x, y position and velocity loops, the
-    /// altitude scale a for z — each gain and limit by its time dimension:
+    /// altitude scale a_PID = min(1, (0.72/τ_m)/10) for z (§7's z loop, already
+    /// faster than §6.4's, slowed only by slow motors) — each gain and limit
+    /// by its time dimension:
     ///
     /// ```text
     /// attitude P, rate P, rate limits            × s     (1/s, rad/s)
     /// rate I, rate integrator limits             × s²    (1/s², rad/s²)
-    /// position P, velocity P  (x, y | z)         × o | a
-    /// velocity I              (x, y | z)         × o² | a²
+    /// position P, velocity P  (x, y | z)         × o | a_PID
+    /// velocity I              (x, y | z)         × o² | a_PID²
     /// tilt_max   = min(45°, acos(√2 / (T/W)))    (§7's 45° at T/W 2: the full thrust holds √2 × the weight at the limit)
     /// thrust_max = T/W
     /// ```
@@ -255,7 +267,7 @@ impl<T: Real> PidGains<T> {
     /// The D terms (dimensionless as the cascade applies them), the
     /// derivative low-passes, the speed limits, the z-integrator clamp and
     /// the thrust floor are §7's. On the paper's vehicle s = o ≈ 1.034 and
-    /// a = 1: §7's values within 3.4 % (6.8 % on the I gains). The result
+    /// a_PID = 1: §7's values within 3.4 % (6.8 % on the I gains). The result
     /// passes [`PidGains::validate`]; an airframe is refused as by
     /// [`TrackingGains::for_airframe`], with the same error.
     ///
@@ -270,7 +282,7 @@ impl<T: Real> PidGains<T> {
     pub fn for_airframe(airframe: &Airframe<T>) -> Result<Self, Error> {
         let b = bandwidths(airframe)?;
         let d = Self::default();
-        let (s, o, a) = (b.scale, b.outer_scale, b.altitude_scale);
+        let (s, o, a) = (b.scale, b.outer_scale, b.pid_altitude_scale);
         let by = |[x, y, z]: [T; 3], [kx, ky, kz]: [T; 3]| [x * kx, y * ky, z * kz];
         let (attitude, outer) = ([s; 3], [o, o, a]);
         let square = |[x, y, z]: [T; 3]| [x * x, y * y, z * z];
