@@ -244,3 +244,35 @@ fn outer_loop_adaptation_leaves_the_attitude_channels() {
     let cmd = law.command(0.2, &measured(200), 0.0).unwrap();
     assert!(law.adapt_outer_loop(&cmd, f64::NAN, &Saturation::NONE).is_err());
 }
+
+/// A set-point 100 m away, handed over raw (issue 26: "never flipped"). The
+/// law on body rates flies the Crazyflie's rigid body to it: every tick the
+/// vehicle stays upright (cos φ cos θ > 0) and keeps its altitude (the cone
+/// keeps the vertical thrust at mg while the horizontal force saturates),
+/// and after 30 s it holds the point. The law has no speed limit (MODEL.md
+/// §6.3 has none), so the tilt is not asserted here: braking from the speed
+/// a 100 m dash builds, the attitude loop overshoots the cone; a shaped
+/// set-point (`ShapedSetpoint`) is the bounded way to fly such a jump.
+/// Fails if the cone is not applied to a large horizontal force (the
+/// vehicle sinks) or the raw point is ignored.
+#[test]
+fn a_100_m_jump_is_flown_there_upright() {
+    use safb_core::{Airframe, RigidBodyLoop};
+    let airframe = Airframe::<f64>::crazyflie();
+    let gains = TrackingGains::for_airframe(&airframe).unwrap();
+    let start = ReferencePoint::hold(v3::<f64>(0.0, 0.0, 1.0), 0.0);
+    let law = Tracking::new(airframe.params(), gains, TrajectorySetpoint::new(start).unwrap(), 1e-3)
+        .unwrap()
+        .with_kinematics(AttitudeKinematics::BodyRates);
+    let mut sim = RigidBodyLoop::hovering(&airframe, airframe, law, v3::<f64>(0.0, 0.0, 1.0)).unwrap();
+    sim.controller_mut().reference_mut().set(ReferencePoint::hold(v3::<f64>(100.0, 0.0, 1.0), 0.0)).unwrap();
+    let mut lowest = f64::INFINITY;
+    sim.run(30_000, |row| {
+        assert!(row.cos_tilt > 0.0, "turned over at t = {}", row.time);
+        lowest = lowest.min(row.state.position.z);
+    })
+    .unwrap();
+    let p = sim.state().position;
+    assert!(lowest > 0.5, "sank to z = {lowest}");
+    assert!((p - v3::<f64>(100.0, 0.0, 1.0)).norm() < 0.1, "at {p:?} after 30 s");
+}
