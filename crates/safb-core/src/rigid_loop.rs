@@ -315,7 +315,8 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
             Some(noise) => self.controller.command(t, &noise.measure(&measured), omega_r)?,
         };
         let ((delivered, speeds), saturation) = self.deliver(&C::input(&cmd));
-        let row = self.row(t, measured, omega_r, delivered, saturation.any(), cos_tilt);
+        let setpoint = self.controller.attitude_setpoint(&cmd);
+        let row = self.row(t, measured, omega_r, delivered, saturation.any(), cos_tilt, setpoint);
         self.controller.adapt(&cmd, &delivered, &saturation)?;
         let environment = match self.disturbance.as_mut() {
             Some(d) => Environment::new(self.wind, &d.next(t)),
@@ -356,11 +357,14 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         let mut controller = self.controller.clone();
         let cmd = controller.command_with_kinematics(t, &measured, omega_r, &kinematics)?;
         let (delivered, saturated) = self.deliver(&C::input(&cmd));
-        Ok(self.row(t, measured, omega_r, delivered.0, saturated.any(), kinematics.trig.cos_tilt()))
+        let setpoint = controller.attitude_setpoint(&cmd);
+        Ok(self.row(t, measured, omega_r, delivered.0, saturated.any(), kinematics.trig.cos_tilt(), setpoint))
     }
 
     /// The row of tick k: x_k in the 12-state, Ωr_k, what the rotors
-    /// deliver and the current estimates (before this tick's adaptation).
+    /// deliver, the current estimates (before this tick's adaptation) and
+    /// the command's attitude set-point.
+    #[allow(clippy::too_many_arguments)]
     fn row(
         &self,
         time: T,
@@ -369,6 +373,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         input: Input<T>,
         saturated: bool,
         cos_tilt: T,
+        attitude_setpoint: Option<Vector3<T>>,
     ) -> Tick<T, C::Estimates> {
         Tick {
             k: self.k,
@@ -381,6 +386,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
             cos_tilt,
             reference: self.controller.reference_position(time),
             body: Some(BodyAttitude { attitude: self.state.attitude, body_rates: self.state.body_rates }),
+            attitude_setpoint,
         }
     }
 

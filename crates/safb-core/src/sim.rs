@@ -50,6 +50,10 @@ pub struct Tick<T: Real, E = Estimates<T>> {
     /// ([`RigidBodyLoop`](crate::RigidBodyLoop)); `None` on the paper's.
     #[cfg_attr(feature = "serde", serde(default))]
     pub body: Option<BodyAttitude<T>>,
+    /// η_d = (φ_d, θ_d, ψ_d) \[rad\], the attitude U_k's attitude channels
+    /// tracked, for a controller that has one ([`Controller::attitude_setpoint`]).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub attitude_setpoint: Option<Vector3<T>>,
 }
 
 /// The attitude of a tick as the rigid body carries it (MODEL.md §9.1),
@@ -244,7 +248,8 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         };
         let commanded = self.plant.rotor_speeds_squared(&shape(C::input(&cmd)));
         let (_, input, omega_r, saturated, saturation) = self.deliver(&commanded);
-        let row = self.row(t, input, saturated, cos_tilt); // before the adaptation: φ̂_k
+        let setpoint = self.controller.attitude_setpoint(&cmd);
+        let row = self.row(t, input, saturated, cos_tilt, setpoint); // before the adaptation: φ̂_k
         self.controller.adapt(&cmd, &input, &saturation)?;
         self.advance(t, &trig, &input, omega_r)?;
         Ok(row)
@@ -319,9 +324,17 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         Ok(())
     }
 
-    /// The row of tick k: x_k, Ωr_k, the current estimates and what the rotors deliver.
+    /// The row of tick k: x_k, Ωr_k, the current estimates, what the rotors
+    /// deliver and the command's attitude set-point.
     #[inline(always)]
-    fn row(&self, time: T, input: Input<T>, saturated: bool, cos_tilt: T) -> Tick<T, C::Estimates> {
+    fn row(
+        &self,
+        time: T,
+        input: Input<T>,
+        saturated: bool,
+        cos_tilt: T,
+        attitude_setpoint: Option<Vector3<T>>,
+    ) -> Tick<T, C::Estimates> {
         Tick {
             k: self.k,
             time,
@@ -333,6 +346,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
             cos_tilt,
             reference: self.controller.reference_position(time),
             body: None,
+            attitude_setpoint,
         }
     }
 
@@ -361,7 +375,8 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         let mut controller = self.controller.clone();
         let cmd = controller.command(t, &self.state, self.omega_r)?;
         let actuation = self.plant.actuate(&C::input(&cmd));
-        Ok(self.row(t, actuation.input, actuation.saturated, AttitudeTrig::cos_tilt_of(&self.state.attitude)))
+        let cos_tilt = AttitudeTrig::cos_tilt_of(&self.state.attitude);
+        Ok(self.row(t, actuation.input, actuation.saturated, cos_tilt, controller.attitude_setpoint(&cmd)))
     }
 
     /// [`run`](Self::run), collected: `steps + 1` rows.

@@ -33,6 +33,7 @@ fn row<T: Float>(k: usize, t: f64, position: Vector3<T>, reference: Vector3<T>, 
         cos_tilt: T::one(),
         reference: Some(reference),
         body: None,
+        attitude_setpoint: None,
     }
 }
 

@@ -159,6 +159,15 @@ impl<T: Real> Controller<T> for AnyController<T> {
         }
     }
 
+    fn attitude_setpoint(&self, cmd: &AnyCommand<T>) -> Option<Vector3<T>> {
+        match (self, cmd) {
+            (AnyController::Paper(c), AnyCommand::Paper(cmd)) => c.attitude_setpoint(cmd),
+            (AnyController::Tracking(c), AnyCommand::Tracking(cmd)) => c.attitude_setpoint(cmd),
+            (AnyController::Pid(c), AnyCommand::Pid(cmd)) => c.attitude_setpoint(cmd),
+            _ => None,
+        }
+    }
+
     fn adapt(&mut self, cmd: &AnyCommand<T>, applied: &Input<T>, saturation: &Saturation) -> Result<(), Error> {
         match (self, cmd) {
             (AnyController::Paper(c), AnyCommand::Paper(cmd)) => Controller::adapt(c, cmd, applied, saturation),

@@ -383,6 +383,12 @@ impl<T: Real> super::Controller<T> for AdaptiveBackstepping<T> {
         cmd.input
     }
 
+    /// The constant set-points (φ_d, θ_d, ψ_d) ([`setpoint`](Self::setpoint)).
+    fn attitude_setpoint(&self, _cmd: &Command<T>) -> Option<nalgebra::Vector3<T>> {
+        let s = self.setpoint();
+        Some(nalgebra::Vector3::new(s.roll, s.pitch, s.yaw))
+    }
+
     /// The paper's law adapts through saturation (on the applied input):
     /// `saturation` is not used.
     #[inline(always)]

@@ -110,6 +110,14 @@ pub trait Controller<T: Real> {
     /// The inputs U1…U4 a command asks for.
     fn input(cmd: &Self::Command) -> Input<T>;
 
+    /// η_d = (φ_d, θ_d, ψ_d) \[rad\], the attitude the command's attitude
+    /// channels tracked, for a law that has one (`None` by default). Called
+    /// on the controller that computed `cmd`, before its adaptation.
+    fn attitude_setpoint(&self, cmd: &Self::Command) -> Option<Vector3<T>> {
+        let _ = cmd;
+        None
+    }
+
     /// Advances the estimates (and integral states) with the inputs the
     /// plant really got, Ū_k, and which channels' actuators saturated.
     /// Refuses a non-finite `applied`, changing nothing.

@@ -704,6 +704,11 @@ impl<T: Real, R: Reference<T>> Controller<T> for Pid<T, R> {
         cmd.input
     }
 
+    /// [`PidCommand::attitude_setpoint`].
+    fn attitude_setpoint(&self, cmd: &PidCommand<T>) -> Option<Vector3<T>> {
+        Some(cmd.attitude_setpoint())
+    }
+
     /// Advances the integrators (no estimates): the rate integrators with
     /// the saturation rule of [`Pid`], the velocity integrators with their
     /// anti-windup.

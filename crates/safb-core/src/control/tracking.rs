@@ -1347,6 +1347,11 @@ impl<T: Real, R: Reference<T>> Controller<T> for Tracking<T, R> {
         cmd.input
     }
 
+    /// [`TrackingCommand::attitude_setpoint`].
+    fn attitude_setpoint(&self, cmd: &TrackingCommand<T>) -> Option<Vector3<T>> {
+        Some(cmd.attitude_setpoint())
+    }
+
     #[inline]
     fn adapt(&mut self, cmd: &TrackingCommand<T>, applied: &Input<T>, saturation: &Saturation) -> Result<(), Error> {
         if !applied.is_finite() {
