@@ -450,6 +450,7 @@ class SimulationResult:
         reference: _F64 | None = None,
         quaternion: _F64 | None = None,
         body_rates: _F64 | None = None,
+        attitude_setpoint: _F64 | None = None,
         metrics: Mapping[str, Any] | None = None,
         stopped: Mapping[str, Any] | None = None,
     ) -> SimulationResult: ...
@@ -502,6 +503,11 @@ class SimulationResult:
         """A rigid body's body rates ω = (p, q, r) [rad/s], body axes, (R, 3)
         (x's Euler-angle rates are W(η)·ω); None on the paper's plant."""
     @property
+    def attitude_setpoint(self) -> _F64 | None:
+        """η_d = (φ_d, θ_d, ψ_d) [rad], the attitude U_k's channels tracked, (R, 3):
+        the command's ``attitude_setpoint`` (the paper law's constant set-point);
+        None for a law without one."""
+    @property
     def omega_r(self) -> _F64:
         """Ωr_k [rad/s], shape (R,)."""
     @property
@@ -539,6 +545,7 @@ class BatchResult:
         reference: _F64 | None = None,
         quaternion: _F64 | None = None,
         body_rates: _F64 | None = None,
+        attitude_setpoint: _F64 | None = None,
         metrics: Sequence[Mapping[str, Any]] | None = None,
     ) -> BatchResult: ...
     @property
@@ -569,6 +576,9 @@ class BatchResult:
     @property
     def body_rates(self) -> _F64 | None:
         """(M, R, 3), (p, q, r) [rad/s], on a rigid body; None on the paper's plant."""
+    @property
+    def attitude_setpoint(self) -> _F64 | None:
+        """(M, R, 3), η_d = (φ_d, θ_d, ψ_d) [rad]; None for a law without one."""
     def to_dict(self) -> dict[str, Any]:
         """The constructor's keywords: ``BatchResult(**b.to_dict()) == b``."""
     def __len__(self) -> int: ...

@@ -15,7 +15,7 @@ use super::layout::{check_recording, Columns, Layout};
 use super::results::{Arrays, PyBatchResult};
 use super::run::{check_signals, record_run, run_error, Run, Stopped};
 use super::sink::SliceSink;
-use super::{DEFAULT_MAX_VALUES, NQ, NR, NU, NW, NX};
+use super::{DEFAULT_MAX_VALUES, NA, NQ, NR, NU, NW, NX};
 use crate::convert::{capped_vec, check_cap, matrix, Int};
 use crate::errors::{config_error, interrupted, runtime_error, type_error, value_error, CoreResultExt};
 use crate::scenario::PyScenario;
@@ -136,11 +136,12 @@ pub fn simulate_batch(
     // Without recording, every block has 0 rows: only the scores are kept.
     let r = if record { layout.rows } else { 0 };
     let m = runs.len();
-    let (ne, nr, (nq, nw)) = (columns.ne(), columns.nr(), columns.nb());
+    let (ne, nr, (nq, nw), na) = (columns.ne(), columns.nr(), columns.nb(), columns.na());
     check_recording(m, r, &columns, &max_values)?;
     let mut b = Buffers::zeroed(m, r, &columns)?;
     let outcome = {
-        let Buffers { t, x, u, estimates, reference, quaternion, body_rates, omega_r, saturated } = &mut b;
+        let Buffers { t, x, u, estimates, reference, quaternion, body_rates, attitude_setpoint, omega_r, saturated } =
+            &mut b;
         // One sink per run over its rows of the (M, R, ·) blocks; `t` is
         // shared, so only run 0 writes it. An empty block (no reference,
         // no estimates, nothing recorded) gives each run an empty slice.
@@ -153,10 +154,11 @@ pub fn simulate_batch(
             .zip(per_run(estimates, m, r * ne))
             .zip(per_run(reference, m, r * nr))
             .zip(per_run(quaternion, m, r * nq).into_iter().zip(per_run(body_rates, m, r * nw)))
+            .zip(per_run(attitude_setpoint, m, r * na))
             .zip(per_run(omega_r, m, r))
             .zip(per_run(saturated, m, r))
-            .map(|(((((((s, x), u), e), rf), (q, br)), w), sat)| {
-                (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, rf, [q, br], w, sat, &columns))
+            .map(|((((((((s, x), u), e), rf), (q, br)), a), w), sat)| {
+                (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, rf, [q, br], a, w, sat, &columns))
             })
             .collect();
         let cancel = AtomicBool::new(false);
@@ -226,6 +228,7 @@ pub fn simulate_batch(
     };
     let reference = if columns.reference { Some(block3(NR, b.reference)?) } else { None };
     let body = if columns.body { Some((block3(NQ, b.quaternion)?, block3(NW, b.body_rates)?)) } else { None };
+    let attitude_setpoint = if columns.attitude_setpoint { Some(block3(NA, b.attitude_setpoint)?) } else { None };
     let ticks = if record { layout.ticks() } else { Vec::new() };
     PyBatchResult::checked(
         b.t.into_pyarray(py),
@@ -238,6 +241,7 @@ pub fn simulate_batch(
         columns.names,
         reference,
         body,
+        attitude_setpoint,
         metrics.into_iter().map(Some).collect(),
         Arrays::Fresh,
     )

@@ -22,6 +22,7 @@ pub(super) struct Buffers {
     pub(super) reference: Vec<f64>,
     pub(super) quaternion: Vec<f64>,
     pub(super) body_rates: Vec<f64>,
+    pub(super) attitude_setpoint: Vec<f64>,
     pub(super) omega_r: Vec<f64>,
     pub(super) saturated: Vec<bool>,
 }
@@ -30,12 +31,14 @@ impl Buffers {
     /// `t` of `rows` rows (shared by a batch) and the rest of `runs × rows`,
     /// or `MemoryError` (never an abort).
     pub(super) fn zeroed(runs: usize, rows: usize, columns: &Columns) -> PyResult<Self> {
-        let (ne, nr, (nq, nw)) = (columns.ne(), columns.nr(), columns.nb());
+        let (ne, nr, (nq, nw), na) = (columns.ne(), columns.nr(), columns.nb(), columns.na());
         let too_big =
             || memory_error("the recording does not fit in memory: record fewer ticks (every=...) or fewer runs");
         let n = runs.checked_mul(rows).ok_or_else(too_big)?;
-        let f64s =
-            n.checked_mul(NX + NU + ne + nr + nq + nw + 1).and_then(|v| v.checked_add(rows)).ok_or_else(too_big)?;
+        let f64s = n
+            .checked_mul(NX + NU + ne + nr + nq + nw + na + 1)
+            .and_then(|v| v.checked_add(rows))
+            .ok_or_else(too_big)?;
         let bytes = f64s.checked_mul(size_of::<f64>()).and_then(|b| b.checked_add(n)).ok_or_else(too_big)?;
         // `vec!` aborts when an allocation fails, so first ask fallibly for
         // the whole recording at once (not touched, given back at once).
@@ -55,6 +58,7 @@ impl Buffers {
             reference: vec![0.0; n * nr],
             quaternion: vec![0.0; n * nq],
             body_rates: vec![0.0; n * nw],
+            attitude_setpoint: vec![0.0; n * na],
             omega_r: vec![0.0; n],
             saturated: vec![false; n],
         })
@@ -70,6 +74,7 @@ impl Buffers {
         let (nq, nw) = columns.nb();
         self.quaternion.truncate(rows * nq);
         self.body_rates.truncate(rows * nw);
+        self.attitude_setpoint.truncate(rows * columns.na());
         self.omega_r.truncate(rows);
         self.saturated.truncate(rows);
     }

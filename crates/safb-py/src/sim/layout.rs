@@ -2,38 +2,46 @@
 //! and the cap on a recording's size.
 
 use pyo3::prelude::*;
-use safb_core::Controller;
+use safb_core::{Controller, Simulation};
 
 use super::run::Run;
-use super::{NQ, NR, NU, NW, NX};
+use super::{NA, NQ, NR, NU, NW, NX};
 use crate::convert::Int;
 use crate::errors::value_error;
 
 /// What a run records besides x, u: the estimates' names (their width),
 /// whether the law tracks a reference (then `reference` is recorded) and
-/// whether the plant is a rigid body (then `quaternion` and `body_rates` are).
+/// whether the plant is a rigid body (then `quaternion` and `body_rates` are)
+/// and whether the law reports the attitude its command tracked (then
+/// `attitude_setpoint` is).
 #[derive(Clone)]
 pub(super) struct Columns {
     pub(super) names: Vec<String>,
     pub(super) reference: bool,
     pub(super) body: bool,
+    pub(super) attitude_setpoint: bool,
 }
 
 impl Columns {
     pub(super) fn of(run: &Run) -> Self {
-        fn of<C: Controller<f64>>(c: &C, body: bool) -> Columns {
+        // Whether the law has an attitude set-point, asked of the row tick 0
+        // would record (a law's answer does not change along a run; a first
+        // command that fails records none, and the run stops at tick 0).
+        fn of<S: Simulation<f64>>(sim: &S, body: bool) -> Columns {
+            let c = sim.controller();
             Columns {
                 names: c.estimate_names().iter().map(ToString::to_string).collect(),
                 reference: c.reference_position(0.0).is_some(),
                 body,
+                attitude_setpoint: sim.peek().is_ok_and(|row| row.attitude_setpoint.is_some()),
             }
         }
         match run {
-            Run::Paper(sim) => of(sim.controller(), false),
-            Run::Tracking(sim) => of(sim.controller(), false),
-            Run::Any(sim) => of(sim.controller(), false),
-            Run::RigidTracking(sim) => of(sim.controller(), true),
-            Run::RigidAny(sim) => of(sim.controller(), true),
+            Run::Paper(sim) => of(sim, false),
+            Run::Tracking(sim) => of(sim, false),
+            Run::Any(sim) => of(sim, false),
+            Run::RigidTracking(sim) => of(sim, true),
+            Run::RigidAny(sim) => of(sim, true),
         }
     }
 
@@ -46,6 +54,15 @@ impl Columns {
     pub(super) fn nr(&self) -> usize {
         if self.reference {
             NR
+        } else {
+            0
+        }
+    }
+
+    /// The attitude set-point's width (0 when not recorded).
+    pub(super) fn na(&self) -> usize {
+        if self.attitude_setpoint {
+            NA
         } else {
             0
         }
@@ -97,7 +114,7 @@ impl Layout {
 pub(super) fn check_recording(runs: usize, rows: usize, columns: &Columns, max_values: &Int) -> PyResult<()> {
     let cap = max_values.count("max_values", "")?;
     let (nq, nw) = columns.nb();
-    let width = NX + NU + columns.ne() + columns.nr() + nq + nw + 2;
+    let width = NX + NU + columns.ne() + columns.nr() + nq + nw + columns.na() + 2;
     let values = (runs as u128) * (rows as u128) * (width as u128) + rows as u128;
     if values > cap as u128 {
         let gb = values as f64 * 8.0 / 1e9;

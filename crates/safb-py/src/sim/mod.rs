@@ -53,6 +53,8 @@ const NR: usize = 3;
 const NQ: usize = 4;
 /// The body rates' width (p, q, r).
 const NW: usize = 3;
+/// The attitude set-point's width (φ_d, θ_d, ψ_d).
+const NA: usize = 3;
 
 /// How many ticks a run goes between checks for an interrupt (Ctrl-C):
 /// a few milliseconds of work for any law.

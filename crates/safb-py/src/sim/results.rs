@@ -23,7 +23,7 @@ use pyo3::IntoPyObjectExt;
 use safb_core::{Estimates, MetricsSummary, State};
 
 use super::csv::csv;
-use super::{NQ, NR, NU, NW, NX};
+use super::{NA, NQ, NR, NU, NW, NX};
 use crate::errors::{index_error, os_error, type_error, value_error};
 use crate::types::{py_float, py_list, PyState};
 
@@ -119,8 +119,12 @@ fn same_float(a: f64, b: f64) -> bool {
 /// Whether two field values are the same: arrays of one shape and dtype
 /// with equal items, dicts, lists and tuples item by item, floats equal
 /// (NaN to NaN: a run without a rotor limit scores `peak_rotor_fraction`
-/// NaN), anything else by `==`.
+/// NaN), None only to None (an array against None: not the same), anything
+/// else by `==`.
 fn same(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<bool> {
+    if a.is_none() || b.is_none() {
+        return Ok(a.is_none() && b.is_none());
+    }
     if let (Ok(x), Ok(y)) = (a.cast::<PyUntypedArray>(), b.cast::<PyUntypedArray>()) {
         if x.shape() != y.shape() || !x.dtype().is_equiv_to(&y.dtype()) {
             return Ok(false);
@@ -270,6 +274,10 @@ result_class! {
     /// body_rates : numpy.ndarray of float64, shape (R, 3), optional
     ///     On a rigid body, ω = (p, q, r), rad/s, body axes: x's Euler-angle
     ///     rates are W(η)·ω (None: the paper's plant).
+    /// attitude_setpoint : numpy.ndarray of float64, shape (R, 3), optional
+    ///     η_d = (φ_d, θ_d, ψ_d), rad, the attitude U_k's channels tracked
+    ///     (the command's `attitude_setpoint`; the paper law's constant
+    ///     set-point) (None: a law without one).
     /// metrics : dict, optional
     ///     The run's scores (as `metrics` returns them); None or empty for
     ///     none.
@@ -318,6 +326,9 @@ result_class! {
         /// A rigid body's body rates ω = (p, q, r) [rad/s], (R, 3) (None: the paper's plant).
         #[pyo3(get)]
         body_rates: Option<Py<PyArray2<f64>>>,
+        /// η_d = (φ_d, θ_d, ψ_d) [rad], the attitude U_k's channels tracked, (R, 3) (None: a law without one).
+        #[pyo3(get)]
+        attitude_setpoint: Option<Py<PyArray2<f64>>>,
         /// The run's scores over every tick (None: a result built without them).
         metrics: Option<MetricsSummary>,
         /// Where a run kept with `on_error="truncate"` stopped (None: it ran to the end).
@@ -340,6 +351,7 @@ impl PySimulationResult {
         estimate_names: Vec<String>,
         reference: Option<Bound<'_, PyArray2<f64>>>,
         body: Option<BodyArrays<'_, PyArray2<f64>>>,
+        attitude_setpoint: Option<Bound<'_, PyArray2<f64>>>,
         metrics: Option<MetricsSummary>,
         stopped: Option<RunStop>,
         arrays: Arrays,
@@ -358,6 +370,9 @@ impl PySimulationResult {
             expect_shape("quaternion", q.shape(), &[r, NQ])?;
             expect_shape("body_rates", w.shape(), &[r, NW])?;
         }
+        if let Some(a) = &attitude_setpoint {
+            expect_shape("attitude_setpoint", a.shape(), &[r, NA])?;
+        }
         let (quaternion, body_rates) = body.unzip();
         Ok(Self {
             t: read_only(t, arrays)?,
@@ -371,6 +386,7 @@ impl PySimulationResult {
             reference: reference.map(|r| read_only(r, arrays)).transpose()?,
             quaternion: quaternion.map(|q| read_only(q, arrays)).transpose()?,
             body_rates: body_rates.map(|w| read_only(w, arrays)).transpose()?,
+            attitude_setpoint: attitude_setpoint.map(|a| read_only(a, arrays)).transpose()?,
             metrics,
             stopped,
         })
@@ -380,7 +396,7 @@ impl PySimulationResult {
 #[pymethods]
 impl PySimulationResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, metrics = None, stopped = None))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, attitude_setpoint = None, metrics = None, stopped = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
@@ -394,6 +410,7 @@ impl PySimulationResult {
         reference: Option<Bound<'_, PyArray2<f64>>>,
         quaternion: Option<Bound<'_, PyArray2<f64>>>,
         body_rates: Option<Bound<'_, PyArray2<f64>>>,
+        attitude_setpoint: Option<Bound<'_, PyArray2<f64>>>,
         metrics: Option<Bound<'_, PyAny>>,
         stopped: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -412,6 +429,7 @@ impl PySimulationResult {
             names,
             reference,
             body,
+            attitude_setpoint,
             metrics,
             stopped,
             Arrays::Given,
@@ -603,6 +621,8 @@ result_class! {
     ///     inertial (None: the paper's plant). Given with `body_rates`.
     /// body_rates : numpy.ndarray of float64, shape (M, R, 3), optional
     ///     On a rigid body, each run's body rates (p, q, r), rad/s.
+    /// attitude_setpoint : numpy.ndarray of float64, shape (M, R, 3), optional
+    ///     Each run's η_d = (φ_d, θ_d, ψ_d), rad (None: a law without one).
     /// metrics : sequence of dict, optional
     ///     Each run's scores, M dicts (None, or empty dicts, for none).
     ///
@@ -646,6 +666,9 @@ result_class! {
         /// A rigid body's body rates (p, q, r) [rad/s], (M, R, 3), or None.
         #[pyo3(get)]
         body_rates: Option<Py<PyArray3<f64>>>,
+        /// The attitude set-point η_d = (φ_d, θ_d, ψ_d) [rad], (M, R, 3), or None.
+        #[pyo3(get)]
+        attitude_setpoint: Option<Py<PyArray3<f64>>>,
         /// Each run's scores (None: built without them).
         metrics: Vec<Option<MetricsSummary>>,
     }
@@ -727,6 +750,7 @@ impl PyBatchResult {
         estimate_names: Vec<String>,
         reference: Option<Bound<'_, PyArray3<f64>>>,
         body: Option<BodyArrays<'_, PyArray3<f64>>>,
+        attitude_setpoint: Option<Bound<'_, PyArray3<f64>>>,
         metrics: Vec<Option<MetricsSummary>>,
         arrays: Arrays,
     ) -> PyResult<Self> {
@@ -745,6 +769,9 @@ impl PyBatchResult {
             expect_shape("quaternion", q.shape(), &[m, r, NQ])?;
             expect_shape("body_rates", w.shape(), &[m, r, NW])?;
         }
+        if let Some(a) = &attitude_setpoint {
+            expect_shape("attitude_setpoint", a.shape(), &[m, r, NA])?;
+        }
         let (quaternion, body_rates) = body.unzip();
         if metrics.len() != m {
             return Err(value_error(format!("metrics must have {m} dicts (one per run), got {}", metrics.len())));
@@ -761,6 +788,7 @@ impl PyBatchResult {
             reference: reference.map(|r| read_only(r, arrays)).transpose()?,
             quaternion: quaternion.map(|q| read_only(q, arrays)).transpose()?,
             body_rates: body_rates.map(|w| read_only(w, arrays)).transpose()?,
+            attitude_setpoint: attitude_setpoint.map(|a| read_only(a, arrays)).transpose()?,
             metrics,
         })
     }
@@ -774,7 +802,7 @@ impl PyBatchResult {
 #[pymethods]
 impl PyBatchResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, metrics = None))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, attitude_setpoint = None, metrics = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
@@ -788,6 +816,7 @@ impl PyBatchResult {
         reference: Option<Bound<'_, PyArray3<f64>>>,
         quaternion: Option<Bound<'_, PyArray3<f64>>>,
         body_rates: Option<Bound<'_, PyArray3<f64>>>,
+        attitude_setpoint: Option<Bound<'_, PyArray3<f64>>>,
         metrics: Option<Vec<Bound<'_, PyAny>>>,
     ) -> PyResult<Self> {
         let m = x.shape().first().copied().unwrap_or(0);
@@ -801,7 +830,21 @@ impl PyBatchResult {
         };
         let names = names_arg(estimate_names);
         let body = body_arg(quaternion, body_rates)?;
-        Self::checked(t, k, x, u, estimates, omega_r, saturated, names, reference, body, metrics, Arrays::Given)
+        Self::checked(
+            t,
+            k,
+            x,
+            u,
+            estimates,
+            omega_r,
+            saturated,
+            names,
+            reference,
+            body,
+            attitude_setpoint,
+            metrics,
+            Arrays::Given,
+        )
     }
 
     /// Each run's scores, a list of M new dicts (as `SimulationResult.metrics`).

@@ -9,7 +9,7 @@ use super::layout::{check_recording, Columns, Layout};
 use super::results::{Arrays, PySimulationResult, RunStop};
 use super::run::{check_signals, closed_loop, record_run, run_error, Stopped};
 use super::sink::SliceSink;
-use super::{DEFAULT_MAX_VALUES, NQ, NR, NU, NW, NX};
+use super::{DEFAULT_MAX_VALUES, NA, NQ, NR, NU, NW, NX};
 use crate::convert::Int;
 use crate::errors::{interrupted, value_error, CoreResultExt};
 use crate::scenario::PyScenario;
@@ -42,8 +42,8 @@ fn block2(py: Python<'_>, rows: usize, width: usize, values: Vec<f64>) -> PyResu
 ///     The recorded rows, time-major: row r of `t` (R,), `x` (R, 12),
 ///     `u` (R, 4), `estimates` (R, E), `reference` (R, 3) or None,
 ///     `quaternion` (R, 4) and `body_rates` (R, 3) or None (a rigid body
-///     only), `omega_r` (R,) and `saturated` (R,) is tick `k[r]`; every
-///     run is scored (`metrics`).
+///     only), `attitude_setpoint` (R, 3) or None, `omega_r` (R,) and
+///     `saturated` (R,) is tick `k[r]`; every run is scored (`metrics`).
 ///
 /// Raises
 /// ------
@@ -82,9 +82,11 @@ pub fn simulate(
     let r = layout.rows;
     let mut b = Buffers::zeroed(1, r, &columns)?;
     let (outcome, rows, raised) = {
-        let Buffers { t, x, u, estimates, reference, quaternion, body_rates, omega_r, saturated } = &mut b;
+        let Buffers { t, x, u, estimates, reference, quaternion, body_rates, attitude_setpoint, omega_r, saturated } =
+            &mut b;
         let body = [quaternion.as_mut_slice(), body_rates.as_mut_slice()];
-        let mut sink = SliceSink::new(t, x, u, estimates, reference, body, omega_r, saturated, &columns);
+        let mut sink =
+            SliceSink::new(t, x, u, estimates, reference, body, attitude_setpoint, omega_r, saturated, &columns);
         let scenario = &scenario.inner;
         let mut raised: Option<PyErr> = None;
         let outcome = py.detach(|| {
@@ -115,6 +117,8 @@ pub fn simulate(
     let reference = if columns.reference { Some(block2(py, r, NR, b.reference)?) } else { None };
     let body =
         if columns.body { Some((block2(py, r, NQ, b.quaternion)?, block2(py, r, NW, b.body_rates)?)) } else { None };
+    let attitude_setpoint =
+        if columns.attitude_setpoint { Some(block2(py, r, NA, b.attitude_setpoint)?) } else { None };
     PySimulationResult::checked(
         b.t.into_pyarray(py),
         ticks.into_pyarray(py),
@@ -126,6 +130,7 @@ pub fn simulate(
         columns.names,
         reference,
         body,
+        attitude_setpoint,
         metrics,
         stopped,
         Arrays::Fresh,

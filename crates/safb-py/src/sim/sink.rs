@@ -3,7 +3,7 @@
 use safb_core::Tick;
 
 use super::layout::Columns;
-use super::{NQ, NR, NU, NW, NX};
+use super::{NA, NQ, NR, NU, NW, NX};
 
 /// One run's slices of the output arrays: each recorded row is written
 /// straight into them. `t` may be empty (a batch keeps run 0's only).
@@ -15,6 +15,7 @@ pub(super) struct SliceSink<'a> {
     reference: std::slice::ChunksExactMut<'a, f64>,
     quaternion: std::slice::ChunksExactMut<'a, f64>,
     body_rates: std::slice::ChunksExactMut<'a, f64>,
+    attitude_setpoint: std::slice::ChunksExactMut<'a, f64>,
     omega_r: std::slice::IterMut<'a, f64>,
     saturated: std::slice::IterMut<'a, bool>,
     /// The rows written so far.
@@ -30,6 +31,7 @@ impl<'a> SliceSink<'a> {
         estimates: &'a mut [f64],
         reference: &'a mut [f64],
         [quaternion, body_rates]: [&'a mut [f64]; 2],
+        attitude_setpoint: &'a mut [f64],
         omega_r: &'a mut [f64],
         saturated: &'a mut [bool],
         columns: &Columns,
@@ -42,6 +44,7 @@ impl<'a> SliceSink<'a> {
             reference: reference.chunks_exact_mut(NR),
             quaternion: quaternion.chunks_exact_mut(NQ),
             body_rates: body_rates.chunks_exact_mut(NW),
+            attitude_setpoint: attitude_setpoint.chunks_exact_mut(NA),
             omega_r: omega_r.iter_mut(),
             saturated: saturated.iter_mut(),
             rows: 0,
@@ -73,6 +76,9 @@ impl<'a> SliceSink<'a> {
                 q.copy_from_slice(&[a.w, a.i, a.j, a.k]);
                 w.copy_from_slice(b.body_rates.as_slice());
             }
+        }
+        if let (Some(a), Some(s)) = (self.attitude_setpoint.next(), tick.attitude_setpoint) {
+            a.copy_from_slice(s.as_slice());
         }
         if let Some(w) = self.omega_r.next() {
             *w = tick.omega_r;
