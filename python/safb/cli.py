@@ -229,8 +229,8 @@ def _zoom(ax: Any, values: np.ndarray) -> None:
 
 def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult, title: str) -> Any:
     """The figure of one run, 4 × 3 panels, each titled: position against the
-    reference, top view, position error (log), attitude (with the
-    set-points), velocities, angular rates, thrust U1, U2…U4, rotor speeds
+    reference, top view, position error (log), attitude φ, θ, ψ (with
+    the commanded φ_d, θ_d dashed), velocities, angular rates, thrust U1, U2…U4, rotor speeds
     with their limit Ωmax, the estimates over their true values (or a note
     when the law has none), the disturbance estimates or Ωr, and the
     clipped-rotor ticks."""
@@ -292,11 +292,14 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
     ax.set_ylabel(error_label + (f", floored at {floor:.2g}" if floored else ""))
     ax.legend(loc="upper right", fontsize=7)
     ax = panels["attitude"]
-    setpoints = (scenario.setpoint.roll, scenario.setpoint.pitch, scenario.setpoint.yaw)
+    # φ_d, θ_d: what the law's attitude channels tracked, tick by tick (the paper law's constant set-points).
+    commanded = result.attitude_setpoint
     for i, (angle, (symbol, channel)) in enumerate(_ATTITUDE.items()):
         ax.plot(t, x[:, _COLUMN[angle]], lw=1.2, color=f"C{i}", label=f"{symbol} {channel}")
-        if scenario.controller == "paper":
-            ax.axhline(setpoints[i], color=f"C{i}", lw=0.8, ls=":", label=f"{symbol} set-point")
+        if commanded is not None and i < 2:
+            ax.plot(t, commanded[:, i], lw=0.9, ls="--", color=f"C{i}", label=f"{symbol}_d commanded")
+    if scenario.controller == "paper":
+        ax.axhline(scenario.setpoint.yaw, color="C2", lw=0.8, ls=":", label=f"{_ATTITUDE['psi'][0]} set-point")
     ax.set_ylabel("angle [rad]")
     ax.legend(loc="upper right", fontsize=7, ncol=2)
     for panel, names, unit in (

@@ -111,6 +111,19 @@ def test_run_figure_has_the_panels_with_finite_data(tmp_path, text):
         assert {"U1", "U2 [N]", "U3 [N]", "U4 [N·m]"} <= drawn
         u1 = next(ln for ln in inputs if ln.get_label() == "U1")
         np.testing.assert_array_equal(u1.get_ydata(), result.u[:, 0])
+        # The commanded attitude φ_d, θ_d, dashed in the colour of φ, θ, over the recorded rows.
+        att = {ln.get_label(): ln for ln in panels["attitude"].get_lines()}
+        for i, (symbol, column) in enumerate((("φ", "phi"), ("θ", "theta"))):
+            flown = next(ln for label, ln in att.items() if label.startswith(f"{symbol} "))
+            commanded = att[f"{symbol}_d commanded"]
+            assert commanded.get_linestyle() == "--" and commanded.get_color() == flown.get_color()
+            np.testing.assert_array_equal(commanded.get_xdata(), result.t)
+            np.testing.assert_array_equal(commanded.get_ydata(), result.attitude_setpoint[:, i])
+            np.testing.assert_array_equal(flown.get_ydata(), result.x[:, safb.STATE_NAMES.index(column)])
+            assert np.all(np.isfinite(commanded.get_ydata()))
+        assert max(np.ptp(att[f"{a}_d commanded"].get_ydata()) for a in "φθ") > 0.01  # the set-point moves
+        legend = {t.get_text() for t in panels["attitude"].get_legend().get_texts()}
+        assert {"φ_d commanded", "θ_d commanded"} <= legend
         vel = {ln.get_label(): ln for ln in panels["velocity"].get_lines()}
         np.testing.assert_array_equal(vel["x_dot"].get_ydata(), result.x[:, safb.STATE_NAMES.index("x_dot")])
         err = panels["position error"]
