@@ -295,9 +295,18 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
     # φ_d, θ_d: what the law's attitude channels tracked, tick by tick (the paper law's constant set-points).
     commanded = result.attitude_setpoint
     for i, (angle, (symbol, channel)) in enumerate(_ATTITUDE.items()):
-        ax.plot(t, x[:, _COLUMN[angle]], lw=1.2, color=f"C{i}", label=f"{symbol} {channel}")
-        if commanded is not None and i < 2:
-            ax.plot(t, commanded[:, i], lw=0.9, ls="--", color=f"C{i}", label=f"{symbol}_d commanded")
+        # Where the flown angle sits on its command, the dashes on top of a lighter, wider line stay visible.
+        under = commanded is not None and i < 2
+        ax.plot(
+            t,
+            x[:, _COLUMN[angle]],
+            lw=2.0 if under else 1.2,
+            alpha=0.45 if under else 1.0,
+            color=f"C{i}",
+            label=f"{symbol} {channel}",
+        )
+        if under:
+            ax.plot(t, commanded[:, i], lw=1.0, ls="--", color=f"C{i}", zorder=3, label=f"{symbol}_d commanded")
     if scenario.controller == "paper":
         ax.axhline(scenario.setpoint.yaw, color="C2", lw=0.8, ls=":", label=f"{_ATTITUDE['psi'][0]} set-point")
     ax.set_ylabel("angle [rad]")

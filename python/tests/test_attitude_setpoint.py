@@ -74,7 +74,7 @@ def test_equality_pickling_slicing_and_none():
     # None: a result built without one (every law safb flies has one).
     without = safb.SimulationResult(**{**d, "attitude_setpoint": None})
     assert without.attitude_setpoint is None and without != one
-    with pytest.raises(ValueError, match=r"attitude_setpoint must have shape \[%d, 3\]" % len(one)):
+    with pytest.raises(ValueError, match=rf"attitude_setpoint must have shape \[{len(one)}, 3\]"):
         safb.SimulationResult(**{**d, "attitude_setpoint": changed[:, :2]})
     bd = b.to_dict()
     assert safb.BatchResult(**{**bd, "attitude_setpoint": None}).attitude_setpoint is None
