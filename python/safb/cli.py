@@ -305,7 +305,7 @@ def run_figure(plt: Any, scenario: safb.Scenario, result: safb.SimulationResult,
             color=f"C{i}",
             label=f"{symbol} {channel}",
         )
-        if under:
+        if under and commanded is not None:
             ax.plot(t, commanded[:, i], lw=1.0, ls="--", color=f"C{i}", zorder=3, label=f"{symbol}_d commanded")
     if scenario.controller == "paper":
         ax.axhline(scenario.setpoint.yaw, color="C2", lw=0.8, ls=":", label=f"{_ATTITUDE['psi'][0]} set-point")
