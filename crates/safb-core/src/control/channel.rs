@@ -531,11 +531,8 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// Whether b̂, θ̂, ξ and the dead zone's filter are all finite.
     #[inline(always)]
     pub fn adaptive_state_finite(&self) -> bool {
-        let mut ok = self.b_hat.is_finite() & self.xi.is_finite() & self.e2_filtered.is_finite();
-        for t in self.theta_hat.iter() {
-            ok &= t.is_finite();
-        }
-        ok
+        let theta: [T; N] = self.theta_hat.into();
+        all_finite([self.b_hat, self.xi, self.e2_filtered]) & all_finite(theta)
     }
 
     /// V = ½e1² + ½kI ξ² + ½e2² + Σ θ̃²/(2γ) + b̃²/(2γb), with θ̃ = θ − θ̂
