@@ -1,4 +1,4 @@
-//! Helpers shared by the integration tests: each behaviour is checked for
+//! What the integration tests share: each behaviour is checked for
 //! `f32` and `f64`, with tolerances scaled to the type.
 #![allow(dead_code)]
 
