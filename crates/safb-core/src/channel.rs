@@ -37,6 +37,12 @@ impl Channel {
     /// The four channels in the order roll, pitch, yaw, altitude.
     pub const ALL: [Channel; 4] = [Channel::Roll, Channel::Pitch, Channel::Yaw, Channel::Altitude];
 
+    /// The first channel, in [`ALL`](Self::ALL)'s order, whose flag in
+    /// `flags` (one per channel, in that order) is false; altitude when none is.
+    pub(crate) fn first_without(flags: [bool; 4]) -> Channel {
+        Self::ALL.into_iter().zip(flags).find(|(_, ok)| !ok).map_or(Channel::Altitude, |(c, _)| c)
+    }
+
     /// The channel's lowercase name: `"roll"`, `"pitch"`, `"yaw"`, `"altitude"`.
     #[must_use]
     pub const fn name(self) -> &'static str {

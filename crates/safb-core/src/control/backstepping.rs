@@ -297,12 +297,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
         self.pitch.restore(&before.1);
         self.yaw.restore(&before.2);
         self.altitude.restore(&before.3);
-        let channel = [Channel::Roll, Channel::Pitch, Channel::Yaw, Channel::Altitude]
-            .into_iter()
-            .zip(finite)
-            .find(|(_, ok)| !ok)
-            .map_or(Channel::Altitude, |(c, _)| c);
-        Err(Error::NonFiniteEstimate { channel })
+        Err(Error::NonFiniteEstimate { channel: Channel::first_without(finite) })
     }
 
     /// [`adapt`](Self::adapt) for inputs known to be finite.

@@ -1170,12 +1170,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         self.altitude.restore(&before.3);
         self.horizontal_integral = before.4;
         self.last_errors = before.5;
-        let channel = [Channel::Roll, Channel::Pitch, Channel::Yaw, Channel::Altitude]
-            .into_iter()
-            .zip(finite)
-            .find(|(_, ok)| !ok)
-            .map_or(Channel::Altitude, |(c, _)| c);
-        Err(Error::NonFiniteEstimate { channel })
+        Err(Error::NonFiniteEstimate { channel: Channel::first_without(finite) })
     }
 
     fn tick_adapt(&mut self, cmd: &TrackingCommand<T>, applied: &Input<T>, saturation: Saturation, attitude: bool) {
