@@ -116,6 +116,27 @@ fn an_overflowing_adaptation_is_refused_and_undone() {
     assert_eq!(paper, before);
 }
 
+/// Estimates whose sum overflows while each is finite: the sum's quick
+/// test does not clear the step, the exact test does, and it is committed
+/// as on a law with ordinary estimates (the channels are independent).
+#[test]
+fn finite_estimates_whose_sum_overflows_still_adapt() {
+    let gains = Gains::<f64>::paper_roll();
+    let nominal = safb_core::Estimates::true_values(&Quadrotor::new(Params::paper()).unwrap());
+    let mut huge = nominal;
+    huge.values[0] = 1e308; // roll's b̂
+    huge.values[3] = 1e308; // pitch's b̂: b̂ sums to inf
+    let mut law = safb_core::AdaptiveBackstepping::paper(huge, &gains, Setpoint::default(), 1e-3).unwrap();
+    let mut twin = safb_core::AdaptiveBackstepping::paper(nominal, &gains, Setpoint::default(), 1e-3).unwrap();
+    let x = measured::<f64>(3);
+    let (cmd, twin_cmd) = (law.command(&x, 0.0).unwrap(), twin.command(&x, 0.0).unwrap());
+    law.adapt(&cmd, &cmd.input).unwrap();
+    twin.adapt(&twin_cmd, &twin_cmd.input).unwrap();
+    let (got, want) = (law.estimates().values, twin.estimates().values);
+    assert_eq!(got[6..], want[6..], "yaw and altitude step as with ordinary estimates");
+    assert_ne!(got[6..], nominal.values[6..], "and the step was committed");
+}
+
 /// The PID's refusals change nothing either.
 fn pid_refused_ticks_change_nothing<T: Float>() {
     let hold = Hold::new(v3(0.0, 0.0, 1.0), T::f(0.0)).unwrap();

@@ -1,10 +1,8 @@
-//! `VecQuadrotor`, the engine of `safb.gym`: the face of the core's [`VecEnv`] (reward, termination, truncation,
-//! observation, action modes, randomisation and auto-reset are [`safb_core::env`]'s). This converts options and
-//! arrays, releases the GIL and steps many vehicles on rayon.
+//! `VecQuadrotor`, the engine of `safb.gym`, over the core's [`VecEnv`] (reward, termination, observation, actions,
+//! randomisation and auto-reset are [`safb_core::env`]'s): it converts options and arrays, and steps on rayon.
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
-use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::{prelude::*, types::PyDict};
 use rayon::prelude::*;
 use safb_core::env::{ActionMode, EnvConfig, Randomize, RewardWeights, VecEnv, MAX_OBS_DIM};
 
@@ -13,16 +11,14 @@ use crate::errors::{type_error, value_error, CoreResultExt};
 
 /// The most vehicles one `VecQuadrotor` holds (2²⁰): more are refused before any is built (each takes a few KiB).
 pub const MAX_NUM_ENVS: usize = 1 << 20;
-/// Why `step_one` refuses once an episode has ended.
-const ENDED: &str = "the episode has ended (or never started): call reset() first";
 
 /// `randomize={key: half-width}` as the core's [`Randomize`] (enabled when any key is given).
 fn randomize_of(d: Option<&Bound<'_, PyDict>>) -> PyResult<Randomize> {
     let mut r = Randomize::default();
     for (k, v) in d.into_iter().flat_map(PyDictMethods::iter) {
         let key: String = k.extract().map_err(|_| type_error("randomize: keys must be strings"))?;
-        let t = v.get_type();
-        let value: f64 = v.extract().map_err(|_| type_error(format!("randomize[{key:?}] must be a float, got {t}")))?;
+        let value: f64 =
+            v.extract().map_err(|_| type_error(format!("randomize[{key:?}] must be a float, got {}", v.get_type())))?;
         let unknown = || value_error(format!("randomize has no key {key:?}; keys: {}", Randomize::KEYS.join(", ")));
         (*r.half_width_mut(&key).ok_or_else(unknown)?, r.enabled) = (value, true);
     }
@@ -141,8 +137,7 @@ impl PyVecQuadrotor {
             EnvConfig { action, residual, residual_scale, observe_error, frame_skip, weights, bounds, randomize };
         let base = scenario_list(scenarios, "MAX_NUM_ENVS", MAX_NUM_ENVS)?;
         let n = num_envs.map_or(Ok(base.len()), |k| k.count("num_envs", ""))?;
-        let storage = capped_vec(n, "num_envs", "MAX_NUM_ENVS", MAX_NUM_ENVS)?;
-        let envs = VecEnv::new_in(&base, n, config, storage).py()?;
+        let envs = VecEnv::new_in(&base, n, config, capped_vec(n, "num_envs", "MAX_NUM_ENVS", MAX_NUM_ENVS)?).py()?;
         let first = envs.envs().first();
         Ok(Self {
             num_envs: n,
@@ -183,7 +178,8 @@ impl PyVecQuadrotor {
         let mut obs = [0f32; MAX_OBS_DIM];
         let obs = obs.get_mut(..self.envs.obs_dim()).unwrap_or_default();
         let env = self.envs.envs_mut().first_mut().ok_or_else(|| value_error("no vehicle"))?;
-        let step = env.step(&a, obs).ok_or_else(|| value_error(ENDED))?;
+        let step =
+            env.step(&a, obs).ok_or_else(|| value_error("the episode has ended or not started: call reset()"))?;
         Ok((PyArray1::from_slice(py, obs), step.reward, step.terminated, step.truncated))
     }
 
@@ -221,9 +217,9 @@ impl PyVecQuadrotor {
     }
 
     /// The true states x (N, 12), float64, paper order.
-    fn states<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let rows: Vec<Vec<f64>> = self.envs.envs().iter().map(|e| e.state().to_paper_array().to_vec()).collect();
-        PyArray2::from_vec2(py, &rows).unwrap_or_else(|_| PyArray2::zeros(py, [0, 12], false))
+    fn states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let rows = self.envs.envs().iter().flat_map(|e| e.state().to_paper_array());
+        PyArray1::from_iter(py, rows).reshape([self.envs.len(), 12])
     }
 
     /// t [s] of every vehicle's episode, (N,).
@@ -232,9 +228,9 @@ impl PyVecQuadrotor {
     }
 
     /// The unshaped reference position p_d(t) [m] of every vehicle, (N, 3).
-    fn targets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let rows: Vec<Vec<f64>> = self.envs.envs().iter().map(|e| e.target().position.as_slice().to_vec()).collect();
-        PyArray2::from_vec2(py, &rows).unwrap_or_else(|_| PyArray2::zeros(py, [0, 3], false))
+    fn targets<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let rows = self.envs.envs().iter().flat_map(|e| <[f64; 3]>::from(e.target().position));
+        PyArray1::from_iter(py, rows).reshape([self.envs.len(), 3])
     }
 
     /// Why each vehicle's last episode ended or is running: "running", "tilt", "ground", "out_of_bounds" or

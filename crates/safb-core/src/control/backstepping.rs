@@ -2,7 +2,7 @@
 
 use nalgebra::{Vector1, Vector2};
 
-use super::channel::{AdaptiveState, ChannelCommand, ChannelLaw, Desired};
+use super::channel::{ChannelCommand, ChannelLaw, Desired};
 use super::gains::{ByChannel, Estimates, Gains, Setpoint};
 use crate::error::{positive, Error};
 use crate::real::to_f64;
@@ -268,46 +268,33 @@ impl<T: Real> AdaptiveBackstepping<T> {
         if !applied.is_finite() {
             return Err(Error::NonFiniteMeasurement { name: "applied input" });
         }
-        let before =
-            (self.roll.adaptive_state(), self.pitch.adaptive_state(), self.yaw.adaptive_state(), {
-                self.altitude.adaptive_state()
-            });
-        self.adapt_finite(cmd, applied);
-        self.keep_finite(&before)
+        self.adapt_finite(cmd, applied)
     }
 
-    /// Puts the adaptive state back, and names the channel, when a step
-    /// left it non-finite.
+    /// The four channels' steps, committed together only when every value
+    /// they leave is finite; otherwise nothing changes and the first
+    /// channel that overflowed is named.
     #[inline(always)]
-    #[allow(clippy::type_complexity)]
-    fn keep_finite(
-        &mut self,
-        before: &(AdaptiveState<T, 2>, AdaptiveState<T, 2>, AdaptiveState<T, 1>, AdaptiveState<T, 1>),
-    ) -> Result<(), Error> {
-        let finite = [
-            self.roll.adaptive_state_finite(),
-            self.pitch.adaptive_state_finite(),
-            self.yaw.adaptive_state_finite(),
-            self.altitude.adaptive_state_finite(),
-        ];
-        if finite == [true; 4] {
-            return Ok(());
-        }
-        self.roll.restore(&before.0);
-        self.pitch.restore(&before.1);
-        self.yaw.restore(&before.2);
-        self.altitude.restore(&before.3);
-        Err(Error::NonFiniteEstimate { channel: Channel::first_without(finite) })
-    }
-
-    /// [`adapt`](Self::adapt) for inputs known to be finite.
-    #[inline(always)]
-    fn adapt_finite(&mut self, cmd: &Command<T>, applied: &Input<T>) {
+    fn adapt_finite(&mut self, cmd: &Command<T>, applied: &Input<T>) -> Result<(), Error> {
         let dt = self.dt;
-        self.roll.adapt(&cmd.roll, applied.roll_force, dt, false);
-        self.pitch.adapt(&cmd.pitch, applied.pitch_force, dt, false);
-        self.yaw.adapt(&cmd.yaw, applied.yaw_moment, dt, false);
-        self.altitude.adapt(&cmd.altitude, cmd.cos_phi_cos_theta * applied.thrust, dt, false);
+        let next = (
+            self.roll.stepped(&cmd.roll, applied.roll_force, dt, false),
+            self.pitch.stepped(&cmd.pitch, applied.pitch_force, dt, false),
+            self.yaw.stepped(&cmd.yaw, applied.yaw_moment, dt, false),
+            self.altitude.stepped(&cmd.altitude, cmd.cos_phi_cos_theta * applied.thrust, dt, false),
+        );
+        let sum = next.0.sum() + next.1.sum() + next.2.sum() + next.3.sum();
+        if !sum.is_finite() {
+            let finite = [next.0.is_finite(), next.1.is_finite(), next.2.is_finite(), next.3.is_finite()];
+            if finite != [true; 4] {
+                return Err(Error::NonFiniteEstimate { channel: Channel::first_without(finite) });
+            }
+        }
+        self.roll.commit(&next.0);
+        self.pitch.commit(&next.1);
+        self.yaw.commit(&next.2);
+        self.altitude.commit(&next.3);
+        Ok(())
     }
 
     /// [`command`](Self::command) then [`adapt`](Self::adapt) on the
@@ -316,12 +303,7 @@ impl<T: Real> AdaptiveBackstepping<T> {
     pub fn update(&mut self, x: &State<T>, omega_r: T) -> Result<Input<T>, Error> {
         let cmd = self.command(x, omega_r)?;
         // A command is finite by construction: no second check of it.
-        let before =
-            (self.roll.adaptive_state(), self.pitch.adaptive_state(), self.yaw.adaptive_state(), {
-                self.altitude.adaptive_state()
-            });
-        self.adapt_finite(&cmd, &cmd.input);
-        self.keep_finite(&before)?;
+        self.adapt_finite(&cmd, &cmd.input)?;
         Ok(cmd.input)
     }
 

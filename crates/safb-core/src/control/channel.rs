@@ -66,6 +66,27 @@ pub(crate) struct AdaptiveState<T: Real, const N: usize> {
     carry: Carry<T, N>,
     e2_filtered: T,
     last_step: ChannelStatus,
+    /// Whether the step moved the dead zone's filter or the status: the
+    /// paper's gradient law does not (unless frozen), and skips their writes.
+    moved_status: bool,
+}
+
+impl<T: Real, const N: usize> AdaptiveState<T, N> {
+    /// b̂ + Σθ̂ + ξ + the dead zone's filter: finite only if each of them is
+    /// (an inf or a NaN carries through a sum), so one test clears a step.
+    /// A sum that overflows from finite terms sends the caller to
+    /// [`is_finite`](Self::is_finite), which decides.
+    #[inline(always)]
+    pub fn sum(&self) -> T {
+        self.theta_hat.iter().fold(self.b_hat + self.xi + self.e2_filtered, |a, &b| a + b)
+    }
+
+    /// Whether b̂, θ̂, ξ and the dead zone's filter are all finite.
+    #[inline(always)]
+    pub fn is_finite(&self) -> bool {
+        let theta: [T; N] = self.theta_hat.into();
+        all_finite([self.b_hat, self.xi, self.e2_filtered]) & all_finite(theta)
+    }
 }
 
 /// One channel `q̈ = b·g·u + θᵀY` with estimates b̂, θ̂ and integral state ξ,
@@ -450,33 +471,46 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
     /// leakage σ toward the nominal values, projection onto the bounds; and
     /// nothing at all (estimates and ξ frozen) while `frozen`, i.e. while
     /// the channel's actuators saturate.
+    ///
+    /// Returns the new state, changing nothing: a law checks every
+    /// channel's step before it [`commit`](Self::commit)s one.
     #[inline(always)]
-    pub fn adapt(&mut self, cmd: &ChannelCommand<T, N>, u_applied: T, dt: T, frozen: bool) {
+    pub fn stepped(&self, cmd: &ChannelCommand<T, N>, u_applied: T, dt: T, frozen: bool) -> AdaptiveState<T, N> {
+        let mut s = AdaptiveState {
+            b_hat: self.b_hat,
+            theta_hat: self.theta_hat,
+            xi: self.xi,
+            carry: self.carry,
+            e2_filtered: self.e2_filtered,
+            last_step: self.last_step,
+            moved_status: true,
+        };
         if frozen {
-            self.last_step = ChannelStatus { frozen: true, on_bound: false, in_dead_zone: false };
-            return;
+            s.last_step = ChannelStatus { frozen: true, on_bound: false, in_dead_zone: false };
+            return s;
         }
         if !self.guarded {
             // The paper's gradient law: no zone, no leakage, no bounds.
             let step = dt * cmd.e2;
-            accumulate(&mut self.b_hat, &mut self.carry.b_hat, self.gamma_b * u_applied * step);
-            for ((theta, carry), (&gamma, &y)) in self
+            accumulate(&mut s.b_hat, &mut s.carry.b_hat, self.gamma_b * u_applied * step);
+            for ((theta, carry), (&gamma, &y)) in s
                 .theta_hat
                 .iter_mut()
-                .zip(self.carry.theta_hat.iter_mut())
+                .zip(s.carry.theta_hat.iter_mut())
                 .zip(self.gamma.iter().zip(cmd.regressor.iter()))
             {
                 accumulate(theta, carry, gamma * y * step);
             }
             if self.gains.integral > T::zero() {
-                accumulate(&mut self.xi, &mut self.carry.xi, dt * cmd.e1);
+                accumulate(&mut s.xi, &mut s.carry.xi, dt * cmd.e1);
             }
-            return;
+            s.moved_status = false;
+            return s;
         }
         let r = &self.robust;
         let zone_signal = if r.zone_filter > T::zero() {
-            self.e2_filtered += r.zone_filter * (cmd.e2 - self.e2_filtered);
-            self.e2_filtered
+            s.e2_filtered += r.zone_filter * (cmd.e2 - s.e2_filtered);
+            s.e2_filtered
         } else {
             cmd.e2
         };
@@ -485,11 +519,11 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
         // Leakage σ(θ̂ − θ̂₀) inside the dead zone, and outside it where
         // `leak_outside_zone` (σ = 0: no leakage, the same sums).
         let leak = if in_dead_zone || r.leak_outside_zone { dt * r.sigma } else { T::zero() };
-        let inc = self.gamma_b * u_applied * step - leak * (self.b_hat - r.b_nominal);
-        accumulate(&mut self.b_hat, &mut self.carry.b_hat, inc);
-        clamp_into(&mut self.b_hat, r.b_bounds);
+        let inc = self.gamma_b * u_applied * step - leak * (s.b_hat - r.b_nominal);
+        accumulate(&mut s.b_hat, &mut s.carry.b_hat, inc);
+        clamp_into(&mut s.b_hat, r.b_bounds);
         for ((theta, carry), (&gamma, &y), (&nominal, (&lower, &upper))) in itertools3(
-            self.theta_hat.iter_mut().zip(self.carry.theta_hat.iter_mut()),
+            s.theta_hat.iter_mut().zip(s.carry.theta_hat.iter_mut()),
             self.gamma.iter().zip(cmd.regressor.iter()),
             r.theta_nominal.iter().zip(r.theta_lower.iter().zip(r.theta_upper.iter())),
         ) {
@@ -498,41 +532,23 @@ impl<T: Real, const N: usize> ChannelLaw<T, N> {
             clamp_into(theta, (lower, upper));
         }
         if self.gains.integral > T::zero() {
-            accumulate(&mut self.xi, &mut self.carry.xi, dt * cmd.e1);
+            accumulate(&mut s.xi, &mut s.carry.xi, dt * cmd.e1);
         }
-        self.last_step = ChannelStatus { frozen: false, on_bound: false, in_dead_zone };
+        s.last_step = ChannelStatus { frozen: false, on_bound: false, in_dead_zone };
+        s
     }
 
-    /// What [`adapt`](Self::adapt) changes, to put back when a step
-    /// overflowed (a few floats: never the gains, bounds or reference).
+    /// Takes a [`stepped`](Self::stepped) state as the channel's own.
     #[inline(always)]
-    pub fn adaptive_state(&self) -> AdaptiveState<T, N> {
-        AdaptiveState {
-            b_hat: self.b_hat,
-            theta_hat: self.theta_hat,
-            xi: self.xi,
-            carry: self.carry,
-            e2_filtered: self.e2_filtered,
-            last_step: self.last_step,
-        }
-    }
-
-    /// Puts back what [`adaptive_state`](Self::adaptive_state) took.
-    #[cold]
-    pub fn restore(&mut self, s: &AdaptiveState<T, N>) {
+    pub fn commit(&mut self, s: &AdaptiveState<T, N>) {
         self.b_hat = s.b_hat;
         self.theta_hat = s.theta_hat;
         self.xi = s.xi;
         self.carry = s.carry;
-        self.e2_filtered = s.e2_filtered;
-        self.last_step = s.last_step;
-    }
-
-    /// Whether b̂, θ̂, ξ and the dead zone's filter are all finite.
-    #[inline(always)]
-    pub fn adaptive_state_finite(&self) -> bool {
-        let theta: [T; N] = self.theta_hat.into();
-        all_finite([self.b_hat, self.xi, self.e2_filtered]) & all_finite(theta)
+        if s.moved_status {
+            self.e2_filtered = s.e2_filtered;
+            self.last_step = s.last_step;
+        }
     }
 
     /// V = ½e1² + ½kI ξ² + ½e2² + Σ θ̃²/(2γ) + b̃²/(2γb), with θ̃ = θ − θ̂

@@ -1136,8 +1136,10 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         self.adapt_checked(cmd, &applied, *saturation, false)
     }
 
-    /// [`tick_adapt`](Self::tick_adapt), put back (the few floats it
-    /// changes, never the reference) when it left a value non-finite.
+    /// The tick's adaptation: every channel's step (the attitude channels'
+    /// only with `attitude`) and the x, y integrals, committed together
+    /// only when every value they leave is finite; otherwise nothing
+    /// changes and the first channel that overflowed is named.
     #[inline(always)]
     fn adapt_checked(
         &mut self,
@@ -1146,48 +1148,36 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
         saturation: Saturation,
         attitude: bool,
     ) -> Result<(), Error> {
-        let before = (
-            self.roll.adaptive_state(),
-            self.pitch.adaptive_state(),
-            self.yaw.adaptive_state(),
-            self.altitude.adaptive_state(),
-            self.horizontal_integral,
-            self.last_errors,
-        );
-        self.tick_adapt(cmd, applied, saturation, attitude);
-        let finite = [
-            self.roll.adaptive_state_finite(),
-            self.pitch.adaptive_state_finite(),
-            self.yaw.adaptive_state_finite(),
-            self.altitude.adaptive_state_finite() & all_finite(self.horizontal_integral),
-        ];
-        if finite == [true; 4] {
-            return Ok(());
-        }
-        self.roll.restore(&before.0);
-        self.pitch.restore(&before.1);
-        self.yaw.restore(&before.2);
-        self.altitude.restore(&before.3);
-        self.horizontal_integral = before.4;
-        self.last_errors = before.5;
-        Err(Error::NonFiniteEstimate { channel: Channel::first_without(finite) })
-    }
-
-    fn tick_adapt(&mut self, cmd: &TrackingCommand<T>, applied: &Input<T>, saturation: Saturation, attitude: bool) {
         let dt = self.dt;
-        if attitude {
-            self.roll.adapt(&cmd.roll, applied.roll_force, dt, saturation.roll);
-            self.pitch.adapt(&cmd.pitch, applied.pitch_force, dt, saturation.pitch);
-            self.yaw.adapt(&cmd.yaw, applied.yaw_moment, dt, saturation.yaw);
-        }
         let altitude_frozen = saturation.thrust | cmd.thrust_capped;
-        self.altitude.adapt(&cmd.altitude, cmd.cos_phi_cos_theta * applied.thrust, dt, altitude_frozen);
+        let altitude = self.altitude.stepped(&cmd.altitude, cmd.cos_phi_cos_theta * applied.thrust, dt, altitude_frozen);
+        let mut horizontal = self.horizontal_integral;
         let horizontal_frozen = cmd.tilt_limited | saturation.roll | saturation.pitch;
         if self.position_loop && !horizontal_frozen {
-            for (xi, &e) in self.horizontal_integral.iter_mut().zip(cmd.horizontal_error.iter()) {
+            for (xi, &e) in horizontal.iter_mut().zip(cmd.horizontal_error.iter()) {
                 *xi += dt * e;
             }
         }
+        let outer_sum = horizontal.iter().fold(altitude.sum(), |a, &b| a + b);
+        let outer_finite = || altitude.is_finite() & all_finite(horizontal);
+        if attitude {
+            let roll = self.roll.stepped(&cmd.roll, applied.roll_force, dt, saturation.roll);
+            let pitch = self.pitch.stepped(&cmd.pitch, applied.pitch_force, dt, saturation.pitch);
+            let yaw = self.yaw.stepped(&cmd.yaw, applied.yaw_moment, dt, saturation.yaw);
+            if !(roll.sum() + pitch.sum() + yaw.sum() + outer_sum).is_finite() {
+                let finite = [roll.is_finite(), pitch.is_finite(), yaw.is_finite(), outer_finite()];
+                if finite != [true; 4] {
+                    return Err(Error::NonFiniteEstimate { channel: Channel::first_without(finite) });
+                }
+            }
+            self.roll.commit(&roll);
+            self.pitch.commit(&pitch);
+            self.yaw.commit(&yaw);
+        } else if !outer_sum.is_finite() && !outer_finite() {
+            return Err(Error::NonFiniteEstimate { channel: Channel::Altitude });
+        }
+        self.altitude.commit(&altitude);
+        self.horizontal_integral = horizontal;
         // What `diagnostics` reads, kept as it is (assembled on demand).
         self.last_errors = LastErrors {
             e1: [cmd.roll.e1, cmd.pitch.e1, cmd.yaw.e1, cmd.altitude.e1],
@@ -1196,6 +1186,7 @@ impl<T: Real, R: Reference<T>> Tracking<T, R> {
             tilt_limited: cmd.tilt_limited,
             thrust_capped: cmd.thrust_capped,
         };
+        Ok(())
     }
 }
 
