@@ -451,6 +451,7 @@ class SimulationResult:
         quaternion: _F64 | None = None,
         body_rates: _F64 | None = None,
         attitude_setpoint: _F64 | None = None,
+        saturation: npt.NDArray[np.bool_] | None = None,
         metrics: Mapping[str, Any] | None = None,
         stopped: Mapping[str, Any] | None = None,
     ) -> SimulationResult: ...
@@ -514,6 +515,11 @@ class SimulationResult:
     def saturated(self) -> npt.NDArray[np.bool_]:
         """Whether the rotors clipped U_k, shape (R,)."""
     @property
+    def saturation(self) -> npt.NDArray[np.bool_] | None:
+        """Which channels saturated over tick k, as the law adapted with them:
+        thrust, roll, pitch, yaw, shape (R, 4) (the rotors the clip touched; on a
+        rigid body the mixer's axes); None for a result built without it."""
+    @property
     def final_state(self) -> State: ...
     def to_csv(self, path: _PathLike | None = None) -> str | None:
         """t,x1…x12,U1…U4[,ref_x,ref_y,ref_z],<estimate names>: to `path`, or returned when `path` is None."""
@@ -546,6 +552,7 @@ class BatchResult:
         quaternion: _F64 | None = None,
         body_rates: _F64 | None = None,
         attitude_setpoint: _F64 | None = None,
+        saturation: npt.NDArray[np.bool_] | None = None,
         metrics: Sequence[Mapping[str, Any]] | None = None,
     ) -> BatchResult: ...
     @property
@@ -565,6 +572,9 @@ class BatchResult:
     def omega_r(self) -> _F64: ...
     @property
     def saturated(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def saturation(self) -> npt.NDArray[np.bool_] | None:
+        """(M, R, 4): thrust, roll, pitch, yaw; None for a result built without it."""
     @property
     def estimate_names(self) -> tuple[str, ...]: ...
     @property

@@ -316,7 +316,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         };
         let ((delivered, speeds), saturation) = self.deliver(&C::input(&cmd));
         let setpoint = self.controller.attitude_setpoint(&cmd);
-        let row = self.row(t, measured, omega_r, delivered, saturation.any(), cos_tilt, setpoint);
+        let row = self.row(t, measured, omega_r, delivered, saturation, cos_tilt, setpoint);
         self.controller.adapt(&cmd, &delivered, &saturation)?;
         let environment = match self.disturbance.as_mut() {
             Some(d) => Environment::new(self.wind, &d.next(t)),
@@ -356,9 +356,9 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         let omega_r = self.plant.residual_speed(&self.state);
         let mut controller = self.controller.clone();
         let cmd = controller.command_with_kinematics(t, &measured, omega_r, &kinematics)?;
-        let (delivered, saturated) = self.deliver(&C::input(&cmd));
+        let ((delivered, _), saturation) = self.deliver(&C::input(&cmd));
         let setpoint = controller.attitude_setpoint(&cmd);
-        Ok(self.row(t, measured, omega_r, delivered.0, saturated.any(), kinematics.trig.cos_tilt(), setpoint))
+        Ok(self.row(t, measured, omega_r, delivered, saturation, kinematics.trig.cos_tilt(), setpoint))
     }
 
     /// The row of tick k: x_k in the 12-state, Ωr_k, what the rotors
@@ -371,7 +371,7 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         state: State<T>,
         omega_r: T,
         input: Input<T>,
-        saturated: bool,
+        saturation: crate::Saturation,
         cos_tilt: T,
         attitude_setpoint: Option<Vector3<T>>,
     ) -> Tick<T, C::Estimates> {
@@ -382,7 +382,8 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
             omega_r,
             input,
             estimates: self.controller.estimates(),
-            saturated,
+            saturated: saturation.any(),
+            saturation,
             cos_tilt,
             reference: self.controller.reference_position(time),
             body: Some(BodyAttitude { attitude: self.state.attitude, body_rates: self.state.body_rates }),

@@ -37,8 +37,15 @@ pub struct Tick<T: Real, E = Estimates<T>> {
     /// adaptation), in the order of the controller's
     /// [`estimate_names`](Controller::estimate_names).
     pub estimates: E,
-    /// `true` when the rotors clipped the command.
+    /// `true` when the rotors clipped the command: any channel of
+    /// [`saturation`](Self::saturation).
     pub saturated: bool,
+    /// Which channels' actuators saturated over the tick, as the law
+    /// adapted with them: on the paper's plant from the rotors the clip
+    /// touched ([`Saturation::of_rotors`]), on a rigid body per axis of
+    /// the wrench the mixer's speeds deliver ([`Mix::saturation`](crate::Mix::saturation)).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub saturation: Saturation,
     /// cos φ_k · cos θ_k of x_k, the vertical share of the thrust axis
     /// (from the tick's own trigonometry, so that a consumer need not
     /// compute it again).
@@ -247,9 +254,9 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
             Some(noise) => self.controller.command(t, &noise.measure(&self.state), self.omega_r)?,
         };
         let commanded = self.plant.rotor_speeds_squared(&shape(C::input(&cmd)));
-        let (_, input, omega_r, saturated, saturation) = self.deliver(&commanded);
+        let (_, input, omega_r, saturation) = self.deliver(&commanded);
         let setpoint = self.controller.attitude_setpoint(&cmd);
-        let row = self.row(t, input, saturated, cos_tilt, setpoint); // before the adaptation: φ̂_k
+        let row = self.row(t, input, saturation, cos_tilt, setpoint); // before the adaptation: φ̂_k
         self.controller.adapt(&cmd, &input, &saturation)?;
         self.advance(t, &trig, &input, omega_r)?;
         Ok(row)
@@ -265,24 +272,31 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         let t = self.time();
         let trig = AttitudeTrig::of(&self.state.attitude);
         let commanded = self.plant.rotor_speeds_squared(input);
-        let (speeds_squared, delivered, omega_r, saturated, _) = self.deliver(&commanded);
+        let (speeds_squared, delivered, omega_r, saturation) = self.deliver(&commanded);
         self.advance(t, &trig, &delivered, omega_r)?;
-        Ok(crate::Actuation { speeds_squared, input: delivered, omega_r, saturated })
+        Ok(crate::Actuation { speeds_squared, input: delivered, omega_r, saturated: saturation.any() })
     }
 
     /// Step (3): clip the commanded squared speeds, pass them through the
     /// motors, and give the delivered squared speeds, Ū, the new Ωr and
     /// the saturation flags.
     #[inline(always)]
-    fn deliver(&mut self, commanded: &Vector4<T>) -> (Vector4<T>, Input<T>, T, bool, Saturation) {
-        let (clipped, saturated) = self.plant.clip_speeds_squared(commanded);
-        let saturation = if saturated { Saturation::of_rotors(commanded, &clipped) } else { Saturation::NONE };
+    fn deliver(&mut self, commanded: &Vector4<T>) -> (Vector4<T>, Input<T>, T, Saturation) {
+        let (clipped, saturation) = self.clip(commanded);
         let delivered = match self.environment.motors.as_mut() {
             None => clipped,
             Some(motors) => motors.apply(&clipped),
         };
         let (input, omega_r) = self.plant.rotor_output(&delivered);
-        (delivered, input, omega_r, saturated, saturation)
+        (delivered, input, omega_r, saturation)
+    }
+
+    /// The rotor clip of commanded squared speeds and which channels it touched.
+    #[inline(always)]
+    fn clip(&self, commanded: &Vector4<T>) -> (Vector4<T>, Saturation) {
+        let (clipped, saturated) = self.plant.clip_speeds_squared(commanded);
+        let saturation = if saturated { Saturation::of_rotors(commanded, &clipped) } else { Saturation::NONE };
+        (clipped, saturation)
     }
 
     /// Step (5): RK4 over dt with Ū and Ωr held (and the disturbance of
@@ -331,7 +345,7 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         &self,
         time: T,
         input: Input<T>,
-        saturated: bool,
+        saturation: Saturation,
         cos_tilt: T,
         attitude_setpoint: Option<Vector3<T>>,
     ) -> Tick<T, C::Estimates> {
@@ -342,7 +356,8 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
             omega_r: self.omega_r,
             input,
             estimates: self.controller.estimates(),
-            saturated,
+            saturated: saturation.any(),
+            saturation,
             cos_tilt,
             reference: self.controller.reference_position(time),
             body: None,
@@ -374,9 +389,10 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
         let t = self.time();
         let mut controller = self.controller.clone();
         let cmd = controller.command(t, &self.state, self.omega_r)?;
-        let actuation = self.plant.actuate(&C::input(&cmd));
+        let (clipped, saturation) = self.clip(&self.plant.rotor_speeds_squared(&C::input(&cmd)));
+        let (input, _) = self.plant.rotor_output(&clipped);
         let cos_tilt = AttitudeTrig::cos_tilt_of(&self.state.attitude);
-        Ok(self.row(t, actuation.input, actuation.saturated, cos_tilt, controller.attitude_setpoint(&cmd)))
+        Ok(self.row(t, input, saturation, cos_tilt, controller.attitude_setpoint(&cmd)))
     }
 
     /// [`run`](Self::run), collected: `steps + 1` rows.

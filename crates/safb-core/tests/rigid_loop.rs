@@ -285,3 +285,31 @@ fn pid_on_the_read_out_kinematics_is_the_pid_bit_for_bit() {
     }
     assert!(tilted > 0.05, "{tilted}");
 }
+
+/// A row's per-axis saturation is the nominal mixer's for the tick's
+/// command: a fast yaw spin saturates yaw on the Crazyflie while the
+/// thrust, roll and pitch are delivered (PX4's order cuts the yaw first).
+#[test]
+fn a_row_carries_the_mixers_per_axis_saturation() {
+    let airframe = Airframe::<f64>::crazyflie();
+    let gains = TrackingGains::for_airframe(&airframe).unwrap();
+    let target = Hold::new(Vector3::new(0.0, 0.0, 1.0), 0.0).unwrap();
+    let law =
+        Tracking::new(airframe.params(), gains, target, 2e-3).unwrap().with_kinematics(AttitudeKinematics::BodyRates);
+    let mut spinning = RigidBody::new(airframe).unwrap().hover_state(Vector3::new(0.0, 0.0, 1.0));
+    spinning.body_rates.z = 30.0;
+    let mut sim = RigidBodyLoop::new(&airframe, airframe, law, spinning).unwrap();
+    let mut yaw_only = 0;
+    for k in 0..50 {
+        let (x, kinematics) = sim.state().to_state_with_kinematics().unwrap();
+        let omega_r = sim.plant().residual_speed(sim.state());
+        let mut law = sim.controller().clone();
+        let cmd = law.command_with_kinematics(sim.time(), &x, omega_r, &kinematics).unwrap();
+        let expected = sim.mixer().mix(&cmd.wrench()).saturation;
+        let row = sim.tick().unwrap();
+        assert_eq!(row.saturation, expected, "tick {k}");
+        assert_eq!(row.saturated, expected.any(), "tick {k}");
+        yaw_only += usize::from(expected.yaw && !expected.thrust && !expected.roll && !expected.pitch);
+    }
+    assert!(yaw_only > 10, "{yaw_only} ticks saturated yaw alone");
+}

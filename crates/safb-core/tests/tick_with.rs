@@ -37,6 +37,21 @@ fn residual_is_clipped<T: Float>() {
 }
 for_both_floats!(residual_is_clipped);
 
+/// The row's per-channel saturation is the clip's: a roll force past the
+/// rotors' reach clips rotors 2 and 4 (roll, and with them the thrust and
+/// yaw), not 1 and 3 (pitch).
+fn row_carries_the_channels_the_clip_touched<T: Float>() {
+    let mut sim = scenario::<T>().closed_loop().unwrap();
+    let row = sim.tick_with(|u| Input { roll_force: u.roll_force + T::f(100.0), ..u }).unwrap();
+    let expected = safb_core::Saturation { thrust: true, roll: true, pitch: false, yaw: true };
+    assert_eq!(row.saturation, expected);
+    assert!(row.saturated);
+    let row = scenario::<T>().closed_loop().unwrap().tick().unwrap();
+    assert_eq!(row.saturation, safb_core::Saturation::NONE);
+    assert!(!row.saturated);
+}
+for_both_floats!(row_carries_the_channels_the_clip_touched);
+
 /// `tick_open` flies the input alone: the law's estimates do not move and the
 /// plant steps as `Quadrotor::step` with the actuated input.
 fn open_tick_bypasses_the_law<T: Float>() {

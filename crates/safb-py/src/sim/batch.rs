@@ -15,7 +15,7 @@ use super::layout::{check_recording, Columns, Layout};
 use super::results::{Arrays, PyBatchResult};
 use super::run::{check_signals, record_run, run_error, Run, Stopped};
 use super::sink::SliceSink;
-use super::{DEFAULT_MAX_VALUES, NA, NQ, NR, NU, NW, NX};
+use super::{DEFAULT_MAX_VALUES, NA, NQ, NR, NS, NU, NW, NX};
 use crate::convert::{capped_vec, check_cap, matrix, Int};
 use crate::errors::{config_error, interrupted, runtime_error, type_error, value_error, CoreResultExt};
 use crate::scenario::PyScenario;
@@ -140,7 +140,7 @@ pub fn simulate_batch(
     check_recording(m, r, &columns, &max_values)?;
     let mut b = Buffers::zeroed(m, r, &columns)?;
     let outcome = {
-        let Buffers { t, x, u, estimates, reference, quaternion, body_rates, attitude_setpoint, omega_r, saturated } =
+        let Buffers { t, x, u, estimates, reference, quaternion, body_rates, attitude_setpoint, omega_r, saturation } =
             &mut b;
         // One sink per run over its rows of the (M, R, ·) blocks; `t` is
         // shared, so only run 0 writes it. An empty block (no reference,
@@ -156,7 +156,7 @@ pub fn simulate_batch(
             .zip(per_run(quaternion, m, r * nq).into_iter().zip(per_run(body_rates, m, r * nw)))
             .zip(per_run(attitude_setpoint, m, r * na))
             .zip(per_run(omega_r, m, r))
-            .zip(per_run(saturated, m, r))
+            .zip(per_run(saturation, m, r * NS))
             .map(|((((((((s, x), u), e), rf), (q, br)), a), w), sat)| {
                 (s, SliceSink::new(t0.take().unwrap_or_default(), x, u, e, rf, [q, br], a, w, sat, &columns))
             })
@@ -237,11 +237,12 @@ pub fn simulate_batch(
         block3(NU, b.u)?,
         block3(ne, b.estimates)?,
         Array2::from_shape_vec((m, r), b.omega_r).map_err(shape_error)?.into_pyarray(py),
-        Array2::from_shape_vec((m, r), b.saturated).map_err(shape_error)?.into_pyarray(py),
+        Array2::from_shape_vec((m, r), super::single::saturated(&b.saturation)).map_err(shape_error)?.into_pyarray(py),
         columns.names,
         reference,
         body,
         attitude_setpoint,
+        Some(Array3::from_shape_vec((m, r, NS), b.saturation).map_err(shape_error)?.into_pyarray(py)),
         metrics.into_iter().map(Some).collect(),
         Arrays::Fresh,
     )

@@ -4,7 +4,7 @@
 use pyo3::prelude::*;
 
 use super::layout::Columns;
-use super::{NU, NX};
+use super::{NS, NU, NX};
 use crate::errors::memory_error;
 
 /// The recorded blocks of one run or of M runs, flat, zeroed.
@@ -24,7 +24,8 @@ pub(super) struct Buffers {
     pub(super) body_rates: Vec<f64>,
     pub(super) attitude_setpoint: Vec<f64>,
     pub(super) omega_r: Vec<f64>,
-    pub(super) saturated: Vec<bool>,
+    /// Per row, which channels saturated: thrust, roll, pitch, yaw.
+    pub(super) saturation: Vec<bool>,
 }
 
 impl Buffers {
@@ -39,7 +40,7 @@ impl Buffers {
             .checked_mul(NX + NU + ne + nr + nq + nw + na + 1)
             .and_then(|v| v.checked_add(rows))
             .ok_or_else(too_big)?;
-        let bytes = f64s.checked_mul(size_of::<f64>()).and_then(|b| b.checked_add(n)).ok_or_else(too_big)?;
+        let bytes = f64s.checked_mul(size_of::<f64>()).and_then(|b| b.checked_add(n * NS)).ok_or_else(too_big)?;
         // `vec!` aborts when an allocation fails, so first ask fallibly for
         // the whole recording at once (not touched, given back at once).
         // Under glibc, freeing that mmap'd block also raises its dynamic
@@ -60,7 +61,7 @@ impl Buffers {
             body_rates: vec![0.0; n * nw],
             attitude_setpoint: vec![0.0; n * na],
             omega_r: vec![0.0; n],
-            saturated: vec![false; n],
+            saturation: vec![false; n * NS],
         })
     }
 
@@ -76,6 +77,6 @@ impl Buffers {
         self.body_rates.truncate(rows * nw);
         self.attitude_setpoint.truncate(rows * columns.na());
         self.omega_r.truncate(rows);
-        self.saturated.truncate(rows);
+        self.saturation.truncate(rows * NS);
     }
 }

@@ -55,6 +55,8 @@ const NQ: usize = 4;
 const NW: usize = 3;
 /// The attitude set-point's width (φ_d, θ_d, ψ_d).
 const NA: usize = 3;
+/// The saturation flags' width (thrust, roll, pitch, yaw).
+const NS: usize = 4;
 
 /// How many ticks a run goes between checks for an interrupt (Ctrl-C):
 /// a few milliseconds of work for any law.

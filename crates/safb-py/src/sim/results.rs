@@ -23,7 +23,7 @@ use pyo3::IntoPyObjectExt;
 use safb_core::{Estimates, MetricsSummary, State};
 
 use super::csv::csv;
-use super::{NA, NQ, NR, NU, NW, NX};
+use super::{NA, NQ, NR, NS, NU, NW, NX};
 use crate::errors::{index_error, os_error, type_error, value_error};
 use crate::types::{py_float, py_list, PyState};
 
@@ -278,6 +278,10 @@ result_class! {
     ///     η_d = (φ_d, θ_d, ψ_d), rad, the attitude U_k's channels tracked
     ///     (the command's `attitude_setpoint`; the paper law's constant
     ///     set-point) (None: a law without one).
+    /// saturation : numpy.ndarray of bool, shape (R, 4), optional
+    ///     Which channels' actuators saturated over tick k, as the law
+    ///     adapted with them: thrust, roll, pitch, yaw (the rotors the clip
+    ///     touched; on a rigid body, the mixer's axes) (None: not recorded).
     /// metrics : dict, optional
     ///     The run's scores (as `metrics` returns them); None or empty for
     ///     none.
@@ -329,6 +333,9 @@ result_class! {
         /// η_d = (φ_d, θ_d, ψ_d) [rad], the attitude U_k's channels tracked, (R, 3) (None: a law without one).
         #[pyo3(get)]
         attitude_setpoint: Option<Py<PyArray2<f64>>>,
+        /// Which channels saturated (thrust, roll, pitch, yaw), (R, 4) (None: not recorded).
+        #[pyo3(get)]
+        saturation: Option<Py<PyArray2<bool>>>,
         /// The run's scores over every tick (None: a result built without them).
         metrics: Option<MetricsSummary>,
         /// Where a run kept with `on_error="truncate"` stopped (None: it ran to the end).
@@ -352,6 +359,7 @@ impl PySimulationResult {
         reference: Option<Bound<'_, PyArray2<f64>>>,
         body: Option<BodyArrays<'_, PyArray2<f64>>>,
         attitude_setpoint: Option<Bound<'_, PyArray2<f64>>>,
+        saturation: Option<Bound<'_, PyArray2<bool>>>,
         metrics: Option<MetricsSummary>,
         stopped: Option<RunStop>,
         arrays: Arrays,
@@ -373,6 +381,9 @@ impl PySimulationResult {
         if let Some(a) = &attitude_setpoint {
             expect_shape("attitude_setpoint", a.shape(), &[r, NA])?;
         }
+        if let Some(s) = &saturation {
+            expect_shape("saturation", s.shape(), &[r, NS])?;
+        }
         let (quaternion, body_rates) = body.unzip();
         Ok(Self {
             t: read_only(t, arrays)?,
@@ -387,6 +398,7 @@ impl PySimulationResult {
             quaternion: quaternion.map(|q| read_only(q, arrays)).transpose()?,
             body_rates: body_rates.map(|w| read_only(w, arrays)).transpose()?,
             attitude_setpoint: attitude_setpoint.map(|a| read_only(a, arrays)).transpose()?,
+            saturation: saturation.map(|s| read_only(s, arrays)).transpose()?,
             metrics,
             stopped,
         })
@@ -396,7 +408,7 @@ impl PySimulationResult {
 #[pymethods]
 impl PySimulationResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, attitude_setpoint = None, metrics = None, stopped = None))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, attitude_setpoint = None, saturation = None, metrics = None, stopped = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
@@ -411,6 +423,7 @@ impl PySimulationResult {
         quaternion: Option<Bound<'_, PyArray2<f64>>>,
         body_rates: Option<Bound<'_, PyArray2<f64>>>,
         attitude_setpoint: Option<Bound<'_, PyArray2<f64>>>,
+        saturation: Option<Bound<'_, PyArray2<bool>>>,
         metrics: Option<Bound<'_, PyAny>>,
         stopped: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -430,6 +443,7 @@ impl PySimulationResult {
             reference,
             body,
             attitude_setpoint,
+            saturation,
             metrics,
             stopped,
             Arrays::Given,
@@ -623,6 +637,9 @@ result_class! {
     ///     On a rigid body, each run's body rates (p, q, r), rad/s.
     /// attitude_setpoint : numpy.ndarray of float64, shape (M, R, 3), optional
     ///     Each run's η_d = (φ_d, θ_d, ψ_d), rad (None: a law without one).
+    /// saturation : numpy.ndarray of bool, shape (M, R, 4), optional
+    ///     Which channels saturated in each run: thrust, roll, pitch, yaw
+    ///     (None: not recorded).
     /// metrics : sequence of dict, optional
     ///     Each run's scores, M dicts (None, or empty dicts, for none).
     ///
@@ -669,6 +686,9 @@ result_class! {
         /// The attitude set-point η_d = (φ_d, θ_d, ψ_d) [rad], (M, R, 3), or None.
         #[pyo3(get)]
         attitude_setpoint: Option<Py<PyArray3<f64>>>,
+        /// Which channels saturated (thrust, roll, pitch, yaw), (M, R, 4) (None: not recorded).
+        #[pyo3(get)]
+        saturation: Option<Py<PyArray3<bool>>>,
         /// Each run's scores (None: built without them).
         metrics: Vec<Option<MetricsSummary>>,
     }
@@ -751,6 +771,7 @@ impl PyBatchResult {
         reference: Option<Bound<'_, PyArray3<f64>>>,
         body: Option<BodyArrays<'_, PyArray3<f64>>>,
         attitude_setpoint: Option<Bound<'_, PyArray3<f64>>>,
+        saturation: Option<Bound<'_, PyArray3<bool>>>,
         metrics: Vec<Option<MetricsSummary>>,
         arrays: Arrays,
     ) -> PyResult<Self> {
@@ -772,6 +793,9 @@ impl PyBatchResult {
         if let Some(a) = &attitude_setpoint {
             expect_shape("attitude_setpoint", a.shape(), &[m, r, NA])?;
         }
+        if let Some(s) = &saturation {
+            expect_shape("saturation", s.shape(), &[m, r, NS])?;
+        }
         let (quaternion, body_rates) = body.unzip();
         if metrics.len() != m {
             return Err(value_error(format!("metrics must have {m} dicts (one per run), got {}", metrics.len())));
@@ -789,6 +813,7 @@ impl PyBatchResult {
             quaternion: quaternion.map(|q| read_only(q, arrays)).transpose()?,
             body_rates: body_rates.map(|w| read_only(w, arrays)).transpose()?,
             attitude_setpoint: attitude_setpoint.map(|a| read_only(a, arrays)).transpose()?,
+            saturation: saturation.map(|s| read_only(s, arrays)).transpose()?,
             metrics,
         })
     }
@@ -802,7 +827,7 @@ impl PyBatchResult {
 #[pymethods]
 impl PyBatchResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, attitude_setpoint = None, metrics = None))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, attitude_setpoint = None, saturation = None, metrics = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
@@ -817,6 +842,7 @@ impl PyBatchResult {
         quaternion: Option<Bound<'_, PyArray3<f64>>>,
         body_rates: Option<Bound<'_, PyArray3<f64>>>,
         attitude_setpoint: Option<Bound<'_, PyArray3<f64>>>,
+        saturation: Option<Bound<'_, PyArray3<bool>>>,
         metrics: Option<Vec<Bound<'_, PyAny>>>,
     ) -> PyResult<Self> {
         let m = x.shape().first().copied().unwrap_or(0);
@@ -842,6 +868,7 @@ impl PyBatchResult {
             reference,
             body,
             attitude_setpoint,
+            saturation,
             metrics,
             Arrays::Given,
         )

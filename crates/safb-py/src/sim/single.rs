@@ -9,14 +9,24 @@ use super::layout::{check_recording, Columns, Layout};
 use super::results::{Arrays, PySimulationResult, RunStop};
 use super::run::{check_signals, closed_loop, record_run, run_error, Stopped};
 use super::sink::SliceSink;
-use super::{DEFAULT_MAX_VALUES, NA, NQ, NR, NU, NW, NX};
+use super::{DEFAULT_MAX_VALUES, NA, NQ, NR, NS, NU, NW, NX};
 use crate::convert::Int;
 use crate::errors::{interrupted, value_error, CoreResultExt};
 use crate::scenario::PyScenario;
 
 /// An (R, W) block as a new array.
-fn block2(py: Python<'_>, rows: usize, width: usize, values: Vec<f64>) -> PyResult<Bound<'_, PyArray2<f64>>> {
+fn block2<T: numpy::Element>(
+    py: Python<'_>,
+    rows: usize,
+    width: usize,
+    values: Vec<T>,
+) -> PyResult<Bound<'_, PyArray2<T>>> {
     Ok(Array2::from_shape_vec((rows, width), values).map_err(|e| value_error(e.to_string()))?.into_pyarray(py))
+}
+
+/// Per row, whether any channel saturated, from the rows' flags (`NS` a row).
+pub(super) fn saturated(saturation: &[bool]) -> Vec<bool> {
+    saturation.chunks_exact(NS).map(|row| row.contains(&true)).collect()
 }
 
 /// Runs a scenario's closed loop in Rust (GIL released) and returns its
@@ -82,11 +92,11 @@ pub fn simulate(
     let r = layout.rows;
     let mut b = Buffers::zeroed(1, r, &columns)?;
     let (outcome, rows, raised) = {
-        let Buffers { t, x, u, estimates, reference, quaternion, body_rates, attitude_setpoint, omega_r, saturated } =
+        let Buffers { t, x, u, estimates, reference, quaternion, body_rates, attitude_setpoint, omega_r, saturation } =
             &mut b;
         let body = [quaternion.as_mut_slice(), body_rates.as_mut_slice()];
         let mut sink =
-            SliceSink::new(t, x, u, estimates, reference, body, attitude_setpoint, omega_r, saturated, &columns);
+            SliceSink::new(t, x, u, estimates, reference, body, attitude_setpoint, omega_r, saturation, &columns);
         let scenario = &scenario.inner;
         let mut raised: Option<PyErr> = None;
         let outcome = py.detach(|| {
@@ -126,11 +136,12 @@ pub fn simulate(
         block2(py, r, NU, b.u)?,
         block2(py, r, columns.ne(), b.estimates)?,
         b.omega_r.into_pyarray(py),
-        b.saturated.into_pyarray(py),
+        saturated(&b.saturation).into_pyarray(py),
         columns.names,
         reference,
         body,
         attitude_setpoint,
+        Some(block2(py, r, NS, b.saturation)?),
         metrics,
         stopped,
         Arrays::Fresh,

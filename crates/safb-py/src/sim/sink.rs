@@ -3,7 +3,7 @@
 use safb_core::Tick;
 
 use super::layout::Columns;
-use super::{NA, NQ, NR, NU, NW, NX};
+use super::{NA, NQ, NR, NS, NU, NW, NX};
 
 /// One run's slices of the output arrays: each recorded row is written
 /// straight into them. `t` may be empty (a batch keeps run 0's only).
@@ -17,7 +17,7 @@ pub(super) struct SliceSink<'a> {
     body_rates: std::slice::ChunksExactMut<'a, f64>,
     attitude_setpoint: std::slice::ChunksExactMut<'a, f64>,
     omega_r: std::slice::IterMut<'a, f64>,
-    saturated: std::slice::IterMut<'a, bool>,
+    saturation: std::slice::ChunksExactMut<'a, bool>,
     /// The rows written so far.
     pub(super) rows: usize,
 }
@@ -33,7 +33,7 @@ impl<'a> SliceSink<'a> {
         [quaternion, body_rates]: [&'a mut [f64]; 2],
         attitude_setpoint: &'a mut [f64],
         omega_r: &'a mut [f64],
-        saturated: &'a mut [bool],
+        saturation: &'a mut [bool],
         columns: &Columns,
     ) -> Self {
         Self {
@@ -46,7 +46,7 @@ impl<'a> SliceSink<'a> {
             body_rates: body_rates.chunks_exact_mut(NW),
             attitude_setpoint: attitude_setpoint.chunks_exact_mut(NA),
             omega_r: omega_r.iter_mut(),
-            saturated: saturated.iter_mut(),
+            saturation: saturation.chunks_exact_mut(NS),
             rows: 0,
         }
     }
@@ -83,8 +83,9 @@ impl<'a> SliceSink<'a> {
         if let Some(w) = self.omega_r.next() {
             *w = tick.omega_r;
         }
-        if let Some(s) = self.saturated.next() {
-            *s = tick.saturated;
+        if let Some(s) = self.saturation.next() {
+            let c = tick.saturation;
+            s.copy_from_slice(&[c.thrust, c.roll, c.pitch, c.yaw]);
         }
     }
 }
