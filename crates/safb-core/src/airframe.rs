@@ -125,7 +125,7 @@ impl<T: Real> Airframe<T> {
     /// thrust-to-weight 2 (≈ 319.16 rad/s).
     #[must_use]
     pub fn paper() -> Self {
-        Self::plus(&Params::paper().with_thrust_to_weight(lit(2.0)))
+        Self::plus(&Params::paper().with_thrust_to_weight(lit(crate::params::DEFAULT_THRUST_TO_WEIGHT)))
     }
 
     /// An X frame: rotor i at d·(±1, ±1, 0) in rotorpy's order, front-left

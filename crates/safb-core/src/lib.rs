@@ -139,8 +139,9 @@ with_float_math! {
     pub use airframe::{Airframe, Rotor, MAX_ALLOCATION_CONDITION};
     pub use channel::{Channel, Saturation};
     pub use control::{
-        AdaptiveBackstepping, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics, Estimates, Gains, Pid,
-        PidCommand, PidGains, Setpoint, Tracking, TrackingCommand, TrackingEstimates, TrackingGains,
+        design_thrust_to_weight, AdaptiveBackstepping, ChannelStatus, ChannelTuning, Command, Controller, Diagnostics,
+        Estimates, Gains, Pid, PidCommand, PidGains, Setpoint, Tracking, TrackingCommand, TrackingEstimates,
+        TrackingGains,
     };
     #[cfg(feature = "std")]
     pub use control::{AnyCommand, AnyController, AnyEstimates};
@@ -156,7 +157,7 @@ with_float_math! {
     pub use model::{AttitudeTrig, Quadrotor};
     pub use motor::MotorLag;
     pub use noise::{MeasurementNoise, NoiseLevels};
-    pub use params::{Coefficients, Params};
+    pub use params::{Coefficients, Params, DEFAULT_THRUST_TO_WEIGHT};
     pub use real::Real;
     #[cfg(feature = "std")]
     pub use reference::AnyReference;

@@ -4,6 +4,10 @@ use crate::error::{invertible, non_negative, positive, Error};
 use crate::real::lit;
 use crate::Real;
 
+/// The rotor limit where a vehicle gives none: thrust-to-weight 2, MODEL.md's
+/// documented default (§3, §8; Ωmax ≈ 319 rad/s on the paper's vehicle).
+pub const DEFAULT_THRUST_TO_WEIGHT: f64 = 2.0;
+
 /// The physical parameters of a plus-configuration quadrotor, as data.
 ///
 /// This is the description; [`Quadrotor::new`](crate::Quadrotor::new)
@@ -80,7 +84,7 @@ impl<T: Real> Params<T> {
 
     /// The same parameters with Ωmax set for a thrust-to-weight ratio:
     /// 4 b Ωmax² = ratio · m g. MODEL.md's documented default where a limit
-    /// is needed is a ratio of 2 (Ωmax ≈ 319 rad/s).
+    /// is needed is [`DEFAULT_THRUST_TO_WEIGHT`].
     ///
     /// ```
     /// let p = safb_core::Params::<f64>::paper().with_thrust_to_weight(2.0);

@@ -7,6 +7,7 @@ use super::pid::PidGains;
 use super::tracking::{ChannelTuning, TrackingGains};
 use crate::airframe::Airframe;
 use crate::error::{non_negative, positive, Error};
+use crate::params::{Params, DEFAULT_THRUST_TO_WEIGHT};
 use crate::real::{lit, to_f64};
 use crate::Real;
 
@@ -37,6 +38,30 @@ const ALTITUDE_CEILING: f64 = 2.0;
 /// The baseline's tilt ceiling \[deg\] (PX4's, §7).
 const PID_TILT_CEILING_DEG: f64 = 45.0;
 
+/// The thrust-to-weight ratio T/W the laws' thrust and torque limits are
+/// designed for, by one rule: the airframe's 4 k_f Ωmax²/(m g) when there is
+/// one ([`Airframe::thrust_to_weight`]), else that of the rotor limit of
+/// `params` (4 b Ωmax²/(m g)), else [`DEFAULT_THRUST_TO_WEIGHT`]. §9.4's
+/// rule reads it ([`TrackingGains::for_airframe`]: `thrust_to_weight`,
+/// the thrust cap and the disturbance bounds; [`PidGains::for_airframe`]:
+/// `thrust_max`); the gains' defaults are the default ratio.
+///
+/// ```
+/// use safb_core::{design_thrust_to_weight, Airframe, Params, DEFAULT_THRUST_TO_WEIGHT};
+/// let cf = Airframe::<f64>::crazyflie();
+/// assert_eq!(design_thrust_to_weight(Some(&cf), &Params::paper()), cf.thrust_to_weight());
+/// let limited = Params::<f64>::paper().with_thrust_to_weight(3.0);
+/// assert!((design_thrust_to_weight(None, &limited) - 3.0).abs() < 1e-12);
+/// assert_eq!(design_thrust_to_weight(None, &Params::<f64>::paper()), DEFAULT_THRUST_TO_WEIGHT);
+/// ```
+pub fn design_thrust_to_weight<T: Real>(airframe: Option<&Airframe<T>>, params: &Params<T>) -> T {
+    match (airframe, params.max_rotor_speed) {
+        (Some(a), _) => a.thrust_to_weight(),
+        (None, Some(w)) => lit::<T>(4.0) * params.thrust_factor * w * w / (params.mass * params.gravity),
+        (None, None) => lit(DEFAULT_THRUST_TO_WEIGHT),
+    }
+}
+
 /// Every intermediate value of the rule.
 #[derive(Debug, Clone, Copy)]
 struct Bandwidths<T> {
@@ -60,8 +85,8 @@ struct Bandwidths<T> {
 
 fn bandwidths<T: Real>(airframe: &Airframe<T>) -> Result<Bandwidths<T>, Error> {
     let one = T::one();
-    let g = positive("gravity", airframe.gravity)?;
-    let m = positive("mass", airframe.mass)?;
+    positive("gravity", airframe.gravity)?;
+    positive("mass", airframe.mass)?;
     let ix = positive("inertia.x", airframe.inertia.x)?;
     let iy = positive("inertia.y", airframe.inertia.y)?;
     let kf = positive("thrust_coefficient", airframe.thrust_coefficient)?;
@@ -78,7 +103,7 @@ fn bandwidths<T: Real>(airframe: &Airframe<T>) -> Result<Bandwidths<T>, Error> {
     }
 
     let rotor_thrust = kf * w_max * w_max;
-    let thrust_to_weight = lit::<T>(4.0) * rotor_thrust / (m * g);
+    let thrust_to_weight = design_thrust_to_weight(Some(airframe), &airframe.params());
     let held = lit::<T>(HELD_WEIGHT) / (lit::<T>(THRUST_CAP) * thrust_to_weight);
     if !(thrust_to_weight.is_finite() && held < one) {
         return Err(Error::InvalidParameter {

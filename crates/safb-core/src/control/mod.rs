@@ -33,6 +33,7 @@ use crate::state::{Finite, Input, State};
 use crate::Real;
 
 pub use crate::channel::Saturation;
+pub use airframe_gains::design_thrust_to_weight;
 #[cfg(feature = "std")]
 pub use any::{AnyCommand, AnyController, AnyEstimates};
 pub use backstepping::{AdaptiveBackstepping, Command};

@@ -162,7 +162,7 @@ impl<T: Real> Default for TrackingGains<T> {
             gravity_uncertainty: lit(0.5),
             disturbance_fraction: lit(0.25),
             tilt_max: lit(35f64.to_radians()),
-            thrust_to_weight: lit(2.0),
+            thrust_to_weight: lit(crate::params::DEFAULT_THRUST_TO_WEIGHT),
             thrust_cap: lit(0.8),
             thrust_floor: lit(0.1),
             feedback_cutoff: lit(5.0),

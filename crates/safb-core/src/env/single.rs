@@ -9,9 +9,7 @@ use crate::{
 
 use super::{ActionMap, EnvConfig, EpisodeStatus};
 
-/// The rotor limit of a scenario that gives none: thrust-to-weight 2
-/// (MODEL.md §3, §8).
-pub const DEFAULT_THRUST_TO_WEIGHT: f64 = 2.0;
+pub use crate::params::DEFAULT_THRUST_TO_WEIGHT;
 
 /// What one step returned.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
