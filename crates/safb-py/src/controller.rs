@@ -46,16 +46,20 @@ pub struct PyAdaptiveBackstepping {
     inner: AdaptiveBackstepping<f64>,
 }
 
+/// The true φ1…φ10 of a `Params` or a `Quadrotor`; `None` for anything else.
+pub fn true_estimates(obj: &Bound<'_, PyAny>) -> PyResult<Option<Estimates<f64>>> {
+    if let Ok(p) = obj.cast::<PyParams>() {
+        return Ok(Some(Estimates::true_values(&Quadrotor::new(p.get().inner).py()?)));
+    }
+    Ok(obj.cast::<PyQuadrotor>().ok().map(|q| Estimates::true_values(&q.get().inner)))
+}
+
 /// The ten estimates from a `Params`/`Quadrotor` (their true values) or a 10-vector.
 fn estimates_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Estimates<f64>> {
-    if let Ok(p) = obj.cast::<PyParams>() {
-        let quad = Quadrotor::new(p.get().inner).py()?;
-        return Ok(Estimates::true_values(&quad));
+    match true_estimates(obj)? {
+        Some(e) => Ok(e),
+        None => Ok(Estimates { values: vector::<10>(obj, what)? }),
     }
-    if let Ok(q) = obj.cast::<PyQuadrotor>() {
-        return Ok(Estimates::true_values(&q.get().inner));
-    }
-    Ok(Estimates { values: vector::<10>(obj, what)? })
 }
 
 impl PyAdaptiveBackstepping {

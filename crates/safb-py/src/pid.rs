@@ -5,12 +5,20 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use safb_core::{AnyReference, Controller, Params, Pid, PidCommand, PidGains, ReferenceSpec, Saturation};
+use safb_core::{AnyReference, Controller, Params, Pid, PidCommand, PidGains, ReferencePoint, ReferenceSpec, State};
 
-use crate::convert::{array1, finite_scalar, finite_vector, input, overlay, section_dict, to_json, FloatArg};
+use crate::convert::{array1, finite_scalar, overlay, section_dict, to_json, FloatArg};
 use crate::errors::{type_error, value_error, CoreResultExt};
-use crate::tracking::{kinematics_arg, kinematics_name, reference_point, reference_spec, saturation_arg};
+use crate::tracking::{
+    adapt_law, command_outputs, kinematics_arg, kinematics_name, law_reference, tick_command, CoreResult, PointLaw,
+};
 use crate::types::{py_float, PyParams};
+
+impl PointLaw for Pid<f64, AnyReference<f64>> {
+    fn command_to(&mut self, t: f64, x: &State<f64>, omega_r: f64, point: &ReferencePoint<f64>) -> CoreResult<Self> {
+        Pid::command_to(self, t, x, omega_r, point)
+    }
+}
 
 /// `fields` (a dict of `PidGains` fields) laid over the defaults, validated.
 fn pid_gains(fields: &Bound<'_, PyAny>) -> PyResult<PidGains<f64>> {
@@ -75,42 +83,15 @@ impl PyPid {
             Some(g) if !g.is_none() => pid_gains(g)?,
             _ => PidGains::default(),
         };
-        let spec = match reference {
-            Some(r) if !r.is_none() => reference_spec(r)?,
-            _ => ReferenceSpec::default(),
-        };
-        let p = match initial_position {
-            Some(p) => finite_vector::<3>(p, "initial_position")?,
-            None => [0.0; 3],
-        };
-        let built = spec.build(&p.into()).py()?;
+        let (spec, built) = law_reference(reference, initial_position)?;
         Ok(Self { inner: Pid::new(params, gains, built, dt.get("dt")?).py()?.with_kinematics(kinematics), spec })
     }
 
-    /// U_k from the (measured) state; advances the cascade's filters and
-    /// reference by one tick (not its integrators): then `adapt`.
-    ///
-    /// Parameters
-    /// ----------
-    /// t : float
-    ///     t_k, seconds.
-    /// x : State or array_like of shape (12,)
-    ///     x_k in the paper's order.
-    /// omega_r : float, default 0.0, keyword-only
-    ///     Ωr_k, rad/s (0 when unknown; the cascade does not use it).
-    /// reference : mapping, optional, keyword-only
-    ///     This tick's set-point, as in `Tracking.command`.
-    ///
-    /// Returns
-    /// -------
-    /// PidCommand
-    ///
-    /// Raises
-    /// ------
-    /// SafbError
-    ///     A state the cascade cannot command (left as it was).
-    /// ValueError, TypeError
-    ///     A bad time or reference point (named).
+    /// U_k from the measured state `x` at time `t` [s], with `omega_r` (Ωr,
+    /// rad/s; the cascade does not use it) and this tick's set-point
+    /// `reference`, each as in `Tracking.command` (which says what is
+    /// raised); advances the cascade's filters and reference by one tick (not
+    /// its integrators), then `adapt`. Returns a `PidCommand`.
     #[pyo3(
         signature = (t, x, *, omega_r = FloatArg::new(0.0), reference = None),
         text_signature = "($self, t, x, *, omega_r=0.0, reference=None)"
@@ -122,25 +103,12 @@ impl PyPid {
         omega_r: FloatArg,
         reference: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyPidCommand> {
-        let t = finite_scalar(t.get("t")?, "t")?;
-        let x = crate::convert::state(x, "x")?;
-        let inner = match reference {
-            Some(r) if !r.is_none() => self.inner.command_to(t, &x, omega_r.get("omega_r")?, &reference_point(r)?),
-            _ => self.inner.command(t, &x, omega_r.get("omega_r")?),
-        };
-        Ok(PyPidCommand { inner: inner.py()? })
+        Ok(PyPidCommand { inner: tick_command(&mut self.inner, t, x, omega_r, reference)? })
     }
 
-    /// Advances the integrators with what the plant really got.
-    ///
-    /// Parameters
-    /// ----------
-    /// command : PidCommand
-    ///     What `command` returned this tick.
-    /// applied : array_like of shape (4,), optional
-    ///     U1…U4 as delivered (default: the command's).
-    /// saturation : None, bool, Actuation or dict, optional
-    ///     Which channels saturated.
+    /// Advances the integrators with what the plant really got: this tick's
+    /// `command`, U1…U4 as `applied` (default: the command's) and which
+    /// channels saturated (`saturation`, as in `Tracking.adapt`).
     #[pyo3(signature = (command, applied = None, saturation = None))]
     fn adapt(
         &mut self,
@@ -148,30 +116,11 @@ impl PyPid {
         applied: Option<&Bound<'_, PyAny>>,
         saturation: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let applied = match applied {
-            Some(a) if !a.is_none() => input(a, "applied")?,
-            _ => command.inner.input,
-        };
-        let saturation = saturation_arg(saturation)?;
-        self.inner.adapt(&command.inner, &applied, &saturation).py()
+        adapt_law(&mut self.inner, &command.inner, applied, saturation)
     }
 
-    /// `command` then `adapt` with U_k, no saturation; returns U1…U4.
-    ///
-    /// Parameters
-    /// ----------
-    /// t : float
-    ///     t_k, seconds.
-    /// x : State or array_like of shape (12,)
-    ///     x_k in the paper's order.
-    /// omega_r : float, default 0.0, keyword-only
-    ///     Ωr_k, rad/s.
-    /// reference : mapping, optional, keyword-only
-    ///     This tick's set-point.
-    ///
-    /// Returns
-    /// -------
-    /// numpy.ndarray of shape (4,)
+    /// `command(t, x, omega_r=…, reference=…)` then `adapt` with U_k, no
+    /// saturation; returns U1…U4, shape (4,).
     #[pyo3(
         signature = (t, x, *, omega_r = FloatArg::new(0.0), reference = None),
         text_signature = "($self, t, x, *, omega_r=0.0, reference=None)"
@@ -185,7 +134,7 @@ impl PyPid {
         reference: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let cmd = self.command(t, x, omega_r, reference)?;
-        self.inner.adapt(&cmd.inner, &cmd.inner.input, &Saturation::NONE).py()?;
+        adapt_law(&mut self.inner, &cmd.inner, None, None)?;
         Ok(array1(py, &cmd.inner.input.to_array()))
     }
 
@@ -198,8 +147,7 @@ impl PyPid {
     /// The unshaped reference position at time `t` (seconds), metres, shape (3,).
     fn reference_position<'py>(&self, py: Python<'py>, t: FloatArg) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let t = finite_scalar(t.get("t")?, "t")?;
-        let p = self.inner.reference_position(t).unwrap_or_default();
-        Ok(array1(py, p.as_slice()))
+        Ok(array1(py, self.inner.reference_position(t).unwrap_or_default().as_slice()))
     }
 
     /// The velocity integrators i_v (x, y, z) [m/s²].
@@ -263,68 +211,11 @@ impl PyPid {
     }
 }
 
-/// One tick's command of the cascade, with what `Pid.adapt` needs.
+/// One tick's command of the cascade, with what `Pid.adapt` needs and what
+/// an autopilot reads off it (as on `TrackingCommand`).
 #[pyclass(name = "PidCommand", module = "safb", frozen)]
 pub struct PyPidCommand {
     inner: PidCommand<f64>,
 }
 
-#[pymethods]
-impl PyPidCommand {
-    /// U1…U4, the commanded inputs.
-    #[getter]
-    fn input<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.inner.input.to_array())
-    }
-    /// The horizontal thrust was cut to the tilt limit.
-    #[getter]
-    fn tilt_limited(&self) -> bool {
-        self.inner.tilt_limited
-    }
-    /// The thrust was cut.
-    #[getter]
-    fn thrust_capped(&self) -> bool {
-        self.inner.thrust_capped
-    }
-    /// (T [N], τx, τy, τz [N·m]) = (U1, L·U2, L·U3, U4).
-    #[getter]
-    fn wrench<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.inner.wrench().as_slice())
-    }
-    /// U1 = |F| [N].
-    #[getter]
-    fn collective_thrust(&self) -> f64 {
-        self.inner.collective_thrust()
-    }
-    /// (φ_d, θ_d, ψ_d) [rad], Z-Y-X.
-    #[getter]
-    fn attitude_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.inner.attitude_setpoint().as_slice())
-    }
-    /// The attitude set-point as a unit quaternion (w, x, y, z).
-    #[getter]
-    fn attitude_setpoint_quaternion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let q = self.inner.attitude_setpoint_quaternion();
-        array1(py, &[q.w, q.i, q.j, q.k])
-    }
-    /// The same quaternion, (x, y, z, w).
-    #[getter]
-    fn attitude_setpoint_quaternion_xyzw<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let q = self.inner.attitude_setpoint_quaternion();
-        array1(py, &[q.i, q.j, q.k, q.w])
-    }
-    /// ω_sp [rad/s], the limited rate set-point.
-    #[getter]
-    fn body_rate_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.inner.body_rate_setpoint().as_slice())
-    }
-    /// α [rad/s²], the rate loop's angular-acceleration demand.
-    #[getter]
-    fn body_acceleration_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.inner.body_acceleration_setpoint().as_slice())
-    }
-
-    fn __repr__(&self) -> String {
-        format!("PidCommand(input={})", crate::types::py_list(&self.inner.input.to_array()))
-    }
-}
+command_outputs!(PyPidCommand, "PidCommand");

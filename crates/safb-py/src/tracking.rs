@@ -7,15 +7,16 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use safb_core::nalgebra::{Quaternion, Vector3};
 use safb_core::{
-    AnyReference, AttitudeKinematics, Controller, Estimates, Params, Quadrotor, ReferencePoint, ReferenceSpec,
-    Saturation, Tracking, TrackingCommand, TrackingGains,
+    AnyReference, AttitudeKinematics, Controller, Params, ReferencePoint, ReferenceSpec, Saturation, State, Tracking,
+    TrackingCommand, TrackingGains,
 };
 
+use crate::controller::true_estimates;
 use crate::convert::{
     array1, check_finite, finite_scalar, finite_state, finite_vector, input, overlay, section_dict, to_json, FloatArg,
 };
 use crate::errors::{type_error, value_error, CoreResultExt};
-use crate::plant::{PyActuation, PyQuadrotor};
+use crate::plant::PyActuation;
 use crate::types::{py_float, PyParams};
 
 // --------------------------------------------------------------------------------------------
@@ -358,17 +359,10 @@ pub struct PyTracking {
 
 /// The 13 true estimates from a `Params`/`Quadrotor` (d = 0) or a 13-vector.
 fn truth_arg(obj: &Bound<'_, PyAny>) -> PyResult<[f64; 13]> {
-    let phi = if let Ok(p) = obj.cast::<PyParams>() {
-        Some(Estimates::true_values(&Quadrotor::new(p.get().inner).py()?).values)
-    } else if let Ok(q) = obj.cast::<PyQuadrotor>() {
-        Some(Estimates::true_values(&q.get().inner).values)
-    } else {
-        None
-    };
-    let v = match phi {
+    let v = match true_estimates(obj)? {
         Some(phi) => {
             let mut v = [0.0; 13];
-            v.iter_mut().zip(phi).for_each(|(d, s)| *d = s);
+            v.iter_mut().zip(phi.values).for_each(|(d, s)| *d = s);
             v
         }
         None => finite_vector::<13>(obj, "truth")?,
@@ -512,6 +506,154 @@ pub fn reference_point(obj: &Bound<'_, PyAny>) -> PyResult<ReferencePoint<f64>> 
     Err(type_error("reference has no 'position' (nor rotorpy's 'x'): a point needs its position, metres, shape (3,)"))
 }
 
+/// A law the binding drives tick by tick: the tracking law or the cascade,
+/// each with its command on a per-tick point.
+pub trait PointLaw: Controller<f64> {
+    /// The law's `command_to`: U_k tracking `point` for this tick.
+    fn command_to(&mut self, t: f64, x: &State<f64>, omega_r: f64, point: &ReferencePoint<f64>) -> CoreResult<Self>;
+}
+
+impl PointLaw for Tracking<f64, AnyReference<f64>> {
+    fn command_to(&mut self, t: f64, x: &State<f64>, omega_r: f64, point: &ReferencePoint<f64>) -> CoreResult<Self> {
+        Tracking::command_to(self, t, x, omega_r, point)
+    }
+}
+
+/// A law's command, or its error.
+pub type CoreResult<L> = Result<<L as Controller<f64>>::Command, safb_core::Error>;
+
+/// A law's reference from the constructor's `reference=` (default: hold
+/// `initial_position`) and `initial_position=`: its spec, as `reference`
+/// returns it, and the reference built.
+pub fn law_reference(
+    reference: Option<&Bound<'_, PyAny>>,
+    initial_position: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(ReferenceSpec<f64>, AnyReference<f64>)> {
+    let spec = match reference {
+        Some(r) if !r.is_none() => reference_spec(r)?,
+        _ => ReferenceSpec::default(),
+    };
+    let p = match initial_position {
+        Some(p) => finite_vector::<3>(p, "initial_position")?,
+        None => [0.0; 3],
+    };
+    let built = spec.build(&p.into()).py()?;
+    Ok((spec, built))
+}
+
+/// `command(t, x, *, omega_r, reference)`: U_k on the law's own reference,
+/// or on the tick's set-point `reference` when given.
+pub fn tick_command<L: PointLaw>(
+    law: &mut L,
+    t: FloatArg,
+    x: &Bound<'_, PyAny>,
+    omega_r: FloatArg,
+    reference: Option<&Bound<'_, PyAny>>,
+) -> PyResult<L::Command> {
+    let t = finite_scalar(t.get("t")?, "t")?;
+    let x = crate::convert::state(x, "x")?;
+    match reference {
+        Some(r) if !r.is_none() => law.command_to(t, &x, omega_r.get("omega_r")?, &reference_point(r)?),
+        _ => law.command(t, &x, omega_r.get("omega_r")?),
+    }
+    .py()
+}
+
+/// `adapt(command, applied, saturation)`: the inputs delivered (default:
+/// the command's) and which channels saturated.
+pub fn adapt_law<L: Controller<f64>>(
+    law: &mut L,
+    command: &L::Command,
+    applied: Option<&Bound<'_, PyAny>>,
+    saturation: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let applied = match applied {
+        Some(a) if !a.is_none() => input(a, "applied")?,
+        _ => L::input(command),
+    };
+    let saturation = saturation_arg(saturation)?;
+    law.adapt(command, &applied, &saturation).py()
+}
+
+/// The getters of a law's command pyclass (its `inner` a core command):
+/// U_k, the limit flags, and what an autopilot reads off it (the wrench,
+/// the collective thrust, the attitude set-point, the body-rate and
+/// body-acceleration set-points), each computed when read.
+macro_rules! command_outputs {
+    ($class:ty, $name:literal) => {
+        #[pymethods]
+        impl $class {
+            /// U1…U4, the commanded inputs.
+            #[getter]
+            fn input<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                array1(py, &self.inner.input.to_array())
+            }
+            /// The thrust vector was cut to the tilt limit.
+            #[getter]
+            fn tilt_limited(&self) -> bool {
+                self.inner.tilt_limited
+            }
+            /// The thrust was cut to its cap (or, the cascade's, its floor).
+            #[getter]
+            fn thrust_capped(&self) -> bool {
+                self.inner.thrust_capped
+            }
+            /// (T [N], τx, τy, τz [N·m]) = (U1, L·U2, L·U3, U4), L the nominal roll lever.
+            #[getter]
+            fn wrench<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                array1(py, self.inner.wrench().as_slice())
+            }
+            /// U1, the collective thrust along body z [N].
+            #[getter]
+            fn collective_thrust(&self) -> f64 {
+                self.inner.collective_thrust()
+            }
+            /// (φ_d, θ_d, ψ_d) [rad], Z-Y-X, of the commanded thrust vector (the
+            /// tracking law's φ_d, θ_d out of its command filters).
+            #[getter]
+            fn attitude_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                array1(py, self.inner.attitude_setpoint().as_slice())
+            }
+            /// The attitude set-point as a unit quaternion (w, x, y, z) of
+            /// Rz(ψ_d)·Ry(θ_d)·Rx(φ_d), body → inertial.
+            #[getter]
+            fn attitude_setpoint_quaternion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                let q = self.inner.attitude_setpoint_quaternion();
+                array1(py, &[q.w, q.i, q.j, q.k])
+            }
+            /// The same quaternion in (x, y, z, w) order (rotorpy's `cmd_q`, scipy's).
+            #[getter]
+            fn attitude_setpoint_quaternion_xyzw<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                let q = self.inner.attitude_setpoint_quaternion();
+                array1(py, &[q.i, q.j, q.k, q.w])
+            }
+            /// The desired body rates [rad/s]: the tracking law's ω_d = W(η_d)⁻¹ η̇_d,
+            /// the cascade's limited rate set-point ω_sp.
+            #[getter]
+            fn body_rate_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                array1(py, self.inner.body_rate_setpoint().as_slice())
+            }
+            /// The desired body angular accelerations [rad/s²]: the tracking law's
+            /// ω̇_d, the cascade's rate-loop demand α.
+            #[getter]
+            fn body_acceleration_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                array1(py, self.inner.body_acceleration_setpoint().as_slice())
+            }
+
+            fn __repr__(&self) -> String {
+                let flag = |b: bool| if b { "True" } else { "False" };
+                format!(
+                    concat!($name, "(input={}, tilt_limited={}, thrust_capped={})"),
+                    crate::types::py_list(&self.inner.input.to_array()),
+                    flag(self.inner.tilt_limited),
+                    flag(self.inner.thrust_capped)
+                )
+            }
+        }
+    };
+}
+pub(crate) use command_outputs;
+
 /// The measurement of an autopilot's sensors as the laws' 12-state (the
 /// paper's order, Euler-angle rates): position and velocity (inertial, z
 /// up), the attitude quaternion (body → inertial) and the gyro's body
@@ -584,15 +726,7 @@ impl PyTracking {
             Some(g) if !g.is_none() => PyTrackingGains::from_any(g)?,
             _ => TrackingGains::default(),
         };
-        let spec = match reference {
-            Some(r) if !r.is_none() => reference_spec(r)?,
-            _ => ReferenceSpec::default(),
-        };
-        let p = match initial_position {
-            Some(p) => finite_vector::<3>(p, "initial_position")?,
-            None => [0.0; 3],
-        };
-        let built = spec.build(&p.into()).py()?;
+        let (spec, built) = law_reference(reference, initial_position)?;
         Ok(Self { inner: Tracking::new(params, gains, built, dt).py()?.with_kinematics(kinematics), spec })
     }
 
@@ -641,13 +775,7 @@ impl PyTracking {
         omega_r: FloatArg,
         reference: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyTrackingCommand> {
-        let t = finite_scalar(t.get("t")?, "t")?;
-        let x = crate::convert::state(x, "x")?;
-        let inner = match reference {
-            Some(r) if !r.is_none() => self.inner.command_to(t, &x, omega_r.get("omega_r")?, &reference_point(r)?),
-            _ => self.inner.command(t, &x, omega_r.get("omega_r")?),
-        };
-        Ok(PyTrackingCommand { inner: inner.py()? })
+        Ok(PyTrackingCommand { inner: tick_command(&mut self.inner, t, x, omega_r, reference)? })
     }
 
     /// Advances the estimates and integral states with what the plant
@@ -675,12 +803,7 @@ impl PyTracking {
         applied: Option<&Bound<'_, PyAny>>,
         saturation: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let applied = match applied {
-            Some(a) if !a.is_none() => input(a, "applied")?,
-            _ => command.inner.input,
-        };
-        let saturation = saturation_arg(saturation)?;
-        self.inner.adapt(&command.inner, &applied, &saturation).py()
+        adapt_law(&mut self.inner, &command.inner, applied, saturation)
     }
 
     /// The outer loop's adaptation alone, when the command's attitude
@@ -745,7 +868,7 @@ impl PyTracking {
         reference: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let cmd = self.command(t, x, omega_r, reference)?;
-        self.inner.adapt(&cmd.inner, &cmd.inner.input, &Saturation::NONE).py()?;
+        adapt_law(&mut self.inner, &cmd.inner, None, None)?;
         Ok(array1(py, &cmd.inner.input.to_array()))
     }
 
@@ -799,8 +922,7 @@ impl PyTracking {
     /// The unshaped reference position at time `t` (seconds), metres, shape (3,).
     fn reference_position<'py>(&self, py: Python<'py>, t: FloatArg) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let t = finite_scalar(t.get("t")?, "t")?;
-        let p = self.inner.reference_position(t).unwrap_or_default();
-        Ok(array1(py, p.as_slice()))
+        Ok(array1(py, self.inner.reference_position(t).unwrap_or_default().as_slice()))
     }
 
     /// Each channel's V of MODEL.md §6.1 (roll, pitch, yaw, altitude).
@@ -882,74 +1004,11 @@ impl PyTracking {
     }
 }
 
-/// One tick's command U_k of the tracking law, with what `Tracking.adapt` needs.
+/// One tick's command U_k of the tracking law, with what `Tracking.adapt`
+/// needs and what an autopilot reads off it.
 #[pyclass(name = "TrackingCommand", module = "safb", frozen)]
 pub struct PyTrackingCommand {
     inner: TrackingCommand<f64>,
 }
 
-#[pymethods]
-impl PyTrackingCommand {
-    /// U1…U4, the commanded inputs.
-    #[getter]
-    fn input<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.inner.input.to_array())
-    }
-    /// The thrust vector was cut to the tilt cone.
-    #[getter]
-    fn tilt_limited(&self) -> bool {
-        self.inner.tilt_limited
-    }
-    /// U1 was cut to its cap.
-    #[getter]
-    fn thrust_capped(&self) -> bool {
-        self.inner.thrust_capped
-    }
-    /// (T [N], τx, τy, τz [N·m]) = (U1, L·U2, L·U3, U4), L the nominal roll lever.
-    #[getter]
-    fn wrench<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.inner.wrench().as_slice())
-    }
-    /// U1, the collective thrust along body z [N].
-    #[getter]
-    fn collective_thrust(&self) -> f64 {
-        self.inner.collective_thrust()
-    }
-    /// (φ_d, θ_d, ψ_d) [rad], Z-Y-X: φ_d, θ_d out of the command filters.
-    #[getter]
-    fn attitude_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.inner.attitude_setpoint().as_slice())
-    }
-    /// The attitude set-point as a unit quaternion (w, x, y, z) of
-    /// Rz(ψ_d)·Ry(θ_d)·Rx(φ_d), body → inertial.
-    #[getter]
-    fn attitude_setpoint_quaternion<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let q = self.inner.attitude_setpoint_quaternion();
-        array1(py, &[q.w, q.i, q.j, q.k])
-    }
-    /// The same quaternion in (x, y, z, w) order (rotorpy's `cmd_q`, scipy's).
-    #[getter]
-    fn attitude_setpoint_quaternion_xyzw<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let q = self.inner.attitude_setpoint_quaternion();
-        array1(py, &[q.i, q.j, q.k, q.w])
-    }
-    /// ω_d = W(η_d)⁻¹ η̇_d [rad/s], the desired body rates.
-    #[getter]
-    fn body_rate_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.inner.body_rate_setpoint().as_slice())
-    }
-    /// ω̇_d = d/dt(W(η_d)⁻¹) η̇_d + W(η_d)⁻¹ η̈_d [rad/s²], the desired body accelerations.
-    #[getter]
-    fn body_acceleration_setpoint<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.inner.body_acceleration_setpoint().as_slice())
-    }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "TrackingCommand(input={}, tilt_limited={}, thrust_capped={})",
-            crate::types::py_list(&self.inner.input.to_array()),
-            if self.inner.tilt_limited { "True" } else { "False" },
-            if self.inner.thrust_capped { "True" } else { "False" }
-        )
-    }
-}
+command_outputs!(PyTrackingCommand, "TrackingCommand");

@@ -88,7 +88,7 @@ impl<T: Real> Default for PidGains<T> {
             vertical_integral_limit: lit(1.0),
             tilt_max: lit(45f64.to_radians()),
             thrust_min: lit(0.1),
-            thrust_max: lit(2.0),
+            thrust_max: lit(crate::params::DEFAULT_THRUST_TO_WEIGHT),
             attitude_p: three(6.5, 6.5, 2.8),
             rate_limit: three(220f64.to_radians(), 220f64.to_radians(), 200f64.to_radians()),
             rate_p: three(25.0, 25.0, 10.0),
@@ -395,14 +395,10 @@ impl<T: Real, R: Reference<T>> Pid<T, R> {
         self.rate_integral
     }
 
-    /// U_k at t \[s\] from the measured state x and Ωr \[rad/s\] (0 when
-    /// unknown; the cascade does not use it), tracking `point` for this
-    /// tick in place of the cascade's own reference (neither started nor
-    /// advanced); the point is the tick's scored target. As
-    /// [`Tracking::command_to`](crate::Tracking::command_to): the point is
-    /// tracked as given, a jump is a step of the position error (bounded by
-    /// the speed and tilt limits); refused, changing nothing, when it or
-    /// the measurement is not finite (by name).
+    /// [`Tracking::command_to`](crate::Tracking::command_to) for the
+    /// cascade, as documented there: U_k tracking `point` for this tick in
+    /// place of the cascade's own reference (Ωr unused; a jump of the point
+    /// bounded by the speed and tilt limits).
     pub fn command_to(
         &mut self,
         t: T,
