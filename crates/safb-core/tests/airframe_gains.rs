@@ -76,6 +76,10 @@ struct Rule {
     outer: f64,
     altitude: f64,
     pid_altitude: f64,
+    /// The command filters' ωn.
+    filter: f64,
+    /// κ, the scale of the b̂ rates of roll, pitch and yaw.
+    lag_margin: f64,
 }
 
 fn rule(c: Constants) -> Rule {
@@ -88,6 +92,8 @@ fn rule(c: Constants) -> Rule {
     let by_thrust = 2.0 * (thrust_to_weight - 1.0).sqrt();
     let altitude = if c.tau > 0.0 { by_thrust.min(2.0 * 0.72 / c.tau / 10.0) } else { by_thrust };
     let pid_altitude = if c.tau > 0.0 { (0.72 / c.tau / 10.0).min(1.0) } else { 1.0 };
+    let filter = (2.5 * attitude).min(1.5 * by_motor);
+    let lag_margin = if c.tau > 0.0 { 1.0 - attitude / by_motor } else { 1.0 };
     Rule {
         thrust_to_weight,
         tilt_max,
@@ -97,6 +103,8 @@ fn rule(c: Constants) -> Rule {
         outer: (0.25 * attitude).min(3.0),
         altitude,
         pid_altitude,
+        filter,
+        lag_margin,
     }
 }
 
@@ -132,11 +140,22 @@ fn check_tracking<T: Float>(g: &TrackingGains<T>, r: &Rule) {
     close("tilt_max", g.tilt_max.to(), r.tilt_max, rel);
     close("thrust_to_weight", g.thrust_to_weight.to(), r.thrust_to_weight, rel);
     close("thrust_cap", g.thrust_cap.to(), 0.9, rel);
-    close("command_filter_omega", g.command_filter_omega.to(), 2.5 * r.attitude, rel);
+    close("command_filter_omega", g.command_filter_omega.to(), r.filter, rel);
     assert_eq!(g.command_filter_zeta, T::one());
     // What the rule leaves alone is §6.4's (the lead's §9.5 values included).
     let d = TrackingGains::<T>::default();
-    assert_eq!(g.adaptation_rate, d.adaptation_rate);
+    for (k, (got, default)) in g.adaptation_rate.into_iter().zip(d.adaptation_rate).enumerate() {
+        let scale = match k {
+            0 | 3 | 6 => r.lag_margin,
+            9 => a * a,
+            _ => 1.0,
+        };
+        if scale == 1.0 {
+            assert_eq!(got, default, "adaptation_rate[{k}]");
+        } else {
+            close(&format!("adaptation_rate[{k}]"), got.to(), default.to() * scale, rel);
+        }
+    }
     assert_eq!(g.disturbance_gamma, d.disturbance_gamma);
     assert_eq!(g.leakage, d.leakage);
     assert_eq!(g.design_noise, d.design_noise);
@@ -231,6 +250,9 @@ fn quadx_is_authority_limited<T: Float>() {
     close("omega_att", r.attitude, 5.968_384, 1e-6);
     assert!(r.attitude < 0.72 / 0.05);
     close("omega_out", r.outer, 1.492_096, 1e-6);
+    // The authority binds the filter too; b̂ keeps 1 − 5.968/14.4 of its rate.
+    close("filter", r.filter, 2.5 * 5.968_384, 1e-6);
+    close("lag_margin", r.lag_margin, 1.0 - 5.968_384 / 14.4, 1e-6);
     check_tracking(&TrackingGains::<T>::for_airframe(&Airframe::quadx_1kg()).unwrap(), &r);
     check_pid(&PidGains::<T>::for_airframe(&Airframe::quadx_1kg()).unwrap(), &r);
 }
@@ -247,7 +269,12 @@ fn crazyflie_is_motor_limited<T: Float>() {
     close("altitude", r.altitude, 2.0 * (0.575 / (0.03 * 9.81) - 1.0f64).sqrt(), 1e-14);
     close("altitude", r.altitude, 1.953_3, 1e-4);
     close("pid altitude", r.pid_altitude, 1.0, 1e-14);
-    check_tracking(&TrackingGains::<T>::for_airframe(&Airframe::crazyflie()).unwrap(), &r);
+    // The motor bounds the filter (1.5 × 10 < 2.5 × 10) and leaves b̂ no phase to adapt on.
+    close("filter", r.filter, 15.0, 1e-14);
+    assert_eq!(r.lag_margin, 0.0);
+    let g = TrackingGains::<T>::for_airframe(&Airframe::crazyflie()).unwrap();
+    assert_eq!([g.adaptation_rate[0], g.adaptation_rate[3], g.adaptation_rate[6]], [T::zero(); 3]);
+    check_tracking(&g, &r);
     check_pid(&PidGains::<T>::for_airframe(&Airframe::crazyflie()).unwrap(), &r);
 }
 for_both_floats!(crazyflie_is_motor_limited);
@@ -302,13 +329,21 @@ fn slower_motors_and_more_inertia_never_speed_up<T: Float>() {
     let at_zero = with_tau(0.0);
     let near_zero = with_tau(1e-9);
     assert_eq!(at_zero.roll.c1, near_zero.roll.c1);
+    for (k, (x, y)) in at_zero.adaptation_rate.into_iter().zip(near_zero.adaptation_rate).enumerate() {
+        close(&format!("adaptation_rate[{k}] at τ_m → 0"), y.to(), x.to(), 1e-6);
+    }
     let (mut last, mut last_alt) = (f64::INFINITY, f64::INFINITY);
+    let (mut last_filter, mut last_b) = (f64::INFINITY, f64::INFINITY);
     for k in 0..=400 {
         let tau = f64::from(k) * 5e-4; // 0 … 0.2 s
         let g = with_tau(tau);
         let (c1, alt) = (g.roll.c1.to(), g.altitude.c1.to());
+        let (filter, b) = (g.command_filter_omega.to(), g.adaptation_rate[0].to());
         assert!(c1 <= last * (1.0 + 4.0 * T::EPS), "τ_m {tau}: c1 {c1} after {last}");
         assert!(alt <= last_alt * (1.0 + 4.0 * T::EPS), "τ_m {tau}: altitude c1 {alt} after {last_alt}");
+        assert!(filter <= last_filter * (1.0 + 4.0 * T::EPS), "τ_m {tau}: ωn {filter} after {last_filter}");
+        assert!(b <= last_b + 4.0 * T::EPS, "τ_m {tau}: b rate {b} after {last_b}");
+        (last_filter, last_b) = (filter, b);
         // Continuity: d(0.72/τ)/dτ ≤ 0.72/τ², so a step of 5e-4 s moves c1 = 10 s·... by at most this.
         if tau > 0.0 && last.is_finite() {
             let bound = 0.72 / (tau * (tau - 5e-4).max(tau / 2.0)) * 5e-4 + 1e-4 * last;

@@ -250,16 +250,19 @@ fn outer_loop_adaptation_leaves_the_attitude_channels() {
 /// vehicle stays upright (cos φ cos θ > 0) and keeps its altitude (the cone
 /// keeps the vertical thrust at mg while the horizontal force saturates),
 /// and after 30 s it holds the point. The law has no speed limit (MODEL.md
-/// §6.3 has none), so the tilt is not asserted here: braking from the speed
-/// a 100 m dash builds, the attitude loop overshoots the cone; a shaped
-/// set-point (`ShapedSetpoint`) is the bounded way to fly such a jump.
-/// Fails if the cone is not applied to a large horizontal force (the
-/// vehicle sinks) or the raw point is ignored.
+/// §6.3 has none): braking from the speed a 100 m dash builds, the tilt
+/// command swings from one side of the cone to the other, and the attitude
+/// loop behind the 72 ms motors overshoots it; §9.4's filter on slow motors
+/// keeps that within 10° of the cone. A shaped set-point
+/// (`ShapedSetpoint`) is the bounded way to fly such a jump. Fails if the
+/// cone is not applied to a large horizontal force (the vehicle sinks), the
+/// raw point is ignored, or the command filter outruns the motors.
 #[test]
 fn a_100_m_jump_is_flown_there_upright() {
     use safb_core::{Airframe, RigidBodyLoop};
     let airframe = Airframe::<f64>::crazyflie();
     let gains = TrackingGains::for_airframe(&airframe).unwrap();
+    let cone = gains.tilt_max.to_degrees();
     let start = ReferencePoint::hold(v3::<f64>(0.0, 0.0, 1.0), 0.0);
     let law = Tracking::new(airframe.params(), gains, TrajectorySetpoint::new(start).unwrap(), 1e-3)
         .unwrap()
@@ -267,12 +270,16 @@ fn a_100_m_jump_is_flown_there_upright() {
     let mut sim = RigidBodyLoop::hovering(&airframe, airframe, law, v3::<f64>(0.0, 0.0, 1.0)).unwrap();
     sim.controller_mut().reference_mut().set(ReferencePoint::hold(v3::<f64>(100.0, 0.0, 1.0), 0.0)).unwrap();
     let mut lowest = f64::INFINITY;
+    let mut least_cos_tilt = f64::INFINITY;
     sim.run(30_000, |row| {
         assert!(row.cos_tilt > 0.0, "turned over at t = {}", row.time);
         lowest = lowest.min(row.state.position.z);
+        least_cos_tilt = least_cos_tilt.min(row.cos_tilt);
     })
     .unwrap();
     let p = sim.state().position;
     assert!(lowest > 0.5, "sank to z = {lowest}");
+    let tilt = least_cos_tilt.acos().to_degrees();
+    assert!(tilt < cone + 10.0, "tilted to {tilt}° against the cone's {cone}°");
     assert!((p - v3::<f64>(100.0, 0.0, 1.0)).norm() < 0.1, "at {p:?} after 30 s");
 }

@@ -22,6 +22,8 @@ const MOTOR_PHASE: f64 = 0.72;
 const ATTITUDE_CEILING: f64 = 25.0;
 /// The command filter's ωn over ω_att.
 const FILTER_RATIO: f64 = 2.5;
+/// ωn ≤ this × the motor bound 0.72/τ_m.
+const FILTER_MOTOR: f64 = 1.5;
 /// ω_att at which §6.4's attitude gains hold (s = 1) \[rad/s\].
 const REFERENCE_ATTITUDE: f64 = 10.0;
 /// ω_out over ω_att.
@@ -34,6 +36,10 @@ const OUTER_INTEGRAL: f64 = 0.16;
 const ALTITUDE_MOTOR: f64 = 2.0;
 /// a ≤ this × √(T/W − 1).
 const ALTITUDE_CEILING: f64 = 2.0;
+/// The indices of b̂ of roll, pitch and yaw (φ1, φ4, φ7) in the adaptation rates.
+const ATTITUDE_B: [usize; 3] = [0, 3, 6];
+/// The index of φ10 = 1/m in the adaptation rates.
+const MASS: usize = 9;
 /// The baseline's tilt ceiling \[deg\] (PX4's, §7).
 const PID_TILT_CEILING_DEG: f64 = 45.0;
 
@@ -56,6 +62,10 @@ struct Bandwidths<T> {
     altitude_scale: T,
     /// a_PID = min(1, (0.72/τ_m)/10), the baseline's altitude scale (§7's z loop, slowed only by slow motors).
     pid_altitude_scale: T,
+    /// ωn, the command filters' natural frequency \[rad/s\].
+    filter: T,
+    /// κ = 1 − ω_att τ_m/0.72, the scale of the attitude channels' b̂ rates.
+    lag_margin: T,
 }
 
 fn bandwidths<T: Real>(airframe: &Airframe<T>) -> Result<Bandwidths<T>, Error> {
@@ -96,16 +106,31 @@ fn bandwidths<T: Real>(airframe: &Airframe<T>) -> Result<Bandwidths<T>, Error> {
     let mut attitude = lit::<T>(ATTITUDE_CEILING).min(by_authority);
     let mut altitude_scale = lit::<T>(ALTITUDE_CEILING) * (thrust_to_weight - one).sqrt();
     let mut pid_altitude_scale = one;
+    let mut filter = lit::<T>(FILTER_RATIO) * attitude;
+    let mut lag_margin = one;
     if tau > T::zero() {
         let motor = usable("motor_time_constant", tau, lit::<T>(MOTOR_PHASE) / tau)?;
         attitude = attitude.min(motor);
         altitude_scale = altitude_scale.min(lit::<T>(ALTITUDE_MOTOR) * motor / lit::<T>(REFERENCE_ATTITUDE));
         pid_altitude_scale = pid_altitude_scale.min(motor / lit::<T>(REFERENCE_ATTITUDE));
+        filter = (lit::<T>(FILTER_RATIO) * attitude).min(lit::<T>(FILTER_MOTOR) * motor);
+        lag_margin = (one - attitude / motor).max(T::zero());
     }
     let scale = attitude / lit::<T>(REFERENCE_ATTITUDE);
     let outer = (lit::<T>(OUTER_RATIO) * attitude).min(lit(OUTER_CEILING));
     let outer_scale = outer / lit::<T>(OUTER_RATIO * REFERENCE_ATTITUDE);
-    Ok(Bandwidths { thrust_to_weight, tilt_max, attitude, scale, outer, outer_scale, altitude_scale, pid_altitude_scale })
+    Ok(Bandwidths {
+        thrust_to_weight,
+        tilt_max,
+        attitude,
+        scale,
+        outer,
+        outer_scale,
+        altitude_scale,
+        pid_altitude_scale,
+        filter,
+        lag_margin,
+    })
 }
 
 /// A bandwidth ω \[rad/s\] the gains can be built from: > 0 with ω³ a
@@ -151,7 +176,8 @@ impl<T: Real> TrackingGains<T> {
     /// yaw           c1 4s,  c2 5s,  kI 4s²,  ks 0.5s
     /// altitude      c1 2a,  c2 2a,  kI 1a²,  ks 0.2a
     /// x, y          c1 = c2 = ω_out, kI 0.16 ω_out²
-    /// command filters ωn = 2.5 ω_att, ζ = 1
+    /// command filters ωn = min(2.5 ω_att, 1.5 · 0.72/τ_m), ζ = 1   (τ_m = 0: 2.5 ω_att)
+    /// adaptation    r of φ1, φ4, φ7 × κ,  κ = 1 − ω_att τ_m/0.72;  r of φ10 × a²
     /// tilt_max as above, thrust_to_weight the airframe's, thrust_cap 0.9
     /// ```
     ///
@@ -170,6 +196,22 @@ impl<T: Real> TrackingGains<T> {
     ///   that at most 2α. α is 2 k_f Ωmax² times the lever over the
     ///   inertia (one side's rotors at Ωmax against the other's at rest on
     ///   an X frame), on both body axes, the weaker ruling.
+    /// - **On slow motors the command filter sits at 1.5 × the motor bound**
+    ///   (below 2.5 ω_att once the motor bounds ω_att): a tilt step asks at
+    ///   once for ωn²·tilt, which the motors deliver τ_m late, and the
+    ///   attitude loop overshoots in proportion; a slower filter keeps the
+    ///   cone without a slower attitude loop.
+    /// - **Behind a motor lag b̂ adapts less** (MODEL.md §9.5's γ scaling):
+    ///   the lag makes every fast transient read as a weaker b (the rate
+    ///   lags the command, e2·u < 0), and the gradient drives b̂ of roll,
+    ///   pitch and yaw to their lower bounds. κ is the share of the motor's
+    ///   phase budget the attitude loop leaves unused: 1 without lag, 0 where
+    ///   the motor bounds ω_att (the integrators and d̂ then carry an
+    ///   inertia error).
+    /// - **The mass estimate keeps pace with the altitude loop**: φ10 = 1/m
+    ///   (the outer loop's m̂ too) adapts at §9.5's rate × a², the altitude
+    ///   channel's time scale squared, so a heavier vehicle's thrust is
+    ///   right within the altitude loop's own settling time.
     /// - **The outer loop sits a fixed ratio below**: a quarter of the
     ///   attitude bandwidth, at most 3 rad/s.
     /// - **The altitude channel** acts through the thrust, not through the
@@ -186,13 +228,14 @@ impl<T: Real> TrackingGains<T> {
     ///   and the mixer gives way on yaw first, so a yaw demand beyond it
     ///   saturates yaw alone.
     ///
-    /// Everything else — ε, the adaptation rates, the dead zones, the
+    /// Everything else — ε, the other adaptation rates, the dead zones, the
     /// leakage, the bounds, the feedback low-pass, the thrust floor — is
     /// [`TrackingGains::default`]'s. The outputs are continuous in the
     /// airframe, and a slower motor or more inertia never gives a faster
     /// attitude loop. On the paper's vehicle (T/W 2, τ_m 0, a = 2) α ≈ 195.5
     /// rad/s², the cone is acos(1.5/1.8) ≈ 33.56° and ω_att ≈ 10.34 rad/s:
-    /// s ≈ 1.034, §6.4's attitude gains within 3.4 % (6.8 % on kI). Its
+    /// s ≈ 1.034, §6.4's attitude gains within 3.4 % (6.8 % on kI), κ = 1
+    /// and φ10's rate 0.4 (a² = 4 × §9.5's). Its
     /// faster outer loop (2.58 rad/s) tracks §8's figure-8 and wind more
     /// closely than [`TrackingGains::default`], for more attitude effort
     /// under noise (docs/STUDY.md has §8's studies on each airframe).
@@ -216,6 +259,8 @@ impl<T: Real> TrackingGains<T> {
     /// assert!((g.tilt_max.to_degrees() - 33.56).abs() < 0.01);
     /// let cf = TrackingGains::<f64>::for_airframe(&Airframe::crazyflie())?;
     /// assert!((cf.roll.c1 - 10.0).abs() < 1e-9); // 0.72 / 72 ms
+    /// assert!((cf.command_filter_omega - 15.0).abs() < 1e-9); // 1.5 × 0.72 / 72 ms
+    /// assert_eq!(cf.adaptation_rate[0], 0.0); // κ = 0: the motor bounds ω_att
     /// # Ok::<(), safb_core::Error>(())
     /// ```
     pub fn for_airframe(airframe: &Airframe<T>) -> Result<Self, Error> {
@@ -227,6 +272,15 @@ impl<T: Real> TrackingGains<T> {
             k_i: lit::<T>(OUTER_INTEGRAL) * b.outer * b.outer,
             ..d.horizontal
         };
+        let mut adaptation_rate = d.adaptation_rate;
+        for k in ATTITUDE_B {
+            if let Some(r) = adaptation_rate.get_mut(k) {
+                *r *= b.lag_margin;
+            }
+        }
+        if let Some(r) = adaptation_rate.get_mut(MASS) {
+            *r *= b.altitude_scale * b.altitude_scale;
+        }
         let gains = Self {
             roll: time_scaled(d.roll, b.scale),
             pitch: time_scaled(d.pitch, b.scale),
@@ -236,8 +290,9 @@ impl<T: Real> TrackingGains<T> {
             tilt_max: b.tilt_max,
             thrust_to_weight: b.thrust_to_weight,
             thrust_cap: lit(THRUST_CAP),
-            command_filter_omega: lit::<T>(FILTER_RATIO) * b.attitude,
+            command_filter_omega: b.filter,
             command_filter_zeta: T::one(),
+            adaptation_rate,
             ..d
         };
         gains.validate()?;
