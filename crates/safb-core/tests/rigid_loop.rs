@@ -297,7 +297,7 @@ fn a_row_carries_the_mixers_per_axis_saturation() {
     let law =
         Tracking::new(airframe.params(), gains, target, 2e-3).unwrap().with_kinematics(AttitudeKinematics::BodyRates);
     let mut spinning = RigidBody::new(airframe).unwrap().hover_state(Vector3::new(0.0, 0.0, 1.0));
-    spinning.body_rates.z = 30.0;
+    spinning.body_rates.z = 100.0;
     let mut sim = RigidBodyLoop::new(&airframe, airframe, law, spinning).unwrap();
     let mut yaw_only = 0;
     for k in 0..50 {
