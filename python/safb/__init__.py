@@ -32,13 +32,21 @@ Parameter sweeps and Monte Carlo, locally or on Dask (``pip install "safb[dask]"
     df = safb.sweep(s, grid={"plant.mass": [0.6, 0.8]}, samples={"noise.angle": ("uniform", 0, 0.01)}, n_samples=50)
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+
 from safb import reference
+from safb._results import BatchResult, SimulationResult
 from safb._safb import (
     METRIC_FIELDS,
     Actuation,
     AdaptiveBackstepping,
     Airframe,
-    BatchResult,
     Command,
     Gains,
     Mix,
@@ -50,16 +58,15 @@ from safb._safb import (
     SafbError,
     Scenario,
     Setpoint,
-    SimulationResult,
     State,
     Tracking,
     TrackingCommand,
     TrackingGains,
     __version__,
+    _simulate,
+    _simulate_batch,
     paper_figures,
     resolve_reference,
-    simulate,
-    simulate_batch,
     state_from_body,
 )
 
@@ -80,6 +87,118 @@ STATE_NAMES: tuple[str, ...] = (
 )
 #: The inputs U1…U4, as names.
 INPUT_NAMES: tuple[str, ...] = ("thrust", "roll_force", "pitch_force", "yaw_moment")
+
+
+def simulate(
+    scenario: Scenario,
+    *,
+    every: int = 1,
+    on_error: Literal["raise", "truncate"] = "raise",
+    max_values: int = 200_000_000,
+) -> SimulationResult:
+    """Runs a scenario's closed loop in Rust (GIL released) and returns its recorded rows.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run: parameters, law, initial state, set-points, duration, dt.
+    every : int, default 1
+        Record ticks 0, every, 2·every, … and always the final tick N.
+    on_error : {"raise", "truncate"}, default "raise"
+        What a tick that fails (the law tumbling, the state leaving the floats)
+        does: "raise" raises `SafbError`; "truncate" returns the rows recorded
+        before it, with `result.stopped` saying where and why.
+    max_values : int, default 200000000
+        The most values the recording may hold (2·10⁸ float64s, about 1.6 GB); a
+        larger recording is refused before anything is allocated.
+
+    Returns
+    -------
+    SimulationResult
+        The recorded rows, time-major: row r of `t` (R,), `x` (R, 12), `u` (R, 4),
+        `estimates` (R, E), `reference` (R, 3) or None, `quaternion` (R, 4) and
+        `body_rates` (R, 3) or None (a rigid body only), `attitude_setpoint` (R, 3)
+        or None, `omega_r` (R,) and `saturated` (R,) is tick `k[r]`; every run is
+        scored (`metrics`).
+
+    Raises
+    ------
+    SafbError
+        A tick failed, with ``on_error="raise"``.
+    ValueError
+        `every` or `max_values` below 1, another `on_error`, or a recording over
+        `max_values` values.
+    MemoryError
+        The recording does not fit in memory.
+    KeyboardInterrupt
+        Ctrl-C during the run (checked every few milliseconds).
+    """
+    if on_error not in ("raise", "truncate"):
+        raise ValueError(f'on_error is {on_error!r}: it must be "raise" or "truncate"')
+    return SimulationResult._of_run(_simulate(scenario, every, on_error == "truncate", max_values))
+
+
+def simulate_batch(
+    scenarios: Scenario | Sequence[Scenario],
+    *,
+    initial_states: npt.NDArray[np.float64] | Sequence[Sequence[float]] | None = None,
+    params: Sequence[Params] | None = None,
+    every: int = 1,
+    threads: int | None = None,
+    record: bool = True,
+    max_values: int = 200_000_000,
+) -> BatchResult:
+    """Runs M scenarios in parallel in Rust (rayon, GIL released) and stacks their
+    recorded rows.
+
+    The M runs are one scenario with M `initial_states` and/or M `params`, or a
+    sequence of M scenarios (or one, broadcast). They must share dt, duration and
+    the law (a batch of one law has one estimate width); mixing laws is refused.
+    Every run is scored (`metrics`, one dict per run).
+
+    Parameters
+    ----------
+    scenarios : Scenario or sequence of Scenario
+        One scenario (broadcast to M runs) or M of them.
+    initial_states : array_like of shape (M, 12), optional
+        Each run's x_0 in the paper's order, replacing the scenario's.
+    params : sequence of Params, optional
+        Each run's parameters, replacing the scenario's.
+    every : int, default 1
+        Record ticks 0, every, 2·every, … and always the final tick N.
+    threads : int, optional
+        The worker threads, at most 4 × the cores; None uses every core.
+    record : bool, default True
+        False keeps no rows (every array has 0 rows), only the scores: a Monte
+        Carlo's path.
+    max_values : int, default 200000000
+        The most values the recording may hold; a larger one is refused before it
+        is allocated.
+
+    Returns
+    -------
+    BatchResult
+        The runs stacked, run-major then time-major: `x[i, r]` is run i at tick
+        `k[r]`; `t` and `k` (R,) are shared.
+
+    Raises
+    ------
+    SafbError
+        A run's tick failed (the message names the run).
+    ValueError
+        Lengths that disagree, runs that differ in dt, duration or law, an empty
+        batch, more than 1048576 runs (`MAX_BATCH_RUNS`), `threads` out of range,
+        or a recording over `max_values` values.
+    TypeError
+        `scenarios` or `params` of the wrong type.
+    MemoryError
+        The recording does not fit in memory.
+    KeyboardInterrupt
+        Ctrl-C: every run stops within milliseconds.
+    """
+    fields = _simulate_batch(scenarios, initial_states, params, every, threads, record, max_values)
+    return BatchResult._of_run(fields)
+
 
 __all__ = [
     "METRIC_FIELDS",

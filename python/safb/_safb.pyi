@@ -14,6 +14,8 @@ from typing import Any, ClassVar, Literal, Union, final, overload
 import numpy as np
 import numpy.typing as npt
 
+from safb._results import BatchResult
+
 __version__: str
 #: Every score of a run's ``metrics`` dict, the core's table (``MetricsSummary::FIELDS``):
 #: (name, SI unit, kind), kind "score", "maybe_nan", "optional"
@@ -24,7 +26,6 @@ __all__ = [
     "Actuation",
     "AdaptiveBackstepping",
     "Airframe",
-    "BatchResult",
     "Command",
     "Gains",
     "Mix",
@@ -36,7 +37,6 @@ __all__ = [
     "SafbError",
     "Scenario",
     "Setpoint",
-    "SimulationResult",
     "State",
     "Tracking",
     "TrackingCommand",
@@ -45,8 +45,6 @@ __all__ = [
     "__version__",
     "paper_figures",
     "resolve_reference",
-    "simulate",
-    "simulate_batch",
     "state_from_body",
     "study_cases",
     "study_monte_carlo",
@@ -430,201 +428,19 @@ class PaperFigure:
 def paper_figures() -> list[PaperFigure]:
     """The paper's figures 2–10, in order."""
 
-@final
-class SimulationResult:
-    """One run's recorded rows, time-major: row r of every array is tick ``k[r]``
-    (R = N + 1 with every tick recorded). The arrays are read-only; results
-    compare by value and pickle."""
-
-    def __new__(
-        cls,
-        *,
-        t: _F64,
-        k: npt.NDArray[np.int64],
-        x: _F64,
-        u: _F64,
-        estimates: _F64,
-        omega_r: _F64,
-        saturated: npt.NDArray[np.bool_],
-        estimate_names: Sequence[str] | None = None,
-        reference: _F64 | None = None,
-        quaternion: _F64 | None = None,
-        body_rates: _F64 | None = None,
-        attitude_setpoint: _F64 | None = None,
-        metrics: Mapping[str, Any] | None = None,
-        stopped: Mapping[str, Any] | None = None,
-    ) -> SimulationResult: ...
-    @property
-    def stopped(self) -> dict[str, Any] | None:
-        """None for a run that reached its end; for one kept with
-        ``simulate(..., on_error="truncate")`` after a tick failed:
-        ``{"tick": k, "t": k·dt, "error": message}`` (the rows end before tick k;
-        a run whose scores overflowed keeps every row, tick = N, no metrics)."""
-    @property
-    def metrics(self) -> dict[str, Any]:
-        """The run's scores over every tick (SI units: m, rad, s), the core's
-        MetricsSummary: position_rms, position_max, position_rms_late,
-        position_max_late, position_mean_late, angle_max_late, attitude_rms,
-        attitude_max, yaw_rms, yaw_max, settling_time_fraction,
-        settling_time_band, overshoot_percent (x, y, z), last_window_mean
-        (x, y, z), effort, attitude_effort, saturated_fraction,
-        saturated_ticks, peak_rotor_fraction, max_tilt, min_altitude,
-        estimate_excursion, estimate_excursion_index, bound_hits, finite,
-        ticks, reference_lag (s behind a moving reference, None for a step);
-        each one's unit in ``safb.METRIC_FIELDS``. Empty for a result built
-        without them."""
-    @property
-    def t(self) -> _F64:
-        """t_k [s], shape (R,)."""
-    @property
-    def k(self) -> npt.NDArray[np.int64]:
-        """Tick indices, shape (R,)."""
-    @property
-    def x(self) -> _F64:
-        """x_k in the paper's order, shape (R, 12)."""
-    @property
-    def u(self) -> _F64:
-        """Ū_k applied over [t_k, t_k + dt), shape (R, 4)."""
-    @property
-    def estimates(self) -> _F64:
-        """The estimates U_k was computed with, shape (R, E), E = len(estimate_names)."""
-    @property
-    def estimate_names(self) -> tuple[str, ...]:
-        """phi1…phi10 (paper law); the tracking law adds d_phi, d_theta, d_psi."""
-    @property
-    def reference(self) -> _F64 | None:
-        """The unshaped reference position at t_k [m], (R, 3); None for the paper law."""
-    @property
-    def quaternion(self) -> _F64 | None:
-        """A rigid body's attitude q = (w, x, y, z), the unit quaternion of
-        R = Rz(ψ)·Ry(θ)·Rx(φ), body → inertial, (R, 4); None on the paper's plant."""
-    @property
-    def body_rates(self) -> _F64 | None:
-        """A rigid body's body rates ω = (p, q, r) [rad/s], body axes, (R, 3)
-        (x's Euler-angle rates are W(η)·ω); None on the paper's plant."""
-    @property
-    def attitude_setpoint(self) -> _F64 | None:
-        """η_d = (φ_d, θ_d, ψ_d) [rad], the attitude U_k's channels tracked, (R, 3):
-        the command's ``attitude_setpoint`` (the paper law's constant set-point);
-        None for a law without one."""
-    @property
-    def omega_r(self) -> _F64:
-        """Ωr_k [rad/s], shape (R,)."""
-    @property
-    def saturated(self) -> npt.NDArray[np.bool_]:
-        """Whether the rotors clipped U_k, shape (R,)."""
-    @property
-    def final_state(self) -> State: ...
-    def to_csv(self, path: _PathLike | None = None) -> str | None:
-        """t,x1…x12,U1…U4[,ref_x,ref_y,ref_z],<estimate names>: to `path`, or returned when `path` is None."""
-    def to_dict(self) -> dict[str, Any]:
-        """The constructor's keywords: ``SimulationResult(**r.to_dict()) == r``."""
-    def __len__(self) -> int: ...
-    def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
-    def __eq__(self, other: object, /) -> bool: ...
-
-@final
-class BatchResult:
-    """M runs stacked, run-major then time-major: `t`, `k` (R,) shared;
-    `x` (M, R, 12); `u` (M, R, 4); `estimates` (M, R, E); `omega_r`,
-    `saturated` (M, R); ``x[i, r]`` is run i at tick ``k[r]``. ``batch[i]`` is
-    run i as a SimulationResult, ``batch[i:j]`` those runs as a BatchResult.
-    The arrays are read-only; results compare by value and pickle."""
-
-    def __new__(
-        cls,
-        *,
-        t: _F64,
-        k: npt.NDArray[np.int64],
-        x: _F64,
-        u: _F64,
-        estimates: _F64,
-        omega_r: _F64,
-        saturated: npt.NDArray[np.bool_],
-        estimate_names: Sequence[str] | None = None,
-        reference: _F64 | None = None,
-        quaternion: _F64 | None = None,
-        body_rates: _F64 | None = None,
-        attitude_setpoint: _F64 | None = None,
-        metrics: Sequence[Mapping[str, Any]] | None = None,
-    ) -> BatchResult: ...
-    @property
-    def metrics(self) -> list[dict[str, Any]]:
-        """Each run's scores (as SimulationResult.metrics), M dicts."""
-    @property
-    def t(self) -> _F64: ...
-    @property
-    def k(self) -> npt.NDArray[np.int64]: ...
-    @property
-    def x(self) -> _F64: ...
-    @property
-    def u(self) -> _F64: ...
-    @property
-    def estimates(self) -> _F64: ...
-    @property
-    def omega_r(self) -> _F64: ...
-    @property
-    def saturated(self) -> npt.NDArray[np.bool_]: ...
-    @property
-    def estimate_names(self) -> tuple[str, ...]: ...
-    @property
-    def reference(self) -> _F64 | None:
-        """(M, R, 3) for the tracking law, None for the paper law."""
-    @property
-    def quaternion(self) -> _F64 | None:
-        """(M, R, 4), q = (w, x, y, z), on a rigid body; None on the paper's plant."""
-    @property
-    def body_rates(self) -> _F64 | None:
-        """(M, R, 3), (p, q, r) [rad/s], on a rigid body; None on the paper's plant."""
-    @property
-    def attitude_setpoint(self) -> _F64 | None:
-        """(M, R, 3), η_d = (φ_d, θ_d, ψ_d) [rad]; None for a law without one."""
-    def to_dict(self) -> dict[str, Any]:
-        """The constructor's keywords: ``BatchResult(**b.to_dict()) == b``."""
-    def __len__(self) -> int: ...
-    @overload
-    def __getitem__(self, key: int, /) -> SimulationResult: ...
-    @overload
-    def __getitem__(self, key: slice, /) -> BatchResult: ...
-    def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]: ...
-    def __eq__(self, other: object, /) -> bool: ...
-
-def simulate(
-    scenario: Scenario,
-    *,
-    every: int = 1,
-    on_error: Literal["raise", "truncate"] = "raise",
-    max_values: int = 200000000,
-) -> SimulationResult:
-    """Run a scenario in Rust (GIL released). Records ticks 0, every, 2·every, …
-    and always the final tick N.
-
-    A tick that fails (the law tumbling, the state leaving the floats)
-    raises SafbError with ``on_error="raise"``; with ``"truncate"`` the
-    result holds the rows recorded before it and ``result.stopped`` says
-    where and why. A recording of more than ``max_values`` values (default
-    2·10⁸ float64s, about 1.6 GB) is refused with ValueError before anything
-    is allocated. Ctrl-C raises KeyboardInterrupt within milliseconds."""
-
-def simulate_batch(
+# The run functions and the CSV writer behind ``safb.simulate``, ``safb.simulate_batch``
+# and ``SimulationResult.to_csv`` (``safb._results``): a run's fields as a dict.
+def _simulate(scenario: Scenario, every: int, truncate: bool, max_values: int) -> dict[str, Any]: ...
+def _simulate_batch(
     scenarios: Scenario | Sequence[Scenario],
-    *,
-    initial_states: _F64 | Sequence[Sequence[float]] | None = None,
-    params: Sequence[Params] | None = None,
-    every: int = 1,
-    threads: int | None = None,
-    record: bool = True,
-    max_values: int = 200000000,
-) -> BatchResult:
-    """Run M scenarios in parallel (rayon, GIL released): one scenario with
-    M `initial_states` (M, 12) and/or M `params`, or a sequence of M
-    scenarios (sharing dt, duration and the law: mixing laws is refused).
-    `threads=None` uses every core. Every run is scored (`metrics`);
-    `record=False` keeps only the scores (arrays of 0 rows). `threads` is
-    at most 4 × the cores; a recording over `max_values` values is refused
-    before it is allocated; Ctrl-C stops every run and raises
-    KeyboardInterrupt within milliseconds."""
-
+    initial_states: _F64 | Sequence[Sequence[float]] | None,
+    params: Sequence[Params] | None,
+    every: int,
+    threads: int | None,
+    record: bool,
+    max_values: int,
+) -> dict[str, Any]: ...
+def _csv(t: _F64, x: _F64, u: _F64, reference: _F64 | None, estimates: _F64, names: Sequence[str]) -> str: ...
 def study_cases() -> list[str]:
     """MODEL.md §8's single-run studies, in order: S1, S2, S3, S3b, S4, S5."""
 

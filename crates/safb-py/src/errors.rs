@@ -9,13 +9,11 @@
 //! - Wrong shapes and non-finite arguments are `ValueError`; wrong types and
 //!   dtypes are `TypeError` (see [`crate::convert`]).
 //! - A recording too large for memory is `MemoryError`, a file that cannot
-//!   be read or written `OSError`, a run index out of range `IndexError`,
-//!   an interrupted run `KeyboardInterrupt` (or what the signal handler
-//!   raised), a thread pool that cannot start `RuntimeError`.
+//!   be read or written `OSError`, an interrupted run `KeyboardInterrupt`
+//!   (or what the signal handler raised), a thread pool that cannot start
+//!   `RuntimeError`.
 
-use pyo3::exceptions::{
-    PyIndexError, PyKeyboardInterrupt, PyMemoryError, PyOSError, PyRuntimeError, PyTypeError, PyValueError,
-};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::{create_exception, PyErr};
 
 create_exception!(
@@ -52,11 +50,6 @@ pub fn value_error(message: impl Into<String>) -> PyErr {
 /// `TypeError(message)`.
 pub fn type_error(message: impl Into<String>) -> PyErr {
     PyTypeError::new_err(message.into())
-}
-
-/// `IndexError(message)`.
-pub fn index_error(message: impl Into<String>) -> PyErr {
-    PyIndexError::new_err(message.into())
 }
 
 /// `MemoryError(message)`.

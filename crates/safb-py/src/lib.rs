@@ -14,7 +14,7 @@
 //! | [`controller`] | `AdaptiveBackstepping`, `Command` |
 //! | [`tracking`] | `Tracking`, `TrackingCommand`, `TrackingGains`, references |
 //! | [`scenario`] | `Scenario` (files through the core), `PaperFigure`, `paper_figures` |
-//! | [`sim`] | `simulate`, `simulate_batch`, `SimulationResult`, `BatchResult`, a module per job |
+//! | [`sim`] | `_simulate`, `_simulate_batch`: a run's recording as a dict of arrays, a module per job |
 //! | [`metrics`] | a run's scores (`MetricsSummary`) as a dict and back |
 //! | [`gym`] | `VecQuadrotor`, the engine of `safb.gym` (Gymnasium environments) |
 //! | [`study`] | MODEL.md §8's studies: `study_scenario`, `study_monte_carlo`, `study_success`, `wilson_lower` |
@@ -56,8 +56,6 @@ mod _safb {
     #[pymodule_export]
     use crate::scenario::{paper_figures, PyPaperFigure, PyScenario};
     #[pymodule_export]
-    use crate::sim::{simulate, simulate_batch, PyBatchResult, PySimulationResult};
-    #[pymodule_export]
     use crate::study::{study_cases, study_monte_carlo, study_scenario, study_success, wilson_lower};
     #[pymodule_export]
     use crate::tracking::{resolve_reference, state_from_body, PyTracking, PyTrackingCommand, PyTrackingGains};
@@ -76,6 +74,11 @@ mod _safb {
         m.add("SafbError", m.py().get_type::<crate::errors::SafbError>())?;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         m.add("METRIC_FIELDS", crate::metrics::fields(m.py())?)?;
+        // What `safb.simulate`, `safb.simulate_batch` and `SimulationResult.to_csv`
+        // (python/safb/_results.py) call: private, so attributes only, not in `__all__`.
+        m.setattr("_simulate", wrap_pyfunction!(crate::sim::simulate, m)?)?;
+        m.setattr("_simulate_batch", wrap_pyfunction!(crate::sim::simulate_batch, m)?)?;
+        m.setattr("_csv", wrap_pyfunction!(crate::sim::csv_text, m)?)?;
         Ok(())
     }
 }

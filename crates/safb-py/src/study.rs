@@ -10,7 +10,6 @@ use safb_core::{study, AirframePreset};
 use crate::convert::{FloatArg, Int};
 use crate::errors::{type_error, value_error};
 use crate::scenario::{law, PyScenario};
-use crate::sim::PyBatchResult;
 
 /// The single-run studies' names, in order: S1, S2, S3, S3b, S4, S5.
 ///
@@ -142,8 +141,9 @@ pub fn study_success(py: Python<'_>, metrics: &Bound<'_, PyAny>) -> PyResult<Py<
         let m = crate::metrics::from_dict(metrics, "metrics")?;
         return study::success(&m).into_py_any(py);
     }
-    let dicts: Vec<Bound<'_, PyAny>> = if let Ok(batch) = metrics.cast::<PyBatchResult>() {
-        batch.getattr("metrics")?.extract()?
+    // A batch (`BatchResult`) by its `metrics`, one dict per run.
+    let dicts: Vec<Bound<'_, PyAny>> = if let Ok(batch) = metrics.getattr("metrics") {
+        batch.extract()?
     } else {
         metrics
             .extract()

@@ -4,18 +4,17 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray3};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use rayon::prelude::*;
 use safb_core::{MetricsSummary, Scenario, State};
 
 use super::buffers::Buffers;
 use super::layout::{check_recording, Columns, Layout};
-use super::results::{Arrays, PyBatchResult};
+use super::results::{self, fields};
 use super::run::{check_signals, record_run, run_error, Run, Stopped};
 use super::sink::SliceSink;
-use super::{DEFAULT_MAX_VALUES, NA, NQ, NR, NU, NW, NX};
+use super::{NU, NX};
 use crate::convert::{capped_vec, check_cap, matrix, Int};
 use crate::errors::{config_error, interrupted, runtime_error, type_error, value_error, CoreResultExt};
 use crate::scenario::PyScenario;
@@ -28,62 +27,15 @@ pub const MAX_BATCH_RUNS: usize = 1 << 20;
 /// How many batch threads per core `threads=` may ask for.
 const THREADS_PER_CORE: usize = 4;
 
-/// Runs M scenarios in parallel in Rust (rayon, GIL released) and stacks
-/// their recorded rows.
-///
-/// The M runs are one scenario with M `initial_states` and/or M `params`,
-/// or a sequence of M scenarios (or one, broadcast). They must share dt,
-/// duration and the law (a batch of one law has one estimate width);
-/// mixing laws is refused. Every run is scored (`metrics`, one dict per
-/// run).
-///
-/// Parameters
-/// ----------
-/// scenarios : Scenario or sequence of Scenario
-///     One scenario (broadcast to M runs) or M of them.
-/// initial_states : array_like of shape (M, 12), optional
-///     Each run's x_0 in the paper's order, replacing the scenario's.
-/// params : sequence of Params, optional
-///     Each run's parameters, replacing the scenario's.
-/// every : int, default 1
-///     Record ticks 0, every, 2·every, … and always the final tick N.
-/// threads : int, optional
-///     The worker threads, at most 4 × the cores; None uses every core.
-/// record : bool, default True
-///     False keeps no rows (every array has 0 rows), only the scores: a
-///     Monte Carlo's path.
-/// max_values : int, default 200000000
-///     The most values the recording may hold; a larger one is refused
-///     before it is allocated.
-///
-/// Returns
-/// -------
-/// BatchResult
-///     The runs stacked, run-major then time-major: `x[i, r]` is run i at
-///     tick `k[r]`; `t` and `k` (R,) are shared.
-///
-/// Raises
-/// ------
-/// SafbError
-///     A run's tick failed (the message names the run).
-/// ValueError
-///     Lengths that disagree, runs that differ in dt, duration or law, an
-///     empty batch, more than 1048576 runs (`MAX_BATCH_RUNS`), `threads`
-///     out of range, or a recording over `max_values` values.
-/// TypeError
-///     `scenarios` or `params` of the wrong type.
-/// MemoryError
-///     The recording does not fit in memory.
-/// KeyboardInterrupt
-///     Ctrl-C: every run stops within milliseconds.
+/// M runs in parallel, recorded: the fields of a `BatchResult` as a dict,
+/// with `metrics` (one dict per run). `safb.simulate_batch` wraps it and
+/// documents `scenarios`, `initial_states`, `params`, `every`, `threads`,
+/// `record` and `max_values`.
 #[pyfunction]
-#[pyo3(
-    signature = (scenarios, *, initial_states = None, params = None, every = Int::Fits(1), threads = None, record = true, max_values = Int::Fits(DEFAULT_MAX_VALUES)),
-    text_signature = "(scenarios, *, initial_states=None, params=None, every=1, threads=None, record=True, max_values=200000000)"
-)]
+#[pyo3(name = "_simulate_batch")]
 #[allow(clippy::too_many_arguments)]
-pub fn simulate_batch(
-    py: Python<'_>,
+pub fn simulate_batch<'py>(
+    py: Python<'py>,
     scenarios: &Bound<'_, PyAny>,
     initial_states: Option<&Bound<'_, PyAny>>,
     params: Option<&Bound<'_, PyAny>>,
@@ -91,7 +43,7 @@ pub fn simulate_batch(
     threads: Option<Int>,
     record: bool,
     max_values: Int,
-) -> PyResult<PyBatchResult> {
+) -> PyResult<Bound<'py, PyDict>> {
     let runs = batch_scenarios(scenarios, initial_states, params)?;
     let first = runs.first().ok_or_else(|| value_error("simulate_batch needs at least one run"))?;
     let steps = first.steps().py()?;
@@ -222,29 +174,11 @@ pub fn simulate_batch(
     if was_interrupted || raised.is_some() {
         return Err(interrupted(raised));
     }
-    let shape_error = |e: numpy::ndarray::ShapeError| value_error(e.to_string());
-    let block3 = |width: usize, values: Vec<f64>| -> PyResult<Bound<'_, PyArray3<f64>>> {
-        Ok(Array3::from_shape_vec((m, r, width), values).map_err(shape_error)?.into_pyarray(py))
-    };
-    let reference = if columns.reference { Some(block3(NR, b.reference)?) } else { None };
-    let body = if columns.body { Some((block3(NQ, b.quaternion)?, block3(NW, b.body_rates)?)) } else { None };
-    let attitude_setpoint = if columns.attitude_setpoint { Some(block3(NA, b.attitude_setpoint)?) } else { None };
     let ticks = if record { layout.ticks() } else { Vec::new() };
-    PyBatchResult::checked(
-        b.t.into_pyarray(py),
-        ticks.into_pyarray(py),
-        block3(NX, b.x)?,
-        block3(NU, b.u)?,
-        block3(ne, b.estimates)?,
-        Array2::from_shape_vec((m, r), b.omega_r).map_err(shape_error)?.into_pyarray(py),
-        Array2::from_shape_vec((m, r), b.saturated).map_err(shape_error)?.into_pyarray(py),
-        columns.names,
-        reference,
-        body,
-        attitude_setpoint,
-        metrics.into_iter().map(Some).collect(),
-        Arrays::Fresh,
-    )
+    let d = fields(py, b, columns, Some(m), r, ticks)?;
+    let metrics = metrics.iter().map(|m| results::metrics(py, Some(m))).collect::<PyResult<Vec<_>>>()?;
+    d.set_item("metrics", metrics)?;
+    Ok(d)
 }
 
 /// `block` cut into `m` runs of `width` values each (`m` empty slices

@@ -2,21 +2,28 @@
 
 use std::fmt::Write as _;
 
-use numpy::ndarray::{Array2, ArrayView1, ArrayView2};
+use numpy::ndarray::Array2;
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
 
 use super::{NR, NU, NX};
 
-/// The CSV text of a run's rows: the core's row format
-/// ([`safb_core::write_csv_row`]); the header `t,x1…x12,U1…U4`, the
-/// reference's columns if any, then the estimates' names.
-pub(super) fn csv(
-    t: ArrayView1<'_, f64>,
-    x: ArrayView2<'_, f64>,
-    u: ArrayView2<'_, f64>,
-    reference: Option<ArrayView2<'_, f64>>,
-    e: ArrayView2<'_, f64>,
-    names: &[String],
+/// The CSV text of a run's rows (`SimulationResult.to_csv`): the core's
+/// row format ([`safb_core::write_csv_row`]); the header `t,x1…x12,U1…U4`,
+/// the reference's columns if any, then the estimates' `names`.
+#[pyfunction]
+#[pyo3(name = "_csv")]
+#[must_use]
+pub fn csv_text(
+    t: PyReadonlyArray1<'_, f64>,
+    x: PyReadonlyArray2<'_, f64>,
+    u: PyReadonlyArray2<'_, f64>,
+    reference: Option<PyReadonlyArray2<'_, f64>>,
+    estimates: PyReadonlyArray2<'_, f64>,
+    names: Vec<String>,
 ) -> String {
+    let (t, x, u, e) = (t.as_array(), x.as_array(), u.as_array(), estimates.as_array());
+    let reference = reference.as_ref().map(PyReadonlyArray2::as_array);
     let nr = if reference.is_some() { NR } else { 0 };
     let mut s = String::with_capacity((t.len() + 1) * (1 + NX + NU + nr + names.len()) * 22);
     s.push('t');
@@ -29,7 +36,7 @@ pub(super) fn csv(
     if reference.is_some() {
         s.push_str(",ref_x,ref_y,ref_z");
     }
-    for n in names {
+    for n in &names {
         s.push(',');
         s.push_str(n);
     }

@@ -1,5 +1,7 @@
-//! Closed-loop runs: `simulate`, `simulate_batch` and their result
-//! objects, one job per module.
+//! Closed-loop runs: `_simulate` and `_simulate_batch`, each returning its
+//! recording as a dict of arrays that `safb.simulate` and
+//! `safb.simulate_batch` make a `SimulationResult` or a `BatchResult` of
+//! (`python/safb/_results.py`); one job per module.
 //!
 //! A run of N ticks records rows k = 0, every, 2·every, … and always the
 //! final row k = N, each row as in the core's `ClosedLoop::run` (and the
@@ -16,8 +18,8 @@
 //! thread checks them every 5 ms while the runs go on, and stops every
 //! run through a shared flag. Either way the handler's exception
 //! (`KeyboardInterrupt`) is raised within milliseconds and nothing is
-//! returned. A recording over `max_values` values ([`DEFAULT_MAX_VALUES`])
-//! is refused before anything is allocated.
+//! returned. A recording over `max_values` values is refused before
+//! anything is allocated.
 //!
 //! | module | job |
 //! |---|---|
@@ -27,20 +29,20 @@
 //! | `run` | a scenario's closed loop run through the core; interrupts and failures |
 //! | `single` | [`simulate`]: one run |
 //! | [`batch`] | M runs in parallel: the arguments broadcast, the pool, the interrupt watch |
-//! | [`results`] | `SimulationResult`, `BatchResult`, each from one table of its fields |
-//! | `csv` | a run's rows as CSV text |
+//! | `results` | a recording as the dict of a result's fields |
+//! | `csv` | a run's rows as CSV text (`_csv`, `SimulationResult.to_csv`) |
 
 pub mod batch;
 mod buffers;
 mod csv;
 mod layout;
-pub mod results;
+mod results;
 mod run;
 mod single;
 mod sink;
 
 pub use batch::simulate_batch;
-pub use results::{PyBatchResult, PySimulationResult};
+pub use csv::csv_text;
 pub use single::simulate;
 
 /// Widths of a row's blocks (the estimates' is the controller's): x.
@@ -59,7 +61,3 @@ const NA: usize = 3;
 /// How many ticks a run goes between checks for an interrupt (Ctrl-C):
 /// a few milliseconds of work for any law.
 const CHECK_EVERY: usize = 4096;
-
-/// The default cap on the values a recording holds (`max_values=`):
-/// 2·10⁸ float64s, about 1.6 GB.
-pub const DEFAULT_MAX_VALUES: i64 = 200_000_000;

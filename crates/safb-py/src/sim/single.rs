@@ -1,80 +1,31 @@
 //! `simulate`: one scenario's run, recorded.
 
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use super::buffers::Buffers;
 use super::layout::{check_recording, Columns, Layout};
-use super::results::{Arrays, PySimulationResult, RunStop};
+use super::results::{self, fields};
 use super::run::{check_signals, closed_loop, record_run, run_error, Stopped};
 use super::sink::SliceSink;
-use super::{DEFAULT_MAX_VALUES, NA, NQ, NR, NU, NW, NX};
 use crate::convert::Int;
-use crate::errors::{interrupted, value_error, CoreResultExt};
+use crate::errors::{interrupted, CoreResultExt};
 use crate::scenario::PyScenario;
 
-/// An (R, W) block as a new array.
-fn block2(py: Python<'_>, rows: usize, width: usize, values: Vec<f64>) -> PyResult<Bound<'_, PyArray2<f64>>> {
-    Ok(Array2::from_shape_vec((rows, width), values).map_err(|e| value_error(e.to_string()))?.into_pyarray(py))
-}
-
-/// Runs a scenario's closed loop in Rust (GIL released) and returns its
-/// recorded rows.
-///
-/// Parameters
-/// ----------
-/// scenario : Scenario
-///     The run: parameters, law, initial state, set-points, duration, dt.
-/// every : int, default 1
-///     Record ticks 0, every, 2·every, … and always the final tick N.
-/// on_error : {"raise", "truncate"}, default "raise"
-///     What a tick that fails (the law tumbling, the state leaving the
-///     floats) does: "raise" raises `SafbError`; "truncate" returns the
-///     rows recorded before it, with `result.stopped` saying where and why.
-/// max_values : int, default 200000000
-///     The most values the recording may hold (2·10⁸ float64s, about
-///     1.6 GB); a larger recording is refused before anything is allocated.
-///
-/// Returns
-/// -------
-/// SimulationResult
-///     The recorded rows, time-major: row r of `t` (R,), `x` (R, 12),
-///     `u` (R, 4), `estimates` (R, E), `reference` (R, 3) or None,
-///     `quaternion` (R, 4) and `body_rates` (R, 3) or None (a rigid body
-///     only), `attitude_setpoint` (R, 3) or None, `omega_r` (R,) and
-///     `saturated` (R,) is tick `k[r]`; every run is scored (`metrics`).
-///
-/// Raises
-/// ------
-/// SafbError
-///     A tick failed, with `on_error="raise"`.
-/// ValueError
-///     `every` or `max_values` below 1, another `on_error`, or a recording
-///     over `max_values` values.
-/// MemoryError
-///     The recording does not fit in memory.
-/// KeyboardInterrupt
-///     Ctrl-C during the run (checked every few milliseconds).
+/// One run of `scenario`, recording every `every`-th tick in at most
+/// `max_values` values: the fields of a `SimulationResult` as a dict, with
+/// `metrics` (empty when the scores were lost) and `stopped` (None, or
+/// where a run kept by `truncate` stopped: `tick`, `t`, `error`).
+/// `safb.simulate` wraps it.
 #[pyfunction]
-#[pyo3(
-    signature = (scenario, *, every = Int::Fits(1), on_error = "raise", max_values = Int::Fits(DEFAULT_MAX_VALUES)),
-    text_signature = "(scenario, *, every=1, on_error='raise', max_values=200000000)"
-)]
-pub fn simulate(
-    py: Python<'_>,
+#[pyo3(name = "_simulate")]
+pub fn simulate<'py>(
+    py: Python<'py>,
     scenario: &PyScenario,
     every: Int,
-    on_error: &str,
+    truncate: bool,
     max_values: Int,
-) -> PyResult<PySimulationResult> {
-    let truncate = match on_error {
-        "raise" => false,
-        "truncate" => true,
-        other => {
-            return Err(value_error(format!("on_error is {other:?}: it must be \"raise\" or \"truncate\"")));
-        }
-    };
+) -> PyResult<Bound<'py, PyDict>> {
     let layout = Layout::new(scenario.inner.steps().py()?, &every)?;
     let sim = closed_loop(&scenario.inner)?;
     let columns = Columns::of(&sim);
@@ -106,7 +57,10 @@ pub fn simulate(
         Ok(m) => (Some(m), None, r),
         Err(Stopped::Interrupted) => return Err(interrupted(raised)),
         Err(Stopped::Failed(e)) if truncate && e.truncatable => {
-            let stop = RunStop { tick: e.tick, time: e.time(), error: e.error.clone() };
+            let stop = PyDict::new(py);
+            stop.set_item("tick", e.tick)?;
+            stop.set_item("t", e.time())?;
+            stop.set_item("error", &e.error)?;
             (e.metrics, Some(stop), rows)
         }
         Err(Stopped::Failed(e)) => return Err(run_error("", &e)),
@@ -114,25 +68,8 @@ pub fn simulate(
     b.truncate(r, &columns);
     let mut ticks = layout.ticks();
     ticks.truncate(r);
-    let reference = if columns.reference { Some(block2(py, r, NR, b.reference)?) } else { None };
-    let body =
-        if columns.body { Some((block2(py, r, NQ, b.quaternion)?, block2(py, r, NW, b.body_rates)?)) } else { None };
-    let attitude_setpoint =
-        if columns.attitude_setpoint { Some(block2(py, r, NA, b.attitude_setpoint)?) } else { None };
-    PySimulationResult::checked(
-        b.t.into_pyarray(py),
-        ticks.into_pyarray(py),
-        block2(py, r, NX, b.x)?,
-        block2(py, r, NU, b.u)?,
-        block2(py, r, columns.ne(), b.estimates)?,
-        b.omega_r.into_pyarray(py),
-        b.saturated.into_pyarray(py),
-        columns.names,
-        reference,
-        body,
-        attitude_setpoint,
-        metrics,
-        stopped,
-        Arrays::Fresh,
-    )
+    let d = fields(py, b, columns, None, r, ticks)?;
+    d.set_item("metrics", results::metrics(py, metrics.as_ref())?)?;
+    d.set_item("stopped", stopped)?;
+    Ok(d)
 }
