@@ -209,9 +209,10 @@ class _Result:
         """A result of the arrays a run made for it (the extension's, or a batch's
         copies), frozen themselves, and the rest as the extension gives them:
         nothing checked or copied."""
-        for value in fields.values():
-            if isinstance(value, np.ndarray):
-                value.flags.writeable = False
+        for name, _ in _ARRAYS:
+            value = fields[name]
+            if value is not None:
+                value.setflags(write=False)
         result = cls.__new__(cls)
         result.__dict__.update(fields)
         return result

@@ -1,7 +1,11 @@
 """The result objects: read-only arrays, ``batch[i]`` and ``batch[i:j]``,
-equality by value (equal to their pickles), ``to_dict``."""
+equality by value (equal to their pickles and copies), ``to_dict``, a batch's
+per-run errors."""
 
+import copy
+import dataclasses
 import pickle
+import sys
 
 import numpy as np
 import pytest
@@ -75,3 +79,42 @@ def test_results_compare_by_value(batch):
     assert batch != batch[:2]
     assert batch[0] != batch[1]
     assert safb.SimulationResult(**{**r.to_dict(), "metrics": None}) != r
+
+
+def test_batch_errors_one_per_run(batch):
+    assert batch.errors == (None,) * 4
+    assert batch[1:3].errors == (None, None)
+    failed = safb.BatchResult(**{**batch.to_dict(), "errors": (None, "run 1: tumbled", None, None)})
+    assert failed != batch and failed[1:].errors == ("run 1: tumbled", None, None)
+    assert failed[::-2].errors == (None, "run 1: tumbled")
+    assert pickle.loads(pickle.dumps(failed)) == failed and "failed runs=1" in repr(failed)
+    assert safb.BatchResult(**{**batch.to_dict(), "errors": ()}) == batch  # () is none failed
+    with pytest.raises(ValueError, match="one per run"):
+        safb.BatchResult(**{**batch.to_dict(), "errors": (None,) * 3})
+    with pytest.raises(TypeError, match="errors"):
+        safb.BatchResult(**{**batch.to_dict(), "errors": (None, 1, None, None)})
+
+
+def test_results_copy_and_do_not_hash(batch):
+    r = batch[0]
+    for result in (r, batch):
+        shallow, deep = copy.copy(result), copy.deepcopy(result)
+        assert shallow == result and deep == result and type(deep) is type(result)
+        assert not deep.x.flags.writeable and not np.shares_memory(deep.x, result.x)
+        with pytest.raises(TypeError, match="unhashable"):
+            hash(result)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            result.x = result.x  # type: ignore[misc]
+    # A run's scores are its own: changing what batch[i] returns leaves the batch as it was.
+    r.metrics["ticks"] = -1
+    assert batch.metrics[0]["ticks"] == batch[0].metrics["ticks"] != -1
+    assert batch[0] == batch[0] and batch[0] != r
+
+
+@pytest.mark.skipif(sys.version_info < (3, 10), reason="keyword-only dataclass fields need Python 3.10")
+def test_result_constructors_take_keywords_only(batch):
+    fields = batch[0].to_dict()
+    with pytest.raises(TypeError, match="positional"):
+        safb.SimulationResult(*fields.values())
+    with pytest.raises(TypeError, match="positional"):
+        safb.BatchResult(*batch.to_dict().values())
