@@ -181,6 +181,31 @@ def _shapes(result: _Result) -> str:
     )
 
 
+def _hold_arrays(result: SimulationResult | BatchResult, *, per_run: bool) -> int:
+    """Checks `result`'s arrays and holds them as read-only views, with its
+    `estimate_names` as a tuple: `t` and `k` (R,), every other array (R, width), or
+    (M, R, width) with `per_run`. Returns M (1 without `per_run`)."""
+    names = _names(result.estimate_names)
+    t, x = result.t, result.x
+    if isinstance(t, np.ndarray) and t.ndim != 1:
+        raise ValueError(f"t must have shape [R], got {list(t.shape)}")
+    r = len(t) if isinstance(t, np.ndarray) else 0
+    m = x.shape[0] if per_run and isinstance(x, np.ndarray) and x.ndim > 0 else 1
+    if (result.quaternion is None) != (result.body_rates is None):
+        raise ValueError("quaternion and body_rates come together (a rigid body's run) or not at all")
+    widths = {"x": (_NX,), "u": (_NU,), "estimates": (len(names),), "omega_r": (), "saturated": ()}
+    widths.update((name, (w,)) for name, w in _OPTIONAL)
+    lead = (m, r) if per_run else (r,)
+    for name, dtype in _ARRAYS:
+        value = getattr(result, name)
+        if name in ("t", "k"):
+            object.__setattr__(result, name, _array(name, value, dtype, (r,)))
+        elif value is not None or name in _REQUIRED:
+            object.__setattr__(result, name, _array(name, value, dtype, (*lead, *widths[name])))
+    object.__setattr__(result, "estimate_names", names)
+    return m
+
+
 def _rebuild(cls: type[_R], fields: dict[str, Any]) -> _R:
     """`cls(**fields)`: what pickling and copying make a result again with."""
     return cls(**fields)
@@ -297,21 +322,8 @@ class SimulationResult(_Result):
     stopped: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
-        names = _names(self.estimate_names)
-        t = self.t
-        if isinstance(t, np.ndarray) and t.ndim != 1:
-            raise ValueError(f"t must have shape [R], got {list(t.shape)}")
-        r = len(t) if isinstance(t, np.ndarray) else 0
-        widths = {"t": (), "k": (), "x": (_NX,), "u": (_NU,), "estimates": (len(names),), "omega_r": ()}
-        widths.update({"saturated": (), **{name: (w,) for name, w in _OPTIONAL}})
-        if (self.quaternion is None) != (self.body_rates is None):
-            raise ValueError("quaternion and body_rates come together (a rigid body's run) or not at all")
+        _hold_arrays(self, per_run=False)
         set_field = object.__setattr__
-        for name, dtype in _ARRAYS:
-            value = getattr(self, name)
-            if value is not None or name in _REQUIRED:
-                set_field(self, name, _array(name, value, dtype, (r, *widths[name])))
-        set_field(self, "estimate_names", names)
         set_field(self, "metrics", _metrics(self.metrics, "metrics"))
         set_field(self, "stopped", _stopped(self.stopped))
 
@@ -439,24 +451,8 @@ class BatchResult(_Result):
     _SHARED = ("t", "k", "estimate_names")
 
     def __post_init__(self) -> None:
-        names = _names(self.estimate_names)
-        t, x = self.t, self.x
-        if isinstance(t, np.ndarray) and t.ndim != 1:
-            raise ValueError(f"t must have shape [R], got {list(t.shape)}")
-        r = len(t) if isinstance(t, np.ndarray) else 0
-        m = x.shape[0] if isinstance(x, np.ndarray) and x.ndim > 0 else 0
-        widths = {"x": (_NX,), "u": (_NU,), "estimates": (len(names),), "omega_r": (), "saturated": ()}
-        widths.update({name: (w,) for name, w in _OPTIONAL})
-        if (self.quaternion is None) != (self.body_rates is None):
-            raise ValueError("quaternion and body_rates come together (a rigid body's run) or not at all")
+        m = _hold_arrays(self, per_run=True)
         set_field = object.__setattr__
-        for name, dtype in _ARRAYS:
-            value = getattr(self, name)
-            if name in ("t", "k"):
-                set_field(self, name, _array(name, value, dtype, (r,)))
-            elif value is not None or name in _REQUIRED:
-                set_field(self, name, _array(name, value, dtype, (m, r, *widths[name])))
-        set_field(self, "estimate_names", names)
         metrics = self.metrics if self.metrics else [{} for _ in range(m)]
         if isinstance(metrics, (str, Mapping)) or not isinstance(metrics, Sequence):
             raise TypeError("metrics must be a sequence of metrics dicts, one per run")
