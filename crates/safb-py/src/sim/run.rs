@@ -13,7 +13,7 @@ use safb_core::{
 use super::layout::Layout;
 use super::sink::SliceSink;
 use super::CHECK_EVERY;
-use crate::errors::{core_error, safb_error};
+use crate::errors::safb_error;
 use crate::types::py_float;
 
 /// Where a run stopped, for the error message.
@@ -166,11 +166,6 @@ fn record<S: Simulation<f64>>(
 /// errors do not.
 fn overflowed(m: &MetricsSummary) -> Option<(&'static str, f64)> {
     crate::metrics::scores(m).into_iter().find(|(_, v)| !v.is_finite())
-}
-
-/// A scenario's closed loop, any law (validated when the scenario was built).
-pub(super) fn closed_loop(scenario: &Scenario<f64>) -> PyResult<Run> {
-    Run::new(scenario).map_err(core_error)
 }
 
 /// A failed run's `SafbError`, `prefix` before the message (`"run 3: "` in a batch).

@@ -6,7 +6,7 @@ use pyo3::types::PyDict;
 use super::buffers::Buffers;
 use super::layout::{check_recording, Columns, Layout};
 use super::results::{self, fields};
-use super::run::{check_signals, closed_loop, record_run, run_error, Stopped};
+use super::run::{check_signals, record_run, run_error, Run, Stopped};
 use super::sink::SliceSink;
 use crate::convert::Int;
 use crate::errors::{interrupted, CoreResultExt};
@@ -27,7 +27,7 @@ pub fn simulate<'py>(
     max_values: Int,
 ) -> PyResult<Bound<'py, PyDict>> {
     let layout = Layout::new(scenario.inner.steps().py()?, &every)?;
-    let sim = closed_loop(&scenario.inner)?;
+    let sim = Run::new(&scenario.inner).py()?;
     let columns = Columns::of(&sim);
     check_recording(1, layout.rows, &columns, &max_values)?;
     let r = layout.rows;
