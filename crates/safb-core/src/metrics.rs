@@ -239,6 +239,48 @@ impl MetricsSummary {
             field("reference_lag", "s", Optional),
         ]
     };
+
+    /// The scores that stay finite in a finite run (the [`MetricKind::Score`]
+    /// and [`MetricKind::Xyz`] fields, each axis under its field's name), in
+    /// [`FIELDS`](Self::FIELDS) order.
+    #[must_use]
+    pub fn scores(&self) -> [(&'static str, f64); 24] {
+        let s = self;
+        let ([o0, o1, o2], [l0, l1, l2]) = (s.overshoot_percent, s.last_window_mean);
+        [
+            ("position_rms", s.position_rms),
+            ("position_rms_late", s.position_rms_late),
+            ("position_max", s.position_max),
+            ("attitude_rms", s.attitude_rms),
+            ("attitude_max", s.attitude_max),
+            ("yaw_rms", s.yaw_rms),
+            ("yaw_max", s.yaw_max),
+            ("settling_time_fraction", s.settling_time_fraction),
+            ("settling_time_band", s.settling_time_band),
+            ("overshoot_percent", o0),
+            ("overshoot_percent", o1),
+            ("overshoot_percent", o2),
+            ("last_window_mean", l0),
+            ("last_window_mean", l1),
+            ("last_window_mean", l2),
+            ("effort", s.effort),
+            ("attitude_effort", s.attitude_effort),
+            ("saturated_fraction", s.saturated_fraction),
+            ("max_tilt", s.max_tilt),
+            ("min_altitude", s.min_altitude),
+            ("estimate_excursion", s.estimate_excursion),
+            ("position_max_late", s.position_max_late),
+            ("position_mean_late", s.position_mean_late),
+            ("angle_max_late", s.angle_max_late),
+        ]
+    }
+
+    /// The first of [`scores`](Self::scores) that is not finite: a plant
+    /// driven to ~1e154 and beyond stays finite but its squared errors do not.
+    #[must_use]
+    pub fn overflowed(&self) -> Option<(&'static str, f64)> {
+        self.scores().into_iter().find(|(_, v)| !v.is_finite())
+    }
 }
 
 /// √x in f64 with the crate's float math (the FPU's with `std`).

@@ -81,24 +81,12 @@ impl<T: Real> Quadrotor<T> {
     /// assert!(matches!(Quadrotor::new(bad), Err(Error::InvalidParameter { name: "mass", .. })));
     /// ```
     ///
-    /// Parameters each valid can still give model constants (a1…a5, b1…b3,
-    /// MODEL.md §2) or true estimates φ1…φ10 that leave the normal floats:
-    /// an arm of 1e308 m makes b1 = ∞, a mass of 1e308 kg makes φ10 = 1/m
-    /// subnormal (its ratios then overflow). Those are refused too, naming
-    /// the constant (`"b1"`) or the estimate (`"phi10"`), so that no method
-    /// of the model returns a non-finite value.
+    /// That includes model constants (a1…a5, b1…b3) and true estimates
+    /// φ1…φ10 that leave the normal floats, so that no method of the model
+    /// returns a non-finite value.
     pub fn new(params: Params<T>) -> Result<Self, Error> {
         params.validate()?;
-        let quad = Self::derived(params);
-        let requirement = "a normal float (derived from the parameters, MODEL.md §2)";
-        let constants = quad.coeffs.to_array().into_iter().zip(Coefficients::<T>::NAMES);
-        let estimates = quad.coeffs.lumped(&quad.params).into_iter().zip(Coefficients::<T>::LUMPED_NAMES);
-        for (value, name) in constants.chain(estimates) {
-            if !value.is_zero_or_normal() {
-                return Err(Error::InvalidParameter { name, value: crate::real::to_f64(value), requirement });
-            }
-        }
-        Ok(quad)
+        Ok(Self::derived(params))
     }
 
     /// The paper's Table 1 ([`Params::paper`]).

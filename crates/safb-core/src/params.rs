@@ -95,6 +95,19 @@ impl<T: Real> Params<T> {
     /// rotor inertia may be neglected; the mass, the inertias, b and d,
     /// which the model divides by, with a finite reciprocal), and Ωmax, where given, finite and > 0. The error
     /// names the first bad field.
+    ///
+    /// Fields each valid can still give model constants (a1…a5, b1…b3,
+    /// MODEL.md §2) or true estimates φ1…φ10 that leave the normal floats:
+    /// an arm of 1e308 m makes b1 = ∞, a mass of 1e308 kg makes φ10 = 1/m
+    /// subnormal (its ratios then overflow). Those are refused too, naming
+    /// the constant (`"b1"`) or the estimate (`"phi10"`), so that no method
+    /// of the model built from them returns a non-finite value.
+    ///
+    /// ```
+    /// use safb_core::{Error, Params};
+    /// let long_arm = Params::<f64> { arm_length: 1e308, ..Params::paper() };
+    /// assert!(matches!(long_arm.validate(), Err(Error::InvalidParameter { name: "b1", .. })));
+    /// ```
     pub fn validate(&self) -> Result<(), Error> {
         positive("gravity", self.gravity)?;
         invertible("mass", self.mass)?;
@@ -114,6 +127,15 @@ impl<T: Real> Params<T> {
                     value: crate::real::to_f64(w),
                     requirement: "above the hover speed sqrt(m g / 4b): at or below it (thrust-to-weight <= 1) the vehicle cannot hover",
                 });
+            }
+        }
+        let coeffs = Coefficients::from_params(self);
+        let requirement = "a normal float (derived from the parameters, MODEL.md §2)";
+        let constants = coeffs.to_array().into_iter().zip(Coefficients::<T>::NAMES);
+        let estimates = coeffs.lumped(self).into_iter().zip(Coefficients::<T>::LUMPED_NAMES);
+        for (value, name) in constants.chain(estimates) {
+            if !value.is_zero_or_normal() {
+                return Err(Error::InvalidParameter { name, value: crate::real::to_f64(value), requirement });
             }
         }
         Ok(())

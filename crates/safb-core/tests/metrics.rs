@@ -309,3 +309,38 @@ fn fields_table_is_the_summary() {
         assert_eq!(f.unit.is_empty(), dimensionless, "{}: unit {:?}", f.name, f.unit);
     }
 }
+
+/// `MetricsSummary::scores` names every `Score` and `Xyz` field of the
+/// table, in order, an `Xyz` one once per axis, each with its own value.
+#[test]
+fn scores_are_the_tables_scores() {
+    use safb_core::{MetricKind, MetricsSummary};
+    let expected: Vec<&str> = MetricsSummary::FIELDS
+        .iter()
+        .flat_map(|f| match f.kind {
+            MetricKind::Score => vec![f.name],
+            MetricKind::Xyz => vec![f.name; 3],
+            _ => vec![],
+        })
+        .collect();
+    let mut s = MetricsSummary::default();
+    let names: Vec<&str> = s.scores().iter().map(|(n, _)| *n).collect();
+    assert_eq!(names, expected);
+    assert_eq!(s.overflowed(), None);
+    let value = serde_json::to_value(s).unwrap();
+    for (i, (name, _)) in s.scores().into_iter().enumerate() {
+        // Each score, set alone, is the one `scores` reports there.
+        let mut probe = value.clone();
+        let slot = &mut probe[name];
+        let axis = expected.iter().take(i).filter(|n| **n == name).count();
+        if slot.is_array() {
+            slot[axis] = serde_json::json!(1e300);
+        } else {
+            *slot = serde_json::json!(1e300);
+        }
+        let set: MetricsSummary = serde_json::from_value(probe).unwrap();
+        assert_eq!(set.scores()[i], (name, 1e300), "{name}[{axis}]");
+    }
+    s.effort = f64::INFINITY;
+    assert_eq!(s.overflowed(), Some(("effort", f64::INFINITY)));
+}

@@ -87,3 +87,26 @@ fn params_thrust_to_weight_is_the_nominal_rotor_limit() {
         assert!(e.to_string().contains("params.thrust_to_weight"), "{e}");
     }
 }
+
+/// `Scenario::validate` checks what the law's closed loop does not read:
+/// the reference under the paper law, the nominal parameters of a rigid
+/// body flying a preset airframe; a file is refused the same.
+#[test]
+fn validate_checks_what_the_loop_does_not_read() {
+    let refusal = |s: &Scenario<f64>| s.validate().unwrap_err().to_string();
+    let mut circle = Scenario::<f64> {
+        reference: ReferenceSpec::Circle { centre: [0.0, 0.0, 1.0], radius: 1.0, omega: 0.5, yaw: 0.0 },
+        ..Scenario::default()
+    };
+    assert!(circle.validate().is_ok());
+    circle.reference = ReferenceSpec::Circle { centre: [0.0, 0.0, 1.0], radius: -1.0, omega: 0.5, yaw: 0.0 };
+    assert!(refusal(&circle).contains("reference.circle.radius"), "{}", refusal(&circle));
+    // A rigid body on the crazyflie reads neither `params` nor, with its arm given, their arm.
+    let text = "[controller]\nlaw = \"tracking\"\n[airframe]\npreset = \"crazyflie\"\n\
+                [plant]\nmodel = \"rigid_body\"\narm_length = 0.05\n";
+    let mut crazyflie = Scenario::<f64>::from_toml(text).unwrap();
+    crazyflie.params.arm_length = 1e308;
+    assert!(refusal(&crazyflie).starts_with("invalid b1 = "), "{}", refusal(&crazyflie));
+    let e = Scenario::<f64>::from_toml(&format!("{text}[params]\narm_length = 1e308\n")).unwrap_err();
+    assert!(e.0.contains("b1"), "{e}");
+}

@@ -271,13 +271,19 @@ impl<T: Real> Scenario<T> {
     }
 
     /// Builds the closed loop of the scenario's plant and law once, to
-    /// validate everything it holds (`std`).
+    /// validate everything it holds, then what that loop may not read:
+    /// the reference (the paper law ignores it), the nominal parameters
+    /// (the tracking law and the PID read the airframe's on a rigid body)
+    /// and the true ones `plant.params` gives (`std`).
     #[cfg(feature = "std")]
     pub fn validate(&self) -> Result<(), Error> {
         match self.plant.model {
             PlantModel::Paper => self.simulation().map(drop),
             PlantModel::RigidBody => self.rigid_body_loop().map(drop),
-        }
+        }?;
+        self.reference.build(&self.initial_state.position)?;
+        self.params.validate()?;
+        self.plant.params(&self.params).map(drop)
     }
 
     /// The paper plant's loops refuse a `rigid_body` scenario (it runs
