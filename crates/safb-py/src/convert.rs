@@ -1,5 +1,6 @@
 //! Python values in, Rust values out: float64 vectors and matrices, states
-//! and inputs, with the checks every entry point shares.
+//! and inputs, with the checks every entry point shares; the core's serde
+//! configuration sections as dicts, both ways (pythonize).
 //!
 //! Accepted: a float64 numpy array of the right shape (any strides), or a
 //! Python sequence of floats. Another dtype is a `TypeError`, another shape
@@ -89,8 +90,7 @@ pub fn capped_vec<T>(n: usize, what: &str, cap_name: &str, cap: usize) -> PyResu
 /// A Python float argument: a `float`, an `int` or anything with
 /// `__float__` (numpy scalars), but not a `bool` — `mass=True` is a
 /// `TypeError`, not 1.0.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Float(pub f64);
+pub struct Float;
 
 impl Float {
     /// `obj` as a float, refusing bools, the `TypeError` naming `what`.
@@ -169,20 +169,6 @@ impl<'a, 'py> FromPyObject<'a, 'py> for FloatArg {
 /// A numpy bool scalar (`np.True_`), which has `__float__`.
 fn is_numpy_bool(obj: &Bound<'_, PyAny>) -> bool {
     obj.get_type().name().is_ok_and(|n| matches!(n.to_string().as_str(), "bool" | "bool_"))
-}
-
-impl<'a, 'py> FromPyObject<'a, 'py> for Float {
-    type Error = PyErr;
-
-    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        Float::from_any(&obj, "a float argument").map(Float)
-    }
-}
-
-impl From<Float> for f64 {
-    fn from(v: Float) -> f64 {
-        v.0
-    }
 }
 
 /// The type of `obj`, for messages.
@@ -356,105 +342,44 @@ pub fn array1<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>>
     PyArray1::from_slice(py, values)
 }
 
-/// A Python value (dict, list/tuple/ndarray, float, int, bool, str, None)
-/// as JSON, for the core's serde derives. A non-finite float is a
-/// `ValueError` naming its dotted `path`; another type a `TypeError`.
-pub fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
-    use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyTuple};
-    use serde_json::Value;
-    if obj.is_none() {
-        return Ok(Value::Null);
-    }
-    if obj.is_instance_of::<PyBool>() {
-        return Ok(Value::Bool(obj.extract()?));
-    }
-    if is_numpy_bool(obj) {
-        // A bool, not the 1 its `__index__` gives: `mass=np.True_` is refused as a bool is.
-        return Ok(Value::Bool(obj.is_truthy()?));
-    }
-    if obj.is_instance_of::<PyInt>() {
-        if let Ok(v) = obj.extract::<u64>() {
-            return Ok(Value::from(v));
+/// `obj` as pythonize reads it: numpy arrays and scalars as Python values
+/// (`tolist()`), dicts, lists and tuples item by item. A float that JSON
+/// cannot hold (NaN, ±inf) is a `ValueError` naming its dotted `path`.
+fn plain<'py>(obj: &Bound<'py, PyAny>, path: &str) -> PyResult<Bound<'py, PyAny>> {
+    use pyo3::types::{PyDict, PyFloat, PyFloatMethods, PyList, PyTuple};
+    let py = obj.py();
+    if let Ok(arr) = obj.cast::<PyUntypedArray>() {
+        if !arr.dtype().is_equiv_to(&numpy::dtype::<f64>(py)) && arr.dtype().kind() != b'i' {
+            return Err(type_error(format!("{path} must be float64, got dtype {}", arr.dtype())));
         }
-        if let Ok(v) = obj.extract::<i64>() {
-            return Ok(Value::from(v));
-        }
-        return Err(value_error(format!("{path} is {}: it does not fit in 64 bits", obj.str()?)));
     }
-    if obj.is_instance_of::<PyString>() {
-        return Ok(Value::String(obj.extract()?));
+    if obj.is_instance(&py.import("numpy")?.getattr("generic")?)? || obj.cast::<PyUntypedArray>().is_ok() {
+        return plain(&obj.call_method0("tolist")?, path);
     }
+    let dotted = |key: &str| if path.is_empty() { key.to_owned() } else { format!("{path}.{key}") };
     if let Ok(d) = obj.cast::<PyDict>() {
-        let mut map = serde_json::Map::new();
+        let out = PyDict::new(py);
         for (k, v) in d.iter() {
-            let key: String = k.extract().map_err(|_| type_error(format!("{path} has a key that is not a string")))?;
-            let sub = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
-            map.insert(key, to_json(&v, &sub)?);
+            out.set_item(&k, plain(&v, &dotted(&k.str()?.to_string()))?)?;
         }
-        return Ok(Value::Object(map));
+        return Ok(out.into_any());
     }
-    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() || obj.cast::<PyUntypedArray>().is_ok() {
-        if let Ok(arr) = obj.cast::<PyUntypedArray>() {
-            if !arr.dtype().is_equiv_to(&numpy::dtype::<f64>(obj.py())) && arr.dtype().kind() != b'i' {
-                return Err(type_error(format!("{path} must be float64, got dtype {}", arr.dtype())));
-            }
-        }
-        let items: Vec<Bound<'_, PyAny>> = obj.try_iter()?.collect::<PyResult<_>>()?;
-        return items
-            .iter()
-            .enumerate()
-            .map(|(i, v)| to_json(v, &format!("{path}[{i}]")))
-            .collect::<PyResult<Vec<_>>>()
-            .map(Value::Array);
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let items = obj.try_iter()?.enumerate().map(|(i, v)| plain(&v?, &format!("{path}[{i}]")));
+        return Ok(PyList::new(py, items.collect::<PyResult<Vec<_>>>()?)?.into_any());
     }
-    if !obj.is_instance_of::<PyFloat>() && obj.hasattr("__index__")? {
-        // A numpy integer (a seed).
-        if let Ok(v) = obj.extract::<u64>() {
-            return Ok(Value::from(v));
-        }
-        if let Ok(v) = obj.extract::<i64>() {
-            return Ok(Value::from(v));
-        }
+    match obj.cast::<PyFloat>().map(PyFloatMethods::value) {
+        Ok(v) if !v.is_finite() => Err(value_error(format!("{path} is {v}: every value must be finite"))),
+        _ => Ok(obj.clone()),
     }
-    if obj.is_instance_of::<PyFloat>() || obj.extract::<f64>().is_ok() {
-        let v: f64 = obj.extract()?;
-        if !v.is_finite() {
-            return Err(value_error(format!("{path} is {v}: every value must be finite")));
-        }
-        return Ok(Value::from(v));
-    }
-    Err(type_error(format!("{path} must be a number, a sequence or a dict, got {}", type_name(obj))))
 }
 
-/// JSON (from the core's serde derives) as Python dicts, lists, floats, ints, bools, str and None.
-pub fn from_json<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
-    use pyo3::types::{PyDict, PyList};
-    use pyo3::IntoPyObjectExt;
-    use serde_json::Value;
-    Ok(match value {
-        Value::Null => py.None().into_bound(py),
-        Value::Bool(b) => b.into_bound_py_any(py)?,
-        Value::Number(n) => match (n.as_u64(), n.as_i64(), n.as_f64()) {
-            (Some(u), _, _) if !n.is_f64() => u.into_bound_py_any(py)?,
-            (_, Some(i), _) if !n.is_f64() => i.into_bound_py_any(py)?,
-            (_, _, f) => f.unwrap_or(f64::NAN).into_bound_py_any(py)?,
-        },
-        Value::String(s) => s.into_bound_py_any(py)?,
-        Value::Array(items) => {
-            let list = PyList::empty(py);
-            for v in items {
-                list.append(from_json(py, v)?)?;
-            }
-            list.into_any()
-        }
-        Value::Object(map) => {
-            let d = PyDict::new(py);
-            for (k, v) in map {
-                d.set_item(k, from_json(py, v)?)?;
-            }
-            d.into_any()
-        }
-    })
+/// A Python value (dict, list, tuple, float, int, bool, str, None; numpy
+/// arrays and scalars) as JSON, for the core's serde derives (pythonize).
+/// A non-finite float is a `ValueError` naming its dotted `path`; another
+/// type a `TypeError`.
+pub fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
+    pythonize::depythonize(&plain(obj, path)?).map_err(|e| type_error(format!("{path}: {e}")))
 }
 
 /// `user` laid over `base` (JSON objects, key by key, recursively), every
@@ -463,23 +388,15 @@ pub fn from_json<'py>(py: Python<'py>, value: &serde_json::Value) -> PyResult<Bo
 pub fn overlay(base: &mut serde_json::Value, user: serde_json::Value, path: &str) -> PyResult<()> {
     use serde_json::Value;
     match (base, user) {
-        (Value::Object(b), Value::Object(u)) => {
-            for (key, value) in u {
-                let sub = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
-                let known: Vec<String> = b.keys().cloned().collect();
-                match b.get_mut(&key) {
-                    Some(slot) if slot.is_object() && value.is_object() => overlay(slot, value, &sub)?,
-                    Some(slot) => *slot = value,
-                    None => {
-                        return Err(type_error(format!(
-                            "unknown field `{sub}` (expected one of: {})",
-                            known.join(", ")
-                        )))
-                    }
-                }
+        (Value::Object(b), Value::Object(u)) => u.into_iter().try_for_each(|(key, value)| {
+            let sub = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+            if let Some(slot) = b.get_mut(&key) {
+                overlay(slot, value, &sub)
+            } else {
+                let known = b.keys().cloned().collect::<Vec<_>>().join(", ");
+                Err(type_error(format!("unknown field `{sub}` (expected one of: {known})")))
             }
-            Ok(())
-        }
+        }),
         (b, u) => {
             *b = u;
             Ok(())
@@ -489,7 +406,7 @@ pub fn overlay(base: &mut serde_json::Value, user: serde_json::Value, path: &str
 
 /// A core configuration value from a Python dict laid over `default`:
 /// unknown keys a `TypeError` by dotted path (prefixed `what`), a value of
-/// the wrong type a `TypeError` naming the section.
+/// the wrong type a `TypeError` naming it.
 pub fn section<T: serde::Serialize + serde::de::DeserializeOwned>(
     obj: &Bound<'_, PyAny>,
     default: &T,
@@ -498,57 +415,25 @@ pub fn section<T: serde::Serialize + serde::de::DeserializeOwned>(
     if !obj.is_instance_of::<pyo3::types::PyDict>() {
         return Err(type_error(format!("{what} must be a dict, got {}", type_name(obj))));
     }
-    let pristine = serde_json::to_value(default).map_err(|e| value_error(e.to_string()))?;
-    let user = to_json(obj, what)?;
-    let mut base = pristine.clone();
-    overlay(&mut base, user.clone(), what)?;
-    serde_json::from_value(base).map_err(|e| {
-        // serde's message names the type, not the key: find the first key that fails alone.
-        let key = culprit::<T>(&pristine, &user, "");
-        match key {
-            Some(key) => type_error(format!("in `{what}`: {what}.{key}: {e}")),
-            None => type_error(format!("in `{what}`: {e}")),
-        }
-    })
+    let mut value = serde_json::to_value(default).map_err(|e| value_error(e.to_string()))?;
+    overlay(&mut value, to_json(obj, what)?, what)?;
+    serde_path_to_error::deserialize(value)
+        .map_err(|e| type_error(format!("in `{what}`: {what}.{}: {}", e.path(), e.inner())))
 }
 
-/// The first leaf of `user` (the object at the dotted `path` of the
-/// user's section), by its dotted path, that laid alone over `pristine`
-/// does not deserialise as a `T`; `None` if each one alone does.
-fn culprit<T: serde::de::DeserializeOwned>(
-    pristine: &serde_json::Value,
-    user: &serde_json::Value,
-    path: &str,
-) -> Option<String> {
-    let serde_json::Value::Object(map) = user else { return None };
-    for (key, value) in map {
-        let sub = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
-        if value.is_object() {
-            if let Some(found) = culprit::<T>(pristine, value, &sub) {
-                return Some(found);
-            }
-            continue;
-        }
-        let mut trial = pristine.clone();
-        if overlay(&mut trial, nest(&sub, value.clone()), "").is_ok() && serde_json::from_value::<T>(trial).is_err() {
-            return Some(sub);
-        }
-    }
-    None
+/// A name (`"tracking"`, `"auto"`, `"crazyflie"`) as the core's enum `T`,
+/// by its serde name: a `TypeError` for a non-str, a `ValueError` naming
+/// `what` and the names possible for another str.
+pub fn named<T: serde::de::DeserializeOwned>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<T> {
+    let name: String =
+        obj.extract().map_err(|_| type_error(format!("{what} must be a str, got {}", type_name(obj))))?;
+    pythonize::depythonize(obj).map_err(|e| value_error(format!("{what} is {name:?}: {e}")))
 }
 
-/// `value` at the dotted `path` of an otherwise empty object.
-fn nest(path: &str, value: serde_json::Value) -> serde_json::Value {
-    path.rsplit('.').fold(value, |inner, key| {
-        let mut map = serde_json::Map::new();
-        map.insert(key.to_owned(), inner);
-        serde_json::Value::Object(map)
-    })
-}
-
-/// A core configuration value as a Python dict.
+/// A core configuration value as a Python dict (through JSON: arrays as lists).
 pub fn section_dict<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
-    from_json(py, &serde_json::to_value(value).map_err(|e| value_error(e.to_string()))?)
+    let json = serde_json::to_value(value).map_err(|e| value_error(e.to_string()))?;
+    pythonize::pythonize(py, &json).map_err(|e| value_error(e.to_string()))
 }
 
 /// The first `N` values of `values` (zeros past its end).

@@ -7,7 +7,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`errors`] | every exception the extension raises: `safb.SafbError`, the conversion from `safb_core::Error` |
-//! | [`convert`] | float64 vectors, matrices, states and inputs from Python |
+//! | [`convert`] | float64 vectors, matrices, states and inputs from Python; the core's serde sections through pythonize |
 //! | [`types`] | `Params`, `Gains`, `Setpoint`, `State` |
 //! | [`airframe`] | `Airframe`, `Mix`: a real airframe, its mixer and §9.4's gains |
 //! | [`plant`] | `Quadrotor`, `Actuation` |

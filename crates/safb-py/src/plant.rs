@@ -132,9 +132,8 @@ impl PyQuadrotor {
     /// Raises
     /// ------
     /// SafbError
-    ///     A step whose result leaves the floats (an input too large).
-    /// ValueError
-    ///     A dt that is not finite and > 0.
+    ///     A dt that is not finite and > 0, or a step whose result leaves
+    ///     the floats (an input too large).
     #[pyo3(signature = (x, u, *, omega_r = FloatArg::new(0.0), dt = FloatArg::new(1e-3)), text_signature = "($self, x, u, *, omega_r=0.0, dt=1e-3)")]
     fn step<'py>(
         &self,
@@ -147,11 +146,7 @@ impl PyQuadrotor {
         let x = finite_state(x, "x")?;
         let u = input(u, "u")?;
         let omega_r = finite_scalar(omega_r.get("omega_r")?, "omega_r")?;
-        let dt = dt.get("dt")?;
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(value_error(format!("dt is {dt}: it must be finite and > 0")));
-        }
-        let next = self.inner.step_checked(&x, &u, omega_r, dt).py()?;
+        let next = self.inner.step_checked(&x, &u, omega_r, dt.get("dt")?).py()?;
         Ok(array1(py, &next.to_paper_array()))
     }
 

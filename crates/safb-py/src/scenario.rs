@@ -8,10 +8,10 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use safb_core::{
-    AirframeSpec, Disturbance, Estimates, FileError, GainRule, Law, NoiseLevels, PaperFigure, PlantSpec, Scenario,
+    AirframeSpec, Disturbance, Estimates, FileError, GainRule, NoiseLevels, PaperFigure, PlantSpec, Scenario,
 };
 
-use crate::convert::{array1, section, section_dict, state, vector, Float, FloatArg, Int};
+use crate::convert::{array1, named, section, section_dict, state, vector, Float, Int};
 use crate::errors::{config_error, type_error, value_error, CoreResultExt};
 use crate::tracking::{reference_object, reference_spec, PyTrackingGains};
 use crate::types::{py_float, py_list, PyGains, PyParams, PySetpoint, PyState};
@@ -115,30 +115,6 @@ fn file_error(e: FileError) -> PyErr {
     config_error(e.0)
 }
 
-/// `"paper"`, `"tracking"` or `"pid"`.
-pub(crate) fn law(obj: &Bound<'_, PyAny>) -> PyResult<Law> {
-    let name: String =
-        obj.extract().map_err(|_| type_error("controller must be a str: \"paper\", \"tracking\" or \"pid\""))?;
-    match name.as_str() {
-        "paper" => Ok(Law::Paper),
-        "tracking" => Ok(Law::Tracking),
-        "pid" => Ok(Law::Pid),
-        _ => Err(value_error(format!("controller is {name:?}: it must be \"paper\", \"tracking\" or \"pid\""))),
-    }
-}
-
-/// `"auto"`, `"given"` or `"airframe"`.
-fn gain_rule(obj: &Bound<'_, PyAny>) -> PyResult<GainRule> {
-    let name: String =
-        obj.extract().map_err(|_| type_error("gain_rule must be a str: \"auto\", \"given\" or \"airframe\""))?;
-    match name.as_str() {
-        "auto" => Ok(GainRule::Auto),
-        "given" => Ok(GainRule::Given),
-        "airframe" => Ok(GainRule::Airframe),
-        _ => Err(value_error(format!("gain_rule is {name:?}: it must be \"auto\", \"given\" or \"airframe\""))),
-    }
-}
-
 /// `value` as the pyclass `T`, else a `TypeError` naming the field and the class.
 fn extract_as<T: Clone + for<'a, 'py> FromPyObject<'a, 'py>>(
     value: &Bound<'_, PyAny>,
@@ -169,7 +145,7 @@ fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResul
         }
         "duration" => s.duration = Float::from_any(value, "duration")?,
         "dt" => s.dt = Float::from_any(value, "dt")?,
-        "controller" => s.controller.law = law(value)?,
+        "controller" => s.controller.law = if none { d.controller.law } else { named(value, "controller")? },
         "tracking_gains" => {
             s.controller.tracking = if none { d.controller.tracking } else { PyTrackingGains::from_any(value)? }
         }
@@ -190,20 +166,16 @@ fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResul
             s.airframe =
                 if none { AirframeSpec::default() } else { section(value, &AirframeSpec::default(), "airframe")? }
         }
-        "gain_rule" => s.controller.gain_rule = if none { GainRule::Auto } else { gain_rule(value)? },
+        "gain_rule" => s.controller.gain_rule = if none { GainRule::Auto } else { named(value, "gain_rule")? },
         _ => return Err(type_error(format!("Scenario has no field {name:?}; fields: {}", FIELDS.join(", ")))),
     }
     Ok(())
 }
 
 impl PyScenario {
-    /// Validates (the whole closed loop of its law is built once, and the
-    /// reference even when the paper law ignores it) and wraps.
+    /// Validates (`Scenario::validate`) and wraps.
     pub fn new_checked(inner: Scenario<f64>) -> PyResult<Self> {
         inner.validate().py()?;
-        inner.reference.build(&inner.initial_state.position).py()?;
-        crate::types::finite_model(&inner.params)?;
-        crate::types::finite_model(&inner.plant.params(&inner.params).py()?)?;
         Ok(Self { inner })
     }
 
@@ -225,74 +197,14 @@ impl PyScenario {
 
     #[new]
     #[pyo3(
-        signature = (
-            *,
-            params = None,
-            gains = None,
-            initial_state = None,
-            setpoint = None,
-            initial_estimates = None,
-            duration = FloatArg::new(10.0),
-            dt = FloatArg::new(1e-3),
-            controller = None,
-            tracking_gains = None,
-            pid_gains = None,
-            reference = None,
-            plant = None,
-            disturbance = None,
-            noise = None,
-            metrics = None,
-            airframe = None,
-            gain_rule = None,
-        ),
+        signature = (**fields),
         text_signature = "(*, params=None, gains=None, initial_state=None, setpoint=None, initial_estimates=None, \
                           duration=10.0, dt=1e-3, controller=None, tracking_gains=None, pid_gains=None, \
                           reference=None, plant=None, disturbance=None, noise=None, metrics=None, \
                           airframe=None, gain_rule=None)"
     )]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        params: Option<&Bound<'_, PyAny>>,
-        gains: Option<&Bound<'_, PyAny>>,
-        initial_state: Option<&Bound<'_, PyAny>>,
-        setpoint: Option<&Bound<'_, PyAny>>,
-        initial_estimates: Option<&Bound<'_, PyAny>>,
-        duration: FloatArg,
-        dt: FloatArg,
-        controller: Option<&Bound<'_, PyAny>>,
-        tracking_gains: Option<&Bound<'_, PyAny>>,
-        pid_gains: Option<&Bound<'_, PyAny>>,
-        reference: Option<&Bound<'_, PyAny>>,
-        plant: Option<&Bound<'_, PyAny>>,
-        disturbance: Option<&Bound<'_, PyAny>>,
-        noise: Option<&Bound<'_, PyAny>>,
-        metrics: Option<&Bound<'_, PyAny>>,
-        airframe: Option<&Bound<'_, PyAny>>,
-        gain_rule: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let mut s = Scenario::<f64> { duration: duration.get("duration")?, dt: dt.get("dt")?, ..Scenario::default() };
-        for (name, value) in [
-            ("params", params),
-            ("gains", gains),
-            ("initial_state", initial_state),
-            ("setpoint", setpoint),
-            ("initial_estimates", initial_estimates),
-            ("controller", controller),
-            ("tracking_gains", tracking_gains),
-            ("pid_gains", pid_gains),
-            ("reference", reference),
-            ("plant", plant),
-            ("disturbance", disturbance),
-            ("noise", noise),
-            ("metrics", metrics),
-            ("airframe", airframe),
-            ("gain_rule", gain_rule),
-        ] {
-            if let Some(v) = value {
-                apply(&mut s, name, v)?;
-            }
-        }
-        Self::new_checked(s)
+    fn new(fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Self { inner: Scenario::default() }.replace(fields)
     }
 
     /// The scenario of one of the paper's figures (MODEL.md §5).
@@ -324,14 +236,14 @@ impl PyScenario {
     /// refused by dotted path); `SafbError` for a bad file.
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<Self> {
-        Scenario::from_toml(text).map_err(file_error).and_then(Self::new_checked)
+        Scenario::from_toml(text).map(|inner| Self { inner }).map_err(file_error)
     }
 
     /// A scenario from JSON `text` (every key optional, unknown keys
     /// refused by dotted path); `SafbError` for a bad file.
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
-        Scenario::from_json(text).map_err(file_error).and_then(Self::new_checked)
+        Scenario::from_json(text).map(|inner| Self { inner }).map_err(file_error)
     }
 
     /// A scenario from a `.toml` or `.json` file at `path`: `OSError` when
@@ -339,8 +251,7 @@ impl PyScenario {
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
         std::fs::metadata(&path).map_err(|e| crate::errors::os_error(&path, e))?;
-        let inner = Scenario::load(&path).map_err(file_error)?;
-        Self::new_checked(inner).map_err(|e| config_error(format!("{}: {e}", path.display())))
+        Scenario::load(&path).map(|inner| Self { inner }).map_err(file_error)
     }
 
     /// The scenario as TOML text (`Scenario.from_toml` reads it back).

@@ -5,11 +5,11 @@
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use safb_core::{study, AirframePreset};
+use safb_core::study;
 
-use crate::convert::{FloatArg, Int};
+use crate::convert::{named, FloatArg, Int};
 use crate::errors::{type_error, value_error};
-use crate::scenario::{law, PyScenario};
+use crate::scenario::PyScenario;
 use crate::sim::PyBatchResult;
 
 /// The single-run studies' names, in order: S1, S2, S3, S3b, S4, S5.
@@ -21,17 +21,6 @@ use crate::sim::PyBatchResult;
 #[pyfunction]
 pub fn study_cases() -> Vec<&'static str> {
     study::CASES.to_vec()
-}
-
-/// An airframe preset by name (None: the paper's plant).
-fn preset(name: Option<&str>) -> PyResult<Option<AirframePreset>> {
-    name.map(|n| {
-        AirframePreset::named(n).ok_or_else(|| {
-            let names: Vec<&str> = AirframePreset::ALL.iter().map(|p| p.name()).collect();
-            value_error(format!("airframe is {n:?}: it must be one of {}", names.join(", ")))
-        })
-    })
-    .transpose()
 }
 
 /// A single-run study's scenario: at dt = 1 ms, rotors at
@@ -66,11 +55,11 @@ pub fn study_scenario(
     case: &str,
     controller: &Bound<'_, PyAny>,
     s5_duration: FloatArg,
-    airframe: Option<&str>,
+    airframe: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyScenario> {
     let s5_duration = s5_duration.get("s5_duration")?;
-    let law = law(controller)?;
-    let preset = preset(airframe)?;
+    let law = named(controller, "controller")?;
+    let preset = airframe.map(|a| named(a, "airframe")).transpose()?;
     let s = study::scenario_on(case, law, s5_duration, preset)
         .ok_or_else(|| value_error(format!("unknown study case {case:?}; the cases: {}", study::CASES.join(", "))))?;
     PyScenario::new_checked(s)
@@ -108,11 +97,11 @@ pub fn study_monte_carlo(
     controller: &Bound<'_, PyAny>,
     runs: Int,
     seed: u64,
-    airframe: Option<&str>,
+    airframe: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<PyScenario>> {
-    let law = law(controller)?;
+    let law = named(controller, "controller")?;
     let runs = runs.count("runs", "")?;
-    let preset = preset(airframe)?;
+    let preset = airframe.map(|a| named(a, "airframe")).transpose()?;
     // The core's scenarios are valid by construction (same as `study_scenario`);
     // validating 1 000 closed loops here would double the batch's set-up.
     Ok(study::monte_carlo_on(law, runs, seed, preset).into_iter().map(|inner| PyScenario { inner }).collect())

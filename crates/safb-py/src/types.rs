@@ -82,77 +82,34 @@ pub struct PyParams {
     pub inner: Params<f64>,
 }
 
-/// A field of `Params` (every one but `max_rotor_speed`), by name.
-type ParamField = for<'a> fn(&'a mut Params<f64>) -> &'a mut f64;
-
-/// The fields of `Params` but `max_rotor_speed`, in the constructor's
-/// order: `to_dict`, `replace` and `__repr__` go through this table.
-const PARAM_FIELDS: [(&str, ParamField); 9] = [
-    ("gravity", |p| &mut p.gravity),
-    ("mass", |p| &mut p.mass),
-    ("arm_length", |p| &mut p.arm_length),
-    ("inertia_x", |p| &mut p.inertia_x),
-    ("inertia_y", |p| &mut p.inertia_y),
-    ("inertia_z", |p| &mut p.inertia_z),
-    ("rotor_inertia", |p| &mut p.rotor_inertia),
-    ("thrust_factor", |p| &mut p.thrust_factor),
-    ("drag_factor", |p| &mut p.drag_factor),
-];
-
-/// Each field of `PARAM_FIELDS` with its value in `p`.
-fn param_values(p: &Params<f64>) -> impl Iterator<Item = (&'static str, f64)> {
-    let mut p = *p;
-    PARAM_FIELDS.map(|(name, field)| (name, *field(&mut p))).into_iter()
-}
-
-fn param_mut<'a>(p: &'a mut Params<f64>, name: &str) -> Option<&'a mut f64> {
-    PARAM_FIELDS.iter().find(|(n, _)| *n == name).map(|(_, field)| field(p))
-}
-
-/// The constructor's defaults: the core's (`Params::default()`, the
-/// paper's Table 1, no rotor limit). The `text_signature` below and the
-/// stub spell them for `help()` and type checkers; a test holds both to
-/// these values.
-fn default_params() -> Params<f64> {
-    Params::default()
-}
-
 impl PyParams {
-    /// Validates and wraps.
+    /// Validates (`Params::validate`) and wraps.
     pub fn new_checked(inner: Params<f64>) -> PyResult<Self> {
         inner.validate().py()?;
-        finite_model(&inner)?;
         Ok(Self { inner })
     }
 }
 
-/// Refuses parameters each finite but whose model constants (a1…a5,
-/// b1…b3) or true estimates leave the normal floats: the core's
-/// `Quadrotor::new` says which.
-pub fn finite_model(p: &Params<f64>) -> PyResult<()> {
-    safb_core::Quadrotor::new(*p).py().map(|_| ())
-}
-
 /// `p` with the fields in `changes` (the constructor's keywords) laid over
 /// it: a `TypeError` names an unknown field or one that is not a float.
-fn with_fields(mut p: Params<f64>, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Params<f64>> {
-    if let Some(changes) = changes {
-        for (key, value) in changes.iter() {
-            let name: String = key.extract()?;
-            if name == "max_rotor_speed" {
-                p.max_rotor_speed =
-                    if value.is_none() { None } else { Some(Float::from_any(&value, "max_rotor_speed")?) };
-            } else if let Some(slot) = param_mut(&mut p, &name) {
-                *slot = Float::from_any(&value, &name)?;
-            } else {
-                return Err(type_error(format!(
-                    "Params has no field {name:?}; fields: {}, max_rotor_speed",
-                    PARAM_FIELDS.map(|(n, _)| n).join(", ")
-                )));
-            }
+fn with_fields(p: Params<f64>, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Params<f64>> {
+    let Some(changes) = changes else { return Ok(p) };
+    let fields = to_dict(changes.py(), &p)?;
+    for (key, value) in changes.iter() {
+        let name: String = key.extract()?;
+        if !fields.contains(&name)? {
+            let names: Vec<String> = fields.keys().iter().map(|k| k.to_string()).collect();
+            return Err(type_error(format!("Params has no field {name:?}; fields: {}", names.join(", "))));
         }
+        let none = value.is_none() && name == "max_rotor_speed";
+        fields.set_item(&name, if none { None } else { Some(Float::from_any(&value, &name)?) })?;
     }
-    Ok(p)
+    pythonize::depythonize(&fields).map_err(|e| type_error(format!("Params: {e}")))
+}
+
+/// `value`'s fields as a new dict, in declaration order (pythonize).
+pub fn to_dict<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyDict>> {
+    Ok(pythonize::pythonize(py, value).map_err(|e| type_error(e.to_string()))?.cast_into::<PyDict>()?)
 }
 
 #[pymethods]
@@ -166,7 +123,7 @@ impl PyParams {
     )]
     fn new(fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         // Each field read by name, so a wrong type names it (`mass must be a float, got bool`).
-        Self::new_checked(with_fields(default_params(), fields)?)
+        Self::new_checked(with_fields(Params::default(), fields)?)
     }
 
     /// The paper's Table 1 as printed (Iz = 1.3e-3 kg·m²), no rotor limit.
@@ -289,12 +246,7 @@ impl PyParams {
     /// The fields as a dict of the constructor's keywords:
     /// `Params(**p.to_dict()) == p`.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for (name, value) in param_values(&self.inner) {
-            d.set_item(name, value)?;
-        }
-        d.set_item("max_rotor_speed", self.inner.max_rotor_speed)?;
-        Ok(d)
+        to_dict(py, &self.inner)
     }
 
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
@@ -304,9 +256,15 @@ impl PyParams {
     /// `repr(self)`: the constructor call that rebuilds it.
     #[must_use]
     pub fn __repr__(&self) -> String {
-        let mut parts: Vec<String> = param_values(&self.inner).map(|(n, v)| format!("{n}={}", py_float(v))).collect();
-        parts.push(format!("max_rotor_speed={}", self.inner.max_rotor_speed.map_or("None".into(), py_float)));
-        format!("Params({})", parts.join(", "))
+        let p = &self.inner;
+        let values = [p.gravity, p.mass, p.arm_length, p.inertia_x, p.inertia_y, p.inertia_z];
+        let [g, m, l, ix, iy, iz] = values.map(py_float);
+        let [jr, b, d] = [p.rotor_inertia, p.thrust_factor, p.drag_factor].map(py_float);
+        format!(
+            "Params(gravity={g}, mass={m}, arm_length={l}, inertia_x={ix}, inertia_y={iy}, inertia_z={iz}, \
+             rotor_inertia={jr}, thrust_factor={b}, drag_factor={d}, max_rotor_speed={})",
+            p.max_rotor_speed.map_or("None".into(), py_float)
+        )
     }
 }
 
@@ -467,13 +425,7 @@ impl PySetpoint {
     }
 
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
-        let d = PyDict::new(py);
-        let s = &self.inner;
-        d.set_item("roll", s.roll)?;
-        d.set_item("pitch", s.pitch)?;
-        d.set_item("yaw", s.yaw)?;
-        d.set_item("altitude", s.altitude)?;
-        Ok(newargs(d))
+        Ok(newargs(to_dict(py, &self.inner)?))
     }
 
     /// `repr(self)`: the constructor call that rebuilds it.
