@@ -420,3 +420,21 @@ def test_argument_types_are_named():
     with pytest.raises(TypeError, match="setpoint must be a safb.Setpoint"):
         safb.Scenario(setpoint=Setpoint())  # a position reference is not the paper law's set-point
     assert safb.Scenario(noise={"angle": 0.01, "seed": np.int64(3)}).noise["seed"] == 3
+
+
+def test_sections_read_numpy_values_as_python_ones():
+    listed = safb.Scenario(disturbance={"force": [0.5, 0.0, 1.0]}, plant={"mass": 0.7}, noise={"seed": 3})
+    given = safb.Scenario(
+        disturbance={"force": np.array([0.5, 0, 1.0])},
+        plant={"mass": np.float32(0.7)},
+        noise={"seed": np.int64(3)},
+    )
+    assert given.disturbance == listed.disturbance and given.noise == listed.noise
+    assert given.plant["mass"] == float(np.float32(0.7))
+    assert safb.Scenario(disturbance={"torque": (np.int64(1), 0, 0)}).disturbance["torque"] == [1.0, 0.0, 0.0]
+    with pytest.raises(ValueError, match=r"disturbance\.force\[2\] is NaN"):
+        safb.Scenario(disturbance={"force": np.array([0.0, 0.0, np.nan])})
+    with pytest.raises(TypeError, match="float32"):
+        safb.Scenario(disturbance={"force": np.zeros(3, dtype=np.float32)})
+    with pytest.raises(ValueError, match=r"noise\.seed is 1180591620717411303424: it does not fit in 64 bits"):
+        safb.Scenario(noise={"seed": 2**70})

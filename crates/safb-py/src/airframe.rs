@@ -50,7 +50,7 @@ impl PyAirframe {
     #[pyo3(signature = (**fields))]
     fn new(fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let spec: AirframeSpec<f64> = match fields {
-            Some(d) => section(d.as_any(), &AirframeSpec::default(), "airframe")?,
+            Some(d) => section(d.as_any(), AirframeSpec::default(), "airframe")?,
             None => AirframeSpec::default(),
         };
         let inner = spec.airframe(&Params::paper()).py()?;

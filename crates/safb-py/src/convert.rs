@@ -343,10 +343,11 @@ pub fn array1<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>>
 }
 
 /// `obj` as pythonize reads it: numpy arrays and scalars as Python values
-/// (`tolist()`), dicts, lists and tuples item by item. A float that JSON
-/// cannot hold (NaN, ±inf) is a `ValueError` naming its dotted `path`.
+/// (`tolist()`), dicts, lists and tuples item by item. A number that JSON
+/// cannot hold (NaN, ±inf, an int beyond 64 bits) is a `ValueError` naming
+/// its dotted `path`.
 fn plain<'py>(obj: &Bound<'py, PyAny>, path: &str) -> PyResult<Bound<'py, PyAny>> {
-    use pyo3::types::{PyDict, PyFloat, PyFloatMethods, PyList, PyTuple};
+    use pyo3::types::{PyDict, PyFloat, PyFloatMethods, PyInt, PyList, PyTuple};
     let py = obj.py();
     if let Ok(arr) = obj.cast::<PyUntypedArray>() {
         if !arr.dtype().is_equiv_to(&numpy::dtype::<f64>(py)) && arr.dtype().kind() != b'i' {
@@ -367,6 +368,9 @@ fn plain<'py>(obj: &Bound<'py, PyAny>, path: &str) -> PyResult<Bound<'py, PyAny>
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let items = obj.try_iter()?.enumerate().map(|(i, v)| plain(&v?, &format!("{path}[{i}]")));
         return Ok(PyList::new(py, items.collect::<PyResult<Vec<_>>>()?)?.into_any());
+    }
+    if obj.is_instance_of::<PyInt>() && obj.extract::<i64>().is_err() && obj.extract::<u64>().is_err() {
+        return Err(value_error(format!("{path} is {}: it does not fit in 64 bits", obj.str()?)));
     }
     match obj.cast::<PyFloat>().map(PyFloatMethods::value) {
         Ok(v) if !v.is_finite() => Err(value_error(format!("{path} is {v}: every value must be finite"))),
@@ -404,18 +408,21 @@ pub fn overlay(base: &mut serde_json::Value, user: serde_json::Value, path: &str
     }
 }
 
-/// A core configuration value from a Python dict laid over `default`:
-/// unknown keys a `TypeError` by dotted path (prefixed `what`), a value of
-/// the wrong type a `TypeError` naming it.
+/// A core configuration value from a Python dict laid over `default`
+/// (None: `default`): unknown keys a `TypeError` by dotted path (prefixed
+/// `what`), a value of the wrong type a `TypeError` naming it.
 pub fn section<T: serde::Serialize + serde::de::DeserializeOwned>(
     obj: &Bound<'_, PyAny>,
-    default: &T,
+    default: T,
     what: &str,
 ) -> PyResult<T> {
+    if obj.is_none() {
+        return Ok(default);
+    }
     if !obj.is_instance_of::<pyo3::types::PyDict>() {
         return Err(type_error(format!("{what} must be a dict, got {}", type_name(obj))));
     }
-    let mut value = serde_json::to_value(default).map_err(|e| value_error(e.to_string()))?;
+    let mut value = serde_json::to_value(&default).map_err(|e| value_error(e.to_string()))?;
     overlay(&mut value, to_json(obj, what)?, what)?;
     serde_path_to_error::deserialize(value)
         .map_err(|e| type_error(format!("in `{what}`: {what}.{}: {}", e.path(), e.inner())))

@@ -59,12 +59,7 @@ impl PyQuadrotor {
     /// The derived constants a1…a5, b1…b3 (MODEL.md §2), as a dict.
     #[getter]
     fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let k = self.inner.coefficients();
-        let d = PyDict::new(py);
-        for (name, v) in safb_core::Coefficients::<f64>::NAMES.into_iter().zip(k.to_array()) {
-            d.set_item(name, v)?;
-        }
-        Ok(d)
+        crate::types::to_dict(py, self.inner.coefficients())
     }
 
     /// The true values of the ten estimates φ1…φ10 for this plant (MODEL.md §4).
@@ -103,11 +98,7 @@ impl PyQuadrotor {
         let u = input(u, "u")?;
         let omega_r = finite_scalar(omega_r.get("omega_r")?, "omega_r")?;
         let dx = self.inner.derivative(&x, &u, omega_r).to_paper_array();
-        if dx.iter().any(|v| !v.is_finite()) {
-            return Err(crate::errors::safb_error(
-                "the derivative is not finite (the inputs or the state too large for float64)",
-            ));
-        }
+        finite_out(&dx, "the derivative")?;
         Ok(array1(py, &dx))
     }
 

@@ -7,9 +7,7 @@ use std::path::PathBuf;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use safb_core::{
-    AirframeSpec, Disturbance, Estimates, FileError, GainRule, NoiseLevels, PaperFigure, PlantSpec, Scenario,
-};
+use safb_core::{Estimates, FileError, GainRule, PaperFigure, Scenario};
 
 use crate::convert::{array1, named, section, section_dict, state, vector, Float, Int};
 use crate::errors::{config_error, type_error, value_error, CoreResultExt};
@@ -127,8 +125,8 @@ fn extract_as<T: Clone + for<'a, 'py> FromPyObject<'a, 'py>>(
     })
 }
 
-/// Sets the field `name` of `s` from a Python value (None: the default for
-/// the optional sections).
+/// Sets the field `name` of `s` from a Python value (None: the default but
+/// for `duration` and `dt`).
 fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
     let d = Scenario::<f64>::default();
     let none = value.is_none();
@@ -149,23 +147,13 @@ fn apply(s: &mut Scenario<f64>, name: &str, value: &Bound<'_, PyAny>) -> PyResul
         "tracking_gains" => {
             s.controller.tracking = if none { d.controller.tracking } else { PyTrackingGains::from_any(value)? }
         }
-        "pid_gains" => {
-            s.controller.pid = if none { d.controller.pid } else { section(value, &d.controller.pid, "pid_gains")? }
-        }
-        "metrics" => s.metrics = if none { d.metrics } else { section(value, &d.metrics, "metrics")? },
+        "pid_gains" => s.controller.pid = section(value, d.controller.pid, "pid_gains")?,
+        "metrics" => s.metrics = section(value, d.metrics, "metrics")?,
         "reference" => s.reference = if none { d.reference } else { reference_spec(value)? },
-        "plant" => s.plant = if none { PlantSpec::default() } else { section(value, &PlantSpec::default(), "plant")? },
-        "disturbance" => {
-            s.disturbance =
-                if none { Disturbance::default() } else { section(value, &Disturbance::default(), "disturbance")? }
-        }
-        "noise" => {
-            s.noise = if none { NoiseLevels::default() } else { section(value, &NoiseLevels::default(), "noise")? }
-        }
-        "airframe" => {
-            s.airframe =
-                if none { AirframeSpec::default() } else { section(value, &AirframeSpec::default(), "airframe")? }
-        }
+        "plant" => s.plant = section(value, d.plant, "plant")?,
+        "disturbance" => s.disturbance = section(value, d.disturbance, "disturbance")?,
+        "noise" => s.noise = section(value, d.noise, "noise")?,
+        "airframe" => s.airframe = section(value, d.airframe, "airframe")?,
         "gain_rule" => s.controller.gain_rule = if none { GainRule::Auto } else { named(value, "gain_rule")? },
         _ => return Err(type_error(format!("Scenario has no field {name:?}; fields: {}", FIELDS.join(", ")))),
     }

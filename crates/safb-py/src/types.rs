@@ -35,9 +35,13 @@ pub fn py_list(values: &[f64]) -> String {
     format!("[{}]", items.join(", "))
 }
 
-/// `((), kwargs)`, what `__getnewargs_ex__` returns.
-fn newargs(kwargs: Bound<'_, PyDict>) -> (Bound<'_, PyTuple>, Bound<'_, PyDict>) {
-    (PyTuple::empty(kwargs.py()), kwargs)
+/// `((), kwargs)`, what `__getnewargs_ex__` returns: the constructor's
+/// keywords are `value`'s serde fields.
+fn newargs<'py, T: serde::Serialize>(
+    py: Python<'py>,
+    value: &T,
+) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+    Ok((PyTuple::empty(py), crate::convert::section_dict(py, value)?.cast_into::<PyDict>()?))
 }
 
 // --------------------------------------------------------------------------------------------
@@ -250,7 +254,7 @@ impl PyParams {
     }
 
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
-        Ok(newargs(self.to_dict(py)?))
+        newargs(py, &self.inner)
     }
 
     /// `repr(self)`: the constructor call that rebuilds it.
@@ -341,10 +345,7 @@ impl PyGains {
     }
 
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
-        let d = PyDict::new(py);
-        d.set_item("c", self.inner.c_vector().to_vec())?;
-        d.set_item("gamma", self.inner.adaptation.to_vec())?;
-        Ok(newargs(d))
+        newargs(py, &self.inner)
     }
 
     /// `repr(self)`: the constructor call that rebuilds it.
@@ -425,7 +426,7 @@ impl PySetpoint {
     }
 
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
-        Ok(newargs(to_dict(py, &self.inner)?))
+        newargs(py, &self.inner)
     }
 
     /// `repr(self)`: the constructor call that rebuilds it.
@@ -579,13 +580,7 @@ impl PyState {
     }
 
     fn __getnewargs_ex__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
-        let d = PyDict::new(py);
-        let s = &self.inner;
-        d.set_item("attitude", s.attitude.as_slice().to_vec())?;
-        d.set_item("rates", s.rates.as_slice().to_vec())?;
-        d.set_item("position", s.position.as_slice().to_vec())?;
-        d.set_item("velocity", s.velocity.as_slice().to_vec())?;
-        Ok(newargs(d))
+        newargs(py, &self.inner)
     }
 
     /// `repr(self)`: the constructor call that rebuilds it.
