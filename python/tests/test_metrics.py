@@ -256,3 +256,11 @@ def test_metric_fields_are_the_metrics_keys_with_si_units():
     }
     for name, _, kind in safb.METRIC_FIELDS:
         assert shapes[kind](m[name]), (name, kind, m[name])
+
+
+def test_a_metrics_flag_must_be_a_bool():
+    m = safb.simulate(safb.Scenario.paper(2).replace(duration=0.1)).metrics
+    assert safb.study.success(m) in (True, False)
+    for bad in ("yes", 1, None):
+        with pytest.raises(TypeError, match="finite"):
+            safb.study.success({**m, "finite": bad})

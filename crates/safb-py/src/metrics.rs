@@ -64,6 +64,12 @@ pub fn from_dict(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<MetricsSummary>
     if let Some(key) = names().into_iter().find(|k| !d.contains(k).unwrap_or(false)) {
         return Err(value_error(format!("{what}: missing metric {key:?}")));
     }
+    // pythonize reads a bool as any object's truth: a flag must be a bool.
+    for f in MetricsSummary::FIELDS.iter().filter(|f| f.kind == MetricKind::Flag) {
+        if !d.get_item(f.name)?.is_some_and(|v| v.is_instance_of::<pyo3::types::PyBool>()) {
+            return Err(type_error(format!("{what}: metric {:?} has the wrong type (not a bool)", f.name)));
+        }
+    }
     serde_path_to_error::deserialize(&mut pythonize::Depythonizer::from_object(d.as_any())).map_err(|e| {
         type_error(format!("{what}: metric {:?} has the wrong type ({})", e.path().to_string(), e.inner()))
     })
