@@ -59,12 +59,7 @@ impl PyQuadrotor {
     /// The derived constants a1…a5, b1…b3 (MODEL.md §2), as a dict.
     #[getter]
     fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let k = self.inner.coefficients();
-        let d = PyDict::new(py);
-        for (name, v) in safb_core::Coefficients::<f64>::NAMES.into_iter().zip(k.to_array()) {
-            d.set_item(name, v)?;
-        }
-        Ok(d)
+        crate::types::to_dict(py, self.inner.coefficients())
     }
 
     /// The true values of the ten estimates φ1…φ10 for this plant (MODEL.md §4).
@@ -103,11 +98,7 @@ impl PyQuadrotor {
         let u = input(u, "u")?;
         let omega_r = finite_scalar(omega_r.get("omega_r")?, "omega_r")?;
         let dx = self.inner.derivative(&x, &u, omega_r).to_paper_array();
-        if dx.iter().any(|v| !v.is_finite()) {
-            return Err(crate::errors::safb_error(
-                "the derivative is not finite (the inputs or the state too large for float64)",
-            ));
-        }
+        finite_out(&dx, "the derivative")?;
         Ok(array1(py, &dx))
     }
 
@@ -132,9 +123,8 @@ impl PyQuadrotor {
     /// Raises
     /// ------
     /// SafbError
-    ///     A step whose result leaves the floats (an input too large).
-    /// ValueError
-    ///     A dt that is not finite and > 0.
+    ///     A dt that is not finite and > 0, or a step whose result leaves
+    ///     the floats (an input too large).
     #[pyo3(signature = (x, u, *, omega_r = FloatArg::new(0.0), dt = FloatArg::new(1e-3)), text_signature = "($self, x, u, *, omega_r=0.0, dt=1e-3)")]
     fn step<'py>(
         &self,
@@ -147,11 +137,7 @@ impl PyQuadrotor {
         let x = finite_state(x, "x")?;
         let u = input(u, "u")?;
         let omega_r = finite_scalar(omega_r.get("omega_r")?, "omega_r")?;
-        let dt = dt.get("dt")?;
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(value_error(format!("dt is {dt}: it must be finite and > 0")));
-        }
-        let next = self.inner.step_checked(&x, &u, omega_r, dt).py()?;
+        let next = self.inner.step_checked(&x, &u, omega_r, dt.get("dt")?).py()?;
         Ok(array1(py, &next.to_paper_array()))
     }
 
