@@ -32,7 +32,7 @@ import safb
 
 CODE_RSS = """
 import resource, sys, time, numpy as np, safb
-from safb.sweep import sweep_to_file
+from safb.sweeps import sweep_to_file
 runs, duration, mode, out = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3], sys.argv[4]
 base = safb.Scenario(controller="paper", duration=duration)
 mc = dict(samples={"plant.mass": ("uniform", 0.55, 0.75), "initial_state.attitude[0]": ("uniform", -0.2, 0.2)},
@@ -60,7 +60,7 @@ def monte_carlo(n: int) -> dict:
 
 def bare(base: safb.Scenario, n: int, chunk: int) -> float:
     """simulate_batch(record=False) of the same n scenarios (built beforehand), in chunks: ticks/s."""
-    from safb import sweep as module
+    from safb import sweeps as module
 
     mc = monte_carlo(n)
     plan = module._Plan(base, None, mc["samples"], n, 1, mc["seed"])

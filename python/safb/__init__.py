@@ -114,8 +114,10 @@ __all__ = [
     "state_from_body",
     "study",
     "sweep",
+    "sweeps",
 ]
 
-# After the names above: safb.study uses them.
-# safb.sweep is a callable module: safb.sweep(scenario, grid=...) (needs the dask extra to run).
-from safb import study, sweep  # noqa: E402
+# After the names above: safb.study and safb.sweeps use them.
+# safb.sweep(scenario, grid=...) is the function of the module safb.sweeps (needs the dask extra to run).
+from safb import study, sweeps  # noqa: E402
+from safb.sweeps import sweep  # noqa: E402

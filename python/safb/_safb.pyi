@@ -52,6 +52,7 @@ __all__ = [
     "study_monte_carlo",
     "study_scenario",
     "study_success",
+    "sweep_draws",
     "wilson_lower",
 ]
 
@@ -345,6 +346,8 @@ class Scenario:
     def to_toml(self) -> str: ...
     def to_json(self) -> str: ...
     def replace(self, **changes: Any) -> Scenario: ...
+    def with_overrides(self, changes: Mapping[str, Any], /) -> Scenario:
+        """A copy with values set by dotted path ({"plant.mass": 0.8, "tracking_gains.roll.c1": 12.0})."""
     @property
     def params(self) -> Params: ...
     @property
@@ -546,11 +549,15 @@ class BatchResult:
         quaternion: _F64 | None = None,
         body_rates: _F64 | None = None,
         attitude_setpoint: _F64 | None = None,
-        metrics: Sequence[Mapping[str, Any]] | None = None,
+        metrics: Sequence[Mapping[str, Any] | None] | None = None,
+        errors: Sequence[str | None] | None = None,
     ) -> BatchResult: ...
     @property
-    def metrics(self) -> list[dict[str, Any]]:
-        """Each run's scores (as SimulationResult.metrics), M dicts."""
+    def metrics(self) -> list[dict[str, Any] | None]:
+        """Each run's scores (as SimulationResult.metrics), M dicts; None for a run that failed."""
+    @property
+    def errors(self) -> tuple[str | None, ...]:
+        """Each run's error: None, or why it stopped (``simulate_batch(errors="return")``)."""
     @property
     def t(self) -> _F64: ...
     @property
@@ -615,6 +622,7 @@ def simulate_batch(
     threads: int | None = None,
     record: bool = True,
     max_values: int = 200000000,
+    errors: Literal["raise", "return"] = "raise",
 ) -> BatchResult:
     """Run M scenarios in parallel (rayon, GIL released): one scenario with
     M `initial_states` (M, 12) and/or M `params`, or a sequence of M
@@ -623,7 +631,16 @@ def simulate_batch(
     `record=False` keeps only the scores (arrays of 0 rows). `threads` is
     at most 4 × the cores; a recording over `max_values` values is refused
     before it is allocated; Ctrl-C stops every run and raises
-    KeyboardInterrupt within milliseconds."""
+    KeyboardInterrupt within milliseconds. `errors="return"`: a run that
+    fails is its own `errors` entry (its metrics None, its unflown rows
+    NaN), not the batch's SafbError."""
+
+def sweep_draws(
+    seed: int, start: int, stop: int, distributions: Sequence[tuple[str, float, float, float | None, float | None]]
+) -> tuple[npt.NDArray[np.uint64], _F64]:
+    """Runs start..stop of a sweep seeded with `seed`: each run's seed and one value of each
+    distribution ("uniform", low, high, None, None) or ("normal", mean, std, low, high), from
+    the core's NormalStream(run_seed(seed, i))."""
 
 def study_cases() -> list[str]:
     """MODEL.md §8's single-run studies, in order: S1, S2, S3, S3b, S4, S5."""

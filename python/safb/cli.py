@@ -544,7 +544,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     st.add_argument("--quick", action="store_true", help="S5 60 s instead of 600, 100 Monte Carlo runs instead of 1000")
     st.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    from safb.sweep import add_arguments as sweep_arguments
+    from safb.sweeps import add_arguments as sweep_arguments
 
     sweep_arguments(
         sub.add_parser(
@@ -578,7 +578,7 @@ def _run(args: argparse.Namespace) -> int:
         if args.command == "reproduce":
             return reproduce(args.out)
         if args.command == "sweep":
-            from safb.sweep import run_args
+            from safb.sweeps import run_args
 
             return run_args(args)
         if args.command == "study":

@@ -16,7 +16,7 @@ import pytest
 import safb
 
 PACKAGE = pathlib.Path(safb.__file__).parent
-SUBMODULES = ("reference", "study", "sweep", "gym")
+SUBMODULES = ("reference", "study", "sweeps", "gym")
 
 
 def _module(name):

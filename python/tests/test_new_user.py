@@ -360,7 +360,7 @@ def test_batch_runs_cap():
 
 def test_sweep_caps(tmp_path, monkeypatch):
     pytest.importorskip("pandas")
-    from safb import sweep
+    from safb import sweeps as sweep
 
     def ran(*args, **kwargs):
         raise AssertionError("the sweep ran: its cap was not checked up front")

@@ -16,8 +16,8 @@ import pytest
 import safb
 
 pd = pytest.importorskip("pandas", reason='safb.sweep needs the dask extra: pip install "safb[dask]"')
-from safb import sweep as sweep_module  # noqa: E402
-from safb.sweep import METRIC_COLUMNS, load_sweep, sweep_to_file  # noqa: E402
+from safb import sweeps as sweep_module  # noqa: E402
+from safb.sweeps import METRIC_COLUMNS, load_sweep, sweep_to_file  # noqa: E402
 
 BASE = safb.Scenario(controller="tracking", duration=0.3)
 GRID = {"controller": ["tracking", "pid"], "plant.mass": [0.6, 0.65, 0.8]}
@@ -225,11 +225,11 @@ def test_dask_file_and_interrupt(client, tmp_path, monkeypatch):
     # Ctrl-C after the first chunk: the outstanding tasks are cancelled, no file.
     calls = []
 
-    def interrupt(self, n):
-        calls.append(n)
+    def interrupt(plan, cols):
+        calls.append(cols)
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(sweep_module._Bar, "update", interrupt)
+    monkeypatch.setattr(sweep_module, "_frame", interrupt)
     out2 = tmp_path / "cut.parquet"
     with pytest.raises(KeyboardInterrupt):
         sweep_to_file(
@@ -297,7 +297,7 @@ n = 3
 
 
 def run_sweep_cli(*args, cwd):
-    code = "import sys; from safb.sweep import main; sys.exit(main(sys.argv[1:]))"
+    code = "import sys; from safb.sweeps import main; sys.exit(main(sys.argv[1:]))"
     return subprocess.run([sys.executable, "-c", code, *args], cwd=cwd, capture_output=True, text=True, timeout=120)
 
 
@@ -327,7 +327,7 @@ def test_ctrl_c_leaves_no_output_file(tmp_path):
         + ", ".join(str(0.5 + 0.0001 * i) for i in range(4000))
         + "]\n"
     )
-    code = "import sys; from safb.sweep import main; sys.exit(main(sys.argv[1:]))"
+    code = "import sys; from safb.sweeps import main; sys.exit(main(sys.argv[1:]))"
     proc = subprocess.Popen(
         [sys.executable, "-c", code, str(cfg), "--out", "runs.parquet", "--no-progress"],
         cwd=tmp_path,
@@ -337,7 +337,7 @@ def test_ctrl_c_leaves_no_output_file(tmp_path):
     )
     try:
         deadline = time.time() + 60
-        while not [p for p in tmp_path.iterdir() if p.name.startswith(".runs.parquet.tmp")]:
+        while not [p for p in tmp_path.iterdir() if p.name.startswith(".runs.tmp")]:
             assert proc.poll() is None and time.time() < deadline, proc.communicate()
             time.sleep(0.02)
         time.sleep(0.2)
@@ -373,7 +373,7 @@ def test_the_lines_for_safb_cli(tmp_path):
     """What cli.py registers as `safb sweep`: a subparser with add_arguments, run_args."""
     import argparse
 
-    from safb.sweep import add_arguments, run_args
+    from safb.sweeps import add_arguments, run_args
 
     parser = argparse.ArgumentParser(prog="safb")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -398,3 +398,19 @@ def test_dask_with_worker_processes_gives_the_local_frame():
     local, local_traj = small(keep_trajectories=[5])
     pd.testing.assert_frame_equal(df, local)
     np.testing.assert_array_equal(traj[5].x, local_traj[5].x)
+
+
+def test_concurrent_futures_executors_give_the_local_frame():
+    import concurrent.futures
+    import multiprocessing
+
+    local = small()
+    with concurrent.futures.ThreadPoolExecutor(2) as ex:
+        pd.testing.assert_frame_equal(small(chunk=4, executor=ex, threads=1), local)
+    # Worker processes started fresh (spawn): a fork would copy the parent's rayon pool without its threads.
+    with concurrent.futures.ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as ex:
+        df, traj = small(chunk=5, executor=ex, keep_trajectories=[3])
+    pd.testing.assert_frame_equal(df, local)
+    assert traj[3].metrics["position_rms"] == local.position_rms[3]
+    with pytest.raises(TypeError, match="executor"):
+        small(executor=object())

@@ -1,5 +1,6 @@
 //! A seeded stream of standard-normal numbers (and the uniforms and seeds
-//! drawn from it), the same bits everywhere.
+//! drawn from it), the same bits everywhere; a run's seed derived from a
+//! sweep's seed and its index; the distributions a sweep samples.
 
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -92,6 +93,22 @@ impl NormalStream {
         ((self.rng.next_u64() >> 11) as f64 * TWO_POW_MINUS_53) * 2.0 - 1.0
     }
 
+    /// The next uniform in [0, 1) (one raw word, its 53 high bits), a
+    /// grid of spacing 2⁻⁵³:
+    ///
+    /// ```text
+    /// u = (x >> 11) · 2⁻⁵³
+    /// ```
+    ///
+    /// ```
+    /// let mut stream = safb_core::NormalStream::new(3);
+    /// assert!((0.0..1.0).contains(&stream.next_unit()));
+    /// ```
+    #[inline]
+    pub fn next_unit(&mut self) -> f64 {
+        (self.rng.next_u64() >> 11) as f64 * TWO_POW_MINUS_53
+    }
+
     /// The next uniform in (0, 1] (one raw word, its 53 high bits).
     #[inline]
     fn uniform(&mut self) -> f64 {
@@ -126,5 +143,93 @@ impl NormalStream {
         let y = self.sample();
         let z = self.sample();
         nalgebra::Vector3::new(x, y, z)
+    }
+}
+
+/// SplitMix64's increment, 2⁶⁴ / φ.
+const GOLDEN_GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// SplitMix64's finaliser: a bijection of `u64` whose every output bit
+/// depends on every input bit.
+const fn splitmix64_mix(z: u64) -> u64 {
+    let z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    let z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The seed of run `run` (0-based) of a sweep seeded with `seed`: a
+/// counter-based hash of the two alone, so a run's draws do not depend on
+/// which runs come before it, how they are chunked or where they run.
+/// With `mix` SplitMix64's finaliser and γ = 0x9E3779B97F4A7C15 (wrapping):
+///
+/// ```text
+/// key  = mix(seed + γ)
+/// seed(run) = mix(key + (run + 1) γ)
+/// ```
+///
+/// A run draws from `NormalStream::new(run_seed(seed, run))`.
+///
+/// ```
+/// use safb_core::run_seed;
+/// assert_eq!(run_seed(7, 3), run_seed(7, 3));
+/// assert_ne!(run_seed(7, 3), run_seed(7, 4));
+/// assert_ne!(run_seed(7, 3), run_seed(8, 3));
+/// ```
+#[must_use]
+pub const fn run_seed(seed: u64, run: u64) -> u64 {
+    let key = splitmix64_mix(seed.wrapping_add(GOLDEN_GAMMA));
+    splitmix64_mix(key.wrapping_add(run.wrapping_add(1).wrapping_mul(GOLDEN_GAMMA)))
+}
+
+/// A distribution a sweep samples a value from (dimensionless, in the
+/// unit of the value it sets).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Distribution {
+    /// Uniform in [low, high): `low + (high − low) · u`, u from
+    /// [`NormalStream::next_unit`] (one word).
+    Uniform {
+        /// The lower bound.
+        low: f64,
+        /// The upper bound.
+        high: f64,
+    },
+    /// Normal: `mean + std · n`, n from [`NormalStream::next_f64`], then
+    /// clipped to `low` and `high` where given.
+    Normal {
+        /// The mean.
+        mean: f64,
+        /// The standard deviation.
+        std: f64,
+        /// The lower clip, if any.
+        low: Option<f64>,
+        /// The upper clip, if any.
+        high: Option<f64>,
+    },
+}
+
+impl Distribution {
+    /// The next value of this distribution from `stream`.
+    ///
+    /// ```
+    /// use safb_core::{Distribution, NormalStream};
+    /// let d = Distribution::Uniform { low: 0.5, high: 0.9 };
+    /// let v = d.sample(&mut NormalStream::new(1));
+    /// assert!((0.5..0.9).contains(&v));
+    /// ```
+    #[must_use]
+    pub fn sample(&self, stream: &mut NormalStream) -> f64 {
+        match *self {
+            Self::Uniform { low, high } => low + (high - low) * stream.next_unit(),
+            Self::Normal { mean, std, low, high } => {
+                let mut v = mean + std * stream.next_f64();
+                if let Some(lo) = low {
+                    v = v.max(lo);
+                }
+                if let Some(hi) = high {
+                    v = v.min(hi);
+                }
+                v
+            }
+        }
     }
 }

@@ -147,7 +147,7 @@ with_float_math! {
     pub use csv::{write_csv_row, CSV_HEADER};
     pub use disturbance::{Disturbance, DisturbanceProcess, Gust, Wrench};
     pub use error::{Error, ErrorKind, MIN_COS_TILT};
-    pub use gaussian::NormalStream;
+    pub use gaussian::{run_seed, Distribution, NormalStream};
     pub use kinematics::{
         euler_of_quaternion, quaternion_of_euler, state_of_body_measurement, AttitudeKinematics, EulerKinematics,
     };

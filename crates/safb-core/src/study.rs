@@ -13,11 +13,9 @@
 use std::vec::Vec;
 
 use nalgebra::Vector3;
-use rand_xoshiro::rand_core::{Rng, SeedableRng};
-use rand_xoshiro::Xoshiro256PlusPlus;
-
 use crate::control::Gains;
 use crate::disturbance::Disturbance;
+use crate::gaussian::{Distribution, NormalStream};
 use crate::metrics::MetricsSummary;
 use crate::noise::NoiseLevels;
 use crate::params::Params;
@@ -155,7 +153,8 @@ fn paper_plant_case(case: &str, law: Law, s5_duration: f64) -> Option<Scenario<f
 
 /// S6: `runs` hover scenarios of 10 s with m, Ix, Iy, Iz, Jr of the plant
 /// each uniform in ±30 % of nominal and the initial roll, pitch, yaw each
-/// uniform in ±0.3 rad, drawn from `seed` (xoshiro256++); scored from 8 s.
+/// uniform in ±0.3 rad, drawn in that order, run after run, from one
+/// [`NormalStream`] of `seed`; scored from 8 s.
 #[must_use]
 pub fn monte_carlo(law: Law, runs: usize, seed: u64) -> Vec<Scenario<f64>> {
     monte_carlo_on(law, runs, seed, None)
@@ -165,9 +164,8 @@ pub fn monte_carlo(law: Law, runs: usize, seed: u64) -> Vec<Scenario<f64>> {
 /// physical parameters drawn as [`monte_carlo`] draws the paper vehicle's.
 #[must_use]
 pub fn monte_carlo_on(law: Law, runs: usize, seed: u64, airframe: Option<AirframePreset>) -> Vec<Scenario<f64>> {
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-    // [0, 1) from the 53 high bits.
-    let mut uniform = |lo: f64, hi: f64| lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64);
+    let mut stream = NormalStream::new(seed);
+    let mut uniform = |low: f64, high: f64| Distribution::Uniform { low, high }.sample(&mut stream);
     (0..runs)
         .map(|_| {
             let mut s = base(law, 10.0, setpoint(0.0, 0.0, 1.0), 1.0);

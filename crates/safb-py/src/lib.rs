@@ -14,6 +14,8 @@
 //! | [`controller`] | `AdaptiveBackstepping`, `Command` |
 //! | [`tracking`] | `Tracking`, `TrackingCommand`, `TrackingGains`, references |
 //! | [`scenario`] | `Scenario` (files through the core), `PaperFigure`, `paper_figures` |
+//! | [`overrides`] | `Scenario.with_overrides`: values set by dotted path |
+//! | [`draws`] | `sweep_draws`: a sweep's seeds and samples from the core's generator |
 //! | [`sim`] | `simulate`, `simulate_batch`, `SimulationResult`, `BatchResult`, a module per job |
 //! | [`metrics`] | a run's scores (`MetricsSummary`) as a dict and back |
 //! | [`gym`] | `VecQuadrotor`, the engine of `safb.gym` (Gymnasium environments) |
@@ -27,9 +29,11 @@
 pub mod airframe;
 pub mod controller;
 pub mod convert;
+pub mod draws;
 pub mod errors;
 pub mod gym;
 pub mod metrics;
+pub mod overrides;
 pub mod pid;
 pub mod plant;
 pub mod scenario;
@@ -47,6 +51,8 @@ mod _safb {
     use crate::airframe::{PyAirframe, PyMix};
     #[pymodule_export]
     use crate::controller::{PyAdaptiveBackstepping, PyCommand};
+    #[pymodule_export]
+    use crate::draws::sweep_draws;
     #[pymodule_export]
     use crate::gym::PyVecQuadrotor;
     #[pymodule_export]

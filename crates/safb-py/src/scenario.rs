@@ -380,6 +380,14 @@ impl PyScenario {
         Self::new_checked(s)
     }
 
+    /// A copy with values set by dotted path: ``{"plant.mass": 0.8,
+    /// "tracking_gains.roll.c1": 12.0, "initial_state.attitude[0]": 0.1}``
+    /// (the scenario file's paths, or these keywords'); `SafbError` naming
+    /// the path that leads nowhere or the value refused.
+    fn with_overrides(&self, changes: &Bound<'_, PyDict>) -> PyResult<Self> {
+        crate::overrides::with_overrides(self, changes)
+    }
+
     /// The nominal parameters: what the controller believes, and the plant
     /// unless `plant` overrides (`params.max_rotor_speed` is the rotor limit).
     #[getter]

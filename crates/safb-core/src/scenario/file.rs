@@ -1,9 +1,12 @@
 //! Scenario files, TOML or JSON (`std` + `serde`): every key optional (the
 //! defaults of [`Scenario::default`]), unknown keys refused by dotted path,
-//! so a Rust autopilot, the Python package and the CLI read the same file.
+//! so a Rust autopilot, the Python package and the CLI read the same file;
+//! and a scenario with values set by dotted path
+//! ([`Scenario::with_overrides`], what a sweep's axes change).
 
 use std::format;
 use std::string::{String, ToString};
+use std::vec;
 use std::vec::Vec;
 
 use serde::de::DeserializeOwned;
@@ -151,6 +154,85 @@ impl<T: Real + Serialize + DeserializeOwned> Scenario<T> {
         serde_json::to_string_pretty(self).map_err(|e| FileError(e.to_string()))
     }
 
+    /// The scenario with the values at dotted paths replaced: `plant.mass`,
+    /// `tracking_gains.roll.c1`, `initial_state.attitude[0]`,
+    /// `params.thrust_to_weight`, … Paths are the scenario file's
+    /// (`controller.tracking.roll.c1`), or the keywords of the Python
+    /// `Scenario` where they differ: `controller` (the law, as
+    /// `controller.law`), and `tracking_gains`, `pid_gains` and `gain_rule`
+    /// (under `controller`). A path must lead to a
+    /// value of this scenario (which may be unset, as `plant.mass`); a whole
+    /// vector or table may be set too. `params.thrust_to_weight` sets the
+    /// rotor limit as [`Params::with_thrust_to_weight`](crate::Params::with_thrust_to_weight)
+    /// does, after the other changes. The result is validated as
+    /// [`from_json`](Self::from_json) validates.
+    ///
+    /// # Errors
+    ///
+    /// A path that leads nowhere (named, with what was possible there), or
+    /// a value the scenario refuses: the message begins with the path and
+    /// value that caused it (`` `plant.mass` = -1.0: … ``), or every change
+    /// when no single one does.
+    ///
+    /// ```
+    /// use serde_json::json;
+    /// let base = safb_core::Scenario::<f64>::default();
+    /// let s = base.with_overrides(&[("plant.mass", json!(0.8)), ("controller", json!("tracking"))])?;
+    /// assert_eq!(s.plant.mass, Some(0.8));
+    /// assert_eq!(s.controller.law, safb_core::Law::Tracking);
+    /// let e = base.with_overrides(&[("plant.mas", json!(0.8))]).unwrap_err();
+    /// assert!(e.0.starts_with("`plant.mas`: unknown field `mas`"));
+    /// # Ok::<(), safb_core::FileError>(())
+    /// ```
+    pub fn with_overrides<S: AsRef<str>>(&self, changes: &[(S, Value)]) -> Result<Self, FileError> {
+        let json = |e: serde_json::Error| FileError(e.to_string());
+        let base = serde_json::to_value(self).map_err(json)?;
+        let mut paths = Vec::with_capacity(changes.len());
+        // Every path is checked against the base before anything is set.
+        let mut probe = base.clone();
+        for (path, value) in changes {
+            let path = path.as_ref();
+            let steps = parse_path(path)?;
+            if path != "params.thrust_to_weight" {
+                slot(&mut probe, path, &steps)?;
+            }
+            paths.push((path, steps, value));
+        }
+        let overlay = |picked: &mut dyn Iterator<Item = &(&str, Vec<Step<'_>>, &Value)>| -> Result<Self, String> {
+            let mut tree = base.clone();
+            let mut ratio = None;
+            for (path, steps, value) in picked {
+                if *path == "params.thrust_to_weight" {
+                    ratio = Some(*value);
+                } else {
+                    *slot(&mut tree, path, steps).map_err(|e| e.0)? = (*value).clone();
+                }
+            }
+            let mut s: Self = serde_json::from_value(tree).map_err(|e| e.to_string())?;
+            if let Some(value) = ratio {
+                match value.as_f64() {
+                    Some(r) if r.is_finite() && r > 1.0 => s.params = s.params.with_thrust_to_weight(crate::real::lit(r)),
+                    _ => return Err("it must be a finite number > 1 (at or below 1 the vehicle cannot hover)".into()),
+                }
+            }
+            s.validate().map_err(|e| e.to_string())?;
+            Ok(s)
+        };
+        let error = match overlay(&mut paths.iter()) {
+            Ok(s) => return Ok(s),
+            Err(e) => e,
+        };
+        let named = |(path, _, value): &(&str, Vec<Step<'_>>, &Value)| format!("`{path}` = {value}");
+        // The one change that is refused alone, if any, else all of them.
+        for change in &paths {
+            if let Err(alone) = overlay(&mut core::iter::once(change)) {
+                return Err(FileError(format!("{}: {alone}", named(change))));
+            }
+        }
+        let all: Vec<String> = paths.iter().map(named).collect();
+        Err(FileError(format!("{}: {error}", all.join(", "))))
+    }
+
     fn checked(s: Self) -> Result<Self, FileError> {
         s.validate().map_err(|e| FileError(e.to_string()))?;
         Ok(s)
@@ -292,4 +374,88 @@ fn locate_error<T: Real + Serialize + DeserializeOwned>(merged: &Value) -> Optio
         }
     }
     None
+}
+
+/// One step of a dotted path: a field or an element.
+#[derive(Debug, Clone, Copy)]
+enum Step<'a> {
+    Field(&'a str),
+    Index(usize),
+}
+
+/// A dotted path's steps, the Python keywords mapped to the file's layout:
+/// `controller` alone is `controller.law`; `tracking_gains`, `pid_gains`
+/// and `gain_rule` are under `controller`.
+fn parse_path(path: &str) -> Result<Vec<Step<'_>>, FileError> {
+    let bad = |why: &str| FileError(format!("`{path}`: {why} (a dotted path such as `plant.mass` or `initial_state.attitude[0]`)"));
+    let mut steps = Vec::new();
+    for part in path.split('.') {
+        let (name, mut rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+        let ok = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !ok {
+            return Err(bad(&format!("`{part}` is not a name with optional [i] indices")));
+        }
+        steps.push(Step::Field(name));
+        while !rest.is_empty() {
+            let close = rest.find(']').filter(|_| rest.starts_with('['));
+            let index = close.and_then(|c| rest.get(1..c)).and_then(|i| i.parse::<usize>().ok());
+            let (Some(c), Some(i)) = (close, index) else {
+                return Err(bad(&format!("`{part}` is not a name with optional [i] indices")));
+            };
+            steps.push(Step::Index(i));
+            rest = rest.get(c + 1..).unwrap_or_default();
+        }
+    }
+    let aliased = match steps.as_slice() {
+        [Step::Field("controller")] => vec![Step::Field("controller"), Step::Field("law")],
+        [Step::Field(head @ ("tracking_gains" | "pid_gains" | "gain_rule")), rest @ ..] => {
+            let field = match *head {
+                "tracking_gains" => "tracking",
+                "pid_gains" => "pid",
+                _ => "gain_rule",
+            };
+            [Step::Field("controller"), Step::Field(field)].into_iter().chain(rest.iter().copied()).collect()
+        }
+        _ => steps,
+    };
+    Ok(aliased)
+}
+
+/// The value at `steps` in `tree`, or why there is none (`path` names it).
+fn slot<'t>(tree: &'t mut Value, path: &str, steps: &[Step<'_>]) -> Result<&'t mut Value, FileError> {
+    let mut node = tree;
+    let mut at = String::new();
+    for step in steps {
+        let here = if at.is_empty() { "the scenario".to_string() } else { format!("`{at}`") };
+        node = match (*step, node) {
+            (Step::Field(key), Value::Object(map)) => {
+                if !map.contains_key(key) {
+                    let known: Vec<&str> = map.keys().map(String::as_str).collect();
+                    return Err(FileError(format!(
+                        "`{path}`: unknown field `{key}` in {here} (expected one of: {})",
+                        known.join(", ")
+                    )));
+                }
+                at = if at.is_empty() { key.to_string() } else { format!("{at}.{key}") };
+                map.get_mut(key).ok_or_else(|| FileError(format!("`{path}`: no field `{key}`")))?
+            }
+            (Step::Index(i), Value::Array(items)) => {
+                let n = items.len();
+                at = format!("{at}[{i}]");
+                items.get_mut(i).ok_or_else(|| {
+                    FileError(format!("`{path}`: index [{i}] is out of range ({here} has {n} elements)"))
+                })?
+            }
+            (Step::Field(key), Value::Null) => {
+                return Err(FileError(format!("`{path}`: {here} is unset in this scenario, it has no field `{key}`")))
+            }
+            (Step::Index(i), Value::Null) => {
+                return Err(FileError(format!("`{path}`: {here} is unset in this scenario (cannot index [{i}])")))
+            }
+            (Step::Field(key), _) => return Err(FileError(format!("`{path}`: {here} has no fields (`{key}`)"))),
+            (Step::Index(i), _) => return Err(FileError(format!("`{path}`: {here} is not a vector (cannot index [{i}])"))),
+        };
+    }
+    Ok(node)
 }

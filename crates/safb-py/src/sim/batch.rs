@@ -55,6 +55,12 @@ const THREADS_PER_CORE: usize = 4;
 /// max_values : int, default 200000000
 ///     The most values the recording may hold; a larger one is refused
 ///     before it is allocated.
+/// errors : {"raise", "return"}, default "raise"
+///     What a run that fails in flight does: "raise" fails the batch with
+///     a `SafbError` naming the run; "return" keeps the others, and the
+///     failed run's `errors` entry is its message (without a "run k:"
+///     prefix), its `metrics` entry None, and its recorded rows NaN from
+///     the tick that failed on (`saturated` False).
 ///
 /// Returns
 /// -------
@@ -65,7 +71,8 @@ const THREADS_PER_CORE: usize = 4;
 /// Raises
 /// ------
 /// SafbError
-///     A run's tick failed (the message names the run).
+///     A run's tick failed (the message names the run), with
+///     `errors="raise"`.
 /// ValueError
 ///     Lengths that disagree, runs that differ in dt, duration or law, an
 ///     empty batch, more than 1048576 runs (`MAX_BATCH_RUNS`), `threads`
@@ -78,8 +85,8 @@ const THREADS_PER_CORE: usize = 4;
 ///     Ctrl-C: every run stops within milliseconds.
 #[pyfunction]
 #[pyo3(
-    signature = (scenarios, *, initial_states = None, params = None, every = Int::Fits(1), threads = None, record = true, max_values = Int::Fits(DEFAULT_MAX_VALUES)),
-    text_signature = "(scenarios, *, initial_states=None, params=None, every=1, threads=None, record=True, max_values=200000000)"
+    signature = (scenarios, *, initial_states = None, params = None, every = Int::Fits(1), threads = None, record = true, max_values = Int::Fits(DEFAULT_MAX_VALUES), errors = "raise"),
+    text_signature = "(scenarios, *, initial_states=None, params=None, every=1, threads=None, record=True, max_values=200000000, errors='raise')"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_batch(
@@ -91,7 +98,13 @@ pub fn simulate_batch(
     threads: Option<Int>,
     record: bool,
     max_values: Int,
+    errors: &str,
 ) -> PyResult<PyBatchResult> {
+    let keep_going = match errors {
+        "raise" => false,
+        "return" => true,
+        other => return Err(value_error(format!("errors is {other:?}: it must be \"raise\" or \"return\""))),
+    };
     let runs = batch_scenarios(scenarios, initial_states, params)?;
     let first = runs.first().ok_or_else(|| value_error("simulate_batch needs at least one run"))?;
     let steps = first.steps().py()?;
@@ -171,7 +184,11 @@ pub fn simulate_batch(
                     if stop() {
                         return Err(Stopped::Interrupted);
                     }
-                    record_run(scenario, s, layout, &mut sink, &mut stop)
+                    let result = record_run(scenario, s, layout, &mut sink, &mut stop);
+                    if keep_going && matches!(result, Err(Stopped::Failed(_))) {
+                        sink.fill_unflown();
+                    }
+                    result
                 })
                 .collect();
             results
@@ -208,10 +225,24 @@ pub fn simulate_batch(
     let (results, raised) = outcome;
     let results = results.map_err(|_| runtime_error("a batch worker failed"))?;
     let mut metrics = Vec::with_capacity(results.len());
+    let mut run_errors = Vec::with_capacity(results.len());
     let mut was_interrupted = false;
     for (i, res) in results.into_iter().enumerate() {
         match res {
-            Ok(m) => metrics.push(m),
+            Ok(m) => {
+                metrics.push(Some(m));
+                run_errors.push(None);
+            }
+            Err(Stopped::Failed(e)) if keep_going && !was_interrupted && raised.is_none() => {
+                if i == 0 {
+                    // Run 0 writes the shared t: its unflown rows, t_k = k·dt as the core has it.
+                    for (t, k) in b.t.iter_mut().zip(layout.ticks()) {
+                        *t = k as f64 * dt;
+                    }
+                }
+                metrics.push(None);
+                run_errors.push(Some(e.message()));
+            }
             Err(Stopped::Failed(e)) if !was_interrupted && raised.is_none() => {
                 return Err(run_error(&format!("run {i}: "), &e))
             }
@@ -242,7 +273,8 @@ pub fn simulate_batch(
         reference,
         body,
         attitude_setpoint,
-        metrics.into_iter().map(Some).collect(),
+        metrics,
+        run_errors,
         Arrays::Fresh,
     )
 }

@@ -625,11 +625,14 @@ result_class! {
     ///     Each run's η_d = (φ_d, θ_d, ψ_d), rad (None: a law without one).
     /// metrics : sequence of dict, optional
     ///     Each run's scores, M dicts (None, or empty dicts, for none).
+    /// errors : sequence of str or None, optional
+    ///     Each run's error, M entries (default all None): a failed run's
+    ///     message (`simulate_batch(errors="return")`), its metrics None.
     ///
     /// Raises
     /// ------
     /// ValueError
-    ///     An array of the wrong shape, or not M metrics dicts.
+    ///     An array of the wrong shape, or not M metrics dicts or errors.
     /// TypeError
     ///     An array of the wrong dtype, or a value of the wrong type.
     #[pyclass(name = "BatchResult", module = "safb", frozen)]
@@ -671,6 +674,8 @@ result_class! {
         attitude_setpoint: Option<Py<PyArray3<f64>>>,
         /// Each run's scores (None: built without them).
         metrics: Vec<Option<MetricsSummary>>,
+        /// Each run's error (None: it flew to the end).
+        errors: Vec<Option<String>>,
     }
 }
 
@@ -710,6 +715,13 @@ impl Runs {
         let py = value.py();
         if value.is_none() {
             return Ok(value.clone());
+        }
+        if let Ok(tuple) = value.cast::<PyTuple>() {
+            return match self {
+                Runs::One(i) => tuple.get_item(*i),
+                Runs::Many(runs) => Ok(PyTuple::new(py, runs.iter().map(|&i| tuple.get_item(i)).collect::<PyResult<Vec<_>>>()?)?
+                    .into_any()),
+            };
         }
         if let Ok(list) = value.cast::<PyList>() {
             return match self {
@@ -752,6 +764,7 @@ impl PyBatchResult {
         body: Option<BodyArrays<'_, PyArray3<f64>>>,
         attitude_setpoint: Option<Bound<'_, PyArray3<f64>>>,
         metrics: Vec<Option<MetricsSummary>>,
+        errors: Vec<Option<String>>,
         arrays: Arrays,
     ) -> PyResult<Self> {
         let r = t.len();
@@ -776,6 +789,9 @@ impl PyBatchResult {
         if metrics.len() != m {
             return Err(value_error(format!("metrics must have {m} dicts (one per run), got {}", metrics.len())));
         }
+        if errors.len() != m {
+            return Err(value_error(format!("errors must have {m} entries (one per run), got {}", errors.len())));
+        }
         Ok(Self {
             t: read_only(t, arrays)?,
             k: read_only(k, arrays)?,
@@ -790,6 +806,7 @@ impl PyBatchResult {
             body_rates: body_rates.map(|w| read_only(w, arrays)).transpose()?,
             attitude_setpoint: attitude_setpoint.map(|a| read_only(a, arrays)).transpose()?,
             metrics,
+            errors,
         })
     }
 
@@ -802,7 +819,7 @@ impl PyBatchResult {
 #[pymethods]
 impl PyBatchResult {
     #[new]
-    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, attitude_setpoint = None, metrics = None))]
+    #[pyo3(signature = (*, t, k, x, u, estimates, omega_r, saturated, estimate_names = None, reference = None, quaternion = None, body_rates = None, attitude_setpoint = None, metrics = None, errors = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         t: Bound<'_, PyArray1<f64>>,
@@ -818,6 +835,7 @@ impl PyBatchResult {
         body_rates: Option<Bound<'_, PyArray3<f64>>>,
         attitude_setpoint: Option<Bound<'_, PyArray3<f64>>>,
         metrics: Option<Vec<Bound<'_, PyAny>>>,
+        errors: Option<Vec<Option<String>>>,
     ) -> PyResult<Self> {
         let m = x.shape().first().copied().unwrap_or(0);
         let metrics = match metrics {
@@ -843,14 +861,27 @@ impl PyBatchResult {
             body,
             attitude_setpoint,
             metrics,
+            errors.unwrap_or_else(|| vec![None; m]),
             Arrays::Given,
         )
     }
 
-    /// Each run's scores, a list of M new dicts (as `SimulationResult.metrics`).
+    /// Each run's scores, a list of M new dicts (as `SimulationResult.metrics`);
+    /// None for a run that failed (see `errors`).
     #[getter]
-    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.metrics.iter().map(|m| metrics_dict(py, m.as_ref())).collect()
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Vec<Option<Bound<'py, PyDict>>>> {
+        self.metrics
+            .iter()
+            .zip(&self.errors)
+            .map(|(m, e)| if e.is_some() { Ok(None) } else { metrics_dict(py, m.as_ref()).map(Some) })
+            .collect()
+    }
+
+    /// Each run's error, a tuple of M entries: None, or why the run
+    /// stopped (`simulate_batch(errors="return")`).
+    #[getter]
+    fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, &self.errors)
     }
 
     /// M, the number of runs.
@@ -874,6 +905,9 @@ impl PyBatchResult {
         let runs = Runs::of(key, slf.get().runs(py))?;
         let d = PyDict::new(py);
         for &name in Self::FIELDS {
+            if name == "errors" && matches!(runs, Runs::One(_)) {
+                continue; // a SimulationResult has no errors: a run that failed has no metrics
+            }
             let value = slf.getattr(name)?;
             let value = if Self::SHARED.contains(&name) { value } else { runs.select(&value)? };
             d.set_item(name, value)?;

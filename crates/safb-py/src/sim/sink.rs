@@ -87,4 +87,19 @@ impl<'a> SliceSink<'a> {
             *s = tick.saturated;
         }
     }
+
+    /// The rows not written (a run that failed): NaN, `saturated` false,
+    /// `t` left to the caller (a batch shares it).
+    pub(super) fn fill_unflown(&mut self) {
+        let nan = |rows: &mut std::slice::ChunksExactMut<'a, f64>| rows.for_each(|r| r.fill(f64::NAN));
+        nan(&mut self.x);
+        nan(&mut self.u);
+        nan(&mut self.estimates);
+        nan(&mut self.reference);
+        nan(&mut self.quaternion);
+        nan(&mut self.body_rates);
+        nan(&mut self.attitude_setpoint);
+        self.omega_r.by_ref().for_each(|w| *w = f64::NAN);
+        self.saturated.by_ref().for_each(|s| *s = false);
+    }
 }
