@@ -1,16 +1,7 @@
-"""Parameter sweeps and Monte Carlo over scenarios, locally or on Dask: ``safb.sweep``,
-``safb sweep``. docs/sweeps.md is the guide (axes, seeds, columns, executors, SWEEP.toml)::
-
-    import safb
-    base = safb.Scenario(controller="tracking", duration=10.0)
-    df = safb.sweep(
-        base,
-        grid={"controller": ["tracking", "pid"], "plant.mass": [0.6, 0.65, 0.8]},
-        samples={"initial_state.attitude[0]": {"dist": "uniform", "low": -0.3, "high": 0.3}},
-        n_samples=100,
-        seed=7,
-    )                                   # 2 × 3 × 100 = 600 runs, one row each
-    df.groupby(["controller", "plant.mass"]).position_rms.median()
+"""Parameter sweeps and Monte Carlo over scenarios, locally or on Dask: ``safb.sweep(scenario,
+grid=..., samples=..., n_samples=..., seeds=..., seed=...)`` returns a pandas DataFrame, one
+row per run; ``safb sweep SWEEP.toml --out runs.parquet`` writes one. docs/sweeps.md is the
+guide (axes, seeds, columns, executors, SWEEP.toml).
 
 An axis is a dotted path, as ``Scenario.with_overrides`` takes it (the core's
 ``Scenario::with_overrides``); a bad one is refused with a ValueError naming it before
@@ -24,6 +15,7 @@ errors="return")``: a run that fails is that row's ``error``. Needs the ``dask``
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import importlib
 import itertools
 import json
@@ -101,11 +93,6 @@ def _dist(name: str, spec: Any) -> tuple[str, float, float, float | None, float 
     return dist  # type: ignore[return-value]
 
 
-def _plain(v: Any) -> Any:
-    """numpy scalars and arrays as Python values (so that rows and TOML agree)."""
-    return v.tolist() if isinstance(v, (np.ndarray, np.generic)) else v
-
-
 class _Plan:
     """A validated sweep: the base scenario, the axes, the counts and the seed (picklable)."""
 
@@ -135,7 +122,8 @@ class _Plan:
                 raise ValueError(f"grid axis {name!r}: its values must be a list, got {values!r}")
             if not len(values):
                 raise ValueError(f"grid axis {name!r}: no values")
-            self.grid_values.append([_plain(v) for v in values])
+            # numpy scalars and arrays as Python values, so that rows and TOML agree
+            self.grid_values.append([v.tolist() if isinstance(v, (np.ndarray, np.generic)) else v for v in values])
         self.dists = [_dist(name, spec) for name, spec in samples.items()]
         self.seed_axis = "noise.seed" in grid or "noise.seed" in samples
         self.grid_shape = [len(v) for v in self.grid_values]
@@ -264,8 +252,7 @@ def _run_chunk(
 
 def _chunks(plan: _Plan, executor: Any, chunk: int, keep: Sequence[int], threads: int | None) -> Iterator[Any]:
     """Each chunk's (start, columns, trajectories), in completion order, a bounded number in flight."""
-    spans = [(a, min(a + chunk, plan.size)) for a in range(0, plan.size, chunk)]
-    args = [(a, b, [i for i in keep if a <= i < b]) for a, b in spans]
+    args = [(a, min(a + chunk, plan.size), [i for i in keep if a <= i < a + chunk]) for a in range(0, plan.size, chunk)]
     if executor is None:
         # On the calling thread, one chunk at a time: the batch runs on every core and, on the
         # main thread, answers Ctrl-C within milliseconds.
@@ -328,13 +315,13 @@ def _stream(
             bar.close()
 
 
-def _frame(plan: _Plan, cols: dict[str, Any] | None) -> Any:
-    """A chunk's columns as a DataFrame (None: the empty frame): the text columns as
+def _frame(plan: _Plan, cols: dict[str, Any]) -> Any:
+    """A chunk's columns as a DataFrame: the text columns as
     pandas' string dtype, an int-or-None one as Int64, the same after a parquet round trip."""
     pd = _need("pandas")
     names = ["run", *plan.axis_names, "seed", "error", *(n for n, _ in METRIC_COLUMNS)]
     dtypes = {"error": "string", **{n: "string" if k == "s" else "Int64" for n, k in METRIC_COLUMNS if k in "so"}}
-    return pd.DataFrame(cols or {n: [] for n in names}, columns=names).astype(dtypes)
+    return pd.DataFrame(cols, columns=names).astype(dtypes)
 
 
 def sweep(
@@ -371,7 +358,7 @@ def sweep(
     for cols, traj in _stream(plan, executor=executor, chunk=int(chunk), keep=keep, threads=threads, progress=progress):
         frames.append(_frame(plan, cols))
         trajectories.update(traj)
-    frame = pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0] if frames else _frame(plan, None)
+    frame = pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]  # a sweep has a run at least
     return (frame, trajectories) if keep_trajectories is not None else frame
 
 
@@ -421,8 +408,6 @@ def sweep_to_file(
                     writer = pq.ParquetWriter(tmp, pa.schema(fields, metadata=first.metadata))
                 writer.write_table(pa.Table.from_pandas(frame, schema=writer.schema, preserve_index=False))
                 rows += len(frame)
-            if writer is None:  # no runs: an empty file with the columns
-                pq.write_table(pa.Table.from_pandas(_frame(plan, None), preserve_index=False), tmp)
         finally:
             if writer is not None:
                 writer.close()
@@ -485,16 +470,11 @@ def run_args(args: Any) -> int:
         spec = load_sweep(args.config)
         if args.chunk is not None:
             spec["chunk"] = args.chunk
-        client = _need("distributed").Client(args.scheduler) if args.scheduler else None
-        try:
-            started = time.perf_counter()
-            scenario = spec.pop("scenario")
-            progress = not args.no_progress
+        started = time.perf_counter()
+        with _need("distributed").Client(args.scheduler) if args.scheduler else contextlib.nullcontext() as client:
+            scenario, progress = spec.pop("scenario"), not args.no_progress
             n = sweep_to_file(scenario, args.out, executor=client, threads=args.threads, progress=progress, **spec)
-            wall = time.perf_counter() - started
-        finally:
-            if client is not None:
-                client.close()
+        wall = time.perf_counter() - started
     except KeyboardInterrupt:
         print("safb: interrupted; nothing written", file=sys.stderr)
         return 130
@@ -510,13 +490,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     import argparse
 
     parser = argparse.ArgumentParser(
-        prog="safb sweep", description="Run a parameter sweep (safb.sweep) and write its runs."
+        prog="safb sweep", description="Run a parameter sweep (safb.sweep), write its runs."
     )
-    add_arguments(parser)
-    return run_args(parser.parse_args(argv))
+    return run_args(add_arguments(parser).parse_args(argv))
 
 
-if __name__ == "__main__":  # python -m safb.sweeps: run the package's module (picklable for Dask)
-    from safb.sweeps import main as _main
-
-    raise SystemExit(_main())
+if __name__ == "__main__":  # python -m safb.sweeps: the package's module runs (its functions pickle by name)
+    raise SystemExit(importlib.import_module("safb.sweeps").main())

@@ -65,9 +65,15 @@ fn a_path_that_leads_nowhere_is_named() {
     let cases = [
         ("plant.mas", "`plant.mas`: unknown field `mas` in `plant` (expected one of: "),
         ("plnt.mass", "`plnt.mass`: unknown field `plnt` in the scenario (expected one of: "),
-        ("initial_state.attitude[3]", "`initial_state.attitude[3]`: index [3] is out of range (`initial_state.attitude` has 3 elements)"),
+        (
+            "initial_state.attitude[3]",
+            "`initial_state.attitude[3]`: index [3] is out of range (`initial_state.attitude` has 3 elements)",
+        ),
         ("tracking_gains.roll.c9", "`tracking_gains.roll.c9`: unknown field `c9` in `controller.tracking.roll`"),
-        ("initial_estimates[0]", "`initial_estimates[0]`: `initial_estimates` is unset in this scenario (cannot index [0])"),
+        (
+            "initial_estimates[0]",
+            "`initial_estimates[0]`: `initial_estimates` is unset in this scenario (cannot index [0])",
+        ),
         ("duration.x", "`duration.x`: `duration` has no fields"),
         ("plant.mass[0]", "`plant.mass[0]`:"),
         ("plant..mass", "`plant..mass`: `` is not a name"),
@@ -92,7 +98,7 @@ fn a_refused_value_names_its_path_and_value() {
     let e = set(&base, &[("noise.angle", json!("loud"))]).unwrap_err();
     assert!(e.starts_with("`noise.angle` = \"loud\": "), "{e}");
     // Of several changes, the one refused alone is named.
-    let e = set(&base, &[("plant.mass", json!(0.7)), ("duration", json!(-2.0)), ("noise.angle", json!(0.01))])
-        .unwrap_err();
+    let e =
+        set(&base, &[("plant.mass", json!(0.7)), ("duration", json!(-2.0)), ("noise.angle", json!(0.01))]).unwrap_err();
     assert!(e.starts_with("`duration` = -2.0: "), "{e}");
 }

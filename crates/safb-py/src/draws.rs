@@ -17,6 +17,9 @@ const MAX_DRAW_RUNS: usize = 1 << 20;
 /// None) or ("normal", mean, std, low, high).
 type Spec = (String, f64, f64, Option<f64>, Option<f64>);
 
+/// The runs' seeds (n,) and values (n, d).
+type Draws<'py> = (Bound<'py, PyArray1<u64>>, Bound<'py, PyArray2<f64>>);
+
 fn distribution((kind, a, b, low, high): &Spec) -> PyResult<Distribution> {
     let finite = [Some(*a), Some(*b), *low, *high].into_iter().flatten().all(f64::is_finite);
     match kind.as_str() {
@@ -43,17 +46,18 @@ fn distribution((kind, a, b, low, high): &Spec) -> PyResult<Distribution> {
 /// ValueError
 ///     A distribution out of its domain, `stop < start`, or more than 2²⁰ runs.
 #[pyfunction]
-pub fn sweep_draws<'py>(
-    py: Python<'py>,
+pub fn sweep_draws(
+    py: Python<'_>,
     seed: u64,
     start: u64,
     stop: u64,
     distributions: Vec<Spec>,
-) -> PyResult<(Bound<'py, PyArray1<u64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<Draws<'_>> {
     let dists = distributions.iter().map(distribution).collect::<PyResult<Vec<_>>>()?;
-    let n = stop.checked_sub(start).and_then(|n| usize::try_from(n).ok()).ok_or_else(|| {
-        value_error(format!("runs {start}..{stop}: stop must not be below start"))
-    })?;
+    let n = stop
+        .checked_sub(start)
+        .and_then(|n| usize::try_from(n).ok())
+        .ok_or_else(|| value_error(format!("runs {start}..{stop}: stop must not be below start")))?;
     let mut seeds = capped_vec(n, "the number of runs", "MAX_DRAW_RUNS", MAX_DRAW_RUNS)?;
     let mut values = Vec::with_capacity(n * dists.len());
     for run in start..stop {

@@ -719,8 +719,10 @@ impl Runs {
         if let Ok(tuple) = value.cast::<PyTuple>() {
             return match self {
                 Runs::One(i) => tuple.get_item(*i),
-                Runs::Many(runs) => Ok(PyTuple::new(py, runs.iter().map(|&i| tuple.get_item(i)).collect::<PyResult<Vec<_>>>()?)?
-                    .into_any()),
+                Runs::Many(runs) => {
+                    Ok(PyTuple::new(py, runs.iter().map(|&i| tuple.get_item(i)).collect::<PyResult<Vec<_>>>()?)?
+                        .into_any())
+                }
             };
         }
         if let Ok(list) = value.cast::<PyList>() {
