@@ -71,3 +71,22 @@ fn normal_draws_have_the_normal_moments_and_clip() {
     let at_low = (0..n).filter(|&i| clipped.sample(&mut NormalStream::new(run_seed(9, i))) == 0.3).count();
     assert!((at_low as f64 / n as f64 - 0.3632).abs() < 0.015, "{at_low}");
 }
+
+#[test]
+fn the_studys_monte_carlo_draws_are_xoshiros_uniforms_in_order() {
+    use safb_core::{study, Law};
+    let runs = study::monte_carlo(Law::Tracking, 40, 2026);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(2026);
+    let mut uniform = |lo: f64, hi: f64| lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64);
+    for s in &runs {
+        let p = s.params;
+        let plant = [s.plant.mass, s.plant.inertia_x, s.plant.inertia_y, s.plant.inertia_z, s.plant.rotor_inertia];
+        let nominal = [p.mass, p.inertia_x, p.inertia_y, p.inertia_z, p.rotor_inertia];
+        for (got, x) in plant.into_iter().zip(nominal) {
+            assert_eq!(got.unwrap().to_bits(), (x * uniform(0.7, 1.3)).to_bits());
+        }
+        for a in s.initial_state.attitude.iter() {
+            assert_eq!(a.to_bits(), uniform(-0.3, 0.3).to_bits());
+        }
+    }
+}
