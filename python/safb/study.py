@@ -402,7 +402,7 @@ def _monte_carlo(
             stopped = str(e)
             break
         flags.extend(study_success(batch))
-        late.extend(m["position_mean_late"] for m in batch.metrics)
+        late.extend(m["position_mean_late"] for m in batch.metrics if m is not None)
         progress.step(f"S6 {controller}{_on(airframe)}: {min(i + size, runs)}/{runs} runs")
     wall = time.perf_counter() - start
     if stopped is not None:

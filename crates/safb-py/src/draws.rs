@@ -34,7 +34,7 @@ fn distribution((kind, a, b, low, high): &Spec) -> PyResult<Distribution> {
 
 /// Runs `start..stop` of a sweep seeded with `seed`: each run's stream is
 /// `NormalStream::new(run_seed(seed, i))`; its first word is the run's seed
-/// (its noise seed), then one value of each distribution, in order.
+/// (its noise seed), then one value of each of the `distributions`, in order.
 ///
 /// Returns
 /// -------
@@ -46,13 +46,7 @@ fn distribution((kind, a, b, low, high): &Spec) -> PyResult<Distribution> {
 /// ValueError
 ///     A distribution out of its domain, `stop < start`, or more than 2²⁰ runs.
 #[pyfunction]
-pub fn sweep_draws(
-    py: Python<'_>,
-    seed: u64,
-    start: u64,
-    stop: u64,
-    distributions: Vec<Spec>,
-) -> PyResult<Draws<'_>> {
+pub fn sweep_draws(py: Python<'_>, seed: u64, start: u64, stop: u64, distributions: Vec<Spec>) -> PyResult<Draws<'_>> {
     let dists = distributions.iter().map(distribution).collect::<PyResult<Vec<_>>>()?;
     let n = stop
         .checked_sub(start)

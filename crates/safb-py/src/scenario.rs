@@ -382,7 +382,7 @@ impl PyScenario {
 
     /// A copy with values set by dotted path: ``{"plant.mass": 0.8,
     /// "tracking_gains.roll.c1": 12.0, "initial_state.attitude[0]": 0.1}``
-    /// (the scenario file's paths, or these keywords'); `SafbError` naming
+    /// (`changes`: the scenario file's paths, or these keywords'); `SafbError` naming
     /// the path that leads nowhere or the value refused.
     fn with_overrides(&self, changes: &Bound<'_, PyDict>) -> PyResult<Self> {
         crate::overrides::with_overrides(self, changes)

@@ -185,51 +185,27 @@ impl<T: Real + Serialize + DeserializeOwned> Scenario<T> {
     /// # Ok::<(), safb_core::FileError>(())
     /// ```
     pub fn with_overrides<S: AsRef<str>>(&self, changes: &[(S, Value)]) -> Result<Self, FileError> {
-        let json = |e: serde_json::Error| FileError(e.to_string());
-        let base = serde_json::to_value(self).map_err(json)?;
-        let mut paths = Vec::with_capacity(changes.len());
-        // Every path is checked against the base before anything is set.
-        let mut probe = base.clone();
+        let mut parsed = Vec::with_capacity(changes.len());
         for (path, value) in changes {
             let path = path.as_ref();
-            let steps = parse_path(path)?;
-            if path != "params.thrust_to_weight" {
-                slot(&mut probe, path, &steps)?;
-            }
-            paths.push((path, steps, value));
+            parsed.push((path, parse_path(path)?, value));
         }
-        let overlay = |picked: &mut dyn Iterator<Item = &(&str, Vec<Step<'_>>, &Value)>| -> Result<Self, String> {
-            let mut tree = base.clone();
-            let mut ratio = None;
-            for (path, steps, value) in picked {
-                if *path == "params.thrust_to_weight" {
-                    ratio = Some(*value);
-                } else {
-                    *slot(&mut tree, path, steps).map_err(|e| e.0)? = (*value).clone();
-                }
-            }
-            let mut s: Self = serde_json::from_value(tree).map_err(|e| e.to_string())?;
-            if let Some(value) = ratio {
-                match value.as_f64() {
-                    Some(r) if r.is_finite() && r > 1.0 => s.params = s.params.with_thrust_to_weight(crate::real::lit(r)),
-                    _ => return Err("it must be a finite number > 1 (at or below 1 the vehicle cannot hover)".into()),
-                }
-            }
-            s.validate().map_err(|e| e.to_string())?;
-            Ok(s)
-        };
-        let error = match overlay(&mut paths.iter()) {
+        let all: Vec<&Change<'_>> = parsed.iter().collect();
+        let error = match overlay(self, &all) {
             Ok(s) => return Ok(s),
-            Err(e) => e,
+            Err(Refused::Path(e)) => return Err(e),
+            Err(Refused::Value(e)) => e,
         };
-        let named = |(path, _, value): &(&str, Vec<Step<'_>>, &Value)| format!("`{path}` = {value}");
+        let named = |(path, _, value): &Change<'_>| format!("`{path}` = {value}");
         // The one change that is refused alone, if any, else all of them.
-        for change in &paths {
-            if let Err(alone) = overlay(&mut core::iter::once(change)) {
-                return Err(FileError(format!("{}: {alone}", named(change))));
+        for change in &parsed {
+            match overlay(self, &[change]) {
+                Err(Refused::Path(e)) => return Err(e),
+                Err(Refused::Value(alone)) => return Err(FileError(format!("{}: {alone}", named(change)))),
+                Ok(_) => {}
             }
         }
-        let all: Vec<String> = paths.iter().map(named).collect();
+        let all: Vec<String> = parsed.iter().map(named).collect();
         Err(FileError(format!("{}: {error}", all.join(", "))))
     }
 
@@ -422,12 +398,100 @@ fn parse_path(path: &str) -> Result<Vec<Step<'_>>, FileError> {
     Ok(aliased)
 }
 
-/// The value at `steps` in `tree`, or why there is none (`path` names it).
-fn slot<'t>(tree: &'t mut Value, path: &str, steps: &[Step<'_>]) -> Result<&'t mut Value, FileError> {
+/// A change: its dotted path, the path's steps, the value.
+type Change<'a> = (&'a str, Vec<Step<'a>>, &'a Value);
+
+/// Why a change was refused: a path that leads nowhere (the message
+/// names it) or a value the scenario refuses.
+enum Refused {
+    Path(FileError),
+    Value(String),
+}
+
+/// The top-level fields of a scenario, as a file names them.
+const SECTIONS: [&str; 14] = [
+    "params",
+    "gains",
+    "initial_state",
+    "setpoint",
+    "initial_estimates",
+    "duration",
+    "dt",
+    "controller",
+    "reference",
+    "plant",
+    "airframe",
+    "disturbance",
+    "noise",
+    "metrics",
+];
+
+/// `base` with `changes` set, each section touched serialized, changed and
+/// read back alone (the others are not converted), then validated.
+fn overlay<T: Real + Serialize + DeserializeOwned>(
+    base: &Scenario<T>,
+    changes: &[&Change<'_>],
+) -> Result<Scenario<T>, Refused> {
+    let mut s = base.clone();
+    let mut ratio = None;
+    let mut heads: Vec<&str> = Vec::new();
+    for (path, steps, value) in changes {
+        match steps.first() {
+            _ if *path == "params.thrust_to_weight" => ratio = Some(*value),
+            Some(Step::Field(head)) if !heads.contains(head) => heads.push(head),
+            _ => {}
+        }
+    }
+    for head in heads {
+        let edits: Vec<&Change<'_>> = changes
+            .iter()
+            .copied()
+            .filter(|(path, steps, _)| {
+                *path != "params.thrust_to_weight" && matches!(steps.first(), Some(Step::Field(h)) if *h == head)
+            })
+            .collect();
+        macro_rules! sections {
+            ($($name:ident)*) => {
+                match head {
+                    $(stringify!($name) => edit(&mut s.$name, head, &edits)?,)*
+                    _ => {
+                        let path = edits.first().map_or(head, |c| c.0);
+                        return Err(Refused::Path(FileError(format!(
+                            "`{path}`: unknown field `{head}` in the scenario (expected one of: {})",
+                            SECTIONS.join(", ")
+                        ))));
+                    }
+                }
+            };
+        }
+        sections!(params gains initial_state setpoint initial_estimates duration dt controller reference plant airframe disturbance noise metrics);
+    }
+    if let Some(value) = ratio {
+        match value.as_f64() {
+            Some(r) if r.is_finite() && r > 1.0 => s.params = s.params.with_thrust_to_weight(crate::real::lit(r)),
+            _ => return Err(Refused::Value("it must be a finite number > 1 (at or below 1 the vehicle cannot hover)".into())),
+        }
+    }
+    s.validate().map_err(|e| Refused::Value(e.to_string()))?;
+    Ok(s)
+}
+
+/// One section of a scenario with `edits` (its changes) set.
+fn edit<F: Serialize + DeserializeOwned>(field: &mut F, head: &str, edits: &[&Change<'_>]) -> Result<(), Refused> {
+    let mut tree = serde_json::to_value(&*field).map_err(|e| Refused::Value(e.to_string()))?;
+    for (path, steps, value) in edits {
+        *slot(&mut tree, path, head, steps.get(1..).unwrap_or_default()).map_err(Refused::Path)? = (*value).clone();
+    }
+    *field = serde_json::from_value(tree).map_err(|e| Refused::Value(e.to_string()))?;
+    Ok(())
+}
+
+/// The value at `steps` in `tree` (the section `at`), or why there is none (`path` names it).
+fn slot<'t>(tree: &'t mut Value, path: &str, at: &str, steps: &[Step<'_>]) -> Result<&'t mut Value, FileError> {
     let mut node = tree;
-    let mut at = String::new();
+    let mut at = at.to_string();
     for step in steps {
-        let here = if at.is_empty() { "the scenario".to_string() } else { format!("`{at}`") };
+        let here = format!("`{at}`");
         node = match (*step, node) {
             (Step::Field(key), Value::Object(map)) => {
                 if !map.contains_key(key) {
