@@ -51,9 +51,8 @@ def test_a_refusal_names_the_path(changes, named):
     assert named in str(e.value)
 
 
-def test_a_value_the_binding_refuses_names_the_path():
-    # The reference is built (and refused) by the binding's checks, after the core's.
-    with pytest.raises(ValueError, match=r"`reference.shaping.omega_n` = -1.0"):
+def test_a_refused_reference_or_type_names_the_path():
+    with pytest.raises(ValueError, match=r"^`reference.shaping.omega_n` = -1.0: "):
         BASE.with_overrides({"reference.shaping.omega_n": -1.0})
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match=r"^`plant.mass` must be a number"):
         BASE.with_overrides({"plant.mass": object()})
