@@ -3,13 +3,11 @@ grid=..., samples=..., n_samples=..., seeds=..., seed=...)`` returns a pandas Da
 row per run; ``safb sweep SWEEP.toml --out runs.parquet`` writes one. docs/sweeps.md is the
 guide (axes, seeds, columns, executors, SWEEP.toml).
 
-An axis is a dotted path, as ``Scenario.with_overrides`` takes it (the core's
-``Scenario::with_overrides``); a bad one is refused with a ValueError naming it before
-anything runs. Run i draws from the core's generator, ``NormalStream(run_seed(seed, i))``
-(``sweep_draws``): its seed, then one value per sample axis, so nothing depends on the
-chunking or the executor. Each chunk is one ``simulate_batch(record=False,
-errors="return")``: a run that fails is that row's ``error``. Needs the ``dask`` extra:
-``pip install "safb[dask]"`` (pandas, pyarrow, tqdm, dask, distributed).
+An axis is a dotted path, as ``Scenario.with_overrides`` takes it; a bad one is refused with
+a ValueError naming it before anything runs. Run i draws from the core's generator,
+``NormalStream(run_seed(seed, i))`` (``sweep_draws``), so nothing depends on the chunking or
+the executor. Each chunk is one ``simulate_batch(record=False, errors="return")``: a run that
+fails is that row's ``error``. Needs the ``dask`` extra (pandas, pyarrow, tqdm, distributed).
 """
 
 from __future__ import annotations
@@ -33,10 +31,20 @@ import safb
 from safb import _files, _metrics
 from safb._safb import sweep_draws
 
-# fmt: off
-__all__ = ["EXTRA_HINT", "MAX_CHUNK", "MAX_FRAME_RUNS", "MAX_SWEEP_RUNS", "METRIC_COLUMNS", "add_arguments",
-           "load_sweep", "main", "plan_size", "run_args", "sweep", "sweep_to_file"]
-# fmt: on
+__all__ = [
+    "EXTRA_HINT",
+    "MAX_CHUNK",
+    "MAX_FRAME_RUNS",
+    "MAX_SWEEP_RUNS",
+    "METRIC_COLUMNS",
+    "add_arguments",
+    "load_sweep",
+    "main",
+    "plan_size",
+    "run_args",
+    "sweep",
+    "sweep_to_file",
+]
 
 #: The most runs a sweep has (10⁸): more are refused before anything runs.
 MAX_SWEEP_RUNS = 100_000_000
@@ -242,11 +250,8 @@ def _run_chunk(
     columns["seed"] = np.array([s for _, _, s in runs], dtype=np.uint64)
     columns["error"] = errors
     columns.update(_metric_columns(metrics, est_names))
-    trajectories = {}
-    for i in keep:
-        s = scenarios[i - start]
-        if s is not None and errors[i - start] is None:
-            trajectories[i] = safb.simulate(s)
+    # A run flown without an error (a refused one has no scenario) again, recorded.
+    trajectories = {i: safb.simulate(scenarios[i - start]) for i in keep if errors[i - start] is None}
     return start, columns, trajectories
 
 
@@ -399,18 +404,13 @@ def sweep_to_file(
                     rows += len(frame)
             return
         pa, pq = _need("pyarrow"), _need("pyarrow.parquet")
-        writer = None
-        try:
-            for frame in frames:
-                if writer is None:  # the first chunk's types; a column all None in it (error, …) is strings
-                    first = pa.Schema.from_pandas(frame, preserve_index=False)
-                    fields = [pa.field(f.name, pa.string()) if pa.types.is_null(f.type) else f for f in first]
-                    writer = pq.ParquetWriter(tmp, pa.schema(fields, metadata=first.metadata))
+        first = next(frames)  # its types; a column all None in it (error, …) is strings
+        schema = pa.Schema.from_pandas(first, preserve_index=False)
+        fields = [pa.field(f.name, pa.string()) if pa.types.is_null(f.type) else f for f in schema]
+        with pq.ParquetWriter(tmp, pa.schema(fields, metadata=schema.metadata)) as writer:
+            for frame in itertools.chain([first], frames):
                 writer.write_table(pa.Table.from_pandas(frame, schema=writer.schema, preserve_index=False))
                 rows += len(frame)
-        finally:
-            if writer is not None:
-                writer.close()
 
     _files.atomic_write(out, write)
     return rows
