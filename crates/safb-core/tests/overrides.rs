@@ -102,3 +102,20 @@ fn a_refused_value_names_its_path_and_value() {
         set(&base, &[("plant.mass", json!(0.7)), ("duration", json!(-2.0)), ("noise.angle", json!(0.01))]).unwrap_err();
     assert!(e.starts_with("`duration` = -2.0: "), "{e}");
 }
+
+#[test]
+fn every_section_of_a_scenario_can_be_set_whole() {
+    // A field added to `Scenario` later must be a section too. `controller`
+    // alone is the law: its tables are set one by one.
+    let base = Scenario::<f64>::default();
+    let Value::Object(sections) = serde_json::to_value(&base).unwrap() else { unreachable!() };
+    for (key, value) in sections {
+        let changes: Vec<(String, Value)> = match value {
+            Value::Object(tables) if key == "controller" => {
+                tables.into_iter().map(|(k, v)| (format!("controller.{k}"), v)).collect()
+            }
+            v => vec![(key.clone(), v)],
+        };
+        assert_eq!(base.with_overrides(&changes).map_err(|e| e.0), Ok(base.clone()), "{key}");
+    }
+}
