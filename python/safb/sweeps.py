@@ -93,12 +93,12 @@ def _dist(name: str, spec: Any) -> tuple[str, float, float, float | None, float 
         )
     if any(isinstance(spec[k], bool) for k in keys[kind] if k in spec):
         raise ValueError(f"{where}: its bounds must be numbers, got {spec!r}")
-    dist = (kind, *(spec.get(k) for k in keys[kind]), None, None)[:5]
+    dist: Any = (kind, *(spec.get(k) for k in keys[kind]), None, None)[:5]
     try:
         sweep_draws(0, 0, 0, [dist])
     except (ValueError, TypeError) as e:
         raise ValueError(f"{where}: {e}") from e
-    return dist  # type: ignore[return-value]
+    return dist
 
 
 class _Plan:
@@ -225,7 +225,7 @@ def _run_chunk(
             threads = None
     runs = plan.changes_many(start, stop)
     n = len(runs)
-    scenarios: list[safb.Scenario | None] = [None] * n
+    scenarios: list[Any] = [None] * n
     errors: list[str | None] = [None] * n
     metrics: list[Mapping[str, Any] | None] = [None] * n
     est_names: list[Sequence[str]] = [()] * n
@@ -242,8 +242,8 @@ def _run_chunk(
     for members in groups.values():
         batch = [scenarios[j] for j in members]
         result = safb.simulate_batch(batch, record=False, threads=threads, errors="return")
-        for j, m, e in zip(members, result.metrics, result.errors):
-            metrics[j], errors[j], est_names[j] = m, e, result.estimate_names
+        for j, m, err in zip(members, result.metrics, result.errors):
+            metrics[j], errors[j], est_names[j] = m, err, result.estimate_names
     columns: dict[str, Any] = {"run": np.arange(start, stop, dtype=np.int64)}
     for k, name in enumerate(plan.axis_names):
         columns[name] = [values[k] for values, _, _ in runs]
@@ -297,7 +297,7 @@ def _stream(
     """The chunks' columns and trajectories in run order, with a tqdm bar on stderr
     (``progress`` None: when stderr is a terminal; none without tqdm)."""
     try:
-        from tqdm import tqdm
+        tqdm = importlib.import_module("tqdm").tqdm
     except ImportError:
         tqdm = None
     if progress is None:
