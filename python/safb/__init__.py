@@ -147,6 +147,7 @@ def simulate_batch(
     threads: int | None = None,
     record: bool = True,
     max_values: int = 200_000_000,
+    errors: str = "raise",
 ) -> BatchResult:
     """Runs M scenarios in parallel in Rust (rayon, GIL released) and stacks their
     recorded rows.
@@ -174,6 +175,12 @@ def simulate_batch(
     max_values : int, default 200000000
         The most values the recording may hold; a larger one is refused before it
         is allocated.
+    errors : {"raise", "return"}, default "raise"
+        What a run that fails in flight does: "raise" fails the batch with a
+        `SafbError` naming the run; "return" keeps the others, and the failed run's
+        `errors` entry is its message (without a "run k:" prefix), its `metrics`
+        entry None, and its recorded rows NaN from the tick it failed on
+        (`saturated` False).
 
     Returns
     -------
@@ -184,7 +191,7 @@ def simulate_batch(
     Raises
     ------
     SafbError
-        A run's tick failed (the message names the run).
+        A run's tick failed (the message names the run), with ``errors="raise"``.
     ValueError
         Lengths that disagree, runs that differ in dt, duration or law, an empty
         batch, more than 1048576 runs (`MAX_BATCH_RUNS`), `threads` out of range,
@@ -196,7 +203,7 @@ def simulate_batch(
     KeyboardInterrupt
         Ctrl-C: every run stops within milliseconds.
     """
-    fields = _simulate_batch(scenarios, initial_states, params, every, threads, record, max_values)
+    fields = _simulate_batch(scenarios, initial_states, params, every, threads, record, max_values, errors)
     return BatchResult._of_run(fields)
 
 
@@ -233,8 +240,10 @@ __all__ = [
     "state_from_body",
     "study",
     "sweep",
+    "sweeps",
 ]
 
-# After the names above: safb.study uses them.
-# safb.sweep is a callable module: safb.sweep(scenario, grid=...) (needs the dask extra to run).
-from safb import study, sweep  # noqa: E402
+# After the names above: safb.study and safb.sweeps use them.
+# safb.sweep(scenario, grid=...) is the function of the module safb.sweeps (needs the dask extra to run).
+from safb import study, sweeps  # noqa: E402
+from safb.sweeps import sweep  # noqa: E402

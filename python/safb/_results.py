@@ -459,7 +459,7 @@ class BatchResult(_Result):
     body_rates: _F64 | None = None
     attitude_setpoint: _F64 | None = None
     saturation: _Bool | None = None
-    metrics: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    metrics: list[dict[str, Any] | None] = dataclasses.field(default_factory=list)
     errors: tuple[str | None, ...] = ()
 
     #: The fields every run shares: kept whole by ``batch[...]``.
@@ -473,13 +473,17 @@ class BatchResult(_Result):
             raise TypeError("metrics must be a sequence of metrics dicts, one per run")
         if len(metrics) != m:
             raise ValueError(f"metrics must have {m} dicts (one per run), got {len(metrics)}")
-        set_field(self, "metrics", [_metrics(d, f"metrics[{i}]") for i, d in enumerate(metrics)])
         errors = self.errors if self.errors else (None,) * m
         if isinstance(errors, str) or not all(e is None or isinstance(e, str) for e in errors):
             raise TypeError("errors must be a sequence of str or None, one per run")
         if len(errors) != m:
             raise ValueError(f"errors must have {m} items (one per run), got {len(errors)}")
         set_field(self, "errors", tuple(errors))
+        # A run that failed has no scores: None, not an empty dict.
+        scores = [
+            None if e is not None else _metrics(d, f"metrics[{i}]") for i, (d, e) in enumerate(zip(metrics, errors))
+        ]
+        set_field(self, "metrics", scores)
 
     @classmethod
     def _of_run(cls, fields: dict[str, Any]) -> BatchResult:
@@ -518,7 +522,10 @@ class BatchResult(_Result):
             elif isinstance(value, np.ndarray):
                 fields[f.name] = _copy(value, runs)
             elif f.name == "metrics":
-                fields[f.name] = dict(value[runs]) if isinstance(runs, int) else [dict(value[j]) for j in runs]
+                own = [
+                    None if value[j] is None else dict(value[j]) for j in ([runs] if isinstance(runs, int) else runs)
+                ]
+                fields[f.name] = (own[0] or {}) if isinstance(runs, int) else own
             else:
                 fields[f.name] = value[runs] if isinstance(runs, int) else tuple(value[j] for j in runs)
         if isinstance(runs, int):

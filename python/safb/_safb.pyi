@@ -50,6 +50,7 @@ __all__ = [
     "study_monte_carlo",
     "study_scenario",
     "study_success",
+    "sweep_draws",
     "wilson_lower",
 ]
 
@@ -343,6 +344,8 @@ class Scenario:
     def to_toml(self) -> str: ...
     def to_json(self) -> str: ...
     def replace(self, **changes: Any) -> Scenario: ...
+    def with_overrides(self, changes: dict[str, Any]) -> Scenario:
+        """A copy with values set by dotted path ({"plant.mass": 0.8, "tracking_gains.roll.c1": 12.0})."""
     @property
     def params(self) -> Params: ...
     @property
@@ -439,8 +442,16 @@ def _simulate_batch(
     threads: int | None,
     record: bool,
     max_values: int,
+    errors: str,
 ) -> dict[str, Any]: ...
 def _csv(t: _F64, x: _F64, u: _F64, reference: _F64 | None, estimates: _F64, names: Sequence[str]) -> str: ...
+def sweep_draws(
+    seed: int, start: int, stop: int, distributions: Sequence[tuple[str, float, float, float | None, float | None]]
+) -> tuple[npt.NDArray[np.uint64], _F64]:
+    """Runs start..stop of a sweep seeded with `seed`: each run's seed and one value of each
+    distribution ("uniform", low, high, None, None) or ("normal", mean, std, low, high), from
+    the core's NormalStream(run_seed(seed, i))."""
+
 def study_cases() -> list[str]:
     """MODEL.md §8's single-run studies, in order: S1, S2, S3, S3b, S4, S5."""
 

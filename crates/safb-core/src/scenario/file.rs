@@ -1,9 +1,12 @@
 //! Scenario files, TOML or JSON (`std` + `serde`): every key optional (the
 //! defaults of [`Scenario::default`]), unknown keys refused by dotted path,
-//! so a Rust autopilot, the Python package and the CLI read the same file.
+//! so a Rust autopilot, the Python package and the CLI read the same file;
+//! and a scenario with values set by dotted path
+//! ([`Scenario::with_overrides`], what a sweep's axes change).
 
 use std::format;
 use std::string::{String, ToString};
+use std::vec;
 use std::vec::Vec;
 
 use serde::de::DeserializeOwned;
@@ -151,6 +154,61 @@ impl<T: Real + Serialize + DeserializeOwned> Scenario<T> {
         serde_json::to_string_pretty(self).map_err(|e| FileError(e.to_string()))
     }
 
+    /// The scenario with the values at dotted paths replaced: `plant.mass`,
+    /// `tracking_gains.roll.c1`, `initial_state.attitude[0]`,
+    /// `params.thrust_to_weight`, … Paths are the scenario file's
+    /// (`controller.tracking.roll.c1`), or the keywords of the Python
+    /// `Scenario` where they differ: `controller` (the law, as
+    /// `controller.law`), and `tracking_gains`, `pid_gains` and `gain_rule`
+    /// (under `controller`). A path must lead to a
+    /// value of this scenario (which may be unset, as `plant.mass`); a whole
+    /// vector or table may be set too. `params.thrust_to_weight` sets the
+    /// rotor limit as [`Params::with_thrust_to_weight`](crate::Params::with_thrust_to_weight)
+    /// does, after the other changes. The result is validated as
+    /// [`from_json`](Self::from_json) validates.
+    ///
+    /// # Errors
+    ///
+    /// A path that leads nowhere (named, with what was possible there), or
+    /// a value the scenario refuses: the message begins with the path and
+    /// value that caused it (`` `plant.mass` = -1.0: … ``), or every change
+    /// when no single one does.
+    ///
+    /// ```
+    /// use serde_json::json;
+    /// let base = safb_core::Scenario::<f64>::default();
+    /// let s = base.with_overrides(&[("plant.mass", json!(0.8)), ("controller", json!("tracking"))])?;
+    /// assert_eq!(s.plant.mass, Some(0.8));
+    /// assert_eq!(s.controller.law, safb_core::Law::Tracking);
+    /// let e = base.with_overrides(&[("plant.mas", json!(0.8))]).unwrap_err();
+    /// assert!(e.0.starts_with("`plant.mas`: unknown field `mas`"));
+    /// # Ok::<(), safb_core::FileError>(())
+    /// ```
+    pub fn with_overrides<S: AsRef<str>>(&self, changes: &[(S, Value)]) -> Result<Self, FileError> {
+        let mut parsed = Vec::with_capacity(changes.len());
+        for (path, value) in changes {
+            let path = path.as_ref();
+            parsed.push((path, parse_path(path)?, value));
+        }
+        let all: Vec<&Change<'_>> = parsed.iter().collect();
+        let error = match overlay(self, &all) {
+            Ok(s) => return Ok(s),
+            Err(Refused::Path(e)) => return Err(e),
+            Err(Refused::Value(e)) => e,
+        };
+        let named = |(path, _, value): &Change<'_>| format!("`{path}` = {value}");
+        // The one change that is refused alone, if any, else all of them.
+        for change in &parsed {
+            match overlay(self, &[change]) {
+                Err(Refused::Path(e)) => return Err(e),
+                Err(Refused::Value(alone)) => return Err(FileError(format!("{}: {alone}", named(change)))),
+                Ok(_) => {}
+            }
+        }
+        let all: Vec<String> = parsed.iter().map(named).collect();
+        Err(FileError(format!("{}: {error}", all.join(", "))))
+    }
+
     fn checked(s: Self) -> Result<Self, FileError> {
         s.validate().map_err(|e| FileError(e.to_string()))?;
         Ok(s)
@@ -292,4 +350,176 @@ fn locate_error<T: Real + Serialize + DeserializeOwned>(merged: &Value) -> Optio
         }
     }
     None
+}
+
+/// One step of a dotted path: a field or an element.
+#[derive(Debug, Clone, Copy)]
+enum Step<'a> {
+    Field(&'a str),
+    Index(usize),
+}
+
+/// A dotted path's steps, the Python keywords mapped to the file's layout:
+/// `controller` alone is `controller.law`; `tracking_gains`, `pid_gains`
+/// and `gain_rule` are under `controller`.
+fn parse_path(path: &str) -> Result<Vec<Step<'_>>, FileError> {
+    let bad = |why: &str| FileError(format!("`{path}`: {why} (a dotted path such as `plant.mass` or `initial_state.attitude[0]`)"));
+    let mut steps = Vec::new();
+    for part in path.split('.') {
+        let (name, mut rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+        let ok = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !ok {
+            return Err(bad(&format!("`{part}` is not a name with optional [i] indices")));
+        }
+        steps.push(Step::Field(name));
+        while !rest.is_empty() {
+            let close = rest.find(']').filter(|_| rest.starts_with('['));
+            let index = close.and_then(|c| rest.get(1..c)).and_then(|i| i.parse::<usize>().ok());
+            let (Some(c), Some(i)) = (close, index) else {
+                return Err(bad(&format!("`{part}` is not a name with optional [i] indices")));
+            };
+            steps.push(Step::Index(i));
+            rest = rest.get(c + 1..).unwrap_or_default();
+        }
+    }
+    let aliased = match steps.as_slice() {
+        [Step::Field("controller")] => vec![Step::Field("controller"), Step::Field("law")],
+        [Step::Field(head @ ("tracking_gains" | "pid_gains" | "gain_rule")), rest @ ..] => {
+            let field = match *head {
+                "tracking_gains" => "tracking",
+                "pid_gains" => "pid",
+                _ => "gain_rule",
+            };
+            [Step::Field("controller"), Step::Field(field)].into_iter().chain(rest.iter().copied()).collect()
+        }
+        _ => steps,
+    };
+    Ok(aliased)
+}
+
+/// A change: its dotted path, the path's steps, the value.
+type Change<'a> = (&'a str, Vec<Step<'a>>, &'a Value);
+
+/// Why a change was refused: a path that leads nowhere (the message
+/// names it) or a value the scenario refuses.
+enum Refused {
+    Path(FileError),
+    Value(String),
+}
+
+/// The top-level fields of a scenario, as a file names them.
+const SECTIONS: [&str; 14] = [
+    "params",
+    "gains",
+    "initial_state",
+    "setpoint",
+    "initial_estimates",
+    "duration",
+    "dt",
+    "controller",
+    "reference",
+    "plant",
+    "airframe",
+    "disturbance",
+    "noise",
+    "metrics",
+];
+
+/// `base` with `changes` set, each section touched serialized, changed and
+/// read back alone (the others are not converted), then validated.
+fn overlay<T: Real + Serialize + DeserializeOwned>(
+    base: &Scenario<T>,
+    changes: &[&Change<'_>],
+) -> Result<Scenario<T>, Refused> {
+    let mut s = base.clone();
+    let mut ratio = None;
+    let mut heads: Vec<&str> = Vec::new();
+    for (path, steps, value) in changes {
+        match steps.first() {
+            _ if *path == "params.thrust_to_weight" => ratio = Some(*value),
+            Some(Step::Field(head)) if !heads.contains(head) => heads.push(head),
+            _ => {}
+        }
+    }
+    for head in heads {
+        let edits: Vec<&Change<'_>> = changes
+            .iter()
+            .copied()
+            .filter(|(path, steps, _)| {
+                *path != "params.thrust_to_weight" && matches!(steps.first(), Some(Step::Field(h)) if *h == head)
+            })
+            .collect();
+        macro_rules! sections {
+            ($($name:ident)*) => {
+                match head {
+                    $(stringify!($name) => edit(&mut s.$name, head, &edits)?,)*
+                    _ => {
+                        let path = edits.first().map_or(head, |c| c.0);
+                        return Err(Refused::Path(FileError(format!(
+                            "`{path}`: unknown field `{head}` in the scenario (expected one of: {})",
+                            SECTIONS.join(", ")
+                        ))));
+                    }
+                }
+            };
+        }
+        sections!(params gains initial_state setpoint initial_estimates duration dt controller reference plant airframe disturbance noise metrics);
+    }
+    if let Some(value) = ratio {
+        match value.as_f64() {
+            Some(r) if r.is_finite() && r > 1.0 => s.params = s.params.with_thrust_to_weight(crate::real::lit(r)),
+            _ => return Err(Refused::Value("it must be a finite number > 1 (at or below 1 the vehicle cannot hover)".into())),
+        }
+    }
+    s.validate().map_err(|e| Refused::Value(e.to_string()))?;
+    Ok(s)
+}
+
+/// One section of a scenario with `edits` (its changes) set.
+fn edit<F: Serialize + DeserializeOwned>(field: &mut F, head: &str, edits: &[&Change<'_>]) -> Result<(), Refused> {
+    let mut tree = serde_json::to_value(&*field).map_err(|e| Refused::Value(e.to_string()))?;
+    for (path, steps, value) in edits {
+        *slot(&mut tree, path, head, steps.get(1..).unwrap_or_default()).map_err(Refused::Path)? = (*value).clone();
+    }
+    *field = serde_json::from_value(tree).map_err(|e| Refused::Value(e.to_string()))?;
+    Ok(())
+}
+
+/// The value at `steps` in `tree` (the section `at`), or why there is none (`path` names it).
+fn slot<'t>(tree: &'t mut Value, path: &str, at: &str, steps: &[Step<'_>]) -> Result<&'t mut Value, FileError> {
+    let mut node = tree;
+    let mut at = at.to_string();
+    for step in steps {
+        let here = format!("`{at}`");
+        node = match (*step, node) {
+            (Step::Field(key), Value::Object(map)) => {
+                if !map.contains_key(key) {
+                    let known: Vec<&str> = map.keys().map(String::as_str).collect();
+                    return Err(FileError(format!(
+                        "`{path}`: unknown field `{key}` in {here} (expected one of: {})",
+                        known.join(", ")
+                    )));
+                }
+                at = if at.is_empty() { key.to_string() } else { format!("{at}.{key}") };
+                map.get_mut(key).ok_or_else(|| FileError(format!("`{path}`: no field `{key}`")))?
+            }
+            (Step::Index(i), Value::Array(items)) => {
+                let n = items.len();
+                at = format!("{at}[{i}]");
+                items.get_mut(i).ok_or_else(|| {
+                    FileError(format!("`{path}`: index [{i}] is out of range ({here} has {n} elements)"))
+                })?
+            }
+            (Step::Field(key), Value::Null) => {
+                return Err(FileError(format!("`{path}`: {here} is unset in this scenario, it has no field `{key}`")))
+            }
+            (Step::Index(i), Value::Null) => {
+                return Err(FileError(format!("`{path}`: {here} is unset in this scenario (cannot index [{i}])")))
+            }
+            (Step::Field(key), _) => return Err(FileError(format!("`{path}`: {here} has no fields (`{key}`)"))),
+            (Step::Index(i), _) => return Err(FileError(format!("`{path}`: {here} is not a vector (cannot index [{i}])"))),
+        };
+    }
+    Ok(node)
 }

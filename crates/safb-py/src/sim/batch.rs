@@ -30,7 +30,9 @@ const THREADS_PER_CORE: usize = 4;
 /// M runs in parallel, recorded: the fields of a `BatchResult` as a dict,
 /// with `metrics` (one dict per run). `safb.simulate_batch` wraps it and
 /// documents `scenarios`, `initial_states`, `params`, `every`, `threads`,
-/// `record` and `max_values`.
+/// `record`, `max_values` and `errors` ("raise" or "return": whether a run
+/// that fails in flight fails the batch, or keeps its NaN-filled rows and
+/// its message in `errors`).
 #[pyfunction]
 #[pyo3(name = "_simulate_batch")]
 #[allow(clippy::too_many_arguments)]
@@ -43,7 +45,13 @@ pub fn simulate_batch<'py>(
     threads: Option<Int>,
     record: bool,
     max_values: Int,
+    errors: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let keep_going = match errors {
+        "raise" => false,
+        "return" => true,
+        other => return Err(value_error(format!("errors is {other:?}: it must be \"raise\" or \"return\""))),
+    };
     let runs = batch_scenarios(scenarios, initial_states, params)?;
     let first = runs.first().ok_or_else(|| value_error("simulate_batch needs at least one run"))?;
     let steps = first.steps().py()?;
@@ -123,7 +131,11 @@ pub fn simulate_batch<'py>(
                     if stop() {
                         return Err(Stopped::Interrupted);
                     }
-                    record_run(scenario, s, layout, &mut sink, &mut stop)
+                    let result = record_run(scenario, s, layout, &mut sink, &mut stop);
+                    if keep_going && matches!(result, Err(Stopped::Failed(_))) {
+                        sink.fill_unflown();
+                    }
+                    result
                 })
                 .collect();
             results
@@ -160,10 +172,24 @@ pub fn simulate_batch<'py>(
     let (results, raised) = outcome;
     let results = results.map_err(|_| runtime_error("a batch worker failed"))?;
     let mut metrics = Vec::with_capacity(results.len());
+    let mut run_errors = Vec::with_capacity(results.len());
     let mut was_interrupted = false;
     for (i, res) in results.into_iter().enumerate() {
         match res {
-            Ok(m) => metrics.push(m),
+            Ok(m) => {
+                metrics.push(Some(m));
+                run_errors.push(None);
+            }
+            Err(Stopped::Failed(e)) if keep_going && !was_interrupted && raised.is_none() => {
+                if i == 0 {
+                    // Run 0 writes the shared t: its unflown rows, t_k = k·dt as the core has it.
+                    for (t, k) in b.t.iter_mut().zip(layout.ticks()) {
+                        *t = k as f64 * dt;
+                    }
+                }
+                metrics.push(None);
+                run_errors.push(Some(e.message()));
+            }
             Err(Stopped::Failed(e)) if !was_interrupted && raised.is_none() => {
                 return Err(run_error(&format!("run {i}: "), &e))
             }
@@ -176,8 +202,9 @@ pub fn simulate_batch<'py>(
     }
     let ticks = if record { layout.ticks() } else { Vec::new() };
     let d = fields(py, b, columns, Some(m), r, ticks)?;
-    let metrics = metrics.iter().map(|m| results::metrics(py, Some(m))).collect::<PyResult<Vec<_>>>()?;
-    d.set_item("metrics", metrics)?;
+    let metrics = metrics.iter().map(|m| m.as_ref().map(|m| results::metrics(py, Some(m))).transpose());
+    d.set_item("metrics", metrics.collect::<PyResult<Vec<_>>>()?)?;
+    d.set_item("errors", pyo3::types::PyTuple::new(py, run_errors)?)?;
     Ok(d)
 }
 
