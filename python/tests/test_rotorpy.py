@@ -271,9 +271,9 @@ def test_airframe_round_trips_with_rotorpys_coefficients():
 def test_the_docs_example_runs(capsys):
     """docs/ROTORPY.md's flight: from rest onto a 1 m circle at 0.2 Hz (1.26 m/s), 1.5 s. The
     reference leaves at v, and a vehicle that can accelerate at a = g·tan(tilt_max) = 6.0 m/s²
-    at best trails it by v²/(2a) = 13 cm; its 72 ms motors can only make that worse, so allow
-    twice it (26 cm). By 1.5 s the loop must have closed the gap to under 5 cm, within the
-    40° tilt of issue 26's targets."""
+    at best trails it by v²/(2a) = 13 cm; before it tilts, it trails by v times the command
+    filter's lag 2ζ/ωn and the motors' τ_m (133 and 72 ms: 26 cm more). By 1.5 s the loop
+    must have closed the gap to under 5 cm, within the 40° tilt of issue 26's targets."""
     block = re.search(r"## A flight\n.*?```python\n(.*?)```", DOCS.read_text(encoding="utf-8"), re.S)
     assert block is not None, "docs/ROTORPY.md lost its example"
     ns: dict = {}
@@ -281,7 +281,9 @@ def test_the_docs_example_runs(capsys):
     assert re.fullmatch(r"RMS \d+\.\d cm\n", capsys.readouterr().out)
     error, q = ns["error"], ns["result"]["state"]["q"]
     v = 2 * math.pi * 0.2
-    a = 9.81 * math.tan(airframe_from_quad_params(crazyflie).tracking_gains().tilt_max)
-    assert error.max() < 2 * v**2 / (2 * a)
+    gains = airframe_from_quad_params(crazyflie).tracking_gains()
+    a = 9.81 * math.tan(gains.tilt_max)
+    lag = 2 * gains.command_filter_zeta / gains.command_filter_omega + crazyflie["tau_m"]
+    assert error.max() < v * lag + v**2 / (2 * a)
     assert error[-1] < 0.05
     assert np.degrees(np.arccos(1 - 2 * (q[:, 0] ** 2 + q[:, 1] ** 2))).max() < 40.0

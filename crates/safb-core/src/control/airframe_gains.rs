@@ -75,8 +75,6 @@ struct Bandwidths<T> {
     thrust_to_weight: T,
     /// The tracking law's cone \[rad\].
     tilt_max: T,
-    /// ω_att \[rad/s\].
-    attitude: T,
     /// s = ω_att / 10.
     scale: T,
     /// ω_out \[rad/s\].
@@ -147,7 +145,6 @@ fn bandwidths<T: Real>(airframe: &Airframe<T>) -> Result<Bandwidths<T>, Error> {
     Ok(Bandwidths {
         thrust_to_weight,
         tilt_max,
-        attitude,
         scale,
         outer,
         outer_scale,
