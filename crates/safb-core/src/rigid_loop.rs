@@ -238,8 +238,10 @@ impl<T: Real, C: Controller<T>> RigidBodyLoop<T, C> {
         Ok(self)
     }
 
-    /// With an external force (inertial) and torque (body), held over each tick.
+    /// With an external force (inertial) and torque (body), held over each
+    /// tick. A disturbance that is all off: none (its fields still checked).
     pub fn with_disturbance(mut self, disturbance: Disturbance<T>) -> Result<Self, Error> {
+        disturbance.validate()?;
         self.disturbance =
             if disturbance.is_off() { None } else { Some(DisturbanceProcess::new(disturbance, self.controller.dt())?) };
         Ok(self)

@@ -120,8 +120,9 @@ impl<T: Real, C: Controller<T>> ClosedLoop<T, C> {
     }
 
     /// With an external force and torque ([`Disturbance`]), held over each
-    /// tick. A disturbance that is all off: none.
+    /// tick. A disturbance that is all off: none (its fields still checked).
     pub fn with_disturbance(mut self, disturbance: Disturbance<T>) -> Result<Self, Error> {
+        disturbance.validate()?;
         self.environment.disturbance =
             if disturbance.is_off() { None } else { Some(DisturbanceProcess::new(disturbance, self.controller.dt())?) };
         Ok(self)

@@ -60,6 +60,18 @@ fn near_state() -> impl Strategy<Value = State<f64>> {
     })
 }
 
+/// Scales for a law's N estimates: each in [0.2, 3] (beyond the ±50 %
+/// projection bounds both ways), with any one edgy (N: none).
+fn near_scale<const N: usize>() -> impl Strategy<Value = [f64; N]> {
+    (proptest::collection::vec(0.2f64..3.0, N), 0..=N, edgy()).prop_map(|(v, i, e)| {
+        let mut s: [f64; N] = core::array::from_fn(|k| v[k]);
+        if let Some(slot) = s.get_mut(i) {
+            *slot = e;
+        }
+        s
+    })
+}
+
 fn input() -> impl Strategy<Value = Input<f64>> {
     proptest::array::uniform4(edgy()).prop_map(Input::from_array)
 }
@@ -73,70 +85,162 @@ fn vehicle() -> (Params<f64>, Quadrotor<f64>) {
     (p, Quadrotor::new(p).unwrap())
 }
 
-/// A law's command, then the mixer and adapt: finite or typed errors.
-fn exercise<C: Controller<f64>>(ctrl: &mut C, quad: &Quadrotor<f64>, t: f64, x: &State<f64>, omega_r: f64) {
-    match ctrl.command(t, x, omega_r) {
-        Ok(cmd) => {
-            let u = C::input(&cmd);
-            assert!(finite_input(&u), "Ok command with a non-finite input {u:?} at {x:?}");
-            let applied = quad.actuate(&u);
-            assert!(finite_input(&applied.input) && applied.omega_r.is_finite());
-            let before = ctrl.estimates();
-            match ctrl.adapt(&cmd, &applied.input, &Saturation::NONE) {
-                Ok(()) => {
-                    let e = ctrl.estimates();
-                    assert!(e.as_ref().iter().all(|v| v.is_finite()), "non-finite estimates after adapt");
-                }
-                // An overflow is refused, changing nothing.
-                Err(Error::NonFiniteEstimate { .. }) => {
-                    let bits = |e: &C::Estimates| e.as_ref().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(bits(&ctrl.estimates()), bits(&before), "a refused adapt changed the estimates");
-                }
-                Err(e) => panic!("adapt refused a finite applied input: {e:?}"),
-            }
+/// Whether `x`, Ωr lie in the laws' region of valid measurement: every
+/// component finite and within ±10³, Ωr finite within ±10⁴, and
+/// cos φ cos θ at or above `MIN_COS_TILT` (the floor every law refuses
+/// below).
+fn measurement_inside(x: &State<f64>, omega_r: f64) -> bool {
+    x.to_paper_array().iter().all(|v| v.is_finite() && v.abs() <= 1e3)
+        && omega_r.is_finite()
+        && omega_r.abs() <= 1e4
+        && x.attitude.x.cos() * x.attitude.y.cos() >= safb_core::MIN_COS_TILT
+}
+
+/// A law's command, then the mixer and adapt. `inside`: the measurement
+/// and the law's estimates lie in the region, so the command is `Ok` and
+/// finite and the adaptation on the input the mixer delivered is taken,
+/// leaving finite estimates. Outside it a non-finite measurement is refused
+/// by its name (x1…x12 in the paper's order, then `omega_r`), and beyond
+/// the region but finite the command is finite or a typed refusal (the
+/// tilt floor, an overflow), never a panic; an adaptation that would
+/// overflow is refused and changes nothing.
+fn exercise<C: Controller<f64>>(
+    ctrl: &mut C,
+    quad: &Quadrotor<f64>,
+    t: f64,
+    x: &State<f64>,
+    omega_r: f64,
+    inside: bool,
+) -> Result<(), TestCaseError> {
+    let bad = x.to_paper_array().iter().zip(STATE_NAMES).find(|(v, _)| !v.is_finite()).map(|(_, n)| n);
+    let result = ctrl.command(t, x, omega_r);
+    let cmd = match (result, bad, omega_r.is_finite()) {
+        (r, Some(name), _) => {
+            prop_assert_eq!(r.err(), Some(Error::NonFiniteMeasurement { name }));
+            return Ok(());
         }
-        Err(
-            Error::NonFiniteMeasurement { .. }
-            | Error::ThrustAxisDegenerate { .. }
-            | Error::NonFiniteCommand { .. }
-            | Error::InvalidEffectiveness { .. },
-        ) => {}
-        Err(e) => panic!("unexpected error kind {e:?}"),
+        (r, None, false) => {
+            prop_assert_eq!(r.err(), Some(Error::NonFiniteMeasurement { name: "omega_r" }));
+            return Ok(());
+        }
+        (Ok(cmd), None, true) => cmd,
+        (Err(e), None, true) => {
+            prop_assert!(!inside, "refused inside the region: {:?} at {:?}, omega_r {}", e, x, omega_r);
+            prop_assert!(
+                matches!(e, Error::ThrustAxisDegenerate { .. } | Error::NonFiniteCommand { .. }),
+                "unexpected refusal {:?}",
+                e
+            );
+            return Ok(());
+        }
+    };
+    let u = C::input(&cmd);
+    prop_assert!(finite_input(&u), "Ok command with a non-finite input {:?} at {:?}", u, x);
+    let applied = quad.actuate(&u);
+    prop_assert!(finite_input(&applied.input) && applied.omega_r.is_finite());
+    let before = ctrl.estimates();
+    match ctrl.adapt(&cmd, &applied.input, &Saturation::NONE) {
+        Ok(()) => {
+            let e = ctrl.estimates();
+            prop_assert!(e.as_ref().iter().all(|v| v.is_finite()), "non-finite estimates after adapt");
+        }
+        // An overflow is refused, changing nothing; never inside the region.
+        Err(Error::NonFiniteEstimate { channel }) => {
+            prop_assert!(!inside, "the {:?} adaptation overflowed inside the region at {:?}", channel, x);
+            let bits = |e: &C::Estimates| e.as_ref().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&ctrl.estimates()), bits(&before), "a refused adapt changed the estimates");
+        }
+        Err(e) => prop_assert!(false, "adapt refused a finite applied input: {:?}", e),
     }
+    Ok(())
+}
+
+/// The first estimate `validate` refuses (φ1…φ10 in order: the control
+/// coefficients φ1, φ4, φ7, φ10 finite and > 0, the rest finite), by name.
+fn first_bad_estimate(phi: &[f64; 10]) -> Option<&'static str> {
+    const EFFECTIVENESS: [usize; 4] = [0, 3, 6, 9];
+    phi.iter().zip(Estimates::<f64>::NAMES).enumerate().find_map(|(k, (&v, name))| {
+        let ok = v.is_finite() && (!EFFECTIVENESS.contains(&k) || v > 0.0);
+        (!ok).then_some(name)
+    })
 }
 
 proptest! {
+    /// The truth scaled (`near_scale`): estimates with a non-finite value or a
+    /// control coefficient (φ1, φ4, φ7, φ10) ≤ 0 are refused by the first
+    /// such name, and the law keeps the ones it had; the rest are taken.
+    /// Inside the region (the measurement of `measurement_inside`, every
+    /// estimate within 10³× its true value and each control coefficient at
+    /// least 10⁻³× its own, so u = (v − θ̂ᵀY)/b̂ stays far from overflow)
+    /// the law commands and adapts.
     #[test]
-    fn paper_law_is_finite_or_refuses(x in near_state(), omega_r in edgy(), scale in proptest::array::uniform10(edgy())) {
+    fn paper_law_commands_and_adapts_inside_its_region(x in near_state(), omega_r in edgy(), scale in near_scale::<10>()) {
         let (_, quad) = vehicle();
         let truth = Estimates::true_values(&quad);
         let mut ctrl = AdaptiveBackstepping::paper(truth, &Gains::paper_pitch_yaw(), Setpoint::default(), 1e-3).unwrap();
-        // Adversarial estimates: the truth scaled by anything (refused when invalid).
         let phi: [f64; 10] = core::array::from_fn(|k| truth.values[k] * scale[k]);
-        let _ = ctrl.set_estimates(Estimates { values: phi });
-        exercise(&mut ctrl, &quad, 0.0, &x, omega_r);
+        let set = ctrl.set_estimates(Estimates { values: phi });
+        match first_bad_estimate(&phi) {
+            Some(name) => {
+                prop_assert!(matches!(set, Err(Error::InvalidParameter { name: n, .. }) if n == name), "{:?}: {:?}", name, set);
+                prop_assert_eq!(ctrl.estimates(), truth);
+            }
+            None => {
+                prop_assert_eq!(set, Ok(()));
+                prop_assert_eq!(ctrl.estimates().values, phi);
+            }
+        }
+        let moderate = |k: usize| {
+            let floor = if [0, 3, 6, 9].contains(&k) { 1e-3 } else { 0.0 };
+            scale[k].is_finite() && scale[k].abs() <= 1e3 && scale[k].abs() >= floor
+        };
+        let estimates_inside = set.is_err() || (0..10).all(moderate);
+        exercise(&mut ctrl, &quad, 0.0, &x, omega_r, estimates_inside && measurement_inside(&x, omega_r))?;
     }
 
+    /// As the paper law's, with the 13 estimates (φ1…φ10, d_φ, d_θ, d_ψ) and
+    /// t: estimates taken are clamped into the projection bounds of
+    /// MODEL.md §6.2, so every accepted set lies in the region; the region
+    /// is then the measurement's, with t finite. A second tick from the
+    /// same controller too.
     #[test]
-    fn tracking_law_is_finite_or_refuses(x in near_state(), omega_r in edgy(), t in edgy(), scale in proptest::array::uniform13(edgy())) {
+    fn tracking_law_commands_and_adapts_inside_its_region(x in near_state(), omega_r in edgy(), t in edgy(), scale in near_scale::<13>()) {
         let (p, quad) = vehicle();
         let target = Hold::new(Vector3::new(0.5, -0.5, 1.0), 0.1).unwrap();
         let mut ctrl = Tracking::new(p, TrackingGains::default(), target, 1e-3).unwrap();
         let e0 = ctrl.estimates();
         let e: [f64; 13] = core::array::from_fn(|k| if e0[k] == 0.0 { scale[k] } else { e0[k] * scale[k] });
-        let _ = ctrl.set_estimates(&e);
-        exercise(&mut ctrl, &quad, t, &x, omega_r);
-        // And a second tick from the same controller.
-        exercise(&mut ctrl, &quad, 1e-3, &x, omega_r);
+        let set = ctrl.set_estimates(&e);
+        let phi: [f64; 10] = core::array::from_fn(|k| e[k]);
+        let bad = first_bad_estimate(&phi)
+            .or_else(|| ["d_phi", "d_theta", "d_psi"].into_iter().zip(&e[10..]).find(|(_, v)| !v.is_finite()).map(|(n, _)| n));
+        let (lower, upper) = ctrl.bounds();
+        match bad {
+            Some(name) => {
+                prop_assert!(matches!(set, Err(Error::InvalidParameter { name: n, .. }) if n == name), "{:?}: {:?}", name, set);
+                prop_assert_eq!(ctrl.estimates(), e0);
+            }
+            None => {
+                prop_assert_eq!(set, Ok(()));
+                let got = ctrl.estimates();
+                for k in 0..13 {
+                    prop_assert_eq!(got[k], e[k].max(lower[k]).min(upper[k]), "estimate {} clamped into its bounds", k);
+                }
+            }
+        }
+        let inside = measurement_inside(&x, omega_r) && t.is_finite();
+        exercise(&mut ctrl, &quad, t, &x, omega_r, inside)?;
+        exercise(&mut ctrl, &quad, 1e-3, &x, omega_r, measurement_inside(&x, omega_r))?;
     }
 
+    /// The PID in the measurement's region, twice from the same controller.
     #[test]
-    fn pid_is_finite_or_refuses(x in near_state(), omega_r in edgy(), t in edgy()) {
+    fn pid_commands_and_adapts_inside_its_region(x in near_state(), omega_r in edgy(), t in edgy()) {
         let (p, quad) = vehicle();
         let target = Hold::new(Vector3::new(2.0, 0.0, 3.0), 0.0).unwrap();
         let mut ctrl = Pid::new(p, PidGains::default(), target, 1e-3).unwrap();
-        exercise(&mut ctrl, &quad, t, &x, omega_r);
-        exercise(&mut ctrl, &quad, 1e-3, &x, omega_r);
+        exercise(&mut ctrl, &quad, t, &x, omega_r, measurement_inside(&x, omega_r) && t.is_finite())?;
+        exercise(&mut ctrl, &quad, 1e-3, &x, omega_r, measurement_inside(&x, omega_r))?;
     }
 
     #[test]
@@ -222,35 +326,40 @@ proptest! {
         prop_assert!(finite_input(&a.input) && a.omega_r.is_finite());
     }
 
+    /// Twenty ticks (20 ms) of each law in the closed loop from a state of
+    /// `near_state`. Inside the region (every component finite within ±2,
+    /// the base draw, and cos φ cos θ at least `closed_loop_tilt_floor()`
+    /// above `MIN_COS_TILT`, so no tick can tilt past the floor) every tick
+    /// is taken and the state stays finite; a non-finite component is
+    /// refused at the start by its name; beyond the region but finite a
+    /// tick either is taken, finite, or refuses the tilt at a state really
+    /// past the floor.
     #[test]
-    fn closed_loop_ticks_are_finite_or_refused(x in near_state(), law in 0u8..3) {
+    fn closed_loop_ticks_inside_the_region_and_names_what_is_outside(x in near_state(), law in 0u8..3) {
         let (p, quad) = vehicle();
         let target = Hold::new(Vector3::new(0.0, 0.0, 1.0), 0.0).unwrap();
-        let ok_state = |r: &Result<State<f64>, Error>| match r {
-            Ok(s) => s.is_finite(),
-            Err(_) => true,
-        };
-        let r = match law {
-            0 => safb_core::ClosedLoop::new(quad, Tracking::new(p, TrackingGains::default(), target, 1e-3).unwrap(), x)
-                .and_then(|mut s| { for _ in 0..20 { s.tick()?; } Ok(*s.state()) }),
-            1 => safb_core::ClosedLoop::new(quad, Pid::new(p, PidGains::default(), target, 1e-3).unwrap(), x)
-                .and_then(|mut s| { for _ in 0..20 { s.tick()?; } Ok(*s.state()) }),
+        let inside = x.to_paper_array().iter().all(|v| v.is_finite() && v.abs() <= 2.0)
+            && x.attitude.x.cos() * x.attitude.y.cos() >= closed_loop_tilt_floor(&p);
+        let bad = x.to_paper_array().iter().zip(STATE_NAMES).find(|(v, _)| !v.is_finite()).map(|(_, n)| n);
+        match law {
+            0 => ticks(safb_core::ClosedLoop::new(quad, Tracking::new(p, TrackingGains::default(), target, 1e-3).unwrap(), x), inside, bad)?,
+            1 => ticks(safb_core::ClosedLoop::new(quad, Pid::new(p, PidGains::default(), target, 1e-3).unwrap(), x), inside, bad)?,
             _ => {
                 let ctrl = AdaptiveBackstepping::paper(Estimates::true_values(&quad), &Gains::default(), Setpoint::default(), 1e-3).unwrap();
-                safb_core::ClosedLoop::new(quad, ctrl, x).and_then(|mut s| { for _ in 0..20 { s.tick()?; } Ok(*s.state()) })
+                ticks(safb_core::ClosedLoop::new(quad, ctrl, x), inside, bad)?;
             }
-        };
-        prop_assert!(ok_state(&r));
+        }
     }
 
     /// Structure-aware TOML: real section and key names with edgy values,
-    /// sometimes misspelt, nested or of the wrong type.
+    /// sometimes misspelt, nested or of the wrong type. Mostly outside any
+    /// region: only panic-freedom, a refusal with a message, and a scenario
+    /// that parsed building and running its first ticks (or refusing one).
     #[test]
-    fn scenario_files_parse_or_refuse(doc in toml_document()) {
+    fn mangled_scenario_files_never_panic(doc in toml_document()) {
         match Scenario::<f64>::from_toml(&doc) {
             Ok(s) => {
-                // A scenario that parsed builds and runs its first ticks.
-                let mut sim = s.simulation().unwrap();
+                let mut sim = s.simulation().map_err(|e| TestCaseError::fail(format!("parsed but refused: {e}")))?;
                 for _ in 0..5 {
                     match sim.tick() {
                         Ok(row) => prop_assert!(row.state.is_finite()),
@@ -263,9 +372,54 @@ proptest! {
     }
 
     #[test]
-    fn json_scenarios_parse_or_refuse(doc in json_document()) {
+    fn mangled_json_scenarios_never_panic(doc in json_document()) {
         if let Ok(s) = Scenario::<f64>::from_json(&doc) {
             prop_assert!(s.simulation().is_ok());
+        }
+    }
+
+    /// Documents of real leaves (`LEAVES`), each set inside its region, to a
+    /// value breaking its rule, to the wrong type, or beside an unknown key.
+    /// With every entry inside, TOML and JSON both read, to the same
+    /// scenario, holding each value written, and it runs its first ticks
+    /// finite; otherwise both refuse with a message naming one of the bad
+    /// entries (its key, dotted path or section).
+    #[test]
+    fn scenario_files_read_inside_the_region_and_name_what_is_outside(entries in proptest::collection::vec(entry(), 0..7)) {
+        let mut seen = std::collections::BTreeSet::new();
+        let entries: Vec<Entry> = entries.into_iter().filter(|e| seen.insert((e.section, e.key))).collect();
+        let toml_text = entries_as_toml(&entries);
+        let from_toml = Scenario::<f64>::from_toml(&toml_text);
+        let json_text = entries.iter().all(|e| e.json_ok).then(|| entries_as_json(&entries));
+        let from_json = json_text.as_deref().map(Scenario::<f64>::from_json);
+        let bad: Vec<&Entry> = entries.iter().filter(|e| !e.names.is_empty()).collect();
+        if bad.is_empty() {
+            let s = from_toml.map_err(|e| TestCaseError::fail(format!("refused inside the region: {e}\n{toml_text}")))?;
+            if let Some(j) = from_json {
+                let j = j.map_err(|e| TestCaseError::fail(format!("JSON refused inside the region: {e}")))?;
+                prop_assert_eq!(&j, &s, "TOML and JSON read differently");
+            }
+            let written: serde_json::Value = serde_json::from_str(&s.to_json().unwrap()).unwrap();
+            for e in entries.iter().filter(|e| e.stored) {
+                let mut node = &written;
+                for part in e.section.split('.').chain(e.key.split('.')).filter(|p| !p.is_empty()) {
+                    node = &node[part];
+                }
+                let value: serde_json::Value = serde_json::from_str(&e.value).unwrap();
+                prop_assert_eq!(node, &value, "{}.{} not held", e.section, e.key);
+            }
+            let mut sim = s.simulation().map_err(|e| TestCaseError::fail(format!("read but refused: {e}")))?;
+            for k in 0..5 {
+                let row = sim.tick().map_err(|e| TestCaseError::fail(format!("tick {k} refused: {e}")))?;
+                prop_assert!(row.state.is_finite());
+            }
+        } else {
+            let names: Vec<&str> = bad.iter().flat_map(|e| e.names.iter().map(String::as_str)).collect();
+            for (format, r) in [("TOML", Some(from_toml)), ("JSON", from_json)] {
+                let Some(r) = r else { continue };
+                let e = r.err().ok_or_else(|| TestCaseError::fail(format!("{format} took {names:?}\n{toml_text}")))?;
+                prop_assert!(names.iter().any(|n| e.0.contains(n)), "{} refusal {:?} names none of {:?}", format, e.0, names);
+            }
         }
     }
 
@@ -274,6 +428,365 @@ proptest! {
         let _ = Scenario::<f64>::from_toml(&text);
         let _ = Scenario::<f64>::from_json(&text);
     }
+}
+
+/// The cos φ cos θ a closed-loop run of `TICKS` ticks from rates within ±2
+/// rad/s must start at to stay at or above `MIN_COS_TILT` whatever the law
+/// commands. MODEL.md §2: |φ̈| ≤ |a1| R² + a2 R |Ωr| + b1·bΩmax² (U2 = b(Ω4² −
+/// Ω2²) is at most bΩmax² after the clip, |Ωr| ≤ 2Ωmax), θ̈ likewise with
+/// a3, a4, b2, for rates within R; with R = 2 + α·T (T = 20 ms) each angle
+/// moves at most Δ = 2T + ½αT², and cos φ cos θ (each partial at most 1 in
+/// size) falls by at most 2Δ.
+fn closed_loop_tilt_floor(p: &Params<f64>) -> f64 {
+    let t = TICKS as f64 * 1e-3;
+    let w_max = p.max_rotor_speed.unwrap();
+    let torque = p.thrust_factor * w_max * w_max; // the largest |U2|, |U3|
+    let (a1, a3) = ((p.inertia_y - p.inertia_z) / p.inertia_x, (p.inertia_z - p.inertia_x) / p.inertia_y);
+    let (a2, a4) = (p.rotor_inertia / p.inertia_x, p.rotor_inertia / p.inertia_y);
+    let (b1, b2) = (p.arm_length / p.inertia_x, p.arm_length / p.inertia_y);
+    // A fixed point of R = 2 + α(R)·T, from R = 2 (α grows with R).
+    let mut rate = 2.0f64;
+    let mut alpha = 0.0f64;
+    for _ in 0..50 {
+        alpha = (a1.abs() * rate * rate + a2 * rate * 2.0 * w_max + b1 * torque)
+            .max(a3.abs() * rate * rate + a4 * rate * 2.0 * w_max + b2 * torque);
+        rate = 2.0 + alpha * t;
+    }
+    let delta = 2.0 * t + 0.5 * alpha * t * t;
+    safb_core::MIN_COS_TILT + 2.0 * delta
+}
+
+/// The ticks of a closed-loop run.
+const TICKS: usize = 20;
+
+/// `TICKS` ticks of a closed loop as `closed_loop_ticks_inside_the_region_and_names_what_is_outside` states.
+fn ticks<C: Controller<f64> + Clone>(
+    built: Result<safb_core::ClosedLoop<f64, C>, Error>,
+    inside: bool,
+    bad: Option<&'static str>,
+) -> Result<(), TestCaseError> {
+    let mut sim = match (built, bad) {
+        (Err(e), Some(name)) => {
+            prop_assert_eq!(e, Error::NonFiniteMeasurement { name });
+            return Ok(());
+        }
+        (Ok(_), Some(name)) => return Err(TestCaseError::fail(format!("a non-finite {name} was taken"))),
+        (Err(e), None) => return Err(TestCaseError::fail(format!("a finite start refused: {e:?}"))),
+        (Ok(sim), None) => sim,
+    };
+    for k in 0..TICKS {
+        match sim.tick() {
+            Ok(row) => prop_assert!(row.state.is_finite(), "tick {}: {:?}", k, row.state),
+            Err(e) => {
+                prop_assert!(!inside, "tick {} refused inside the region: {:?} at {:?}", k, e, sim.state());
+                let a = sim.state().attitude;
+                match e {
+                    Error::ThrustAxisDegenerate { .. } => {
+                        let (_, [c1, c2]) = <f64 as safb_core::Real>::sin_and_cos_lanes([a.x, a.y]);
+                        prop_assert!(c1 * c2 < safb_core::MIN_COS_TILT, "tick {}: cos φ cos θ = {}", k, c1 * c2);
+                    }
+                    // Far out the paper law's unprojected adaptation can carry a
+                    // control coefficient's estimate through zero (MODEL.md §4).
+                    Error::NonFiniteCommand { .. } | Error::NonFiniteState | Error::InvalidEffectiveness { .. } => {}
+                    e => prop_assert!(false, "tick {}: unexpected refusal {:?}", k, e),
+                }
+                return Ok(());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A leaf's region.
+#[derive(Clone, Copy, Debug)]
+enum Region {
+    /// A float in [lo, hi].
+    Float(f64, f64),
+    /// An integer in [lo, hi).
+    Int(i64, i64),
+    /// One of these strings.
+    Word(&'static [&'static str]),
+    /// Three floats, each in [−r, r].
+    Vec3(f64),
+}
+
+/// A scenario-file leaf: where it is, its region, values that break its
+/// rule (as TOML and JSON both spell them), and what their refusal names.
+struct Leaf {
+    section: &'static str,
+    key: &'static str,
+    region: Region,
+    invalid: &'static [&'static str],
+    names: &'static [&'static str],
+    /// Whether the scenario holds the value as written (`thrust_to_weight`
+    /// becomes `max_rotor_speed`).
+    stored: bool,
+}
+
+/// The leaves. Each region holds whatever the others are: the duration
+/// (≥ 10 ms) holds at least ten ticks of any dt (≤ 1 ms); the plant's mass
+/// (≤ 0.55 kg) stays below the hover limit of the lowest rotor limit in the
+/// region, T/W 1.5 of a 0.4 kg nominal vehicle (4bΩmax² = 1.5 · 0.4 g:
+/// 0.6 kg), and with no `thrust_to_weight` the rotors are unlimited; the
+/// start, set-point, force and noise are small enough that five ticks stay
+/// level.
+const LEAVES: [Leaf; 17] = [
+    Leaf {
+        section: "",
+        key: "duration",
+        region: Region::Float(0.01, 0.05),
+        invalid: &["0.0", "-1.0"],
+        names: &["duration"],
+        stored: true,
+    },
+    Leaf {
+        section: "",
+        key: "dt",
+        region: Region::Float(1e-4, 1e-3),
+        invalid: &["0.0", "-0.001"],
+        names: &["dt"],
+        stored: true,
+    },
+    Leaf {
+        section: "params",
+        key: "mass",
+        region: Region::Float(0.4, 1.0),
+        invalid: &["0.0", "-0.65"],
+        names: &["mass"],
+        stored: true,
+    },
+    Leaf {
+        section: "params",
+        key: "inertia_x",
+        region: Region::Float(4e-3, 1.5e-2),
+        invalid: &["0.0", "-0.0075"],
+        names: &["inertia_x"],
+        stored: true,
+    },
+    Leaf {
+        section: "params",
+        key: "thrust_to_weight",
+        region: Region::Float(1.5, 3.0),
+        invalid: &["1.0", "0.5"],
+        names: &["thrust_to_weight"],
+        stored: false,
+    },
+    Leaf {
+        section: "disturbance",
+        key: "gust.time_constant",
+        region: Region::Float(0.1, 2.0),
+        invalid: &["0.0", "-1.0"],
+        names: &["gust.time_constant"],
+        stored: true,
+    },
+    Leaf {
+        section: "controller",
+        key: "law",
+        region: Region::Word(&["\"paper\"", "\"tracking\"", "\"pid\""]),
+        invalid: &["\"bogus\""],
+        names: &["controller"],
+        stored: true,
+    },
+    Leaf {
+        section: "reference",
+        key: "kind",
+        region: Region::Word(&["\"setpoint\"", "\"circle\"", "\"figure8\""]),
+        invalid: &["\"bogus\""],
+        names: &["reference.kind"],
+        stored: true,
+    },
+    Leaf {
+        section: "initial_state",
+        key: "position",
+        region: Region::Vec3(1.0),
+        invalid: &["[0.0, 1.0]"],
+        names: &["initial_state"],
+        stored: true,
+    },
+    Leaf {
+        section: "setpoint",
+        key: "altitude",
+        region: Region::Float(-1.0, 3.0),
+        invalid: &["\"high\""],
+        names: &["setpoint"],
+        stored: true,
+    },
+    Leaf {
+        section: "disturbance",
+        key: "force",
+        region: Region::Vec3(0.5),
+        invalid: &["[1.0]"],
+        names: &["disturbance"],
+        stored: true,
+    },
+    Leaf {
+        section: "disturbance",
+        key: "start_time",
+        region: Region::Float(0.0, 1.0),
+        invalid: &["-1.0"],
+        names: &["disturbance.start_time"],
+        stored: true,
+    },
+    Leaf {
+        section: "noise",
+        key: "position",
+        region: Region::Float(0.0, 0.05),
+        invalid: &["-0.01"],
+        names: &["noise.position"],
+        stored: true,
+    },
+    Leaf {
+        section: "noise",
+        key: "seed",
+        region: Region::Int(0, 1000),
+        invalid: &["-1", "1.5"],
+        names: &["noise"],
+        stored: true,
+    },
+    Leaf {
+        section: "plant",
+        key: "mass",
+        region: Region::Float(0.3, 0.55),
+        invalid: &["0.0", "-1.0"],
+        names: &["mass"],
+        stored: true,
+    },
+    Leaf {
+        section: "plant",
+        key: "motor_time_constant",
+        region: Region::Float(0.0, 0.05),
+        invalid: &["-0.01"],
+        names: &["motor_time_constant"],
+        stored: true,
+    },
+    Leaf {
+        section: "metrics",
+        key: "settle_band",
+        region: Region::Float(0.0, 0.1),
+        invalid: &["-0.05"],
+        names: &["settle_band"],
+        stored: true,
+    },
+];
+
+/// One generated entry: a leaf (or an unknown key) and its value's text;
+/// `names` is empty inside the region, else what the refusal must name.
+#[derive(Clone, Debug)]
+struct Entry {
+    section: &'static str,
+    key: &'static str,
+    value: String,
+    names: Vec<String>,
+    stored: bool,
+    /// JSON can spell the value (not TOML's `nan`, `inf`).
+    json_ok: bool,
+}
+
+fn entry() -> impl Strategy<Value = Entry> {
+    (0..LEAVES.len(), 0u8..12, 0.0f64..=1.0, 0.0f64..=1.0, 0.0f64..=1.0, 0usize..8).prop_map(
+        |(i, how, u, v, w, pick)| {
+            let leaf = &LEAVES[i];
+            let path =
+                if leaf.section.is_empty() { leaf.key.to_string() } else { format!("{}.{}", leaf.section, leaf.key) };
+            let outside = |value: String| Entry {
+                section: leaf.section,
+                key: leaf.key,
+                value,
+                names: leaf.names.iter().map(|n| (*n).to_string()).collect(),
+                stored: leaf.stored,
+                json_ok: true,
+            };
+            match how {
+                // Inside the region.
+                0..=6 => {
+                    let value = match leaf.region {
+                        Region::Float(lo, hi) => format!("{:?}", lo + u * (hi - lo)),
+                        #[allow(clippy::cast_possible_truncation, clippy::cast_precision_loss)]
+                        Region::Int(lo, hi) => (lo + (u * (hi - lo) as f64) as i64).min(hi - 1).to_string(),
+                        Region::Word(words) => words[pick % words.len()].to_string(),
+                        Region::Vec3(r) => {
+                            format!("[{:?}, {:?}, {:?}]", r * (2.0 * u - 1.0), r * (2.0 * v - 1.0), r * (2.0 * w - 1.0))
+                        }
+                    };
+                    Entry {
+                        section: leaf.section,
+                        key: leaf.key,
+                        value,
+                        names: Vec::new(),
+                        stored: leaf.stored,
+                        json_ok: true,
+                    }
+                }
+                // A value that breaks the leaf's rule.
+                7 | 8 => outside(leaf.invalid[pick % leaf.invalid.len()].to_string()),
+                // The wrong type: refused naming the leaf or its section.
+                9 => {
+                    let mut e =
+                        outside(if matches!(leaf.region, Region::Word(_)) { "1.5".into() } else { "\"x\"".into() });
+                    e.names = vec![path, if leaf.section.is_empty() { leaf.key.into() } else { leaf.section.into() }];
+                    e
+                }
+                // A non-finite float (TOML only): refused by its dotted path.
+                10 if matches!(leaf.region, Region::Float(..)) => {
+                    let mut e = outside(["nan", "inf", "-inf"][pick % 3].to_string());
+                    e.names = vec![format!("`{path}`")];
+                    e.json_ok = false;
+                    e
+                }
+                // An unknown key beside the leaf: refused by its dotted path.
+                _ => Entry {
+                    section: leaf.section,
+                    key: "bogus",
+                    value: "1.0".into(),
+                    names: vec![if leaf.section.is_empty() {
+                        "`bogus`".into()
+                    } else {
+                        format!("`{}.bogus`", leaf.section)
+                    }],
+                    stored: false,
+                    json_ok: true,
+                },
+            }
+        },
+    )
+}
+
+/// The entries as TOML: top-level keys first, then a table per section
+/// (a nested key as a dotted key).
+fn entries_as_toml(entries: &[Entry]) -> String {
+    let mut out = String::new();
+    for e in entries.iter().filter(|e| e.section.is_empty()) {
+        let _ = writeln!(out, "{} = {}", e.key, e.value);
+    }
+    let mut sections: Vec<&str> = entries.iter().map(|e| e.section).filter(|s| !s.is_empty()).collect();
+    sections.sort_unstable();
+    sections.dedup();
+    for section in sections {
+        let _ = writeln!(out, "[{section}]");
+        for e in entries.iter().filter(|e| e.section == section) {
+            let _ = writeln!(out, "{} = {}", e.key, e.value);
+        }
+    }
+    out
+}
+
+/// The entries as one JSON object, sections and dotted keys nested.
+fn entries_as_json(entries: &[Entry]) -> String {
+    let mut doc = serde_json::Map::new();
+    for e in entries {
+        let mut node = &mut doc;
+        let parts: Vec<&str> = e.section.split('.').chain(e.key.split('.')).filter(|p| !p.is_empty()).collect();
+        let (last, parents) = parts.split_last().unwrap();
+        for part in parents {
+            node = node
+                .entry((*part).to_string())
+                .or_insert_with(|| serde_json::Value::Object(serde_json::Map::new()))
+                .as_object_mut()
+                .unwrap();
+        }
+        node.insert((*last).to_string(), serde_json::from_str(&e.value).unwrap());
+    }
+    serde_json::Value::Object(doc).to_string()
 }
 
 /// A TOML value: a float, an int, a bool, a string, an array — edgy.

@@ -270,14 +270,15 @@ impl<T: Real> Scenario<T> {
         Ok(crate::Pid::new(self.law_params()?, pid, reference, self.dt)?.with_kinematics(self.kinematics()))
     }
 
-    /// Builds the closed loop of the scenario's plant and law once, to
-    /// validate everything it holds (`std`).
+    /// Builds the closed loop of the scenario's plant and law once, and its
+    /// scoring, to validate everything it holds (`std`).
     #[cfg(feature = "std")]
     pub fn validate(&self) -> Result<(), Error> {
         match self.plant.model {
             PlantModel::Paper => self.simulation().map(drop),
             PlantModel::RigidBody => self.rigid_body_loop().map(drop),
-        }
+        }?;
+        self.metrics_config().map(drop)
     }
 
     /// The paper plant's loops refuse a `rigid_body` scenario (it runs

@@ -227,6 +227,9 @@ impl<T: Real> PlantSpec<T> {
     /// The true vehicle's parameters: `nominal` with this section's fields
     /// laid over it, validated; the error names the field (`"plant.mass"`).
     pub fn params(&self, nominal: &Params<T>) -> Result<Params<T>, Error> {
+        // The nominal vehicle first, so that a bad nominal field is named as
+        // itself, not by what it made of the plant's (Ωmax from a zero mass).
+        nominal.validate()?;
         let n = nominal;
         let mut p = Params {
             mass: pick("plant.mass", self.mass, n.mass)?,
