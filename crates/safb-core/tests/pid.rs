@@ -10,7 +10,7 @@ use common::Float;
 use nalgebra::Vector3;
 use safb_core::{
     ClosedLoop, Controller, Error, Hold, Input, Lissajous, Metrics, MetricsConfig, Params, Pid, PidGains, Quadrotor,
-    Reference, Saturation, ShapedSetpoint, Shaping, State,
+    Reference, Saturation, ShapedSetpoint, Shaper, Shaping, State,
 };
 
 fn v3<T: Float>(x: f64, y: f64, z: f64) -> Vector3<T> {
@@ -42,6 +42,8 @@ fn holds_hover_with_exact_parameters<T: Float>() {
         let row = sim.tick().unwrap();
         worst = worst.max((row.state.position - row.reference.unwrap()).norm().to());
     }
+    // At its equilibrium from the first tick (exact parameters, the target, at rest): nothing
+    // moves but rounding, under a millimetre (and a milliradian) for f32 too.
     assert!(worst < 1e-3, "hover error {worst} m");
     assert!(sim.state().attitude.norm().to() < 1e-3);
 }
@@ -56,6 +58,8 @@ fn corrects_a_heavier_plant_with_its_z_integrator<T: Float>() {
         sim.tick().unwrap();
     }
     let dz = (sim.state().position.z - T::f(1.0)).to().abs();
+    // The z loop's slowest pole: −0.46 s⁻¹ (s³ + 4s² + 6s + 2, MODEL.md §7), so after 20 s
+    // e^(−9.2) ≈ 10⁻⁴ of the sag (the 0.3 g deficit against 6 s⁻²: decimetres) is left.
     assert!(dz < 1e-2, "z error after 20 s: {dz} m");
     // The integrator carries the missing 30 % of the weight: i_z ≈ 0.3 g.
     let iz = sim.controller().velocity_integral()[2].to();
@@ -122,7 +126,7 @@ fn saturation_freezes_a_rate_integrator_only_in_its_direction<T: Float>() {
     let cmd = pid.command(T::zero(), &x, T::zero()).unwrap();
     let over = Input { roll_force: u.roll_force * T::f(2.0), ..u };
     pid.adapt(&cmd, &over, &sat).unwrap();
-    let expected = 33.0 * 0.5 * 1e-3;
+    let expected = 33.0 * 0.5 * 1e-3; // I = 33 s⁻² (MODEL.md §7) × the 0.5 rad/s error × dt
     assert!((pid.rate_integral()[0].to() - expected).abs() < 1e-6, "{}", pid.rate_integral()[0]);
     // No saturation flag on the axis: integrates whatever was delivered.
     let mut pid = fresh().unwrap();
@@ -132,7 +136,61 @@ fn saturation_freezes_a_rate_integrator_only_in_its_direction<T: Float>() {
 }
 for_both_floats!(saturation_freezes_a_rate_integrator_only_in_its_direction);
 
+/// The 2 m step's x and z at every tick, predicted from MODEL.md §7's
+/// linear loops (as for the figure-8 below: small angles, a_x = g·θ
+/// following the commanded acceleration through the attitude P ka and the
+/// rate P kr, G(s) = ka kr/(s² + kr s + ka kr); z's thrust acting at once)
+/// driven by the shaped set-point the PID is given (p_d, v_d, a_d of the
+/// shaper of MODEL.md §6.3, started at rest at the vehicle):
+///
+/// ```text
+/// v_sp = v_d + kp (p_d − p)     a_sp = a_d + kv (v_sp − v) + ki ∫(v_sp − v)
+/// ```
+///
+/// integrated at the loop's 1 ms (semi-implicit Euler); each tick gives
+/// x, z and the thrust vector's tilt atan(|a_x|/(g + a_z)). It predicts an
+/// overshoot of 0.06 % in x and none in z, the 5 cm band entered at 3.58 s,
+/// and a peak tilt of 0.315 rad (18°).
+fn linear_step_prediction(target: Vector3<f64>, ticks: usize) -> Vec<(f64, f64, f64)> {
+    let g = PidGains::<f64>::default();
+    let dt = 1e-3;
+    let mut shaper = Shaper::new(Shaping::<f64>::default()).unwrap();
+    shaper.reset(Vector3::new(0.0, 0.0, 1.0), 0.0);
+    let (ka, kr) = (g.attitude_p[1], g.rate_p[1]);
+    // Per axis: p, v, ∫e_v, and x's achieved acceleration and its rate.
+    let (mut x, mut z) = ([0.0f64; 5], [1.0f64, 0.0, 0.0]);
+    let mut out = Vec::with_capacity(ticks);
+    for _ in 0..ticks {
+        let r = shaper.step(target, 0.0, dt);
+        let command = |axis: usize, p: f64, v: f64, i: f64| {
+            let e_v = r.velocity[axis] + g.position_p[axis] * (r.position[axis] - p) - v;
+            (r.acceleration[axis] + g.velocity_p[axis] * e_v + g.velocity_i[axis] * i, e_v)
+        };
+        let (a_sp, e_v) = command(0, x[0], x[1], x[2]);
+        x[4] += dt * kr * (ka * (a_sp - x[3]) - x[4]);
+        x[3] += dt * x[4];
+        x[2] += dt * e_v;
+        x[1] += dt * x[3];
+        x[0] += dt * x[1];
+        let (a_z, e_vz) = command(2, z[0], z[1], z[2]);
+        z[2] += dt * e_vz;
+        z[1] += dt * a_z;
+        z[0] += dt * z[1];
+        out.push((x[0], z[0], x[3].abs().atan2(9.81 + a_z)));
+    }
+    out
+}
+
+/// S3 (MODEL.md §8) against `linear_step_prediction`: the overshoot within
+/// 1 % of the step of the predicted, the 5 cm band entered within 20 % of
+/// the predicted time (what the linear loops leave out: the rate loop's I
+/// and D terms, the low-passes, the tilt's nonlinearity, as for the
+/// figure-8), the peak tilt within 10 % of the predicted and under §7's
+/// 45° limit. The linear loops end 6·10⁻⁵ m from the target and what they
+/// leave out holds no steady error (the velocity and rate loops integrate):
+/// the run must end within a tenth of the band.
 fn tracks_a_2m_step<T: Float>() {
+    let to = v3::<f64>(2.0, 0.0, 3.0);
     let target = ShapedSetpoint::new(v3(2.0, 0.0, 3.0), T::zero(), Shaping::default()).unwrap();
     let mut sim = loop_on::<T, _>(target);
     let mut metrics = Metrics::new(MetricsConfig::new(T::f(15.0), v3(0.0, 0.0, 1.0))).unwrap();
@@ -140,10 +198,32 @@ fn tracks_a_2m_step<T: Float>() {
     sim.run(15_000, |row| metrics.record(row, &plant, false)).unwrap();
     let s = metrics.summary();
     assert!(s.finite);
-    assert!((sim.state().position - v3(2.0, 0.0, 3.0)).norm().to() < 0.02, "{:?}", sim.state().position);
-    assert!(s.overshoot_percent.iter().all(|&o| o < 5.0), "{:?}", s.overshoot_percent);
+    let predicted = linear_step_prediction(to, 15_000);
+    let overshoot = |k: usize, start: f64| {
+        let peak = predicted.iter().map(|p| if k == 0 { p.0 } else { p.1 }).fold(f64::NEG_INFINITY, f64::max);
+        100.0 * ((peak - start) / (to[k] - start) - 1.0)
+    };
+    let predicted_overshoot = [overshoot(0, 0.0), 0.0, overshoot(2, 1.0)];
+    let band = predicted.iter().rposition(|&(x, z, _)| (x - to.x).hypot(z - to.z) > 0.05).unwrap() + 1;
+    let predicted_tilt = predicted.iter().map(|p| p.2).fold(0.0, f64::max);
+    let predicted_settling = band as f64 * 1e-3;
+    assert!(
+        (predicted_overshoot[0] - 0.06).abs() < 0.01 && predicted_overshoot[2].abs() < 0.01,
+        "{predicted_overshoot:?}"
+    );
+    assert!((predicted_settling - 3.58).abs() < 0.01, "{predicted_settling}");
+    assert!((predicted_tilt - 0.315).abs() < 0.001, "{predicted_tilt}");
+    for (k, (&o, &p)) in s.overshoot_percent.iter().zip(&predicted_overshoot).enumerate() {
+        assert!(o <= p + 1.0, "axis {k}: overshoot {o} %, predicted {p} %");
+    }
+    assert!(
+        (s.settling_time_band / predicted_settling - 1.0).abs() < 0.2,
+        "into 5 cm at {} s, predicted {predicted_settling} s",
+        s.settling_time_band
+    );
+    assert!((sim.state().position - v3(2.0, 0.0, 3.0)).norm().to() < 0.005, "{:?}", sim.state().position);
+    assert!((s.max_tilt / predicted_tilt - 1.0).abs() < 0.1, "tilt {} rad, predicted {predicted_tilt} rad", s.max_tilt);
     assert!(s.max_tilt < 45f64.to_radians());
-    assert!(s.settling_time_band < 8.0, "into 5 cm at {} s", s.settling_time_band);
 }
 for_both_floats!(tracks_a_2m_step);
 
@@ -247,6 +327,7 @@ fn integrators_stop_at_their_clamps<T: Float>() {
         pid.adapt(&cmd, &Pid::<T, Hold<T>>::input(&cmd), &Saturation::NONE).unwrap();
     }
     let i = pid.rate_integral().map(common::Float::to);
+    // MODEL.md §7's clamps: 30, 30, 5 rad/s².
     assert!(close(i[0], 30.0) && close(i[1], -30.0) && close(i[2], 5.0), "{i:?}");
 }
 for_both_floats!(integrators_stop_at_their_clamps);

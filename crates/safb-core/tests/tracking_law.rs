@@ -222,6 +222,7 @@ fn projection_holds_under_noise<T: Float>() {
                 assert!(lo <= e && e <= hi, "start {i}, tick {tick}: estimate {k} = {e} outside [{lo}, {hi}]");
             }
         }
+        // Lost: farther than 10 noise σ's (2 cm) of position from the hover.
         assert!((sim.state().position - v3(0.0, 0.0, 1.0)).norm().to() < 0.2, "start {i}: lost the hover");
     }
 }
@@ -269,6 +270,7 @@ fn saturation_freezes_adaptation<T: Float>() {
         }
     }
     assert!(saturated_ticks > 100, "the raw 2 m climb must saturate ({saturated_ticks} channel-ticks)");
+    // After 12 s: the altitude's slowest pole (−0.46 s⁻¹, MODEL.md §6.4) leaves e^(−5.5) ≈ 0.4 % of the 2 m.
     assert!((x.position - v3(0.0, 0.0, 3.0)).norm().to() < 0.01, "did not reach the climb: {:?}", x.position);
 
     let mut sim = ClosedLoop::new(
@@ -284,13 +286,18 @@ fn saturation_freezes_adaptation<T: Float>() {
             min_ratio = min_ratio.min(row.estimates[i].to() / truth[i].to());
         }
     }
+    // 2 %: an order under the 29 % MODEL.md §6.2 saw when adapting through saturation.
     assert!(min_ratio >= 0.98, "a control coefficient's estimate fell to {min_ratio} of its true value");
 }
 for_both_floats!(saturation_freezes_adaptation);
 
 /// §6.1 (Barbalat): with the plant 30 % heavier than the controller
 /// believes, the hover error is below 1 mm after 20 s (the paper's law
-/// keeps an offset, MODEL.md §4).
+/// keeps an offset, MODEL.md §4). The bound: the altitude channel's
+/// slowest pole is −0.46 s⁻¹ (MODEL.md §6.4), so after 20 s its transient
+/// is e^(−9.2) ≈ 10⁻⁴ of its start, and the start (the weight deficit,
+/// g(1 − 1/1.3) = 2.3 m/s², against the channel's 1 + c1 c2 + kI = 6 s⁻²)
+/// is some decimetres: a few 10⁻⁵ m.
 fn no_offset_with_a_heavier_plant<T: Float>() {
     let p = nominal::<T>();
     let heavy = Quadrotor::new(Params { mass: p.mass * T::f(1.3), ..p }).unwrap();
@@ -308,7 +315,11 @@ for_both_floats!(no_offset_with_a_heavier_plant);
 
 /// §8 S4: a constant wind force (0.3 N along x) and body roll torque
 /// (0.005 N·m) leave no steady error: the integral states and the
-/// disturbance estimates take them up.
+/// disturbance estimates take them up. The bounds: the push is
+/// 0.3 N / 0.65 kg = 0.46 m/s², against the x loop's 1 + c1 c2 + kI =
+/// 3.3 s⁻² stiffness about 14 cm at most, so above 1 cm; the x loop's
+/// slowest pole is −0.30 s⁻¹ (MODEL.md §6.4), e^(−0.3·50) ≈ 3·10⁻⁷ of that
+/// is left after 50 s, under 10⁻⁴ m.
 fn constant_wind_leaves_no_steady_error<T: Float>() {
     let p = nominal::<T>();
     let plant = Quadrotor::new(p).unwrap();
