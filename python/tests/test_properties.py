@@ -23,7 +23,7 @@ import os
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 
 import safb
@@ -195,10 +195,34 @@ def bad_vec(v, n):
     )
 )
 def test_params(fields):
-    p = outcome(lambda: safb.Params(**fields))
-    if p is not None:
-        outcome(lambda: safb.Quadrotor(p).true_estimates())
-        outcome(lambda: p.with_thrust_to_weight(2.0))
+    """Inside the region (every field given a real number obeying its rule,
+    as test_params_region states it, at a moderate magnitude) Params builds,
+    its vehicle's true estimates are finite and with_thrust_to_weight(2)
+    builds; a field given no real number (a str, None, a bool) or one beyond
+    float64 (NaN, ±inf, an int too large) is refused naming one of the bad
+    fields; between the two (a number breaking its rule, an extreme
+    magnitude: test_params_region's cases) it builds or is refused."""
+    build = lambda: safb.Params(**fields)  # noqa: E731
+    # None is max_rotor_speed's default (no rotor limit).
+    wrong = [k for k, v in fields.items() if bad_value(v) and not (k == "max_rotor_speed" and v is None)]
+    numeric = {k: float(v) for k, v in fields.items() if k not in wrong and v is not None}
+    breaking = [k for k, x in numeric.items() if k in PARAM_RULES and not _param_ok(PARAM_RULES[k], x)]
+    if wrong:
+        # A type error or a non-finite value, unless validation reaches a rule broken first.
+        refused_naming(build, *wrong, *breaking, "max_rotor_speed")
+        return
+    values = {**{k: getattr(safb.Params(), k) for k in PARAM_RULES}, **numeric}
+    moderate = all(v == 0 or 1e-100 <= abs(v) <= 1e100 for v in numeric.values())
+    w = numeric.get("max_rotor_speed")
+    hover = math.sqrt(values["mass"] * values["gravity"] / (4 * values["thrust_factor"])) if not breaking else 0.0
+    if breaking or not moderate or (w is not None and not w > hover):
+        p = outcome(build)
+        event("between: built" if p is not None else "between: refused")
+        return
+    p = build()
+    assert_finite(safb.Quadrotor(p).true_estimates())
+    assert p.with_thrust_to_weight(2.0).max_rotor_speed == pytest.approx(2**0.5 * hover, rel=1e-12)
+    event("built")
 
 
 #: Params' validation order and rule per field (MODEL.md §3's quantities).
@@ -277,8 +301,10 @@ def test_scenario_and_simulate(duration, dt, attitude, rates, setpoint, controll
     """Inside the region (duration and dt one of the sane ticks, attitude and
     rates 3 finite floats, a finite set-point, a known law, the plant's mass
     finite in [1e-3, 1e3]) the scenario builds; a run of it with every a
-    positive int below 2⁶³ and on_error="truncate" returns (a run the core
-    stops is kept, not raised). A field that breaks its own rule (a
+    positive int below 2⁶³ returns, finite, with on_error="truncate" (a run
+    the core stops is kept, not raised) and with "raise" unless the core
+    stopped it, when it raises naming that tick; a batch of it returns,
+    finite; an every < 1 or ≥ 2⁶³ is refused naming every. A field that breaks its own rule (a
     non-number, non-finite or ≤ 0 duration, dt or mass; a bad vector; a
     non-finite set-point; an unknown law; None is a default only for the
     set-point, the mass, attitude and rates) is refused naming one of the bad
@@ -310,6 +336,8 @@ def test_scenario_and_simulate(duration, dt, attitude, rates, setpoint, controll
         ]
         if broken
     ]
+    if "duration" not in bad and "dt" not in bad and not 1 <= as_float(duration) / as_float(dt) <= 2**32:
+        bad.append("duration")  # between dt and 2³² dt
     inside = (
         not bad
         and duration in (0.05, 0.2, 0.5)
@@ -328,16 +356,21 @@ def test_scenario_and_simulate(duration, dt, attitude, rates, setpoint, controll
     event("scenario built")
     if s.steps > 500:
         return
-    good_every = isinstance(every, int) and 1 <= every < 2**63
-    if good_every and on_error == "truncate":
+    if not 1 <= every < 2**63:
+        refused_naming(lambda: safb.simulate(s, every=every, on_error=on_error), "every")
+        refused_naming(lambda: safb.simulate_batch(s, initial_states=np.zeros((2, 12)), every=every), "every")
+        return
+    kept = safb.simulate(s, every=every, on_error="truncate")
+    assert_finite(kept)
+    if on_error == "raise" and kept.stopped is not None:
+        # The run the core stopped is raised, naming the tick it stopped at.
+        with pytest.raises(safb.SafbError, match=f"the run stopped at tick {kept.stopped['tick']} "):
+            safb.simulate(s, every=every, on_error=on_error)
+        event("stopped")
+    else:
         assert_finite(safb.simulate(s, every=every, on_error=on_error))
         event("simulated")
-    elif not good_every and isinstance(every, int) and (every < 1 or every >= 2**64):
-        refused_naming(lambda: safb.simulate(s, every=every, on_error=on_error), "every")
-    else:
-        r = outcome(lambda: safb.simulate(s, every=every, on_error=on_error))
-        event("simulated" if r is not None else "simulate refused")
-    outcome(lambda: safb.simulate_batch(s, initial_states=np.zeros((2, 12)), every=every, threads=2))
+    assert_finite(safb.simulate_batch(s, initial_states=np.zeros((2, 12)), every=every, threads=2))
 
 
 # --------------------------------------------------------------------------------------------
@@ -363,10 +396,28 @@ def _commands_inside(x, omega_r):
     return bool(np.cos(v[0]) * np.cos(v[2]) >= 0.011)
 
 
+def _bad_measurement(x, omega_r):
+    """What a law must name refusing x and Ωr: x when it is no 12 finite floats
+    (its shape, type, or a component's name x1…x12), omega_r when it is no
+    finite float; [] when both are good."""
+    bad = []
+    if bad_vec(x, 12):
+        bad += ["x", *(f"x{k + 1}" for k in range(12))]
+    if bad_value(omega_r):
+        bad.append("omega_r")
+    return bad
+
+
 def _adapts_inside(x, dt, applied):
     """Where one adaptation step cannot carry an estimate through 0: a state within
-    ±10, dt ≤ 10 ms, the applied input 4 finite floats within ±10²."""
-    return finite_vec(x, 12, 10.0) and as_float(dt) <= 1e-2 and finite_vec(applied, 4, 1e2)
+    ±10, dt ≤ 10 ms, the applied input 4 finite floats within ±10² (None: the
+    command's own, inside the command region)."""
+    return finite_vec(x, 12, 10.0) and as_float(dt) <= 1e-2 and (applied is None or finite_vec(applied, 4, 1e2))
+
+
+def _bad_applied(applied):
+    """The applied input is given (None is the command's own) and no 4 finite floats."""
+    return applied is not None and bad_vec(applied, 4)
 
 
 def _build_law(make, dt):
@@ -385,12 +436,17 @@ def _build_law(make, dt):
 
 
 @given(dt=st.one_of(st.just(1e-3), scalar), x=vec(12), omega_r=st.one_of(st.just(0.0), scalar), applied=vec(4))
+@example(dt=1e-3, x=[math.nan] + [0.0] * 11, omega_r=0.0, applied=None)  # a bad measurement, named
+@example(dt=1e-3, x=[0.0] * 11, omega_r=0.0, applied=None)
+@example(dt=1e-3, x=[0.0] * 12, omega_r=math.inf, applied=None)
 def test_adaptive_backstepping(dt, x, omega_r, applied):
     """dt finite in [1e-6, 1] builds the law, a non-finite or ≤ 0 dt is refused
     naming dt. Inside the command region (see _commands_inside) it commands;
     inside the adaptation region (see _adapts_inside) the applied input adapts
     it and the estimates stay finite; a bad applied input is refused naming
-    applied."""
+    applied; a bad x or Ωr is refused naming it (see _bad_measurement); only
+    a finite measurement beyond the region, or a dt between, may command or be
+    refused."""
     law = _build_law(lambda: safb.AdaptiveBackstepping(dt=dt), dt)
     if law is None:
         return
@@ -402,14 +458,20 @@ def test_adaptive_backstepping(dt, x, omega_r, applied):
             law.adapt(cmd)
             assert_finite(law.update(x, omega_r=omega_r))
             event("adapted")
-        elif bad_vec(applied, 4):
+        elif _bad_applied(applied):
             refused_naming(lambda: law.adapt(cmd, applied), "applied")
         else:
             outcome(lambda: law.adapt(cmd, applied))
+    elif _bad_measurement(x, omega_r):
+        refused_naming(lambda: law.command(x, omega_r=omega_r), *_bad_measurement(x, omega_r))
+        refused_naming(lambda: law.update(x, omega_r=omega_r), *_bad_measurement(x, omega_r))
     else:
         cmd = outcome(lambda: law.command(x, omega_r=omega_r))
         if cmd is not None:
-            outcome(lambda: law.adapt(cmd, applied))
+            if _bad_applied(applied):
+                refused_naming(lambda: law.adapt(cmd, applied), "applied")
+            else:
+                outcome(lambda: law.adapt(cmd, applied))
         outcome(lambda: law.update(x, omega_r=omega_r))
     assert_finite(law.estimates)
 
@@ -431,11 +493,13 @@ def test_adaptive_backstepping(dt, x, omega_r, applied):
         [None, "hover", "figure8", {"kind": "circle", "radius": 1.0}, {"kind": "circle", "radius": math.nan}]
     ),
 )
+@example(dt=1e-3, t=0.0, x=[0.0] * 5 + [math.nan] * 7, omega_r=0.0, applied=None, saturation=None, reference=None)
+@example(dt=1e-3, t="0", x=[0.0] * 12, omega_r=0.0, applied=None, saturation=None, reference=None)
 def test_tracking(dt, t, x, omega_r, applied, saturation, reference):
     """As test_adaptive_backstepping, with a reference (None or a circle; a
     NaN radius is refused naming radius, a bare name naming reference) and
     a time t: t finite within [0, 10³] commands inside the region, a
-    non-finite t is refused naming t."""
+    non-finite t or one that is no number is refused naming t."""
     if isinstance(reference, dict) and math.isnan(reference["radius"]):
         refused_naming(lambda: safb.Tracking(dt=1e-3, reference=reference), "radius")
         return
@@ -456,10 +520,14 @@ def test_tracking(dt, t, x, omega_r, applied, saturation, reference):
             law.adapt(cmd, applied, saturation)
             assert_finite(law.update(t, x, omega_r=omega_r))
             event("adapted")
-        elif bad_vec(applied, 4):
+        elif _bad_applied(applied):
             refused_naming(lambda: law.adapt(cmd, applied, saturation), "applied", "saturation")
         else:
             outcome(lambda: law.adapt(cmd, applied, saturation))
+    elif _bad_measurement(x, omega_r) or not real(t):
+        names = [*_bad_measurement(x, omega_r), *([] if real(t) else ["t"])]
+        refused_naming(lambda: law.command(t, x, omega_r=omega_r), *names)
+        refused_naming(lambda: law.update(t, x, omega_r=omega_r), *names)
     else:
         cmd = outcome(lambda: law.command(t, x, omega_r=omega_r))
         if cmd is not None:
@@ -525,7 +593,8 @@ def test_quadrotor(x, u, omega_r, dt, rows, limit):
     derivative and the step return finite values; a bad x, u, Ωr or dt
     (a wrong shape or type, a non-finite value, dt ≤ 0) is refused naming
     one of the bad arguments; between the two a finite result or a refusal.
-    The rotor maps take any finite u within ±20 N."""
+    The rotor maps take any finite u within ±20 N (and rows of them) and
+    refuse a bad u naming it."""
     q = safb.Quadrotor(safb.Params.paper().with_thrust_to_weight(2.0) if limit else None)
     bad = [
         name
@@ -562,6 +631,11 @@ def test_quadrotor(x, u, omega_r, dt, rows, limit):
         clipped = q.clip_speeds_squared(w)
         assert_finite(clipped)
         assert_finite(q.rotor_output(clipped[0]))
+    elif bad_vec(u, 4):
+        refused_naming(lambda: q.actuate(u), "u")
+        refused_naming(lambda: q.rotor_speeds_squared(u), "u")
+        if np.size(u) > 0:  # rotor_speeds also takes rows: [] is a batch of none
+            refused_naming(lambda: q.rotor_speeds(u), "u")
     else:
         outcome(lambda: q.actuate(u))
         outcome(lambda: q.rotor_speeds(u))
@@ -570,7 +644,14 @@ def test_quadrotor(x, u, omega_r, dt, rows, limit):
             clipped = outcome(lambda: q.clip_speeds_squared(w))
             if clipped is not None:
                 outcome(lambda: q.rotor_output(clipped[0]))
-    outcome(lambda: q.rotor_speeds(rows))
+    if all(finite_vec(r, 4, 20.0) for r in rows):
+        speeds = q.rotor_speeds(rows)
+        assert_finite(speeds)
+        assert np.shape(speeds) == (len(rows), 4) or (not rows and np.size(speeds) == 0)
+    elif any(bad_vec(r, 4) for r in rows):
+        refused_naming(lambda: q.rotor_speeds(rows), "u")
+    else:
+        outcome(lambda: q.rotor_speeds(rows))
 
 
 # --------------------------------------------------------------------------------------------
@@ -619,8 +700,15 @@ def _drop_nulls(v):
     return v
 
 
+def _toml_string(text):
+    """A TOML basic string: quotes, backslashes and control characters escaped, the rest as is."""
+    body = "".join(f"\\u{ord(c):04x}" if ord(c) < 0x20 or ord(c) == 0x7F or c in '"\\' else c for c in text)
+    return f'"{body}"'
+
+
 def _toml_key(k):
-    return json.dumps(k) if not (k and all(c.isalnum() or c in "_-" for c in k)) else k
+    """A bare key when TOML allows one (ASCII letters, digits, _ and -), else quoted."""
+    return _toml_string(k) if not (k and all(c.isascii() and (c.isalnum() or c in "_-") for c in k)) else k
 
 
 def _toml_value(v):
@@ -629,7 +717,7 @@ def _toml_value(v):
     if isinstance(v, float):
         return "nan" if math.isnan(v) else ("inf" if v == math.inf else "-inf" if v == -math.inf else repr(v))
     if isinstance(v, (int, str)):
-        return json.dumps(v) if isinstance(v, str) else str(v)
+        return _toml_string(v) if isinstance(v, str) else str(v)
     if isinstance(v, list):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     if isinstance(v, dict):
@@ -649,6 +737,15 @@ def to_toml(doc):
     return "\n".join(out) + "\n"
 
 
+def _i64_ints(doc):
+    """Every integer in the document fits TOML's 64 bits."""
+    if isinstance(doc, dict):
+        return all(_i64_ints(v) for v in doc.values())
+    if isinstance(doc, list):
+        return all(_i64_ints(v) for v in doc)
+    return isinstance(doc, bool) or not isinstance(doc, int) or -(2**63) <= doc < 2**63
+
+
 def _strict_json(doc):
     """The document is JSON without NaN or infinities (else the parser refuses it first)."""
     try:
@@ -658,40 +755,105 @@ def _strict_json(doc):
     return True
 
 
+def _numeric_paths(doc):
+    """The paths of doc's float leaves (not bools, not ints)."""
+    out = []
+    for path in _leaves(doc):
+        node = doc
+        for key in path:
+            node = node[key]
+        if isinstance(node, float):
+            out.append(path)
+    return out
+
+
+NUMERIC_PATHS = sorted(set(_numeric_paths(BASE)) & set(_numeric_paths(BASE_TRACKING)), key=str)
+
+
+def _get(doc, path):
+    node = doc
+    for key in path:
+        node = node[key]
+    return node
+
+
+def _names(path):
+    """What a refusal of a change at `path` may name: any key along it."""
+    return [str(k) for k in path if isinstance(k, str)]
+
+
 @given(
     tracking=st.booleans(),
-    changes=st.lists(st.tuples(st.sampled_from(PATHS), json_value), max_size=4),
+    nudges=st.lists(st.tuples(st.sampled_from(NUMERIC_PATHS), st.floats(0.95, 1.05)), max_size=4),
+    # Half the documents inside the region: no leaf changed to anything.
+    changes=st.one_of(st.just([]), st.lists(st.tuples(st.sampled_from(PATHS), json_value), min_size=1, max_size=3)),
     drops=st.lists(st.sampled_from(sorted(BASE)), max_size=3),
-    extra=st.dictionaries(st.text(min_size=1, max_size=5), json_value, max_size=1),
+    extra=st.one_of(st.just({}), st.dictionaries(st.text(min_size=1, max_size=5), json_value, min_size=1, max_size=1)),
     as_toml=st.booleans(),
 )
-def test_scenario_documents(tracking, changes, drops, extra, as_toml):
-    """Inside the region (the document a Scenario writes, any top-level
-    sections dropped: each has a default) it reads back; with an unknown
-    top-level key added it is refused naming the key; with leaves changed
-    to anything, it reads or is refused (ValueError or TypeError), and a
-    document read runs."""
+@example(tracking=True, nudges=[(("params", "mass"), 1.04)], changes=[], drops=[], extra={}, as_toml=True)
+@example(tracking=False, nudges=[(("noise", "position"), 1.0)], changes=[], drops=[], extra={"bogus": 1}, as_toml=False)
+def test_scenario_documents(tracking, nudges, changes, drops, extra, as_toml):
+    """Inside the region (the document a Scenario writes, any of its float
+    leaves moved by at most 5 % (dt and the duration excepted: a duration must
+    stay a whole number of ticks), any top-level sections dropped: each has a
+    default) it reads back, holding each moved value; with an unknown
+    top-level key added it is refused naming the key. With leaves changed to
+    anything (json_value), it reads, or is refused by a message naming a key
+    along one of the changed paths or the added key; a document read runs."""
     doc = json.loads(json.dumps(BASE_TRACKING if tracking else BASE))
+    for path, factor in nudges:
+        if path[0] not in ("dt", "duration"):
+            _set(doc, path, _get(doc, path) * factor)
+    nudged = json.loads(json.dumps(doc))
     for path, value in changes:
         _set(doc, path, value)
     for key in drops:
         doc.pop(key, None)
+    if as_toml:
+        extra = {k: v for k, v in extra.items() if v is not None}  # TOML has no null: no key
     doc.update(extra)
     if as_toml:
         try:
             text = to_toml(_drop_nulls(doc))
         except TypeError:
             return
-        s = outcome(lambda: safb.Scenario.from_toml(text))
+        read = lambda: safb.Scenario.from_toml(text)  # noqa: E731
     else:
-        s = outcome(lambda: safb.Scenario.from_json(json.dumps(doc)))
-    event("document read" if s is not None else "document refused")
-    unknown = [k for k in extra if k not in BASE]
-    if not changes and not extra:
-        assert s is not None, "a Scenario's own document, sections dropped, must read"
-    elif not changes and unknown and not as_toml and _strict_json(doc):
-        refused_naming(lambda: safb.Scenario.from_json(json.dumps(doc)), f"unknown key `{unknown[0]}`")
-    if s is not None:
-        short = outcome(lambda: s.replace(duration=max(s.dt, 0.02)) if s.dt <= 0.02 else None)
-        if short is not None and short.steps <= 100:
-            outcome(lambda: safb.simulate(short, on_error="truncate"))
+        read = lambda: safb.Scenario.from_json(json.dumps(doc))  # noqa: E731
+    changed = [path for path, _ in changes if path[0] not in drops and path[0] not in extra]
+    if not changed and not extra:
+        s = read()
+        written = json.loads(s.to_json())
+        for path, _ in nudges:
+            if path[0] not in drops:
+                assert _get(written, path) == _get(nudged, path), path
+        event("document read")
+    elif not as_toml and not _strict_json(doc):
+        # NaN or an infinity: no JSON, refused by the parser.
+        with pytest.raises(safb.SafbError, match="invalid JSON"):
+            read()
+        return
+    elif as_toml and not _i64_ints(doc):
+        # An integer beyond 64 bits: no TOML, refused by the parser at its line.
+        with pytest.raises(safb.SafbError, match="invalid TOML"):
+            read()
+        return
+    elif not changed and all(k not in BASE for k in extra):
+        # Unknown, or (TOML) non-finite inside the unknown key's value: by its dotted path.
+        refused_naming(read, *(f"`{k}" for k in extra))
+        event("unknown key refused")
+        return
+    else:
+        try:
+            s = read()
+        except (ValueError, TypeError) as e:
+            names = [n for path in changed for n in _names(path)] + [f"`{k}" for k in extra]
+            assert any(n in str(e) for n in names), f"{e!r} names none of {names}"
+            event("document refused by name")
+            return
+        assert_finite(s)
+        event("document read")
+    short = outcome(lambda: s.replace(duration=max(s.dt, 0.02)) if s.dt <= 0.02 else None)
+    if short is not None and short.steps <= 100:
+        assert_finite(safb.simulate(short, on_error="truncate"))
