@@ -3,7 +3,9 @@ the required names, the numbers the core's studies give."""
 
 import csv
 import json
+import math
 
+import numpy as np
 import pytest
 from test_cli import PNG_MAGIC, run_safb
 
@@ -49,7 +51,12 @@ def test_study_quick(tmp_path):
     s3 = safb.simulate(safb.study.scenario("S3", controller="tracking")).metrics
     m = by["S3", "tracking"]["metrics"]
     assert m["position_rms"] == s3["position_rms"] and m["max_tilt"] == s3["max_tilt"]
-    assert 0.0 < m["overshoot_percent_x"] < 1.0 and 2.0 < m["settling_time_band"] < 5.0
+    # MODEL.md §6.3: shaped, the step overshoots under 1 %. The law follows the shaped set-point
+    # (its derivatives fed forward), so it enters the 5 cm band when the set-point does, later by
+    # the command filters' lag 2ζ/ωn = 2/25 s (§6.4); the 5 Hz feedback low-pass adds 1/(2π·5) s.
+    assert 0.0 < m["overshoot_percent_x"] < 1.0
+    predicted = _shaped_step_enters_band(0.05) + 2.0 / 25.0
+    assert abs(m["settling_time_band"] - predicted) < 1.0 / (2 * math.pi * 5), (m["settling_time_band"], predicted)
     mc = by["S6", "tracking"]["metrics"]
     # MODEL.md §8's S6: the draws (±30 % mass and inertia, ±0.3 rad) are inside what the tracking
     # law adapts to (§6), so every run must pass the success test: a requirement, not a reading.
@@ -115,3 +122,17 @@ def test_study_out_is_a_file(tmp_path):
     assert "not a directory" in proc.stderr and "Errno" not in proc.stderr and "Traceback" not in proc.stderr
     proc = run_safb("study", "--quick", "--out", str(f / "sub"), cwd=tmp_path)
     assert proc.returncode == 1 and "not a directory" in proc.stderr and "Errno" not in proc.stderr
+
+
+def _shaped_step_enters_band(band, dt=1e-3):
+    """When S3's shaped set-point, from (0, 0, 1) to (2, 0, 3) m, enters `band` of the target [s]:
+    MODEL.md §6.4's pre-filter (ωn 2 rad/s, ζ 1, acceleration ≤ 3 m/s², speed ≤ 5 and 3 m/s), the
+    same 2 m on x and on z, integrated at the loop's dt as the shaper steps."""
+    p, v, last = np.zeros(2), np.zeros(2), 0.0
+    for k in range(1, 15_001):
+        a = np.clip(4.0 * (2.0 - p) - 4.0 * v, -3.0, 3.0)
+        v = np.clip(v + a * dt, [-5.0, -3.0], [5.0, 3.0])
+        p = p + v * dt
+        if np.hypot(*(p - 2.0)) > band:
+            last = k * dt
+    return last

@@ -339,6 +339,9 @@ fn slower_motors_and_more_inertia_never_speed_up<T: Float>() {
         let g = TrackingGains::for_airframe(&a).unwrap();
         let tilt = g.tilt_max.to();
         if let Some(prev) = last {
+            // A step of 0.4 rad/s moves T/W ∝ Ωmax² by 2·(T/W)·0.4/Ωmax ≈ 1.6·10⁻³, and
+            // acos(1.5/(0.9 T/W)) by at most (1.5/0.9)/((T/W)² sin 35°) ≈ 0.7 times that:
+            // 1.2·10⁻³ rad without a jump.
             assert!((tilt - prev).abs() < 2e-3, "Ωmax {w}: tilt {prev} → {tilt}");
         }
         last = Some(tilt);

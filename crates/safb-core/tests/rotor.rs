@@ -43,6 +43,7 @@ fn residual_speed_and_hover<T: Float>() {
     let expected = p.hover_rotor_speed();
     assert!(omega.iter().all(|&o| (o - expected).abs().to() < 1e-3 * expected.to()), "{omega}");
     assert!(a.omega_r.abs().to() < 1e-3);
+    // √(m g / 4b) = √(0.65 · 9.81 / (4 · 3.13e-5)) = 225.68 rad/s (MODEL.md §3's vehicle).
     assert!((expected.to() - 225.7).abs() < 0.1);
 }
 for_both_floats!(residual_speed_and_hover);
