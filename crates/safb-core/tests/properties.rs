@@ -180,15 +180,12 @@ proptest! {
         let mut ctrl = AdaptiveBackstepping::paper(truth, &Gains::paper_pitch_yaw(), Setpoint::default(), 1e-3).unwrap();
         let phi: [f64; 10] = core::array::from_fn(|k| truth.values[k] * scale[k]);
         let set = ctrl.set_estimates(Estimates { values: phi });
-        match first_bad_estimate(&phi) {
-            Some(name) => {
-                prop_assert!(matches!(set, Err(Error::InvalidParameter { name: n, .. }) if n == name), "{:?}: {:?}", name, set);
-                prop_assert_eq!(ctrl.estimates(), truth);
-            }
-            None => {
-                prop_assert_eq!(set, Ok(()));
-                prop_assert_eq!(ctrl.estimates().values, phi);
-            }
+        if let Some(name) = first_bad_estimate(&phi) {
+            prop_assert!(matches!(set, Err(Error::InvalidParameter { name: n, .. }) if n == name), "{:?}: {:?}", name, set);
+            prop_assert_eq!(ctrl.estimates(), truth);
+        } else {
+            prop_assert_eq!(set, Ok(()));
+            prop_assert_eq!(ctrl.estimates().values, phi);
         }
         let moderate = |k: usize| {
             let floor = if [0, 3, 6, 9].contains(&k) { 1e-3 } else { 0.0 };
@@ -215,17 +212,14 @@ proptest! {
         let bad = first_bad_estimate(&phi)
             .or_else(|| ["d_phi", "d_theta", "d_psi"].into_iter().zip(&e[10..]).find(|(_, v)| !v.is_finite()).map(|(n, _)| n));
         let (lower, upper) = ctrl.bounds();
-        match bad {
-            Some(name) => {
-                prop_assert!(matches!(set, Err(Error::InvalidParameter { name: n, .. }) if n == name), "{:?}: {:?}", name, set);
-                prop_assert_eq!(ctrl.estimates(), e0);
-            }
-            None => {
-                prop_assert_eq!(set, Ok(()));
-                let got = ctrl.estimates();
-                for k in 0..13 {
-                    prop_assert_eq!(got[k], e[k].max(lower[k]).min(upper[k]), "estimate {} clamped into its bounds", k);
-                }
+        if let Some(name) = bad {
+            prop_assert!(matches!(set, Err(Error::InvalidParameter { name: n, .. }) if n == name), "{:?}: {:?}", name, set);
+            prop_assert_eq!(ctrl.estimates(), e0);
+        } else {
+            prop_assert_eq!(set, Ok(()));
+            let got = ctrl.estimates();
+            for k in 0..13 {
+                prop_assert_eq!(got[k], e[k].max(lower[k]).min(upper[k]), "estimate {} clamped into its bounds", k);
             }
         }
         let inside = measurement_inside(&x, omega_r) && t.is_finite();
