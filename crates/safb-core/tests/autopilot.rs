@@ -220,6 +220,10 @@ fn body_rate_and_acceleration_setpoints_against_finite_differences() {
         assert_eq!(w.w, here.input.yaw_moment);
     }
     assert!(largest.0 > 0.1 && largest.1 > 0.2, "the set-points barely move: {largest:?}");
+    // The set-points come from the command filters (ωn = 25 rad/s, MODEL.md §6.4) stepped once a
+    // tick: the reported derivatives and the central differences of the stepped sequence differ at
+    // first order in ωn·dt = 2.5·10⁻² of the largest (the differences' own error, (ωn dt)²/6, is
+    // far below).
     assert!(worst_rate < 1e-2 * largest.0, "body rates off by {worst_rate} (largest {})", largest.0);
     assert!(worst_accel < 2e-2 * largest.1, "body accelerations off by {worst_accel} (largest {})", largest.1);
 }

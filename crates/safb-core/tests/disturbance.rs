@@ -115,6 +115,7 @@ fn step_is_zero_before_and_exact_after<T: Float>() {
             after += 1;
         }
     }
+    // 500 ticks each side of t = 0.5 s, give or take the ticks k·dt rounds across it in f32.
     assert!(before > 490 && after > 490, "{before} {after}");
     // start_time 0: from the first tick.
     let mut p = DisturbanceProcess::new(Disturbance { start_time: T::zero(), ..step }, dt).unwrap();
@@ -225,7 +226,8 @@ fn motor_lag_matches_the_exponential<T: Float>() {
             assert_eq!(flown[i], speeds[i] * speeds[i], "the flown square is the state's");
         }
     }
-    // After 10 τ the rotors have (nearly) reached the command.
+    // After 10 τ the rotors have (nearly) reached the command: e^(−10) ≈ 4.5·10⁻⁵ of the
+    // gap (under 600 rad/s) is left, under 600·10⁻⁴.
     for i in 0..4 {
         assert!((lag.speeds()[i].to() - cmd[i]).abs() < 600.0 * 1e-4, "rotor {i}");
     }

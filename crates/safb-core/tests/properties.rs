@@ -1,11 +1,13 @@
 //! Property tests over generated inputs — NaN, ±Inf, subnormals, ±0, huge
-//! and tiny values, adversarial estimates: every call returns a finite
-//! result or a typed error, never a panic and never a non-finite value
-//! behind an `Ok`; and inside each law's region of valid input it must
-//! command, while outside it the refusal names the bad field.
+//! and tiny values, adversarial estimates, mangled scenario files: never a
+//! panic and never a non-finite value behind an `Ok`. Each property states
+//! its region of valid input: inside it the call must succeed (a law
+//! commands and adapts, a closed loop ticks, a file reads and runs),
+//! outside it the refusal names the bad field; only between the two
+//! (finite but extreme) is a finite result or a typed refusal enough.
 //!
 //! CI runs proptest's default budget (256 cases a property). The scale run,
-//! thirteen properties × 10⁵ cases = 10⁶ cases:
+//! fourteen properties × 10⁵ cases = 1.4·10⁶ cases:
 //!
 //! ```text
 //! PROPTEST_CASES=100000 cargo test --release -p safb-core --test properties
