@@ -403,7 +403,9 @@ fn moments(v: &[f64]) -> (f64, f64) {
 }
 
 /// Draws uniform on [centre − h, centre + h]: in range, mean within 4σ of
-/// the centre, standard deviation h/√3 within 5 %.
+/// the centre, standard deviation h/√3 within 5 % (a uniform's sample
+/// standard deviation has relative standard error √((κ − 1)/4n) = √(0.2/n),
+/// κ = 1.8 its kurtosis: at n = 10⁴ draws 5 % is 11 of them).
 fn assert_uniform(name: &str, draws: &[f64], centre: f64, h: f64) {
     let n = draws.len() as f64;
     assert!(draws.iter().all(|x| (x - centre).abs() <= h * (1.0 + 1e-12)), "{name}: out of range");
