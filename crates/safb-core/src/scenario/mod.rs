@@ -270,14 +270,20 @@ impl<T: Real> Scenario<T> {
         Ok(crate::Pid::new(self.law_params()?, pid, reference, self.dt)?.with_kinematics(self.kinematics()))
     }
 
-    /// Builds the closed loop of the scenario's plant and law once, and its
-    /// scoring, to validate everything it holds (`std`).
+    /// Builds the closed loop of the scenario's plant and law once, to
+    /// validate everything it holds, then what that loop may not read:
+    /// the reference (the paper law ignores it), the nominal parameters
+    /// (the tracking law and the PID read the airframe's on a rigid body),
+    /// the true ones `plant.params` gives, and the scoring (`std`).
     #[cfg(feature = "std")]
     pub fn validate(&self) -> Result<(), Error> {
         match self.plant.model {
             PlantModel::Paper => self.simulation().map(drop),
             PlantModel::RigidBody => self.rigid_body_loop().map(drop),
         }?;
+        self.reference.build(&self.initial_state.position)?;
+        self.params.validate()?;
+        self.plant.params(&self.params)?;
         self.metrics_config().map(drop)
     }
 
